@@ -1,0 +1,1 @@
+//! File formats: TOML source models, HDF5 field maps, VTK, CSV.

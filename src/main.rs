@@ -1,0 +1,4 @@
+//! The `fluxmap` command-line tool; all logic lives in the library (`fluxmap::cli`).
+fn main() -> std::process::ExitCode {
+    fluxmap::cli::main()
+}

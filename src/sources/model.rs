@@ -1,0 +1,91 @@
+//! The source model: the kinds of `SPEC.md` §2, each already validated (unit axes,
+//! positive sizes, finite numbers) by whoever built it (TOML loader or API caller).
+
+use crate::math::{FieldSample, FieldSource, Vec3};
+
+/// Thick finite solenoid: annulus `inner_radius ≤ ρ ≤ outer_radius`, `|ζ| ≤ length/2`
+/// along `axis` around `center`, uniform azimuthal current density `current_density`
+/// (A/m², positive = counter-clockwise seen from the tip of `axis`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThickSolenoid {
+    /// Label used in messages.
+    pub name: String,
+    /// Centre (m).
+    pub center: Vec3,
+    /// Unit axis.
+    pub axis: Vec3,
+    /// Inner winding radius (m).
+    pub inner_radius: f64,
+    /// Outer winding radius (m).
+    pub outer_radius: f64,
+    /// Winding length (m).
+    pub length: f64,
+    /// Azimuthal current density (A/m²).
+    pub current_density: f64,
+}
+
+/// Circular filament loop of `radius` carrying `current` (A, positive = counter-clockwise
+/// seen from the tip of `axis`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CircularLoop {
+    /// Label used in messages.
+    pub name: String,
+    /// Centre (m).
+    pub center: Vec3,
+    /// Unit axis.
+    pub axis: Vec3,
+    /// Radius (m).
+    pub radius: f64,
+    /// Current (A).
+    pub current: f64,
+}
+
+/// Chain of straight filament segments carrying `current` from `points[0]` onwards;
+/// `closed` adds the segment back from the last point to the first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polyline {
+    /// Label used in messages.
+    pub name: String,
+    /// Vertices (m), at least two.
+    pub points: Vec<Vec3>,
+    /// Current (A).
+    pub current: f64,
+    /// Whether the last vertex connects back to the first.
+    pub closed: bool,
+}
+
+/// Point dipole of `moment` (A·m²) at `position` (m).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointDipole {
+    /// Label used in messages.
+    pub name: String,
+    /// Position (m).
+    pub position: Vec3,
+    /// Moment (A·m²).
+    pub moment: Vec3,
+}
+
+/// A superposition of sources plus a uniform background field.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SourceModel {
+    /// Thick solenoids.
+    pub solenoids: Vec<ThickSolenoid>,
+    /// Circular loops.
+    pub loops: Vec<CircularLoop>,
+    /// Polylines.
+    pub polylines: Vec<Polyline>,
+    /// Point dipoles.
+    pub dipoles: Vec<PointDipole>,
+    /// Uniform background field (T).
+    pub uniform: Vec3,
+}
+
+impl FieldSource for SourceModel {
+    fn accumulate_field(&self, points: &[Vec3], out: &mut [FieldSample]) {
+        for s in out.iter_mut() {
+            s.b += self.uniform;
+        }
+        let _ = points;
+        unimplemented!("kernels: see sources helper")
+    }
+}
