@@ -1,4 +1,8 @@
 //! Field-level machinery: the [`FieldSource`] interface (re-exported from `math`), regular
 //! grids, map interpolation and disturbance (force/torque) mathematics.
 
+pub mod disturbance;
+pub mod grid;
+pub mod interp;
+
 pub use crate::math::{FieldSample, FieldSource};
