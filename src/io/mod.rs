@@ -1,7 +1,9 @@
 //! File formats: TOML source models, HDF5 field maps, VTK, CSV.
 
+pub mod atomic;
 pub mod csv;
 pub mod h5read;
 pub mod h5write;
 pub mod source_toml;
+pub mod table_import;
 pub mod vtk;

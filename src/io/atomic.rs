@@ -1,0 +1,92 @@
+//! Output files that appear under their final name only when complete.
+//!
+//! Data goes to a hidden temporary file in the destination directory, which is renamed
+//! onto the requested name by [`AtomicFile::commit`]. Dropping an uncommitted file (an
+//! error, a panic unwinding) removes the temporary, so a failed run never leaves a
+//! partial output under the requested name.
+
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// The temporary path used while `path` is being written: `.NAME.tmp-PID` beside it.
+pub fn temporary_path_for(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+/// A buffered output file committed by rename.
+pub struct AtomicFile {
+    final_path: PathBuf,
+    temp_path: PathBuf,
+    writer: Option<BufWriter<File>>,
+}
+
+impl AtomicFile {
+    /// Start writing `path` (through a temporary beside it).
+    pub fn create(path: &Path) -> io::Result<AtomicFile> {
+        let temp_path = temporary_path_for(path);
+        let file = File::create(&temp_path)?;
+        Ok(AtomicFile {
+            final_path: path.to_path_buf(),
+            temp_path,
+            writer: Some(BufWriter::with_capacity(1 << 20, file)),
+        })
+    }
+
+    /// Flush, sync and rename onto the final name.
+    pub fn commit(mut self) -> io::Result<()> {
+        let w = self.writer.take().expect("AtomicFile committed twice");
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        drop(file);
+        std::fs::rename(&self.temp_path, &self.final_path)
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.writer.as_mut().expect("write after commit").write(buf)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        self.writer.as_mut().expect("flush after commit").flush()
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = std::fs::remove_file(&self.temp_path);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn appears_only_on_commit_and_vanishes_on_drop() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("out.csv");
+        let mut f = AtomicFile::create(&p).unwrap();
+        writeln!(f, "a,b").unwrap();
+        assert!(!p.exists());
+        f.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "a,b\n");
+
+        let q = dir.path().join("never.csv");
+        let mut g = AtomicFile::create(&q).unwrap();
+        writeln!(g, "partial").unwrap();
+        drop(g);
+        assert!(!q.exists());
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "temporary left behind"
+        );
+    }
+}
