@@ -1,8 +1,170 @@
 //! The `fluxmap` command line (thin: parsing and reporting; the work is in the library).
+//!
+//! Errors are reported as `error: …` on stderr with exit status 1 (2 for usage errors,
+//! from clap); no output file is left behind on failure.
 
+mod args;
+mod commands;
+mod progress;
+
+use std::path::PathBuf;
 use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Exact magnetic fields of coil systems, field maps and dipole disturbance maps.
+#[derive(Parser, Debug)]
+#[command(name = "fluxmap", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Map B and its Jacobian on a regular grid (HDF5, optional VTK).
+    #[command(after_help = "Examples:\n  \
+        fluxmap fieldmap                                   # built-in FCC-hh magnet, default cavern grid\n  \
+        fluxmap fieldmap fields/fcc-hh.toml --x -15:15:61 --y=-15:15:61 --z -33:33:133 --out cavern.h5\n  \
+        fluxmap fieldmap coils.toml --x 0:0:1 --y -5:5:101 --z -5:5:101 --out plane.h5 --vtk plane.vti --json")]
+    Fieldmap(FieldmapArgs),
+    /// B and its Jacobian at given points (CSV out).
+    #[command(after_help = "Examples:\n  \
+        fluxmap probe fields/fcc-hh.toml --line 0,0,-40:0,0,40:801 --out axis.csv\n  \
+        fluxmap probe fields/fcc-hh.toml --points route.csv --out route-field.csv --json\n\n\
+        Input CSV: a header naming x_m,y_m,z_m (any order, extra columns ignored).\n\
+        Output columns: x_m,y_m,z_m,Bx_T,By_T,Bz_T,dBx_dx_T_per_m,…,dBz_dz_T_per_m (row-major i then j),\n\
+        on_source (1 where a point lies on a filament wire or a point dipole).")]
+    Probe(ProbeArgs),
+    /// Convert a CST/COMSOL/Opera regular-grid field table to a fluxmap HDF5 map.
+    #[command(after_help = "Examples:\n  \
+        fluxmap import cst-export.txt --units mm --out cst-map.h5\n\n\
+        Columns x y z Bx By Bz (whitespace or commas, any row order, header lines and %/# comments\n\
+        skipped). The gradient is computed from the grid by second-order finite differences\n\
+        (central inside, one-sided at the faces); for a planar table the normal derivatives\n\
+        follow from div B = 0 and curl B = 0.")]
+    Import(ImportArgs),
+    /// Force and torque on a dipole everywhere on a field map, plus worst cases over
+    /// orientation.
+    #[command(after_help = "Examples:\n  \
+        fluxmap disturbance --map cavern-field.h5 --moment 1,0,1 --out dist.h5\n  \
+        fluxmap disturbance --map cavern-field.h5 --moment 1,0,1 --attitude 0,5,90 --out dist.h5 --json\n\n\
+        Without --attitude the moment is in FCC components; with --attitude roll,pitch,yaw (degrees,\n\
+        ZYX, SPEC §1) it is in body axes and is rotated body → NED → FCC. Forces and torques are\n\
+        written in the FCC frame; force_max = |m| σ_max(G), torque_max = |m| |B|.")]
+    Disturbance(DisturbanceArgs),
+}
+
+/// Arguments of `fluxmap fieldmap`.
+#[derive(clap::Args, Debug)]
+struct FieldmapArgs {
+    /// Source model TOML (default: the built-in FCC-hh baseline, fields/fcc-hh.toml).
+    source: Option<PathBuf>,
+    /// x range START:STOP:N in m (default -20:20:81).
+    #[arg(long, allow_hyphen_values = true, value_parser = args::parse_range)]
+    x: Option<(f64, f64, usize)>,
+    /// y range START:STOP:N in m (default -16:20:73).
+    #[arg(long, allow_hyphen_values = true, value_parser = args::parse_range)]
+    y: Option<(f64, f64, usize)>,
+    /// z range START:STOP:N in m (default -45:45:181).
+    #[arg(long, allow_hyphen_values = true, value_parser = args::parse_range)]
+    z: Option<(f64, f64, usize)>,
+    /// Output HDF5 map.
+    #[arg(long, default_value = "cavern-field.h5")]
+    out: PathBuf,
+    /// Also write a VTK ImageData file for ParaView.
+    #[arg(long)]
+    vtk: Option<PathBuf>,
+    /// Print a machine-readable JSON summary on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Arguments of `fluxmap probe`.
+#[derive(clap::Args, Debug)]
+#[command(group(clap::ArgGroup::new("where").required(true).args(["points", "line"])))]
+struct ProbeArgs {
+    /// Source model TOML.
+    source: PathBuf,
+    /// CSV of points (header x_m,y_m,z_m).
+    #[arg(long)]
+    points: Option<PathBuf>,
+    /// A line of points x0,y0,z0:x1,y1,z1:N (m).
+    #[arg(long, allow_hyphen_values = true, value_parser = args::parse_line)]
+    line: Option<Vec<crate::math::Vec3>>,
+    /// Output CSV (default: standard output).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print a JSON summary (on stdout; requires --out).
+    #[arg(long, requires = "out")]
+    json: bool,
+}
+
+/// Coordinate units of an imported table.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum Units {
+    /// Millimetres.
+    Mm,
+    /// Metres.
+    M,
+}
+
+/// Arguments of `fluxmap import`.
+#[derive(clap::Args, Debug)]
+struct ImportArgs {
+    /// ASCII table exported by CST, COMSOL or Opera.
+    table: PathBuf,
+    /// Units of the coordinate columns.
+    #[arg(long, value_enum, default_value = "m")]
+    units: Units,
+    /// Output HDF5 map.
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write a VTK ImageData file.
+    #[arg(long)]
+    vtk: Option<PathBuf>,
+    /// Print a JSON summary on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Arguments of `fluxmap disturbance`.
+#[derive(clap::Args, Debug)]
+struct DisturbanceArgs {
+    /// Field map (HDF5, SPEC §6 layout).
+    #[arg(long)]
+    map: PathBuf,
+    /// Dipole moment mx,my,mz (A·m²): FCC components, or body components with --attitude.
+    #[arg(long, allow_hyphen_values = true, value_parser = args::parse_vec3)]
+    moment: crate::math::Vec3,
+    /// Vehicle attitude roll,pitch,yaw in degrees (moment given in body axes).
+    #[arg(long, allow_hyphen_values = true, value_parser = args::parse_vec3)]
+    attitude: Option<crate::math::Vec3>,
+    /// Output HDF5 disturbance map.
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write a VTK ImageData file.
+    #[arg(long)]
+    vtk: Option<PathBuf>,
+    /// Print a JSON summary on stdout.
+    #[arg(long)]
+    json: bool,
+}
 
 /// Entry point of the `fluxmap` binary.
 pub fn main() -> ExitCode {
-    ExitCode::SUCCESS
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Fieldmap(a) => commands::fieldmap(a),
+        Command::Probe(a) => commands::probe(a),
+        Command::Import(a) => commands::import(a),
+        Command::Disturbance(a) => commands::disturbance(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
 }
