@@ -2,8 +2,11 @@
 
 pub mod atomic;
 pub mod csv;
+pub mod disturbance_map;
+pub mod fieldmap;
 pub mod h5read;
 pub mod h5write;
+pub mod import_map;
 pub mod source_toml;
 pub mod table_import;
 pub mod vtk;

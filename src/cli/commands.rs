@@ -1,0 +1,183 @@
+//! The subcommands: read inputs, call the library, report.
+
+use std::io::Write;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use serde_json::json;
+
+use super::progress::points_bar;
+use super::{DisturbanceArgs, FieldmapArgs, ImportArgs, ProbeArgs, Units};
+use crate::field::batch::evaluate_parallel;
+use crate::field::grid::{Axis, Grid3};
+use crate::io::atomic::AtomicFile;
+use crate::io::{csv, disturbance_map, fieldmap, import_map, source_toml};
+use crate::math::FieldSample;
+
+/// Default cavern grid (m, 0.5 m spacing): covers the detector cavern (≈66 m long) and the
+/// thesis routes (y ∈ [−10, 10] m, z ∈ [−40, 40] m) with margin.
+const DEFAULT_X: (f64, f64, usize) = (-20.0, 20.0, 81);
+const DEFAULT_Y: (f64, f64, usize) = (-16.0, 20.0, 73);
+const DEFAULT_Z: (f64, f64, usize) = (-45.0, 45.0, 181);
+
+fn axis(name: &str, r: (f64, f64, usize)) -> Result<Axis> {
+    Axis::new(r.0, r.1, r.2).with_context(|| format!("--{name}"))
+}
+
+/// Refuse to write an output onto one of the inputs.
+fn distinct(out: &Path, inputs: &[&Path]) -> Result<()> {
+    let canon = |p: &Path| std::fs::canonicalize(p).ok();
+    if let Some(o) = canon(out) {
+        if inputs.iter().any(|i| canon(i).as_ref() == Some(&o)) {
+            bail!("output {} would overwrite an input file", out.display());
+        }
+    }
+    Ok(())
+}
+
+fn print_json(value: serde_json::Value) -> Result<()> {
+    println!("{}", serde_json::to_string_pretty(&value)?);
+    Ok(())
+}
+
+pub(super) fn fieldmap(a: FieldmapArgs) -> Result<()> {
+    let (model, text, origin) = match &a.source {
+        Some(p) => {
+            let (m, t) = source_toml::load_source_model(p)?;
+            (m, t, p.display().to_string())
+        }
+        None => (
+            source_toml::parse_source_model(source_toml::FCC_HH_TOML, "<built-in fields/fcc-hh.toml>")?,
+            source_toml::FCC_HH_TOML.to_string(),
+            "built-in FCC-hh baseline".to_string(),
+        ),
+    };
+    let grid = Grid3::new(
+        axis("x", a.x.unwrap_or(DEFAULT_X))?,
+        axis("y", a.y.unwrap_or(DEFAULT_Y))?,
+        axis("z", a.z.unwrap_or(DEFAULT_Z))?,
+    )?;
+    if let Some(src) = &a.source {
+        distinct(&a.out, &[src])?;
+    }
+    let bar = points_bar(grid.len() as u64, "fieldmap");
+    let summary = fieldmap::write_field_map(&model, &grid, &text, &a.out, a.vtk.as_deref(), &|d| bar.set_position(d))
+        .with_context(|| format!("writing {}", a.out.display()))?;
+    bar.finish_and_clear();
+    if summary.on_source_points > 0 {
+        eprintln!(
+            "warning: {} grid points lie exactly on a filament wire or dipole; they are flagged in /on_source",
+            summary.on_source_points
+        );
+    }
+    if a.json {
+        print_json(json!({
+            "command": "fieldmap", "source": origin, "out": a.out, "vtk": a.vtk, "summary": summary,
+        }))?;
+    } else {
+        eprintln!(
+            "wrote {} ({}×{}×{} = {} points, max |B| = {:.4} T, {:.2} s, {:.3e} points/s)",
+            a.out.display(),
+            summary.shape[0],
+            summary.shape[1],
+            summary.shape[2],
+            summary.points,
+            summary.max_bmag_t,
+            summary.seconds,
+            summary.points_per_second
+        );
+    }
+    Ok(())
+}
+
+pub(super) fn probe(a: ProbeArgs) -> Result<()> {
+    let (model, _) = source_toml::load_source_model(&a.source)?;
+    let points = match (&a.points, &a.line) {
+        (Some(p), None) => {
+            let text = std::fs::read_to_string(p).with_context(|| format!("cannot read points file {}", p.display()))?;
+            csv::parse_points_csv(&text, &p.display().to_string())?
+        }
+        (None, Some(l)) => l.clone(),
+        _ => unreachable!("clap enforces exactly one of --points/--line"),
+    };
+    let mut samples = vec![FieldSample::ZERO; points.len()];
+    evaluate_parallel(&model, &points, &mut samples);
+    let on_source = samples.iter().filter(|s| s.on_source).count();
+    match &a.out {
+        Some(out) => {
+            let mut inputs = vec![a.source.as_path()];
+            if let Some(p) = &a.points {
+                inputs.push(p);
+            }
+            distinct(out, &inputs)?;
+            let mut f = AtomicFile::create(out).with_context(|| format!("cannot create {}", out.display()))?;
+            csv::write_probe_csv(&mut f, &points, &samples)?;
+            f.commit().with_context(|| format!("writing {}", out.display()))?;
+        }
+        None => {
+            let stdout = std::io::stdout();
+            let mut lock = std::io::BufWriter::new(stdout.lock());
+            csv::write_probe_csv(&mut lock, &points, &samples)?;
+            lock.flush()?;
+        }
+    }
+    if on_source > 0 {
+        eprintln!("warning: {on_source} points lie on a filament wire or dipole (on_source = 1)");
+    }
+    if a.json {
+        let bmax = samples.iter().map(|s| s.b.norm()).fold(0.0, f64::max);
+        print_json(json!({
+            "command": "probe", "source": a.source, "out": a.out, "points": points.len(),
+            "on_source_points": on_source, "max_bmag_t": bmax,
+        }))?;
+    }
+    Ok(())
+}
+
+pub(super) fn import(a: ImportArgs) -> Result<()> {
+    let scale = match a.units {
+        Units::Mm => 1e-3,
+        Units::M => 1.0,
+    };
+    distinct(&a.out, &[&a.table])?;
+    let text = std::fs::read_to_string(&a.table).with_context(|| format!("cannot read table {}", a.table.display()))?;
+    let summary = import_map::import_table(&text, &a.table.display().to_string(), scale, &a.out, a.vtk.as_deref())?;
+    if a.json {
+        print_json(json!({ "command": "import", "table": a.table, "out": a.out, "summary": summary }))?;
+    } else {
+        eprintln!(
+            "wrote {} ({}×{}×{} grid from {})",
+            a.out.display(),
+            summary.shape[0],
+            summary.shape[1],
+            summary.shape[2],
+            a.table.display()
+        );
+    }
+    Ok(())
+}
+
+pub(super) fn disturbance(a: DisturbanceArgs) -> Result<()> {
+    distinct(&a.out, &[&a.map])?;
+    let attitude_rad = a.attitude.map(|v| v.map(f64::to_radians));
+    let bar = points_bar(0, "disturbance");
+    let summary = disturbance_map::write_disturbance_map(&a.map, a.moment, attitude_rad, &a.out, a.vtk.as_deref(), &|done, total| {
+        bar.set_length(total);
+        bar.set_position(done)
+    })
+    .with_context(|| format!("disturbance map from {}", a.map.display()))?;
+    bar.finish_and_clear();
+    if a.json {
+        print_json(json!({ "command": "disturbance", "map": a.map, "out": a.out, "summary": summary }))?;
+    } else {
+        eprintln!(
+            "wrote {} (max |F| = {:.4e} N, max |τ| = {:.4e} N·m for this moment; worst case over orientation {:.4e} N, {:.4e} N·m)",
+            a.out.display(),
+            summary.max_force_n,
+            summary.max_torque_nm,
+            summary.max_force_worst_n,
+            summary.max_torque_worst_nm
+        );
+    }
+    Ok(())
+}
