@@ -1,0 +1,187 @@
+//! End-to-end tests of the `fluxmap` binary: outputs, formats, and clean failures.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn fluxmap(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fluxmap"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run fluxmap")
+}
+
+fn repo(p: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p).display().to_string()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn read(path: &Path, name: &str) -> (Vec<u64>, Vec<f64>) {
+    let f = hdf5_pure::File::open(path).unwrap();
+    let d = f.dataset(name).unwrap();
+    (d.shape().unwrap(), d.read_f64().unwrap())
+}
+
+fn only_files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+fn probe_rows(csv: &str) -> Vec<Vec<f64>> {
+    csv.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn fieldmap_matches_probe_and_has_spec_layout() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = fluxmap(
+        &["fieldmap", &repo("fields/fcc-hh.toml"), "--x", "-12:12:5", "--y=-8:8:3", "--z", "-20:20:6", "--out", "m.h5", "--vtk", "m.vti", "--json"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(summary["summary"]["points"], 90);
+    let m = dir.path().join("m.h5");
+    let (shape, b) = read(&m, "B");
+    assert_eq!(shape, vec![5, 3, 6, 3]);
+    let (gshape, g) = read(&m, "gradB");
+    assert_eq!(gshape, vec![5, 3, 6, 3, 3]);
+    let (_, x) = read(&m, "grid/x");
+    assert_eq!(x, vec![-12.0, -6.0, 0.0, 6.0, 12.0]);
+    let f = hdf5_pure::File::open(&m).unwrap();
+    let attrs = f.root().attrs().unwrap();
+    let text = |k: &str| match attrs.get(k) {
+        Some(hdf5_pure::AttrValue::String(s)) | Some(hdf5_pure::AttrValue::AsciiString(s)) => s.clone(),
+        other => panic!("attribute {k}: {other:?}"),
+    };
+    assert_eq!(text("frame"), "FCC");
+    assert_eq!(text("source_toml"), std::fs::read_to_string(repo("fields/fcc-hh.toml")).unwrap());
+
+    // The same points through `probe` give the same numbers (index (i, j, k) = (4, 0, 1)).
+    let o = fluxmap(&["probe", &repo("fields/fcc-hh.toml"), "--line", "12,-8,-12:12,-8,-4:2", "--out", "p.csv"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = probe_rows(&std::fs::read_to_string(dir.path().join("p.csv")).unwrap());
+    let idx = (4 * 3) * 6 + 1;
+    for c in 0..3 {
+        assert_eq!(rows[0][3 + c], b[3 * idx + c]);
+    }
+    for c in 0..9 {
+        assert_eq!(rows[0][6 + c], g[9 * idx + c], "gradB component {c}");
+    }
+    assert!(dir.path().join("m.vti").exists());
+}
+
+#[test]
+fn default_fieldmap_command_is_the_main_job() {
+    // `fieldmap` with no arguments must parse the built-in model and choose the default
+    // grid; run it with a small explicit grid to keep the test quick, and check --help.
+    let dir = tempfile::tempdir().unwrap();
+    let o = fluxmap(&["fieldmap", "--x", "0:0:1", "--y", "0:0:1", "--z=-1:1:3"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (_, b) = read(&dir.path().join("cavern-field.h5"), "B");
+    // Centre of the baseline magnet: main coil alone gives 4 T, the forward coils add.
+    assert!(b[3 * 1 + 2] > 4.0 && b[3 * 1 + 2] < 4.5, "Bz(0) = {}", b[5]);
+    let h = fluxmap(&["fieldmap", "--help"], dir.path());
+    assert!(String::from_utf8_lossy(&h.stdout).contains("Examples"));
+}
+
+#[test]
+fn bad_inputs_fail_cleanly_without_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        "[[solenoid]]\ncenter=[0.0,0.0,0.0]\naxis=[0.0,0.0,1.0]\ninner_radius=2.0\nouter_radius=1.0\nlength=1.0\ncurrent_density=1.0\n",
+    )
+    .unwrap();
+    let o = fluxmap(&["fieldmap", "bad.toml", "--x", "0:1:2", "--y", "0:1:2", "--z", "0:1:2", "--out", "o.h5"], dir.path());
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("bad.toml:4") && e.contains("inner_radius"), "{e}");
+    assert_eq!(only_files(dir.path()), vec!["bad.toml"]);
+
+    let o = fluxmap(&["fieldmap", "--x", "1:0:3", "--out", "o.h5"], dir.path());
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("less than"), "{}", stderr(&o));
+
+    let o = fluxmap(&["probe", "nonexistent.toml", "--line", "0,0,0:1,1,1:3"], dir.path());
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("nonexistent.toml"), "{}", stderr(&o));
+
+    std::fs::write(dir.path().join("pts.csv"), "x_m,y_m\n1,2\n").unwrap();
+    let o = fluxmap(&["probe", &repo("fields/fcc-hh.toml"), "--points", "pts.csv", "--out", "o.csv"], dir.path());
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("z_m"), "{}", stderr(&o));
+
+    std::fs::write(dir.path().join("t.txt"), "0 0 0 1 2 3\n1 0 0 1 2\n").unwrap();
+    let o = fluxmap(&["import", "t.txt", "--out", "o.h5"], dir.path());
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("t.txt:2"), "{}", stderr(&o));
+
+    std::fs::write(dir.path().join("notamap.h5"), "garbage").unwrap();
+    let o = fluxmap(&["disturbance", "--map", "notamap.h5", "--moment", "1,0,1", "--out", "o.h5"], dir.path());
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("notamap.h5"), "{}", stderr(&o));
+    assert_eq!(only_files(dir.path()), vec!["bad.toml", "notamap.h5", "pts.csv", "t.txt"]);
+}
+
+#[test]
+fn import_round_trips_a_table_and_disturbance_follows_spec() {
+    let dir = tempfile::tempdir().unwrap();
+    // A linear, divergence- and curl-free field B = B0 + A x (A symmetric traceless):
+    // the imported gradient must be exactly A, and F = Aᵀ m, τ = m × B.
+    let a = [[0.01, 0.02, 0.0], [0.02, -0.03, 0.005], [0.0, 0.005, 0.02]];
+    let b0 = [0.1, -0.2, 0.5];
+    let mut text = String::from("x [mm] y [mm] z [mm] Bx [T] By [T] Bz [T]\n---------\n");
+    for k in 0..4 {
+        for j in 0..3 {
+            for i in 0..2 {
+                let p = [i as f64 * 500.0, j as f64 * 250.0 - 250.0, k as f64 * 100.0];
+                let bx: Vec<f64> = (0..3).map(|r| b0[r] + (0..3).map(|c| a[r][c] * p[c] * 1e-3).sum::<f64>()).collect();
+                text += &format!("{} {} {} {} {} {}\n", p[0], p[1], p[2], bx[0], bx[1], bx[2]);
+            }
+        }
+    }
+    std::fs::write(dir.path().join("t.txt"), text).unwrap();
+    let o = fluxmap(&["import", "t.txt", "--units", "mm", "--out", "imp.h5"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (shape, g) = read(&dir.path().join("imp.h5"), "gradB");
+    assert_eq!(shape, vec![2, 3, 4, 3, 3]);
+    for n in 0..24 {
+        for r in 0..3 {
+            for c in 0..3 {
+                assert!((g[9 * n + 3 * r + c] - a[r][c]).abs() < 1e-12);
+            }
+        }
+    }
+    let o = fluxmap(&["disturbance", "--map", "imp.h5", "--moment", "1,0,2", "--out", "d.h5", "--json"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (_, f) = read(&dir.path().join("d.h5"), "force");
+    let (_, t) = read(&dir.path().join("d.h5"), "torque");
+    let (_, b) = read(&dir.path().join("imp.h5"), "B");
+    let m = [1.0, 0.0, 2.0];
+    for n in 0..24 {
+        for i in 0..3 {
+            let fi: f64 = (0..3).map(|j| a[j][i] * m[j]).sum();
+            assert!((f[3 * n + i] - fi).abs() < 1e-12);
+        }
+        let bb = &b[3 * n..3 * n + 3];
+        let tau = [m[1] * bb[2] - m[2] * bb[1], m[2] * bb[0] - m[0] * bb[2], m[0] * bb[1] - m[1] * bb[0]];
+        for i in 0..3 {
+            assert!((t[3 * n + i] - tau[i]).abs() < 1e-15);
+        }
+    }
+    let (_, tm) = read(&dir.path().join("d.h5"), "torque_max");
+    let bn = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+    assert!((tm[0] - 5f64.sqrt() * bn).abs() < 1e-14);
+}
