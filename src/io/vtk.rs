@@ -1,1 +1,547 @@
-//! (in progress)
+//! ParaView output: VTK XML ImageData (`.vti`) with raw appended binary data.
+//!
+//! The file holds point-data arrays on the map grid: scalars (1 component: `Bmag`,
+//! `force_max`…), vectors (3: `B`, `force`, `torque`) and tensors (9, row-major
+//! `T[3·i + j]`: `gradB` with `gradB[3i+j] = ∂B_i/∂x_j`). Data are `Float64`, little-endian,
+//! in an `<AppendedData encoding="raw">` block with `UInt64` size headers.
+//!
+//! # Streaming x-slabs
+//!
+//! VTK orders points **x fastest** (`(k·ny + j)·nx + i`), the reverse of the grid / HDF5
+//! order (x slowest). The writer accepts x-slabs in grid order (as produced by
+//! [`Grid3::slab_points`]), in any order, and scatters them to their positions in a
+//! preallocated file: within a slab `i0..i1` each `(j, k)` pair is one contiguous run of
+//! `(i1 − i0)·components` values. Slabs are buffered (default budget
+//! [`DEFAULT_BUFFER_BYTES`]) and flushed together, adjacent slabs merged into longer runs,
+//! and runs that are adjacent in the file coalesced into one positioned write, so the cost
+//! is about `nx·ny·nz / planes_buffered` writes per array (a single write per array when
+//! the whole map fits the buffer) — never one system call per value.
+//!
+//! Like the HDF5 writer, data go to a temporary sibling `.NAME.tmp-PID-N` that
+//! [`VtiWriter::finish`] fsyncs and renames; a writer dropped before `finish` removes it.
+
+use super::h5write::{pwrite, sync_parent_dir, temp_sibling};
+use crate::field::grid::Grid3;
+use std::fs::{File, OpenOptions};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Default memory budget of buffered slabs (bytes).
+pub const DEFAULT_BUFFER_BYTES: usize = 256 << 20;
+/// Largest single coalesced write (bytes).
+const MAX_WRITE: usize = 8 << 20;
+
+/// Errors of the VTK writer, naming the file or array concerned.
+#[derive(Debug, thiserror::Error)]
+pub enum VtkError {
+    /// Bad array definition (empty or duplicate name, no arrays).
+    #[error("VTK array {name:?}: {reason}")]
+    InvalidArray {
+        /// Array name.
+        name: String,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// Array index out of range.
+    #[error("VTK array index {index} out of range ({count} arrays)")]
+    UnknownArray {
+        /// Index passed.
+        index: usize,
+        /// Arrays in the file.
+        count: usize,
+    },
+    /// Slab data length is not a whole number of x-planes.
+    #[error("VTK array {name:?}: {len} values is not a whole number of x-planes of {plane} values")]
+    RaggedSlab {
+        /// Array name.
+        name: String,
+        /// Values passed.
+        len: usize,
+        /// Values per x-plane (`ny·nz·components`).
+        plane: usize,
+    },
+    /// Slab past the end of the grid.
+    #[error("VTK array {name:?}: x-planes {i0}..{i1} exceed nx = {nx}")]
+    SlabOutOfRange {
+        /// Array name.
+        name: String,
+        /// First plane.
+        i0: usize,
+        /// One past the last plane.
+        i1: usize,
+        /// Planes in the grid.
+        nx: usize,
+    },
+    /// [`VtiWriter::finish`] found x-planes never written.
+    #[error("VTK array {name:?}: x-planes {i0}..{i1} were never written")]
+    Incomplete {
+        /// Array name.
+        name: String,
+        /// First missing plane.
+        i0: usize,
+        /// One past the last missing plane of the first gap.
+        i1: usize,
+    },
+    /// The destination has no file name.
+    #[error("destination {path:?} has no file name")]
+    NoFileName {
+        /// The destination as given.
+        path: PathBuf,
+    },
+    /// An operating-system I/O error.
+    #[error("{op} {path:?}: {source}")]
+    Io {
+        /// What was being done.
+        op: &'static str,
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+type Result<T> = std::result::Result<T, VtkError>;
+
+/// Kind of a point-data array.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VtiKind {
+    /// 1 component.
+    Scalar,
+    /// 3 components `(x, y, z)`.
+    Vector,
+    /// 9 components, row-major `T[3·i + j]`.
+    Tensor,
+}
+
+impl VtiKind {
+    /// Number of components.
+    pub fn components(self) -> usize {
+        match self {
+            VtiKind::Scalar => 1,
+            VtiKind::Vector => 3,
+            VtiKind::Tensor => 9,
+        }
+    }
+}
+
+/// A point-data array of the file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct VtiArray {
+    /// Array name shown in ParaView.
+    pub name: String,
+    /// Scalar, vector or tensor.
+    pub kind: VtiKind,
+}
+
+impl VtiArray {
+    /// A scalar array.
+    pub fn scalar(name: impl Into<String>) -> VtiArray {
+        VtiArray {
+            name: name.into(),
+            kind: VtiKind::Scalar,
+        }
+    }
+    /// A 3-vector array.
+    pub fn vector(name: impl Into<String>) -> VtiArray {
+        VtiArray {
+            name: name.into(),
+            kind: VtiKind::Vector,
+        }
+    }
+    /// A 3×3 tensor array (row-major).
+    pub fn tensor(name: impl Into<String>) -> VtiArray {
+        VtiArray {
+            name: name.into(),
+            kind: VtiKind::Tensor,
+        }
+    }
+}
+
+#[derive(Debug)]
+struct Pending {
+    i0: usize,
+    planes: usize,
+    data: Vec<f64>,
+}
+
+#[derive(Debug)]
+struct ArrayState {
+    name: String,
+    comps: usize,
+    /// Absolute file offset of the first value (after the UInt64 size header).
+    data_offset: u64,
+    pending: Vec<Pending>,
+    written: Vec<(usize, usize)>,
+}
+
+#[derive(Debug)]
+struct State {
+    arrays: Vec<ArrayState>,
+    pending_bytes: usize,
+    budget: usize,
+}
+
+/// Streaming `.vti` writer; see the [module docs](self). Methods take `&self` (internally
+/// locked), so slabs may be handed in from several threads.
+#[derive(Debug)]
+pub struct VtiWriter {
+    file: Option<File>,
+    tmp_path: PathBuf,
+    final_path: PathBuf,
+    shape: [usize; 3],
+    state: Mutex<State>,
+}
+
+fn xml_escape(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '"' => o.push_str("&quot;"),
+            '\'' => o.push_str("&apos;"),
+            c => o.push(c),
+        }
+    }
+    o
+}
+
+fn io_err(op: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> VtkError {
+    let path = path.to_path_buf();
+    move |source| VtkError::Io { op, path, source }
+}
+
+/// Accumulates positioned writes, merging those that continue the previous one.
+struct Coalescer<'a> {
+    file: &'a File,
+    path: &'a Path,
+    buf: Vec<u8>,
+    start: u64,
+}
+
+impl<'a> Coalescer<'a> {
+    fn new(file: &'a File, path: &'a Path) -> Self {
+        Coalescer {
+            file,
+            path,
+            buf: Vec::with_capacity(MAX_WRITE),
+            start: 0,
+        }
+    }
+
+    fn push_f64s(
+        &mut self,
+        offset: u64,
+        vals: impl Iterator<Item = f64>,
+        n_bytes: usize,
+    ) -> Result<()> {
+        let contiguous = offset == self.start + self.buf.len() as u64;
+        if !contiguous || self.buf.len() + n_bytes > MAX_WRITE {
+            self.flush()?;
+            self.start = offset;
+        }
+        for v in vals {
+            self.buf.extend_from_slice(&v.to_le_bytes());
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        if !self.buf.is_empty() {
+            pwrite(self.file, &self.buf, self.start).map_err(io_err("write", self.path))?;
+            self.start += self.buf.len() as u64;
+            self.buf.clear();
+        }
+        Ok(())
+    }
+}
+
+impl VtiWriter {
+    /// Create the temporary file, write the XML header, the size headers and the closing
+    /// tags, and preallocate the data. Array names must be unique and non-empty.
+    pub fn create(
+        final_path: impl AsRef<Path>,
+        grid: &Grid3,
+        arrays: &[VtiArray],
+    ) -> Result<VtiWriter> {
+        let final_path = final_path.as_ref().to_path_buf();
+        if arrays.is_empty() {
+            return Err(VtkError::InvalidArray {
+                name: String::new(),
+                reason: "a .vti file needs at least one array",
+            });
+        }
+        for (n, a) in arrays.iter().enumerate() {
+            if a.name.is_empty() {
+                return Err(VtkError::InvalidArray {
+                    name: a.name.clone(),
+                    reason: "empty name",
+                });
+            }
+            if arrays[..n].iter().any(|b| b.name == a.name) {
+                return Err(VtkError::InvalidArray {
+                    name: a.name.clone(),
+                    reason: "duplicate name",
+                });
+            }
+        }
+        let tmp_path = temp_sibling(&final_path).map_err(|path| VtkError::NoFileName { path })?;
+        let [nx, ny, nz] = grid.shape();
+        let n = grid.len() as u64;
+        // XML header with offsets relative to the byte after '_'.
+        let mut rel = 0u64;
+        let mut rel_offsets = Vec::new();
+        for a in arrays {
+            rel_offsets.push(rel);
+            rel += 8 + n * a.kind.components() as u64 * 8;
+        }
+        let spacing = |h: f64| if h > 0.0 { h } else { 1.0 };
+        let first_of = |k: VtiKind| {
+            arrays
+                .iter()
+                .find(|a| a.kind == k)
+                .map(|a| format!(" {}=\"{}\"", kind_attr(k), xml_escape(&a.name)))
+                .unwrap_or_default()
+        };
+        fn kind_attr(k: VtiKind) -> &'static str {
+            match k {
+                VtiKind::Scalar => "Scalars",
+                VtiKind::Vector => "Vectors",
+                VtiKind::Tensor => "Tensors",
+            }
+        }
+        let extent = format!("0 {} 0 {} 0 {}", nx - 1, ny - 1, nz - 1);
+        let mut xml = String::new();
+        xml.push_str("<?xml version=\"1.0\"?>\n");
+        xml.push_str(
+            "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" \
+             header_type=\"UInt64\">\n",
+        );
+        xml.push_str(&format!(
+            "  <ImageData WholeExtent=\"{extent}\" Origin=\"{:?} {:?} {:?}\" Spacing=\"{:?} {:?} {:?}\">\n",
+            grid.x.start(),
+            grid.y.start(),
+            grid.z.start(),
+            spacing(grid.x.spacing()),
+            spacing(grid.y.spacing()),
+            spacing(grid.z.spacing()),
+        ));
+        xml.push_str(&format!("    <Piece Extent=\"{extent}\">\n"));
+        xml.push_str(&format!(
+            "      <PointData{}{}{}>\n",
+            first_of(VtiKind::Scalar),
+            first_of(VtiKind::Vector),
+            first_of(VtiKind::Tensor)
+        ));
+        for (a, off) in arrays.iter().zip(&rel_offsets) {
+            xml.push_str(&format!(
+                "        <DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\" \
+                 format=\"appended\" offset=\"{off}\"/>\n",
+                xml_escape(&a.name),
+                a.kind.components()
+            ));
+        }
+        xml.push_str("      </PointData>\n      <CellData>\n      </CellData>\n    </Piece>\n");
+        xml.push_str("  </ImageData>\n  <AppendedData encoding=\"raw\">\n   _");
+        let base = xml.len() as u64;
+        let footer = b"\n  </AppendedData>\n</VTKFile>\n";
+        let total = base + rel + footer.len() as u64;
+
+        let file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create_new(true)
+            .open(&tmp_path)
+            .map_err(io_err("create", &tmp_path))?;
+        let w = VtiWriter {
+            file: Some(file),
+            tmp_path,
+            final_path,
+            shape: grid.shape(),
+            state: Mutex::new(State {
+                arrays: arrays
+                    .iter()
+                    .zip(&rel_offsets)
+                    .map(|(a, &off)| ArrayState {
+                        name: a.name.clone(),
+                        comps: a.kind.components(),
+                        data_offset: base + off + 8,
+                        pending: Vec::new(),
+                        written: Vec::new(),
+                    })
+                    .collect(),
+                pending_bytes: 0,
+                budget: DEFAULT_BUFFER_BYTES,
+            }),
+        };
+        let f = w.file();
+        f.set_len(total)
+            .map_err(io_err("preallocate", &w.tmp_path))?;
+        pwrite(f, xml.as_bytes(), 0).map_err(io_err("write", &w.tmp_path))?;
+        for (a, &off) in arrays.iter().zip(&rel_offsets) {
+            let nbytes = n * a.kind.components() as u64 * 8;
+            pwrite(f, &nbytes.to_le_bytes(), base + off).map_err(io_err("write", &w.tmp_path))?;
+        }
+        pwrite(f, footer, base + rel).map_err(io_err("write", &w.tmp_path))?;
+        Ok(w)
+    }
+
+    /// Set the memory budget for buffered slabs (bytes; default [`DEFAULT_BUFFER_BYTES`]).
+    /// Larger budgets mean longer contiguous runs and fewer writes.
+    pub fn set_buffer_bytes(&self, bytes: usize) {
+        self.lock().budget = bytes;
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, State> {
+        self.state.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn file(&self) -> &File {
+        self.file.as_ref().expect("file open until finish or drop")
+    }
+
+    /// Path of the temporary file being written.
+    pub fn temp_path(&self) -> &Path {
+        &self.tmp_path
+    }
+
+    /// Hand in x-planes `i0..i0 + planes` of array `array` (index into the `arrays` given
+    /// to [`create`](Self::create)); `data` is in grid order (x slowest, z fastest), each
+    /// node's components consecutive. The data are copied (buffered) and written at the
+    /// latest by [`finish`](Self::finish).
+    pub fn write_slab(&self, array: usize, i0: usize, data: &[f64]) -> Result<()> {
+        let [nx, ny, nz] = self.shape;
+        let mut st = self.lock();
+        let count = st.arrays.len();
+        let a = st.arrays.get(array).ok_or(VtkError::UnknownArray {
+            index: array,
+            count,
+        })?;
+        let plane = ny * nz * a.comps;
+        if data.len() % plane != 0 {
+            return Err(VtkError::RaggedSlab {
+                name: a.name.clone(),
+                len: data.len(),
+                plane,
+            });
+        }
+        let planes = data.len() / plane;
+        if i0 + planes > nx {
+            return Err(VtkError::SlabOutOfRange {
+                name: a.name.clone(),
+                i0,
+                i1: i0 + planes,
+                nx,
+            });
+        }
+        if planes == 0 {
+            return Ok(());
+        }
+        let bytes = data.len() * 8;
+        if st.pending_bytes > 0 && st.pending_bytes + bytes > st.budget {
+            self.flush_locked(&mut st)?;
+        }
+        st.arrays[array].pending.push(Pending {
+            i0,
+            planes,
+            data: data.to_vec(),
+        });
+        st.arrays[array].written.push((i0, i0 + planes));
+        st.pending_bytes += bytes;
+        if st.pending_bytes >= st.budget {
+            self.flush_locked(&mut st)?;
+        }
+        Ok(())
+    }
+
+    fn flush_locked(&self, st: &mut State) -> Result<()> {
+        let [nx, ny, nz] = self.shape;
+        let mut out = Coalescer::new(self.file(), &self.tmp_path);
+        for a in &mut st.arrays {
+            let mut pending = std::mem::take(&mut a.pending);
+            pending.sort_by_key(|p| p.i0);
+            let c = a.comps;
+            // Groups of slabs that are adjacent in x.
+            let mut g0 = 0;
+            while g0 < pending.len() {
+                let mut g1 = g0 + 1;
+                while g1 < pending.len()
+                    && pending[g1].i0 == pending[g1 - 1].i0 + pending[g1 - 1].planes
+                {
+                    g1 += 1;
+                }
+                let group = &pending[g0..g1];
+                let ga = group[0].i0;
+                let run_vals: usize = group.iter().map(|p| p.planes).sum::<usize>() * c;
+                for k in 0..nz {
+                    for j in 0..ny {
+                        let off = a.data_offset + ((((k * ny + j) * nx + ga) * c) as u64) * 8;
+                        let vals = group.iter().flat_map(|p| {
+                            (0..p.planes).flat_map(move |di| {
+                                let base = ((di * ny + j) * nz + k) * c;
+                                p.data[base..base + c].iter().copied()
+                            })
+                        });
+                        out.push_f64s(off, vals, run_vals * 8)?;
+                    }
+                }
+                g0 = g1;
+            }
+        }
+        out.flush()?;
+        st.pending_bytes = 0;
+        Ok(())
+    }
+
+    /// Flush buffered slabs, check that every x-plane of every array was written, fsync
+    /// and rename the file into place. On error the temporary file is removed.
+    pub fn finish(mut self) -> Result<()> {
+        {
+            let mut st = self.lock();
+            self.flush_locked(&mut st)?;
+            let nx = self.shape[0];
+            for a in &mut st.arrays {
+                a.written.sort_unstable();
+                let mut covered = 0;
+                for &(s, e) in &a.written {
+                    if s > covered {
+                        break;
+                    }
+                    covered = covered.max(e);
+                }
+                if covered < nx {
+                    let next = a
+                        .written
+                        .iter()
+                        .map(|&(s, _)| s)
+                        .find(|&s| s > covered)
+                        .unwrap_or(nx);
+                    return Err(VtkError::Incomplete {
+                        name: a.name.clone(),
+                        i0: covered,
+                        i1: next,
+                    });
+                }
+            }
+        }
+        let file = self.file.take().expect("file open until finish");
+        file.sync_all().map_err(io_err("fsync", &self.tmp_path))?;
+        drop(file);
+        std::fs::rename(&self.tmp_path, &self.final_path)
+            .map_err(io_err("rename temporary file to", &self.final_path))?;
+        sync_parent_dir(&self.final_path);
+        self.tmp_path = PathBuf::new();
+        Ok(())
+    }
+}
+
+impl Drop for VtiWriter {
+    fn drop(&mut self) {
+        self.file.take();
+        if !self.tmp_path.as_os_str().is_empty() {
+            let _ = std::fs::remove_file(&self.tmp_path);
+        }
+    }
+}
