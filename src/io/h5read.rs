@@ -10,6 +10,7 @@
 
 use super::h5write::AttrValue;
 use crate::field::grid::{Axis, Grid3, GridError};
+use crate::field::interp::{FieldMap, FieldMapError};
 use crate::math::{Mat3, Vec3};
 use std::path::{Path, PathBuf};
 
@@ -173,6 +174,18 @@ pub struct FieldMapData {
     pub fluxmap_version: String,
     /// All root attributes (including the four above), sorted by name.
     pub attrs: Vec<(String, AttrValue)>,
+}
+
+impl FieldMapData {
+    /// Turn the map into an interpolating [`FieldMap`] (with the `/on_source` mask if the
+    /// file has one).
+    pub fn into_field_map(self) -> std::result::Result<FieldMap, FieldMapError> {
+        let map = FieldMap::new(self.grid, self.b, self.g)?;
+        match self.on_source {
+            Some(m) => map.with_on_source(m),
+            None => Ok(map),
+        }
+    }
 }
 
 fn open(path: &Path) -> Result<hdf5_pure::File> {
@@ -363,7 +376,8 @@ pub fn axis_from_coordinates(path: &Path, axis: &str, values: &[f64]) -> Result<
     let tol = SPACING_RTOL * h + 8.0 * f64::EPSILON * scale;
     for (i, &v) in values.iter().enumerate() {
         let expected = first + i as f64 * h;
-        if !((v - expected).abs() <= tol) {
+        let dev = (v - expected).abs();
+        if dev.is_nan() || dev > tol {
             return Err(H5ReadError::NonUniformAxis {
                 path: path.to_path_buf(),
                 axis: axis.to_string(),

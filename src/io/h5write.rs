@@ -901,7 +901,10 @@ fn global_heap(strings: &[&str]) -> Vec<u8> {
     b
 }
 
-fn plan_layout(plan: &H5Plan) -> Result<(Layout, Vec<Vec<u8>>, Option<Vec<u8>>)> {
+/// Layout, encoded object headers, and the global heap collection (if any).
+type Planned = (Layout, Vec<Vec<u8>>, Option<Vec<u8>>);
+
+fn plan_layout(plan: &H5Plan) -> Result<Planned> {
     let n = plan.objects.len();
     let mut lay = Layout {
         header_addr: vec![0; n],
@@ -935,9 +938,9 @@ fn plan_layout(plan: &H5Plan) -> Result<(Layout, Vec<Vec<u8>>, Option<Vec<u8>>)>
         .map(|i| encode_object(plan, i, &lay).len() as u64)
         .collect();
     let mut cursor = 48u64; // superblock v2 with 8-byte offsets
-    for i in 0..n {
-        lay.header_addr[i] = cursor;
-        cursor = pad8(cursor + sizes[i]);
+    for (addr, size) in lay.header_addr.iter_mut().zip(&sizes) {
+        *addr = cursor;
+        cursor = pad8(cursor + size);
     }
     let heap = if strings.is_empty() {
         None
@@ -1179,7 +1182,7 @@ impl H5Writer {
             });
         }
         let len = data.len() as u64;
-        if len % info.row_len != 0 {
+        if !len.is_multiple_of(info.row_len) {
             return Err(H5WriteError::RaggedRows {
                 dataset: info.path.clone(),
                 len: data.len(),
@@ -1441,7 +1444,7 @@ impl FieldMapWriter {
 
     fn planes(&self, i0: usize, len: usize, what: &str) -> Result<()> {
         let plane = self.grid.plane_len();
-        if len % plane != 0 {
+        if !len.is_multiple_of(plane) {
             return Err(H5WriteError::RaggedRows {
                 dataset: what.to_string(),
                 len,

@@ -420,7 +420,7 @@ impl VtiWriter {
             count,
         })?;
         let plane = ny * nz * a.comps;
-        if data.len() % plane != 0 {
+        if !data.len().is_multiple_of(plane) {
             return Err(VtkError::RaggedSlab {
                 name: a.name.clone(),
                 len: data.len(),
