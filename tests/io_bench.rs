@@ -117,6 +117,40 @@ fn write_vti(path: &std::path::Path, g: Grid3, slab: usize) {
     w.finish().unwrap();
 }
 
+/// Every attribute kind, UTF-8 names, > 8 attributes, nested groups, a u8 dataset.
+fn write_generic(path: &std::path::Path) {
+    use fluxmap::io::h5write::{H5Dtype, H5Plan, H5Writer};
+    let mut p = H5Plan::new();
+    p.add_group("/grüppe").unwrap();
+    p.add_group("/grüppe/inner").unwrap();
+    let d = p
+        .add_dataset("/grüppe/inner/mask", &[3, 4], H5Dtype::U8)
+        .unwrap();
+    let e = p.add_dataset("/x", &[2], H5Dtype::F64).unwrap();
+    let attrs = [
+        ("vlen_ascii", AttrValue::Str("FCC".into())),
+        ("vlen_utf8", AttrValue::Str("µ0 = 4π·10⁻⁷ H/m".into())),
+        ("vlen_big", AttrValue::Str("line\n".repeat(20_000))),
+        ("empty", AttrValue::Str(String::new())),
+        ("fixed_ascii", AttrValue::FixedStr("abc".into())),
+        ("fixed_utf8", AttrValue::FixedStr("Ωmega".into())),
+        ("f64", AttrValue::F64(-1.5e-300)),
+        ("f64_array", AttrValue::F64Array(vec![1.0, 2.0, 3.0])),
+        ("i64", AttrValue::I64(i64::MIN)),
+        ("u64", AttrValue::U64(u64::MAX)),
+        ("naïve_name", AttrValue::I64(7)),
+    ];
+    for (k, v) in attrs {
+        p.set_attr("/", k, v).unwrap();
+    }
+    p.set_attr("/grüppe/inner/mask", "units", AttrValue::Str("1".into()))
+        .unwrap();
+    let w = H5Writer::create(path, &p).unwrap();
+    w.write_all(d, &(0..12u8).collect::<Vec<_>>()).unwrap();
+    w.write_all(e, &[f64::INFINITY, f64::NAN]).unwrap();
+    w.finish().unwrap();
+}
+
 #[test]
 #[ignore]
 fn write_validation_files() {
@@ -124,7 +158,11 @@ fn write_validation_files() {
     write_map(&d.join("map.h5"), grid(9, 7, 11), 2, false);
     write_map(&d.join("disturbance.h5"), grid(6, 5, 4), 4, true);
     write_vti(&d.join("map.vti"), grid(9, 7, 11), 2);
-    println!("wrote {}/map.h5, disturbance.h5, map.vti", d.display());
+    write_generic(&d.join("generic.h5"));
+    println!(
+        "wrote {}/map.h5, disturbance.h5, map.vti, generic.h5",
+        d.display()
+    );
 }
 
 #[test]
@@ -195,4 +233,31 @@ fn rss_200x200x300() {
         );
         std::fs::remove_file(&vpath).unwrap();
     }
+}
+
+/// Read a map written by another tool: `FLUXMAP_IO_READ=map.h5 cargo test --release
+/// --test io_bench read_external_map -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn read_external_map() {
+    let Some(path) = std::env::var_os("FLUXMAP_IO_READ") else {
+        println!("FLUXMAP_IO_READ not set; nothing to do");
+        return;
+    };
+    let m = fluxmap::io::h5read::read_field_map(&path).unwrap();
+    let map = m.clone().into_field_map().unwrap();
+    let c = (map.grid().min_corner() + map.grid().max_corner()) / 2.0;
+    let s = map
+        .sample(c, fluxmap::field::interp::Method::Tricubic)
+        .unwrap();
+    println!(
+        "grid {:?}, frame {}, units {:?}, version {}, source_toml {} bytes, on_source {}; B(centre) = {:?}",
+        m.grid.shape(),
+        m.frame,
+        m.units,
+        m.fluxmap_version,
+        m.source_toml.len(),
+        m.on_source.is_some(),
+        s.b
+    );
 }

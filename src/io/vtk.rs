@@ -231,21 +231,15 @@ impl<'a> Coalescer<'a> {
         }
     }
 
-    fn push_f64s(
-        &mut self,
-        offset: u64,
-        vals: impl Iterator<Item = f64>,
-        n_bytes: usize,
-    ) -> Result<()> {
+    /// Buffer to append the `n_bytes` that go at `offset` to (merged with the previous
+    /// write when contiguous).
+    fn at(&mut self, offset: u64, n_bytes: usize) -> Result<&mut Vec<u8>> {
         let contiguous = offset == self.start + self.buf.len() as u64;
         if !contiguous || self.buf.len() + n_bytes > MAX_WRITE {
             self.flush()?;
             self.start = offset;
         }
-        for v in vals {
-            self.buf.extend_from_slice(&v.to_le_bytes());
-        }
-        Ok(())
+        Ok(&mut self.buf)
     }
 
     fn flush(&mut self) -> Result<()> {
@@ -410,7 +404,8 @@ impl VtiWriter {
     /// Hand in x-planes `i0..i0 + planes` of array `array` (index into the `arrays` given
     /// to [`create`](Self::create)); `data` is in grid order (x slowest, z fastest), each
     /// node's components consecutive. The data are copied (buffered) and written at the
-    /// latest by [`finish`](Self::finish).
+    /// latest by [`finish`](Self::finish). Writing a plane twice is allowed, but which
+    /// copy ends up in the file is unspecified.
     pub fn write_slab(&self, array: usize, i0: usize, data: &[f64]) -> Result<()> {
         let [nx, ny, nz] = self.shape;
         let mut st = self.lock();
@@ -478,13 +473,15 @@ impl VtiWriter {
                 for k in 0..nz {
                     for j in 0..ny {
                         let off = a.data_offset + ((((k * ny + j) * nx + ga) * c) as u64) * 8;
-                        let vals = group.iter().flat_map(|p| {
-                            (0..p.planes).flat_map(move |di| {
+                        let buf = out.at(off, run_vals * 8)?;
+                        for p in group {
+                            for di in 0..p.planes {
                                 let base = ((di * ny + j) * nz + k) * c;
-                                p.data[base..base + c].iter().copied()
-                            })
-                        });
-                        out.push_f64s(off, vals, run_vals * 8)?;
+                                for v in &p.data[base..base + c] {
+                                    buf.extend_from_slice(&v.to_le_bytes());
+                                }
+                            }
+                        }
                     }
                 }
                 g0 = g1;
