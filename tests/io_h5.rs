@@ -344,6 +344,17 @@ fn field_map_roundtrip() {
         h5read::read_attr(&path, "/gradB", "units").unwrap(),
         AttrValue::Str("T/m".into())
     );
+    // Bounded-memory access by x-slab.
+    let r = h5read::FieldMapReader::open(&path).unwrap();
+    assert_eq!(r.grid(), &grid);
+    assert!(r.has_on_source());
+    let s = r.read_slab(2..4).unwrap();
+    let range = grid.slab_range(2..4);
+    assert_eq!(s.i0, 2);
+    assert_eq!(s.b, m.b[range.clone()]);
+    assert_eq!(s.g, m.g[range.clone()]);
+    assert_eq!(s.on_source.unwrap(), m.on_source.as_ref().unwrap()[range]);
+    assert_eq!(r.read_slab(5..99).unwrap().b.len(), grid.plane_len());
 }
 
 /// Write a map-like file by hand so that reading it fails in a controlled way.

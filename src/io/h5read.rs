@@ -403,130 +403,230 @@ fn check_shape(path: &Path, name: &str, found: Vec<usize>, expected: Vec<usize>)
     Ok(())
 }
 
-/// Read an f64 dataset of shape `[nx, ...]` in x-slab windows, handing each window's
-/// values to `sink`.
-fn read_in_windows(
-    ds: &hdf5_pure::Dataset,
-    path: &Path,
-    name: &str,
-    nx: usize,
-    row_values: usize,
-    mut sink: impl FnMut(&[f64]),
-) -> Result<()> {
-    let rows_per = ((WINDOW_BYTES / (8 * row_values.max(1) as u64)).max(1)) as usize;
-    let mut start = 0;
-    while start < nx {
-        let count = rows_per.min(nx - start);
+/// Slab `i0..i1` of the map arrays, in grid order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapSlab {
+    /// First x-plane.
+    pub i0: usize,
+    /// B at the slab's nodes (T).
+    pub b: Vec<Vec3>,
+    /// G at the slab's nodes (T/m), `g[n][(i, j)] = ∂B_i/∂x_j`.
+    pub g: Vec<Mat3>,
+    /// On-source mask, if the file has `/on_source`.
+    pub on_source: Option<Vec<bool>>,
+}
+
+/// An opened and validated SPEC §6 field map whose arrays are read on demand, x-slab by
+/// x-slab, with memory bounded by the slab (for processing maps larger than memory, e.g.
+/// computing a disturbance map from a field map).
+#[derive(Debug)]
+pub struct FieldMapReader {
+    path: PathBuf,
+    file: hdf5_pure::File,
+    grid: Grid3,
+    attrs: Vec<(String, AttrValue)>,
+    frame: String,
+    units: String,
+    source_toml: String,
+    fluxmap_version: String,
+    has_on_source: bool,
+}
+
+impl FieldMapReader {
+    /// Open `path` and validate the layout: root attributes `frame` (must be `"FCC"`),
+    /// `units`, `source_toml`, `fluxmap_version` (strings); uniform `/grid/x|y|z`
+    /// (to [`SPACING_RTOL`]); `/B [nx,ny,nz,3]`, `/gradB [nx,ny,nz,3,3]` of `f64`; optional
+    /// `/on_source [nx,ny,nz]` of `u8`. `/Bmag` is not read (it is derived from `/B`).
+    pub fn open(path: impl AsRef<Path>) -> Result<FieldMapReader> {
+        let path = path.as_ref();
+        let file = open(path)?;
+        let attrs = attrs_of(&file, path, "/")?;
+        let frame = string_attr(&attrs, path, "frame")?;
+        if frame != "FCC" {
+            return Err(H5ReadError::WrongFrame {
+                path: path.to_path_buf(),
+                frame,
+            });
+        }
+        let units = string_attr(&attrs, path, "units")?;
+        let source_toml = string_attr(&attrs, path, "source_toml")?;
+        let fluxmap_version = string_attr(&attrs, path, "fluxmap_version")?;
+
+        let mut axes = Vec::with_capacity(3);
+        for name in ["/grid/x", "/grid/y", "/grid/z"] {
+            let ds = dataset(&file, path, name)?;
+            require_dtype(&ds, path, name, hdf5_pure::DType::F64, "f64")?;
+            let shape = shape_of(&ds, path, name)?;
+            if shape.len() != 1 {
+                return Err(H5ReadError::WrongShape {
+                    path: path.to_path_buf(),
+                    dataset: name.to_string(),
+                    expected: vec![shape.iter().product()],
+                    found: shape,
+                });
+            }
+            let v = ds.read_f64().map_err(read_err(path, name))?;
+            axes.push(axis_from_coordinates(path, name, &v)?);
+        }
+        let grid =
+            Grid3::new(axes[0], axes[1], axes[2]).map_err(|source| H5ReadError::BadAxis {
+                path: path.to_path_buf(),
+                axis: "/grid".into(),
+                source,
+            })?;
+        let [nx, ny, nz] = grid.shape();
+        for (name, shape) in [
+            ("/B", vec![nx, ny, nz, 3]),
+            ("/gradB", vec![nx, ny, nz, 3, 3]),
+        ] {
+            let ds = dataset(&file, path, name)?;
+            require_dtype(&ds, path, name, hdf5_pure::DType::F64, "f64")?;
+            check_shape(path, name, shape_of(&ds, path, name)?, shape)?;
+        }
+        let has_on_source = match file.dataset("/on_source") {
+            Err(_) => false,
+            Ok(ds) => {
+                require_dtype(&ds, path, "/on_source", hdf5_pure::DType::U8, "u8")?;
+                check_shape(
+                    path,
+                    "/on_source",
+                    shape_of(&ds, path, "/on_source")?,
+                    vec![nx, ny, nz],
+                )?;
+                true
+            }
+        };
+        Ok(FieldMapReader {
+            path: path.to_path_buf(),
+            file,
+            grid,
+            attrs,
+            frame,
+            units,
+            source_toml,
+            fluxmap_version,
+            has_on_source,
+        })
+    }
+
+    /// The map grid.
+    pub fn grid(&self) -> &Grid3 {
+        &self.grid
+    }
+
+    /// All root attributes, sorted by name.
+    pub fn attrs(&self) -> &[(String, AttrValue)] {
+        &self.attrs
+    }
+
+    /// Root attribute `source_toml`.
+    pub fn source_toml(&self) -> &str {
+        &self.source_toml
+    }
+
+    /// Root attribute `units`.
+    pub fn units(&self) -> &str {
+        &self.units
+    }
+
+    /// Root attribute `fluxmap_version`.
+    pub fn fluxmap_version(&self) -> &str {
+        &self.fluxmap_version
+    }
+
+    /// Whether the file has `/on_source`.
+    pub fn has_on_source(&self) -> bool {
+        self.has_on_source
+    }
+
+    fn read_rows(
+        &self,
+        name: &str,
+        i0: usize,
+        count: usize,
+        row_values: usize,
+    ) -> Result<Vec<f64>> {
+        let ds = dataset(&self.file, &self.path, name)?;
         let v = ds
-            .read_f64_rows(start as u64, count as u64)
-            .map_err(read_err(path, name))?;
+            .read_f64_rows(i0 as u64, count as u64)
+            .map_err(read_err(&self.path, name))?;
         if v.len() != count * row_values {
             return Err(H5ReadError::WrongShape {
-                path: path.to_path_buf(),
+                path: self.path.clone(),
                 dataset: name.to_string(),
                 expected: vec![count * row_values],
                 found: vec![v.len()],
             });
         }
-        sink(&v);
-        start += count;
+        Ok(v)
     }
-    Ok(())
+
+    /// Read x-planes `slab` (clamped to the grid; memory ~ 100 bytes per node of the slab).
+    pub fn read_slab(&self, slab: std::ops::Range<usize>) -> Result<MapSlab> {
+        let nx = self.grid.x.n();
+        let i1 = slab.end.min(nx);
+        let i0 = slab.start.min(i1);
+        let count = i1 - i0;
+        let plane = self.grid.plane_len();
+        let vb = self.read_rows("/B", i0, count, plane * 3)?;
+        let b = vb.chunks_exact(3).map(Vec3::from_column_slice).collect();
+        drop(vb);
+        let vg = self.read_rows("/gradB", i0, count, plane * 9)?;
+        let g = vg.chunks_exact(9).map(Mat3::from_row_slice).collect();
+        drop(vg);
+        let on_source = if self.has_on_source {
+            let ds = dataset(&self.file, &self.path, "/on_source")?;
+            let v = ds
+                .read_u8_rows(i0 as u64, count as u64)
+                .map_err(read_err(&self.path, "/on_source"))?;
+            Some(v.into_iter().map(|x| x != 0).collect())
+        } else {
+            None
+        };
+        Ok(MapSlab {
+            i0,
+            b,
+            g,
+            on_source,
+        })
+    }
+
+    /// Read the whole map into memory (≈ 97 bytes per node: a 300×300×400 map needs
+    /// 3.5 GB), decoding in windows of at most 64 MiB.
+    pub fn read_all(self) -> Result<FieldMapData> {
+        let n = self.grid.len();
+        let mut b = Vec::with_capacity(n);
+        let mut g = Vec::with_capacity(n);
+        let mut on: Option<Vec<bool>> = self.has_on_source.then(|| Vec::with_capacity(n));
+        let nx = self.grid.x.n();
+        let per_plane = (self.grid.plane_len() * 9 * 8) as u64;
+        let step = (WINDOW_BYTES / per_plane.max(1)).max(1) as usize;
+        let mut i0 = 0;
+        while i0 < nx {
+            let s = self.read_slab(i0..i0 + step)?;
+            b.extend_from_slice(&s.b);
+            g.extend_from_slice(&s.g);
+            if let (Some(o), Some(m)) = (on.as_mut(), s.on_source) {
+                o.extend_from_slice(&m);
+            }
+            i0 += step;
+        }
+        Ok(FieldMapData {
+            grid: self.grid,
+            b,
+            g,
+            on_source: on,
+            frame: self.frame,
+            units: self.units,
+            source_toml: self.source_toml,
+            fluxmap_version: self.fluxmap_version,
+            attrs: self.attrs,
+        })
+    }
 }
 
-/// Read a SPEC §6 field map: grid, `/B`, `/gradB`, optional `/on_source`, and the root
-/// attributes `frame` (must be `"FCC"`), `units`, `source_toml`, `fluxmap_version`.
-/// Axes must be uniformly spaced to [`SPACING_RTOL`] of the spacing.
-/// `/Bmag` is not read (it is derived from `/B`).
+/// Read a whole SPEC §6 field map into memory; see [`FieldMapReader::open`] for the
+/// checks and [`FieldMapReader::read_slab`] for bounded-memory access.
 pub fn read_field_map(path: impl AsRef<Path>) -> Result<FieldMapData> {
-    let path = path.as_ref();
-    let file = open(path)?;
-    let attrs = attrs_of(&file, path, "/")?;
-    let frame = string_attr(&attrs, path, "frame")?;
-    if frame != "FCC" {
-        return Err(H5ReadError::WrongFrame {
-            path: path.to_path_buf(),
-            frame,
-        });
-    }
-    let units = string_attr(&attrs, path, "units")?;
-    let source_toml = string_attr(&attrs, path, "source_toml")?;
-    let fluxmap_version = string_attr(&attrs, path, "fluxmap_version")?;
-
-    let mut axes = Vec::with_capacity(3);
-    for name in ["/grid/x", "/grid/y", "/grid/z"] {
-        let ds = dataset(&file, path, name)?;
-        require_dtype(&ds, path, name, hdf5_pure::DType::F64, "f64")?;
-        let shape = shape_of(&ds, path, name)?;
-        if shape.len() != 1 {
-            return Err(H5ReadError::WrongShape {
-                path: path.to_path_buf(),
-                dataset: name.to_string(),
-                expected: vec![shape.iter().product()],
-                found: shape,
-            });
-        }
-        let v = ds.read_f64().map_err(read_err(path, name))?;
-        axes.push(axis_from_coordinates(path, name, &v)?);
-    }
-    let grid = Grid3::new(axes[0], axes[1], axes[2]).map_err(|source| H5ReadError::BadAxis {
-        path: path.to_path_buf(),
-        axis: "/grid".into(),
-        source,
-    })?;
-    let [nx, ny, nz] = grid.shape();
-    let plane = ny * nz;
-
-    let ds_b = dataset(&file, path, "/B")?;
-    require_dtype(&ds_b, path, "/B", hdf5_pure::DType::F64, "f64")?;
-    check_shape(
-        path,
-        "/B",
-        shape_of(&ds_b, path, "/B")?,
-        vec![nx, ny, nz, 3],
-    )?;
-    let ds_g = dataset(&file, path, "/gradB")?;
-    require_dtype(&ds_g, path, "/gradB", hdf5_pure::DType::F64, "f64")?;
-    check_shape(
-        path,
-        "/gradB",
-        shape_of(&ds_g, path, "/gradB")?,
-        vec![nx, ny, nz, 3, 3],
-    )?;
-
-    let mut b = Vec::with_capacity(grid.len());
-    read_in_windows(&ds_b, path, "/B", nx, plane * 3, |v| {
-        b.extend(v.chunks_exact(3).map(Vec3::from_column_slice));
-    })?;
-    let mut g = Vec::with_capacity(grid.len());
-    read_in_windows(&ds_g, path, "/gradB", nx, plane * 9, |v| {
-        g.extend(v.chunks_exact(9).map(Mat3::from_row_slice));
-    })?;
-
-    let on_source = match file.dataset("/on_source") {
-        Err(_) => None,
-        Ok(ds) => {
-            require_dtype(&ds, path, "/on_source", hdf5_pure::DType::U8, "u8")?;
-            check_shape(
-                path,
-                "/on_source",
-                shape_of(&ds, path, "/on_source")?,
-                vec![nx, ny, nz],
-            )?;
-            let v = ds.read_u8().map_err(read_err(path, "/on_source"))?;
-            Some(v.into_iter().map(|x| x != 0).collect())
-        }
-    };
-
-    Ok(FieldMapData {
-        grid,
-        b,
-        g,
-        on_source,
-        frame,
-        units,
-        source_toml,
-        fluxmap_version,
-        attrs,
-    })
+    FieldMapReader::open(path)?.read_all()
 }

@@ -27,8 +27,9 @@
 //! [`H5Writer::finish`] checks that every row of every dataset was written, fsyncs and
 //! renames it to the requested name. A writer dropped without `finish` (error, panic,
 //! interruption unwinding) deletes the temporary file, so a failed run never leaves a
-//! half-written file under the requested name (a `SIGKILL` can leave the hidden temporary
-//! file behind, never a truncated final file).
+//! half-written file under the requested name. A signal that ends the process without
+//! unwinding (`SIGKILL`, or `SIGINT` when the program installs no handler) can leave the
+//! hidden temporary file behind, but never a truncated file under the final name.
 //!
 //! # Example
 //!
@@ -491,6 +492,9 @@ impl H5Plan {
             }
             AttrValue::Str(s) | AttrValue::FixedStr(s) if s.contains('\0') => {
                 return Err(invalid("strings cannot contain NUL".into()));
+            }
+            AttrValue::Str(s) if s.len() > u32::MAX as usize => {
+                return Err(invalid("strings are limited to 4 GiB".into()));
             }
             _ => {}
         }
