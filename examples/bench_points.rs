@@ -22,8 +22,14 @@ fn main() {
         std::process::exit(1)
     });
     let raw = std::fs::read(&args[2]).expect("read points file");
-    let v: Vec<f64> = raw.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
-    let points: Vec<Vec3> = v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+    let v: Vec<f64> = raw
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    let points: Vec<Vec3> = v
+        .chunks_exact(3)
+        .map(|c| Vec3::new(c[0], c[1], c[2]))
+        .collect();
     let repeats: usize = args.get(3).map_or(3, |s| s.parse().expect("REPEATS"));
     let mut out = vec![FieldSample::ZERO; points.len()];
     let mut best = f64::INFINITY;

@@ -12,7 +12,10 @@ fn fluxmap(args: &[&str], dir: &Path) -> Output {
 }
 
 fn repo(p: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p).display().to_string()
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join(p)
+        .display()
+        .to_string()
 }
 
 fn stderr(o: &Output) -> String {
@@ -45,7 +48,20 @@ fn probe_rows(csv: &str) -> Vec<Vec<f64>> {
 fn fieldmap_matches_probe_and_has_spec_layout() {
     let dir = tempfile::tempdir().unwrap();
     let o = fluxmap(
-        &["fieldmap", &repo("fields/fcc-hh.toml"), "--x", "-12:12:5", "--y=-8:8:3", "--z", "-20:20:6", "--out", "m.h5", "--vtk", "m.vti", "--json"],
+        &[
+            "fieldmap",
+            &repo("fields/fcc-hh.toml"),
+            "--x",
+            "-12:12:5",
+            "--y=-8:8:3",
+            "--z",
+            "-20:20:6",
+            "--out",
+            "m.h5",
+            "--vtk",
+            "m.vti",
+            "--json",
+        ],
         dir.path(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -61,14 +77,29 @@ fn fieldmap_matches_probe_and_has_spec_layout() {
     let f = hdf5_pure::File::open(&m).unwrap();
     let attrs = f.root().attrs().unwrap();
     let text = |k: &str| match attrs.get(k) {
-        Some(hdf5_pure::AttrValue::String(s)) | Some(hdf5_pure::AttrValue::AsciiString(s)) => s.clone(),
+        Some(hdf5_pure::AttrValue::String(s)) | Some(hdf5_pure::AttrValue::AsciiString(s)) => {
+            s.clone()
+        }
         other => panic!("attribute {k}: {other:?}"),
     };
     assert_eq!(text("frame"), "FCC");
-    assert_eq!(text("source_toml"), std::fs::read_to_string(repo("fields/fcc-hh.toml")).unwrap());
+    assert_eq!(
+        text("source_toml"),
+        std::fs::read_to_string(repo("fields/fcc-hh.toml")).unwrap()
+    );
 
     // The same points through `probe` give the same numbers (index (i, j, k) = (4, 0, 1)).
-    let o = fluxmap(&["probe", &repo("fields/fcc-hh.toml"), "--line", "12,-8,-12:12,-8,-4:2", "--out", "p.csv"], dir.path());
+    let o = fluxmap(
+        &[
+            "probe",
+            &repo("fields/fcc-hh.toml"),
+            "--line",
+            "12,-8,-12:12,-8,-4:2",
+            "--out",
+            "p.csv",
+        ],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let rows = probe_rows(&std::fs::read_to_string(dir.path().join("p.csv")).unwrap());
     let idx = (4 * 3) * 6 + 1;
@@ -86,7 +117,10 @@ fn default_fieldmap_command_is_the_main_job() {
     // `fieldmap` with no arguments must parse the built-in model and choose the default
     // grid; run it with a small explicit grid to keep the test quick, and check --help.
     let dir = tempfile::tempdir().unwrap();
-    let o = fluxmap(&["fieldmap", "--x", "0:0:1", "--y", "0:0:1", "--z=-1:1:3"], dir.path());
+    let o = fluxmap(
+        &["fieldmap", "--x", "0:0:1", "--y", "0:0:1", "--z=-1:1:3"],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let (_, b) = read(&dir.path().join("cavern-field.h5"), "B");
     // Centre of the baseline magnet: main coil alone gives 4 T, the forward coils add.
@@ -104,22 +138,43 @@ fn bad_inputs_fail_cleanly_without_output() {
         "[[solenoid]]\ncenter=[0.0,0.0,0.0]\naxis=[0.0,0.0,1.0]\ninner_radius=2.0\nouter_radius=1.0\nlength=1.0\ncurrent_density=1.0\n",
     )
     .unwrap();
-    let o = fluxmap(&["fieldmap", "bad.toml", "--x", "0:1:2", "--y", "0:1:2", "--z", "0:1:2", "--out", "o.h5"], dir.path());
+    let o = fluxmap(
+        &[
+            "fieldmap", "bad.toml", "--x", "0:1:2", "--y", "0:1:2", "--z", "0:1:2", "--out", "o.h5",
+        ],
+        dir.path(),
+    );
     assert!(!o.status.success());
     let e = stderr(&o);
-    assert!(e.contains("bad.toml:4") && e.contains("inner_radius"), "{e}");
+    assert!(
+        e.contains("bad.toml:4") && e.contains("inner_radius"),
+        "{e}"
+    );
     assert_eq!(only_files(dir.path()), vec!["bad.toml"]);
 
     let o = fluxmap(&["fieldmap", "--x", "1:0:3", "--out", "o.h5"], dir.path());
     assert!(!o.status.success());
     assert!(stderr(&o).contains("less than"), "{}", stderr(&o));
 
-    let o = fluxmap(&["probe", "nonexistent.toml", "--line", "0,0,0:1,1,1:3"], dir.path());
+    let o = fluxmap(
+        &["probe", "nonexistent.toml", "--line", "0,0,0:1,1,1:3"],
+        dir.path(),
+    );
     assert!(!o.status.success());
     assert!(stderr(&o).contains("nonexistent.toml"), "{}", stderr(&o));
 
     std::fs::write(dir.path().join("pts.csv"), "x_m,y_m\n1,2\n").unwrap();
-    let o = fluxmap(&["probe", &repo("fields/fcc-hh.toml"), "--points", "pts.csv", "--out", "o.csv"], dir.path());
+    let o = fluxmap(
+        &[
+            "probe",
+            &repo("fields/fcc-hh.toml"),
+            "--points",
+            "pts.csv",
+            "--out",
+            "o.csv",
+        ],
+        dir.path(),
+    );
     assert!(!o.status.success());
     assert!(stderr(&o).contains("z_m"), "{}", stderr(&o));
 
@@ -129,10 +184,24 @@ fn bad_inputs_fail_cleanly_without_output() {
     assert!(stderr(&o).contains("t.txt:2"), "{}", stderr(&o));
 
     std::fs::write(dir.path().join("notamap.h5"), "garbage").unwrap();
-    let o = fluxmap(&["disturbance", "--map", "notamap.h5", "--moment", "1,0,1", "--out", "o.h5"], dir.path());
+    let o = fluxmap(
+        &[
+            "disturbance",
+            "--map",
+            "notamap.h5",
+            "--moment",
+            "1,0,1",
+            "--out",
+            "o.h5",
+        ],
+        dir.path(),
+    );
     assert!(!o.status.success());
     assert!(stderr(&o).contains("notamap.h5"), "{}", stderr(&o));
-    assert_eq!(only_files(dir.path()), vec!["bad.toml", "notamap.h5", "pts.csv", "t.txt"]);
+    assert_eq!(
+        only_files(dir.path()),
+        vec!["bad.toml", "notamap.h5", "pts.csv", "t.txt"]
+    );
 }
 
 #[test]
@@ -147,13 +216,18 @@ fn import_round_trips_a_table_and_disturbance_follows_spec() {
         for j in 0..3 {
             for i in 0..2 {
                 let p = [i as f64 * 500.0, j as f64 * 250.0 - 250.0, k as f64 * 100.0];
-                let bx: Vec<f64> = (0..3).map(|r| b0[r] + (0..3).map(|c| a[r][c] * p[c] * 1e-3).sum::<f64>()).collect();
+                let bx: Vec<f64> = (0..3)
+                    .map(|r| b0[r] + (0..3).map(|c| a[r][c] * p[c] * 1e-3).sum::<f64>())
+                    .collect();
                 text += &format!("{} {} {} {} {} {}\n", p[0], p[1], p[2], bx[0], bx[1], bx[2]);
             }
         }
     }
     std::fs::write(dir.path().join("t.txt"), text).unwrap();
-    let o = fluxmap(&["import", "t.txt", "--units", "mm", "--out", "imp.h5"], dir.path());
+    let o = fluxmap(
+        &["import", "t.txt", "--units", "mm", "--out", "imp.h5"],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let (shape, g) = read(&dir.path().join("imp.h5"), "gradB");
     assert_eq!(shape, vec![2, 3, 4, 3, 3]);
@@ -164,7 +238,19 @@ fn import_round_trips_a_table_and_disturbance_follows_spec() {
             }
         }
     }
-    let o = fluxmap(&["disturbance", "--map", "imp.h5", "--moment", "1,0,2", "--out", "d.h5", "--json"], dir.path());
+    let o = fluxmap(
+        &[
+            "disturbance",
+            "--map",
+            "imp.h5",
+            "--moment",
+            "1,0,2",
+            "--out",
+            "d.h5",
+            "--json",
+        ],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let (_, f) = read(&dir.path().join("d.h5"), "force");
     let (_, t) = read(&dir.path().join("d.h5"), "torque");
@@ -176,7 +262,11 @@ fn import_round_trips_a_table_and_disturbance_follows_spec() {
             assert!((f[3 * n + i] - fi).abs() < 1e-12);
         }
         let bb = &b[3 * n..3 * n + 3];
-        let tau = [m[1] * bb[2] - m[2] * bb[1], m[2] * bb[0] - m[0] * bb[2], m[0] * bb[1] - m[1] * bb[0]];
+        let tau = [
+            m[1] * bb[2] - m[2] * bb[1],
+            m[2] * bb[0] - m[0] * bb[2],
+            m[0] * bb[1] - m[1] * bb[0],
+        ];
         for i in 0..3 {
             assert!((t[3 * n + i] - tau[i]).abs() < 1e-15);
         }

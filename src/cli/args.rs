@@ -6,7 +6,9 @@ use crate::math::Vec3;
 pub fn parse_range(s: &str) -> Result<(f64, f64, usize), String> {
     let parts: Vec<&str> = s.split(':').collect();
     if parts.len() != 3 {
-        return Err(format!("`{s}` is not a range START:STOP:N (e.g. -30:30:121)"));
+        return Err(format!(
+            "`{s}` is not a range START:STOP:N (e.g. -30:30:121)"
+        ));
     }
     let num = |t: &str| {
         t.trim()
@@ -40,13 +42,20 @@ pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
         .collect::<Option<Vec<f64>>>()
         .ok_or_else(|| format!("`{s}` is not three finite numbers x,y,z"))?;
     if v.len() != 3 {
-        return Err(format!("`{s}` has {} components, expected 3 (x,y,z)", v.len()));
+        return Err(format!(
+            "`{s}` has {} components, expected 3 (x,y,z)",
+            v.len()
+        ));
     }
     Ok(Vec3::new(v[0], v[1], v[2]))
 }
 
+/// The points of a `--line` argument (a newtype so clap takes it as one value).
+#[derive(Clone, Debug)]
+pub struct PointLine(pub Vec<Vec3>);
+
 /// A straight line of `n` equally spaced points, `x0,y0,z0:x1,y1,z1:N`.
-pub fn parse_line(s: &str) -> Result<Vec<Vec3>, String> {
+pub fn parse_line(s: &str) -> Result<PointLine, String> {
     let parts: Vec<&str> = s.split(':').collect();
     if parts.len() != 3 {
         return Err(format!("`{s}` is not a line x0,y0,z0:x1,y1,z1:N"));
@@ -58,7 +67,11 @@ pub fn parse_line(s: &str) -> Result<Vec<Vec3>, String> {
         .ok()
         .filter(|&n| n >= 2)
         .ok_or_else(|| format!("`{}` in `{s}`: need a whole number of points ≥ 2", parts[2]))?;
-    Ok((0..n).map(|i| a + (b - a) * (i as f64 / (n - 1) as f64)).collect())
+    Ok(PointLine(
+        (0..n)
+            .map(|i| a + (b - a) * (i as f64 / (n - 1) as f64))
+            .collect(),
+    ))
 }
 
 #[cfg(test)]
@@ -80,7 +93,7 @@ mod tests {
     fn vectors_and_lines() {
         assert_eq!(parse_vec3("1,-2,3e-1"), Ok(Vec3::new(1.0, -2.0, 0.3)));
         assert!(parse_vec3("1,2").is_err());
-        let l = parse_line("0,0,-1:0,0,1:5").unwrap();
+        let l = parse_line("0,0,-1:0,0,1:5").unwrap().0;
         assert_eq!(l.len(), 5);
         assert_eq!(l[2], Vec3::zeros());
         assert!(parse_line("0,0,0:1,1,1:1").is_err());

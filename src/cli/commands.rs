@@ -47,7 +47,10 @@ pub(super) fn fieldmap(a: FieldmapArgs) -> Result<()> {
             (m, t, p.display().to_string())
         }
         None => (
-            source_toml::parse_source_model(source_toml::FCC_HH_TOML, "<built-in fields/fcc-hh.toml>")?,
+            source_toml::parse_source_model(
+                source_toml::FCC_HH_TOML,
+                "<built-in fields/fcc-hh.toml>",
+            )?,
             source_toml::FCC_HH_TOML.to_string(),
             "built-in FCC-hh baseline".to_string(),
         ),
@@ -61,8 +64,10 @@ pub(super) fn fieldmap(a: FieldmapArgs) -> Result<()> {
         distinct(&a.out, &[src])?;
     }
     let bar = points_bar(grid.len() as u64, "fieldmap");
-    let summary = fieldmap::write_field_map(&model, &grid, &text, &a.out, a.vtk.as_deref(), &|d| bar.set_position(d))
-        .with_context(|| format!("writing {}", a.out.display()))?;
+    let summary = fieldmap::write_field_map(&model, &grid, &text, &a.out, a.vtk.as_deref(), &|d| {
+        bar.set_position(d)
+    })
+    .with_context(|| format!("writing {}", a.out.display()))?;
     bar.finish_and_clear();
     if summary.on_source_points > 0 {
         eprintln!(
@@ -94,10 +99,11 @@ pub(super) fn probe(a: ProbeArgs) -> Result<()> {
     let (model, _) = source_toml::load_source_model(&a.source)?;
     let points = match (&a.points, &a.line) {
         (Some(p), None) => {
-            let text = std::fs::read_to_string(p).with_context(|| format!("cannot read points file {}", p.display()))?;
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read points file {}", p.display()))?;
             csv::parse_points_csv(&text, &p.display().to_string())?
         }
-        (None, Some(l)) => l.clone(),
+        (None, Some(l)) => l.0.clone(),
         _ => unreachable!("clap enforces exactly one of --points/--line"),
     };
     let mut samples = vec![FieldSample::ZERO; points.len()];
@@ -110,9 +116,11 @@ pub(super) fn probe(a: ProbeArgs) -> Result<()> {
                 inputs.push(p);
             }
             distinct(out, &inputs)?;
-            let mut f = AtomicFile::create(out).with_context(|| format!("cannot create {}", out.display()))?;
+            let mut f = AtomicFile::create(out)
+                .with_context(|| format!("cannot create {}", out.display()))?;
             csv::write_probe_csv(&mut f, &points, &samples)?;
-            f.commit().with_context(|| format!("writing {}", out.display()))?;
+            f.commit()
+                .with_context(|| format!("writing {}", out.display()))?;
         }
         None => {
             let stdout = std::io::stdout();
@@ -140,10 +148,19 @@ pub(super) fn import(a: ImportArgs) -> Result<()> {
         Units::M => 1.0,
     };
     distinct(&a.out, &[&a.table])?;
-    let text = std::fs::read_to_string(&a.table).with_context(|| format!("cannot read table {}", a.table.display()))?;
-    let summary = import_map::import_table(&text, &a.table.display().to_string(), scale, &a.out, a.vtk.as_deref())?;
+    let text = std::fs::read_to_string(&a.table)
+        .with_context(|| format!("cannot read table {}", a.table.display()))?;
+    let summary = import_map::import_table(
+        &text,
+        &a.table.display().to_string(),
+        scale,
+        &a.out,
+        a.vtk.as_deref(),
+    )?;
     if a.json {
-        print_json(json!({ "command": "import", "table": a.table, "out": a.out, "summary": summary }))?;
+        print_json(
+            json!({ "command": "import", "table": a.table, "out": a.out, "summary": summary }),
+        )?;
     } else {
         eprintln!(
             "wrote {} ({}×{}×{} grid from {})",
@@ -161,14 +178,23 @@ pub(super) fn disturbance(a: DisturbanceArgs) -> Result<()> {
     distinct(&a.out, &[&a.map])?;
     let attitude_rad = a.attitude.map(|v| v.map(f64::to_radians));
     let bar = points_bar(0, "disturbance");
-    let summary = disturbance_map::write_disturbance_map(&a.map, a.moment, attitude_rad, &a.out, a.vtk.as_deref(), &|done, total| {
-        bar.set_length(total);
-        bar.set_position(done)
-    })
+    let summary = disturbance_map::write_disturbance_map(
+        &a.map,
+        a.moment,
+        attitude_rad,
+        &a.out,
+        a.vtk.as_deref(),
+        &|done, total| {
+            bar.set_length(total);
+            bar.set_position(done)
+        },
+    )
     .with_context(|| format!("disturbance map from {}", a.map.display()))?;
     bar.finish_and_clear();
     if a.json {
-        print_json(json!({ "command": "disturbance", "map": a.map, "out": a.out, "summary": summary }))?;
+        print_json(
+            json!({ "command": "disturbance", "map": a.map, "out": a.out, "summary": summary }),
+        )?;
     } else {
         eprintln!(
             "wrote {} (max |F| = {:.4e} N, max |τ| = {:.4e} N·m for this moment; worst case over orientation {:.4e} N, {:.4e} N·m)",

@@ -91,7 +91,7 @@ struct ProbeArgs {
     points: Option<PathBuf>,
     /// A line of points x0,y0,z0:x1,y1,z1:N (m).
     #[arg(long, allow_hyphen_values = true, value_parser = args::parse_line)]
-    line: Option<Vec<crate::math::Vec3>>,
+    line: Option<args::PointLine>,
     /// Output CSV (default: standard output).
     #[arg(long)]
     out: Option<PathBuf>,

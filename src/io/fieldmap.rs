@@ -1,10 +1,11 @@
 //! Gridded field maps (SPEC §6): evaluate a [`FieldSource`] on a regular grid and stream
 //! the result to HDF5 (and optionally VTK) in bounded memory.
 //!
-//! The grid is walked in C order (x slowest) in chunks of at most [`CHUNK_POINTS`] points;
-//! each chunk is evaluated in parallel and written at its offset in preallocated
-//! contiguous datasets, so peak memory is a few chunk buffers whatever the grid size.
-//! Both files are written under temporary names and renamed only when complete.
+//! The grid is walked in slabs of whole x-planes holding about [`CHUNK_POINTS`] points;
+//! each slab is evaluated in parallel and written at its offset in preallocated
+//! contiguous datasets, so peak memory is a few slab buffers whatever the number of
+//! planes (one plane of `ny·nz` points is the unit, ≈ 250 B per point). Both files are
+//! written under temporary names and renamed only when complete.
 
 use std::path::Path;
 use std::time::Instant;
@@ -12,11 +13,11 @@ use std::time::Instant;
 use crate::field::FieldSource;
 use crate::field::batch::evaluate_parallel;
 use crate::field::grid::Grid3;
-use crate::io::h5write::{H5Error, H5Plan, H5Writer};
-use crate::io::vtk::{VtkError, VtkWriter};
+use crate::io::h5write::{FieldMapSpec, FieldMapWriter, H5WriteError};
+use crate::io::vtk::{VtiArray, VtiWriter, VtkError};
 use crate::math::{FieldSample, Vec3};
 
-/// Points evaluated and written per chunk (≈ 14 MB of samples).
+/// Target number of points per slab (≈ 13 MB of samples).
 pub const CHUNK_POINTS: usize = 1 << 17;
 
 /// A failure while producing a map; no output file is left behind.
@@ -24,7 +25,7 @@ pub const CHUNK_POINTS: usize = 1 << 17;
 pub enum MapError {
     /// HDF5 output failed.
     #[error(transparent)]
-    H5(#[from] H5Error),
+    H5(#[from] H5WriteError),
     /// VTK output failed.
     #[error(transparent)]
     Vtk(#[from] VtkError),
@@ -43,65 +44,44 @@ pub struct MapSummary {
     pub max_bmag_t: f64,
     /// Where the largest |B| is (m).
     pub max_bmag_at_m: [f64; 3],
-    /// Largest |∇·B| = |trace G| relative to ‖G‖ over the grid (a consistency check:
-    /// ≈ 1e-12 for exact sources outside windings; inside a winding G is not symmetric but
-    /// is still traceless).
+    /// Largest |∇·B| = |trace G| relative to ‖G‖ over the grid, a consistency check of the
+    /// Jacobians (round-off level for exact sources).
     pub max_rel_divergence: f64,
     /// Wall time (s).
     pub seconds: f64,
-    /// Evaluated points per second.
+    /// Evaluated and written points per second.
     pub points_per_second: f64,
 }
 
-/// Root attributes of a map besides the grid: `frame`, `units`, `source_toml`,
-/// `fluxmap_version`, plus any extras (e.g. import provenance).
-pub fn standard_attributes(source_toml: &str) -> Vec<(String, String)> {
-    vec![
-        ("frame".into(), "FCC".into()),
-        (
-            "units".into(),
-            "grid: m; B, Bmag: T; gradB: T/m, gradB[..., i, j] = dB_i/dx_j".into(),
-        ),
-        ("source_toml".into(), source_toml.into()),
-        ("fluxmap_version".into(), env!("CARGO_PKG_VERSION").into()),
+/// x-planes per slab for `grid`: about [`CHUNK_POINTS`] points, at least one plane.
+pub fn planes_per_slab(grid: &Grid3) -> usize {
+    (CHUNK_POINTS / grid.plane_len().max(1)).max(1)
+}
+
+/// The VTK arrays of a field map, in the order [`write_vti_field_slab`] fills them.
+pub fn field_vti_arrays() -> [VtiArray; 3] {
+    [
+        VtiArray::vector("B"),
+        VtiArray::scalar("Bmag"),
+        VtiArray::tensor("gradB"),
     ]
 }
 
-/// The HDF5 layout of a field map on `grid`: `/grid/{x,y,z}`, `/B`, `/gradB`, `/Bmag`,
-/// `/on_source`, with the given root attributes.
-pub fn field_map_plan(grid: &Grid3, attributes: &[(String, String)]) -> H5Plan {
-    let [nx, ny, nz] = grid.shape().map(|n| n as u64);
-    let mut plan = H5Plan::new();
-    plan.add_group("grid");
-    plan.add_dataset_f64("grid/x", &[nx]);
-    plan.add_dataset_f64("grid/y", &[ny]);
-    plan.add_dataset_f64("grid/z", &[nz]);
-    plan.add_dataset_f64("B", &[nx, ny, nz, 3]);
-    plan.add_dataset_f64("gradB", &[nx, ny, nz, 3, 3]);
-    plan.add_dataset_f64("Bmag", &[nx, ny, nz]);
-    plan.add_dataset_u8("on_source", &[nx, ny, nz]);
-    for (k, v) in attributes {
-        plan.set_root_attr_str(k, v);
-    }
-    plan
-}
-
-/// Write `/grid/{x,y,z}` of `grid`.
-pub fn write_grid_axes(w: &mut H5Writer, grid: &Grid3) -> Result<(), H5Error> {
-    w.write_f64("grid/x", 0, &grid.x.coordinates())?;
-    w.write_f64("grid/y", 0, &grid.y.coordinates())?;
-    w.write_f64("grid/z", 0, &grid.z.coordinates())?;
-    Ok(())
-}
-
-/// Points of the flat C-order index range `range` of `grid`.
-pub fn grid_points(grid: &Grid3, range: std::ops::Range<usize>) -> Vec<Vec3> {
-    range
-        .map(|idx| {
-            let (i, j, k) = grid.unravel(idx);
-            grid.point(i, j, k)
-        })
-        .collect()
+/// Write B, |B| and the row-major Jacobian of the slab starting at x-plane `i0`.
+pub fn write_vti_field_slab(
+    v: &VtiWriter,
+    i0: usize,
+    samples: &[FieldSample],
+) -> Result<(), VtkError> {
+    let b: Vec<f64> = samples.iter().flat_map(|s| [s.b.x, s.b.y, s.b.z]).collect();
+    v.write_slab(0, i0, &b)?;
+    let bm: Vec<f64> = samples.iter().map(|s| s.b.norm()).collect();
+    v.write_slab(1, i0, &bm)?;
+    let g: Vec<f64> = samples
+        .iter()
+        .flat_map(|s| s.g.transpose().iter().copied().collect::<Vec<_>>())
+        .collect();
+    v.write_slab(2, i0, &g)
 }
 
 /// Running statistics over the samples of a map.
@@ -128,8 +108,8 @@ impl Stats {
     }
 }
 
-/// Evaluate `source` on `grid` and write the SPEC §6 map to `out` (and a `.vti` to
-/// `vtk`). `progress` is called with the number of points done so far.
+/// Evaluate `source` on `grid` and write the SPEC §6 map (with `/on_source`) to `out`,
+/// and a `.vti` to `vtk`. `progress` is called with the number of points done so far.
 pub fn write_field_map(
     source: &(impl FieldSource + ?Sized),
     grid: &Grid3,
@@ -139,46 +119,36 @@ pub fn write_field_map(
     progress: &dyn Fn(u64),
 ) -> Result<MapSummary, MapError> {
     let t0 = Instant::now();
-    let mut h5 = H5Writer::create(out, field_map_plan(grid, &standard_attributes(source_toml)))?;
-    write_grid_axes(&mut h5, grid)?;
-    let mut vti = match vtk {
-        Some(p) => Some(VtkWriter::create(p, grid, &[("B", 3), ("Bmag", 1), ("gradB", 9)])?),
-        None => None,
-    };
-    let n = grid.len();
+    let mut spec = FieldMapSpec::new(*grid, source_toml);
+    spec.on_source = true;
+    let h5 = FieldMapWriter::create(out, &spec)?;
+    let vti = vtk
+        .map(|p| VtiWriter::create(p, grid, &field_vti_arrays()))
+        .transpose()?;
+    let nx = grid.x.n();
+    let rows = planes_per_slab(grid);
     let mut stats = Stats::default();
-    let mut samples = vec![FieldSample::ZERO; CHUNK_POINTS.min(n)];
-    let (mut b, mut g, mut bm, mut on) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for start in (0..n).step_by(CHUNK_POINTS) {
-        let end = (start + CHUNK_POINTS).min(n);
-        let pts = grid_points(grid, start..end);
-        let s = &mut samples[..end - start];
-        evaluate_parallel(source, &pts, s);
-        b.clear();
-        g.clear();
-        bm.clear();
-        on.clear();
-        for (p, x) in pts.iter().zip(s.iter()) {
-            stats.add(p, x);
-            b.extend_from_slice(x.b.as_slice());
-            g.extend(x.g.transpose().iter()); // row-major: i then j
-            bm.push(x.b.norm());
-            on.push(u8::from(x.on_source));
+    let mut samples = Vec::new();
+    for i0 in (0..nx).step_by(rows) {
+        let i1 = (i0 + rows).min(nx);
+        let pts = grid.slab_points_vec(i0..i1);
+        samples.resize(pts.len(), FieldSample::ZERO);
+        evaluate_parallel(source, &pts, &mut samples);
+        for (p, s) in pts.iter().zip(&samples) {
+            stats.add(p, s);
         }
-        h5.write_f64("B", start as u64 * 3, &b)?;
-        h5.write_f64("gradB", start as u64 * 9, &g)?;
-        h5.write_f64("Bmag", start as u64, &bm)?;
-        h5.write_u8("on_source", start as u64, &on)?;
-        if let Some(v) = vti.as_mut() {
-            v.write_points(start, &[&b, &bm, &g])?;
+        h5.write_slab(i0, &samples)?;
+        if let Some(v) = &vti {
+            write_vti_field_slab(v, i0, &samples)?;
         }
-        progress(end as u64);
+        progress((i1 * grid.plane_len()) as u64);
     }
     if let Some(v) = vti {
         v.finish()?;
     }
     h5.finish()?;
     let seconds = t0.elapsed().as_secs_f64();
+    let n = grid.len();
     Ok(MapSummary {
         shape: grid.shape(),
         points: n,

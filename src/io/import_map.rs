@@ -5,10 +5,11 @@ use std::path::Path;
 
 use crate::field::gradient::{GradientError, grid_jacobian};
 use crate::field::grid::{Axis, Grid3, GridError};
-use crate::io::fieldmap::{MapError, field_map_plan, standard_attributes, write_grid_axes};
-use crate::io::h5write::H5Writer;
+use crate::io::fieldmap::{MapError, field_vti_arrays, write_vti_field_slab};
+use crate::io::h5write::{AttrValue, FieldMapSpec, FieldMapWriter};
 use crate::io::table_import::{TableError, parse_field_table};
-use crate::io::vtk::VtkWriter;
+use crate::io::vtk::VtiWriter;
+use crate::math::FieldSample;
 
 /// Why an import failed; nothing is written.
 #[derive(Debug, thiserror::Error)]
@@ -54,9 +55,18 @@ const GRADIENT_METHOD: &str = "second-order finite differences on the grid (cent
     normal derivatives of a planar table from div B = 0 and curl B = 0)";
 
 /// Parse `text` (table file `origin`, coordinates × `scale` → m) and write the map.
-pub fn import_table(text: &str, origin: &str, scale: f64, out: &Path, vtk: Option<&Path>) -> Result<ImportSummary, ImportError> {
+pub fn import_table(
+    text: &str,
+    origin: &str,
+    scale: f64,
+    out: &Path,
+    vtk: Option<&Path>,
+) -> Result<ImportSummary, ImportError> {
     let table = parse_field_table(text, origin, scale)?;
-    let grid_err = |source| ImportError::Grid { origin: origin.to_string(), source };
+    let grid_err = |source| ImportError::Grid {
+        origin: origin.to_string(),
+        source,
+    };
     let ax = |a: (f64, f64, usize)| Axis::new(a.0, a.1, a.2);
     let grid = Grid3::new(
         ax(table.axes[0]).map_err(grid_err)?,
@@ -65,33 +75,41 @@ pub fn import_table(text: &str, origin: &str, scale: f64, out: &Path, vtk: Optio
     )
     .map_err(grid_err)?;
     let spacing = [grid.x.spacing(), grid.y.spacing(), grid.z.spacing()];
-    let g = grid_jacobian(grid.shape(), spacing, &table.b).map_err(|source| ImportError::Gradient {
-        origin: origin.to_string(),
-        source,
-    })?;
+    let g =
+        grid_jacobian(grid.shape(), spacing, &table.b).map_err(|source| ImportError::Gradient {
+            origin: origin.to_string(),
+            source,
+        })?;
 
-    let mut attrs = standard_attributes("");
-    attrs.push(("source_table".into(), origin.into()));
-    attrs.push(("gradient_method".into(), GRADIENT_METHOD.into()));
-    let mut h5 = H5Writer::create(out, field_map_plan(&grid, &attrs)).map_err(MapError::from)?;
-    write_grid_axes(&mut h5, &grid).map_err(MapError::from)?;
-    let b: Vec<f64> = table.b.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
-    let gf: Vec<f64> = g.iter().flat_map(|m| m.transpose().iter().copied().collect::<Vec<_>>()).collect();
-    let bm: Vec<f64> = table.b.iter().map(|v| v.norm()).collect();
-    h5.write_f64("B", 0, &b).map_err(MapError::from)?;
-    h5.write_f64("gradB", 0, &gf).map_err(MapError::from)?;
-    h5.write_f64("Bmag", 0, &bm).map_err(MapError::from)?;
-    h5.write_u8("on_source", 0, &vec![0u8; bm.len()]).map_err(MapError::from)?;
+    let samples: Vec<FieldSample> = table
+        .b
+        .iter()
+        .zip(&g)
+        .map(|(b, g)| FieldSample {
+            b: *b,
+            g: *g,
+            on_source: false,
+        })
+        .collect();
+    let mut spec = FieldMapSpec::new(grid, format!("# imported from {origin}: no source model\n"));
+    spec.extra_root_attrs
+        .push(("source_table".into(), AttrValue::Str(origin.into())));
+    spec.extra_root_attrs.push((
+        "gradient_method".into(),
+        AttrValue::Str(GRADIENT_METHOD.into()),
+    ));
+    let h5 = FieldMapWriter::create(out, &spec).map_err(MapError::from)?;
+    h5.write_slab(0, &samples).map_err(MapError::from)?;
     if let Some(p) = vtk {
-        let mut v = VtkWriter::create(p, &grid, &[("B", 3), ("Bmag", 1), ("gradB", 9)]).map_err(MapError::from)?;
-        v.write_points(0, &[&b, &bm, &gf]).map_err(MapError::from)?;
+        let v = VtiWriter::create(p, &grid, &field_vti_arrays()).map_err(MapError::from)?;
+        write_vti_field_slab(&v, 0, &samples).map_err(MapError::from)?;
         v.finish().map_err(MapError::from)?;
     }
     h5.finish().map_err(MapError::from)?;
     Ok(ImportSummary {
         shape: grid.shape(),
         spacing_m: spacing,
-        max_bmag_t: bm.iter().copied().fold(0.0, f64::max),
+        max_bmag_t: table.b.iter().map(|b| b.norm()).fold(0.0, f64::max),
         gradient: GRADIENT_METHOD,
     })
 }
