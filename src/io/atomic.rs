@@ -8,14 +8,36 @@
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
-/// The temporary path used while `path` is being written: `.NAME.tmp-PID` beside it.
-pub fn temporary_path_for(path: &Path) -> PathBuf {
-    let name = path
+/// Distinguishes temporaries of several outputs written at once by one process.
+static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Temporary sibling `.NAME.tmp-PID-N` of `final_path` (`Err(final_path)` when it has no
+/// file name).
+pub fn temp_sibling(final_path: &Path) -> Result<PathBuf, PathBuf> {
+    let name = final_path
         .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+        .ok_or_else(|| final_path.to_path_buf())?;
+    let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+    let tmp_name = format!(
+        ".{}.tmp-{}-{}",
+        name.to_string_lossy(),
+        std::process::id(),
+        n
+    );
+    Ok(final_path.with_file_name(tmp_name))
+}
+
+/// Fsync the directory holding `path` (best effort: makes a rename durable on POSIX).
+pub fn sync_parent_dir(path: &Path) {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if let Ok(d) = File::open(dir) {
+        let _ = d.sync_all();
+    }
 }
 
 /// A buffered output file committed by rename.
@@ -28,7 +50,12 @@ pub struct AtomicFile {
 impl AtomicFile {
     /// Start writing `path` (through a temporary beside it).
     pub fn create(path: &Path) -> io::Result<AtomicFile> {
-        let temp_path = temporary_path_for(path);
+        let temp_path = temp_sibling(path).map_err(|p| {
+            io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("{} has no file name", p.display()),
+            )
+        })?;
         let file = File::create(&temp_path)?;
         Ok(AtomicFile {
             final_path: path.to_path_buf(),
@@ -43,7 +70,9 @@ impl AtomicFile {
         let file = w.into_inner().map_err(|e| e.into_error())?;
         file.sync_all()?;
         drop(file);
-        std::fs::rename(&self.temp_path, &self.final_path)
+        std::fs::rename(&self.temp_path, &self.final_path)?;
+        sync_parent_dir(&self.final_path);
+        Ok(())
     }
 }
 

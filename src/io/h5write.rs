@@ -49,6 +49,7 @@
 //! ```
 
 use crate::field::grid::Grid3;
+use crate::io::atomic::{sync_parent_dir, temp_sibling};
 use crate::math::{FieldSample, Vec3};
 use std::collections::HashMap;
 use std::fs::{File, OpenOptions};
@@ -66,7 +67,6 @@ const WRITE_CHUNK_BYTES: usize = 1 << 20;
 const PAGE_ALIGN_THRESHOLD: u64 = 64 * 1024;
 
 static PLAN_COUNTER: AtomicU64 = AtomicU64::new(1);
-static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
 /// Errors of planning and writing an HDF5 file; each names the object, dataset, attribute
 /// or file concerned.
@@ -1032,32 +1032,6 @@ fn io_err<'a>(
         op,
         path: path.to_path_buf(),
         source,
-    }
-}
-
-/// Temporary sibling `.NAME.tmp-PID-N` of `final_path`.
-pub(crate) fn temp_sibling(final_path: &Path) -> std::result::Result<PathBuf, PathBuf> {
-    let name = final_path
-        .file_name()
-        .ok_or_else(|| final_path.to_path_buf())?;
-    let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp_name = format!(
-        ".{}.tmp-{}-{}",
-        name.to_string_lossy(),
-        std::process::id(),
-        n
-    );
-    Ok(final_path.with_file_name(tmp_name))
-}
-
-/// Fsync the directory holding `path` (best effort: makes a rename durable on POSIX).
-pub(crate) fn sync_parent_dir(path: &Path) {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    if let Ok(d) = File::open(dir) {
-        let _ = d.sync_all();
     }
 }
 

@@ -20,7 +20,8 @@
 //! Like the HDF5 writer, data go to a temporary sibling `.NAME.tmp-PID-N` that
 //! [`VtiWriter::finish`] fsyncs and renames; a writer dropped before `finish` removes it.
 
-use super::h5write::{pwrite, sync_parent_dir, temp_sibling};
+use super::atomic::{sync_parent_dir, temp_sibling};
+use super::h5write::pwrite;
 use crate::field::grid::Grid3;
 use std::fs::{File, OpenOptions};
 use std::path::{Path, PathBuf};
