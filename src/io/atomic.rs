@@ -67,12 +67,22 @@ impl AtomicFile {
     /// Flush, sync and rename onto the final name.
     pub fn commit(mut self) -> io::Result<()> {
         let w = self.writer.take().expect("AtomicFile committed twice");
-        let file = w.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        drop(file);
-        std::fs::rename(&self.temp_path, &self.final_path)?;
-        sync_parent_dir(&self.final_path);
-        Ok(())
+        let done = (|| {
+            let file = w.into_inner().map_err(|e| e.into_error())?;
+            file.sync_all()?;
+            drop(file);
+            std::fs::rename(&self.temp_path, &self.final_path)
+        })();
+        match done {
+            Ok(()) => {
+                sync_parent_dir(&self.final_path);
+                Ok(())
+            }
+            Err(e) => {
+                let _ = std::fs::remove_file(&self.temp_path);
+                Err(e)
+            }
+        }
     }
 }
 
