@@ -4,6 +4,21 @@
 //! source and its singular behaviour. The [`SourceModel`] sums them and implements
 //! [`FieldSource`](crate::math::FieldSource).
 
+pub mod axisym;
+pub mod circular_loop;
+pub mod dipole;
+pub mod elliptic;
+pub mod gauss;
 mod model;
+pub mod segment;
+pub mod thick_solenoid;
 
+pub use axisym::{AxisFrame, CylindricalField};
+pub use circular_loop::{loop_field_and_jacobian, loop_field_cylindrical};
+pub use dipole::dipole_field_and_jacobian;
 pub use model::{CircularLoop, PointDipole, Polyline, SourceModel, ThickSolenoid};
+pub use segment::{polyline_field_and_jacobian, segment_field_and_jacobian};
+pub use thick_solenoid::{
+    sheet_field_cylindrical, thick_solenoid_axial_field, thick_solenoid_field_and_jacobian,
+    thick_solenoid_field_cylindrical,
+};

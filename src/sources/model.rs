@@ -1,6 +1,7 @@
 //! The source model: the kinds of `SPEC.md` §2, each already validated (unit axes,
 //! positive sizes, finite numbers) by whoever built it (TOML loader or API caller).
 
+use super::dipole::dipole_field_and_jacobian;
 use crate::math::{FieldSample, FieldSource, Vec3};
 
 /// Thick finite solenoid: annulus `inner_radius ≤ ρ ≤ outer_radius`, `|ζ| ≤ length/2`
@@ -80,12 +81,39 @@ pub struct SourceModel {
     pub uniform: Vec3,
 }
 
-impl FieldSource for SourceModel {
+impl FieldSource for PointDipole {
     fn accumulate_field(&self, points: &[Vec3], out: &mut [FieldSample]) {
+        for (p, o) in points.iter().zip(out.iter_mut()) {
+            match dipole_field_and_jacobian(&self.position, &self.moment, p) {
+                Some((b, g)) => {
+                    o.b += b;
+                    o.g += g;
+                }
+                None => o.on_source = true,
+            }
+        }
+    }
+}
+
+impl FieldSource for SourceModel {
+    /// Adds the field of every source plus the uniform background (serial; no allocation
+    /// per point; callers parallelise over batches).
+    fn accumulate_field(&self, points: &[Vec3], out: &mut [FieldSample]) {
+        debug_assert_eq!(points.len(), out.len());
         for s in out.iter_mut() {
             s.b += self.uniform;
         }
-        let _ = points;
-        unimplemented!("kernels: see sources helper")
+        for s in &self.solenoids {
+            s.accumulate_field(points, out);
+        }
+        for l in &self.loops {
+            l.accumulate_field(points, out);
+        }
+        for p in &self.polylines {
+            p.accumulate_field(points, out);
+        }
+        for d in &self.dipoles {
+            d.accumulate_field(points, out);
+        }
     }
 }

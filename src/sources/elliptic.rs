@@ -1,0 +1,314 @@
+//! Complete elliptic integrals for the axisymmetric kernels.
+//!
+//! * [`cel`]: Bulirsch's generalized complete elliptic integral (R. Bulirsch, Numer. Math. 13
+//!   (1969) 305; the form and algorithm used by Derby & Olbert, Am. J. Phys. 78 (2010) 229).
+//! * [`cel_ke`], [`cel_ke_and`]: `K(k)`, `E(k)` (and one more `cel` with the same `kc`) from a
+//!   single shared Bulirsch/AGM iteration.
+//! * [`loop_integrals`]: the positive-integrand combinations
+//!   `J_n = ∫ Δ^{-n}` and `H_n = ∫ sin²θ cos²θ Δ^{-n}` (`Δ² = 1 − m sin²θ`, θ ∈ [0, π/2])
+//!   that the loop and sheet formulas are written in, all from one Bulirsch iteration in a
+//!   cancellation-free form (the textbook `K`/`E` combinations lose ~`1/m²` at small m).
+//!
+//! All functions are dimensionless. `kc = √(1 − m)` is the complementary modulus; callers
+//! pass `kc²` computed from geometry (never as `1 − m`), which keeps full relative accuracy
+//! near `kc → 0` (close to a wire) and `m → 0` (far away, near the axis).
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// Relative AGM agreement after which one final Bulirsch step is taken (quadratic
+/// convergence: the error after that step is below 1e-16).
+const ERRTOL: f64 = 1e-8;
+
+/// Bulirsch's generalized complete elliptic integral
+/// `cel(kc, p, a, b) = ∫₀^{π/2} (a cos²φ + b sin²φ) / ((cos²φ + p sin²φ) √(cos²φ + kc² sin²φ)) dφ`.
+///
+/// `K(k) = cel(kc, 1, 1, 1)`, `E(k) = cel(kc, 1, 1, kc²)`. Valid for `kc ≠ 0` and any real
+/// `p ≠ 0` (Cauchy principal value for `p < 0`); `kc = 0` diverges (log) and returns ∞ or NaN.
+pub fn cel(kc: f64, p: f64, a: f64, b: f64) -> f64 {
+    let mut k = kc.abs();
+    let mut em = 1.0;
+    let (mut pp, mut cc, mut ss);
+    if p > 0.0 {
+        pp = p.sqrt();
+        cc = a;
+        ss = b / pp;
+    } else {
+        let f = kc * kc;
+        let q = (1.0 - f) * (b - a * p);
+        let g = 1.0 - p;
+        let f = f - p;
+        pp = (f / g).sqrt();
+        cc = (a - b) / g;
+        ss = -q / (g * g * pp) + cc * pp;
+    }
+    let mut f = cc;
+    cc += ss / pp;
+    let mut g = k / pp;
+    ss = 2.0 * (ss + f * g);
+    pp += g;
+    g = em;
+    em += k;
+    let mut kk = k;
+    loop {
+        // One more step after the AGM has met ERRTOL: the result's error is first order in
+        // |g − k|, and the quadratic convergence makes that last step land below 1e-16.
+        let done = (g - k).abs() <= g * ERRTOL;
+        k = 2.0 * kk.sqrt();
+        kk = k * em;
+        f = cc;
+        cc += ss / pp;
+        g = kk / pp;
+        ss = 2.0 * (ss + f * g);
+        pp += g;
+        g = em;
+        em += k;
+        if done {
+            break;
+        }
+    }
+    FRAC_PI_2 * (ss + cc * em) / (em * (em + pp))
+}
+
+/// Shared Bulirsch iteration with `p = 1` for the three positive integrals
+/// `B = ∫cos²/Δ = cel(kc,1,1,0)`, `D = ∫sin²/Δ = cel(kc,1,0,1)` and
+/// `H₃ = ∫sin²cos²/Δ³ = cel(kc,1,−1,1)/m`, plus optionally `cel(kc, p, a, b)` for `p > 0`.
+///
+/// `H₃` is run as the pair `(a, b) = (−1, 1)/m` whose start value `2(1−kc)/m = 2/(1+kc)` is
+/// exact, after which every update adds positive terms: no cancellation for any m (the
+/// classic `((2−m)K − 2E)/m²` loses ~`1/m²`).
+#[inline(always)]
+fn bdh_core(kc: f64, p: f64, a: f64, b: f64, with_p: bool) -> ([f64; 3], f64) {
+    let mut k = kc;
+    let mut em = 1.0;
+    let mut pp1 = 1.0 + k;
+    // (cc, ss) after the first step for (1,0), (0,1), (−1,1)/m
+    let mut cc = [1.0, 1.0, 0.0];
+    let mut ss = [2.0 * k, 2.0, 2.0 / (1.0 + kc)];
+    let (mut ppg, mut ccg, mut ssg) = (1.0, 0.0, 0.0);
+    if with_p {
+        let sp = p.sqrt();
+        let s0 = b / sp;
+        ccg = a + s0 / sp;
+        ssg = 2.0 * (s0 + a * (k / sp));
+        ppg = sp + k / sp;
+    }
+    let mut g = em;
+    em += k;
+    let mut kk = k;
+    loop {
+        let done = (g - k).abs() <= g * ERRTOL; // see `cel`: one extra step
+        k = 2.0 * kk.sqrt();
+        kk = k * em;
+        let inv = 1.0 / pp1;
+        let gg = kk * inv;
+        for q in 0..3 {
+            let f = cc[q];
+            cc[q] += ss[q] * inv;
+            ss[q] = 2.0 * (ss[q] + f * gg);
+        }
+        pp1 += gg;
+        if with_p {
+            let f = ccg;
+            let inv = 1.0 / ppg;
+            ccg += ssg * inv;
+            let g2 = kk * inv;
+            ssg = 2.0 * (ssg + f * g2);
+            ppg += g2;
+        }
+        g = em;
+        em += k;
+        if done {
+            break;
+        }
+    }
+    let d1 = FRAC_PI_2 / (em * (em + pp1));
+    let out = [
+        (ss[0] + cc[0] * em) * d1,
+        (ss[1] + cc[1] * em) * d1,
+        (ss[2] + cc[2] * em) * d1,
+    ];
+    let c = if with_p {
+        FRAC_PI_2 * (ssg + ccg * em) / (em * (em + ppg))
+    } else {
+        0.0
+    };
+    (out, c)
+}
+
+/// `(B, D, H₃)` (see [`loop_integrals`]) for complementary modulus `kc > 0`.
+#[inline]
+pub fn cel_bdh(kc: f64) -> (f64, f64, f64) {
+    let (o, _) = bdh_core(kc, 1.0, 0.0, 0.0, false);
+    (o[0], o[1], o[2])
+}
+
+/// `(B, D, H₃, cel(kc, p, a, b))` from one shared iteration (`p > 0`).
+#[inline]
+pub fn cel_bdh_and(kc: f64, p: f64, a: f64, b: f64) -> (f64, f64, f64, f64) {
+    let (o, c) = bdh_core(kc, p, a, b, true);
+    (o[0], o[1], o[2], c)
+}
+
+/// Complete elliptic integrals `(K(k), E(k))` from `kc = √(1−k²)` and `kc2 = kc²`:
+/// `K = B + D`, `E = B + kc² D` (sums of positive terms).
+#[inline]
+pub fn cel_ke(kc: f64, kc2: f64) -> (f64, f64) {
+    let (b, d, _) = cel_bdh(kc);
+    (b + d, b + kc2 * d)
+}
+
+/// The positive-integrand elliptic combinations used by the loop and sheet kernels
+/// (θ ∈ [0, π/2], `Δ² = 1 − m sin²θ`, `m = k²`, `kc² = 1 − m`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoopIntegrals {
+    /// `K(k) = ∫Δ⁻¹`.
+    pub j1: f64,
+    /// `E(k) = ∫Δ`.
+    pub e: f64,
+    /// `∫Δ⁻³ = E/kc²`.
+    pub j3: f64,
+    /// `∫Δ⁻⁵ = (2(2−m)E − kc²K)/(3kc⁴)`.
+    pub j5: f64,
+    /// `H₃ = ∫sin²θ cos²θ Δ⁻³`.
+    pub h3: f64,
+    /// `H₅ = ∫sin²θ cos²θ Δ⁻⁵ = (D − H₃)/(3kc²)`.
+    pub h5: f64,
+    /// `H₇ = ∫sin²θ cos²θ Δ⁻⁷ = (D(1 + 2kc²) + B − H₃)/(15 kc⁴)`.
+    pub h7: f64,
+}
+
+/// [`LoopIntegrals`] from `B = ∫cos²/Δ`, `D = ∫sin²/Δ`, `H₃` and `kc2`, `m`.
+///
+/// Derivation: `K = B + D`, `E = B + kc²D`; integration by parts of `d/dθ(sinθ cosθ Δ^{−n})`
+/// gives `n m H_{n+2} = ∫(sin² − cos²)Δ^{−n}`; with `∫sin²/Δ³ = B/kc²`, `∫cos²/Δ³ = D`,
+/// `∫sin²/Δ⁵ = (2E − kc²D)/(3kc⁴)`, `∫cos²/Δ⁵ = (E + kc²D)/(3kc²)` and `B − kc²D = m(D − H₃)`
+/// the differences reduce to the cancellation-free forms above.
+#[inline]
+pub fn loop_integrals(m: f64, kc2: f64, b: f64, d: f64, h3: f64) -> LoopIntegrals {
+    let j1 = b + d;
+    let e = b + kc2 * d;
+    let ik2 = 1.0 / kc2;
+    let j3 = e * ik2;
+    let j5 = (2.0 * (2.0 - m) * e - kc2 * j1) * (ik2 * ik2 / 3.0);
+    let h5 = (d - h3) * (ik2 / 3.0);
+    let h7 = (d * (1.0 + 2.0 * kc2) + b - h3) * (ik2 * ik2 / 15.0);
+    LoopIntegrals {
+        j1,
+        e,
+        j3,
+        j5,
+        h3,
+        h5,
+        h7,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    /// Composite Simpson rule with many panels (independent reference; the integrands
+    /// below are smooth for kc ≥ 0.05).
+    fn quad(f: impl Fn(f64) -> f64) -> f64 {
+        let n = 40000;
+        let h = FRAC_PI_2 / n as f64;
+        // Kahan-compensated sum (plain summation loses terms below ulp of the running sum).
+        let (mut s, mut comp) = (f(0.0) + f(FRAC_PI_2), 0.0);
+        for i in 1..n {
+            let w = if i % 2 == 1 { 4.0 } else { 2.0 };
+            let y = w * f(i as f64 * h) - comp;
+            let t = s + y;
+            comp = (t - s) - y;
+            s = t;
+        }
+        s * h / 3.0
+    }
+
+    /// Power series `H_n(m) = Σ c_j m^j`, `c_0 = π/16`,
+    /// `c_{j+1}/c_j = (n/2 + j)(2j+3)/((j+1)(2j+6))` (binomial series of Δ^{−n} and Wallis).
+    fn h_series(n: u32, m: f64) -> f64 {
+        let (mut t, mut s) = (PI / 16.0, 0.0);
+        for j in 0..400 {
+            s += t;
+            let jf = j as f64;
+            t *= m * (n as f64 / 2.0 + jf) * (2.0 * jf + 3.0) / ((jf + 1.0) * (2.0 * jf + 6.0));
+            if t < 1e-20 * s {
+                break;
+            }
+        }
+        s
+    }
+
+    #[test]
+    fn cel_matches_quadrature() {
+        for &(kc, p, a, b) in &[
+            (0.3, 1.0, 1.0, 1.0),
+            (0.3, 1.0, 1.0, 0.09),
+            (0.9, 0.25, 1.0, 0.5),
+            (0.5, 0.01, 1.0, -0.1),
+            (0.99, 0.81, 1.0, 0.9),
+            (0.2, 2.0, -1.0, 3.0),
+        ] {
+            let r = quad(|t: f64| {
+                let (s, c) = t.sin_cos();
+                (a * c * c + b * s * s) / ((c * c + p * s * s) * (c * c + kc * kc * s * s).sqrt())
+            });
+            let v = cel(kc, p, a, b);
+            assert!(
+                (v - r).abs() < 1e-12 * r.abs().max(1.0),
+                "{kc} {p} {a} {b}: {v} vs {r}"
+            );
+            if p > 0.0 {
+                let (bb, d, h3, c) = cel_bdh_and(kc, p, a, b);
+                assert!((c - v).abs() < 1e-15 * v.abs().max(1.0));
+                assert_eq!((bb, d, h3), cel_bdh(kc));
+                let (k, e) = cel_ke(kc, kc * kc);
+                assert!((k - cel(kc, 1.0, 1.0, 1.0)).abs() < 1e-15 * k);
+                assert!((e - cel(kc, 1.0, 1.0, kc * kc)).abs() < 1e-15 * e);
+            }
+        }
+    }
+
+    #[test]
+    fn known_values_of_k_and_e() {
+        let kc = std::f64::consts::FRAC_1_SQRT_2;
+        let (k, e) = cel_ke(kc, 0.5);
+        let k_ref = 1.854_074_677_301_371_9; // Γ(1/4)²/(4√π)
+        assert!((k - k_ref).abs() < 2e-16 * k_ref);
+        // Legendre's relation at k = kc = 1/√2: 2EK − K² = π/2.
+        assert!((2.0 * e * k - k * k - FRAC_PI_2).abs() < 1e-15);
+        let (k0, e0) = cel_ke(1.0, 1.0);
+        assert!((k0 - FRAC_PI_2).abs() < 1e-16 && (e0 - FRAC_PI_2).abs() < 1e-16);
+    }
+
+    #[test]
+    fn h_and_j_integrals_match_series_and_quadrature() {
+        let mut worst: f64 = 0.0;
+        for &m in &[
+            0.0, 1e-12, 1e-6, 0.01, 0.1, 0.2, 0.25, 0.3, 0.45, 0.6, 0.8, 0.9, 0.99,
+        ] {
+            let kc2: f64 = 1.0 - m;
+            let kc = kc2.sqrt();
+            let (b, d, h3) = cel_bdh(kc);
+            let li = loop_integrals(m, kc2, b, d, h3);
+            for (n, v) in [(3, li.h3), (5, li.h5), (7, li.h7)] {
+                let r = if m < 0.5 {
+                    h_series(n, m)
+                } else {
+                    quad(|t: f64| {
+                        let (s, c) = t.sin_cos();
+                        s * s * c * c * (1.0 - m * s * s).powf(-(n as f64) / 2.0)
+                    })
+                };
+                worst = worst.max((v - r).abs() / r);
+                assert!((v - r).abs() < 1e-14 * r, "m={m} H{n}: {v} vs {r}");
+            }
+            for (n, v) in [(1, li.j1), (3, li.j3), (5, li.j5), (-1, li.e)] {
+                let r = quad(|t: f64| (1.0 - m * t.sin().powi(2)).powf(-(n as f64) / 2.0));
+                assert!((v - r).abs() < 1e-13 * r, "m={m} J{n}: {v} vs {r}");
+            }
+        }
+        eprintln!("max rel error of H_n: {worst:.2e}");
+    }
+}

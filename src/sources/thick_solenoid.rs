@@ -1,0 +1,332 @@
+//! Thick finite solenoid (uniform azimuthal current density in a rectangular cross-section)
+//! and the thin current sheet it is built from.
+//!
+//! Frame: the coil axis is the local z axis, the coil is centred on the origin and occupies
+//! `r_in ≤ ρ ≤ r_out`, `|z| ≤ L/2`; current counter-clockwise seen from +z for `J > 0`, so
+//! `B_z > 0` at the centre. Units: m, A/m² (J), A/m (sheet K), T, T/m.
+//!
+//! Method. A thin sheet of radius `r`, `z1 ≤ z' ≤ z2`, surface current `K`, has the closed
+//! form of Derby & Olbert, Am. J. Phys. 78 (2010) 229 (with `ζ_e = z − z_e`,
+//! `g_e² = (r+ρ)² + ζ_e²`, `kc_e² = ((r−ρ)² + ζ_e²)/g_e²`, `γ = (r−ρ)/(r+ρ)`):
+//! `B_z = μ0K/π · r/(r+ρ) · Σ_e ±(ζ_e/g_e) cel(kc_e, γ², 1, γ)` and
+//! `B_ρ = μ0K/π · Σ_e ±(r/g_e) cel(kc_e, 1, 1, −1)`, where `cel(kc,1,1,−1) = −m H₃(m)` is
+//! written through the positive integral `H₃` so that `B_ρ/ρ` keeps full accuracy at the
+//! axis (`m_e/ρ = 4r/g_e²`). The thick coil integrates sheets over `r` with composite
+//! Gauss–Legendre quadrature (below). Its Jacobian is analytic: a sheet is a stack of
+//! loops, so `∂B/∂z = J ∫dr [B_loop(r, ζ₁) − B_loop(r, ζ₂)]` (end-loop fields, evaluated with
+//! the same elliptic integrals as the sheet), `∂B_ρ/∂ρ = −B_ρ/ρ − ∂B_z/∂z` (∇·B = 0) and
+//! `∂B_z/∂ρ = ∂B_ρ/∂z − μ0 J χ` (Ampère, `(∇×B)_φ = μ0 J`), with `χ = 1` inside the winding,
+//! 0 outside, ½ on a face and ¼ on an edge of the cross-section (mean of the one-sided
+//! limits, where the Jacobian jumps).
+//!
+//! Quadrature in r. The integrands, as functions of the sheet radius, are analytic except at
+//! the complex points `r = ρ ± i ζ_e` (where the point would lie on a sheet edge / end loop)
+//! and, when the point lies inside the coil's z range, the jump of `B_z` across the sheet at
+//! `r = ρ`. The interval is split at `r = ρ` when the point's ρ lies in the winding (and it is
+//! inside or near the z range; the split is mirror-symmetric so principal values on the end
+//! faces cancel exactly). Each sub-interval gets the number of nodes `n` that the Bernstein
+//! ellipse through the nearest singularity predicts for ~1e-15 (`ρ_B^{−2n} ≤ e^{−34.6}`),
+//! at least 3; if more than 16 are needed it is bisected. Far from the coil this gives
+//! 3 nodes, a few winding thicknesses away 4–6, and near or inside the winding a geometric
+//! refinement towards the singularity.
+//!
+//! Singular behaviour: B is finite everywhere; the Jacobian diverges logarithmically at the
+//! four edges of the cross-section (finite values are returned arbitrarily close).
+
+use super::axisym::{AxisFrame, CylindricalField};
+use super::circular_loop::LOOP_WIRE_TOL;
+use super::elliptic::{cel_bdh, cel_bdh_and, loop_integrals};
+use super::gauss::rule;
+use super::model::ThickSolenoid;
+use crate::math::{FieldSample, FieldSource, MU0, Vec3};
+use std::f64::consts::PI;
+
+/// Largest Gauss–Legendre rule used per sub-interval before bisecting.
+const NMAX: usize = 16;
+/// Smallest rule (polynomial part of the far field).
+const NMIN: usize = 3;
+/// `2 n ln ρ_B ≥ TOL_EXP` selects n (≈ 1.5e-15 nominal).
+const TOL_EXP: f64 = 34.0;
+const STACK: usize = 160;
+
+/// Sheet (per unit surface current) and end-loop (per unit current) terms of one end,
+/// without the common factor μ0/π: returns `(ζ/g·cel(kc,γ²,1,γ), (r/g)(4r/g²)H₃,
+/// B_z^loop, B_ρ^loop)`.
+#[inline(always)]
+fn end_terms(r: f64, delta: f64, rho: f64, s: f64, p: f64, gamma: f64, zeta: f64) -> [f64; 4] {
+    let g2 = s.mul_add(s, zeta * zeta);
+    let ig2 = 1.0 / g2;
+    let ig = ig2.sqrt();
+    let kc2 = delta.mul_add(delta, zeta * zeta) * ig2;
+    let m = 4.0 * r * rho * ig2;
+    let kc = kc2.sqrt();
+    let (b, d, h3, c) = if gamma != 0.0 {
+        cel_bdh_and(kc, p, 1.0, gamma)
+    } else {
+        // δ = 0 exactly (only off the z range, where both ends' jumps cancel): mean value K.
+        let (b, d, h3) = cel_bdh(kc);
+        (b, d, h3, b + d)
+    };
+    let li = loop_integrals(m, kc2, b, d, h3);
+    let cl = r * ig2 * ig;
+    let mh5 = 3.0 * m * li.h5;
+    [
+        zeta * ig * c,
+        4.0 * r * r * ig * ig2 * li.h3,
+        cl * (r * li.j3 - rho * mh5),
+        cl * zeta * mh5,
+    ]
+}
+
+/// Integrand at sheet radius `r = ρ + δ` (δ passed exactly): `[B_z sheet, B_ρ/ρ sheet,
+/// ΔB_z end loops, ΔB_ρ end loops]`, all without μ0/π.
+#[inline(always)]
+fn node_terms(delta: f64, rho: f64, z1: f64, z2: f64) -> [f64; 4] {
+    let r = rho + delta;
+    let s = r + rho;
+    let gamma = delta / s;
+    let p = gamma * gamma;
+    let a = end_terms(r, delta, rho, s, p, gamma, z1);
+    let b = end_terms(r, delta, rho, s, p, gamma, z2);
+    [r / s * (a[0] - b[0]), b[1] - a[1], a[2] - b[2], a[3] - b[3]]
+}
+
+/// Semi-axis parameter ρ_B of the Bernstein ellipse of `[lo, hi]` through `x + i y`.
+#[inline(always)]
+fn bernstein(lo: f64, hi: f64, x: f64, y: f64) -> f64 {
+    let il = 2.0 / (hi - lo);
+    let zx = (2.0 * x - (lo + hi)) * 0.5 * il;
+    let zy = y * il;
+    let a = 0.5 * ((zx - 1.0).hypot(zy) + (zx + 1.0).hypot(zy));
+    a + (a * a - 1.0).max(0.0).sqrt()
+}
+
+/// Cylindrical field and derivatives of a thick solenoid (see the module docs) at local
+/// `(rho ≥ 0, z)`: inner/outer radius `r_in < r_out` (m), `length` (m), current density `j`
+/// (A/m²).
+pub fn thick_solenoid_field_cylindrical(
+    r_in: f64,
+    r_out: f64,
+    length: f64,
+    j: f64,
+    rho: f64,
+    z: f64,
+) -> CylindricalField {
+    let hl = 0.5 * length;
+    let z1 = z + hl;
+    let z2 = z - hl;
+    let da = r_in - rho;
+    let db = r_out - rho;
+    let width = r_out - r_in;
+    let hmin = 1e-14 * width;
+    let mut stack = [(0.0f64, 0.0f64); STACK];
+    let mut sp;
+    let inside_r = rho > r_in && rho < r_out;
+    if inside_r && ((z2 <= 0.0 && z1 >= 0.0) || z1.abs().min(z2.abs()) < width) {
+        let hs = (-da).min(db);
+        stack[0] = (-hs, 0.0);
+        stack[1] = (0.0, hs);
+        sp = 2;
+        if -da > hs {
+            stack[sp] = (da, -hs);
+            sp += 1;
+        }
+        if db > hs {
+            stack[sp] = (hs, db);
+            sp += 1;
+        }
+    } else {
+        stack[0] = (da, db);
+        sp = 1;
+    }
+    let (y1, y2) = (z1.abs(), z2.abs());
+    let mut acc = [0.0f64; 4];
+    while sp > 0 {
+        sp -= 1;
+        let (lo, hi) = stack[sp];
+        let len = hi - lo;
+        let rb = bernstein(lo, hi, 0.0, y1)
+            .min(bernstein(lo, hi, 0.0, y2))
+            .min(bernstein(lo, hi, -2.0 * rho, 0.0));
+        let lr = rb.ln();
+        let need = if lr > 0.0 {
+            (TOL_EXP / (2.0 * lr)).ceil()
+        } else {
+            f64::INFINITY
+        };
+        if need > NMAX as f64 && len > hmin && sp + 2 <= STACK {
+            let mid = 0.5 * (lo + hi);
+            stack[sp] = (lo, mid);
+            stack[sp + 1] = (mid, hi);
+            sp += 2;
+            continue;
+        }
+        let n = (need as usize).clamp(NMIN, NMAX);
+        let gr = rule(n);
+        let mid = 0.5 * (lo + hi);
+        let half = 0.5 * len;
+        let mut part = [0.0f64; 4];
+        for (x, w) in gr.x.iter().zip(&gr.w) {
+            let t = node_terms(half.mul_add(*x, mid), rho, z1, z2);
+            for q in 0..4 {
+                part[q] = w.mul_add(t[q], part[q]);
+            }
+        }
+        for q in 0..4 {
+            acc[q] = half.mul_add(part[q], acc[q]);
+        }
+    }
+    let c = MU0 / PI * j;
+    let b_z = c * acc[0];
+    let u = c * acc[1];
+    let dbz_dz = c * acc[2];
+    let dbr_dz = c * acc[3];
+    let chi = |v: f64, lo: f64, hi: f64| {
+        if v > lo && v < hi {
+            1.0
+        } else if v == lo || v == hi {
+            0.5
+        } else {
+            0.0
+        }
+    };
+    let inside = chi(rho, r_in, r_out) * chi(z, -hl, hl);
+    CylindricalField {
+        b_rho: u * rho,
+        b_z,
+        b_rho_over_rho: u,
+        db_rho_drho: -u - dbz_dz,
+        db_rho_dz: dbr_dz,
+        db_z_drho: dbr_dz - MU0 * j * inside,
+        db_z_dz: dbz_dz,
+    }
+}
+
+/// Thin cylindrical current sheet of `radius` (m) between `z1 < z2` (m, local axis) with
+/// azimuthal surface current density `k` (A/m): cylindrical field and derivatives at
+/// `(rho, z)` (closed form, Derby & Olbert 2010; Jacobian from the end loops as above).
+/// On the sheet (`ρ = radius`, `z1 < z < z2`) `B_z` jumps by `μ0 K`; the returned value there
+/// is the mean. `None` within `1e-12·radius` of an edge circle (where `B_ρ` diverges like a log).
+pub fn sheet_field_cylindrical(
+    radius: f64,
+    z1: f64,
+    z2: f64,
+    k: f64,
+    rho: f64,
+    z: f64,
+) -> Option<CylindricalField> {
+    let delta = radius - rho;
+    let (a1, a2) = (z - z1, z - z2);
+    let tol2 = (LOOP_WIRE_TOL * radius).powi(2);
+    if delta * delta + a1 * a1 <= tol2 || delta * delta + a2 * a2 <= tol2 {
+        return None;
+    }
+    let t = node_terms(delta, rho, a1, a2);
+    let c = MU0 / PI * k;
+    let u = c * t[1];
+    let dbz_dz = c * t[2];
+    let dbr_dz = c * t[3];
+    Some(CylindricalField {
+        b_rho: u * rho,
+        b_z: c * t[0],
+        b_rho_over_rho: u,
+        db_rho_drho: -u - dbz_dz,
+        db_rho_dz: dbr_dz,
+        db_z_drho: dbr_dz,
+        db_z_dz: dbz_dz,
+    })
+}
+
+/// Exact on-axis field `B_z(0, 0, z)` (T) of a thick solenoid centred at z = 0 (SPEC §2):
+/// `μ0 J/2 · [ζ₁ ln((r_out+√(r_out²+ζ₁²))/(r_in+√(r_in²+ζ₁²))) − ζ₂ ln(…ζ₂…)]`, `ζ_{1,2} = z ± L/2`.
+pub fn thick_solenoid_axial_field(r_in: f64, r_out: f64, length: f64, j: f64, z: f64) -> f64 {
+    let t = |zeta: f64| zeta * ((r_out + r_out.hypot(zeta)) / (r_in + r_in.hypot(zeta))).ln();
+    0.5 * MU0 * j * (t(z + 0.5 * length) - t(z - 0.5 * length))
+}
+
+impl ThickSolenoid {
+    /// Central field per unit current density (T per A/m²) of a thick solenoid:
+    /// `μ0 (L/2) ln((r_out + √(r_out² + L²/4)) / (r_in + √(r_in² + L²/4)))`.
+    pub fn central_field_per_current_density(r_in: f64, r_out: f64, length: f64) -> f64 {
+        thick_solenoid_axial_field(r_in, r_out, length, 1.0, 0.0)
+    }
+
+    /// Current density (A/m²) that gives the central field `b0` (T).
+    pub fn current_density_for_central_field(r_in: f64, r_out: f64, length: f64, b0: f64) -> f64 {
+        b0 / Self::central_field_per_current_density(r_in, r_out, length)
+    }
+}
+
+/// B (T) and Jacobian (T/m) of the thick solenoid `s` at the global point `point` (m).
+pub fn thick_solenoid_field_and_jacobian(s: &ThickSolenoid, point: &Vec3) -> FieldSample {
+    let frame = AxisFrame::new(s.center, s.axis);
+    let mut out = FieldSample::ZERO;
+    accumulate_solenoid(s, &frame, point, &mut out);
+    out
+}
+
+#[inline]
+pub(crate) fn accumulate_solenoid(
+    s: &ThickSolenoid,
+    frame: &AxisFrame,
+    point: &Vec3,
+    out: &mut FieldSample,
+) {
+    let l = frame.to_local(point);
+    let rho = l.x.hypot(l.y);
+    let f = thick_solenoid_field_cylindrical(
+        s.inner_radius,
+        s.outer_radius,
+        s.length,
+        s.current_density,
+        rho,
+        l.z,
+    );
+    frame.accumulate(&l, &f, out);
+}
+
+impl FieldSource for ThickSolenoid {
+    fn accumulate_field(&self, points: &[Vec3], out: &mut [FieldSample]) {
+        let frame = AxisFrame::new(self.center, self.axis);
+        for (p, o) in points.iter().zip(out.iter_mut()) {
+            accumulate_solenoid(self, &frame, p, o);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fcc_hh_sanity_numbers() {
+        let j = ThickSolenoid::current_density_for_central_field(5.45, 6.0, 19.0, 4.0);
+        assert!((j - 6.757259e6).abs() < 5e-7 * j, "{j}");
+        let j = ThickSolenoid::current_density_for_central_field(2.80, 3.07, 3.4, 4.0);
+        assert!((j - 2.351382e7).abs() < 5e-7 * j, "{j}");
+        let f = thick_solenoid_field_cylindrical(5.45, 6.0, 19.0, 6.757259e6, 0.0, 0.0);
+        assert!((f.b_z - 4.0).abs() < 1e-5, "{}", f.b_z);
+    }
+
+    #[test]
+    fn axis_matches_closed_form() {
+        for z in [0.0, 1.0, 9.0, 9.5, 10.0, 30.0, -4.0] {
+            let f = thick_solenoid_field_cylindrical(5.45, 6.0, 19.0, 1e6, 0.0, z);
+            let r = thick_solenoid_axial_field(5.45, 6.0, 19.0, 1e6, z);
+            assert!(
+                (f.b_z - r).abs() < 2e-13 * r.abs().max(1e-3),
+                "z={z}: {} vs {r}",
+                f.b_z
+            );
+        }
+    }
+
+    #[test]
+    fn sheet_interior_jump_is_mu0_k() {
+        let k = 1000.0;
+        let a = sheet_field_cylindrical(1.0, -1.0, 1.0, k, 1.0 - 1e-9, 0.3).unwrap();
+        let b = sheet_field_cylindrical(1.0, -1.0, 1.0, k, 1.0 + 1e-9, 0.3).unwrap();
+        assert!(((a.b_z - b.b_z) - MU0 * k).abs() < 1e-8 * MU0 * k);
+        assert!((a.b_rho - b.b_rho).abs() < 1e-8 * MU0 * k);
+    }
+}
