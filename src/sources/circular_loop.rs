@@ -9,9 +9,9 @@
 //! K/E forms), with `C = μ0 I R / (π g³)` and the integrals of
 //! [`loop_integrals`](super::elliptic::loop_integrals):
 //!
-//! * `B_z = C (R J₃ − 3 m ρ H₅)`
+//! * `B_z = C (R J₃ − 3 m ρ H₅) = C ((R−ρ) J₃ + 2ρD)` (second form used near the wire)
 //! * `B_ρ = 3 C z m H₅`, `B_ρ/ρ = 12 C z R H₅ / g²`
-//! * `∂B_z/∂z = −3 C z (R J₅ − 5 m ρ H₇) / g²`
+//! * `∂B_z/∂z = −3 C z (R J₅ − 5 m ρ H₇) / g² = −3 C z ((R−ρ) J₅ + 2ρC₅) / g²`
 //! * `∂B_ρ/∂z = ∂B_z/∂ρ = C m (3 H₅ − 15 z² H₇ / g²)`
 //! * `∂B_ρ/∂ρ = −B_ρ/ρ − ∂B_z/∂z` (∇·B = 0)
 //!
@@ -53,10 +53,23 @@ pub fn loop_field_cylindrical(
     let (b, d, h3) = cel_bdh(kc2.sqrt());
     let li = loop_integrals(m, kc2, b, d, h3);
     let c = MU0 * current * a / (PI * g2 * g2.sqrt());
-    let b_z = c * (a * li.j3 - 3.0 * m * rho * li.h5);
+    // R J₃ − 3mρH₅ and R J₅ − 5mρH₇: far/axis form, or near the wire (m > ½) the form
+    // (R−ρ)J_n + 2ρC_n whose O(1/d²) parts are exactly antisymmetric about the wire.
+    let (bz_br, dz_br) = if m <= 0.5 {
+        (
+            a * li.j3 - 3.0 * m * rho * li.h5,
+            a * li.j5 - 5.0 * m * rho * li.h7,
+        )
+    } else {
+        (
+            dr * li.j3 + 2.0 * rho * li.d,
+            dr * li.j5 + 2.0 * rho * li.c5,
+        )
+    };
+    let b_z = c * bz_br;
     let u = 12.0 * c * z * a * li.h5 * ig2;
     let b_rho = u * rho;
-    let dbz_dz = -3.0 * c * z * (a * li.j5 - 5.0 * m * rho * li.h7) * ig2;
+    let dbz_dz = -3.0 * c * z * dz_br * ig2;
     let dbr_dz = c * m * (3.0 * li.h5 - 15.0 * z * z * li.h7 * ig2);
     Some(CylindricalField {
         b_rho,

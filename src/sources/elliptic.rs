@@ -13,7 +13,7 @@
 //! pass `kc²` computed from geometry (never as `1 − m`), which keeps full relative accuracy
 //! near `kc → 0` (close to a wire) and `m → 0` (far away, near the axis).
 
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::FRAC_PI_2;
 
 /// Relative AGM agreement after which one final Bulirsch step is taken (quadratic
 /// convergence: the error after that step is below 1e-16).
@@ -175,6 +175,10 @@ pub struct LoopIntegrals {
     pub h5: f64,
     /// `H₇ = ∫sin²θ cos²θ Δ⁻⁷ = (D(1 + 2kc²) + B − H₃)/(15 kc⁴)`.
     pub h7: f64,
+    /// `D = ∫sin²θ Δ⁻¹ = ∫cos²θ Δ⁻³`.
+    pub d: f64,
+    /// `C₅ = ∫cos²θ Δ⁻⁵ = (E + kc²D)/(3kc²)`.
+    pub c5: f64,
 }
 
 /// [`LoopIntegrals`] from `B = ∫cos²/Δ`, `D = ∫sin²/Δ`, `H₃` and `kc2`, `m`.
@@ -182,7 +186,9 @@ pub struct LoopIntegrals {
 /// Derivation: `K = B + D`, `E = B + kc²D`; integration by parts of `d/dθ(sinθ cosθ Δ^{−n})`
 /// gives `n m H_{n+2} = ∫(sin² − cos²)Δ^{−n}`; with `∫sin²/Δ³ = B/kc²`, `∫cos²/Δ³ = D`,
 /// `∫sin²/Δ⁵ = (2E − kc²D)/(3kc⁴)`, `∫cos²/Δ⁵ = (E + kc²D)/(3kc²)` and `B − kc²D = m(D − H₃)`
-/// the differences reduce to the cancellation-free forms above.
+/// the differences reduce to the cancellation-free forms above. Also
+/// `J_n − n m H_{n+2} = 2 ∫cos²θ Δ^{−n}` (so `J₃ − 3mH₅ = 2D`, `J₅ − 5mH₇ = 2C₅`), which the
+/// kernels use near a wire where `J_n` and `m H_{n+2}` are both `O(kc^{1−n})`.
 #[inline]
 pub fn loop_integrals(m: f64, kc2: f64, b: f64, d: f64, h3: f64) -> LoopIntegrals {
     let j1 = b + d;
@@ -192,6 +198,7 @@ pub fn loop_integrals(m: f64, kc2: f64, b: f64, d: f64, h3: f64) -> LoopIntegral
     let j5 = (2.0 * (2.0 - m) * e - kc2 * j1) * (ik2 * ik2 / 3.0);
     let h5 = (d - h3) * (ik2 / 3.0);
     let h7 = (d * (1.0 + 2.0 * kc2) + b - h3) * (ik2 * ik2 / 15.0);
+    let c5 = (e + kc2 * d) * (ik2 / 3.0);
     LoopIntegrals {
         j1,
         e,
@@ -200,6 +207,8 @@ pub fn loop_integrals(m: f64, kc2: f64, b: f64, d: f64, h3: f64) -> LoopIntegral
         h3,
         h5,
         h7,
+        d,
+        c5,
     }
 }
 

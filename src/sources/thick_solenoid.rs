@@ -30,11 +30,16 @@
 //! 3 nodes, a few winding thicknesses away 4–6, and near or inside the winding a geometric
 //! refinement towards the singularity.
 //!
+//! Far beyond an end plane (cancellation factor `κ = ζ g²/((r_in+ρ)² L) > 300`, i.e. far
+//! along the axis direction) the two end terms of each sheet cancel, so there the coil is
+//! integrated instead as a tensor Gauss–Legendre sum of closed-form loops over the
+//! cross-section (few nodes: the point is far).
+//!
 //! Singular behaviour: B is finite everywhere; the Jacobian diverges logarithmically at the
 //! four edges of the cross-section (finite values are returned arbitrarily close).
 
 use super::axisym::{AxisFrame, CylindricalField};
-use super::circular_loop::LOOP_WIRE_TOL;
+use super::circular_loop::{LOOP_WIRE_TOL, loop_field_cylindrical};
 use super::elliptic::{cel_bdh, cel_bdh_and, loop_integrals};
 use super::gauss::rule;
 use super::model::ThickSolenoid;
@@ -48,6 +53,62 @@ const NMIN: usize = 3;
 /// `2 n ln ρ_B ≥ TOL_EXP` selects n (≈ 1.5e-15 nominal).
 const TOL_EXP: f64 = 34.0;
 const STACK: usize = 160;
+
+/// Cancellation factor of the sheet formulas above which [`loops_2d`] is used.
+const KAPPA_LOOPS: f64 = 300.0;
+
+/// Nodes for ~1e-15 from the Bernstein parameter (at least [`NMIN`], at most the table).
+#[inline(always)]
+fn nodes_for(rb: f64) -> usize {
+    let lr = rb.ln();
+    if lr > 0.0 {
+        ((TOL_EXP / (2.0 * lr)).ceil() as usize).clamp(NMIN, super::gauss::MAX_NODES)
+    } else {
+        super::gauss::MAX_NODES
+    }
+}
+
+/// Far-from-the-ends evaluation: tensor Gauss–Legendre quadrature of closed-form loop
+/// fields over the (r, z') cross-section. Only used where the point is far (κ > 300), so
+/// the integrand is analytic over the whole cross-section; node counts from the Bernstein
+/// ellipses through the nearest singularities `z' = z ± i·dist(ρ, [r_in, r_out])` and
+/// `r = ρ ± i·dist(z, [−L/2, L/2])`.
+fn loops_2d(r_in: f64, r_out: f64, length: f64, j: f64, rho: f64, z: f64) -> CylindricalField {
+    let hl = 0.5 * length;
+    let dr = (r_in - rho).max(rho - r_out).max(0.0);
+    let dz = (z.abs() - hl).max(0.0);
+    let nz = nodes_for(bernstein(-hl, hl, z, dr));
+    let nr = nodes_for(bernstein(r_in, r_out, rho, dz).min(bernstein(r_in, r_out, -rho, dz)));
+    let (gz, gr) = (rule(nz), rule(nr));
+    let (mr, hr) = (0.5 * (r_in + r_out), 0.5 * (r_out - r_in));
+    let mut acc = [0.0f64; 6];
+    for (xr, wr) in gr.x.iter().zip(&gr.w) {
+        let r = hr.mul_add(*xr, mr);
+        for (xz, wz) in gz.x.iter().zip(&gz.w) {
+            let zp = hl * xz;
+            if let Some(f) = loop_field_cylindrical(r, 1.0, rho, z - zp) {
+                let w = wr * wz;
+                acc[0] += w * f.b_rho_over_rho;
+                acc[1] += w * f.b_z;
+                acc[2] += w * f.db_rho_dz;
+                acc[3] += w * f.db_z_dz;
+            }
+        }
+    }
+    let c = j * hr * hl;
+    let u = c * acc[0];
+    let dbz_dz = c * acc[3];
+    let dbr_dz = c * acc[2];
+    CylindricalField {
+        b_rho: u * rho,
+        b_z: c * acc[1],
+        b_rho_over_rho: u,
+        db_rho_drho: -u - dbz_dz,
+        db_rho_dz: dbr_dz,
+        db_z_drho: dbr_dz,
+        db_z_dz: dbz_dz,
+    }
+}
 
 /// Sheet (per unit surface current) and end-loop (per unit current) terms of one end,
 /// without the common factor μ0/π: returns `(ζ/g·cel(kc,γ²,1,γ), (r/g)(4r/g²)H₃,
@@ -70,10 +131,16 @@ fn end_terms(r: f64, delta: f64, rho: f64, s: f64, p: f64, gamma: f64, zeta: f64
     let li = loop_integrals(m, kc2, b, d, h3);
     let cl = r * ig2 * ig;
     let mh5 = 3.0 * m * li.h5;
+    // end-loop B_z: far form, or (m > ½) the form exactly antisymmetric about the wire
+    let bz = if m <= 0.5 {
+        r * li.j3 - rho * mh5
+    } else {
+        delta * li.j3 + 2.0 * rho * li.d
+    };
     [
         zeta * ig * c,
         4.0 * r * r * ig * ig2 * li.h3,
-        cl * (r * li.j3 - rho * mh5),
+        cl * bz,
         cl * zeta * mh5,
     ]
 }
@@ -113,12 +180,33 @@ pub fn thick_solenoid_field_cylindrical(
     z: f64,
 ) -> CylindricalField {
     let hl = 0.5 * length;
-    let z1 = z + hl;
-    let z2 = z - hl;
-    let da = r_in - rho;
-    let db = r_out - rho;
     let width = r_out - r_in;
     let hmin = 1e-14 * width;
+    // Points within 1e-13 winding widths of an end plane are put on it: the end-loop
+    // integral is then an exact principal value (mean of both sides) and χ = ½ matches it.
+    let ftol = 1e-13 * width;
+    let z = if (z - hl).abs() <= ftol {
+        hl
+    } else if (z + hl).abs() <= ftol {
+        -hl
+    } else {
+        z
+    };
+    let z1 = z + hl;
+    let z2 = z - hl;
+    // Beyond an end plane the sheet formulas are differences of two end terms; far along
+    // the axis they cancel like κ ≈ ζ g²/((r_in+ρ)² L). There, integrate loops over the
+    // cross-section instead (all contributions of one sign, no cancellation).
+    if z1 * z2 > 0.0 {
+        let zm = z1.abs().min(z2.abs());
+        let s2 = (r_in + rho) * (r_in + rho);
+        let kappa = zm * (zm * zm + s2) / (s2 * length);
+        if kappa > KAPPA_LOOPS {
+            return loops_2d(r_in, r_out, length, j, rho, z);
+        }
+    }
+    let da = r_in - rho;
+    let db = r_out - rho;
     let mut stack = [(0.0f64, 0.0f64); STACK];
     let mut sp;
     let inside_r = rho > r_in && rho < r_out;
@@ -238,9 +326,17 @@ pub fn sheet_field_cylindrical(
 }
 
 /// Exact on-axis field `B_z(0, 0, z)` (T) of a thick solenoid centred at z = 0 (SPEC §2):
-/// `μ0 J/2 · [ζ₁ ln((r_out+√(r_out²+ζ₁²))/(r_in+√(r_in²+ζ₁²))) − ζ₂ ln(…ζ₂…)]`, `ζ_{1,2} = z ± L/2`.
+/// `μ0 J/2 · [ζ₁ ln((r_out+√(r_out²+ζ₁²))/(r_in+√(r_in²+ζ₁²))) − ζ₂ ln(…ζ₂…)]`, `ζ_{1,2} = z ± L/2`
+/// (logs evaluated with `ln_1p`). Far from the coil the two terms cancel: the relative
+/// rounding error grows like `(|z|/r)²·|z|/L`·1e-16 (≈1e-13 at 100 m for the FCC-hh main
+/// coil); the off-axis kernel has no such loss.
 pub fn thick_solenoid_axial_field(r_in: f64, r_out: f64, length: f64, j: f64, z: f64) -> f64 {
-    let t = |zeta: f64| zeta * ((r_out + r_out.hypot(zeta)) / (r_in + r_in.hypot(zeta))).ln();
+    // ln((r_o + S_o)/(r_i + S_i)) = ln1p((r_o − r_i + (r_o² − r_i²)/(S_o + S_i)) / (r_i + S_i))
+    let t = |zeta: f64| {
+        let (so, si) = (r_out.hypot(zeta), r_in.hypot(zeta));
+        let dr = r_out - r_in;
+        zeta * ((dr + dr * (r_out + r_in) / (so + si)) / (r_in + si)).ln_1p()
+    };
     0.5 * MU0 * j * (t(z + 0.5 * length) - t(z - 0.5 * length))
 }
 
