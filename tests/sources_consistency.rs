@@ -196,6 +196,9 @@ fn rodrigues(axis: Vec3, angle: f64) -> Mat3 {
     Mat3::identity() + kx * angle.sin() + kx * kx * (1.0 - angle.cos())
 }
 
+/// One source kind evaluated at a point.
+type KindFn<'a> = Box<dyn Fn(&Vec3) -> FieldSample + 'a>;
+
 const MAIN: (f64, f64, f64, f64) = (5.45, 6.0, 19.0, 6.757259e6);
 const FWD: (f64, f64, f64, f64) = (2.80, 3.07, 3.4, 2.351382e7);
 
@@ -650,7 +653,7 @@ fn analytic_jacobians_vs_finite_differences_every_kind() {
         worst = worst.max(e);
         assert!(e < 1e-8, "{p:?}: {e:e}");
         // per kind as well
-        let kinds: Vec<Box<dyn Fn(&Vec3) -> FieldSample>> = vec![
+        let kinds: Vec<KindFn> = vec![
             Box::new(|x| thick_solenoid_field_and_jacobian(&model.solenoids[0], x)),
             Box::new(|x| loop_field_and_jacobian(&model.loops[0], x)),
             Box::new(|x| polyline_field_and_jacobian(&model.polylines[0], x)),
@@ -696,18 +699,14 @@ fn scale_invariance() {
             let b = thick_solenoid_field_cylindrical(s * ri, s * ro, s * l, j / s, s * rho, s * z);
             let bs = a.b_rho.hypot(a.b_z);
             let (aa, mut bb) = (arr(&a), arr(&b));
-            for q in 2..6 {
-                bb[q] *= s;
-            }
+            bb[2..].iter_mut().for_each(|v| *v *= s);
             let e = rel6(&aa, &bb, bs, bs / ro);
             worst = worst.max(e);
             assert!(e < 1e-12, "s={s} ρ={rho} z={z}: {e:e}");
             let la = loop_field_cylindrical(1.3, 2.0, rho, z).unwrap();
             let lb = loop_field_cylindrical(1.3 * s, 2.0 * s, s * rho, s * z).unwrap();
             let (la, mut lb) = (arr(&la), arr(&lb));
-            for q in 2..6 {
-                lb[q] *= s;
-            }
+            lb[2..].iter_mut().for_each(|v| *v *= s);
             let bs = la[0].hypot(la[1]);
             let e = rel6(&la, &lb, bs, bs);
             worst = worst.max(e);
