@@ -7,7 +7,7 @@
 //! `D² = g² (1 − m sin²θ)`, `g² = (R+ρ)² + z²`, `m = k² = 4Rρ/g²`, `kc² = ((R−ρ)² + z²)/g²`;
 //! cf. Derby & Olbert, Am. J. Phys. 78 (2010) 229, and Simpson et al., NASA TM 2001 for the
 //! K/E forms), with `C = μ0 I R / (π g³)` and the integrals of
-//! [`loop_integrals`](super::elliptic::loop_integrals):
+//! [`loop_integrals`](super::elliptic::loop_integrals()):
 //!
 //! * `B_z = C (R J₃ − 3 m ρ H₅) = C ((R−ρ) J₃ + 2ρD)` (second form used near the wire)
 //! * `B_ρ = 3 C z m H₅`, `B_ρ/ρ = 12 C z R H₅ / g²`

@@ -2,8 +2,9 @@
 //!
 //! * [`cel`]: Bulirsch's generalized complete elliptic integral (R. Bulirsch, Numer. Math. 13
 //!   (1969) 305; the form and algorithm used by Derby & Olbert, Am. J. Phys. 78 (2010) 229).
-//! * [`cel_ke`], [`cel_ke_and`]: `K(k)`, `E(k)` (and one more `cel` with the same `kc`) from a
-//!   single shared Bulirsch/AGM iteration.
+//! * [`cel_bdh`], [`cel_bdh_and`], [`cel_ke`]: the positive integrals `B = ∫cos²/Δ`,
+//!   `D = ∫sin²/Δ`, `H₃`, hence `K = B + D`, `E = B + kc²D` (and optionally one more `cel` with
+//!   the same `kc`) from a single shared Bulirsch/AGM iteration.
 //! * [`loop_integrals`]: the positive-integrand combinations
 //!   `J_n = ∫ Δ^{-n}` and `H_n = ∫ sin²θ cos²θ Δ^{-n}` (`Δ² = 1 − m sin²θ`, θ ∈ [0, π/2])
 //!   that the loop and sheet formulas are written in, all from one Bulirsch iteration in a
