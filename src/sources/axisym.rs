@@ -89,7 +89,7 @@ impl AxisFrame {
 /// Cartesian B and Jacobian in the source's local frame (see [`AxisFrame::accumulate`]).
 #[inline]
 pub fn cylindrical_to_cartesian(local: &Vec3, f: &CylindricalField) -> (Vec3, Mat3) {
-    let rho = local.x.hypot(local.y);
+    let rho = (local.x * local.x + local.y * local.y).sqrt();
     let (c, s) = if rho > 0.0 {
         (local.x / rho, local.y / rho)
     } else {

@@ -99,7 +99,7 @@ pub(crate) fn accumulate_loop(
     out: &mut FieldSample,
 ) {
     let l = frame.to_local(point);
-    let rho = l.x.hypot(l.y);
+    let rho = (l.x * l.x + l.y * l.y).sqrt();
     match loop_field_cylindrical(lp.radius, lp.current, rho, l.z) {
         Some(f) => frame.accumulate(&l, &f, out),
         None => out.on_source = true,

@@ -18,7 +18,7 @@ use std::f64::consts::FRAC_PI_2;
 
 /// Relative AGM agreement after which one final Bulirsch step is taken (quadratic
 /// convergence: the error after that step is below 1e-16).
-const ERRTOL: f64 = 1e-8;
+pub(crate) const ERRTOL: f64 = 1e-8;
 
 /// Bulirsch's generalized complete elliptic integral
 /// `cel(kc, p, a, b) = ∫₀^{π/2} (a cos²φ + b sin²φ) / ((cos²φ + p sin²φ) √(cos²φ + kc² sin²φ)) dφ`.

@@ -40,11 +40,11 @@
 
 use super::axisym::{AxisFrame, CylindricalField};
 use super::circular_loop::{LOOP_WIRE_TOL, loop_field_cylindrical};
-use super::elliptic::{cel_bdh, cel_bdh_and, loop_integrals};
+use super::elliptic::{ERRTOL, cel_bdh, cel_bdh_and, loop_integrals};
 use super::gauss::rule;
 use super::model::ThickSolenoid;
 use crate::math::{FieldSample, FieldSource, MU0, Vec3};
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Largest Gauss–Legendre rule used per sub-interval before bisecting.
 const NMAX: usize = 16;
@@ -83,7 +83,7 @@ fn loops_2d(r_in: f64, r_out: f64, length: f64, j: f64, rho: f64, z: f64) -> Cyl
     let (mr, hr) = (0.5 * (r_in + r_out), 0.5 * (r_out - r_in));
     let mut acc = [0.0f64; 6];
     for (xr, wr) in gr.x.iter().zip(&gr.w) {
-        let r = hr.mul_add(*xr, mr);
+        let r = hr * *xr + mr;
         for (xz, wz) in gz.x.iter().zip(&gz.w) {
             let zp = hl * xz;
             if let Some(f) = loop_field_cylindrical(r, 1.0, rho, z - zp) {
@@ -115,10 +115,10 @@ fn loops_2d(r_in: f64, r_out: f64, length: f64, j: f64, rho: f64, z: f64) -> Cyl
 /// B_z^loop, B_ρ^loop)`.
 #[inline(always)]
 fn end_terms(r: f64, delta: f64, rho: f64, s: f64, p: f64, gamma: f64, zeta: f64) -> [f64; 4] {
-    let g2 = s.mul_add(s, zeta * zeta);
+    let g2 = s * s + zeta * zeta;
     let ig2 = 1.0 / g2;
     let ig = ig2.sqrt();
-    let kc2 = delta.mul_add(delta, zeta * zeta) * ig2;
+    let kc2 = (delta * delta + zeta * zeta) * ig2;
     let m = 4.0 * r * rho * ig2;
     let kc = kc2.sqrt();
     let (b, d, h3, c) = if gamma != 0.0 {
@@ -145,6 +145,179 @@ fn end_terms(r: f64, delta: f64, rho: f64, s: f64, p: f64, gamma: f64, zeta: f64
     ]
 }
 
+/// Lanes of the batched interval evaluation (two ends per node).
+const LMAX: usize = 2 * NMAX;
+
+/// Gauss–Legendre sum over one sub-interval `δ ∈ [mid − half, mid + half]` of the
+/// integrand of [`node_terms`] (not yet multiplied by `half`). All `2n` end evaluations
+/// run through the Bulirsch iteration of [`cel_bdh_and`] side by side (structure of
+/// arrays: independent dependency chains, vectorisable); lanes that converge early take
+/// extra steps, which only tightens them. Same arithmetic as [`end_terms`] otherwise.
+#[inline]
+fn interval_terms(n: usize, mid: f64, half: f64, rho: f64, z1: f64, z2: f64) -> [f64; 4] {
+    match n {
+        3 => interval_lanes::<6>(mid, half, rho, z1, z2),
+        4 => interval_lanes::<8>(mid, half, rho, z1, z2),
+        5 => interval_lanes::<10>(mid, half, rho, z1, z2),
+        6 => interval_lanes::<12>(mid, half, rho, z1, z2),
+        7 => interval_lanes::<14>(mid, half, rho, z1, z2),
+        8 => interval_lanes::<16>(mid, half, rho, z1, z2),
+        9 => interval_lanes::<18>(mid, half, rho, z1, z2),
+        10 => interval_lanes::<20>(mid, half, rho, z1, z2),
+        11 => interval_lanes::<22>(mid, half, rho, z1, z2),
+        12 => interval_lanes::<24>(mid, half, rho, z1, z2),
+        13 => interval_lanes::<26>(mid, half, rho, z1, z2),
+        14 => interval_lanes::<28>(mid, half, rho, z1, z2),
+        15 => interval_lanes::<30>(mid, half, rho, z1, z2),
+        _ => interval_lanes::<LMAX>(mid, half, rho, z1, z2),
+    }
+}
+
+/// [`interval_terms`] with `L = 2n` lanes fixed at compile time.
+#[inline(always)]
+fn interval_lanes<const L: usize>(mid: f64, half: f64, rho: f64, z1: f64, z2: f64) -> [f64; 4] {
+    let n = L / 2;
+    let gr = rule(n);
+    let nl = L;
+    let mut delta = [0.0f64; L];
+    let mut zeta = [0.0f64; L];
+    for i in 0..n {
+        let d = half * gr.x[i] + mid;
+        delta[i] = d;
+        delta[i + n] = d;
+        zeta[i] = z1;
+        zeta[i + n] = z2;
+    }
+    let mut r = [0.0f64; L];
+    let mut gam = [0.0f64; L];
+    let mut ig = [0.0f64; L];
+    let mut ig2 = [0.0f64; L];
+    let mut kc2 = [0.0f64; L];
+    let mut m = [0.0f64; L];
+    // Bulirsch state
+    let mut k = [0.0f64; L];
+    let mut em = [0.0f64; L];
+    let mut g = [0.0f64; L];
+    let mut kk = [0.0f64; L];
+    let mut pp1 = [0.0f64; L];
+    let mut cb = [0.0f64; L];
+    let mut sb = [0.0f64; L];
+    let mut cd = [0.0f64; L];
+    let mut sd = [0.0f64; L];
+    let mut ch = [0.0f64; L];
+    let mut sh = [0.0f64; L];
+    let mut ppg = [0.0f64; L];
+    let mut cg = [0.0f64; L];
+    let mut sg = [0.0f64; L];
+    for i in 0..nl {
+        let ri = rho + delta[i];
+        let si = ri + rho;
+        let gi = delta[i] / si;
+        let z = zeta[i];
+        let g2 = si * si + z * z;
+        let i2 = 1.0 / g2;
+        r[i] = ri;
+        gam[i] = gi;
+        ig2[i] = i2;
+        ig[i] = i2.sqrt();
+        kc2[i] = (delta[i] * delta[i] + z * z) * i2;
+        m[i] = 4.0 * ri * rho * i2;
+        let kci = kc2[i].sqrt();
+        k[i] = kci;
+        em[i] = 1.0 + kci;
+        g[i] = 1.0;
+        kk[i] = kci;
+        pp1[i] = 1.0 + kci;
+        cb[i] = 1.0;
+        sb[i] = 2.0 * kci;
+        cd[i] = 1.0;
+        sd[i] = 2.0;
+        ch[i] = 0.0;
+        sh[i] = 2.0 / (1.0 + kci);
+        // general p = γ², a = 1, b = γ (γ = 0 only off the z range: use b = 0, p = 1 and
+        // replace the result by the mean value K below)
+        let (sp, b) = if gi != 0.0 {
+            (gi.abs(), gi)
+        } else {
+            (1.0, 0.0)
+        };
+        let s0 = b / sp;
+        cg[i] = 1.0 + s0 / sp;
+        sg[i] = 2.0 * (s0 + kci / sp);
+        ppg[i] = sp + kci / sp;
+    }
+    loop {
+        let mut done = true;
+        for i in 0..nl {
+            done &= (g[i] - k[i]).abs() <= g[i] * ERRTOL;
+        }
+        for i in 0..nl {
+            let kn = 2.0 * kk[i].sqrt();
+            let kkn = kn * em[i];
+            let inv = 1.0 / pp1[i];
+            let gg = kkn * inv;
+            let f = cb[i];
+            cb[i] += sb[i] * inv;
+            sb[i] = 2.0 * (f * gg + sb[i]);
+            let f = cd[i];
+            cd[i] += sd[i] * inv;
+            sd[i] = 2.0 * (f * gg + sd[i]);
+            let f = ch[i];
+            ch[i] += sh[i] * inv;
+            sh[i] = 2.0 * (f * gg + sh[i]);
+            pp1[i] += gg;
+            let invg = 1.0 / ppg[i];
+            let f = cg[i];
+            cg[i] += sg[i] * invg;
+            let g2 = kkn * invg;
+            sg[i] = 2.0 * (f * g2 + sg[i]);
+            ppg[i] += g2;
+            g[i] = em[i];
+            em[i] += kn;
+            k[i] = kn;
+            kk[i] = kkn;
+        }
+        if done {
+            break;
+        }
+    }
+    let mut t = [[0.0f64; L]; 4];
+    for i in 0..nl {
+        let e = em[i];
+        let d1 = FRAC_PI_2 / (e * (e + pp1[i]));
+        let b = (cb[i] * e + sb[i]) * d1;
+        let d = (cd[i] * e + sd[i]) * d1;
+        let h3 = (ch[i] * e + sh[i]) * d1;
+        let c = if gam[i] != 0.0 {
+            FRAC_PI_2 * (cg[i] * e + sg[i]) / (e * (e + ppg[i]))
+        } else {
+            b + d
+        };
+        let li = loop_integrals(m[i], kc2[i], b, d, h3);
+        let cl = r[i] * ig2[i] * ig[i];
+        let mh5 = 3.0 * m[i] * li.h5;
+        let bz = if m[i] <= 0.5 {
+            r[i] * li.j3 - rho * mh5
+        } else {
+            delta[i] * li.j3 + 2.0 * rho * li.d
+        };
+        t[0][i] = zeta[i] * ig[i] * c;
+        t[1][i] = 4.0 * r[i] * r[i] * ig[i] * ig2[i] * li.h3;
+        t[2][i] = cl * bz;
+        t[3][i] = cl * zeta[i] * mh5;
+    }
+    let mut part = [0.0f64; 4];
+    for i in 0..n {
+        let w = gr.w[i];
+        let fac = r[i] / (r[i] + rho);
+        part[0] += w * fac * (t[0][i] - t[0][i + n]);
+        part[1] += w * (t[1][i + n] - t[1][i]);
+        part[2] += w * (t[2][i] - t[2][i + n]);
+        part[3] += w * (t[3][i] - t[3][i + n]);
+    }
+    part
+}
+
 /// Integrand at sheet radius `r = ρ + δ` (δ passed exactly): `[B_z sheet, B_ρ/ρ sheet,
 /// ΔB_z end loops, ΔB_ρ end loops]`, all without μ0/π.
 #[inline(always)]
@@ -164,7 +337,8 @@ fn bernstein(lo: f64, hi: f64, x: f64, y: f64) -> f64 {
     let il = 2.0 / (hi - lo);
     let zx = (2.0 * x - (lo + hi)) * 0.5 * il;
     let zy = y * il;
-    let a = 0.5 * ((zx - 1.0).hypot(zy) + (zx + 1.0).hypot(zy));
+    let zy2 = zy * zy;
+    let a = 0.5 * (((zx - 1.0) * (zx - 1.0) + zy2).sqrt() + ((zx + 1.0) * (zx + 1.0) + zy2).sqrt());
     a + (a * a - 1.0).max(0.0).sqrt()
 }
 
@@ -250,18 +424,11 @@ pub fn thick_solenoid_field_cylindrical(
             continue;
         }
         let n = (need as usize).clamp(NMIN, NMAX);
-        let gr = rule(n);
         let mid = 0.5 * (lo + hi);
         let half = 0.5 * len;
-        let mut part = [0.0f64; 4];
-        for (x, w) in gr.x.iter().zip(&gr.w) {
-            let t = node_terms(half.mul_add(*x, mid), rho, z1, z2);
-            for q in 0..4 {
-                part[q] = w.mul_add(t[q], part[q]);
-            }
-        }
+        let part = interval_terms(n, mid, half, rho, z1, z2);
         for q in 0..4 {
-            acc[q] = half.mul_add(part[q], acc[q]);
+            acc[q] += half * part[q];
         }
     }
     let c = MU0 / PI * j;
@@ -369,7 +536,7 @@ pub(crate) fn accumulate_solenoid(
     out: &mut FieldSample,
 ) {
     let l = frame.to_local(point);
-    let rho = l.x.hypot(l.y);
+    let rho = (l.x * l.x + l.y * l.y).sqrt();
     let f = thick_solenoid_field_cylindrical(
         s.inner_radius,
         s.outer_radius,
