@@ -1,0 +1,595 @@
+//! Thick finite solenoid (uniform azimuthal current density in a rectangular cross-section)
+//! and the thin current sheet it is built from.
+//!
+//! Frame: the coil axis is the local z axis, the coil is centred on the origin and occupies
+//! `r_in ≤ ρ ≤ r_out`, `|z| ≤ L/2`; current counter-clockwise seen from +z for `J > 0`, so
+//! `B_z > 0` at the centre. Units: m, A/m² (J), A/m (sheet K), T, T/m.
+//!
+//! Method. A thin sheet of radius `r`, `z1 ≤ z' ≤ z2`, surface current `K`, has the closed
+//! form of Derby & Olbert, Am. J. Phys. 78 (2010) 229 (with `ζ_e = z − z_e`,
+//! `g_e² = (r+ρ)² + ζ_e²`, `kc_e² = ((r−ρ)² + ζ_e²)/g_e²`, `γ = (r−ρ)/(r+ρ)`):
+//! `B_z = μ0K/π · r/(r+ρ) · Σ_e ±(ζ_e/g_e) cel(kc_e, γ², 1, γ)` and
+//! `B_ρ = μ0K/π · Σ_e ±(r/g_e) cel(kc_e, 1, 1, −1)`, where `cel(kc,1,1,−1) = −m H₃(m)` is
+//! written through the positive integral `H₃` so that `B_ρ/ρ` keeps full accuracy at the
+//! axis (`m_e/ρ = 4r/g_e²`). The thick coil integrates sheets over `r` with composite
+//! Gauss–Legendre quadrature (below). Its Jacobian is analytic: a sheet is a stack of
+//! loops, so `∂B/∂z = J ∫dr [B_loop(r, ζ₁) − B_loop(r, ζ₂)]` (end-loop fields, evaluated with
+//! the same elliptic integrals as the sheet), `∂B_ρ/∂ρ = −B_ρ/ρ − ∂B_z/∂z` (∇·B = 0) and
+//! `∂B_z/∂ρ = ∂B_ρ/∂z − μ0 J χ` (Ampère, `(∇×B)_φ = μ0 J`), with `χ = 1` inside the winding,
+//! 0 outside, ½ on a face and ¼ on an edge of the cross-section (mean of the one-sided
+//! limits, where the Jacobian jumps).
+//!
+//! Quadrature in r. The integrands, as functions of the sheet radius, are analytic except at
+//! the complex points `r = ρ ± i ζ_e` (where the point would lie on a sheet edge / end loop)
+//! and, when the point lies inside the coil's z range, the jump of `B_z` across the sheet at
+//! `r = ρ`. The interval is split at `r = ρ` when the point's ρ lies in the winding (and it is
+//! inside or near the z range; the split is mirror-symmetric so principal values on the end
+//! faces cancel exactly). Each sub-interval gets the number of nodes `n` that the Bernstein
+//! ellipse through the nearest singularity predicts for ~1e-15 (`ρ_B^{−2n} ≤ e^{−34.6}`),
+//! at least 3; if more than 16 are needed it is bisected. Far from the coil this gives
+//! 3 nodes, a few winding thicknesses away 4–6, and near or inside the winding a geometric
+//! refinement towards the singularity.
+//!
+//! Far beyond an end plane (cancellation factor `κ = ζ g²/((r_in+ρ)² L) > 300`, i.e. far
+//! along the axis direction) the two end terms of each sheet cancel, so there the coil is
+//! integrated instead as a tensor Gauss–Legendre sum of closed-form loops over the
+//! cross-section (few nodes: the point is far).
+//!
+//! Singular behaviour: B is finite everywhere; the Jacobian diverges logarithmically at the
+//! four edges of the cross-section (finite values are returned arbitrarily close).
+
+use super::axisym::{AxisFrame, CylindricalField};
+use super::circular_loop::{LOOP_WIRE_TOL, loop_field_cylindrical};
+use super::elliptic::{ERRTOL, cel_bdh, cel_bdh_and, loop_integrals};
+use super::gauss::rule;
+use super::model::ThickSolenoid;
+use crate::math::{FieldSample, FieldSource, MU0, Vec3};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// Largest Gauss–Legendre rule used per sub-interval before bisecting.
+const NMAX: usize = 16;
+/// Smallest rule (polynomial part of the far field).
+const NMIN: usize = 3;
+/// `2 n ln ρ_B ≥ TOL_EXP` selects n (≈ 1.5e-15 nominal).
+const TOL_EXP: f64 = 34.0;
+const STACK: usize = 160;
+
+/// Cancellation factor of the sheet formulas above which [`loops_2d`] is used.
+const KAPPA_LOOPS: f64 = 300.0;
+
+/// Nodes for ~1e-15 from the Bernstein parameter (at least [`NMIN`], at most the table).
+#[inline(always)]
+fn nodes_for(rb: f64) -> usize {
+    let lr = rb.ln();
+    if lr > 0.0 {
+        ((TOL_EXP / (2.0 * lr)).ceil() as usize).clamp(NMIN, super::gauss::MAX_NODES)
+    } else {
+        super::gauss::MAX_NODES
+    }
+}
+
+/// Far-from-the-ends evaluation: tensor Gauss–Legendre quadrature of closed-form loop
+/// fields over the (r, z') cross-section. Only used where the point is far (κ > 300), so
+/// the integrand is analytic over the whole cross-section; node counts from the Bernstein
+/// ellipses through the nearest singularities `z' = z ± i·dist(ρ, [r_in, r_out])` and
+/// `r = ρ ± i·dist(z, [−L/2, L/2])`.
+fn loops_2d(r_in: f64, r_out: f64, length: f64, j: f64, rho: f64, z: f64) -> CylindricalField {
+    let hl = 0.5 * length;
+    let dr = (r_in - rho).max(rho - r_out).max(0.0);
+    let dz = (z.abs() - hl).max(0.0);
+    let nz = nodes_for(bernstein(-hl, hl, z, dr));
+    let nr = nodes_for(bernstein(r_in, r_out, rho, dz).min(bernstein(r_in, r_out, -rho, dz)));
+    let (gz, gr) = (rule(nz), rule(nr));
+    let (mr, hr) = (0.5 * (r_in + r_out), 0.5 * (r_out - r_in));
+    let mut acc = [0.0f64; 6];
+    for (xr, wr) in gr.x.iter().zip(&gr.w) {
+        let r = hr * *xr + mr;
+        for (xz, wz) in gz.x.iter().zip(&gz.w) {
+            let zp = hl * xz;
+            if let Some(f) = loop_field_cylindrical(r, 1.0, rho, z - zp) {
+                let w = wr * wz;
+                acc[0] += w * f.b_rho_over_rho;
+                acc[1] += w * f.b_z;
+                acc[2] += w * f.db_rho_dz;
+                acc[3] += w * f.db_z_dz;
+            }
+        }
+    }
+    let c = j * hr * hl;
+    let u = c * acc[0];
+    let dbz_dz = c * acc[3];
+    let dbr_dz = c * acc[2];
+    CylindricalField {
+        b_rho: u * rho,
+        b_z: c * acc[1],
+        b_rho_over_rho: u,
+        db_rho_drho: -u - dbz_dz,
+        db_rho_dz: dbr_dz,
+        db_z_drho: dbr_dz,
+        db_z_dz: dbz_dz,
+    }
+}
+
+/// Sheet (per unit surface current) and end-loop (per unit current) terms of one end,
+/// without the common factor μ0/π: returns `(ζ/g·cel(kc,γ²,1,γ), (r/g)(4r/g²)H₃,
+/// B_z^loop, B_ρ^loop)`.
+#[inline(always)]
+fn end_terms(r: f64, delta: f64, rho: f64, s: f64, p: f64, gamma: f64, zeta: f64) -> [f64; 4] {
+    let g2 = s * s + zeta * zeta;
+    let ig2 = 1.0 / g2;
+    let ig = ig2.sqrt();
+    let kc2 = (delta * delta + zeta * zeta) * ig2;
+    let m = 4.0 * r * rho * ig2;
+    let kc = kc2.sqrt();
+    let (b, d, h3, c) = if gamma != 0.0 {
+        cel_bdh_and(kc, p, 1.0, gamma)
+    } else {
+        // δ = 0 exactly (only off the z range, where both ends' jumps cancel): mean value K.
+        let (b, d, h3) = cel_bdh(kc);
+        (b, d, h3, b + d)
+    };
+    let li = loop_integrals(m, kc2, b, d, h3);
+    let cl = r * ig2 * ig;
+    let mh5 = 3.0 * m * li.h5;
+    // end-loop B_z: far form, or (m > ½) the form exactly antisymmetric about the wire
+    let bz = if m <= 0.5 {
+        r * li.j3 - rho * mh5
+    } else {
+        delta * li.j3 + 2.0 * rho * li.d
+    };
+    [
+        zeta * ig * c,
+        4.0 * r * r * ig * ig2 * li.h3,
+        cl * bz,
+        cl * zeta * mh5,
+    ]
+}
+
+/// Lanes of the batched interval evaluation (two ends per node).
+const LMAX: usize = 2 * NMAX;
+
+/// Gauss–Legendre sum over one sub-interval `δ ∈ [mid − half, mid + half]` of the
+/// integrand of [`node_terms`] (not yet multiplied by `half`). All `2n` end evaluations
+/// run through the Bulirsch iteration of [`cel_bdh_and`] side by side (structure of
+/// arrays: independent dependency chains, vectorisable); lanes that converge early take
+/// extra steps, which only tightens them. Same arithmetic as [`end_terms`] otherwise.
+#[inline]
+fn interval_terms(n: usize, mid: f64, half: f64, rho: f64, z1: f64, z2: f64) -> [f64; 4] {
+    match n {
+        3 => interval_lanes::<6>(mid, half, rho, z1, z2),
+        4 => interval_lanes::<8>(mid, half, rho, z1, z2),
+        5 => interval_lanes::<10>(mid, half, rho, z1, z2),
+        6 => interval_lanes::<12>(mid, half, rho, z1, z2),
+        7 => interval_lanes::<14>(mid, half, rho, z1, z2),
+        8 => interval_lanes::<16>(mid, half, rho, z1, z2),
+        9 => interval_lanes::<18>(mid, half, rho, z1, z2),
+        10 => interval_lanes::<20>(mid, half, rho, z1, z2),
+        11 => interval_lanes::<22>(mid, half, rho, z1, z2),
+        12 => interval_lanes::<24>(mid, half, rho, z1, z2),
+        13 => interval_lanes::<26>(mid, half, rho, z1, z2),
+        14 => interval_lanes::<28>(mid, half, rho, z1, z2),
+        15 => interval_lanes::<30>(mid, half, rho, z1, z2),
+        _ => interval_lanes::<LMAX>(mid, half, rho, z1, z2),
+    }
+}
+
+/// [`interval_terms`] with `L = 2n` lanes fixed at compile time.
+#[inline(always)]
+fn interval_lanes<const L: usize>(mid: f64, half: f64, rho: f64, z1: f64, z2: f64) -> [f64; 4] {
+    let n = L / 2;
+    let gr = rule(n);
+    let nl = L;
+    let mut delta = [0.0f64; L];
+    let mut zeta = [0.0f64; L];
+    for i in 0..n {
+        let d = half * gr.x[i] + mid;
+        delta[i] = d;
+        delta[i + n] = d;
+        zeta[i] = z1;
+        zeta[i + n] = z2;
+    }
+    let mut r = [0.0f64; L];
+    let mut gam = [0.0f64; L];
+    let mut ig = [0.0f64; L];
+    let mut ig2 = [0.0f64; L];
+    let mut kc2 = [0.0f64; L];
+    let mut m = [0.0f64; L];
+    // Bulirsch state
+    let mut k = [0.0f64; L];
+    let mut em = [0.0f64; L];
+    let mut g = [0.0f64; L];
+    let mut kk = [0.0f64; L];
+    let mut pp1 = [0.0f64; L];
+    let mut cb = [0.0f64; L];
+    let mut sb = [0.0f64; L];
+    let mut cd = [0.0f64; L];
+    let mut sd = [0.0f64; L];
+    let mut ch = [0.0f64; L];
+    let mut sh = [0.0f64; L];
+    let mut ppg = [0.0f64; L];
+    let mut cg = [0.0f64; L];
+    let mut sg = [0.0f64; L];
+    for i in 0..nl {
+        let ri = rho + delta[i];
+        let si = ri + rho;
+        let gi = delta[i] / si;
+        let z = zeta[i];
+        let g2 = si * si + z * z;
+        let i2 = 1.0 / g2;
+        r[i] = ri;
+        gam[i] = gi;
+        ig2[i] = i2;
+        ig[i] = i2.sqrt();
+        kc2[i] = (delta[i] * delta[i] + z * z) * i2;
+        m[i] = 4.0 * ri * rho * i2;
+        let kci = kc2[i].sqrt();
+        k[i] = kci;
+        em[i] = 1.0 + kci;
+        g[i] = 1.0;
+        kk[i] = kci;
+        pp1[i] = 1.0 + kci;
+        cb[i] = 1.0;
+        sb[i] = 2.0 * kci;
+        cd[i] = 1.0;
+        sd[i] = 2.0;
+        ch[i] = 0.0;
+        sh[i] = 2.0 / (1.0 + kci);
+        // general p = γ², a = 1, b = γ (γ = 0 only off the z range: use b = 0, p = 1 and
+        // replace the result by the mean value K below)
+        let (sp, b) = if gi != 0.0 {
+            (gi.abs(), gi)
+        } else {
+            (1.0, 0.0)
+        };
+        let s0 = b / sp;
+        cg[i] = 1.0 + s0 / sp;
+        sg[i] = 2.0 * (s0 + kci / sp);
+        ppg[i] = sp + kci / sp;
+    }
+    loop {
+        let mut done = true;
+        for i in 0..nl {
+            done &= (g[i] - k[i]).abs() <= g[i] * ERRTOL;
+        }
+        for i in 0..nl {
+            let kn = 2.0 * kk[i].sqrt();
+            let kkn = kn * em[i];
+            let inv = 1.0 / pp1[i];
+            let gg = kkn * inv;
+            let f = cb[i];
+            cb[i] += sb[i] * inv;
+            sb[i] = 2.0 * (f * gg + sb[i]);
+            let f = cd[i];
+            cd[i] += sd[i] * inv;
+            sd[i] = 2.0 * (f * gg + sd[i]);
+            let f = ch[i];
+            ch[i] += sh[i] * inv;
+            sh[i] = 2.0 * (f * gg + sh[i]);
+            pp1[i] += gg;
+            let invg = 1.0 / ppg[i];
+            let f = cg[i];
+            cg[i] += sg[i] * invg;
+            let g2 = kkn * invg;
+            sg[i] = 2.0 * (f * g2 + sg[i]);
+            ppg[i] += g2;
+            g[i] = em[i];
+            em[i] += kn;
+            k[i] = kn;
+            kk[i] = kkn;
+        }
+        if done {
+            break;
+        }
+    }
+    let mut t = [[0.0f64; L]; 4];
+    for i in 0..nl {
+        let e = em[i];
+        let d1 = FRAC_PI_2 / (e * (e + pp1[i]));
+        let b = (cb[i] * e + sb[i]) * d1;
+        let d = (cd[i] * e + sd[i]) * d1;
+        let h3 = (ch[i] * e + sh[i]) * d1;
+        let c = if gam[i] != 0.0 {
+            FRAC_PI_2 * (cg[i] * e + sg[i]) / (e * (e + ppg[i]))
+        } else {
+            b + d
+        };
+        let li = loop_integrals(m[i], kc2[i], b, d, h3);
+        let cl = r[i] * ig2[i] * ig[i];
+        let mh5 = 3.0 * m[i] * li.h5;
+        let bz = if m[i] <= 0.5 {
+            r[i] * li.j3 - rho * mh5
+        } else {
+            delta[i] * li.j3 + 2.0 * rho * li.d
+        };
+        t[0][i] = zeta[i] * ig[i] * c;
+        t[1][i] = 4.0 * r[i] * r[i] * ig[i] * ig2[i] * li.h3;
+        t[2][i] = cl * bz;
+        t[3][i] = cl * zeta[i] * mh5;
+    }
+    let mut part = [0.0f64; 4];
+    for i in 0..n {
+        let w = gr.w[i];
+        let fac = r[i] / (r[i] + rho);
+        part[0] += w * fac * (t[0][i] - t[0][i + n]);
+        part[1] += w * (t[1][i + n] - t[1][i]);
+        part[2] += w * (t[2][i] - t[2][i + n]);
+        part[3] += w * (t[3][i] - t[3][i + n]);
+    }
+    part
+}
+
+/// Integrand at sheet radius `r = ρ + δ` (δ passed exactly): `[B_z sheet, B_ρ/ρ sheet,
+/// ΔB_z end loops, ΔB_ρ end loops]`, all without μ0/π.
+#[inline(always)]
+fn node_terms(delta: f64, rho: f64, z1: f64, z2: f64) -> [f64; 4] {
+    let r = rho + delta;
+    let s = r + rho;
+    let gamma = delta / s;
+    let p = gamma * gamma;
+    let a = end_terms(r, delta, rho, s, p, gamma, z1);
+    let b = end_terms(r, delta, rho, s, p, gamma, z2);
+    [r / s * (a[0] - b[0]), b[1] - a[1], a[2] - b[2], a[3] - b[3]]
+}
+
+/// Semi-axis parameter ρ_B of the Bernstein ellipse of `[lo, hi]` through `x + i y`.
+#[inline(always)]
+fn bernstein(lo: f64, hi: f64, x: f64, y: f64) -> f64 {
+    let il = 2.0 / (hi - lo);
+    let zx = (2.0 * x - (lo + hi)) * 0.5 * il;
+    let zy = y * il;
+    let zy2 = zy * zy;
+    let a = 0.5 * (((zx - 1.0) * (zx - 1.0) + zy2).sqrt() + ((zx + 1.0) * (zx + 1.0) + zy2).sqrt());
+    a + (a * a - 1.0).max(0.0).sqrt()
+}
+
+/// Cylindrical field and derivatives of a thick solenoid (see the module docs) at local
+/// `(rho ≥ 0, z)`: inner/outer radius `r_in < r_out` (m), `length` (m), current density `j`
+/// (A/m²).
+pub fn thick_solenoid_field_cylindrical(
+    r_in: f64,
+    r_out: f64,
+    length: f64,
+    j: f64,
+    rho: f64,
+    z: f64,
+) -> CylindricalField {
+    let hl = 0.5 * length;
+    let width = r_out - r_in;
+    let hmin = 1e-14 * width;
+    // Points within 1e-13 winding widths of an end plane are put on it: the end-loop
+    // integral is then an exact principal value (mean of both sides) and χ = ½ matches it.
+    let ftol = 1e-13 * width;
+    let z = if (z - hl).abs() <= ftol {
+        hl
+    } else if (z + hl).abs() <= ftol {
+        -hl
+    } else {
+        z
+    };
+    let z1 = z + hl;
+    let z2 = z - hl;
+    // Beyond an end plane the sheet formulas are differences of two end terms; far along
+    // the axis they cancel like κ ≈ ζ g²/((r_in+ρ)² L). There, integrate loops over the
+    // cross-section instead (all contributions of one sign, no cancellation).
+    if z1 * z2 > 0.0 {
+        let zm = z1.abs().min(z2.abs());
+        let s2 = (r_in + rho) * (r_in + rho);
+        let kappa = zm * (zm * zm + s2) / (s2 * length);
+        if kappa > KAPPA_LOOPS {
+            return loops_2d(r_in, r_out, length, j, rho, z);
+        }
+    }
+    let da = r_in - rho;
+    let db = r_out - rho;
+    let mut stack = [(0.0f64, 0.0f64); STACK];
+    let mut sp;
+    let inside_r = rho > r_in && rho < r_out;
+    if inside_r && ((z2 <= 0.0 && z1 >= 0.0) || z1.abs().min(z2.abs()) < width) {
+        let hs = (-da).min(db);
+        stack[0] = (-hs, 0.0);
+        stack[1] = (0.0, hs);
+        sp = 2;
+        if -da > hs {
+            stack[sp] = (da, -hs);
+            sp += 1;
+        }
+        if db > hs {
+            stack[sp] = (hs, db);
+            sp += 1;
+        }
+    } else {
+        stack[0] = (da, db);
+        sp = 1;
+    }
+    let (y1, y2) = (z1.abs(), z2.abs());
+    let mut acc = [0.0f64; 4];
+    while sp > 0 {
+        sp -= 1;
+        let (lo, hi) = stack[sp];
+        let len = hi - lo;
+        let rb = bernstein(lo, hi, 0.0, y1)
+            .min(bernstein(lo, hi, 0.0, y2))
+            .min(bernstein(lo, hi, -2.0 * rho, 0.0));
+        let lr = rb.ln();
+        let need = if lr > 0.0 {
+            (TOL_EXP / (2.0 * lr)).ceil()
+        } else {
+            f64::INFINITY
+        };
+        if need > NMAX as f64 && len > hmin && sp + 2 <= STACK {
+            let mid = 0.5 * (lo + hi);
+            stack[sp] = (lo, mid);
+            stack[sp + 1] = (mid, hi);
+            sp += 2;
+            continue;
+        }
+        let n = (need as usize).clamp(NMIN, NMAX);
+        let mid = 0.5 * (lo + hi);
+        let half = 0.5 * len;
+        let part = interval_terms(n, mid, half, rho, z1, z2);
+        for q in 0..4 {
+            acc[q] += half * part[q];
+        }
+    }
+    let c = MU0 / PI * j;
+    let b_z = c * acc[0];
+    let u = c * acc[1];
+    let dbz_dz = c * acc[2];
+    let dbr_dz = c * acc[3];
+    let chi = |v: f64, lo: f64, hi: f64| {
+        if v > lo && v < hi {
+            1.0
+        } else if v == lo || v == hi {
+            0.5
+        } else {
+            0.0
+        }
+    };
+    let inside = chi(rho, r_in, r_out) * chi(z, -hl, hl);
+    CylindricalField {
+        b_rho: u * rho,
+        b_z,
+        b_rho_over_rho: u,
+        db_rho_drho: -u - dbz_dz,
+        db_rho_dz: dbr_dz,
+        db_z_drho: dbr_dz - MU0 * j * inside,
+        db_z_dz: dbz_dz,
+    }
+}
+
+/// Thin cylindrical current sheet of `radius` (m) between `z1 < z2` (m, local axis) with
+/// azimuthal surface current density `k` (A/m): cylindrical field and derivatives at
+/// `(rho, z)` (closed form, Derby & Olbert 2010; Jacobian from the end loops as above).
+/// On the sheet (`ρ = radius`, `z1 < z < z2`) `B_z` jumps by `μ0 K`; the returned value there
+/// is the mean. `None` within `1e-12·radius` of an edge circle (where `B_ρ` diverges like a log).
+pub fn sheet_field_cylindrical(
+    radius: f64,
+    z1: f64,
+    z2: f64,
+    k: f64,
+    rho: f64,
+    z: f64,
+) -> Option<CylindricalField> {
+    let delta = radius - rho;
+    let (a1, a2) = (z - z1, z - z2);
+    let tol2 = (LOOP_WIRE_TOL * radius).powi(2);
+    if delta * delta + a1 * a1 <= tol2 || delta * delta + a2 * a2 <= tol2 {
+        return None;
+    }
+    let t = node_terms(delta, rho, a1, a2);
+    let c = MU0 / PI * k;
+    let u = c * t[1];
+    let dbz_dz = c * t[2];
+    let dbr_dz = c * t[3];
+    Some(CylindricalField {
+        b_rho: u * rho,
+        b_z: c * t[0],
+        b_rho_over_rho: u,
+        db_rho_drho: -u - dbz_dz,
+        db_rho_dz: dbr_dz,
+        db_z_drho: dbr_dz,
+        db_z_dz: dbz_dz,
+    })
+}
+
+/// Exact on-axis field `B_z(0, 0, z)` (T) of a thick solenoid centred at z = 0 (SPEC §2):
+/// `μ0 J/2 · [ζ₁ ln((r_out+√(r_out²+ζ₁²))/(r_in+√(r_in²+ζ₁²))) − ζ₂ ln(…ζ₂…)]`, `ζ_{1,2} = z ± L/2`
+/// (logs evaluated with `ln_1p`). Far from the coil the two terms cancel: the relative
+/// rounding error grows like `(|z|/r)²·|z|/L`·1e-16 (≈1e-13 at 100 m for the FCC-hh main
+/// coil); the off-axis kernel has no such loss.
+pub fn thick_solenoid_axial_field(r_in: f64, r_out: f64, length: f64, j: f64, z: f64) -> f64 {
+    // ln((r_o + S_o)/(r_i + S_i)) = ln1p((r_o − r_i + (r_o² − r_i²)/(S_o + S_i)) / (r_i + S_i))
+    let t = |zeta: f64| {
+        let (so, si) = (r_out.hypot(zeta), r_in.hypot(zeta));
+        let dr = r_out - r_in;
+        zeta * ((dr + dr * (r_out + r_in) / (so + si)) / (r_in + si)).ln_1p()
+    };
+    0.5 * MU0 * j * (t(z + 0.5 * length) - t(z - 0.5 * length))
+}
+
+impl ThickSolenoid {
+    /// Central field per unit current density (T per A/m²) of a thick solenoid:
+    /// `μ0 (L/2) ln((r_out + √(r_out² + L²/4)) / (r_in + √(r_in² + L²/4)))`.
+    pub fn central_field_per_current_density(r_in: f64, r_out: f64, length: f64) -> f64 {
+        thick_solenoid_axial_field(r_in, r_out, length, 1.0, 0.0)
+    }
+
+    /// Current density (A/m²) that gives the central field `b0` (T).
+    pub fn current_density_for_central_field(r_in: f64, r_out: f64, length: f64, b0: f64) -> f64 {
+        b0 / Self::central_field_per_current_density(r_in, r_out, length)
+    }
+}
+
+/// B (T) and Jacobian (T/m) of the thick solenoid `s` at the global point `point` (m).
+pub fn thick_solenoid_field_and_jacobian(s: &ThickSolenoid, point: &Vec3) -> FieldSample {
+    let frame = AxisFrame::new(s.center, s.axis);
+    let mut out = FieldSample::ZERO;
+    accumulate_solenoid(s, &frame, point, &mut out);
+    out
+}
+
+#[inline]
+pub(crate) fn accumulate_solenoid(
+    s: &ThickSolenoid,
+    frame: &AxisFrame,
+    point: &Vec3,
+    out: &mut FieldSample,
+) {
+    let l = frame.to_local(point);
+    let rho = (l.x * l.x + l.y * l.y).sqrt();
+    let f = thick_solenoid_field_cylindrical(
+        s.inner_radius,
+        s.outer_radius,
+        s.length,
+        s.current_density,
+        rho,
+        l.z,
+    );
+    frame.accumulate(&l, &f, out);
+}
+
+impl FieldSource for ThickSolenoid {
+    fn accumulate_field(&self, points: &[Vec3], out: &mut [FieldSample]) {
+        let frame = AxisFrame::new(self.center, self.axis);
+        for (p, o) in points.iter().zip(out.iter_mut()) {
+            accumulate_solenoid(self, &frame, p, o);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fcc_hh_sanity_numbers() {
+        let j = ThickSolenoid::current_density_for_central_field(5.45, 6.0, 19.0, 4.0);
+        assert!((j - 6.757259e6).abs() < 5e-7 * j, "{j}");
+        let j = ThickSolenoid::current_density_for_central_field(2.80, 3.07, 3.4, 4.0);
+        assert!((j - 2.351382e7).abs() < 5e-7 * j, "{j}");
+        let f = thick_solenoid_field_cylindrical(5.45, 6.0, 19.0, 6.757259e6, 0.0, 0.0);
+        assert!((f.b_z - 4.0).abs() < 1e-5, "{}", f.b_z);
+    }
+
+    #[test]
+    fn axis_matches_closed_form() {
+        for z in [0.0, 1.0, 9.0, 9.5, 10.0, 30.0, -4.0] {
+            let f = thick_solenoid_field_cylindrical(5.45, 6.0, 19.0, 1e6, 0.0, z);
+            let r = thick_solenoid_axial_field(5.45, 6.0, 19.0, 1e6, z);
+            assert!(
+                (f.b_z - r).abs() < 2e-13 * r.abs().max(1e-3),
+                "z={z}: {} vs {r}",
+                f.b_z
+            );
+        }
+    }
+
+    #[test]
+    fn sheet_interior_jump_is_mu0_k() {
+        let k = 1000.0;
+        let a = sheet_field_cylindrical(1.0, -1.0, 1.0, k, 1.0 - 1e-9, 0.3).unwrap();
+        let b = sheet_field_cylindrical(1.0, -1.0, 1.0, k, 1.0 + 1e-9, 0.3).unwrap();
+        assert!(((a.b_z - b.b_z) - MU0 * k).abs() < 1e-8 * MU0 * k);
+        assert!((a.b_rho - b.b_rho).abs() < 1e-8 * MU0 * k);
+    }
+}
