@@ -76,11 +76,12 @@ fn fieldmap_matches_probe_and_has_spec_layout() {
     assert_eq!(x, vec![-12.0, -6.0, 0.0, 6.0, 12.0]);
     let f = hdf5_pure::File::open(&m).unwrap();
     let attrs = f.root().attrs().unwrap();
-    let text = |k: &str| match attrs.get(k) {
-        Some(hdf5_pure::AttrValue::String(s)) | Some(hdf5_pure::AttrValue::AsciiString(s)) => {
-            s.clone()
-        }
-        other => panic!("attribute {k}: {other:?}"),
+    let text = |k: &str| {
+        attrs
+            .get(k)
+            .and_then(|v| v.as_str())
+            .unwrap_or_else(|| panic!("attribute {k}: {:?}", attrs.get(k)))
+            .to_string()
     };
     assert_eq!(text("frame"), "FCC");
     assert_eq!(

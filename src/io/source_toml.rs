@@ -225,14 +225,7 @@ pub fn parse_source_model(text: &str, origin: &str) -> Result<SourceModel, Sourc
             (Some(j), None) => c.finite(k("current_density"), j)?,
             (None, Some(b)) => {
                 let b0 = c.finite(k("central_field"), b)?;
-                {
-                    let h = length / 2.0;
-                    b0 / (crate::math::MU0
-                        * h
-                        * ((r_out + (r_out * r_out + h * h).sqrt())
-                            / (r_in + (r_in * r_in + h * h).sqrt()))
-                        .ln())
-                }
+                ThickSolenoid::current_density_for_central_field(r_in, r_out, length, b0)
             }
             (Some(j), Some(_)) => {
                 return Err(c.invalid(
