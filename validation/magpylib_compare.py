@@ -130,24 +130,32 @@ def compare_filaments(binary, rng, n, workdir):
     for i in range(4):
         c, a = rng.uniform(-2, 2, 3), random_unit(rng)
         r, cur = rng.uniform(0.2, 1.5), rng.uniform(-1e4, 1e4)
-        loops.append(f'[[loop]]\ncenter = {list(c)}\naxis = {list(a)}\nradius = {r}\ncurrent = {cur}\n')
+        loops.append(f'[[loop]]\ncenter = {c.tolist()}\naxis = {a.tolist()}\nradius = {float(r)}\ncurrent = {float(cur)}\n')
         rot = Rotation.align_vectors([a], [[0, 0, 1]])[0]
         mp.append(magpy.current.Circle(current=cur, diameter=2 * r, position=c, orientation=rot))
     for i in range(3):
         verts = rng.uniform(-2, 2, (5, 3))
         cur = rng.uniform(-1e4, 1e4)
-        polys.append(f'[[polyline]]\npoints = {[list(v) for v in verts]}\ncurrent = {cur}\nclosed = false\n')
+        polys.append(f'[[polyline]]\npoints = {verts.tolist()}\ncurrent = {float(cur)}\nclosed = false\n')
         mp.append(magpy.current.Polyline(current=cur, vertices=verts))
     for i in range(3):
         p, m = rng.uniform(-2, 2, 3), rng.uniform(-5, 5, 3)
-        dips.append(f'[[dipole]]\nposition = {list(p)}\nmoment = {list(m)}\n')
+        dips.append(f'[[dipole]]\nposition = {p.tolist()}\nmoment = {m.tolist()}\n')
         mp.append(magpy.misc.Dipole(moment=m, position=p))
     toml_path = workdir / "filaments.toml"
     toml_path.write_text("\n".join(loops + polys + dips))
     pts = rng.uniform(-4, 4, (n, 3))
     b_flux, _ = probe(binary, toml_path, pts, workdir)
     b_mp = magpy.Collection(*mp).getB(pts)
-    return {"points": n, **stats(rel_errors(b_flux, b_mp))}
+    # magpylib uses the measured CODATA 2022 μ0 for current and dipole sources, fluxmap the
+    # defined 4π·1e-7 H/m (SPEC §1): report both the raw and the μ0-rescaled agreement.
+    mu0_ratio = 4e-7 * np.pi / magpy.mu_0
+    return {
+        "points": n,
+        "magpylib_mu0": magpy.mu_0,
+        "raw": stats(rel_errors(b_flux, b_mp)),
+        "mu0_rescaled": stats(rel_errors(b_flux, b_mp * mu0_ratio)),
+    }
 
 
 def main():
@@ -174,7 +182,9 @@ def main():
     for r in result["fcc_hh_solenoids"]["rows"]:
         print(f"| {r['sheets_per_coil']} | {r['max']:.2e} | {r['p99']:.2e} | {r['median']:.2e} |")
     f = result["loops_polylines_dipoles"]
-    print(f"\nloops + polylines + dipoles at {f['points']} points: max {f['max']:.2e}, p99 {f['p99']:.2e}, median {f['median']:.2e}")
+    print(f"\nloops + polylines + dipoles at {f['points']} points (magpylib μ0 = {f['magpylib_mu0']}):")
+    for k in ("raw", "mu0_rescaled"):
+        print(f"  {k}: max {f[k]['max']:.2e}, p99 {f[k]['p99']:.2e}, median {f[k]['median']:.2e}")
 
 
 if __name__ == "__main__":
