@@ -66,17 +66,24 @@ fn fcc_hh_throughput_single_thread() {
     let mut out = vec![FieldSample::ZERO; n];
     // warm-up (GL tables, caches)
     model.accumulate_field(&pts[..1000], &mut out[..1000]);
-    out.iter_mut().for_each(|o| *o = FieldSample::ZERO);
-    let t = Instant::now();
-    model.accumulate_field(&pts, &mut out);
-    let dt = t.elapsed().as_secs_f64();
+    // best of 5 repetitions (the machine may be shared: the best is the least disturbed)
+    let mut times = vec![];
+    for _ in 0..5 {
+        out.iter_mut().for_each(|o| *o = FieldSample::ZERO);
+        let t = Instant::now();
+        model.accumulate_field(&pts, &mut out);
+        times.push(t.elapsed().as_secs_f64());
+    }
+    times.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let dt = times[0];
+    eprintln!("repetition times (s): {times:.3?}");
     assert!(
         out.iter()
             .all(|o| o.b.iter().chain(o.g.iter()).all(|v| v.is_finite()) && !o.on_source)
     );
     let bmax = out.iter().map(|o| o.b.norm()).fold(0.0, f64::max);
     eprintln!(
-        "FCC-hh 3 coils, B+G, single thread: {n} points in {dt:.3} s = {:.0} points/s ({:.2} µs/point), max |B| {bmax:.3} T",
+        "FCC-hh 3 coils, B+G, single thread, best of 5: {n} points in {dt:.3} s = {:.0} points/s ({:.2} µs/point), max |B| {bmax:.3} T",
         n as f64 / dt,
         1e6 * dt / n as f64
     );
