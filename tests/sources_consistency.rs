@@ -440,10 +440,11 @@ fn inside_winding_jacobian_fd_curl_and_div() {
 
 #[test]
 fn dbdz_inside_vs_brute_end_loop_quadrature() {
-    // ∂B/∂z = J ∫ dr [B_loop(r, z − z1) − B_loop(r, z − z2)], brute force: 64-node composite GL on
+    // ∂B/∂z = J ∫ dr [B_loop(r, z − z1) − B_loop(r, z − z2)], brute force: 32-node composite GL on
     // 400 uniform panels plus a geometrically graded split at r = ρ.
     let (ri, ro, l, j) = MAIN;
     let mut worst: f64 = 0.0;
+    let mut worst_off_face: f64 = 0.0;
     for (rho, z) in [
         (5.7, 0.0),
         (5.5, 9.0),
@@ -489,11 +490,11 @@ fn dbdz_inside_vs_brute_end_loop_quadrature() {
         worst = worst.max(e);
         // within 1e-3 of an end face this brute reference (r = ρ + δ rounded, no exact
         // mirror pairs) is itself only good to ~1e-9
-        let tol = if (z.abs() - 0.5 * l).abs() < 1e-3 {
-            3e-9
-        } else {
-            1e-10
-        };
+        let near_face = (z.abs() - 0.5 * l).abs() < 1e-3;
+        let tol = if near_face { 3e-9 } else { 1e-10 };
+        if !near_face {
+            worst_off_face = worst_off_face.max(e);
+        }
         assert!(
             e < tol,
             "ρ={rho} z={z}: {e:e} ({} vs {dz}, {} vs {dr})",
@@ -501,7 +502,10 @@ fn dbdz_inside_vs_brute_end_loop_quadrature() {
             f.db_rho_dz
         );
     }
-    eprintln!("∂B/∂z vs brute end-loop quadrature: worst rel error {worst:.2e} (of |B|/r_out)");
+    eprintln!(
+        "∂B/∂z vs brute end-loop quadrature: worst rel error {worst:.2e} (of |B|/r_out); \
+         {worst_off_face:.2e} more than 1e-3 from an end face"
+    );
 }
 
 #[test]
@@ -547,7 +551,7 @@ fn amperes_law_around_the_winding_cross_section() {
         let mut circ = 0.0;
         for i in 0..4 {
             let (a, b) = (c[i], c[(i + 1) % 4]);
-            let np = 40;
+            let np = 160;
             for k in 0..np {
                 let (t0, t1) = (k as f64 / np as f64, (k + 1) as f64 / np as f64);
                 for (x, w) in g.x.iter().zip(&g.w) {
@@ -562,7 +566,7 @@ fn amperes_law_around_the_winding_cross_section() {
         let expect = -MU0 * j * (ro - ri) * l;
         let e = (circ - expect).abs() / expect.abs();
         worst = worst.max(e);
-        assert!(e < 1e-9, "{circ} vs {expect}: {e:e}");
+        assert!(e < 1e-12, "{circ} vs {expect}: {e:e}");
     }
     eprintln!("Ampère: worst rel error {worst:.2e}");
 }
@@ -1096,4 +1100,65 @@ fn jacobian_jumps_across_winding_faces_and_face_value_is_the_mean() {
         assert!(d < 1e3 * eps, "ε={eps:e}: {d:e}");
     }
     eprintln!("face jumps / mean values: worst {worst:.2e} (of μ0 J)");
+}
+
+#[test]
+fn random_cavern_points_vs_2d_loop_quadrature() {
+    // the adaptive node choice over the distribution the benchmark uses
+    let model = fcc_model();
+    let mut state: u64 = 0x2545_F491_4F6C_DD1D;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut worst: f64 = 0.0;
+    let mut count = 0;
+    while count < 150 {
+        let p = Vec3::new(
+            30.0 * next() - 15.0,
+            30.0 * next() - 15.0,
+            66.0 * next() - 33.0,
+        );
+        let inside = model.solenoids.iter().any(|s| {
+            let q = p - s.center;
+            let rho = q.x.hypot(q.y);
+            rho >= s.inner_radius && rho <= s.outer_radius && q.z.abs() <= 0.5 * s.length
+        });
+        if inside {
+            continue;
+        }
+        count += 1;
+        let f = model.field_and_jacobian(&[p])[0];
+        let (mut b, mut g) = (Vec3::zeros(), Mat3::zeros());
+        for s in &model.solenoids {
+            let q = p - s.center;
+            let rho = q.x.hypot(q.y);
+            let r = ref_outside(
+                s.inner_radius,
+                s.outer_radius,
+                s.length,
+                s.current_density,
+                rho,
+                q.z,
+            );
+            let cf = CylindricalField {
+                b_rho: r[0],
+                b_z: r[1],
+                b_rho_over_rho: r[0] / rho,
+                db_rho_drho: r[2],
+                db_rho_dz: r[3],
+                db_z_drho: r[4],
+                db_z_dz: r[5],
+            };
+            let (bb, gg) = fluxmap::sources::axisym::cylindrical_to_cartesian(&q, &cf);
+            b += bb;
+            g += gg;
+        }
+        let e = ((f.b - b).norm() / b.norm()).max((f.g - g).norm() / g.norm().max(b.norm() / 6.0));
+        worst = worst.max(e);
+        assert!(e < 1e-10, "{p:?}: {e:e}");
+    }
+    eprintln!("random cavern points (150) vs 2-D loop quadrature: worst {worst:.2e}");
 }
