@@ -52,7 +52,8 @@ const NMAX: usize = 16;
 const NMIN: usize = 3;
 /// `2 n ln ρ_B ≥ TOL_EXP` selects n (≈ 1.5e-15 nominal).
 const TOL_EXP: f64 = 34.0;
-const STACK: usize = 160;
+/// Bisection depth limit (reached only below `hmin`-sized intervals in practice).
+const MAX_DEPTH: u32 = 64;
 
 /// Cancellation factor of the sheet formulas above which [`loops_2d`] is used.
 const KAPPA_LOOPS: f64 = 300.0;
@@ -342,6 +343,46 @@ fn bernstein(lo: f64, hi: f64, x: f64, y: f64) -> f64 {
     a + (a * a - 1.0).max(0.0).sqrt()
 }
 
+/// The adaptive quadrature in δ = r − ρ for one field point.
+struct Quad {
+    rho: f64,
+    z1: f64,
+    z2: f64,
+    y1: f64,
+    y2: f64,
+    hmin: f64,
+}
+
+impl Quad {
+    /// Add the integral over `δ ∈ [lo, hi]` into `acc`: one Gauss–Legendre rule if the
+    /// Bernstein estimate allows ≤ NMAX nodes (or the interval is below `hmin`, or the
+    /// depth limit is hit), else bisect (recursion depth ≤ log2(width/hmin) + 1 ≈ 48).
+    fn integrate(&self, lo: f64, hi: f64, depth: u32, acc: &mut [f64; 4]) {
+        let len = hi - lo;
+        let rb = bernstein(lo, hi, 0.0, self.y1)
+            .min(bernstein(lo, hi, 0.0, self.y2))
+            .min(bernstein(lo, hi, -2.0 * self.rho, 0.0));
+        let lr = rb.ln();
+        let need = if lr > 0.0 {
+            (TOL_EXP / (2.0 * lr)).ceil()
+        } else {
+            f64::INFINITY
+        };
+        let mid = 0.5 * (lo + hi);
+        if need > NMAX as f64 && len > self.hmin && depth < MAX_DEPTH {
+            self.integrate(lo, mid, depth + 1, acc);
+            self.integrate(mid, hi, depth + 1, acc);
+            return;
+        }
+        let n = (need as usize).clamp(NMIN, NMAX);
+        let half = 0.5 * len;
+        let part = interval_terms(n, mid, half, self.rho, self.z1, self.z2);
+        for q in 0..4 {
+            acc[q] += half * part[q];
+        }
+    }
+}
+
 /// Cylindrical field and derivatives of a thick solenoid (see the module docs) at local
 /// `(rho ≥ 0, z)`: inner/outer radius `r_in < r_out` (m), `length` (m), current density `j`
 /// (A/m²).
@@ -381,55 +422,28 @@ pub fn thick_solenoid_field_cylindrical(
     }
     let da = r_in - rho;
     let db = r_out - rho;
-    let mut stack = [(0.0f64, 0.0f64); STACK];
-    let mut sp;
+    let q = Quad {
+        rho,
+        z1,
+        z2,
+        y1: z1.abs(),
+        y2: z2.abs(),
+        hmin,
+    };
+    let mut acc = [0.0f64; 4];
     let inside_r = rho > r_in && rho < r_out;
     if inside_r && ((z2 <= 0.0 && z1 >= 0.0) || z1.abs().min(z2.abs()) < width) {
         let hs = (-da).min(db);
-        stack[0] = (-hs, 0.0);
-        stack[1] = (0.0, hs);
-        sp = 2;
+        q.integrate(-hs, 0.0, 0, &mut acc);
+        q.integrate(0.0, hs, 0, &mut acc);
         if -da > hs {
-            stack[sp] = (da, -hs);
-            sp += 1;
+            q.integrate(da, -hs, 0, &mut acc);
         }
         if db > hs {
-            stack[sp] = (hs, db);
-            sp += 1;
+            q.integrate(hs, db, 0, &mut acc);
         }
     } else {
-        stack[0] = (da, db);
-        sp = 1;
-    }
-    let (y1, y2) = (z1.abs(), z2.abs());
-    let mut acc = [0.0f64; 4];
-    while sp > 0 {
-        sp -= 1;
-        let (lo, hi) = stack[sp];
-        let len = hi - lo;
-        let rb = bernstein(lo, hi, 0.0, y1)
-            .min(bernstein(lo, hi, 0.0, y2))
-            .min(bernstein(lo, hi, -2.0 * rho, 0.0));
-        let lr = rb.ln();
-        let need = if lr > 0.0 {
-            (TOL_EXP / (2.0 * lr)).ceil()
-        } else {
-            f64::INFINITY
-        };
-        if need > NMAX as f64 && len > hmin && sp + 2 <= STACK {
-            let mid = 0.5 * (lo + hi);
-            stack[sp] = (lo, mid);
-            stack[sp + 1] = (mid, hi);
-            sp += 2;
-            continue;
-        }
-        let n = (need as usize).clamp(NMIN, NMAX);
-        let mid = 0.5 * (lo + hi);
-        let half = 0.5 * len;
-        let part = interval_terms(n, mid, half, rho, z1, z2);
-        for q in 0..4 {
-            acc[q] += half * part[q];
-        }
+        q.integrate(da, db, 0, &mut acc);
     }
     let c = MU0 / PI * j;
     let b_z = c * acc[0];
