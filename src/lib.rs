@@ -13,7 +13,9 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod fem;
 pub mod field;
 pub mod io;
 pub mod math;
+pub mod mesh;
 pub mod sources;
