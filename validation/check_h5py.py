@@ -137,7 +137,42 @@ def main():
                     f"B, gradB finite on {idx.size} sampled nodes")
             c.check(bool(np.allclose(Bm, np.linalg.norm(B, axis=1), rtol=1e-12, atol=0)),
                     "Bmag == |B| on sampled nodes")
-            free = ~ons
+            # Inside a thick-solenoid winding curl B = mu0 J phi_hat: check that there and
+            # symmetry (curl B = 0) only outside the windings named in source_toml.
+            pts = np.stack([f["grid/x"][:][ii], f["grid/y"][:][jj], f["grid/z"][:][kk]], axis=1)
+            winding = np.zeros(idx.size, dtype=bool)
+            face = np.zeros(idx.size, dtype=bool)
+            curl_expected = np.zeros((idx.size, 3))
+            try:
+                import tomllib
+                model = tomllib.loads(as_str(f.attrs.get("source_toml")) or "")
+            except Exception:
+                model = {}
+            mu0 = 4e-7 * np.pi
+            for sol in model.get("solenoid", []):
+                a = np.asarray(sol["axis"], float)
+                a /= np.linalg.norm(a)
+                d = pts - np.asarray(sol["center"], float)
+                zeta = d @ a
+                radial = d - np.outer(zeta, a)
+                rho = np.linalg.norm(radial, axis=1)
+                eps = 1e-9 * sol["outer_radius"]
+                closed = (rho >= sol["inner_radius"] - eps) & (rho <= sol["outer_radius"] + eps) & (np.abs(zeta) <= sol["length"] / 2 + eps)
+                inside = (rho > sol["inner_radius"] + eps) & (rho < sol["outer_radius"] - eps) & (np.abs(zeta) < sol["length"] / 2 - eps)
+                # On a winding face the map holds the mean of the one-sided limits: skip it.
+                face |= closed & ~inside
+                if "current_density" in sol:
+                    phi = np.cross(a, radial / np.maximum(rho, 1e-300)[:, None])
+                    curl_expected[inside] += mu0 * sol["current_density"] * phi[inside]
+                winding |= inside
+            W = G - np.transpose(G, (0, 2, 1))
+            curl = np.stack([W[:, 2, 1], W[:, 0, 2], W[:, 1, 0]], axis=1)
+            if winding.any() and np.abs(curl_expected[winding]).max() > 0:
+                err = np.linalg.norm(curl[winding] - curl_expected[winding], axis=1).max()
+                ref = np.linalg.norm(curl_expected[winding], axis=1).max()
+                print(f"  info {winding.sum()} sampled nodes inside solenoid windings; max |curl B - mu0 J| / mu0|J| = {err / ref:.3e}")
+                c.check(err <= args.tol_trace * ref, "curl B = mu0 J phi_hat inside the windings")
+            free = ~ons & ~winding & ~face
             Gn = np.linalg.norm(G[free], axis=(1, 2))
             scale = np.maximum(Gn, np.finfo(float).tiny)
             tr = np.abs(np.trace(G[free], axis1=1, axis2=2)) / scale
