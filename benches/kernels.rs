@@ -1,0 +1,81 @@
+//! Criterion benchmarks of the field kernels and of the FCC-hh source model (B + Jacobian).
+//!
+//! `cargo bench --bench kernels`. The side-by-side comparison with magpylib is
+//! `validation/bench_vs_magpylib.py` (same machine, same run).
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+
+use fluxmap::field::batch::evaluate_parallel;
+use fluxmap::io::source_toml::{FCC_HH_TOML, parse_source_model};
+use fluxmap::math::{FieldSample, FieldSource, Vec3};
+use fluxmap::sources::{
+    CircularLoop, SourceModel, dipole_field_and_jacobian, loop_field_and_jacobian, segment_field_and_jacobian,
+    thick_solenoid_field_and_jacobian,
+};
+
+/// Deterministic points in the cavern box |x|,|y| ≤ 15 m, |z| ≤ 33 m outside the windings.
+fn cavern_points(n: usize, model: &SourceModel) -> Vec<Vec3> {
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut pts = Vec::with_capacity(n);
+    while pts.len() < n {
+        let p = Vec3::new(30.0 * next() - 15.0, 30.0 * next() - 15.0, 66.0 * next() - 33.0);
+        let inside = model.solenoids.iter().any(|s| {
+            let q = p - s.center;
+            let rho = (q.x * q.x + q.y * q.y).sqrt();
+            rho >= s.inner_radius && rho <= s.outer_radius && q.z.abs() <= 0.5 * s.length
+        });
+        if !inside {
+            pts.push(p);
+        }
+    }
+    pts
+}
+
+fn kernels(c: &mut Criterion) {
+    let model = parse_source_model(FCC_HH_TOML, "fcc-hh.toml").unwrap();
+    let main = &model.solenoids[0];
+    let mut g = c.benchmark_group("kernel");
+    for (label, p) in [
+        ("solenoid_far_30m", Vec3::new(20.0, 10.0, 20.0)),
+        ("solenoid_near_0.1m", Vec3::new(6.1, 0.0, 3.0)),
+        ("solenoid_inside_winding", Vec3::new(5.7, 0.0, 3.0)),
+        ("solenoid_bore", Vec3::new(2.0, 1.0, 3.0)),
+    ] {
+        g.bench_function(label, |b| b.iter(|| thick_solenoid_field_and_jacobian(main, black_box(&p))));
+    }
+    let lp = CircularLoop { name: "l".into(), center: Vec3::zeros(), axis: Vec3::z(), radius: 1.0, current: 1.0 };
+    g.bench_function("loop", |b| b.iter(|| loop_field_and_jacobian(&lp, black_box(&Vec3::new(0.7, 0.2, 0.4)))));
+    let (a, e) = (Vec3::new(0.0, 0.0, -1.0), Vec3::new(0.0, 0.0, 1.0));
+    g.bench_function("segment", |b| {
+        b.iter(|| segment_field_and_jacobian(&a, &e, 1.0, black_box(&Vec3::new(0.3, 0.1, 0.2))))
+    });
+    let m = Vec3::new(0.0, 0.0, 1.0);
+    g.bench_function("dipole", |b| {
+        b.iter(|| dipole_field_and_jacobian(&Vec3::zeros(), &m, black_box(&Vec3::new(0.3, 0.1, 0.2))))
+    });
+    g.finish();
+
+    let n = 20_000;
+    let pts = cavern_points(n, &model);
+    let mut out = vec![FieldSample::ZERO; n];
+    let mut g = c.benchmark_group("fcc_hh_cavern_points");
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_with_input(BenchmarkId::new("serial", n), &pts, |b, pts| {
+        b.iter(|| {
+            out.fill(FieldSample::ZERO);
+            model.accumulate_field(pts, &mut out)
+        })
+    });
+    g.bench_with_input(BenchmarkId::new("rayon", n), &pts, |b, pts| b.iter(|| evaluate_parallel(&model, pts, &mut out)));
+    g.finish();
+}
+
+criterion_group!(benches, kernels);
+criterion_main!(benches);
