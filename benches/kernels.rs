@@ -10,8 +10,8 @@ use fluxmap::field::batch::evaluate_parallel;
 use fluxmap::io::source_toml::{FCC_HH_TOML, parse_source_model};
 use fluxmap::math::{FieldSample, FieldSource, Vec3};
 use fluxmap::sources::{
-    CircularLoop, SourceModel, dipole_field_and_jacobian, loop_field_and_jacobian, segment_field_and_jacobian,
-    thick_solenoid_field_and_jacobian,
+    CircularLoop, SourceModel, dipole_field_and_jacobian, loop_field_and_jacobian,
+    segment_field_and_jacobian, thick_solenoid_field_and_jacobian,
 };
 
 /// Deterministic points in the cavern box |x|,|y| ≤ 15 m, |z| ≤ 33 m outside the windings.
@@ -25,7 +25,11 @@ fn cavern_points(n: usize, model: &SourceModel) -> Vec<Vec3> {
     };
     let mut pts = Vec::with_capacity(n);
     while pts.len() < n {
-        let p = Vec3::new(30.0 * next() - 15.0, 30.0 * next() - 15.0, 66.0 * next() - 33.0);
+        let p = Vec3::new(
+            30.0 * next() - 15.0,
+            30.0 * next() - 15.0,
+            66.0 * next() - 33.0,
+        );
         let inside = model.solenoids.iter().any(|s| {
             let q = p - s.center;
             let rho = (q.x * q.x + q.y * q.y).sqrt();
@@ -48,17 +52,29 @@ fn kernels(c: &mut Criterion) {
         ("solenoid_inside_winding", Vec3::new(5.7, 0.0, 3.0)),
         ("solenoid_bore", Vec3::new(2.0, 1.0, 3.0)),
     ] {
-        g.bench_function(label, |b| b.iter(|| thick_solenoid_field_and_jacobian(main, black_box(&p))));
+        g.bench_function(label, |b| {
+            b.iter(|| thick_solenoid_field_and_jacobian(main, black_box(&p)))
+        });
     }
-    let lp = CircularLoop { name: "l".into(), center: Vec3::zeros(), axis: Vec3::z(), radius: 1.0, current: 1.0 };
-    g.bench_function("loop", |b| b.iter(|| loop_field_and_jacobian(&lp, black_box(&Vec3::new(0.7, 0.2, 0.4)))));
+    let lp = CircularLoop {
+        name: "l".into(),
+        center: Vec3::zeros(),
+        axis: Vec3::z(),
+        radius: 1.0,
+        current: 1.0,
+    };
+    g.bench_function("loop", |b| {
+        b.iter(|| loop_field_and_jacobian(&lp, black_box(&Vec3::new(0.7, 0.2, 0.4))))
+    });
     let (a, e) = (Vec3::new(0.0, 0.0, -1.0), Vec3::new(0.0, 0.0, 1.0));
     g.bench_function("segment", |b| {
         b.iter(|| segment_field_and_jacobian(&a, &e, 1.0, black_box(&Vec3::new(0.3, 0.1, 0.2))))
     });
     let m = Vec3::new(0.0, 0.0, 1.0);
     g.bench_function("dipole", |b| {
-        b.iter(|| dipole_field_and_jacobian(&Vec3::zeros(), &m, black_box(&Vec3::new(0.3, 0.1, 0.2))))
+        b.iter(|| {
+            dipole_field_and_jacobian(&Vec3::zeros(), &m, black_box(&Vec3::new(0.3, 0.1, 0.2)))
+        })
     });
     g.finish();
 
@@ -73,7 +89,9 @@ fn kernels(c: &mut Criterion) {
             model.accumulate_field(pts, &mut out)
         })
     });
-    g.bench_with_input(BenchmarkId::new("rayon", n), &pts, |b, pts| b.iter(|| evaluate_parallel(&model, pts, &mut out)));
+    g.bench_with_input(BenchmarkId::new("rayon", n), &pts, |b, pts| {
+        b.iter(|| evaluate_parallel(&model, pts, &mut out))
+    });
     g.finish();
 }
 

@@ -276,3 +276,43 @@ fn import_round_trips_a_table_and_disturbance_follows_spec() {
     let bn = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
     assert!((tm[0] - 5f64.sqrt() * bn).abs() < 1e-14);
 }
+
+#[test]
+fn interrupted_fieldmap_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fluxmap"))
+        .args([
+            "fieldmap",
+            "--x",
+            "-30:30:300",
+            "--y",
+            "-30:30:300",
+            "--z",
+            "-40:40:400",
+            "--out",
+            "big.h5",
+        ])
+        .current_dir(dir.path())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until the temporary exists (the run takes tens of seconds), then Ctrl-C it.
+    let t0 = std::time::Instant::now();
+    while only_files(dir.path()).is_empty() {
+        assert!(t0.elapsed().as_secs() < 60, "no temporary file appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    assert!(
+        only_files(dir.path()).is_empty(),
+        "left behind: {:?}",
+        only_files(dir.path())
+    );
+}

@@ -24,12 +24,15 @@ fn fcc_hh_map_interpolation_error_and_order() {
     let model = parse_source_model(FCC_HH_TOML, "fcc-hh.toml").unwrap();
     let mut state: u64 = 12345;
     let mut next = || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
     // Probe points away from the faces so that both stencils are interior ones.
-    let probes: Vec<Vec3> =
-        (0..400).map(|_| Vec3::new(9.0 + 6.0 * next(), -3.0 + 6.0 * next(), 9.0 + 14.0 * next())).collect();
+    let probes: Vec<Vec3> = (0..400)
+        .map(|_| Vec3::new(9.0 + 6.0 * next(), -3.0 + 6.0 * next(), 9.0 + 14.0 * next()))
+        .collect();
     let exact = model.field_and_jacobian(&probes);
     let bscale = exact.iter().map(|s| s.b.norm()).fold(0.0, f64::max);
     let gscale = exact.iter().map(|s| s.g.norm()).fold(0.0, f64::max);
@@ -37,7 +40,10 @@ fn fcc_hh_map_interpolation_error_and_order() {
     for h in [0.5, 0.25, 0.125] {
         let map = FieldMap::from_source(grid(h), &model);
         let mut e = [[0.0f64; 2]; 2];
-        for (m, method) in [Method::Trilinear, Method::Tricubic].into_iter().enumerate() {
+        for (m, method) in [Method::Trilinear, Method::Tricubic]
+            .into_iter()
+            .enumerate()
+        {
             // RMS over the probes: a steadier estimator of the order than the maximum.
             for (p, x) in probes.iter().zip(&exact) {
                 let s = map.sample(*p, method).unwrap();
@@ -54,9 +60,22 @@ fn fcc_hh_map_interpolation_error_and_order() {
     }
     for w in errs.windows(2) {
         let order = |m: usize, q: usize| (w[0][m][q] / w[1][m][q]).log2();
-        println!("observed orders: trilinear B {:.2}, tricubic B {:.2}, tricubic G {:.2}", order(0, 0), order(1, 0), order(1, 1));
-        assert!((1.7..2.3).contains(&order(0, 0)), "trilinear order {}", order(0, 0));
-        assert!((3.3..4.7).contains(&order(1, 0)), "tricubic order {}", order(1, 0));
+        println!(
+            "observed orders: trilinear B {:.2}, tricubic B {:.2}, tricubic G {:.2}",
+            order(0, 0),
+            order(1, 0),
+            order(1, 1)
+        );
+        assert!(
+            (1.7..2.3).contains(&order(0, 0)),
+            "trilinear order {}",
+            order(0, 0)
+        );
+        assert!(
+            (3.3..4.7).contains(&order(1, 0)),
+            "tricubic order {}",
+            order(1, 0)
+        );
         assert!(order(1, 1) > 3.0, "tricubic G order {}", order(1, 1));
     }
     // At the 0.5 m spacing of the default cavern map, tricubic is good to ~1e-4 of |B|max here.

@@ -154,6 +154,12 @@ struct DisturbanceArgs {
 /// Entry point of the `fluxmap` binary.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Ctrl-C: delete temporaries so an interrupted map leaves nothing behind, exit 130.
+    let _ = ctrlc::set_handler(|| {
+        crate::io::atomic::remove_temporaries();
+        eprintln!("interrupted: no output written");
+        std::process::exit(130);
+    });
     let result = match cli.command {
         Command::Fieldmap(a) => commands::fieldmap(a),
         Command::Probe(a) => commands::probe(a),

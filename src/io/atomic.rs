@@ -8,10 +8,27 @@
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Distinguishes temporaries of several outputs written at once by one process.
 static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Every temporary name handed out, so an interrupt handler can delete what is still on
+/// disk ([`remove_temporaries`]); renamed or removed ones are simply gone by then.
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Delete every temporary output file of this process that still exists (for a SIGINT
+/// handler: an interrupted run then leaves neither a partial output nor a hidden
+/// temporary). Final outputs are never touched.
+pub fn remove_temporaries() {
+    let list = TEMPORARIES
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    for p in list.iter() {
+        let _ = std::fs::remove_file(p);
+    }
+}
 
 /// Temporary sibling `.NAME.tmp-PID-N` of `final_path` (`Err(final_path)` when it has no
 /// file name).
@@ -26,7 +43,12 @@ pub fn temp_sibling(final_path: &Path) -> Result<PathBuf, PathBuf> {
         std::process::id(),
         n
     );
-    Ok(final_path.with_file_name(tmp_name))
+    let tmp = final_path.with_file_name(tmp_name);
+    TEMPORARIES
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .push(tmp.clone());
+    Ok(tmp)
 }
 
 /// Fsync the directory holding `path` (best effort: makes a rename durable on POSIX).
