@@ -125,7 +125,7 @@ fn default_fieldmap_command_is_the_main_job() {
     assert!(o.status.success(), "{}", stderr(&o));
     let (_, b) = read(&dir.path().join("cavern-field.h5"), "B");
     // Centre of the baseline magnet: main coil alone gives 4 T, the forward coils add.
-    assert!(b[3 * 1 + 2] > 4.0 && b[3 * 1 + 2] < 4.5, "Bz(0) = {}", b[5]);
+    assert!(b[5] > 4.0 && b[5] < 4.5, "Bz(0) = {}", b[5]); // point 1 of 3, component z
     let h = fluxmap(&["fieldmap", "--help"], dir.path());
     assert!(String::from_utf8_lossy(&h.stdout).contains("Examples"));
 }

@@ -27,10 +27,10 @@ fn axis(name: &str, r: (f64, f64, usize)) -> Result<Axis> {
 /// Refuse to write an output onto one of the inputs.
 fn distinct(out: &Path, inputs: &[&Path]) -> Result<()> {
     let canon = |p: &Path| std::fs::canonicalize(p).ok();
-    if let Some(o) = canon(out) {
-        if inputs.iter().any(|i| canon(i).as_ref() == Some(&o)) {
-            bail!("output {} would overwrite an input file", out.display());
-        }
+    if let Some(o) = canon(out)
+        && inputs.iter().any(|i| canon(i).as_ref() == Some(&o))
+    {
+        bail!("output {} would overwrite an input file", out.display());
     }
     Ok(())
 }

@@ -173,7 +173,7 @@ mod tests {
             .fold(0.0, f64::max);
         assert!(worst < 1e-2, "relative error {worst}");
         assert_eq!(
-            grid_jacobian([1, 1, 4], h, &vec![Vec3::zeros(); 4]),
+            grid_jacobian([1, 1, 4], h, &[Vec3::zeros(); 4]),
             Err(GradientError::TooFlat(2))
         );
     }
