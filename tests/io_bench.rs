@@ -9,24 +9,14 @@
 use fluxmap::field::grid::{Axis, Grid3};
 use fluxmap::io::h5write::{AttrValue, FieldMapSpec, FieldMapWriter};
 use fluxmap::io::vtk::{VtiArray, VtiWriter};
-use fluxmap::math::{FieldSample, MU0, Mat3, Vec3};
+use fluxmap::math::{FieldSample, Vec3};
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::time::Instant;
 
 /// Point dipole `m` at `p0`: B and its (symmetric, traceless) Jacobian.
 fn dipole(p: Vec3, p0: Vec3, m: Vec3) -> FieldSample {
-    let r = p - p0;
-    let r2 = r.norm_squared();
-    let rn = r2.sqrt();
-    let k = MU0 / (4.0 * std::f64::consts::PI);
-    let mr = m.dot(&r);
-    let b = k * (3.0 * r * mr / r2 - m) / (r2 * rn);
-    let c = 3.0 * k / (r2 * r2 * rn);
-    let g = Mat3::from_fn(|i, j| {
-        let d = if i == j { mr } else { 0.0 };
-        c * (m[j] * r[i] + m[i] * r[j] + d - 5.0 * mr * r[i] * r[j] / r2)
-    });
+    let (b, g) = fluxmap::sources::dipole_field_and_jacobian(&p0, &m, &p).expect("off the dipole");
     FieldSample {
         b,
         g,

@@ -5,7 +5,7 @@ use fluxmap::field::grid::{Axis, Grid3};
 use fluxmap::field::interp::{FieldMap, Method};
 use fluxmap::io::h5read;
 use fluxmap::io::h5write::{FieldMapSpec, FieldMapWriter};
-use fluxmap::math::{FieldSample, FieldSource, MU0, Mat3, Vec3};
+use fluxmap::math::{FieldSample, FieldSource, Mat3, Vec3};
 
 /// Deterministic pseudo-random numbers in [0, 1) (xorshift64*).
 struct Rng(u64);
@@ -40,17 +40,7 @@ impl<F: Fn(Vec3) -> FieldSample + Send + Sync> FieldSource for Analytic<F> {
 fn dipole(p: Vec3) -> FieldSample {
     let p0 = Vec3::new(0.2, -0.3, 1.9); // outside the unit box used below
     let m = Vec3::new(300.0, -100.0, 1000.0);
-    let r = p - p0;
-    let r2 = r.norm_squared();
-    let rn = r2.sqrt();
-    let k = MU0 / (4.0 * std::f64::consts::PI);
-    let mr = m.dot(&r);
-    let b = k * (3.0 * r * mr / r2 - m) / (r2 * rn);
-    let c = 3.0 * k / (r2 * r2 * rn);
-    let g = Mat3::from_fn(|i, j| {
-        let d = if i == j { mr } else { 0.0 };
-        c * (m[j] * r[i] + m[i] * r[j] + d - 5.0 * mr * r[i] * r[j] / r2)
-    });
+    let (b, g) = fluxmap::sources::dipole_field_and_jacobian(&p0, &m, &p).expect("off the dipole");
     FieldSample {
         b,
         g,
