@@ -10,7 +10,7 @@ with the number of sheets chosen as the smallest that reaches the stated accurac
 fluxmap on a 20 000-point subset ("equal accuracy"). It also times a 200×200×300 cavern
 map with gradients through the CLI and records the child's peak RSS.
 
-Writes validation/out/bench.json and prints a summary.
+Writes validation/results/bench.json and prints a summary.
 """
 import argparse
 import json

@@ -3,7 +3,7 @@
 
 Usage:
     python3 -m venv validation/.venv
-    validation/.venv/bin/pip install -r validation/requirements-io.txt
+    validation/.venv/bin/pip install -r validation/requirements.txt
     validation/.venv/bin/python validation/check_h5py.py MAP.h5 [--tol-trace 1e-6]
 
 Checks (exit status 1 if any fails):

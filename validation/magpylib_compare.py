@@ -13,7 +13,7 @@ It creates `validation/.venv` with the pinned packages of `validation/requiremen
    model converges towards fluxmap as sheets are added;
 2. circular loops with random axes, polylines and point dipoles (closed forms on both sides).
 
-Results go to validation/out/magpylib.json and are printed as a Markdown table.
+Results go to validation/results/magpylib.json and are printed as a Markdown table.
 """
 import argparse
 import json
@@ -25,7 +25,7 @@ import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 VENV = ROOT / "validation" / ".venv"
-OUT = ROOT / "validation" / "out"
+OUT = ROOT / "validation" / "results"
 
 
 def ensure_venv():

@@ -1,0 +1,48 @@
+#!/usr/bin/env python3
+"""Run every peer validation of issue 2 and store the numbers in validation/results/.
+
+Run from the repository root:  python3 validation/run_all.py [--bench]
+
+1. magpylib vs fluxmap at random points (magpylib_compare.py);
+2. the default cavern map (`fluxmap fieldmap`) and a disturbance map of it opened and
+   checked with h5py (check_h5py.py: SPEC §6 layout, |B| = Bmag, div B = 0, curl B = 0
+   outside windings, curl B = μ0 J inside);
+3. with --bench, the side-by-side speed comparison (bench_vs_magpylib.py).
+
+Creates validation/.venv on first use (pip, PyPI). Exits non-zero if any check fails.
+"""
+import pathlib
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import magpylib_compare as mc  # noqa: E402
+
+
+def main():
+    mc.ensure_venv()
+    py = sys.executable
+    here = mc.ROOT / "validation"
+    subprocess.check_call([py, str(here / "magpylib_compare.py")])
+    binary = mc.fluxmap_binary()
+    with tempfile.TemporaryDirectory() as d:
+        work = pathlib.Path(d)
+        subprocess.check_call([binary, "fieldmap", "--out", str(work / "cavern.h5")])
+        subprocess.check_call([binary, "disturbance", "--map", str(work / "cavern.h5"), "--moment", "1,0,1",
+                               "--attitude", "0,0,90", "--out", str(work / "dist.h5")])
+        log = []
+        for name in ("cavern.h5", "dist.h5"):
+            r = subprocess.run([py, str(here / "check_h5py.py"), str(work / name)], capture_output=True, text=True)
+            log.append(r.stdout)
+            print(r.stdout)
+            if r.returncode != 0:
+                sys.exit(f"h5py check failed on {name}")
+    mc.OUT.mkdir(parents=True, exist_ok=True)
+    (mc.OUT / "h5py_check.txt").write_text("\n".join(log).replace(str(work), "<tmp>"))
+    if "--bench" in sys.argv:
+        subprocess.check_call([py, str(here / "bench_vs_magpylib.py")])
+
+
+if __name__ == "__main__":
+    main()
