@@ -427,3 +427,46 @@ fn field_map_validation_errors() {
     let e = h5read::read_field_map(dir.path().join("absent.h5")).unwrap_err();
     assert!(matches!(e, H5ReadError::Open { .. }));
 }
+
+#[test]
+fn field_map_in_runs_smaller_than_a_plane() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("runs.h5");
+    let grid = test_grid();
+    let mut spec = FieldMapSpec::new(grid, "");
+    spec.on_source = true;
+    let n = grid.len();
+    let all: Vec<FieldSample> = grid.slab_points(0..grid.x.n()).map(synthetic).collect();
+    // Runs of 7 points (a plane has 20), written back to front.
+    let w = FieldMapWriter::create(&path, &spec).unwrap();
+    let starts: Vec<usize> = (0..n).step_by(7).collect();
+    for &s in starts.iter().rev() {
+        w.write_points(s, &all[s..(s + 7).min(n)]).unwrap();
+    }
+    w.finish().unwrap();
+    let (_, b) = h5read::read_dataset_f64(&path, "/B").unwrap();
+    let (_, g) = h5read::read_dataset_f64(&path, "/gradB").unwrap();
+    for (idx, s) in all.iter().enumerate() {
+        assert_eq!(&b[3 * idx..3 * idx + 3], s.b.as_slice());
+        assert_eq!(g[9 * idx + 1], s.g[(0, 1)]);
+    }
+    // One run missing: finish refuses and leaves nothing.
+    let path2 = dir.path().join("gap.h5");
+    let w = FieldMapWriter::create(&path2, &spec).unwrap();
+    for &s in &starts[1..] {
+        w.write_points(s, &all[s..(s + 7).min(n)]).unwrap();
+    }
+    let e = w.finish().unwrap_err().to_string();
+    assert!(e.contains("never written"), "{e}");
+    assert!(!path2.exists());
+    assert!(w_past_end_is_an_error(
+        &spec,
+        &dir.path().join("end.h5"),
+        &all
+    ));
+}
+
+fn w_past_end_is_an_error(spec: &FieldMapSpec, path: &Path, all: &[FieldSample]) -> bool {
+    let w = FieldMapWriter::create(path, spec).unwrap();
+    w.write_points(all.len() - 3, &all[..7]).is_err()
+}

@@ -1,11 +1,11 @@
 //! Gridded field maps (SPEC §6): evaluate a [`FieldSource`] on a regular grid and stream
 //! the result to HDF5 (and optionally VTK) in bounded memory.
 //!
-//! The grid is walked in slabs of whole x-planes holding about [`CHUNK_POINTS`] points;
-//! each slab is evaluated in parallel and written at its offset in preallocated
-//! contiguous datasets, so peak memory is a few slab buffers whatever the number of
-//! planes (one plane of `ny·nz` points is the unit, ≈ 250 B per point). Both files are
-//! written under temporary names and renamed only when complete.
+//! The grid is walked in C order (x slowest) in runs of at most [`CHUNK_POINTS`] points;
+//! each run is evaluated in parallel and written at its offset in preallocated contiguous
+//! datasets, so peak memory is a few run buffers whatever the grid size. With `--vtk` the
+//! runs are whole x-planes (VTK stores x fastest), so memory is then ≈ 250 B × ny·nz at
+//! least. Both files are written under temporary names and renamed only when complete.
 
 use std::path::Path;
 use std::time::Instant;
@@ -84,6 +84,16 @@ pub fn write_vti_field_slab(
     v.write_slab(2, i0, &g)
 }
 
+/// The points of the flat C-order index range `range` of `grid`.
+pub fn grid_points(grid: &Grid3, range: std::ops::Range<usize>) -> Vec<Vec3> {
+    range
+        .map(|idx| {
+            let (i, j, k) = grid.unravel(idx);
+            grid.point(i, j, k)
+        })
+        .collect()
+}
+
 /// Running statistics over the samples of a map.
 #[derive(Default)]
 struct Stats {
@@ -125,30 +135,35 @@ pub fn write_field_map(
     let vti = vtk
         .map(|p| VtiWriter::create(p, grid, &field_vti_arrays()))
         .transpose()?;
-    let nx = grid.x.n();
-    let rows = planes_per_slab(grid);
+    // Without VTK, chunks are flat C-order runs of at most CHUNK_POINTS points, so memory
+    // is bounded for any grid shape. VTK's x-fastest order is written by whole x-planes.
+    let n = grid.len();
+    let step = if vti.is_some() {
+        planes_per_slab(grid) * grid.plane_len()
+    } else {
+        CHUNK_POINTS
+    };
     let mut stats = Stats::default();
     let mut samples = Vec::new();
-    for i0 in (0..nx).step_by(rows) {
-        let i1 = (i0 + rows).min(nx);
-        let pts = grid.slab_points_vec(i0..i1);
+    for start in (0..n).step_by(step.max(1)) {
+        let end = (start + step).min(n);
+        let pts = grid_points(grid, start..end);
         samples.resize(pts.len(), FieldSample::ZERO);
         evaluate_parallel(source, &pts, &mut samples);
         for (p, s) in pts.iter().zip(&samples) {
             stats.add(p, s);
         }
-        h5.write_slab(i0, &samples)?;
+        h5.write_points(start, &samples)?;
         if let Some(v) = &vti {
-            write_vti_field_slab(v, i0, &samples)?;
+            write_vti_field_slab(v, start / grid.plane_len(), &samples)?;
         }
-        progress((i1 * grid.plane_len()) as u64);
+        progress(end as u64);
     }
     if let Some(v) = vti {
         v.finish()?;
     }
     h5.finish()?;
     let seconds = t0.elapsed().as_secs_f64();
-    let n = grid.len();
     Ok(MapSummary {
         shape: grid.shape(),
         points: n,

@@ -180,6 +180,18 @@ pub enum H5WriteError {
         /// Rows in the dataset.
         n_rows: u64,
     },
+    /// A write past the end of a dataset (flat element indices).
+    #[error("dataset {dataset:?}: elements {first}..{end} are outside its {total} elements")]
+    ElementsOutOfRange {
+        /// Dataset path.
+        dataset: String,
+        /// First element written.
+        first: u64,
+        /// One past the last element written.
+        end: u64,
+        /// Number of elements in the dataset.
+        total: u64,
+    },
     /// The destination has no file name component.
     #[error("destination {path:?} has no file name")]
     NoFileName {
@@ -1152,13 +1164,6 @@ impl H5Writer {
         data: &[T],
     ) -> Result<()> {
         let info = self.info(ds)?;
-        if T::DTYPE != info.dtype {
-            return Err(H5WriteError::DtypeMismatch {
-                dataset: info.path.clone(),
-                expected: info.dtype,
-                got: T::DTYPE,
-            });
-        }
         let len = data.len() as u64;
         if !len.is_multiple_of(info.row_len) {
             return Err(H5WriteError::RaggedRows {
@@ -1167,22 +1172,51 @@ impl H5Writer {
                 row_len: info.row_len,
             });
         }
-        let first = first_row as u64;
         let rows = len / info.row_len;
-        let end = first.saturating_add(rows);
+        let end = (first_row as u64).saturating_add(rows);
         if end > info.n_rows {
             return Err(H5WriteError::RowsOutOfRange {
                 dataset: info.path.clone(),
-                first_row: first,
+                first_row: first_row as u64,
                 end_row: end,
                 n_rows: info.n_rows,
             });
         }
-        if rows == 0 {
+        self.write_elements(ds, first_row as u64 * info.row_len, data)
+    }
+
+    /// Write `data` at flat element index `first` (C order) of a dataset: any contiguous
+    /// run, so a caller can stream pieces smaller than a row. Pieces may come in any order
+    /// and be rewritten (last write wins); `finish` checks that every element was written.
+    pub fn write_elements<T: H5Element>(
+        &self,
+        ds: DatasetId,
+        first: u64,
+        data: &[T],
+    ) -> Result<()> {
+        let info = self.info(ds)?;
+        if T::DTYPE != info.dtype {
+            return Err(H5WriteError::DtypeMismatch {
+                dataset: info.path.clone(),
+                expected: info.dtype,
+                got: T::DTYPE,
+            });
+        }
+        let total = info.n_rows * info.row_len;
+        let end = first.saturating_add(data.len() as u64);
+        if end > total {
+            return Err(H5WriteError::ElementsOutOfRange {
+                dataset: info.path.clone(),
+                first,
+                end,
+                total,
+            });
+        }
+        if data.is_empty() {
             return Ok(());
         }
         let esize = info.dtype.size();
-        let mut offset = info.offset + first * info.row_len * esize;
+        let mut offset = info.offset + first * esize;
         let per_chunk = (WRITE_CHUNK_BYTES / esize as usize).max(1);
         let mut buf = Vec::with_capacity(per_chunk.min(data.len()) * esize as usize);
         for chunk in data.chunks(per_chunk) {
@@ -1213,18 +1247,21 @@ impl H5Writer {
         self.write_rows(ds, 0, data)
     }
 
-    /// First range of rows of dataset `index` not yet written, if any.
+    /// First range of rows of dataset `index` with an element not yet written, if any
+    /// (`ranges` are written element ranges).
     fn missing(&self, index: usize, ranges: &mut [(u64, u64)]) -> Option<(u64, u64)> {
-        let n = self.datasets[index].n_rows;
+        let info = &self.datasets[index];
+        let n = info.n_rows * info.row_len;
+        let rows = |(s, e): (u64, u64)| (s / info.row_len, e.div_ceil(info.row_len));
         ranges.sort_unstable();
         let mut covered = 0u64;
         for &(s, e) in ranges.iter() {
             if s > covered {
-                return Some((covered, s));
+                return Some(rows((covered, s)));
             }
             covered = covered.max(e);
         }
-        (covered < n).then_some((covered, n))
+        (covered < n).then(|| rows((covered, n)))
     }
 
     /// Check that every row of every dataset was written, fsync, and atomically rename the
@@ -1446,12 +1483,19 @@ impl FieldMapWriter {
     /// [`Grid3::slab_points`]).
     pub fn write_slab(&self, i0: usize, samples: &[FieldSample]) -> Result<()> {
         self.planes(i0, samples.len(), "/B")?;
+        self.write_points(i0 * self.grid.plane_len(), samples)
+    }
+
+    /// Write B, gradB, |B| (and the on-source mask) of the grid points with flat C-order
+    /// indices `first..first + samples.len()`: any run, smaller than a plane if need be.
+    pub fn write_points(&self, first: usize, samples: &[FieldSample]) -> Result<()> {
+        let first = first as u64;
         let mut v = Vec::with_capacity(samples.len() * 3);
         v.extend(samples.iter().flat_map(|s| [s.b.x, s.b.y, s.b.z]));
-        self.w.write_rows(self.b, i0, &v)?;
+        self.w.write_elements(self.b, 3 * first, &v)?;
         v.clear();
         v.extend(samples.iter().map(|s| s.b.norm()));
-        self.w.write_rows(self.bmag, i0, &v)?;
+        self.w.write_elements(self.bmag, first, &v)?;
         v.clear();
         v.reserve(samples.len() * 9);
         for s in samples {
@@ -1461,10 +1505,10 @@ impl FieldMapWriter {
                 }
             }
         }
-        self.w.write_rows(self.g, i0, &v)?;
+        self.w.write_elements(self.g, 9 * first, &v)?;
         if let Some(id) = self.on_source {
             let m: Vec<u8> = samples.iter().map(|s| u8::from(s.on_source)).collect();
-            self.w.write_rows(id, i0, &m)?;
+            self.w.write_elements(id, first, &m)?;
         }
         Ok(())
     }
