@@ -1,0 +1,1035 @@
+//! 2-D magnetostatic model files (`meshes/*.toml`, issue 3), FEMM-like.
+//!
+//! ```toml
+//! [problem]
+//! kind = "planar"          # or "axisymmetric": coordinates are (r, z), r ≥ 0
+//! length_unit = "mm"       # unit of every coordinate, radius and mesh size ("m" default)
+//! depth = 30.0             # planar only: depth (length units) for energy, force, torque
+//! order = 2                # element order, 1 or 2 (default 2)
+//! newton_tolerance = 1e-10 # relative residual of the nonlinear solve (default 1e-10)
+//! max_newton_iterations = 50
+//!
+//! [open_boundary]          # optional: the outside of this circle is open space
+//! center = [0.0, 0.0]      # planar: exact Kelvin transformation of the exterior;
+//! radius = 100.0           # axisymmetric: centre on the axis (r = 0)
+//! mesh_size = 5.0
+//!
+//! [[material]]             # "air" (μr = 1) is built in
+//! name = "N42"
+//! mu_r = 1.05              # linear relative permeability ...
+//! coercivity = 994529.0    # ... and a permanent magnet (H_c, A/m)
+//! magnetization = "angle"  # "angle" (default), "radial" or "tangential"
+//! magnetization_angle_deg = 90.0
+//! [[material]]
+//! name = "steel"
+//! bh_table = "data/steel_bh.csv"  # nonlinear: CSV H_A_per_m,B_T, path relative to this file
+//! [[circuit]]
+//! name = "A"
+//! current = 3.0            # A
+//!
+//! [[segment]]              # geometry: segments, arcs, circles, polylines
+//! from = [0.0, 0.0]        # each may carry `boundary = "name"`
+//! to = [1.0, 0.0]
+//! [[arc]]
+//! center = [0.0, 0.0]
+//! radius = 8.0
+//! start_deg = 0.0          # counter-clockwise from start to end
+//! end_deg = 90.0
+//! [[circle]]
+//! center = [0.0, 0.0]
+//! radius = 20.0
+//! [[polyline]]
+//! points = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+//! closed = true
+//!
+//! [[region]]               # a label point inside each region (FEMM's block label)
+//! name = "magnet"
+//! label = [0.0, 0.0]
+//! material = "N42"
+//! mesh_size = 0.5
+//! current_density = 0.0    # A/m² (optional)
+//! circuit = "A"            # optional, with `turns` (signed; series circuits across regions)
+//! turns = 100
+//! magnetization_angle_deg = 90.0  # optional per-region override of the material's
+//!
+//! [[boundary]]             # conditions on tagged curves (untagged outer curves: A = 0)
+//! name = "outer"
+//! condition = "dirichlet"  # A = value, or "neumann" (∂A/∂n = 0)
+//! value = 0.0
+//! ```
+//!
+//! Everything is converted to metres on load. Problems are reported with key and line:
+//! unknown keys, unknown materials or circuits, duplicate names, non-finite numbers,
+//! sizes ≤ 0, negative r in an axisymmetric model, a missing or non-monotone B–H table.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::io::source_toml::line_of;
+
+/// An error in a 2-D model file, with the place it was found.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelTomlError {
+    /// The file could not be read.
+    #[error("cannot read model file {origin}: {source}")]
+    Io {
+        /// File name.
+        origin: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// TOML syntax or schema error (unknown key, missing key, wrong type).
+    #[error("{origin}:{line}: {message}")]
+    Syntax {
+        /// File name.
+        origin: String,
+        /// 1-based line (0 when the parser gave no position).
+        line: usize,
+        /// The parser's message, naming the key.
+        message: String,
+    },
+    /// A well-formed value that makes no sense.
+    #[error("{origin}:{line}: `{key}`: {message}")]
+    Invalid {
+        /// File name.
+        origin: String,
+        /// 1-based line.
+        line: usize,
+        /// Dotted key, e.g. `region[2].material`.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A B–H table that cannot be used.
+    #[error("{path}:{line}: {message}")]
+    BhTable {
+        /// Table file.
+        path: String,
+        /// 1-based line in the table.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Planar or axisymmetric.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProblemKind {
+    /// (x, y), fields uniform along z; results per unit depth times `depth`.
+    Planar,
+    /// (r, z), fields independent of the azimuth.
+    Axisymmetric,
+}
+
+/// Direction pattern of a permanent magnet's magnetization.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Magnetization {
+    /// Fixed direction at this angle from +x (rad).
+    Angle(f64),
+    /// Along the position vector from the origin (outwards).
+    Radial,
+    /// Counter-clockwise around the origin.
+    Tangential,
+}
+
+/// A material of the model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaterialSpec {
+    /// Name used by regions.
+    pub name: String,
+    /// Relative permeability (linear materials and magnets; 1 for B–H materials' unused).
+    pub mu_r: f64,
+    /// Coercivity H_c (A/m) of a permanent magnet.
+    pub coercivity: Option<f64>,
+    /// Magnetization pattern of a magnet.
+    pub magnetization: Magnetization,
+    /// Tabulated B–H curve `(H A/m, B T)`, strictly increasing, starting at (0, 0).
+    pub bh_table: Option<Vec<(f64, f64)>>,
+}
+
+/// A geometry curve (coordinates in m).
+#[derive(Clone, Debug, PartialEq)]
+pub enum CurveSpec {
+    /// Straight segment.
+    Segment {
+        /// Start point.
+        from: [f64; 2],
+        /// End point.
+        to: [f64; 2],
+    },
+    /// Counter-clockwise circular arc from `start` to `end` (rad).
+    Arc {
+        /// Centre.
+        center: [f64; 2],
+        /// Radius.
+        radius: f64,
+        /// Start angle (rad).
+        start: f64,
+        /// End angle (rad), > start.
+        end: f64,
+    },
+    /// Full circle.
+    Circle {
+        /// Centre.
+        center: [f64; 2],
+        /// Radius.
+        radius: f64,
+    },
+}
+
+/// A curve with its optional boundary name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaggedCurve {
+    /// The curve.
+    pub curve: CurveSpec,
+    /// Boundary name, if the curve carries a condition or is to be reported.
+    pub boundary: Option<String>,
+    /// 1-based line in the model file (for later error messages).
+    pub line: usize,
+}
+
+/// A region (block label).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RegionSpec {
+    /// Region name (default `region[i]`).
+    pub name: String,
+    /// Label point (m).
+    pub label: [f64; 2],
+    /// Index into [`Fem2dModelSpec::materials`].
+    pub material: usize,
+    /// Target element size (m).
+    pub mesh_size: f64,
+    /// Imposed current density (A/m²).
+    pub current_density: f64,
+    /// Circuit index and signed turns.
+    pub circuit: Option<(usize, f64)>,
+    /// Magnetization angle override (rad).
+    pub magnetization_angle: Option<f64>,
+    /// 1-based line of the region's label.
+    pub line: usize,
+}
+
+/// A circuit: a current shared by regions in series.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CircuitSpec {
+    /// Name.
+    pub name: String,
+    /// Current (A).
+    pub current: f64,
+}
+
+/// Condition on a named boundary.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BoundaryCondition {
+    /// A (A_z, or A_φ) fixed to a value (Wb/m).
+    Dirichlet(f64),
+    /// Natural condition ∂A/∂n = 0 (flux parallel... tangential H = 0).
+    Neumann,
+}
+
+/// The open-boundary circle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OpenBoundarySpec {
+    /// Centre (m).
+    pub center: [f64; 2],
+    /// Radius (m).
+    pub radius: f64,
+    /// Element size on it (m).
+    pub mesh_size: f64,
+}
+
+/// A validated 2-D model, in metres.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fem2dModelSpec {
+    /// Planar or axisymmetric.
+    pub kind: ProblemKind,
+    /// Depth (m) for planar energies, forces and torques.
+    pub depth: f64,
+    /// Element order (1 or 2).
+    pub order: u8,
+    /// Newton relative residual tolerance.
+    pub newton_tolerance: f64,
+    /// Newton iteration limit.
+    pub max_newton_iterations: usize,
+    /// Materials (index 0 is the built-in air).
+    pub materials: Vec<MaterialSpec>,
+    /// Circuits.
+    pub circuits: Vec<CircuitSpec>,
+    /// Geometry curves.
+    pub curves: Vec<TaggedCurve>,
+    /// Regions.
+    pub regions: Vec<RegionSpec>,
+    /// Named boundary conditions.
+    pub boundaries: Vec<(String, BoundaryCondition)>,
+    /// Open boundary, if any.
+    pub open_boundary: Option<OpenBoundarySpec>,
+}
+
+type S<T> = Spanned<T>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawModel {
+    problem: S<RawProblem>,
+    open_boundary: Option<S<RawOpen>>,
+    #[serde(default)]
+    material: Vec<S<RawMaterial>>,
+    #[serde(default)]
+    circuit: Vec<S<RawCircuit>>,
+    #[serde(default)]
+    segment: Vec<S<RawSegment>>,
+    #[serde(default)]
+    arc: Vec<S<RawArc>>,
+    #[serde(default)]
+    circle: Vec<S<RawCircle>>,
+    #[serde(default)]
+    polyline: Vec<S<RawPolyline>>,
+    #[serde(default)]
+    region: Vec<S<RawRegion>>,
+    #[serde(default)]
+    boundary: Vec<S<RawBoundary>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawProblem {
+    kind: S<String>,
+    length_unit: Option<S<String>>,
+    depth: Option<S<f64>>,
+    order: Option<S<i64>>,
+    newton_tolerance: Option<S<f64>>,
+    max_newton_iterations: Option<S<i64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawOpen {
+    center: S<[f64; 2]>,
+    radius: S<f64>,
+    mesh_size: S<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMaterial {
+    name: S<String>,
+    mu_r: Option<S<f64>>,
+    coercivity: Option<S<f64>>,
+    magnetization: Option<S<String>>,
+    magnetization_angle_deg: Option<S<f64>>,
+    bh_table: Option<S<String>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCircuit {
+    name: S<String>,
+    current: S<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSegment {
+    from: S<[f64; 2]>,
+    to: S<[f64; 2]>,
+    boundary: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawArc {
+    center: S<[f64; 2]>,
+    radius: S<f64>,
+    start_deg: S<f64>,
+    end_deg: S<f64>,
+    boundary: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCircle {
+    center: S<[f64; 2]>,
+    radius: S<f64>,
+    boundary: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPolyline {
+    points: S<Vec<[f64; 2]>>,
+    #[serde(default)]
+    closed: bool,
+    boundary: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRegion {
+    name: Option<String>,
+    label: S<[f64; 2]>,
+    material: S<String>,
+    mesh_size: S<f64>,
+    current_density: Option<S<f64>>,
+    circuit: Option<S<String>>,
+    turns: Option<S<f64>>,
+    magnetization_angle_deg: Option<S<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBoundary {
+    name: S<String>,
+    condition: S<String>,
+    value: Option<S<f64>>,
+}
+
+struct Ctx<'a> {
+    text: &'a str,
+    origin: &'a str,
+    unit: f64,
+}
+
+impl Ctx<'_> {
+    fn err(
+        &self,
+        key: String,
+        span: std::ops::Range<usize>,
+        message: impl Into<String>,
+    ) -> ModelTomlError {
+        ModelTomlError::Invalid {
+            origin: self.origin.to_string(),
+            line: line_of(self.text, span.start),
+            key,
+            message: message.into(),
+        }
+    }
+    fn line(&self, span: std::ops::Range<usize>) -> usize {
+        line_of(self.text, span.start)
+    }
+    fn finite(&self, key: String, v: &S<f64>) -> Result<f64, ModelTomlError> {
+        let x = *v.get_ref();
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.err(key, v.span(), format!("{x} is not a finite number")))
+        }
+    }
+    fn positive(&self, key: String, v: &S<f64>) -> Result<f64, ModelTomlError> {
+        let x = self.finite(key.clone(), v)?;
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.err(key, v.span(), format!("must be > 0 (got {x})")))
+        }
+    }
+    /// A length in model units, converted to m.
+    fn length(&self, key: String, v: &S<f64>) -> Result<f64, ModelTomlError> {
+        Ok(self.positive(key, v)? * self.unit)
+    }
+    fn point(&self, key: String, v: &S<[f64; 2]>) -> Result<[f64; 2], ModelTomlError> {
+        let p = *v.get_ref();
+        if p.iter().all(|c| c.is_finite()) {
+            Ok([p[0] * self.unit, p[1] * self.unit])
+        } else {
+            Err(self.err(key, v.span(), format!("{p:?} has a non-finite coordinate")))
+        }
+    }
+}
+
+/// Read a B–H table CSV (header line, then `H_A_per_m,B_T` rows; `#` comments), checking
+/// that it starts at (0, 0) and that H and B strictly increase.
+pub fn read_bh_table(path: &Path) -> Result<Vec<(f64, f64)>, ModelTomlError> {
+    let shown = path.display().to_string();
+    let err = |line: usize, message: String| ModelTomlError::BhTable {
+        path: shown.clone(),
+        line,
+        message,
+    };
+    let text =
+        std::fs::read_to_string(path).map_err(|e| err(0, format!("cannot read B–H table: {e}")))?;
+    let mut rows: Vec<(usize, f64, f64)> = Vec::new();
+    let mut header_seen = false;
+    for (n, l) in text.lines().enumerate() {
+        let l = l.trim();
+        if l.is_empty() || l.starts_with('#') {
+            continue;
+        }
+        let f: Vec<&str> = l.split(',').map(str::trim).collect();
+        let parsed = (f.len() == 2).then(|| (f[0].parse::<f64>(), f[1].parse::<f64>()));
+        match parsed {
+            Some((Ok(h), Ok(b))) if h.is_finite() && b.is_finite() => rows.push((n + 1, h, b)),
+            _ if !header_seen && rows.is_empty() => header_seen = true,
+            _ => {
+                return Err(err(
+                    n + 1,
+                    format!("expected two numbers H_A_per_m,B_T, found `{l}`"),
+                ));
+            }
+        }
+    }
+    if rows.len() < 3 {
+        return Err(err(
+            0,
+            format!("a B–H table needs at least 3 points, found {}", rows.len()),
+        ));
+    }
+    if rows[0].1 != 0.0 || rows[0].2 != 0.0 {
+        return Err(err(
+            rows[0].0,
+            "the first point must be H = 0, B = 0".into(),
+        ));
+    }
+    for w in rows.windows(2) {
+        if !(w[1].1 > w[0].1 && w[1].2 > w[0].2) {
+            return Err(err(
+                w[1].0,
+                format!(
+                    "not strictly increasing: ({}, {}) follows ({}, {})",
+                    w[1].1, w[1].2, w[0].1, w[0].2
+                ),
+            ));
+        }
+    }
+    Ok(rows.into_iter().map(|(_, h, b)| (h, b)).collect())
+}
+
+/// Parse a model; `origin` names it in messages and relative `bh_table` paths are taken
+/// from `base_dir`.
+pub fn parse_fem2d_model(
+    text: &str,
+    origin: &str,
+    base_dir: &Path,
+) -> Result<Fem2dModelSpec, ModelTomlError> {
+    let raw: RawModel = toml::from_str(text).map_err(|e| ModelTomlError::Syntax {
+        origin: origin.to_string(),
+        line: e.span().map_or(0, |s| line_of(text, s.start)),
+        message: e.message().trim().to_string(),
+    })?;
+    let p = raw.problem.get_ref();
+    let mut c = Ctx {
+        text,
+        origin,
+        unit: 1.0,
+    };
+    let kind = match p.kind.get_ref().as_str() {
+        "planar" => ProblemKind::Planar,
+        "axisymmetric" => ProblemKind::Axisymmetric,
+        other => {
+            return Err(c.err(
+                "problem.kind".into(),
+                p.kind.span(),
+                format!("`{other}`: expected \"planar\" or \"axisymmetric\""),
+            ));
+        }
+    };
+    if let Some(u) = &p.length_unit {
+        c.unit = match u.get_ref().as_str() {
+            "m" => 1.0,
+            "mm" => 1e-3,
+            "cm" => 1e-2,
+            other => {
+                return Err(c.err(
+                    "problem.length_unit".into(),
+                    u.span(),
+                    format!("`{other}`: expected \"m\", \"cm\" or \"mm\""),
+                ));
+            }
+        };
+    }
+    let depth = match (&p.depth, kind) {
+        (Some(d), ProblemKind::Planar) => c.length("problem.depth".into(), d)?,
+        (Some(d), ProblemKind::Axisymmetric) => {
+            return Err(c.err(
+                "problem.depth".into(),
+                d.span(),
+                "an axisymmetric model has no depth",
+            ));
+        }
+        (None, _) => 1.0,
+    };
+    let order = match &p.order {
+        None => 2,
+        Some(o) if *o.get_ref() == 1 || *o.get_ref() == 2 => *o.get_ref() as u8,
+        Some(o) => {
+            return Err(c.err(
+                "problem.order".into(),
+                o.span(),
+                format!("{}: element order must be 1 or 2", o.get_ref()),
+            ));
+        }
+    };
+    let newton_tolerance = match &p.newton_tolerance {
+        Some(t) => c.positive("problem.newton_tolerance".into(), t)?,
+        None => 1e-10,
+    };
+    let max_newton_iterations = match &p.max_newton_iterations {
+        Some(m) if *m.get_ref() >= 1 => *m.get_ref() as usize,
+        Some(m) => {
+            return Err(c.err(
+                "problem.max_newton_iterations".into(),
+                m.span(),
+                "must be ≥ 1",
+            ));
+        }
+        None => 50,
+    };
+
+    let air = MaterialSpec {
+        name: "air".into(),
+        mu_r: 1.0,
+        coercivity: None,
+        magnetization: Magnetization::Angle(0.0),
+        bh_table: None,
+    };
+    let mut materials = vec![air];
+    for (i, m) in raw.material.iter().enumerate() {
+        let m = m.get_ref();
+        let k = |f: &str| format!("material[{i}].{f}");
+        let name = m.name.get_ref().clone();
+        if materials.iter().any(|x| x.name == name) {
+            return Err(c.err(
+                k("name"),
+                m.name.span(),
+                format!("material `{name}` is defined twice (\"air\" is built in)"),
+            ));
+        }
+        let mu_r = match &m.mu_r {
+            Some(v) => c.positive(k("mu_r"), v)?,
+            None => 1.0,
+        };
+        let bh_table = match &m.bh_table {
+            Some(t) => {
+                if m.mu_r.is_some() {
+                    return Err(c.err(
+                        k("mu_r"),
+                        t.span(),
+                        "give either `mu_r` or `bh_table`, not both",
+                    ));
+                }
+                let path: PathBuf = base_dir.join(t.get_ref());
+                Some(read_bh_table(&path)?)
+            }
+            None => None,
+        };
+        let coercivity = match &m.coercivity {
+            Some(h) => Some(c.finite(k("coercivity"), h)?),
+            None => None,
+        };
+        let angle = match &m.magnetization_angle_deg {
+            Some(a) => c.finite(k("magnetization_angle_deg"), a)?.to_radians(),
+            None => 0.0,
+        };
+        let magnetization = match m
+            .magnetization
+            .as_ref()
+            .map(|s| (s.get_ref().as_str(), s.span()))
+        {
+            None | Some(("angle", _)) => Magnetization::Angle(angle),
+            Some(("radial", _)) => Magnetization::Radial,
+            Some(("tangential", _)) => Magnetization::Tangential,
+            Some((other, span)) => {
+                return Err(c.err(
+                    k("magnetization"),
+                    span,
+                    format!("`{other}`: expected \"angle\", \"radial\" or \"tangential\""),
+                ));
+            }
+        };
+        materials.push(MaterialSpec {
+            name,
+            mu_r,
+            coercivity,
+            magnetization,
+            bh_table,
+        });
+    }
+
+    let mut circuits: Vec<CircuitSpec> = Vec::new();
+    for (i, ci) in raw.circuit.iter().enumerate() {
+        let ci = ci.get_ref();
+        let name = ci.name.get_ref().clone();
+        if circuits.iter().any(|x| x.name == name) {
+            return Err(c.err(
+                format!("circuit[{i}].name"),
+                ci.name.span(),
+                format!("circuit `{name}` is defined twice"),
+            ));
+        }
+        circuits.push(CircuitSpec {
+            name,
+            current: c.finite(format!("circuit[{i}].current"), &ci.current)?,
+        });
+    }
+
+    let mut curves = Vec::new();
+    let check_r = |c: &Ctx, key: String, span: std::ops::Range<usize>, pts: &[[f64; 2]]| {
+        if kind == ProblemKind::Axisymmetric && pts.iter().any(|p| p[0] < 0.0) {
+            Err(c.err(key, span, "axisymmetric models live in r ≥ 0"))
+        } else {
+            Ok(())
+        }
+    };
+    for (i, s) in raw.segment.iter().enumerate() {
+        let (sp, s) = (s.span(), s.get_ref());
+        let k = |f: &str| format!("segment[{i}].{f}");
+        let (a, b) = (c.point(k("from"), &s.from)?, c.point(k("to"), &s.to)?);
+        if a == b {
+            return Err(c.err(k("to"), s.to.span(), "zero-length segment"));
+        }
+        check_r(&c, k("from"), s.from.span(), &[a, b])?;
+        curves.push(TaggedCurve {
+            curve: CurveSpec::Segment { from: a, to: b },
+            boundary: s.boundary.clone(),
+            line: c.line(sp),
+        });
+    }
+    for (i, a) in raw.arc.iter().enumerate() {
+        let (sp, a) = (a.span(), a.get_ref());
+        let k = |f: &str| format!("arc[{i}].{f}");
+        let center = c.point(k("center"), &a.center)?;
+        let radius = c.length(k("radius"), &a.radius)?;
+        let (s0, s1) = (
+            c.finite(k("start_deg"), &a.start_deg)?,
+            c.finite(k("end_deg"), &a.end_deg)?,
+        );
+        if !(s1 > s0 && s1 - s0 < 360.0) {
+            return Err(c.err(k("end_deg"), a.end_deg.span(), "need start_deg < end_deg < start_deg + 360 (counter-clockwise; use [[circle]] for a full circle)"));
+        }
+        if kind == ProblemKind::Axisymmetric {
+            let (t0, t1) = (s0.to_radians(), s1.to_radians());
+            let min_x = (0..=720)
+                .map(|n| center[0] + radius * (t0 + (t1 - t0) * n as f64 / 720.0).cos())
+                .fold(f64::INFINITY, f64::min);
+            if min_x < -1e-12 * radius {
+                return Err(c.err(k("radius"), a.radius.span(), "the arc reaches r < 0"));
+            }
+        }
+        curves.push(TaggedCurve {
+            curve: CurveSpec::Arc {
+                center,
+                radius,
+                start: s0.to_radians(),
+                end: s1.to_radians(),
+            },
+            boundary: a.boundary.clone(),
+            line: c.line(sp),
+        });
+    }
+    for (i, ci) in raw.circle.iter().enumerate() {
+        let (sp, ci) = (ci.span(), ci.get_ref());
+        let k = |f: &str| format!("circle[{i}].{f}");
+        let center = c.point(k("center"), &ci.center)?;
+        let radius = c.length(k("radius"), &ci.radius)?;
+        if kind == ProblemKind::Axisymmetric && center[0] - radius < 0.0 {
+            return Err(c.err(k("radius"), ci.radius.span(), "the circle reaches r < 0"));
+        }
+        curves.push(TaggedCurve {
+            curve: CurveSpec::Circle { center, radius },
+            boundary: ci.boundary.clone(),
+            line: c.line(sp),
+        });
+    }
+    for (i, pl) in raw.polyline.iter().enumerate() {
+        let (sp, pl) = (pl.span(), pl.get_ref());
+        let k = |f: &str| format!("polyline[{i}].{f}");
+        let pts: Vec<[f64; 2]> = pl
+            .points
+            .get_ref()
+            .iter()
+            .map(|p| [p[0] * c.unit, p[1] * c.unit])
+            .collect();
+        if pts.len() < 2 || pts.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(c.err(
+                k("points"),
+                pl.points.span(),
+                "need at least two finite points",
+            ));
+        }
+        check_r(&c, k("points"), pl.points.span(), &pts)?;
+        let n = pts.len();
+        let segs = if pl.closed { n } else { n - 1 };
+        for j in 0..segs {
+            let (a, b) = (pts[j], pts[(j + 1) % n]);
+            if a == b {
+                return Err(c.err(
+                    k("points"),
+                    pl.points.span(),
+                    format!("points {j} and {} coincide", (j + 1) % n),
+                ));
+            }
+            curves.push(TaggedCurve {
+                curve: CurveSpec::Segment { from: a, to: b },
+                boundary: pl.boundary.clone(),
+                line: c.line(sp.clone()),
+            });
+        }
+    }
+
+    let mut regions = Vec::new();
+    for (i, r) in raw.region.iter().enumerate() {
+        let (sp, r) = (r.span(), r.get_ref());
+        let k = |f: &str| format!("region[{i}].{f}");
+        let mname = r.material.get_ref();
+        let material = materials
+            .iter()
+            .position(|m| &m.name == mname)
+            .ok_or_else(|| {
+                c.err(
+                    k("material"),
+                    r.material.span(),
+                    format!("unknown material `{mname}`"),
+                )
+            })?;
+        let circuit = match (&r.circuit, &r.turns) {
+            (Some(cn), turns) => {
+                let idx = circuits
+                    .iter()
+                    .position(|x| &x.name == cn.get_ref())
+                    .ok_or_else(|| {
+                        c.err(
+                            k("circuit"),
+                            cn.span(),
+                            format!("unknown circuit `{}`", cn.get_ref()),
+                        )
+                    })?;
+                let t = match turns {
+                    Some(t) => c.finite(k("turns"), t)?,
+                    None => 1.0,
+                };
+                Some((idx, t))
+            }
+            (None, Some(t)) => {
+                return Err(c.err(k("turns"), t.span(), "`turns` needs a `circuit`"));
+            }
+            (None, None) => None,
+        };
+        let label = c.point(k("label"), &r.label)?;
+        check_r(&c, k("label"), r.label.span(), &[label])?;
+        regions.push(RegionSpec {
+            name: r.name.clone().unwrap_or_else(|| format!("region[{i}]")),
+            label,
+            material,
+            mesh_size: c.length(k("mesh_size"), &r.mesh_size)?,
+            current_density: match &r.current_density {
+                Some(j) => c.finite(k("current_density"), j)?,
+                None => 0.0,
+            },
+            circuit,
+            magnetization_angle: match &r.magnetization_angle_deg {
+                Some(a) => Some(c.finite(k("magnetization_angle_deg"), a)?.to_radians()),
+                None => None,
+            },
+            line: c.line(sp),
+        });
+    }
+    if regions.is_empty() {
+        return Err(ModelTomlError::Invalid {
+            origin: origin.into(),
+            line: 1,
+            key: "region".into(),
+            message: "the model has no [[region]] labels".into(),
+        });
+    }
+
+    let mut boundaries: Vec<(String, BoundaryCondition)> = Vec::new();
+    for (i, b) in raw.boundary.iter().enumerate() {
+        let b = b.get_ref();
+        let k = |f: &str| format!("boundary[{i}].{f}");
+        let name = b.name.get_ref().clone();
+        if !curves
+            .iter()
+            .any(|cv| cv.boundary.as_deref() == Some(name.as_str()))
+        {
+            return Err(c.err(
+                k("name"),
+                b.name.span(),
+                format!("no curve carries boundary `{name}`"),
+            ));
+        }
+        let cond = match b.condition.get_ref().as_str() {
+            "dirichlet" => BoundaryCondition::Dirichlet(match &b.value {
+                Some(v) => c.finite(k("value"), v)?,
+                None => 0.0,
+            }),
+            "neumann" => BoundaryCondition::Neumann,
+            other => {
+                return Err(c.err(
+                    k("condition"),
+                    b.condition.span(),
+                    format!("`{other}`: expected \"dirichlet\" or \"neumann\""),
+                ));
+            }
+        };
+        boundaries.push((name, cond));
+    }
+
+    let open_boundary = match &raw.open_boundary {
+        Some(o) => {
+            let o = o.get_ref();
+            let center = c.point("open_boundary.center".into(), &o.center)?;
+            if kind == ProblemKind::Axisymmetric && center[0] != 0.0 {
+                return Err(c.err(
+                    "open_boundary.center".into(),
+                    o.center.span(),
+                    "axisymmetric: the centre must lie on the axis (r = 0)",
+                ));
+            }
+            Some(OpenBoundarySpec {
+                center,
+                radius: c.length("open_boundary.radius".into(), &o.radius)?,
+                mesh_size: c.length("open_boundary.mesh_size".into(), &o.mesh_size)?,
+            })
+        }
+        None => None,
+    };
+
+    Ok(Fem2dModelSpec {
+        kind,
+        depth,
+        order,
+        newton_tolerance,
+        max_newton_iterations,
+        materials,
+        circuits,
+        curves,
+        regions,
+        boundaries,
+        open_boundary,
+    })
+}
+
+/// Read and parse a model file.
+pub fn load_fem2d_model(path: &Path) -> Result<(Fem2dModelSpec, String), ModelTomlError> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| ModelTomlError::Io {
+        origin: origin.clone(),
+        source,
+    })?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    Ok((parse_fem2d_model(&text, &origin, base)?, text))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"[problem]
+kind = "planar"
+length_unit = "mm"
+depth = 30.0
+
+[open_boundary]
+center = [0.0, 0.0]
+radius = 100.0
+mesh_size = 5.0
+
+[[material]]
+name = "N42"
+mu_r = 1.05
+coercivity = 994529.0
+magnetization_angle_deg = 90.0
+
+[[circuit]]
+name = "A"
+current = 3.0
+
+[[circle]]
+center = [0.0, 0.0]
+radius = 8.0
+
+[[region]]
+label = [0.0, 0.0]
+material = "N42"
+mesh_size = 0.5
+
+[[region]]
+name = "gap"
+label = [50.0, 0.0]
+material = "air"
+mesh_size = 2.0
+circuit = "A"
+turns = -100
+"#;
+
+    fn parse(text: &str) -> Result<Fem2dModelSpec, ModelTomlError> {
+        parse_fem2d_model(text, "m.toml", Path::new(env!("CARGO_MANIFEST_DIR")))
+    }
+
+    #[test]
+    fn parses_in_metres() {
+        let m = parse(GOOD).unwrap();
+        assert_eq!(m.kind, ProblemKind::Planar);
+        assert!((m.depth - 0.03).abs() < 1e-15);
+        assert_eq!(
+            m.curves[0].curve,
+            CurveSpec::Circle {
+                center: [0.0, 0.0],
+                radius: 0.008
+            }
+        );
+        assert_eq!(m.regions[1].circuit, Some((0, -100.0)));
+        assert_eq!(
+            m.materials[1].magnetization,
+            Magnetization::Angle(std::f64::consts::FRAC_PI_2)
+        );
+        assert_eq!(m.open_boundary.as_ref().unwrap().radius, 0.1);
+    }
+
+    #[test]
+    fn errors_name_key_and_line() {
+        let e = parse(&GOOD.replace("material = \"N42\"", "material = \"unobtainium\""))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("m.toml:27") && e.contains("unknown material"),
+            "{e}"
+        );
+        let e = parse(&GOOD.replace("mesh_size = 0.5", "mesh_size = 0.0"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("region[0].mesh_size") && e.contains("> 0"),
+            "{e}"
+        );
+        let e = parse(&GOOD.replace("circuit = \"A\"", "circuit = \"B\""))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown circuit"), "{e}");
+        let e = parse(&GOOD.replace("depth = 30.0", "depht = 30.0"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("m.toml:4") && e.contains("depht"), "{e}");
+        let e = parse(&GOOD.replace("kind = \"planar\"", "kind = \"axisymmetric\""))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("depth"), "{e}");
+        let e = parse(&GOOD.replace("name = \"N42\"", "name = \"air\""))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("defined twice"), "{e}");
+    }
+
+    #[test]
+    fn bh_tables_are_checked() {
+        let dir = tempfile::tempdir().unwrap();
+        let good =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/data/steel_bh.csv");
+        let t = read_bh_table(&good).unwrap();
+        assert!(t.len() > 10 && t[0] == (0.0, 0.0));
+        let bad = dir.path().join("bad.csv");
+        std::fs::write(&bad, "H_A_per_m,B_T\n0,0\n100,0.5\n200,0.4\n300,0.9\n").unwrap();
+        let e = read_bh_table(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("bad.csv:4") && e.contains("not strictly increasing"),
+            "{e}"
+        );
+        let text = GOOD.replace(
+            "mu_r = 1.05\n",
+            &format!("bh_table = \"{}\"\n", bad.display()),
+        );
+        let e = parse(&text).unwrap_err().to_string();
+        assert!(e.contains("bad.csv:4"), "{e}");
+    }
+}
