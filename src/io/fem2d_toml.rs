@@ -1033,3 +1033,32 @@ turns = -100
         assert!(e.contains("bad.csv:4"), "{e}");
     }
 }
+
+#[cfg(test)]
+mod shipped {
+    use super::*;
+
+    #[test]
+    fn shipped_bldc_models_parse() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes");
+        for f in [
+            "bldc-ec32.toml",
+            "bldc-ec32-coils-off.toml",
+            "bldc-ec32-no-rotor.toml",
+        ] {
+            let (m, _) = load_fem2d_model(&dir.join(f)).unwrap();
+            assert_eq!(m.regions.len(), 10, "{f}");
+            assert_eq!(m.circuits.len(), 3);
+            let slots: f64 = m
+                .regions
+                .iter()
+                .filter_map(|r| r.circuit.map(|c| c.1.abs()))
+                .sum();
+            assert_eq!(slots, 600.0, "100 turns in each of 6 slots");
+        }
+        let (m, _) = load_fem2d_model(&dir.join("fcc-hh-axisym.toml")).unwrap();
+        assert_eq!(m.kind, ProblemKind::Axisymmetric);
+        assert_eq!(m.curves.len(), 12);
+        assert_eq!(m.regions[0].current_density, 6.757259e6);
+    }
+}
