@@ -6,5 +6,6 @@ pub mod disturbance;
 pub mod gradient;
 pub mod grid;
 pub mod interp;
+pub mod multipole2d;
 
 pub use crate::math::{FieldSample, FieldSource};
