@@ -1,2 +1,51 @@
-//! Finite elements for magnetostatics: elements, quadrature, assembly, materials (B–H),
-//! boundary conditions and solvers.
+//! Finite elements for 2-D magnetostatics: P1/P2 Lagrange triangles, triangle quadrature,
+//! planar `A_z` and axisymmetric `A_φ` formulations, linear, nonlinear (tabulated B–H) and
+//! permanent-magnet materials, circuits, Dirichlet/Neumann boundaries, sparse assembly, faer
+//! sparse Cholesky with symbolic factorization reused across Newton steps, Newton–Raphson
+//! with line search, and basic post-processing (B, energy, co-energy, flux linkage).
+//!
+//! # Using it
+//! ```no_run
+//! use fluxmap::fem::{self, BoundaryCondition, Formulation, Order, Problem, RegionSpec};
+//! # fn mesh() -> fluxmap::mesh::Mesh2d { unimplemented!() }
+//! let mesh = mesh(); // regions "wire", "air"; boundary "outer"
+//! let problem = Problem::new(Formulation::Planar { depth: 1.0 }, Order::P2)
+//!     .region("wire", RegionSpec::air().with_current_density(1e6))
+//!     .region("air", RegionSpec::air())
+//!     .boundary("outer", BoundaryCondition::Dirichlet(0.0));
+//! let sol = fem::solve(&mesh, &problem, &fem::SolveOptions::default())?;
+//! println!("W = {} J/m, {} Newton steps", sol.energy(), sol.newton.iterations);
+//! # Ok::<(), fluxmap::fem::FemError>(())
+//! ```
+//! For repeated solves on one mesh (current sweeps, Newton on many operating points) use
+//! [`MagnetostaticSolver`]: it keeps the DOF map, the sparsity pattern, the symbolic
+//! Cholesky analysis and (for linear problems) the numeric factor.
+//!
+//! Layers: [`quadrature`], [`space`] (DOF map, basis), [`bh`] (material curves),
+//! [`problem`] (model data), [`assembly`] (residual/Jacobian kernels, pattern),
+//! [`sparse`] (CSC pattern, Cholesky), [`solver`] (Newton), [`post`] (post-processing),
+//! [`testmesh`] (structured meshes for tests and benchmarks).
+
+pub mod assembly;
+pub mod bh;
+pub mod error;
+pub mod post;
+pub mod problem;
+pub mod quadrature;
+pub mod solver;
+pub mod space;
+pub mod sparse;
+pub mod testmesh;
+
+pub use assembly::Discretization;
+pub use bh::BhCurve;
+pub use error::{BhError, FemError};
+pub use post::{QuadPoint, Solution};
+pub use problem::{
+    BoundaryCondition, Circuit, CircuitRegion, Formulation, Magnet, MagnetDirection, Material,
+    PointFn, Problem, RegionSpec,
+};
+pub use quadrature::TriangleRule;
+pub use solver::{MagnetostaticSolver, NewtonReport, SolveOptions, Timings, solve};
+pub use space::{FeSpace, Order, TriangleGeometry};
+pub use sparse::{CscPattern, SparseCholesky};

@@ -1,0 +1,2 @@
+//! FEM benchmarks (placeholder; filled in below).
+fn main() {}

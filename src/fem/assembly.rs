@@ -1,0 +1,665 @@
+//! Discretization of a [`Problem`] on a mesh: DOF map, Dirichlet/free splitting, the fixed
+//! sparsity pattern of the reduced (free-DOF) system with a precomputed element → value
+//! scatter map, and the element kernels for the residual and the consistent Jacobian.
+//!
+//! Weak form (both formulations, `c(v)` = the "curl" of a test function, `w` = quadrature
+//! weight × area, × r for axisymmetric):
+//!
+//! `R_a(u) = Σ_q w [ H(B)·c(φ_a) − J φ_a ]`,  `H(B) = ν(|B|) B − H_c m̂`,  `B = Σ_b u_b c(φ_b)`,
+//!
+//! with `c(φ) = (∂φ/∂y, −∂φ/∂x)` (planar `A_z`) or `c(φ) = (−∂φ/∂z, ∂φ/∂r + φ/r)`
+//! (axisymmetric `A_φ`). `∫ H·c(v)` is the weak form of `curl H = J`; the magnet enters as the
+//! source `∫ H_c m̂ · c(v)` (the equivalent magnetization current `curl(H_c m̂)` including its
+//! surface part on the magnet boundary, without any explicit surface term). The Jacobian is
+//! `K_ab = Σ_q w c(φ_a)ᵀ [ν I + (dH/dB − ν) b̂ b̂ᵀ] c(φ_b)`, exactly the derivative of `R`.
+//!
+//! Axisymmetric `A_φ`: the exact field has `A_φ = O(r)` at the axis with `B_z` finite; with
+//! `A_φ = 0` imposed on the axis every basis function of a free DOF vanishes at the axis, so
+//! `φ/r` is bounded and all quadrature points (strictly interior) are safe; P1/P2 can represent
+//! `A_φ = B_0 r/2` exactly near the axis, so `B_r = 0`, `B_z = B_0` are reproduced at r = 0.
+//! (The alternative `u = r A_φ` with weight `1/r` has an unbounded element energy for P1/P2
+//! elements with an edge on the axis.)
+
+use super::bh::BhCurve;
+use super::error::FemError;
+use super::problem::{BoundaryCondition, Formulation, Magnet, Material, PointFn, Problem};
+use super::quadrature::TriangleRule;
+use super::space::{FeSpace, Order, eval_basis};
+use super::sparse::CscPattern;
+use crate::math::MU0;
+use crate::mesh::Mesh2d;
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// Compiled per-region data.
+#[derive(Clone, Debug)]
+pub(crate) struct RegionData {
+    pub nu: f64,
+    pub curve: Option<Arc<BhCurve>>,
+    pub j: f64,
+    pub magnet: Option<Magnet>,
+    pub nu_scale: Option<PointFn>,
+}
+
+/// Compiled circuit: name, current, (region index, turns / area) pairs.
+#[derive(Clone, Debug)]
+pub(crate) struct CircuitData {
+    pub name: String,
+    pub current: f64,
+    pub parts: Vec<(usize, f64)>,
+}
+
+/// Number of stored local Jacobian entries (upper triangle incl. diagonal) for `nl` DOFs.
+const fn n_upper(nl: usize) -> usize {
+    nl * (nl + 1) / 2
+}
+
+/// A problem discretized on a mesh (see the module docs).
+#[derive(Debug)]
+pub struct Discretization {
+    pub(crate) space: Arc<FeSpace>,
+    pub(crate) formulation: Formulation,
+    pub(crate) elem_region: Vec<u32>,
+    pub(crate) region_names: Vec<String>,
+    pub(crate) regions: Vec<RegionData>,
+    pub(crate) region_area: Vec<f64>,
+    pub(crate) base_j: Vec<f64>,
+    pub(crate) circuits: Vec<CircuitData>,
+    /// Dirichlet value of each DOF (`None`: free).
+    pub(crate) fixed: Vec<Option<f64>>,
+    /// Free index of each DOF (`usize::MAX`: fixed).
+    pub(crate) free_index: Vec<usize>,
+    pub(crate) n_free: usize,
+    pub(crate) pattern: Option<CscPattern>,
+    /// Per element, per upper local pair: position in the value array (`u32::MAX`: skipped).
+    scatter: Vec<u32>,
+    pub(crate) rule: TriangleRule,
+    pub(crate) nonlinear: bool,
+}
+
+/// Elements per parallel work item.
+const CHUNK: usize = 1024;
+/// Work items per batch (bounds the temporary element-matrix buffer).
+const BATCH: usize = 64;
+
+impl Discretization {
+    /// Validate `problem` against `mesh` and build the DOF map, Dirichlet data, sparsity
+    /// pattern and scatter map.
+    pub fn new(mesh: &Mesh2d, problem: &Problem) -> Result<Discretization, FemError> {
+        let ne = mesh.triangles.len();
+        if mesh.triangle_region.len() != ne {
+            return Err(FemError::InvalidMesh(format!(
+                "{} triangles but {} region indices",
+                ne,
+                mesh.triangle_region.len()
+            )));
+        }
+        if ne == 0 {
+            return Err(FemError::InvalidMesh("no triangles".into()));
+        }
+        let nreg = mesh.region_names.len();
+        if let Some((e, &r)) = mesh
+            .triangle_region
+            .iter()
+            .enumerate()
+            .find(|&(_, &r)| r as usize >= nreg)
+        {
+            return Err(FemError::BadElement {
+                element: e,
+                reason: format!("region index {r} out of range ({nreg} region names)"),
+            });
+        }
+        if let Formulation::Planar { depth } = problem.formulation
+            && !(depth.is_finite() && depth > 0.0)
+        {
+            return Err(FemError::InvalidOption(format!(
+                "planar depth must be finite and > 0, got {depth}"
+            )));
+        }
+        let axisym = problem.formulation == Formulation::Axisymmetric;
+        if axisym && let Some((i, p)) = mesh.nodes.iter().enumerate().find(|(_, p)| p[0] < 0.0) {
+            return Err(FemError::NegativeRadius { node: i, r: p[0] });
+        }
+        let known_regions = mesh.region_names.join(", ");
+        for name in problem.regions.keys() {
+            if !mesh.region_names.contains(name) {
+                return Err(FemError::UnknownRegion {
+                    region: name.clone(),
+                    context: "region specification".into(),
+                    known: known_regions.clone(),
+                });
+            }
+        }
+        let space = FeSpace::new(mesh, problem.order, &problem.node_links)?;
+
+        // Regions.
+        let mut regions = Vec::with_capacity(nreg);
+        let mut base_j = Vec::with_capacity(nreg);
+        let mut region_area = vec![0.0; nreg];
+        for (e, &r) in mesh.triangle_region.iter().enumerate() {
+            region_area[r as usize] += space.geometry(e).area;
+        }
+        let mut nonlinear = false;
+        for name in &mesh.region_names {
+            let spec = problem
+                .regions
+                .get(name)
+                .ok_or_else(|| FemError::MissingRegion {
+                    region: name.clone(),
+                })?;
+            let bad = |reason: String| FemError::InvalidRegion {
+                region: name.clone(),
+                reason,
+            };
+            let (nu, curve) = match &spec.material {
+                Material::Linear { mu_r } => {
+                    if !(mu_r.is_finite() && *mu_r > 0.0) {
+                        return Err(bad(format!(
+                            "relative permeability must be > 0, got {mu_r}"
+                        )));
+                    }
+                    (1.0 / (MU0 * mu_r), None)
+                }
+                Material::Nonlinear(c) => {
+                    nonlinear = true;
+                    (1.0 / (MU0 * c.mu_r_initial()), Some(c.clone()))
+                }
+            };
+            if !spec.current_density.is_finite() {
+                return Err(bad(format!(
+                    "current density {} is not finite",
+                    spec.current_density
+                )));
+            }
+            if let Some(m) = &spec.magnet
+                && !m.hc.is_finite()
+            {
+                return Err(bad(format!("magnet coercivity {} is not finite", m.hc)));
+            }
+            base_j.push(spec.current_density);
+            regions.push(RegionData {
+                nu,
+                curve,
+                j: spec.current_density,
+                magnet: spec.magnet.clone(),
+                nu_scale: spec.nu_scale.clone(),
+            });
+        }
+        // Circuits.
+        let mut circuits = Vec::with_capacity(problem.circuits.len());
+        for c in &problem.circuits {
+            if !c.current.is_finite() {
+                return Err(FemError::InvalidCircuit {
+                    circuit: c.name.clone(),
+                    reason: format!("current {} is not finite", c.current),
+                });
+            }
+            let mut parts = Vec::new();
+            for cr in &c.regions {
+                let ri = mesh
+                    .region_names
+                    .iter()
+                    .position(|n| *n == cr.region)
+                    .ok_or_else(|| FemError::UnknownRegion {
+                        region: cr.region.clone(),
+                        context: format!("circuit '{}'", c.name),
+                        known: known_regions.clone(),
+                    })?;
+                if !(region_area[ri] > 0.0) || !cr.turns.is_finite() {
+                    return Err(FemError::InvalidCircuit {
+                        circuit: c.name.clone(),
+                        reason: format!(
+                            "region '{}' has area {} m² and {} turns",
+                            cr.region, region_area[ri], cr.turns
+                        ),
+                    });
+                }
+                parts.push((ri, cr.turns / region_area[ri]));
+            }
+            circuits.push(CircuitData {
+                name: c.name.clone(),
+                current: c.current,
+                parts,
+            });
+        }
+
+        // Dirichlet data.
+        let nd = space.n_dofs();
+        let mut fixed: Vec<Option<f64>> = vec![None; nd];
+        let known_b = mesh.boundary_names.join(", ");
+        for name in problem.boundaries.keys() {
+            if !mesh.boundary_names.contains(name) {
+                return Err(FemError::UnknownBoundary {
+                    boundary: name.clone(),
+                    known: known_b.clone(),
+                });
+            }
+        }
+        for (k, be) in mesh.boundary_edges.iter().enumerate() {
+            let tag = be.tag as usize;
+            let name = mesh
+                .boundary_names
+                .get(tag)
+                .ok_or_else(|| FemError::BadBoundaryEdge {
+                    edge: k,
+                    reason: format!(
+                        "tag {tag} has no name ({} boundary names)",
+                        mesh.boundary_names.len()
+                    ),
+                })?;
+            let dofs = space.edge_dofs(be.nodes[0], be.nodes[1]).ok_or_else(|| {
+                FemError::BadBoundaryEdge {
+                    edge: k,
+                    reason: format!(
+                        "nodes {:?} (boundary '{name}') are not an edge of the mesh",
+                        be.nodes
+                    ),
+                }
+            })?;
+            match problem.boundaries.get(name) {
+                Some(BoundaryCondition::Dirichlet(v)) => {
+                    if !v.is_finite() {
+                        return Err(FemError::InvalidOption(format!(
+                            "boundary '{name}': Dirichlet value {v} is not finite"
+                        )));
+                    }
+                    for d in dofs {
+                        fixed[d] = Some(*v);
+                    }
+                }
+                Some(BoundaryCondition::DirichletFn(f)) => {
+                    for d in dofs {
+                        let v = f.eval(space.dof_coords()[d]);
+                        if !v.is_finite() {
+                            return Err(FemError::NonFinite(format!(
+                                "Dirichlet data of boundary '{name}' at {:?}",
+                                space.dof_coords()[d]
+                            )));
+                        }
+                        fixed[d] = Some(v);
+                    }
+                }
+                Some(BoundaryCondition::Neumann) | None => {}
+            }
+        }
+        if axisym {
+            // A_φ = 0 on the axis (DOFs at r = 0, relative to the mesh extent).
+            let rmax = mesh.nodes.iter().fold(0.0f64, |m, p| m.max(p[0]));
+            let tol = 1e-12 * rmax.max(f64::MIN_POSITIVE);
+            for (d, p) in space.dof_coords().iter().enumerate() {
+                if p[0] <= tol {
+                    fixed[d] = Some(0.0);
+                }
+            }
+        }
+        let mut free_index = vec![usize::MAX; nd];
+        let mut n_free = 0;
+        for d in 0..nd {
+            if fixed[d].is_none() {
+                free_index[d] = n_free;
+                n_free += 1;
+            }
+        }
+        let rule = TriangleRule::of_degree(match (axisym, problem.order) {
+            (false, Order::P1) => 2,
+            (false, Order::P2) => 4,
+            (true, Order::P1) => 5,
+            (true, Order::P2) => 8,
+        });
+        let mut disc = Discretization {
+            space: Arc::new(space),
+            formulation: problem.formulation,
+            elem_region: mesh.triangle_region.clone(),
+            region_names: mesh.region_names.clone(),
+            regions,
+            region_area,
+            base_j,
+            circuits,
+            fixed,
+            free_index,
+            n_free,
+            pattern: None,
+            scatter: Vec::new(),
+            rule,
+            nonlinear,
+        };
+        disc.update_current_densities();
+        disc.build_pattern()?;
+        Ok(disc)
+    }
+
+    fn update_current_densities(&mut self) {
+        for (r, rd) in self.regions.iter_mut().enumerate() {
+            rd.j = self.base_j[r];
+        }
+        for c in &self.circuits {
+            for &(ri, t_over_a) in &c.parts {
+                self.regions[ri].j += c.current * t_over_a;
+            }
+        }
+    }
+
+    /// Set the current (A) of circuit `name` (the matrix pattern and, for linear problems,
+    /// the matrix itself are unchanged; only the right-hand side changes).
+    pub fn set_circuit_current(&mut self, name: &str, current: f64) -> Result<(), FemError> {
+        if !current.is_finite() {
+            return Err(FemError::InvalidCircuit {
+                circuit: name.into(),
+                reason: format!("current {current} is not finite"),
+            });
+        }
+        let c = self
+            .circuits
+            .iter_mut()
+            .find(|c| c.name == name)
+            .ok_or_else(|| FemError::UnknownCircuit(name.into()))?;
+        c.current = current;
+        self.update_current_densities();
+        Ok(())
+    }
+
+    fn build_pattern(&mut self) -> Result<(), FemError> {
+        let space = &*self.space;
+        let nl = space.order().n_local();
+        let ne = space.n_elements();
+        let nf = self.n_free;
+        if nf == 0 {
+            return Ok(());
+        }
+        // Free DOF → elements (CSR).
+        let mut cnt = vec![0usize; nf + 1];
+        for e in 0..ne {
+            for &d in space.element_dofs(e) {
+                let f = self.free_index[d];
+                if f != usize::MAX {
+                    cnt[f + 1] += 1;
+                }
+            }
+        }
+        for i in 0..nf {
+            cnt[i + 1] += cnt[i];
+        }
+        let mut fill = cnt.clone();
+        let mut adj = vec![0u32; cnt[nf]];
+        for e in 0..ne {
+            for &d in space.element_dofs(e) {
+                let f = self.free_index[d];
+                if f != usize::MAX {
+                    adj[fill[f]] = e as u32;
+                    fill[f] += 1;
+                }
+            }
+        }
+        // Columns in parallel chunks: rows ≤ col among the free DOFs of adjacent elements.
+        let free_index = &self.free_index;
+        let chunks: Vec<(Vec<usize>, Vec<usize>)> = (0..nf.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let (j0, j1) = (c * CHUNK, ((c + 1) * CHUNK).min(nf));
+                let mut lens = Vec::with_capacity(j1 - j0);
+                let mut rows = Vec::new();
+                let mut tmp = Vec::new();
+                for j in j0..j1 {
+                    tmp.clear();
+                    for &e in &adj[cnt[j]..cnt[j + 1]] {
+                        for &d in space.element_dofs(e as usize) {
+                            let f = free_index[d];
+                            if f <= j {
+                                tmp.push(f);
+                            }
+                        }
+                    }
+                    tmp.sort_unstable();
+                    tmp.dedup();
+                    lens.push(tmp.len());
+                    rows.extend_from_slice(&tmp);
+                }
+                (lens, rows)
+            })
+            .collect();
+        let mut col_ptr = Vec::with_capacity(nf + 1);
+        col_ptr.push(0usize);
+        let total: usize = chunks.iter().map(|c| c.1.len()).sum();
+        if total >= u32::MAX as usize {
+            return Err(FemError::Solver(format!(
+                "{total} matrix entries exceed the 32-bit scatter map"
+            )));
+        }
+        let mut row_idx = Vec::with_capacity(total);
+        for (lens, rows) in chunks {
+            for l in lens {
+                let last = *col_ptr.last().unwrap_or(&0);
+                col_ptr.push(last + l);
+            }
+            row_idx.extend_from_slice(&rows);
+        }
+        let pattern = CscPattern::new(nf, col_ptr, row_idx)?;
+        // Scatter map.
+        let nu_ = n_upper(nl);
+        let mut scatter = vec![u32::MAX; ne * nu_];
+        scatter
+            .par_chunks_mut(nu_ * CHUNK)
+            .enumerate()
+            .for_each(|(c, out)| {
+                for (k, slot) in out.chunks_mut(nu_).enumerate() {
+                    let dofs = space.element_dofs(c * CHUNK + k);
+                    let mut m = 0;
+                    for a in 0..nl {
+                        for b in a..nl {
+                            let (fa, fb) = (free_index[dofs[a]], free_index[dofs[b]]);
+                            if fa != usize::MAX && fb != usize::MAX {
+                                slot[m] = pattern.position(fa, fb).map_or(u32::MAX, |p| p as u32);
+                            }
+                            m += 1;
+                        }
+                    }
+                }
+            });
+        self.pattern = Some(pattern);
+        self.scatter = scatter;
+        Ok(())
+    }
+
+    /// Full DOF vector with the Dirichlet values set and the free DOFs taken from `free`.
+    pub fn expand(&self, free: &[f64]) -> Vec<f64> {
+        self.fixed
+            .iter()
+            .zip(&self.free_index)
+            .map(|(fx, &fi)| fx.unwrap_or_else(|| if fi < free.len() { free[fi] } else { 0.0 }))
+            .collect()
+    }
+
+    /// Residual `R(u)` on the free DOFs and, when `values` is given, the Jacobian values on
+    /// the pattern. `u` is the full DOF vector. Errors on non-finite material response.
+    pub fn evaluate(
+        &self,
+        u: &[f64],
+        residual: &mut [f64],
+        mut values: Option<&mut [f64]>,
+    ) -> Result<(), FemError> {
+        let nl = self.space.order().n_local();
+        let nu_ = n_upper(nl);
+        let ne = self.space.n_elements();
+        residual.iter_mut().for_each(|r| *r = 0.0);
+        if let Some(v) = values.as_deref_mut() {
+            v.iter_mut().for_each(|x| *x = 0.0);
+        }
+        let want_k = values.is_some();
+        let per_chunk = CHUNK * (nu_ + nl);
+        let mut buf = vec![0.0; BATCH * per_chunk];
+        let n_chunks = ne.div_ceil(CHUNK);
+        let mut c0 = 0;
+        while c0 < n_chunks {
+            let c1 = (c0 + BATCH).min(n_chunks);
+            let bad: Option<usize> = buf[..(c1 - c0) * per_chunk]
+                .par_chunks_mut(per_chunk)
+                .enumerate()
+                .map(|(k, out)| {
+                    let c = c0 + k;
+                    let (e0, e1) = (c * CHUNK, ((c + 1) * CHUNK).min(ne));
+                    for e in e0..e1 {
+                        let o = (e - e0) * (nu_ + nl);
+                        let (ke, re) = out[o..o + nu_ + nl].split_at_mut(nu_);
+                        if !self.element(e, u, want_k, ke, re) {
+                            return Some(e);
+                        }
+                    }
+                    None
+                })
+                .reduce(|| None, |a, b| a.or(b));
+            if let Some(e) = bad {
+                return Err(FemError::NonFinite(format!(
+                    "material response in element {e} (region '{}')",
+                    self.region_names[self.elem_region[e] as usize]
+                )));
+            }
+            for c in c0..c1 {
+                let out = &buf[(c - c0) * per_chunk..];
+                let (e0, e1) = (c * CHUNK, ((c + 1) * CHUNK).min(ne));
+                for e in e0..e1 {
+                    let o = (e - e0) * (nu_ + nl);
+                    let dofs = self.space.element_dofs(e);
+                    for a in 0..nl {
+                        let f = self.free_index[dofs[a]];
+                        if f != usize::MAX {
+                            residual[f] += out[o + nu_ + a];
+                        }
+                    }
+                    if let Some(v) = values.as_deref_mut() {
+                        let sc = &self.scatter[e * nu_..(e + 1) * nu_];
+                        for m in 0..nu_ {
+                            let p = sc[m];
+                            if p != u32::MAX {
+                                v[p as usize] += out[o + m];
+                            }
+                        }
+                    }
+                }
+            }
+            c0 = c1;
+        }
+        Ok(())
+    }
+
+    /// Element residual `re` (and upper-triangle Jacobian `ke` when `want_k`); false if a
+    /// non-finite value appeared.
+    fn element(&self, e: usize, u: &[f64], want_k: bool, ke: &mut [f64], re: &mut [f64]) -> bool {
+        let nl = self.space.order().n_local();
+        let g = self.space.geometry(e);
+        let dofs = self.space.element_dofs(e);
+        let rd = &self.regions[self.elem_region[e] as usize];
+        let axisym = self.formulation == Formulation::Axisymmetric;
+        let mut ul = [0.0; 6];
+        for a in 0..nl {
+            ul[a] = u[dofs[a]];
+        }
+        ke.iter_mut().for_each(|x| *x = 0.0);
+        re[..nl].iter_mut().for_each(|x| *x = 0.0);
+        let mut phi = [0.0; 6];
+        let mut grad = [[0.0; 2]; 6];
+        let mut c = [[0.0; 2]; 6];
+        for (lam, &wq) in self.rule.points.iter().zip(&self.rule.weights) {
+            eval_basis(self.space.order(), lam, &g.grad_lambda, &mut phi, &mut grad);
+            let x = g.point(lam);
+            let mut w = g.area * wq;
+            if axisym {
+                let r = x[0];
+                w *= r;
+                let ir = 1.0 / r;
+                for a in 0..nl {
+                    c[a] = [-grad[a][1], grad[a][0] + phi[a] * ir];
+                }
+            } else {
+                for a in 0..nl {
+                    c[a] = [grad[a][1], -grad[a][0]];
+                }
+            }
+            let (mut bx, mut by) = (0.0, 0.0);
+            for a in 0..nl {
+                bx += ul[a] * c[a][0];
+                by += ul[a] * c[a][1];
+            }
+            let scale = rd.nu_scale.as_ref().map_or(1.0, |f| f.eval(x));
+            let b2 = bx * bx + by * by;
+            let (nu, t) = match &rd.curve {
+                None => (rd.nu * scale, 0.0),
+                Some(curve) => {
+                    let (nu, dh) = curve.nu_and_dh(b2.sqrt());
+                    let t = if b2 > 0.0 { (dh - nu) / b2 } else { 0.0 };
+                    (nu * scale, t * scale)
+                }
+            };
+            let (mut hx, mut hy) = (nu * bx, nu * by);
+            if let Some(m) = &rd.magnet {
+                let d = m.direction.at(x);
+                hx -= m.hc * d[0];
+                hy -= m.hc * d[1];
+            }
+            for a in 0..nl {
+                re[a] += w * (hx * c[a][0] + hy * c[a][1] - rd.j * phi[a]);
+            }
+            if want_k {
+                let mut m = 0;
+                if t == 0.0 {
+                    for a in 0..nl {
+                        for b in a..nl {
+                            ke[m] += w * nu * (c[a][0] * c[b][0] + c[a][1] * c[b][1]);
+                            m += 1;
+                        }
+                    }
+                } else {
+                    let mut bc = [0.0; 6];
+                    for a in 0..nl {
+                        bc[a] = bx * c[a][0] + by * c[a][1];
+                    }
+                    for a in 0..nl {
+                        for b in a..nl {
+                            ke[m] += w
+                                * (nu * (c[a][0] * c[b][0] + c[a][1] * c[b][1])
+                                    + t * bc[a] * bc[b]);
+                            m += 1;
+                        }
+                    }
+                }
+            }
+        }
+        re[..nl].iter().all(|v| v.is_finite())
+    }
+
+    /// The FE space.
+    pub fn space(&self) -> &Arc<FeSpace> {
+        &self.space
+    }
+    /// Number of free (unknown) DOFs.
+    pub fn n_free(&self) -> usize {
+        self.n_free
+    }
+    /// Sparsity pattern of the reduced system (`None` if every DOF is fixed).
+    pub fn pattern(&self) -> Option<&CscPattern> {
+        self.pattern.as_ref()
+    }
+    /// Whether any region is nonlinear.
+    pub fn is_nonlinear(&self) -> bool {
+        self.nonlinear
+    }
+    /// Formulation.
+    pub fn formulation(&self) -> Formulation {
+        self.formulation
+    }
+    /// Region names (index = region id of the mesh).
+    pub fn region_names(&self) -> &[String] {
+        &self.region_names
+    }
+    /// Region of element `e`.
+    pub fn element_region(&self, e: usize) -> usize {
+        self.elem_region[e] as usize
+    }
+    /// Cross-section area of each region (m²).
+    pub fn region_areas(&self) -> &[f64] {
+        &self.region_area
+    }
+    /// Current density of each region (A/m², imposed + circuits).
+    pub fn region_current_density(&self, r: usize) -> f64 {
+        self.regions[r].j
+    }
+}

@@ -1,0 +1,300 @@
+//! Symmetric sparse matrices in compressed-column form (upper triangle) and a reusable
+//! faer sparse Cholesky solver: symbolic analysis (AMD ordering, elimination tree,
+//! supernodal/simplicial structure) **once** per sparsity pattern, then numeric
+//! refactorization (`LLᵀ`) for each new set of values — one per Newton step — with the
+//! factor storage and workspace reused.
+//!
+//! faer 0.24 API used: `faer::sparse::linalg::cholesky::factorize_symbolic_cholesky`,
+//! `SymbolicCholesky::factorize_numeric_llt` (into caller-owned `L` values) and
+//! `LltRef::solve_in_place_with_conj`.
+
+use super::error::FemError;
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, MatMut, Par, Side};
+
+/// Sparsity pattern of a symmetric `n × n` matrix: the upper triangle (`row ≤ col`) in
+/// compressed-column form with sorted row indices; the diagonal is always present.
+#[derive(Clone, Debug)]
+pub struct CscPattern {
+    symbolic: SymbolicSparseColMat<usize>,
+}
+
+impl CscPattern {
+    /// Pattern from column pointers and row indices (upper triangle, sorted, diagonal
+    /// included). Errors if the arrays are inconsistent.
+    pub fn new(n: usize, col_ptr: Vec<usize>, row_idx: Vec<usize>) -> Result<CscPattern, FemError> {
+        let bad = |m: String| FemError::Solver(format!("invalid CSC pattern: {m}"));
+        if col_ptr.len() != n + 1 || col_ptr[0] != 0 || col_ptr[n] != row_idx.len() {
+            return Err(bad("column pointer array".into()));
+        }
+        for j in 0..n {
+            let (a, b) = (col_ptr[j], col_ptr[j + 1]);
+            if b <= a || b > row_idx.len() {
+                return Err(bad(format!("column {j} is empty or out of range")));
+            }
+            let col = &row_idx[a..b];
+            if col.windows(2).any(|w| w[0] >= w[1]) || col[b - a - 1] != j {
+                return Err(bad(format!(
+                    "column {j}: rows not strictly increasing or no diagonal last"
+                )));
+            }
+        }
+        // Checked above; faer re-checks in debug builds.
+        let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        Ok(CscPattern { symbolic })
+    }
+
+    /// Matrix order.
+    pub fn n(&self) -> usize {
+        self.symbolic.nrows()
+    }
+    /// Number of stored entries.
+    pub fn nnz(&self) -> usize {
+        self.symbolic.row_idx().len()
+    }
+    /// Column pointers.
+    pub fn col_ptr(&self) -> &[usize] {
+        self.symbolic.col_ptr()
+    }
+    /// Row indices.
+    pub fn row_idx(&self) -> &[usize] {
+        self.symbolic.row_idx()
+    }
+    /// Position of entry `(row, col)` (`row ≤ col`) in the value array.
+    pub fn position(&self, row: usize, col: usize) -> Option<usize> {
+        let (r, c) = if row <= col { (row, col) } else { (col, row) };
+        if c >= self.n() {
+            return None;
+        }
+        let a = self.col_ptr()[c];
+        let b = self.col_ptr()[c + 1];
+        self.row_idx()[a..b].binary_search(&r).ok().map(|k| a + k)
+    }
+
+    /// `y = A x` for the symmetric matrix with these `values` (upper triangle stored).
+    pub fn sym_matvec(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
+        y.iter_mut().for_each(|v| *v = 0.0);
+        let (cp, ri) = (self.col_ptr(), self.row_idx());
+        for j in 0..self.n() {
+            for k in cp[j]..cp[j + 1] {
+                let i = ri[k];
+                let a = values[k];
+                y[i] += a * x[j];
+                if i != j {
+                    y[j] += a * x[i];
+                }
+            }
+        }
+    }
+
+    fn as_faer(&self) -> faer::sparse::SymbolicSparseColMatRef<'_, usize> {
+        self.symbolic.as_ref()
+    }
+}
+
+/// Reusable sparse Cholesky (`A = LLᵀ`) of symmetric positive-definite matrices with one
+/// fixed [`CscPattern`]: [`analyze`](Self::analyze) once, then
+/// [`factorize`](Self::factorize) for each new value array and
+/// [`solve_in_place`](Self::solve_in_place) for each right-hand side.
+pub struct SparseCholesky {
+    pattern: CscPattern,
+    symbolic: SymbolicCholesky<usize>,
+    l_values: Vec<f64>,
+    work: MemBuffer,
+    par: Par,
+    factorized: bool,
+    n_factorizations: usize,
+}
+
+impl std::fmt::Debug for SparseCholesky {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SparseCholesky")
+            .field("n", &self.pattern.n())
+            .field("nnz_a", &self.pattern.nnz())
+            .field("nnz_l", &self.l_values.len())
+            .field("factorized", &self.factorized)
+            .finish()
+    }
+}
+
+impl SparseCholesky {
+    /// Symbolic analysis of `pattern` (AMD fill-reducing ordering + symbolic factor).
+    /// `threads = 0` uses the rayon pool size, `1` runs sequentially.
+    pub fn analyze(pattern: &CscPattern, threads: usize) -> Result<SparseCholesky, FemError> {
+        if pattern.n() == 0 {
+            return Err(FemError::NoFreeDofs);
+        }
+        let symbolic = factorize_symbolic_cholesky(
+            pattern.as_faer(),
+            Side::Upper,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| FemError::Solver(format!("symbolic Cholesky: {e:?}")))?;
+        let par = if threads == 1 {
+            Par::Seq
+        } else {
+            Par::rayon(threads)
+        };
+        let req = StackReq::or(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, par),
+        );
+        let work = MemBuffer::try_new(req)
+            .map_err(|_| FemError::Solver("out of memory for Cholesky workspace".into()))?;
+        let len = symbolic.len_val();
+        let mut l_values = Vec::new();
+        l_values
+            .try_reserve_exact(len)
+            .map_err(|_| FemError::Solver(format!("out of memory for {len} factor entries")))?;
+        l_values.resize(len, 0.0);
+        Ok(SparseCholesky {
+            pattern: pattern.clone(),
+            symbolic,
+            l_values,
+            work,
+            par,
+            factorized: false,
+            n_factorizations: 0,
+        })
+    }
+
+    /// Numeric factorization of the matrix with `values` on the analysed pattern (reuses the
+    /// symbolic structure and the factor storage). Errors if the matrix is not numerically
+    /// positive definite (e.g. a floating potential without any Dirichlet condition).
+    pub fn factorize(&mut self, values: &[f64]) -> Result<(), FemError> {
+        if values.len() != self.pattern.nnz() {
+            return Err(FemError::Solver(format!(
+                "value array has {} entries, pattern {}",
+                values.len(),
+                self.pattern.nnz()
+            )));
+        }
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(FemError::NonFinite("system matrix".into()));
+        }
+        self.factorized = false;
+        let a = SparseColMatRef::new(self.pattern.as_faer(), values);
+        let stack = MemStack::new(&mut self.work);
+        self.symbolic
+            .factorize_numeric_llt(
+                &mut self.l_values,
+                a,
+                Side::Upper,
+                LltRegularization::default(),
+                self.par,
+                stack,
+                Default::default(),
+            )
+            .map_err(|e| {
+                FemError::Factorization(format!(
+                    "{e:?} (matrix not positive definite: is every connected part of the \
+                     domain tied to a Dirichlet boundary?)"
+                ))
+            })?;
+        self.factorized = true;
+        self.n_factorizations += 1;
+        Ok(())
+    }
+
+    /// Solve `A x = rhs` in place with the current factorization.
+    pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<(), FemError> {
+        if !self.factorized {
+            return Err(FemError::Solver(
+                "solve before a successful factorization".into(),
+            ));
+        }
+        let n = self.pattern.n();
+        if rhs.len() != n {
+            return Err(FemError::Solver(format!(
+                "right-hand side has {} entries, matrix order {n}",
+                rhs.len()
+            )));
+        }
+        let llt = LltRef::<'_, usize, f64>::new(&self.symbolic, &self.l_values);
+        let stack = MemStack::new(&mut self.work);
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(rhs, n, 1),
+            self.par,
+            stack,
+        );
+        if rhs.iter().any(|v| !v.is_finite()) {
+            return Err(FemError::NonFinite("solution of the linear system".into()));
+        }
+        Ok(())
+    }
+
+    /// Matrix order.
+    pub fn n(&self) -> usize {
+        self.pattern.n()
+    }
+    /// Number of stored entries of the factor `L`.
+    pub fn factor_nnz(&self) -> usize {
+        self.l_values.len()
+    }
+    /// Number of numeric factorizations done so far.
+    pub fn n_factorizations(&self) -> usize {
+        self.n_factorizations
+    }
+    /// The pattern this solver was analysed for.
+    pub fn pattern(&self) -> &CscPattern {
+        &self.pattern
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tridiagonal_solve_and_refactorize() {
+        // 1-D Laplacian, n = 50, upper triangle.
+        let n = 50;
+        let mut cp = vec![0];
+        let mut ri = Vec::new();
+        for j in 0..n {
+            if j > 0 {
+                ri.push(j - 1);
+            }
+            ri.push(j);
+            cp.push(ri.len());
+        }
+        let p = CscPattern::new(n, cp, ri).unwrap();
+        let mut chol = SparseCholesky::analyze(&p, 1).unwrap();
+        for scale in [1.0, 3.0] {
+            let vals: Vec<f64> = (0..n)
+                .flat_map(|j| {
+                    if j > 0 {
+                        vec![-scale, 2.0 * scale]
+                    } else {
+                        vec![2.0 * scale]
+                    }
+                })
+                .collect();
+            chol.factorize(&vals).unwrap();
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.1).sin()).collect();
+            let mut b = vec![0.0; n];
+            p.sym_matvec(&vals, &x, &mut b);
+            chol.solve_in_place(&mut b).unwrap();
+            for i in 0..n {
+                assert!((b[i] - x[i]).abs() < 1e-12);
+            }
+        }
+        assert_eq!(chol.n_factorizations(), 2);
+        // Indefinite matrix is an error, not a panic.
+        let vals: Vec<f64> = (0..n)
+            .flat_map(|j| if j > 0 { vec![-1.0, -2.0] } else { vec![-2.0] })
+            .collect();
+        assert!(matches!(
+            chol.factorize(&vals),
+            Err(FemError::Factorization(_))
+        ));
+    }
+}
