@@ -29,6 +29,7 @@ pub struct Solution {
     regions: Vec<RegionData>,
     circuits: Vec<CircuitData>,
     a: Vec<f64>,
+    rule_degree: u32,
     /// Newton–Raphson record.
     pub newton: NewtonReport,
     /// Timings of the solver up to this solution.
@@ -65,6 +66,7 @@ impl Solution {
             regions: disc.regions.clone(),
             circuits: disc.circuits.clone(),
             a,
+            rule_degree: disc.rule.degree,
             newton,
             timings,
         }
@@ -222,12 +224,10 @@ impl Solution {
             })
     }
 
+    /// The assembly's quadrature degree: energies are then exactly `½ uᵀK u` for linear
+    /// problems, consistent with the solved system.
     fn rule_degree(&self) -> u32 {
-        // Exact for linear materials (B² has degree 2(p−1)); enough for the cubic B–H pieces.
-        match self.space.order() {
-            super::space::Order::P1 => 2,
-            super::space::Order::P2 => 5,
-        }
+        self.rule_degree
     }
 
     /// Flux linkage of circuit `name` (Wb): `Σ_k (N_k/S_k) ∫_{Ω_k} A dS × depth` (planar) or
