@@ -460,6 +460,18 @@ impl Discretization {
         Ok(())
     }
 
+    /// DOF index of each free unknown (free index → DOF).
+    pub fn free_dofs(&self) -> Vec<usize> {
+        (0..self.free_index.len())
+            .filter(|&d| self.free_index[d] != usize::MAX)
+            .collect()
+    }
+
+    /// Dirichlet value of DOF `d` (`None` if it is free).
+    pub fn dirichlet_value(&self, d: usize) -> Option<f64> {
+        self.fixed.get(d).copied().flatten()
+    }
+
     /// Full DOF vector with the Dirichlet values set and the free DOFs taken from `free`.
     pub fn expand(&self, free: &[f64]) -> Vec<f64> {
         self.fixed

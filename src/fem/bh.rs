@@ -5,7 +5,10 @@
 //! A&A 239 (1990) 443: slopes limited by `2·min(adjacent secants)`, so the interpolant is
 //! monotone and never overshoots; C¹ everywhere inside the table). Above the last point the
 //! curve is continued with slope μ0 (`B = B_last + μ0 (H − H_last)`, as the steel CSV header
-//! prescribes); the derivative `dH/dB` may jump there (C⁰ only at `B_last`). The curve is odd:
+//! prescribes). The last cubic piece ends with slope `dH/dB = 1/μ0` whenever that keeps it
+//! monotone (Fritsch–Carlson condition), so the curve is C¹ across `B_last` too — a kink
+//! there would cost Newton its quadratic convergence when saturated iron sits at `B_last`
+//! (see [`BhCurve::is_c1_at_end`]). The curve is odd:
 //! `H(−B) = −H(B)`.
 //!
 //! What the Newton solver needs is the reluctivity `ν(B²) = H(B)/B` and its derivative; the
@@ -27,6 +30,8 @@ pub struct BhCurve {
     d: Vec<f64>,
     /// `∫_0^{B_i} H dB` at the knots (J/m³).
     w: Vec<f64>,
+    /// Whether `dH/dB` is continuous at the last knot (end slope `1/μ0`).
+    c1_end: bool,
 }
 
 impl BhCurve {
@@ -108,12 +113,25 @@ impl BhCurve {
             let pn = s[m - 1] * (1.0 + a / (a + c)) - s[m - 2] * a / (a + c);
             d[m] = pn.clamp(0.5 * s[m - 1], 2.0 * s[m - 1]);
         }
+        // Make the curve C¹ at the last point when the μ0-slope continuation allows it
+        // without losing monotonicity of the last cubic (Fritsch–Carlson: α² + β² ≤ 9).
+        let (alpha, beta) = (d[m - 1] / s[m - 1], 1.0 / (MU0 * s[m - 1]));
+        let c1_end = m >= 2 && alpha * alpha + beta * beta <= 9.0;
+        if c1_end {
+            d[m] = 1.0 / MU0;
+        }
         let mut w = vec![0.0; n];
         for i in 0..m {
             w[i + 1] =
                 w[i] + hb[i] * (0.5 * (hs[i] + hs[i + 1]) + hb[i] * (d[i] - d[i + 1]) / 12.0);
         }
-        Ok(BhCurve { b: bs, h: hs, d, w })
+        Ok(BhCurve {
+            b: bs,
+            h: hs,
+            d,
+            w,
+            c1_end,
+        })
     }
 
     /// Parse a CSV table: lines starting with `#` and blank lines are skipped; an optional
@@ -181,6 +199,12 @@ impl BhCurve {
     /// Knots `(H, B)` including the origin.
     pub fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.h.iter().copied().zip(self.b.iter().copied())
+    }
+
+    /// Whether `dH/dB` is continuous at the last tabulated point (the last cubic ends with
+    /// slope `1/μ0`; false if that would break monotonicity, then only C⁰ there).
+    pub fn is_c1_at_end(&self) -> bool {
+        self.c1_end
     }
 
     /// Largest tabulated B (T); above it the curve has slope μ0.
