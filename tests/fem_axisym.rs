@@ -172,7 +172,7 @@ fn thick_solenoid_matches_biot_savart_with_orders() {
         );
         // Pointwise errors decrease like h² (checked down to h = 0.0125); at h = 0.025 they
         // are ≤ 4e-4 B_centre inside the bore and winding, ~3e-3 next to a winding corner.
-        assert!(err < if (z as f64).abs() > 0.4 { 5e-3 } else { 1e-3 } * b_c);
+        assert!(err < if z.abs() > 0.4 { 5e-3 } else { 1e-3 } * b_c);
     }
     // On the axis: elements with an edge on r = 0, evaluated on that edge.
     let space = sol.space();

@@ -158,7 +158,7 @@ fn round_conductor_converges_p1_order_1_p2_order_2() {
 // ---------------------------------------------------------------- magnetized cylinder
 
 const HC: f64 = 8.0e5;
-const ALPHA: f64 = 0.5236; // ≈ 30°
+const ALPHA: f64 = 0.55; // ≈ 31.5°
 
 fn magnet_exact(p: [f64; 2], inside: bool) -> (f64, [f64; 2]) {
     let (mx, my) = (HC * ALPHA.cos(), HC * ALPHA.sin());
@@ -237,7 +237,9 @@ fn magnetized_cylinder_uniform_inside_dipole_outside() {
     let rel = ((b[0] - b_exact * ALPHA.cos()).powi(2) + (b[1] - b_exact * ALPHA.sin()).powi(2))
         .sqrt()
         / b_exact;
-    eprintln!("magnet centre B = {b:.6?} T, exact μ0M/2 = {b_exact:.6} T along 30°: rel {rel:.2e}");
+    eprintln!(
+        "magnet centre B = {b:.6?} T, exact μ0M/2 = {b_exact:.6} T along 31.5°: rel {rel:.2e}"
+    );
     assert!(rel < 1e-3);
     // Co-energy of a linear μr = 1 magnet: ∫ μ0 (H + M)²/2 = ∫ B²/(2μ0) over all space; inside
     // R = 2 the exact value is π a² B_in²/(2μ0) · (1 + (1 − a²/R²)) (dipole part).
@@ -274,11 +276,12 @@ fn shell_coeffs() -> [f64; 4] {
             .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
             .unwrap();
         m.swap(c, p);
-        for r in 0..4 {
+        let pivot = m[c];
+        for (r, row) in m.iter_mut().enumerate() {
             if r != c {
-                let f = m[r][c] / m[c][c];
+                let f = row[c] / pivot[c];
                 for k in c..5 {
-                    m[r][k] -= f * m[c][k];
+                    row[k] -= f * pivot[k];
                 }
             }
         }

@@ -205,7 +205,9 @@ impl Discretization {
                         context: format!("circuit '{}'", c.name),
                         known: known_regions.clone(),
                     })?;
-                if !(region_area[ri] > 0.0) || !cr.turns.is_finite() {
+                if region_area[ri].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+                    || !cr.turns.is_finite()
+                {
                     return Err(FemError::InvalidCircuit {
                         circuit: c.name.clone(),
                         reason: format!(
@@ -289,6 +291,44 @@ impl Discretization {
             for (d, p) in space.dof_coords().iter().enumerate() {
                 if p[0] <= tol {
                     fixed[d] = Some(0.0);
+                }
+            }
+        }
+        // Every connected part of the mesh must reach a fixed DOF, or A is determined only
+        // up to a constant there (singular matrix).
+        {
+            let mut parent: Vec<usize> = (0..nd).collect();
+            fn root(p: &mut [usize], mut i: usize) -> usize {
+                while p[i] != i {
+                    p[i] = p[p[i]];
+                    i = p[i];
+                }
+                i
+            }
+            for e in 0..ne {
+                let d = space.element_dofs(e);
+                let r0 = root(&mut parent, d[0]);
+                for &x in &d[1..] {
+                    let r = root(&mut parent, x);
+                    if r != r0 {
+                        parent[r] = r0;
+                    }
+                }
+            }
+            let mut anchored = vec![false; nd];
+            for (d, fx) in fixed.iter().enumerate() {
+                if fx.is_some() {
+                    let r = root(&mut parent, d);
+                    anchored[r] = true;
+                }
+            }
+            for e in 0..ne {
+                let r = root(&mut parent, space.element_dofs(e)[0]);
+                if !anchored[r] {
+                    return Err(FemError::FloatingPotential {
+                        region: mesh.region_names[mesh.triangle_region[e] as usize].clone(),
+                        element: e,
+                    });
                 }
             }
         }

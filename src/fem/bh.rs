@@ -148,7 +148,7 @@ impl BhCurve {
                 continue;
             }
             let fields: Vec<&str> = line
-                .split(|c: char| c == ',' || c == ';' || c == '\t')
+                .split([',', ';', '\t'])
                 .map(|f| f.trim())
                 .filter(|f| !f.is_empty())
                 .collect();

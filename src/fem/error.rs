@@ -145,6 +145,18 @@ pub enum FemError {
         /// Its radius (m).
         r: f64,
     },
+    /// A connected part of the mesh has no Dirichlet DOF (nor a link to one): the potential
+    /// is undetermined there.
+    #[error(
+        "no Dirichlet condition reaches the part of the mesh containing region '{region}' \
+         (element {element}): the potential is undetermined (add a Dirichlet boundary)"
+    )]
+    FloatingPotential {
+        /// A region in the floating part.
+        region: String,
+        /// An element in the floating part.
+        element: usize,
+    },
     /// Invalid option value.
     #[error("invalid option: {0}")]
     InvalidOption(String),

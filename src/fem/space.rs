@@ -108,10 +108,8 @@ pub fn eval_basis(
 ) {
     match order {
         Order::P1 => {
-            for k in 0..3 {
-                phi[k] = l[k];
-                grad[k] = gl[k];
-            }
+            phi[..3].copy_from_slice(l);
+            grad[..3].copy_from_slice(gl);
         }
         Order::P2 => {
             for k in 0..3 {
