@@ -1,2 +1,142 @@
-//! FEM benchmarks (placeholder; filled in below).
-fn main() {}
+//! FEM core benchmarks (criterion): DOF-map/pattern setup, Jacobian+residual assembly,
+//! symbolic and numeric sparse Cholesky, triangular solve, and a complete nonlinear Newton
+//! solve, on a planar E-core (saturating steel, air gap) on a uniform structured mesh.
+//!
+//! Default: ≈10⁵ DOFs (P1 and P2). Set `FEM_BENCH_LARGE=1` to add ≈10⁶ DOFs.
+//! `cargo bench --bench fem`
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use fluxmap::fem::{
+    BhCurve, BoundaryCondition, Circuit, Discretization, Formulation, MagnetostaticSolver, Order,
+    Problem, RegionSpec, SolveOptions, SparseCholesky, testmesh,
+};
+use fluxmap::mesh::Mesh2d;
+use std::hint::black_box;
+use std::sync::Arc;
+
+fn steel() -> Arc<BhCurve> {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/steel_bh.csv");
+    let text = std::fs::read_to_string(p)
+        .unwrap_or_else(|_| "0,0\n100,0.8\n300,1.2\n1000,1.5\n5000,1.75\n60000,2.1\n".into());
+    Arc::new(BhCurve::from_csv_str(&text).expect("B-H table"))
+}
+
+fn ecore(h: f64) -> Mesh2d {
+    let xb = [-1.0, -0.6, -0.45, -0.15, 0.15, 0.45, 0.6, 1.0];
+    let yb = [-1.0, -0.5, -0.35, -0.02, 0.02, 0.35, 0.5, 1.0];
+    let xs = testmesh::graded(&xb, &[h; 7]);
+    let ys = testmesh::graded(&yb, &[h; 7]);
+    testmesh::rectangle(&xs, &ys, &["air", "iron", "coil_l", "coil_r", "gap"], |p| {
+        let (x, y) = (p[0], p[1]);
+        if x.abs() > 0.6 || y.abs() > 0.5 {
+            0
+        } else if (0.15..0.45).contains(&x.abs()) && y.abs() < 0.35 {
+            if x < 0.0 { 2 } else { 3 }
+        } else if x.abs() < 0.15 && y.abs() < 0.02 {
+            4
+        } else {
+            1
+        }
+    })
+}
+
+fn problem(order: Order) -> Problem {
+    let mut p = Problem::new(Formulation::Planar { depth: 0.1 }, order)
+        .region("air", RegionSpec::air())
+        .region("gap", RegionSpec::air())
+        .region("coil_l", RegionSpec::air())
+        .region("coil_r", RegionSpec::air())
+        .region("iron", RegionSpec::nonlinear(steel()))
+        .circuit(Circuit::new(
+            "coil",
+            1000.0,
+            &[("coil_l", 100.0), ("coil_r", -100.0)],
+        ));
+    for b in ["xmin", "xmax", "ymin", "ymax"] {
+        p = p.boundary(b, BoundaryCondition::Dirichlet(0.0));
+    }
+    p
+}
+
+fn bench_size(c: &mut Criterion, label: &str, order: Order, h: f64, full_newton: bool) {
+    let mesh = ecore(h);
+    let prob = problem(order);
+    let disc = Discretization::new(&mesh, &prob).expect("discretization");
+    let nf = disc.n_free();
+    let pattern = disc.pattern().expect("pattern").clone();
+    let mut g = c.benchmark_group(format!("fem_{label}_{order:?}_{nf}dofs"));
+    g.sample_size(10);
+    g.bench_function("setup", |b| {
+        b.iter(|| black_box(Discretization::new(&mesh, &prob).expect("setup").n_free()))
+    });
+    // State: a fixed nonzero potential so that the iron is partly saturated.
+    let free: Vec<f64> = disc
+        .free_dofs()
+        .iter()
+        .map(|&d| {
+            let p = disc.space().dof_coords()[d];
+            0.1 * (1.0 - p[0] * p[0]) * (1.0 - p[1] * p[1]) * (3.0 * p[0]).sin()
+        })
+        .collect();
+    let u = disc.expand(&free);
+    let mut r = vec![0.0; nf];
+    let mut vals = vec![0.0; pattern.nnz()];
+    g.bench_function("assembly_residual_jacobian", |b| {
+        b.iter(|| {
+            disc.evaluate(black_box(&u), &mut r, Some(&mut vals))
+                .expect("assembly")
+        })
+    });
+    g.bench_function("assembly_residual_only", |b| {
+        b.iter(|| {
+            disc.evaluate(black_box(&u), &mut r, None)
+                .expect("assembly")
+        })
+    });
+    g.bench_function("cholesky_symbolic", |b| {
+        b.iter(|| {
+            black_box(
+                SparseCholesky::analyze(&pattern, 0)
+                    .expect("analyze")
+                    .factor_nnz(),
+            )
+        })
+    });
+    let mut chol = SparseCholesky::analyze(&pattern, 0).expect("analyze");
+    g.bench_function("cholesky_numeric", |b| {
+        b.iter(|| chol.factorize(black_box(&vals)).expect("factorize"))
+    });
+    let mut rhs = r.clone();
+    g.bench_function("triangular_solve", |b| {
+        b.iter(|| {
+            rhs.copy_from_slice(&r);
+            chol.solve_in_place(black_box(&mut rhs)).expect("solve")
+        })
+    });
+    if full_newton {
+        g.bench_function("newton_solve_total", |b| {
+            b.iter(|| {
+                let mut s = MagnetostaticSolver::new(&mesh, &prob).expect("solver");
+                black_box(
+                    s.solve(&SolveOptions::default())
+                        .expect("newton")
+                        .newton
+                        .iterations,
+                )
+            })
+        });
+    }
+    g.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    bench_size(c, "1e5", Order::P1, 2.0 / 316.0, true);
+    bench_size(c, "1e5", Order::P2, 2.0 / 158.0, true);
+    if std::env::var_os("FEM_BENCH_LARGE").is_some() {
+        bench_size(c, "1e6", Order::P1, 2.0 / 1000.0, false);
+        bench_size(c, "1e6", Order::P2, 2.0 / 500.0, false);
+    }
+}
+
+criterion_group!(fem_benches, benches);
+criterion_main!(fem_benches);

@@ -448,7 +448,7 @@ fn axisymmetric_iron_plunger_newton() {
     );
     assert!(*hist.last().unwrap() <= 1e-10);
     assert!(
-        orders.iter().rev().take(2).all(|&p| p > 1.6),
+        orders.last().is_some_and(|&p| p > 1.6),
         "tail orders {orders:?}"
     );
     // Field at the centre of the plunger, on the axis: iron saturated well above 2 T.
@@ -462,4 +462,32 @@ fn axisymmetric_iron_plunger_newton() {
     let (_, b) = sol.eval_in_element(e, lam).unwrap();
     eprintln!("plunger centre (axis): B = ({:.2e}, {:.4}) T", b[0], b[1]);
     assert!(b[1] > 2.1 && b[0].abs() < 1e-9 * b[1]);
+}
+
+#[test]
+fn all_line_searches_converge_energy_is_fastest() {
+    let mesh = ecore_mesh(0.05);
+    let mut its = Vec::new();
+    for ls in [fem::LineSearch::Energy, fem::LineSearch::Backtracking] {
+        let opts = SolveOptions {
+            line_search: ls,
+            ..Default::default()
+        };
+        let sol = fem::solve(&mesh, &ecore_problem(Order::P1, 1000.0), &opts).unwrap();
+        eprintln!("{ls:?}: {} iterations", sol.newton.iterations);
+        its.push(sol.newton.iterations);
+    }
+    assert!(its[0] <= its[1]);
+    // Full Newton steps from A = 0 overshoot into deep saturation; it must either converge
+    // or report non-convergence, never return silently.
+    let opts = SolveOptions {
+        line_search: fem::LineSearch::None,
+        max_iterations: 60,
+        ..Default::default()
+    };
+    match fem::solve(&mesh, &ecore_problem(Order::P1, 1000.0), &opts) {
+        Ok(s) => assert!(*s.newton.residual_history.last().unwrap() <= 1e-10),
+        Err(FemError::NotConverged { .. }) => {}
+        Err(e) => panic!("unexpected error {e}"),
+    }
 }

@@ -46,6 +46,6 @@ pub use problem::{
     PointFn, Problem, RegionSpec,
 };
 pub use quadrature::TriangleRule;
-pub use solver::{MagnetostaticSolver, NewtonReport, SolveOptions, Timings, solve};
+pub use solver::{LineSearch, MagnetostaticSolver, NewtonReport, SolveOptions, Timings, solve};
 pub use space::{FeSpace, Order, TriangleGeometry};
 pub use sparse::{CscPattern, SparseCholesky};

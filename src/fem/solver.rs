@@ -3,8 +3,10 @@
 //! solves with changed circuit currents).
 //!
 //! All problems go through one damped Newton–Raphson loop on the free DOFs:
-//! `J(u_k) δ = −R(u_k)`, `u_{k+1} = u_k + α δ` with backtracking line search (α = 1, ½, ¼, …
-//! until `‖R‖` decreases by the Armijo factor `1 − 10⁻⁴ α`). The convergence measure is the
+//! `J(u_k) δ = −R(u_k)`, `u_{k+1} = u_k + α δ`, with α from a line search (default: the
+//! minimiser of the convex magnetic energy functional along δ, see [`LineSearch`]). The
+//! residual `R` is the gradient of `Π(u) = ∫ [w(B) − H_c m̂·B − J A] dV`, which is convex
+//! for monotone B–H curves. The convergence measure is the
 //! **relative residual** `‖R(u_k)‖₂ / ‖R(u_D)‖₂`, where `u_D` is the Dirichlet lift (free DOFs
 //! zero): the norm of all sources (currents, magnets, boundary data) as seen by the free
 //! equations. For linear problems the Jacobian is factorized once and further steps are
@@ -20,6 +22,20 @@ use super::sparse::SparseCholesky;
 use crate::mesh::Mesh2d;
 use std::time::Instant;
 
+/// Line-search strategy of the Newton iteration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LineSearch {
+    /// Full Newton steps.
+    None,
+    /// Armijo backtracking on the residual norm (α = 1, ½, ¼, …).
+    Backtracking,
+    /// Minimise the convex energy functional along the Newton direction (root of
+    /// `R(u + αδ)·δ` by regula falsi; α = 1 accepted when `|R(u+δ)·δ| ≤ ½|R(u)·δ|`). The
+    /// functional is convex because the B–H curves are monotone, so this is globally
+    /// convergent.
+    Energy,
+}
+
 /// Options of the nonlinear/linear solve.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolveOptions {
@@ -27,8 +43,8 @@ pub struct SolveOptions {
     pub tolerance: f64,
     /// Maximum Newton iterations. Default 50.
     pub max_iterations: usize,
-    /// Backtracking line search (default on).
-    pub line_search: bool,
+    /// Line-search strategy (default [`LineSearch::Energy`]).
+    pub line_search: LineSearch,
     /// Threads for the factorization (0 = rayon pool, 1 = sequential). Default 0.
     pub threads: usize,
 }
@@ -38,7 +54,7 @@ impl Default for SolveOptions {
         SolveOptions {
             tolerance: 1e-10,
             max_iterations: 50,
-            line_search: true,
+            line_search: LineSearch::Energy,
             threads: 0,
         }
     }
@@ -222,51 +238,62 @@ impl MagnetostaticSolver {
             report.iterations += 1;
             // Line search.
             let r_norm = rel * ref_norm;
-            let mut alpha = 1.0;
-            let mut best: Option<(f64, f64)> = None;
-            let max_trials = if opts.line_search { 12 } else { 1 };
-            let mut accepted = false;
             let matrix_next = !linear;
-            for _ in 0..max_trials {
-                let trial: Vec<f64> = free
-                    .iter()
-                    .zip(&delta)
-                    .map(|(f, d)| f + alpha * d)
-                    .collect();
-                let ut = self.disc.expand(&trial);
-                self.eval(&ut, &mut r_trial, matrix_next)?;
-                let nt = norm(&r_trial);
-                if !nt.is_finite() {
-                    return Err(FemError::NonFinite("residual during line search".into()));
+            let step = match opts.line_search {
+                LineSearch::Energy if !linear => {
+                    self.energy_line_search(&free, &delta, &r, &mut r_trial, opts)?
                 }
-                if best.is_none_or(|(_, bn)| nt < bn) {
-                    best = Some((alpha, nt));
+                LineSearch::None | LineSearch::Energy => {
+                    let trial = axpy(&free, 1.0, &delta);
+                    let ut = self.disc.expand(&trial);
+                    self.eval(&ut, &mut r_trial, matrix_next)?;
+                    Step {
+                        alpha: 1.0,
+                        free: trial,
+                        u: ut,
+                        matrix_done: true,
+                    }
                 }
-                if nt <= (1.0 - 1e-4 * alpha) * r_norm || nt / ref_norm <= opts.tolerance {
-                    free = trial;
-                    u = ut;
-                    std::mem::swap(&mut r, &mut r_trial);
-                    rel = nt / ref_norm;
-                    accepted = true;
-                    stalls = 0;
-                    break;
+                LineSearch::Backtracking => {
+                    match self.backtracking(&free, &delta, r_norm, ref_norm, &mut r_trial, opts)? {
+                        Some(st) => {
+                            stalls = 0;
+                            st
+                        }
+                        None => {
+                            stalls += 1;
+                            if stalls >= 3 {
+                                return Err(self.not_converged(report, opts));
+                            }
+                            // No sufficient decrease: take a small step and go on.
+                            let trial = axpy(&free, 1.0 / 4096.0, &delta);
+                            let ut = self.disc.expand(&trial);
+                            self.eval(&ut, &mut r_trial, matrix_next)?;
+                            Step {
+                                alpha: 1.0 / 4096.0,
+                                free: trial,
+                                u: ut,
+                                matrix_done: true,
+                            }
+                        }
+                    }
                 }
-                alpha *= 0.5;
+            };
+            if step.alpha < 1e-8 {
+                report.residual_history.push(norm(&r_trial) / ref_norm);
+                report.step_lengths.push(step.alpha);
+                return Err(self.not_converged(report, opts));
             }
-            if !accepted {
-                // No sufficient decrease: take the best trial if it decreased at all.
-                let (a, bn) = best.unwrap_or((1.0, f64::INFINITY));
-                stalls += 1;
-                if bn >= r_norm || stalls >= 3 {
-                    report.residual_history.push(bn / ref_norm);
-                    report.step_lengths.push(a);
-                    return Err(self.not_converged(report, opts));
-                }
-                alpha = a;
-                free = free.iter().zip(&delta).map(|(f, d)| f + a * d).collect();
-                u = self.disc.expand(&free);
-                self.eval(&u, &mut r, matrix_next)?;
-                rel = norm(&r) / ref_norm;
+            let alpha = step.alpha;
+            free = step.free;
+            u = step.u;
+            std::mem::swap(&mut r, &mut r_trial);
+            if matrix_next && !step.matrix_done {
+                self.eval(&u, &mut r, true)?;
+            }
+            rel = norm(&r) / ref_norm;
+            if !rel.is_finite() {
+                return Err(FemError::NonFinite("residual after a Newton step".into()));
             }
             report.residual_history.push(rel);
             report.step_lengths.push(alpha);
@@ -274,6 +301,118 @@ impl MagnetostaticSolver {
         report.converged = true;
         self.last_free = free;
         Ok(Solution::new(&self.disc, u, report, self.timings.clone()))
+    }
+
+    /// Step length minimising the (convex) magnetic energy functional `Π(u + αδ)` along
+    /// the Newton direction: root of `g(α) = R(u + αδ)·δ` (g(0) < 0, g increasing) by the
+    /// Illinois variant of regula falsi, accepted as soon as `|g(α)| ≤ ½|g(0)|`
+    /// (α = 1 is tried first and accepted in the quadratic phase). On return `r_trial` holds
+    /// the residual at the accepted point.
+    fn energy_line_search(
+        &mut self,
+        free: &[f64],
+        delta: &[f64],
+        r: &[f64],
+        r_trial: &mut [f64],
+        _opts: &SolveOptions,
+    ) -> Result<Step, FemError> {
+        let g0 = dot(r, delta);
+        let trial = axpy(free, 1.0, delta);
+        let ut = self.disc.expand(&trial);
+        self.eval(&ut, r_trial, true)?;
+        let g1 = dot(r_trial, delta);
+        if !(g0 < 0.0) || g1 <= 0.5 * g0.abs() {
+            // Not a descent direction numerically (round-off level) or α = 1 acceptable.
+            return Ok(Step {
+                alpha: 1.0,
+                free: trial,
+                u: ut,
+                matrix_done: true,
+            });
+        }
+        let (mut a, mut ga, mut b, mut gb) = (0.0, g0, 1.0, g1);
+        let mut side = 0i32;
+        let mut best = (1.0, g1.abs());
+        for _ in 0..30 {
+            let alpha = (a * gb - b * ga) / (gb - ga);
+            let trial = axpy(free, alpha, delta);
+            let ut = self.disc.expand(&trial);
+            self.eval(&ut, r_trial, false)?;
+            let g = dot(r_trial, delta);
+            if !g.is_finite() {
+                return Err(FemError::NonFinite("residual during line search".into()));
+            }
+            if g.abs() < best.1 {
+                best = (alpha, g.abs());
+            }
+            if g.abs() <= 0.5 * g0.abs() {
+                return Ok(Step {
+                    alpha,
+                    free: trial,
+                    u: ut,
+                    matrix_done: false,
+                });
+            }
+            if g < 0.0 {
+                a = alpha;
+                ga = g;
+                if side == -1 {
+                    gb *= 0.5;
+                }
+                side = -1;
+            } else {
+                b = alpha;
+                gb = g;
+                if side == 1 {
+                    ga *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        let alpha = best.0;
+        let trial = axpy(free, alpha, delta);
+        let ut = self.disc.expand(&trial);
+        self.eval(&ut, r_trial, false)?;
+        Ok(Step {
+            alpha,
+            free: trial,
+            u: ut,
+            matrix_done: false,
+        })
+    }
+
+    /// Armijo backtracking on the residual norm (α = 1, ½, ¼, … ≥ 2⁻¹¹); `None` if no
+    /// trial decreased `‖R‖` sufficiently.
+    fn backtracking(
+        &mut self,
+        free: &[f64],
+        delta: &[f64],
+        r_norm: f64,
+        ref_norm: f64,
+        r_trial: &mut [f64],
+        opts: &SolveOptions,
+    ) -> Result<Option<Step>, FemError> {
+        let mut alpha = 1.0;
+        let matrix = self.disc.is_nonlinear();
+        for _ in 0..12 {
+            let trial = axpy(free, alpha, delta);
+            let ut = self.disc.expand(&trial);
+            self.eval(&ut, r_trial, matrix)?;
+            let nt = norm(r_trial);
+            if !nt.is_finite() {
+                return Err(FemError::NonFinite("residual during line search".into()));
+            }
+            if nt <= (1.0 - 1e-4 * alpha) * r_norm || nt / ref_norm <= opts.tolerance {
+                return Ok(Some(Step {
+                    alpha,
+                    free: trial,
+                    u: ut,
+                    matrix_done: true,
+                }));
+            }
+            alpha *= 0.5;
+        }
+        Ok(None)
     }
 
     fn not_converged(&self, report: NewtonReport, opts: &SolveOptions) -> FemError {
@@ -284,6 +423,23 @@ impl MagnetostaticSolver {
             history: report.residual_history,
         }
     }
+}
+
+/// An accepted Newton step.
+struct Step {
+    alpha: f64,
+    free: Vec<f64>,
+    u: Vec<f64>,
+    /// Whether the Jacobian was assembled at `u` by the last evaluation.
+    matrix_done: bool,
+}
+
+fn axpy(x: &[f64], a: f64, y: &[f64]) -> Vec<f64> {
+    x.iter().zip(y).map(|(p, q)| p + a * q).collect()
+}
+
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(p, q)| p * q).sum()
 }
 
 fn norm(v: &[f64]) -> f64 {
