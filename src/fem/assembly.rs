@@ -284,6 +284,17 @@ impl Discretization {
                 Some(BoundaryCondition::Neumann) | None => {}
             }
         }
+        for &(node, v) in &problem.fixed_nodes {
+            let d = space.node_dof(node).ok_or_else(|| {
+                FemError::InvalidMesh(format!("fixed node {node} is not a vertex of any triangle"))
+            })?;
+            if !v.is_finite() {
+                return Err(FemError::InvalidOption(format!(
+                    "fixed node {node}: value {v} is not finite"
+                )));
+            }
+            fixed[d] = Some(v);
+        }
         if axisym {
             // A_φ = 0 on the axis (DOFs at r = 0, relative to the mesh extent).
             let rmax = mesh.nodes.iter().fold(0.0f64, |m, p| m.max(p[0]));
@@ -340,11 +351,17 @@ impl Discretization {
                 n_free += 1;
             }
         }
-        let rule = TriangleRule::of_degree(match (axisym, problem.order) {
-            (false, Order::P1) => 2,
-            (false, Order::P2) => 4,
-            (true, Order::P1) => 5,
-            (true, Order::P2) => 8,
+        // Planar P1: B is constant per element, so the centroid rule is exact for the
+        // Jacobian, the residual, J·φ and uniform magnets (and 2nd-order for varying
+        // magnetization patterns). Planar P2: B is linear — 3 points are exact for linear
+        // materials, 6 points (degree 4) for the nonlinear ν(|B|). Axisymmetric: the
+        // integrands carry r and φ/r; degree 5 / 8 rules.
+        let rule = TriangleRule::of_degree(match (axisym, problem.order, nonlinear) {
+            (false, Order::P1, _) => 1,
+            (false, Order::P2, false) => 2,
+            (false, Order::P2, true) => 4,
+            (true, Order::P1, _) => 5,
+            (true, Order::P2, _) => 8,
         });
         let mut disc = Discretization {
             space: Arc::new(space),

@@ -207,8 +207,9 @@ pub enum BoundaryCondition {
     Dirichlet(f64),
     /// `A = f(x, y)` evaluated at each boundary DOF.
     DirichletFn(PointFn),
-    /// Homogeneous Neumann (`ν ∂A/∂n = 0`: B normal to the boundary... i.e. tangential H
-    /// zero). This is also what an untagged or unlisted boundary gets.
+    /// Homogeneous Neumann (`ν ∂A/∂n = 0`: tangential H vanishes, flux lines cross the
+    /// boundary at right angles — a symmetry plane or an ideal-iron boundary). This is also
+    /// what an untagged or unlisted boundary gets.
     Neumann,
 }
 
@@ -228,6 +229,9 @@ pub struct Problem {
     /// Pairs of mesh nodes identified with each other (same potential), e.g. the outer
     /// circle of a Kelvin exterior disk with the interior domain's outer circle.
     pub node_links: Vec<(usize, usize)>,
+    /// Dirichlet values at individual mesh nodes `(node, A)`, e.g. `A = 0` at the centre of
+    /// a Kelvin exterior disk (the image of infinity). Applied after the boundary conditions.
+    pub fixed_nodes: Vec<(usize, f64)>,
 }
 
 impl Problem {
@@ -240,6 +244,7 @@ impl Problem {
             circuits: Vec::new(),
             boundaries: BTreeMap::new(),
             node_links: Vec::new(),
+            fixed_nodes: Vec::new(),
         }
     }
     /// Set the specification of region `name`.
@@ -250,6 +255,16 @@ impl Problem {
     /// Set the condition on boundary `name`.
     pub fn boundary(mut self, name: &str, bc: BoundaryCondition) -> Problem {
         self.boundaries.insert(name.to_string(), bc);
+        self
+    }
+    /// Identify mesh nodes `a` and `b` (same potential).
+    pub fn link_nodes(mut self, a: usize, b: usize) -> Problem {
+        self.node_links.push((a, b));
+        self
+    }
+    /// Fix the potential at mesh node `node` to `value`.
+    pub fn fix_node(mut self, node: usize, value: f64) -> Problem {
+        self.fixed_nodes.push((node, value));
         self
     }
     /// Add a circuit.

@@ -321,7 +321,7 @@ impl MagnetostaticSolver {
         let ut = self.disc.expand(&trial);
         self.eval(&ut, r_trial, true)?;
         let g1 = dot(r_trial, delta);
-        if !(g0 < 0.0) || g1 <= 0.5 * g0.abs() {
+        if g0.is_nan() || g0 >= 0.0 || g1 <= 0.5 * g0.abs() {
             // Not a descent direction numerically (round-off level) or α = 1 acceptable.
             return Ok(Step {
                 alpha: 1.0,
