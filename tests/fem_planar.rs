@@ -386,3 +386,57 @@ fn permeable_shell_shielding_factor_and_orders() {
     assert_rate("shell outside P2", &o2e, 1.7, 2.3);
     assert!(((centre - factor * B0) / (factor * B0)).abs() < 1e-3);
 }
+
+// ---------------------------------------------------------------- magnetization patterns
+
+#[test]
+fn radial_and_tangential_magnet_rings() {
+    // Ring magnet 0.5 < r < 1 (μr = 1). Radial M: curl M = 0 and M × n = 0, so no equivalent
+    // currents: B ≡ 0 everywhere. Tangential (CCW) M: div M = 0, so H ≡ 0 and B = μ0 M θ̂ in
+    // the ring, 0 elsewhere (a "coaxial" magnetization current system).
+    let mesh = testmesh::disk(&[0.5, 1.0, 1.5], &["hole", "ring", "air"], 0.025, None);
+    let bref = MU0 * HC;
+    for (label, dir, tangential) in [
+        (
+            "radial",
+            MagnetDirection::Radial { center: [0.0, 0.0] },
+            false,
+        ),
+        (
+            "tangential",
+            MagnetDirection::Tangential { center: [0.0, 0.0] },
+            true,
+        ),
+    ] {
+        let problem = Problem::new(Formulation::Planar { depth: 1.0 }, Order::P2)
+            .region("hole", RegionSpec::air())
+            .region("ring", RegionSpec::linear(1.0).with_magnet(HC, dir))
+            .region("air", RegionSpec::air())
+            .boundary("outer", BoundaryCondition::Dirichlet(0.0));
+        let sol = fem::solve(&mesh, &problem, &SolveOptions::default()).unwrap();
+        let err = sol.integrate(8, |q| {
+            let (x, y) = (q.x[0], q.x[1]);
+            let r = (x * x + y * y).sqrt();
+            let b = if tangential && q.region == 1 {
+                [-bref * y / r, bref * x / r]
+            } else {
+                [0.0, 0.0]
+            };
+            (q.b[0] - b[0]).powi(2) + (q.b[1] - b[1]).powi(2)
+        });
+        let area = std::f64::consts::PI * 1.5 * 1.5;
+        let rel = (err / area).sqrt() / bref;
+        eprintln!("{label} ring magnet: RMS |B − B_exact| / (μ0 H_c) = {rel:.2e}");
+        assert!(rel < 2e-2, "{label}: {rel}");
+        if tangential {
+            // Co-energy = ∫ B²/(2μ0) over the ring.
+            let wc = std::f64::consts::PI * (1.0 - 0.25) * bref * bref / (2.0 * MU0);
+            let rel_w = (sol.coenergy() - wc) / wc;
+            eprintln!(
+                "  co-energy {:.6e} vs {wc:.6e} J/m (rel {rel_w:.2e})",
+                sol.coenergy()
+            );
+            assert!(rel_w.abs() < 5e-3);
+        }
+    }
+}
