@@ -121,10 +121,11 @@ pub fn rectangle(
 
 /// Disk mesh of radius `radii.last()` with circular interfaces at `radii` (increasing):
 /// region `k` is the ring `radii[k-1] < r < radii[k]` (region 0 the inner disk), named by
-/// `region_names`. Hexagonal rings of spacing ≈ `h` up to `radii[hex_until]`, then (if
-/// `growth > 1`) polar rings of constant node count whose radial spacing grows by `growth`
-/// per ring... i.e. the node rings beyond that radius keep the angular count, so elements
-/// grow proportionally to r. Boundary tag 0 "outer" on the outer circle.
+/// `region_names`. Node rings are spaced ≤ `h` radially; ring `k` of the hexagonal core has
+/// `6k` nodes (quasi-uniform triangles of size ≈ h). With `polar_from = Some(ρ)`, rings beyond
+/// radius ρ keep the node count of the ring at ρ and grow geometrically (element size ∝ r,
+/// aspect ratio ≈ 1), which grades the mesh towards a far outer boundary. Every interface
+/// radius is a node ring. Boundary tag 0 "outer" on the outer circle.
 pub fn disk(radii: &[f64], region_names: &[&str], h: f64, polar_from: Option<f64>) -> Mesh2d {
     // Ring radii: piecewise uniform with spacing ≤ h in each interface interval up to
     // `polar_from`; beyond, geometric growth matched to the angular spacing.
