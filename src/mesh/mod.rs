@@ -1,5 +1,21 @@
 //! 2-D meshes: the triangle mesh type shared by the mesher and the FEM, native meshing of
 //! geometry models, quality statistics and Gmsh `.msh` 4.1 I/O.
+//!
+//! - [`Geometry`] (points, segments, arcs, circles, region labels) → [`mesh_geometry`] →
+//!   [`Mesh2d`]: constrained Delaunay triangulation with quality refinement;
+//! - [`MeshQuality`]: angle/area/radius-edge statistics with a printable summary;
+//! - [`msh`]: Gmsh `.msh` 4.1 ASCII writer and reader.
+
+pub(crate) mod cdt;
+pub mod error;
+pub mod geometry;
+pub mod mesher;
+pub mod predicates;
+pub(crate) mod sizefield;
+
+pub use error::MeshError;
+pub use geometry::{Curve, CurveShape, Geometry, MeshOptions, RegionLabel};
+pub use mesher::{MeshTimings, mesh_geometry, mesh_geometry_timed};
 
 /// A tagged boundary edge of a [`Mesh2d`] (a piece of a geometry curve).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

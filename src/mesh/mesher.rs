@@ -1,0 +1,1065 @@
+//! Geometry → mesh: discretization, constrained Delaunay triangulation, region flood fill
+//! and Ruppert/Shewchuk-style quality refinement.
+//!
+//! Pipeline of [`mesh_geometry`]:
+//! 1. validate the model ([`Geometry::validate`] checks);
+//! 2. a *coarse pass*: triangulate the curves with their minimal discretization (arcs at
+//!    the angular resolution) and flood-fill the faces from the label seeds. This finds
+//!    unclosed, unlabelled and doubly labelled faces, and which regions touch each curve;
+//! 3. discretize every curve with the local size: the smallest size of the regions on its
+//!    two sides, the arc resolution r·Δθ, and a graded field from the input points (so
+//!    short curves and small neighbouring features refine it);
+//! 4. constrained Delaunay triangulation of that discretization, flood fill again;
+//! 5. refinement: encroached subsegments are split (lines at the midpoint, or at a power
+//!    of two from an input vertex — concentric shells — to survive small input angles;
+//!    arcs at the mid-angle, on the circle); bad triangles (minimum angle below
+//!    `min_angle_deg`, or area above √3/4·h² with h the graded size field) get an
+//!    off-centre (Üngör) or circumcentre vertex, unless it would encroach a subsegment,
+//!    which is then split instead. Triangles whose shortest edge joins two different
+//!    curves meeting at a common input vertex are exempt from the angle test (small input
+//!    angles cannot be fixed; Shewchuk's rule), so refinement terminates.
+
+use super::cdt::{Cdt, NONE, SegError, Walk, circumcenter, dec, hilbert_index, nx, pv};
+use super::error::MeshError;
+use super::geometry::{
+    CurveGeom, Geometry, MeshOptions, Resolved, arc_min_edges, discretize_curve, dist, resolve,
+};
+use super::predicates::orient2d;
+use super::sizefield::SizeField;
+use super::{BoundaryEdge, Mesh2d};
+use std::collections::VecDeque;
+use std::time::Instant;
+
+/// Region id of triangles not (yet) in any region.
+const UNSET: u32 = NONE - 1;
+/// Region id of the exterior (and, after the flood, of holes).
+const DEAD: u32 = NONE;
+
+/// Wall-clock times of the meshing stages (s).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MeshTimings {
+    /// Validation, coarse pass and curve discretization.
+    pub prepare_s: f64,
+    /// Constrained Delaunay triangulation of the discretized curves.
+    pub triangulate_s: f64,
+    /// Quality refinement.
+    pub refine_s: f64,
+    /// Building the [`Mesh2d`] (renumbering along a Hilbert curve).
+    pub output_s: f64,
+}
+
+impl MeshTimings {
+    /// Total time (s).
+    pub fn total_s(&self) -> f64 {
+        self.prepare_s + self.triangulate_s + self.refine_s + self.output_s
+    }
+}
+
+/// Mesh a geometry model. See the module documentation for the algorithm and
+/// [`Geometry`] for the rules the model must follow.
+pub fn mesh_geometry(geom: &Geometry, opts: &MeshOptions) -> Result<Mesh2d, MeshError> {
+    mesh_geometry_timed(geom, opts).map(|(m, _)| m)
+}
+
+/// [`mesh_geometry`], also returning the stage timings.
+pub fn mesh_geometry_timed(
+    geom: &Geometry,
+    opts: &MeshOptions,
+) -> Result<(Mesh2d, MeshTimings), MeshError> {
+    let t0 = Instant::now();
+    opts.check()?;
+    let res = resolve(geom)?;
+    let label_size: Vec<f64> = geom
+        .labels
+        .iter()
+        .map(|l| l.mesh_size.min(opts.max_size))
+        .collect();
+    let ncurves = res.curves.len();
+    let hints = dangling_hint(geom, &res);
+
+    // ---- Coarse pass: faces and curve ↔ region adjacency.
+    let coarse: Vec<Vec<f64>> = res
+        .curves
+        .iter()
+        .map(|c| {
+            let n = arc_min_edges(c, opts.max_arc_angle_deg);
+            (1..n).map(|k| k as f64 / n as f64).collect()
+        })
+        .collect();
+    let mut curve_size = vec![f64::INFINITY; ncurves];
+    {
+        let mut b = Builder::new(geom, &res, &coarse)?;
+        b.flood(geom, &hints, false)?;
+        for t in &b.cdt.tris {
+            if t.region < UNSET {
+                for e in 0..3 {
+                    if t.c[e] != 0 {
+                        let c = (t.c[e] - 1) as usize;
+                        curve_size[c] = curve_size[c].min(label_size[t.region as usize]);
+                    }
+                }
+            }
+        }
+    }
+    let max_label = label_size.iter().cloned().fold(0.0f64, f64::max);
+    for (c, s) in curve_size.iter_mut().enumerate() {
+        if !s.is_finite() {
+            *s = max_label; // curve with no labelled side (outside everything)
+        }
+        if let CurveGeom::Arc { r, .. } = res.curves[c] {
+            *s = s.min(r * opts.max_arc_angle_deg.to_radians());
+        }
+        *s = s.min(opts.max_size);
+    }
+
+    // ---- Point sources for curve discretization: input points sized by their curves.
+    let alpha = opts.grading - 1.0;
+    let mut psize = vec![f64::INFINITY; geom.points.len()];
+    for (c, e) in res.ends.iter().enumerate() {
+        if let Some([s, t]) = *e {
+            let h = curve_size[c].min(res.curves[c].length());
+            psize[s] = psize[s].min(h);
+            psize[t] = psize[t].min(h);
+        }
+    }
+    let sources: Vec<([f64; 2], f64)> = geom
+        .points
+        .iter()
+        .zip(&psize)
+        .filter(|(_, h)| h.is_finite())
+        .map(|(p, &h)| (*p, h))
+        .collect();
+    let pfield = SizeField::new(&sources, alpha);
+    let fine: Vec<Vec<f64>> = res
+        .curves
+        .iter()
+        .enumerate()
+        .map(|(c, cg)| {
+            let hc = curve_size[c];
+            let mut h = |x: [f64; 2]| hc.min(pfield.eval(x));
+            discretize_curve(cg, arc_min_edges(cg, opts.max_arc_angle_deg), &mut h)
+        })
+        .collect();
+    let prepare_s = t0.elapsed().as_secs_f64();
+
+    // ---- Fine CDT.
+    let t1 = Instant::now();
+    let mut b = Builder::new(geom, &res, &fine)?;
+    b.flood(geom, &hints, true)?;
+    let triangulate_s = t1.elapsed().as_secs_f64();
+
+    // ---- Refinement.
+    let t2 = Instant::now();
+    let mut r = Refiner::new(b, &res, geom, &label_size, opts);
+    r.refine()?;
+    let refine_s = t2.elapsed().as_secs_f64();
+
+    let t3 = Instant::now();
+    let mesh = r.output(geom, &res);
+    let output_s = t3.elapsed().as_secs_f64();
+    Ok((
+        mesh,
+        MeshTimings {
+            prepare_s,
+            triangulate_s,
+            refine_s,
+            output_s,
+        },
+    ))
+}
+
+/// "; curve ends connected to nothing: point i (x, y), …" for error messages.
+fn dangling_hint(geom: &Geometry, res: &Resolved) -> String {
+    let mut deg = vec![0u32; geom.points.len()];
+    for e in res.ends.iter().flatten() {
+        deg[e[0]] += 1;
+        deg[e[1]] += 1;
+    }
+    let free: Vec<String> = deg
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| **d == 1)
+        .take(6)
+        .map(|(i, _)| format!("point {i} ({}, {})", geom.points[i][0], geom.points[i][1]))
+        .collect();
+    if free.is_empty() {
+        String::new()
+    } else {
+        format!("; curve ends connected to nothing: {}", free.join(", "))
+    }
+}
+
+/// A triangulated discretization of the curves.
+struct Builder {
+    cdt: Cdt,
+    /// Curve index of vertices on curves (NONE for input points, super vertices, free).
+    vcurve: Vec<u32>,
+    /// Vertex is an input point.
+    vinput: Vec<bool>,
+    /// Vertex ids of the input points.
+    point_vertex: Vec<u32>,
+    /// Discretization vertices of each curve, start to end.
+    curve_vertices: Vec<Vec<u32>>,
+}
+
+impl Builder {
+    fn new(geom: &Geometry, res: &Resolved, params: &[Vec<f64>]) -> Result<Builder, MeshError> {
+        let total: usize = params.iter().map(|p| p.len() + 1).sum::<usize>() + geom.points.len();
+        let mut cdt = Cdt::new(res.bbox, 4 * total + 16);
+        let mut vcurve = vec![NONE; 3];
+        let mut vinput = vec![false; 3];
+        let point_vertex: Vec<u32> = geom
+            .points
+            .iter()
+            .map(|&p| {
+                vcurve.push(NONE);
+                vinput.push(true);
+                cdt.push_vertex(p)
+            })
+            .collect();
+        let mut curve_vertices = Vec::with_capacity(params.len());
+        for (c, ts) in params.iter().enumerate() {
+            let cg = &res.curves[c];
+            let mut vs = Vec::with_capacity(ts.len() + 2);
+            match res.ends[c] {
+                Some([s, _]) => vs.push(point_vertex[s]),
+                None => {
+                    vcurve.push(c as u32);
+                    vinput.push(false);
+                    vs.push(cdt.push_vertex(cg.at(0.0)));
+                }
+            }
+            for &t in ts {
+                vcurve.push(c as u32);
+                vinput.push(false);
+                vs.push(cdt.push_vertex(cg.at(t)));
+            }
+            match res.ends[c] {
+                Some([_, e]) => vs.push(point_vertex[e]),
+                None => vs.push(vs[0]),
+            }
+            curve_vertices.push(vs);
+        }
+        // Insert in Hilbert order.
+        let (bx, by) = (res.bbox[0], res.bbox[1]);
+        let w = (res.bbox[2] - res.bbox[0])
+            .max(res.bbox[3] - res.bbox[1])
+            .max(1e-300);
+        let mut order: Vec<(u64, u32)> = (3..cdt.pts.len() as u32)
+            .map(|v| {
+                let p = cdt.p(v);
+                (hilbert_index((p[0] - bx) / w, (p[1] - by) / w), v)
+            })
+            .collect();
+        order.sort_unstable();
+        let mut last = 0u32;
+        for &(_, v) in &order {
+            let p = cdt.p(v);
+            let t = cdt.locate(p, last);
+            if t == NONE {
+                return Err(internal("point outside the bounding triangle", p));
+            }
+            match cdt.insert_existing(v, t) {
+                Ok(()) => last = cdt.vtri[v as usize],
+                Err(w) => {
+                    return Err(coincident_vertices(
+                        geom,
+                        &vcurve,
+                        &vinput,
+                        &point_vertex,
+                        v,
+                        w,
+                        p,
+                    ));
+                }
+            }
+        }
+        // Constraints.
+        for (c, vs) in curve_vertices.iter().enumerate() {
+            for k in 0..vs.len() - 1 {
+                let (a, b) = (vs[k], vs[k + 1]);
+                if let Err(e) = cdt.insert_segment(a, b, c as u32 + 1) {
+                    return Err(seg_error(&cdt, &vcurve, &vinput, &point_vertex, c, e));
+                }
+            }
+        }
+        Ok(Builder {
+            cdt,
+            vcurve,
+            vinput,
+            point_vertex,
+            curve_vertices,
+        })
+    }
+
+    /// Assign each triangle the label whose seed's face contains it; check that every
+    /// face is labelled once and no label reaches the outside. With `final_pass`, hole
+    /// faces and the exterior become DEAD.
+    fn flood(&mut self, geom: &Geometry, hints: &str, final_pass: bool) -> Result<(), MeshError> {
+        let cdt = &mut self.cdt;
+        for t in cdt.tris.iter_mut() {
+            t.region = UNSET;
+        }
+        let mut stack = Vec::new();
+        for (li, l) in geom.labels.iter().enumerate() {
+            let p = l.seed;
+            let t = cdt.locate(p, cdt.vtri[cdt.pts.len() - 1]);
+            if t == NONE {
+                return Err(internal("seed outside the bounding triangle", p));
+            }
+            // On a constrained edge or vertex?
+            let tri = cdt.tris[t as usize];
+            for e in 0..3 {
+                let a = cdt.p(tri.v[nx(e)]);
+                let b = cdt.p(tri.v[pv(e)]);
+                if tri.c[e] != 0 && orient2d(a, b, p) == 0.0 {
+                    return Err(MeshError::LabelOnCurve {
+                        region: l.name.clone(),
+                        curve: (tri.c[e] - 1) as usize,
+                        x: p[0],
+                        y: p[1],
+                    });
+                }
+            }
+            for &v in &tri.v {
+                if cdt.p(v) == p && (self.vinput[v as usize] || self.vcurve[v as usize] != NONE) {
+                    let c = if self.vcurve[v as usize] != NONE {
+                        self.vcurve[v as usize] as usize
+                    } else {
+                        self.curve_vertices
+                            .iter()
+                            .position(|vs| vs.contains(&v))
+                            .unwrap_or(0)
+                    };
+                    return Err(MeshError::LabelOnCurve {
+                        region: l.name.clone(),
+                        curve: c,
+                        x: p[0],
+                        y: p[1],
+                    });
+                }
+            }
+            let r0 = cdt.tris[t as usize].region;
+            if r0 != UNSET {
+                return Err(MeshError::OverlappingLabels {
+                    first: geom.labels[r0 as usize].name.clone(),
+                    second: l.name.clone(),
+                    hint: hints.to_string(),
+                });
+            }
+            stack.clear();
+            stack.push(t);
+            cdt.tris[t as usize].region = li as u32;
+            while let Some(t) = stack.pop() {
+                let tri = cdt.tris[t as usize];
+                if tri.v.iter().any(|&v| Cdt::is_super(v)) {
+                    return Err(MeshError::UnclosedRegion {
+                        region: l.name.clone(),
+                        x: p[0],
+                        y: p[1],
+                        hint: hints.to_string(),
+                    });
+                }
+                for e in 0..3 {
+                    if tri.c[e] == 0 && tri.n[e] != NONE {
+                        let tn = dec(tri.n[e]).0;
+                        let r = cdt.tris[tn as usize].region;
+                        if r == UNSET {
+                            cdt.tris[tn as usize].region = li as u32;
+                            stack.push(tn);
+                        } else if r != li as u32 {
+                            return Err(MeshError::OverlappingLabels {
+                                first: geom.labels[r as usize].name.clone(),
+                                second: l.name.clone(),
+                                hint: hints.to_string(),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        // Exterior.
+        stack.clear();
+        for (t, tri) in cdt.tris.iter_mut().enumerate() {
+            if tri.v.iter().any(|&v| Cdt::is_super(v)) && tri.region == UNSET {
+                tri.region = DEAD;
+                stack.push(t as u32);
+            }
+        }
+        while let Some(t) = stack.pop() {
+            let tri = cdt.tris[t as usize];
+            for e in 0..3 {
+                if tri.c[e] == 0 && tri.n[e] != NONE {
+                    let tn = dec(tri.n[e]).0;
+                    if cdt.tris[tn as usize].region == UNSET {
+                        cdt.tris[tn as usize].region = DEAD;
+                        stack.push(tn);
+                    }
+                }
+            }
+        }
+        // Unlabelled faces: report the centroid of the largest triangle of the face.
+        if let Some(t) = cdt.tris.iter().position(|t| t.region == UNSET) {
+            let mut best = (0.0, t as u32);
+            stack.clear();
+            stack.push(t as u32);
+            cdt.tris[t].region = DEAD;
+            while let Some(t) = stack.pop() {
+                let tri = cdt.tris[t as usize];
+                let a = cdt.orient_tri(t);
+                if a > best.0 {
+                    best = (a, t);
+                }
+                for e in 0..3 {
+                    if tri.c[e] == 0 && tri.n[e] != NONE {
+                        let tn = dec(tri.n[e]).0;
+                        if cdt.tris[tn as usize].region == UNSET {
+                            cdt.tris[tn as usize].region = DEAD;
+                            stack.push(tn);
+                        }
+                    }
+                }
+            }
+            let v = cdt.tris[best.1 as usize].v.map(|v| cdt.p(v));
+            return Err(MeshError::UnlabelledRegion {
+                x: (v[0][0] + v[1][0] + v[2][0]) / 3.0,
+                y: (v[0][1] + v[1][1] + v[2][1]) / 3.0,
+            });
+        }
+        if final_pass {
+            for t in cdt.tris.iter_mut() {
+                if t.region != DEAD && geom.labels[t.region as usize].hole {
+                    t.region = DEAD;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn internal(what: &str, p: [f64; 2]) -> MeshError {
+    MeshError::Internal {
+        what: what.to_string(),
+        x: p[0],
+        y: p[1],
+    }
+}
+
+/// Curve or point naming a vertex, for error messages.
+fn vertex_owner(vcurve: &[u32], vinput: &[bool], point_vertex: &[u32], v: u32) -> (bool, usize) {
+    if vinput[v as usize] {
+        (true, point_vertex.iter().position(|&x| x == v).unwrap_or(0))
+    } else {
+        (false, vcurve[v as usize] as usize)
+    }
+}
+
+fn coincident_vertices(
+    _geom: &Geometry,
+    vcurve: &[u32],
+    vinput: &[bool],
+    point_vertex: &[u32],
+    v: u32,
+    w: u32,
+    p: [f64; 2],
+) -> MeshError {
+    if w == NONE {
+        return internal("vertex on a constrained edge during triangulation", p);
+    }
+    let (vi, a) = vertex_owner(vcurve, vinput, point_vertex, v);
+    let (wi, b) = vertex_owner(vcurve, vinput, point_vertex, w);
+    match (vi, wi) {
+        (true, true) => MeshError::CoincidentPoints {
+            first: a.min(b),
+            second: a.max(b),
+            x: p[0],
+            y: p[1],
+        },
+        (true, false) => MeshError::PointOnCurve {
+            point: a,
+            curve: b,
+            x: p[0],
+            y: p[1],
+        },
+        (false, true) => MeshError::PointOnCurve {
+            point: b,
+            curve: a,
+            x: p[0],
+            y: p[1],
+        },
+        (false, false) => MeshError::CurvesTooClose {
+            first: a.min(b),
+            second: a.max(b),
+            x: p[0],
+            y: p[1],
+        },
+    }
+}
+
+fn seg_error(
+    cdt: &Cdt,
+    vcurve: &[u32],
+    vinput: &[bool],
+    point_vertex: &[u32],
+    c: usize,
+    e: SegError,
+) -> MeshError {
+    match e {
+        SegError::VertexOnSegment(v) => {
+            let p = cdt.p(v);
+            match vertex_owner(vcurve, vinput, point_vertex, v) {
+                (true, i) => MeshError::PointOnCurve {
+                    point: i,
+                    curve: c,
+                    x: p[0],
+                    y: p[1],
+                },
+                (false, other) => MeshError::CurvesTooClose {
+                    first: c.min(other),
+                    second: c.max(other),
+                    x: p[0],
+                    y: p[1],
+                },
+            }
+        }
+        SegError::Crossing(0, p) => internal("constraint insertion failed", p),
+        SegError::Crossing(m, p) => {
+            let other = (m - 1) as usize;
+            MeshError::CurvesTooClose {
+                first: c.min(other),
+                second: c.max(other),
+                x: p[0],
+                y: p[1],
+            }
+        }
+    }
+}
+
+/// Quality refinement state.
+struct Refiner {
+    cdt: Cdt,
+    vcurve: Vec<u32>,
+    vinput: Vec<bool>,
+    vh: Vec<f64>,
+    curves: Vec<CurveGeom>,
+    /// Input-point vertex ids at the ends of each curve (NONE for circles).
+    curve_ends: Vec<[u32; 2]>,
+    region_size: Vec<f64>,
+    field: SizeField,
+    /// (radius-edge bound B)²·4.
+    b2x4: f64,
+    /// Off-centre distance factor (× shortest edge).
+    offc: f64,
+    min_len2: f64,
+    max_nodes: usize,
+    segq: Vec<(u32, u32)>,
+    triq: VecDeque<(u32, [u32; 3])>,
+    scratch: Vec<(u32, u32)>,
+}
+
+const AREA_K: f64 = 0.433_012_701_892_219_3; // √3/4
+
+impl Refiner {
+    fn new(
+        b: Builder,
+        res: &Resolved,
+        _geom: &Geometry,
+        label_size: &[f64],
+        opts: &MeshOptions,
+    ) -> Refiner {
+        let Builder {
+            cdt,
+            vcurve,
+            vinput,
+            point_vertex,
+            curve_vertices,
+        } = b;
+        // Size field sources: boundary vertices with their local spacing.
+        let mut spacing = vec![f64::INFINITY; cdt.pts.len()];
+        let mut sum = vec![0.0f64; cdt.pts.len()];
+        let mut cnt = vec![0u32; cdt.pts.len()];
+        for vs in &curve_vertices {
+            for k in 0..vs.len() - 1 {
+                let l = dist(cdt.p(vs[k]), cdt.p(vs[k + 1]));
+                for v in [vs[k], vs[k + 1]] {
+                    sum[v as usize] += l;
+                    cnt[v as usize] += 1;
+                    spacing[v as usize] = spacing[v as usize].min(l);
+                }
+            }
+        }
+        let sources: Vec<([f64; 2], f64)> = (0..cdt.pts.len())
+            .filter(|&v| cnt[v] > 0)
+            .map(|v| (cdt.pts[v], sum[v] / cnt[v] as f64))
+            .collect();
+        let field = SizeField::new(&sources, opts.grading - 1.0);
+        let vh: Vec<f64> = (0..cdt.pts.len())
+            .map(|v| {
+                if v < 3 {
+                    f64::INFINITY
+                } else {
+                    field.eval(cdt.pts[v])
+                }
+            })
+            .collect();
+        let curve_ends = res
+            .ends
+            .iter()
+            .map(|e| match e {
+                Some([s, t]) => [point_vertex[*s], point_vertex[*t]],
+                None => [NONE, NONE],
+            })
+            .collect();
+        let th = opts.min_angle_deg.to_radians();
+        let bnd = 1.0 / (2.0 * th.sin());
+        let scale = (res.bbox[2] - res.bbox[0]).max(res.bbox[3] - res.bbox[1]);
+        Refiner {
+            cdt,
+            vcurve,
+            vinput,
+            vh,
+            curves: res.curves.clone(),
+            curve_ends,
+            region_size: label_size.to_vec(),
+            field,
+            b2x4: 4.0 * bnd * bnd,
+            offc: 0.475 / (0.5 * th).tan(),
+            min_len2: (1e-9 * scale).powi(2),
+            max_nodes: opts.max_nodes,
+            segq: Vec::new(),
+            triq: VecDeque::new(),
+            scratch: Vec::new(),
+        }
+    }
+
+    #[inline]
+    fn live(&self, t: u32) -> bool {
+        self.cdt.tris[t as usize].region < UNSET
+    }
+
+    /// Is the triangle too big or too skinny (and fixable)?
+    fn is_bad(&self, t: u32) -> bool {
+        let tri = &self.cdt.tris[t as usize];
+        if tri.region >= UNSET {
+            return false;
+        }
+        let [ia, ib, ic] = tri.v;
+        let (a, b, c) = (self.cdt.p(ia), self.cdt.p(ib), self.cdt.p(ic));
+        let area2 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+        let hv = (self.vh[ia as usize] + self.vh[ib as usize] + self.vh[ic as usize]) / 3.0;
+        let h = self.region_size[tri.region as usize].min(hv);
+        if 0.5 * area2 > AREA_K * h * h {
+            return true;
+        }
+        let l2 = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+        let (la, lb, lc) = (l2(b, c), l2(c, a), l2(a, b));
+        // Shortest edge and the product of the other two.
+        let (lmin, prod, e) = if la <= lb && la <= lc {
+            (la, lb * lc, 0)
+        } else if lb <= lc {
+            (lb, la * lc, 1)
+        } else {
+            (lc, la * lb, 2)
+        };
+        if prod <= self.b2x4 * area2 * area2 {
+            // R / l_min ≤ B  ⇔  l_mid² l_max² ≤ 4 B² (2A)²
+            return false;
+        }
+        if lmin < self.min_len2 {
+            return false;
+        }
+        // Small input angle exemption: shortest edge joins two different curves that meet
+        // at a common input vertex.
+        let (u, w) = (tri.v[nx(e)], tri.v[pv(e)]);
+        let (cu, cw) = (self.vcurve[u as usize], self.vcurve[w as usize]);
+        let on_u = cu != NONE || self.vinput[u as usize];
+        let on_w = cw != NONE || self.vinput[w as usize];
+        if on_u && on_w && cu != NONE && cw != NONE && cu != cw {
+            let eu = self.curve_ends[cu as usize];
+            let ew = self.curve_ends[cw as usize];
+            if eu.iter().any(|&x| x != NONE && ew.contains(&x)) {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn push_if_bad(&mut self, t: u32) {
+        if self.is_bad(t) {
+            self.triq.push_back((t, self.cdt.tris[t as usize].v));
+        }
+    }
+
+    /// Steiner point for a bad triangle: the off-centre when it is closer to the shortest
+    /// edge than the circumcentre, else the circumcentre.
+    fn steiner_point(&self, t: u32) -> [f64; 2] {
+        let v = self.cdt.tris[t as usize].v.map(|v| self.cdt.p(v));
+        let cc = circumcenter(v[0], v[1], v[2]);
+        let l2 = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+        let ls = [l2(v[1], v[2]), l2(v[2], v[0]), l2(v[0], v[1])];
+        let e = if ls[0] <= ls[1] && ls[0] <= ls[2] {
+            0
+        } else if ls[1] <= ls[2] {
+            1
+        } else {
+            2
+        };
+        let (p, q) = (v[nx(e)], v[pv(e)]);
+        let m = [(p[0] + q[0]) * 0.5, (p[1] + q[1]) * 0.5];
+        let dm = dist(m, cc);
+        let doff = self.offc * ls[e].sqrt();
+        if dm > doff && dm > 0.0 {
+            let f = doff / dm;
+            [m[0] + (cc[0] - m[0]) * f, m[1] + (cc[1] - m[1]) * f]
+        } else {
+            cc
+        }
+    }
+
+    fn refine(&mut self) -> Result<(), MeshError> {
+        for t in 0..self.cdt.tris.len() as u32 {
+            if !self.live(t) {
+                continue;
+            }
+            let tri = self.cdt.tris[t as usize];
+            for e in 0..3 {
+                if tri.c[e] != 0 {
+                    self.segq.push((tri.v[nx(e)], tri.v[pv(e)]));
+                }
+            }
+            self.push_if_bad(t);
+        }
+        loop {
+            while let Some((a, b)) = self.segq.pop() {
+                self.split_segment(a, b, false)?;
+            }
+            let Some((t, verts)) = self.triq.pop_front() else {
+                break;
+            };
+            if self.cdt.tris[t as usize].v != verts || !self.is_bad(t) {
+                continue;
+            }
+            let c = self.steiner_point(t);
+            if !(c[0].is_finite() && c[1].is_finite()) {
+                continue;
+            }
+            match self.cdt.walk_to(c, t) {
+                Walk::Failed => continue,
+                Walk::Blocked(tb, e) => {
+                    let tri = self.cdt.tris[tb as usize];
+                    let (a, b) = (tri.v[nx(e)], tri.v[pv(e)]);
+                    if self.split_segment(a, b, true)? {
+                        self.triq.push_back((t, verts));
+                    }
+                }
+                Walk::Found(tc) => {
+                    if self.cdt.tris[tc as usize]
+                        .v
+                        .iter()
+                        .any(|&v| self.cdt.p(v) == c)
+                    {
+                        continue;
+                    }
+                    let star = self.cdt.find_cavity(c, tc);
+                    self.scratch.clear();
+                    let mut sc = std::mem::take(&mut self.scratch);
+                    sc.extend(
+                        self.cdt
+                            .cavity_constraints()
+                            .filter(|&(a, b, _)| encroaches(self.cdt.p(a), self.cdt.p(b), c))
+                            .map(|(a, b, _)| (a, b)),
+                    );
+                    if !sc.is_empty() {
+                        let mut any = false;
+                        for &(a, b) in &sc {
+                            any |= self.split_segment(a, b, true)?;
+                        }
+                        self.scratch = sc;
+                        if any {
+                            self.triq.push_back((t, verts));
+                        }
+                        continue;
+                    }
+                    self.scratch = sc;
+                    if !star {
+                        continue;
+                    }
+                    let v = self.new_vertex(c, NONE)?;
+                    self.cdt.commit_cavity(v);
+                    for i in 0..self.cdt.new_tris.len() {
+                        let nt = self.cdt.new_tris[i];
+                        self.push_if_bad(nt);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn new_vertex(&mut self, p: [f64; 2], curve: u32) -> Result<u32, MeshError> {
+        if self.cdt.pts.len() >= self.max_nodes + 3 {
+            return Err(MeshError::TooManyNodes {
+                limit: self.max_nodes,
+            });
+        }
+        let v = self.cdt.push_vertex(p);
+        self.vcurve.push(curve);
+        self.vinput.push(false);
+        self.vh.push(self.field.eval(p));
+        Ok(v)
+    }
+
+    /// Split subsegment a–b if it is encroached (or unconditionally when `forced`).
+    /// Returns whether it was split.
+    fn split_segment(&mut self, a: u32, b: u32, forced: bool) -> Result<bool, MeshError> {
+        let Some((t, e)) = self.cdt.find_edge(a, b) else {
+            return Ok(false);
+        };
+        let tri = self.cdt.tris[t as usize];
+        let cons = tri.c[e];
+        if cons == 0 {
+            return Ok(false);
+        }
+        let (t2, e2) = dec(tri.n[e]);
+        let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
+        if !forced {
+            let apex1 = self.cdt.p(tri.v[e]);
+            let apex2 = self.cdt.p(self.cdt.tris[t2 as usize].v[e2]);
+            let enc1 = self.live(t) && encroaches(pa, pb, apex1);
+            let enc2 = self.live(t2) && encroaches(pa, pb, apex2);
+            if !enc1 && !enc2 {
+                return Ok(false);
+            }
+        }
+        let l2 = (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2);
+        if l2 < 4.0 * self.min_len2 {
+            return Ok(false);
+        }
+        let curve = cons - 1;
+        let m = self.split_point(a, b, curve);
+        if m == pa || m == pb {
+            return Ok(false);
+        }
+        // Which adjacent triangle holds m?
+        let o = orient2d(pa, pb, m);
+        let inside = |cdt: &Cdt, tt: u32| {
+            let v = cdt.tris[tt as usize].v;
+            (0..3).all(|k| orient2d(cdt.p(v[nx(k)]), cdt.p(v[pv(k)]), m) >= 0.0)
+        };
+        let t0 = if o >= 0.0 && inside(&self.cdt, t) {
+            t
+        } else if o <= 0.0 && inside(&self.cdt, t2) {
+            t2
+        } else {
+            // The split point is not in either adjacent triangle (an extremely thin
+            // triangle next to a curved subsegment): refuse for now.
+            return Ok(false);
+        };
+        let r_left = tri.region;
+        let r_right = self.cdt.tris[t2 as usize].region;
+        self.cdt.set_constraint(t, e, 0);
+        if !self.cdt.find_cavity(m, t0) {
+            self.cdt.set_constraint(t, e, cons);
+            return Ok(false);
+        }
+        // Subsegments on the cavity boundary that m encroaches: check them afterwards.
+        let enc: Vec<(u32, u32)> = self
+            .cdt
+            .cavity_constraints()
+            .filter(|&(x, y, _)| encroaches(self.cdt.p(x), self.cdt.p(y), m))
+            .map(|(x, y, _)| (x, y))
+            .collect();
+        let v = self.new_vertex(m, curve)?;
+        self.cdt.commit_cavity(v);
+        // Regions by fans around v: from b counter-clockwise to a is left of a→v→b.
+        let nt = self.cdt.new_tris.len();
+        let start_b = self.find_fan(b, v);
+        let mut tt = start_b;
+        let mut side = r_left;
+        for _ in 0..nt {
+            self.cdt.tris[tt as usize].region = side;
+            let w = self.cdt.tris[tt as usize].v[1];
+            if w == a {
+                side = r_right;
+            }
+            tt = dec(self.cdt.tris[tt as usize].n[0]).0;
+        }
+        // Constraint marks on v–a and v–b: edge 1 of the fan triangle starting at each.
+        let ta = self.find_fan(a, v);
+        self.cdt.set_constraint(ta, 1, cons);
+        self.cdt.set_constraint(start_b, 1, cons);
+        self.segq.push((a, v));
+        self.segq.push((v, b));
+        self.segq.extend(enc);
+        for i in 0..nt {
+            let t = self.cdt.new_tris[i];
+            self.push_if_bad(t);
+        }
+        Ok(true)
+    }
+
+    /// The new triangle [u, x, v] of the last commit whose boundary edge starts at u.
+    fn find_fan(&self, u: u32, v: u32) -> u32 {
+        for &t in &self.cdt.new_tris {
+            let tri = &self.cdt.tris[t as usize];
+            if tri.v[0] == u && tri.v[2] == v {
+                return t;
+            }
+        }
+        unreachable!("fan triangle exists")
+    }
+
+    /// Split point of subsegment a–b of curve `c`: mid-angle for arcs (on the circle);
+    /// for lines a power of two from an input-vertex end (concentric shells), else the
+    /// midpoint.
+    fn split_point(&self, a: u32, b: u32, c: u32) -> [f64; 2] {
+        let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
+        match self.curves[c as usize] {
+            CurveGeom::Arc { c: cc, r, .. } => {
+                let ua = [(pa[0] - cc[0]), (pa[1] - cc[1])];
+                let ub = [(pb[0] - cc[0]), (pb[1] - cc[1])];
+                let na = (ua[0] * ua[0] + ua[1] * ua[1]).sqrt();
+                let nb = (ub[0] * ub[0] + ub[1] * ub[1]).sqrt();
+                let s = [ua[0] / na + ub[0] / nb, ua[1] / na + ub[1] / nb];
+                let ns = (s[0] * s[0] + s[1] * s[1]).sqrt();
+                [cc[0] + r * s[0] / ns, cc[1] + r * s[1] / ns]
+            }
+            CurveGeom::Line { .. } => {
+                let ia = self.vinput[a as usize];
+                let ib = self.vinput[b as usize];
+                let l = dist(pa, pb);
+                if ia != ib {
+                    let (from, to) = if ia { (pa, pb) } else { (pb, pa) };
+                    let d = 2f64.powi((l * 0.5).log2().round() as i32);
+                    let f = (d / l).clamp(0.25, 0.75);
+                    [
+                        from[0] + (to[0] - from[0]) * f,
+                        from[1] + (to[1] - from[1]) * f,
+                    ]
+                } else {
+                    [(pa[0] + pb[0]) * 0.5, (pa[1] + pb[1]) * 0.5]
+                }
+            }
+        }
+    }
+
+    fn output(&self, geom: &Geometry, _res: &Resolved) -> Mesh2d {
+        let cdt = &self.cdt;
+        // Region names: unique names of non-hole labels.
+        let mut region_names: Vec<String> = Vec::new();
+        let label_region: Vec<u32> = geom
+            .labels
+            .iter()
+            .map(|l| {
+                if l.hole {
+                    return NONE;
+                }
+                match region_names.iter().position(|n| *n == l.name) {
+                    Some(i) => i as u32,
+                    None => {
+                        region_names.push(l.name.clone());
+                        (region_names.len() - 1) as u32
+                    }
+                }
+            })
+            .collect();
+        let live: Vec<u32> = (0..cdt.tris.len() as u32)
+            .filter(|&t| cdt.tris[t as usize].region < UNSET)
+            .collect();
+        let mut used = vec![false; cdt.pts.len()];
+        for &t in &live {
+            for &v in &cdt.tris[t as usize].v {
+                used[v as usize] = true;
+            }
+        }
+        let mut bb = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for (v, p) in cdt.pts.iter().enumerate() {
+            if used[v] {
+                bb[0] = bb[0].min(p[0]);
+                bb[1] = bb[1].min(p[1]);
+                bb[2] = bb[2].max(p[0]);
+                bb[3] = bb[3].max(p[1]);
+            }
+        }
+        let w = (bb[2] - bb[0]).max(bb[3] - bb[1]).max(1e-300);
+        let key = |p: [f64; 2]| hilbert_index((p[0] - bb[0]) / w, (p[1] - bb[1]) / w);
+        let mut order: Vec<(u64, u32)> = (0..cdt.pts.len() as u32)
+            .filter(|&v| used[v as usize])
+            .map(|v| (key(cdt.p(v)), v))
+            .collect();
+        order.sort_unstable();
+        let mut newid = vec![usize::MAX; cdt.pts.len()];
+        let mut nodes = Vec::with_capacity(order.len());
+        for (i, &(_, v)) in order.iter().enumerate() {
+            newid[v as usize] = i;
+            nodes.push(cdt.p(v));
+        }
+        let mut torder: Vec<(u64, u32)> = live
+            .iter()
+            .map(|&t| {
+                let v = cdt.tris[t as usize].v.map(|v| cdt.p(v));
+                let c = [
+                    (v[0][0] + v[1][0] + v[2][0]) / 3.0,
+                    (v[0][1] + v[1][1] + v[2][1]) / 3.0,
+                ];
+                (key(c), t)
+            })
+            .collect();
+        torder.sort_unstable();
+        let mut triangles = Vec::with_capacity(live.len());
+        let mut triangle_region = Vec::with_capacity(live.len());
+        let mut boundary_edges = Vec::new();
+        for &(_, t) in &torder {
+            let tri = &cdt.tris[t as usize];
+            triangles.push(tri.v.map(|v| newid[v as usize]));
+            triangle_region.push(label_region[tri.region as usize]);
+            for e in 0..3 {
+                if tri.c[e] == 0 {
+                    continue;
+                }
+                let (tn, _) = dec(tri.n[e]);
+                let other_live = cdt.tris[tn as usize].region < UNSET;
+                if other_live && tn < t {
+                    continue;
+                }
+                let (a, b) = (tri.v[nx(e)], tri.v[pv(e)]);
+                let c = (tri.c[e] - 1) as usize;
+                let (pa, pb) = (cdt.p(a), cdt.p(b));
+                let forward = match self.curves[c] {
+                    CurveGeom::Line { p0, p1 } => {
+                        (pb[0] - pa[0]) * (p1[0] - p0[0]) + (pb[1] - pa[1]) * (p1[1] - p0[1]) > 0.0
+                    }
+                    CurveGeom::Arc { c: cc, sweep, .. } => {
+                        let cr =
+                            (pa[0] - cc[0]) * (pb[1] - cc[1]) - (pa[1] - cc[1]) * (pb[0] - cc[0]);
+                        cr * sweep > 0.0
+                    }
+                };
+                let (na, nb) = (newid[a as usize], newid[b as usize]);
+                boundary_edges.push(BoundaryEdge {
+                    nodes: if forward { [na, nb] } else { [nb, na] },
+                    tag: geom.curves[c].tag,
+                });
+            }
+        }
+        Mesh2d {
+            nodes,
+            triangles,
+            triangle_region,
+            region_names,
+            boundary_edges,
+            boundary_names: geom.boundary_names.clone(),
+        }
+    }
+}
+
+/// Does p lie strictly inside the diametral circle of a–b?
+#[inline]
+fn encroaches(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> bool {
+    (a[0] - p[0]) * (b[0] - p[0]) + (a[1] - p[1]) * (b[1] - p[1]) < 0.0
+}
