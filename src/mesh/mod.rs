@@ -10,12 +10,16 @@ pub(crate) mod cdt;
 pub mod error;
 pub mod geometry;
 pub mod mesher;
+pub mod msh;
 pub mod predicates;
+pub mod quality;
 pub(crate) mod sizefield;
 
 pub use error::MeshError;
 pub use geometry::{Curve, CurveShape, Geometry, MeshOptions, RegionLabel};
 pub use mesher::{MeshTimings, mesh_geometry, mesh_geometry_timed};
+pub use msh::{MshError, read_msh, read_msh_str, write_msh};
+pub use quality::MeshQuality;
 
 /// A tagged boundary edge of a [`Mesh2d`] (a piece of a geometry curve).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
