@@ -74,10 +74,10 @@ impl MeshQuality {
         let mut sum_min = 0.0;
         for (k, t) in mesh.triangles.iter().enumerate() {
             let [a, b, c] = t.map(|i| mesh.nodes[i]);
-            if let Some(r) = mesh.triangle_region.get(k) {
-                if let Some(n) = q.triangles_per_region.get_mut(*r as usize) {
-                    *n += 1;
-                }
+            if let Some(r) = mesh.triangle_region.get(k)
+                && let Some(n) = q.triangles_per_region.get_mut(*r as usize)
+            {
+                *n += 1;
             }
             let area = 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
             if area <= 0.0 {
