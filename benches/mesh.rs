@@ -6,7 +6,7 @@
 mod common;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use fluxmap::mesh::{MeshOptions, MeshQuality, mesh_geometry, mesh_geometry_timed};
+use fluxmap::mesh::{MeshOptions, MeshQuality, mesh_geometry, mesh_geometry_report};
 use std::hint::black_box;
 
 /// Size scale factors giving ≈10⁴, 10⁵, 10⁶ triangles for the motor model.
@@ -17,7 +17,7 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("motor");
     for (name, s) in CASES {
         let g = common::motor(s, 1.0);
-        let (m, t) = mesh_geometry_timed(&g, &opts).unwrap();
+        let (m, t) = mesh_geometry_report(&g, &opts).unwrap();
         let q = MeshQuality::of(&m);
         println!(
             "motor {name}: {} triangles, {} nodes, min angle {:.2}°, {:.3} s ({:.2} M triangles/s; \

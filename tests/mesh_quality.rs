@@ -316,3 +316,49 @@ fn the_checks_detect_a_broken_mesh() {
     rev.triangles[0].swap(1, 2);
     assert!(std::panic::catch_unwind(|| check_topology(&rev)).is_err());
 }
+
+#[test]
+fn small_input_angles_terminate_and_stay_local() {
+    use fluxmap::mesh::mesh_geometry_report;
+    let h = 0.05;
+    let mut cases: Vec<(String, Geometry)> = Vec::new();
+    for deg in [20.0f64, 5.0, 1.0] {
+        let mut g = Geometry::new();
+        let t = g.add_boundary("b");
+        let a = deg.to_radians();
+        g.add_polygon(&[[0.0, 0.0], [1.0, 0.0], [a.cos(), a.sin()]], t);
+        g.add_label("w", [0.9, 0.45 * a.sin()], h);
+        cases.push((format!("wedge {deg}°"), g));
+    }
+    // A segment and an arc leaving the same point at small angles (15.7°, 0.7°).
+    for sweep in [-20.0, 10.0] {
+        let mut g = Geometry::new();
+        let t = g.add_boundary("b");
+        let o = g.add_point(0.0, 0.0);
+        let a = g.add_point(1.0, 0.0);
+        let b = g.add_point(1.0, 0.1);
+        g.add_segment(o, a, t);
+        g.add_segment(a, b, t);
+        g.add_arc(o, b, sweep, t);
+        g.add_label("w", [0.9, 0.05], h);
+        cases.push((format!("segment-arc sweep {sweep}°"), g));
+    }
+    for (name, g) in cases {
+        let (m, rep) = mesh_geometry_report(&g, &MeshOptions::default()).unwrap();
+        check_topology(&m);
+        check_delaunay(&m);
+        assert_eq!(rep.skipped_triangles, 0, "{name}");
+        assert_eq!(rep.refused_splits, 0, "{name}");
+        let mut nbad = 0;
+        for t in 0..m.triangles.len() {
+            if min_angle_deg(&m, t) < 25.0 {
+                let c = centroid(&m, t);
+                let r = (c[0] * c[0] + c[1] * c[1]).sqrt();
+                assert!(r < 1.0 * h, "{name}: skinny triangle at r = {r}");
+                nbad += 1;
+            }
+        }
+        assert!(nbad < 30, "{name}: {nbad} skinny triangles");
+        println!("{name}: {} triangles, {nbad} below 25°", m.triangles.len());
+    }
+}

@@ -16,8 +16,9 @@
 //!    `min_angle_deg`, or area above √3/4·h² with h the graded size field) get an
 //!    off-centre (Üngör) or circumcentre vertex, unless it would encroach a subsegment,
 //!    which is then split instead. Triangles whose shortest edge joins two different
-//!    curves meeting at a common input vertex are exempt from the angle test (small input
-//!    angles cannot be fixed; Shewchuk's rule), so refinement terminates.
+//!    curves meeting at a common input vertex, at equal distances from it (the same
+//!    concentric shell), are exempt from the angle test (small input angles cannot be
+//!    fixed; Shewchuk's rule in Triangle), so refinement terminates.
 
 use super::cdt::{Cdt, NONE, SegError, Walk, circumcenter, dec, hilbert_index, nx, pv};
 use super::error::MeshError;
@@ -35,20 +36,32 @@ const UNSET: u32 = NONE - 1;
 /// Region id of the exterior (and, after the flood, of holes).
 const DEAD: u32 = NONE;
 
-/// Wall-clock times of the meshing stages (s).
+/// Timings (s) and counters of one meshing run.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct MeshTimings {
-    /// Validation, coarse pass and curve discretization.
+pub struct MeshReport {
+    /// Validation, coarse pass and curve discretization (s).
     pub prepare_s: f64,
-    /// Constrained Delaunay triangulation of the discretized curves.
+    /// Constrained Delaunay triangulation of the discretized curves (s).
     pub triangulate_s: f64,
-    /// Quality refinement.
+    /// Quality refinement (s).
     pub refine_s: f64,
-    /// Building the [`Mesh2d`] (renumbering along a Hilbert curve).
+    /// Building the [`Mesh2d`] (renumbering along a Hilbert curve) (s).
     pub output_s: f64,
+    /// Nodes of the discretized curves (before refinement).
+    pub boundary_nodes: usize,
+    /// Subsegment splits during refinement.
+    pub segment_splits: usize,
+    /// Steiner points inserted in the interior of regions.
+    pub interior_points: usize,
+    /// Bad triangles left alone because their new vertex could not be placed (a walk or
+    /// cavity degenerated at floating-point resolution); 0 in normal runs.
+    pub skipped_triangles: usize,
+    /// Subsegment splits refused (split point outside both adjacent triangles, or
+    /// subsegment shorter than 10⁻⁹ of the model size); 0 in normal runs.
+    pub refused_splits: usize,
 }
 
-impl MeshTimings {
+impl MeshReport {
     /// Total time (s).
     pub fn total_s(&self) -> f64 {
         self.prepare_s + self.triangulate_s + self.refine_s + self.output_s
@@ -58,14 +71,14 @@ impl MeshTimings {
 /// Mesh a geometry model. See the module documentation for the algorithm and
 /// [`Geometry`] for the rules the model must follow.
 pub fn mesh_geometry(geom: &Geometry, opts: &MeshOptions) -> Result<Mesh2d, MeshError> {
-    mesh_geometry_timed(geom, opts).map(|(m, _)| m)
+    mesh_geometry_report(geom, opts).map(|(m, _)| m)
 }
 
-/// [`mesh_geometry`], also returning the stage timings.
-pub fn mesh_geometry_timed(
+/// [`mesh_geometry`], also returning timings and counters.
+pub fn mesh_geometry_report(
     geom: &Geometry,
     opts: &MeshOptions,
-) -> Result<(Mesh2d, MeshTimings), MeshError> {
+) -> Result<(Mesh2d, MeshReport), MeshError> {
     let t0 = Instant::now();
     opts.check()?;
     let res = resolve(geom)?;
@@ -146,6 +159,7 @@ pub fn mesh_geometry_timed(
     let t1 = Instant::now();
     let mut b = Builder::new(geom, &res, &fine)?;
     b.flood(geom, &hints, true)?;
+    let boundary_nodes = b.cdt.pts.len() - 3;
     let triangulate_s = t1.elapsed().as_secs_f64();
 
     // ---- Refinement.
@@ -159,11 +173,16 @@ pub fn mesh_geometry_timed(
     let output_s = t3.elapsed().as_secs_f64();
     Ok((
         mesh,
-        MeshTimings {
+        MeshReport {
             prepare_s,
             triangulate_s,
             refine_s,
             output_s,
+            boundary_nodes,
+            segment_splits: r.segment_splits,
+            interior_points: r.cdt.pts.len() - 3 - boundary_nodes - r.segment_splits,
+            skipped_triangles: r.skipped,
+            refused_splits: r.refused_splits,
         },
     ))
 }
@@ -540,6 +559,9 @@ struct Refiner {
     cdt: Cdt,
     vcurve: Vec<u32>,
     vinput: Vec<bool>,
+    /// For vertices made by a concentric-shell split: the input vertex they are measured
+    /// from (NONE otherwise).
+    vshell: Vec<u32>,
     vh: Vec<f64>,
     curves: Vec<CurveGeom>,
     /// Input-point vertex ids at the ends of each curve (NONE for circles).
@@ -555,6 +577,9 @@ struct Refiner {
     segq: Vec<(u32, u32)>,
     triq: VecDeque<(u32, [u32; 3])>,
     scratch: Vec<(u32, u32)>,
+    skipped: usize,
+    refused_splits: usize,
+    segment_splits: usize,
 }
 
 const AREA_K: f64 = 0.433_012_701_892_219_3; // √3/4
@@ -614,6 +639,7 @@ impl Refiner {
         let bnd = 1.0 / (2.0 * th.sin());
         let scale = (res.bbox[2] - res.bbox[0]).max(res.bbox[3] - res.bbox[1]);
         Refiner {
+            vshell: vec![NONE; cdt.pts.len()],
             cdt,
             vcurve,
             vinput,
@@ -629,6 +655,9 @@ impl Refiner {
             segq: Vec::new(),
             triq: VecDeque::new(),
             scratch: Vec::new(),
+            skipped: 0,
+            refused_splits: 0,
+            segment_splits: 0,
         }
     }
 
@@ -668,17 +697,29 @@ impl Refiner {
         if lmin < self.min_len2 {
             return false;
         }
-        // Small input angle exemption: shortest edge joins two different curves that meet
-        // at a common input vertex.
+        // Small input angle exemption (after Shewchuk's rule in Triangle): the shortest
+        // edge joins two different curves meeting at a common input vertex s, its end
+        // points are equidistant from s, and they are concentric-shell vertices around s
+        // (or the triangle's third vertex is s itself). Splitting such a triangle would
+        // only recreate it one shell further in; everything else near s is refined.
         let (u, w) = (tri.v[nx(e)], tri.v[pv(e)]);
         let (cu, cw) = (self.vcurve[u as usize], self.vcurve[w as usize]);
-        let on_u = cu != NONE || self.vinput[u as usize];
-        let on_w = cw != NONE || self.vinput[w as usize];
-        if on_u && on_w && cu != NONE && cw != NONE && cu != cw {
+        if cu != NONE && cw != NONE && cu != cw {
             let eu = self.curve_ends[cu as usize];
             let ew = self.curve_ends[cw as usize];
-            if eu.iter().any(|&x| x != NONE && ew.contains(&x)) {
-                return false;
+            for &s in &eu {
+                if s != NONE && ew.contains(&s) {
+                    let shells = self.vshell[u as usize] == s && self.vshell[w as usize] == s;
+                    if !(shells || tri.v[e] == s) {
+                        continue;
+                    }
+                    let ps = self.cdt.p(s);
+                    let du = l2(self.cdt.p(u), ps);
+                    let dw = l2(self.cdt.p(w), ps);
+                    if du < 1.001 * dw && du > 0.999 * dw {
+                        return false;
+                    }
+                }
             }
         }
         true
@@ -744,12 +785,17 @@ impl Refiner {
                 continue;
             }
             match self.cdt.walk_to(c, t) {
-                Walk::Failed => continue,
+                Walk::Failed => {
+                    self.skipped += 1;
+                    continue;
+                }
                 Walk::Blocked(tb, e) => {
                     let tri = self.cdt.tris[tb as usize];
                     let (a, b) = (tri.v[nx(e)], tri.v[pv(e)]);
                     if self.split_segment(a, b, true)? {
                         self.triq.push_back((t, verts));
+                    } else {
+                        self.skipped += 1;
                     }
                 }
                 Walk::Found(tc) => {
@@ -782,9 +828,10 @@ impl Refiner {
                     }
                     self.scratch = sc;
                     if !star {
+                        self.skipped += 1;
                         continue;
                     }
-                    let v = self.new_vertex(c, NONE)?;
+                    let v = self.new_vertex(c, NONE, NONE)?;
                     self.cdt.commit_cavity(v);
                     for i in 0..self.cdt.new_tris.len() {
                         let nt = self.cdt.new_tris[i];
@@ -796,7 +843,7 @@ impl Refiner {
         Ok(())
     }
 
-    fn new_vertex(&mut self, p: [f64; 2], curve: u32) -> Result<u32, MeshError> {
+    fn new_vertex(&mut self, p: [f64; 2], curve: u32, shell: u32) -> Result<u32, MeshError> {
         if self.cdt.pts.len() >= self.max_nodes + 3 {
             return Err(MeshError::TooManyNodes {
                 limit: self.max_nodes,
@@ -805,6 +852,7 @@ impl Refiner {
         let v = self.cdt.push_vertex(p);
         self.vcurve.push(curve);
         self.vinput.push(false);
+        self.vshell.push(shell);
         self.vh.push(self.field.eval(p));
         Ok(v)
     }
@@ -833,10 +881,11 @@ impl Refiner {
         }
         let l2 = (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2);
         if l2 < 4.0 * self.min_len2 {
+            self.refused_splits += 1;
             return Ok(false);
         }
         let curve = cons - 1;
-        let m = self.split_point(a, b, curve);
+        let (m, shell) = self.split_point(a, b, curve);
         if m == pa || m == pb {
             return Ok(false);
         }
@@ -853,6 +902,7 @@ impl Refiner {
         } else {
             // The split point is not in either adjacent triangle (an extremely thin
             // triangle next to a curved subsegment): refuse for now.
+            self.refused_splits += 1;
             return Ok(false);
         };
         let r_left = tri.region;
@@ -860,6 +910,7 @@ impl Refiner {
         self.cdt.set_constraint(t, e, 0);
         if !self.cdt.find_cavity(m, t0) {
             self.cdt.set_constraint(t, e, cons);
+            self.refused_splits += 1;
             return Ok(false);
         }
         // Subsegments on the cavity boundary that m encroaches: check them afterwards.
@@ -869,7 +920,7 @@ impl Refiner {
             .filter(|&(x, y, _)| encroaches(self.cdt.p(x), self.cdt.p(y), m))
             .map(|(x, y, _)| (x, y))
             .collect();
-        let v = self.new_vertex(m, curve)?;
+        let v = self.new_vertex(m, curve, shell)?;
         self.cdt.commit_cavity(v);
         // Regions by fans around v: from b counter-clockwise to a is left of a→v→b.
         let nt = self.cdt.new_tris.len();
@@ -888,6 +939,7 @@ impl Refiner {
         let ta = self.find_fan(a, v);
         self.cdt.set_constraint(ta, 1, cons);
         self.cdt.set_constraint(start_b, 1, cons);
+        self.segment_splits += 1;
         self.segq.push((a, v));
         self.segq.push((v, b));
         self.segq.extend(enc);
@@ -909,35 +961,62 @@ impl Refiner {
         unreachable!("fan triangle exists")
     }
 
-    /// Split point of subsegment a–b of curve `c`: mid-angle for arcs (on the circle);
-    /// for lines a power of two from an input-vertex end (concentric shells), else the
-    /// midpoint.
-    fn split_point(&self, a: u32, b: u32, c: u32) -> [f64; 2] {
+    /// Split point of subsegment a–b of curve `c`, and the input vertex it is a shell point
+    /// of: when exactly one end is an input vertex, the point at (chord) distance 2^k from
+    /// it nearest to half the subsegment (concentric shells, on the circle for arcs);
+    /// otherwise the midpoint (lines) or the mid-angle point (arcs).
+    fn split_point(&self, a: u32, b: u32, c: u32) -> ([f64; 2], u32) {
         let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
         match self.curves[c as usize] {
             CurveGeom::Arc { c: cc, r, .. } => {
+                let ia = self.vinput[a as usize];
+                let ib = self.vinput[b as usize];
+                if ia != ib {
+                    // Concentric shell on the arc: the point at chord distance 2^k from the
+                    // input vertex, nearest to half the subsegment.
+                    let (apex, other, av) = if ia { (pa, pb, a) } else { (pb, pa, b) };
+                    let l = dist(pa, pb);
+                    let d = 2f64
+                        .powi((l * 0.5).log2().round() as i32)
+                        .clamp(0.25 * l, 0.75 * l);
+                    let phi = 2.0 * (d / (2.0 * r)).min(1.0).asin();
+                    let u = [apex[0] - cc[0], apex[1] - cc[1]];
+                    let w = [other[0] - cc[0], other[1] - cc[1]];
+                    let sgn = if u[0] * w[1] - u[1] * w[0] >= 0.0 {
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    let (sn, cs) = (sgn * phi).sin_cos();
+                    let nu = (u[0] * u[0] + u[1] * u[1]).sqrt();
+                    let v = [(u[0] * cs - u[1] * sn) / nu, (u[0] * sn + u[1] * cs) / nu];
+                    return ([cc[0] + r * v[0], cc[1] + r * v[1]], av);
+                }
                 let ua = [(pa[0] - cc[0]), (pa[1] - cc[1])];
                 let ub = [(pb[0] - cc[0]), (pb[1] - cc[1])];
                 let na = (ua[0] * ua[0] + ua[1] * ua[1]).sqrt();
                 let nb = (ub[0] * ub[0] + ub[1] * ub[1]).sqrt();
                 let s = [ua[0] / na + ub[0] / nb, ua[1] / na + ub[1] / nb];
                 let ns = (s[0] * s[0] + s[1] * s[1]).sqrt();
-                [cc[0] + r * s[0] / ns, cc[1] + r * s[1] / ns]
+                ([cc[0] + r * s[0] / ns, cc[1] + r * s[1] / ns], NONE)
             }
             CurveGeom::Line { .. } => {
                 let ia = self.vinput[a as usize];
                 let ib = self.vinput[b as usize];
                 let l = dist(pa, pb);
                 if ia != ib {
-                    let (from, to) = if ia { (pa, pb) } else { (pb, pa) };
+                    let (from, to, apex) = if ia { (pa, pb, a) } else { (pb, pa, b) };
                     let d = 2f64.powi((l * 0.5).log2().round() as i32);
                     let f = (d / l).clamp(0.25, 0.75);
-                    [
-                        from[0] + (to[0] - from[0]) * f,
-                        from[1] + (to[1] - from[1]) * f,
-                    ]
+                    (
+                        [
+                            from[0] + (to[0] - from[0]) * f,
+                            from[1] + (to[1] - from[1]) * f,
+                        ],
+                        apex,
+                    )
                 } else {
-                    [(pa[0] + pb[0]) * 0.5, (pa[1] + pb[1]) * 0.5]
+                    ([(pa[0] + pb[0]) * 0.5, (pa[1] + pb[1]) * 0.5], NONE)
                 }
             }
         }

@@ -17,7 +17,7 @@ pub(crate) mod sizefield;
 
 pub use error::MeshError;
 pub use geometry::{Curve, CurveShape, Geometry, MeshOptions, RegionLabel};
-pub use mesher::{MeshTimings, mesh_geometry, mesh_geometry_timed};
+pub use mesher::{MeshReport, mesh_geometry, mesh_geometry_report};
 pub use msh::{MshError, read_msh, read_msh_str, write_msh};
 pub use quality::MeshQuality;
 
