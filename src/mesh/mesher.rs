@@ -699,8 +699,8 @@ impl Refiner {
         }
         // Small input angle exemption (after Shewchuk's rule in Triangle): the shortest
         // edge joins two different curves meeting at a common input vertex s, its end
-        // points are equidistant from s, and they are concentric-shell vertices around s
-        // (or the triangle's third vertex is s itself). Splitting such a triangle would
+        // points are equidistant from s, the angle u–s–w is below 60°, and they are
+        // concentric-shell vertices around s (or the triangle's third vertex is s). Splitting such a triangle would
         // only recreate it one shell further in; everything else near s is refined.
         let (u, w) = (tri.v[nx(e)], tri.v[pv(e)]);
         let (cu, cw) = (self.vcurve[u as usize], self.vcurve[w as usize]);
@@ -714,9 +714,18 @@ impl Refiner {
                         continue;
                     }
                     let ps = self.cdt.p(s);
-                    let du = l2(self.cdt.p(u), ps);
-                    let dw = l2(self.cdt.p(w), ps);
-                    if du < 1.001 * dw && du > 0.999 * dw {
+                    let (pu, pw) = (self.cdt.p(u), self.cdt.p(w));
+                    let du = l2(pu, ps);
+                    let dw = l2(pw, ps);
+                    // ... and only at a small input angle (u–s–w below 60°).
+                    let (xu, xw) = (
+                        [pu[0] - ps[0], pu[1] - ps[1]],
+                        [pw[0] - ps[0], pw[1] - ps[1]],
+                    );
+                    let cr = (xu[0] * xw[1] - xu[1] * xw[0]).abs();
+                    let dt = xu[0] * xw[0] + xu[1] * xw[1];
+                    let small = dt > 0.0 && cr < 3f64.sqrt() * dt;
+                    if small && du < 1.001 * dw && du > 0.999 * dw {
                         return false;
                     }
                 }
