@@ -206,3 +206,31 @@ fn many_concentric_rings() {
     let a: f64 = region_areas(&m).iter().sum();
     assert!((a - loop_area(&m, outer)).abs() < 1e-12);
 }
+
+#[test]
+fn nearly_touching_arcs_are_resolved() {
+    // A circle and two half-circle arcs 1e-4 inside it, rotated so that their polygons
+    // cross at the 5° arc resolution: the discretization is refined where they come close
+    // and refinement splits whichever subsegment is in the way.
+    for gap in [1e-3, 1e-4] {
+        let mut g = Geometry::new();
+        let t = g.add_boundary("outer");
+        let ti = g.add_boundary("inner");
+        g.add_circle([0.0, 0.0], 1.0, t);
+        let r = 1.0 - gap;
+        let a = g.add_point(r * 0.3f64.cos(), r * 0.3f64.sin());
+        let b = g.add_point(-r * 0.3f64.cos(), -r * 0.3f64.sin());
+        g.add_arc(a, b, 180.0, ti);
+        g.add_arc(b, a, 180.0, ti);
+        g.add_label("core", [0.0, 0.0], 0.1);
+        g.add_label("ring", [0.0, -(1.0 - gap / 2.0)], 0.1);
+        let m = mesh_ok(&g);
+        check_on_circle(&m, t, [0.0, 0.0], 1.0);
+        check_on_circle(&m, ti, [0.0, 0.0], r);
+        for t in 0..m.triangles.len() {
+            let c = centroid(&m, t);
+            let rr = (c[0] * c[0] + c[1] * c[1]).sqrt();
+            assert_eq!(region_of(&m, t), if rr < r { "core" } else { "ring" });
+        }
+    }
+}

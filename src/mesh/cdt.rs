@@ -64,8 +64,9 @@ pub(crate) enum Walk {
 pub(crate) enum SegError {
     /// A vertex lies on the open segment.
     VertexOnSegment(u32),
-    /// The segment crosses a constrained edge with this mark; approximate crossing point.
-    Crossing(u32, [f64; 2]),
+    /// The segment crosses a constrained edge with this mark (0: internal failure);
+    /// approximate crossing point; the longer of the two edges' lengths.
+    Crossing(u32, [f64; 2], f64),
 }
 
 /// The triangulation.
@@ -295,6 +296,11 @@ impl Cdt {
             .all(|be| orient2d(self.pts[be.a as usize], self.pts[be.b as usize], p) > 0.0)
     }
 
+    /// Is triangle `t` in the last cavity?
+    pub fn in_cavity(&self, t: u32) -> bool {
+        self.mark[t as usize] == self.epoch
+    }
+
     /// Constrained edges on the boundary of the last cavity: (a, b, mark).
     pub fn cavity_constraints(&self) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
         self.bnd
@@ -518,7 +524,7 @@ impl Cdt {
             }
         }
         let Some((mut t, mut e)) = start else {
-            return Err(SegError::Crossing(0, pa));
+            return Err(SegError::Crossing(0, pa, 0.0));
         };
         // Walk, collecting crossing edges as (right, left) vertex pairs.
         let mut crossing: std::collections::VecDeque<(u32, u32)> = Default::default();
@@ -528,7 +534,11 @@ impl Cdt {
             let l = tri.v[pv(e)];
             if tri.c[e] != 0 {
                 let x = seg_intersection(pa, pb, self.p(r), self.p(l));
-                return Err(SegError::Crossing(tri.c[e], x));
+                let len = |p: [f64; 2], q: [f64; 2]| {
+                    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+                };
+                let l = len(pa, pb).max(len(self.p(r), self.p(l)));
+                return Err(SegError::Crossing(tri.c[e], x, l));
             }
             crossing.push_back((r, l));
             let (t2, e2) = dec(tri.n[e]);
@@ -556,7 +566,7 @@ impl Cdt {
         while let Some((r, l)) = crossing.pop_front() {
             guard += 1;
             if guard > 1_000_000 {
-                return Err(SegError::Crossing(0, pa));
+                return Err(SegError::Crossing(0, pa, 0.0));
             }
             let Some((t, e)) = self.find_edge(r, l) else {
                 continue;
@@ -585,7 +595,7 @@ impl Cdt {
                 crossing.push_back((r, l));
             }
         }
-        let (t, e) = self.find_edge(a, b).ok_or(SegError::Crossing(0, pa))?;
+        let (t, e) = self.find_edge(a, b).ok_or(SegError::Crossing(0, pa, 0.0))?;
         self.set_constraint(t, e, cons);
         // Lawson restoration on the new edges (and their neighbours, as flips cascade).
         let mut stack = new_edges;

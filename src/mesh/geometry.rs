@@ -318,7 +318,7 @@ impl CurveGeom {
     }
 
     /// Distance from q to the curve, and the curve parameter of the closest point.
-    fn distance(&self, q: [f64; 2]) -> (f64, f64) {
+    pub(crate) fn distance(&self, q: [f64; 2]) -> (f64, f64) {
         match *self {
             CurveGeom::Line { p0, p1 } => {
                 let d = sub(p1, p0);

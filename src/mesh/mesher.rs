@@ -8,7 +8,11 @@
 //!    unclosed, unlabelled and doubly labelled faces, and which regions touch each curve;
 //! 3. discretize every curve with the local size: the smallest size of the regions on its
 //!    two sides, the arc resolution r·Δθ, and a graded field from the input points (so
-//!    short curves and small neighbouring features refine it);
+//!    short curves and small neighbouring features refine it). Arcs are also refined
+//!    next to label seeds (so no chord passes on the wrong side of a seed) and wherever
+//!    the polygons of two curves would cross (the triangulation is retried with the
+//!    discretization refined there, up to 30 rounds, before
+//!    [`MeshError::CurvesTooClose`]);
 //! 4. constrained Delaunay triangulation of that discretization, flood fill again;
 //! 5. refinement: encroached subsegments are split (lines at the midpoint, or at a power
 //!    of two from an input vertex — concentric shells — to survive small input angles;
@@ -90,18 +94,49 @@ pub fn mesh_geometry_report(
     let ncurves = res.curves.len();
     let hints = dangling_hint(geom, &res);
 
+    // Local refinement sources added where discretized curves come too close (their
+    // polygons would cross): the discretization is retried, finer there.
+    let alpha = opts.grading - 1.0;
+    let mut close: Vec<([f64; 2], f64)> = Vec::new();
+    let mut rounds = 0usize;
+    let arc_h = |c: &CurveGeom| match *c {
+        CurveGeom::Arc { r, .. } => r * opts.max_arc_angle_deg.to_radians(),
+        CurveGeom::Line { .. } => c.length(),
+    };
+
+    // Seeds close to an arc: the arc's chords must not pass on the wrong side of the
+    // seed, so refine the arc there until the chord sagitta L²/(8r) is at most half the
+    // seed's distance d (L = √(4 r d)).
+    for l in &geom.labels {
+        for c in &res.curves {
+            if let CurveGeom::Arc { r, .. } = *c {
+                let (d, t) = c.distance(l.seed);
+                let l_max = (4.0 * r * d).sqrt();
+                if l_max < arc_h(c) && d > 0.0 {
+                    close.push((c.at(t), l_max));
+                }
+            }
+        }
+    }
     // ---- Coarse pass: faces and curve ↔ region adjacency.
-    let coarse: Vec<Vec<f64>> = res
-        .curves
-        .iter()
-        .map(|c| {
-            let n = arc_min_edges(c, opts.max_arc_angle_deg);
-            (1..n).map(|k| k as f64 / n as f64).collect()
-        })
-        .collect();
     let mut curve_size = vec![f64::INFINITY; ncurves];
     {
-        let mut b = Builder::new(geom, &res, &coarse)?;
+        let mut b = loop {
+            let cfield = SizeField::new(&close, alpha);
+            let coarse: Vec<Vec<f64>> = res
+                .curves
+                .iter()
+                .map(|c| {
+                    let hc = arc_h(c);
+                    let mut h = |x: [f64; 2]| hc.min(cfield.eval(x));
+                    discretize_curve(c, arc_min_edges(c, opts.max_arc_angle_deg), &mut h)
+                })
+                .collect();
+            match Builder::new(geom, &res, &coarse) {
+                Ok(b) => break b,
+                Err((e, found)) => retry_or_fail(&mut close, &mut rounds, e, found)?,
+            }
+        };
         b.flood(geom, &hints, false)?;
         for t in &b.cdt.tris {
             if t.region < UNSET {
@@ -143,21 +178,27 @@ pub fn mesh_geometry_report(
         .map(|(p, &h)| (*p, h))
         .collect();
     let pfield = SizeField::new(&sources, alpha);
-    let fine: Vec<Vec<f64>> = res
-        .curves
-        .iter()
-        .enumerate()
-        .map(|(c, cg)| {
-            let hc = curve_size[c];
-            let mut h = |x: [f64; 2]| hc.min(pfield.eval(x));
-            discretize_curve(cg, arc_min_edges(cg, opts.max_arc_angle_deg), &mut h)
-        })
-        .collect();
+    let mut b = loop {
+        let cfield = SizeField::new(&close, alpha);
+        let fine: Vec<Vec<f64>> = res
+            .curves
+            .iter()
+            .enumerate()
+            .map(|(c, cg)| {
+                let hc = curve_size[c];
+                let mut h = |x: [f64; 2]| hc.min(pfield.eval(x)).min(cfield.eval(x));
+                discretize_curve(cg, arc_min_edges(cg, opts.max_arc_angle_deg), &mut h)
+            })
+            .collect();
+        match Builder::new(geom, &res, &fine) {
+            Ok(b) => break b,
+            Err((e, found)) => retry_or_fail(&mut close, &mut rounds, e, found)?,
+        }
+    };
     let prepare_s = t0.elapsed().as_secs_f64();
 
-    // ---- Fine CDT.
+    // ---- Fine CDT (built above), regions.
     let t1 = Instant::now();
-    let mut b = Builder::new(geom, &res, &fine)?;
     b.flood(geom, &hints, true)?;
     let boundary_nodes = b.cdt.pts.len() - 3;
     let triangulate_s = t1.elapsed().as_secs_f64();
@@ -187,6 +228,23 @@ pub fn mesh_geometry_report(
     ))
 }
 
+/// After a failed triangulation of the discretized curves: where two curves' polygons
+/// came too close, add refinement sources (half the local edge length) and retry, up to
+/// 30 rounds; otherwise fail.
+fn retry_or_fail(
+    close: &mut Vec<([f64; 2], f64)>,
+    rounds: &mut usize,
+    e: MeshError,
+    found: Vec<([f64; 2], f64)>,
+) -> Result<(), MeshError> {
+    *rounds += 1;
+    if found.is_empty() || *rounds > 30 {
+        return Err(e);
+    }
+    close.extend(found.into_iter().map(|(p, l)| (p, 0.5 * l)));
+    Ok(())
+}
+
 /// "; curve ends connected to nothing: point i (x, y), …" for error messages.
 fn dangling_hint(geom: &Geometry, res: &Resolved) -> String {
     let mut deg = vec![0u32; geom.points.len()];
@@ -208,6 +266,9 @@ fn dangling_hint(geom: &Geometry, res: &Resolved) -> String {
     }
 }
 
+/// Places (point, local edge length) where two discretized curves came too close.
+type CloseSpots = Vec<([f64; 2], f64)>;
+
 /// A triangulated discretization of the curves.
 struct Builder {
     cdt: Cdt,
@@ -222,7 +283,14 @@ struct Builder {
 }
 
 impl Builder {
-    fn new(geom: &Geometry, res: &Resolved, params: &[Vec<f64>]) -> Result<Builder, MeshError> {
+    /// Triangulate the discretized curves. On failure also returns the places (point,
+    /// local edge length) where two curves came too close for their discretization (all
+    /// of them; empty for other errors).
+    fn new(
+        geom: &Geometry,
+        res: &Resolved,
+        params: &[Vec<f64>],
+    ) -> Result<Builder, (MeshError, CloseSpots)> {
         let total: usize = params.iter().map(|p| p.len() + 1).sum::<usize>() + geom.points.len();
         let mut cdt = Cdt::new(res.bbox, 4 * total + 16);
         let mut vcurve = vec![NONE; 3];
@@ -276,31 +344,43 @@ impl Builder {
             let p = cdt.p(v);
             let t = cdt.locate(p, last);
             if t == NONE {
-                return Err(internal("point outside the bounding triangle", p));
+                return Err((internal("point outside the bounding triangle", p), vec![]));
             }
             match cdt.insert_existing(v, t) {
                 Ok(()) => last = cdt.vtri[v as usize],
                 Err(w) => {
-                    return Err(coincident_vertices(
-                        geom,
-                        &vcurve,
-                        &vinput,
-                        &point_vertex,
-                        v,
-                        w,
-                        p,
+                    return Err((
+                        coincident_vertices(geom, &vcurve, &vinput, &point_vertex, v, w, p),
+                        vec![],
                     ));
                 }
             }
         }
-        // Constraints.
+        // Constraints. Curves too close for their discretization are collected (all of
+        // them) so the caller can refine there; other failures stop at once.
+        let mut first_err = None;
+        let mut close = Vec::new();
         for (c, vs) in curve_vertices.iter().enumerate() {
             for k in 0..vs.len() - 1 {
                 let (a, b) = (vs[k], vs[k + 1]);
                 if let Err(e) = cdt.insert_segment(a, b, c as u32 + 1) {
-                    return Err(seg_error(&cdt, &vcurve, &vinput, &point_vertex, c, e));
+                    let spacing = match e {
+                        SegError::Crossing(_, _, l) => l,
+                        SegError::VertexOnSegment(_) => dist(cdt.p(a), cdt.p(b)),
+                    };
+                    let err = seg_error(&cdt, &vcurve, &vinput, &point_vertex, c, e);
+                    match err {
+                        MeshError::CurvesTooClose { x, y, .. } if spacing > 0.0 => {
+                            close.push(([x, y], spacing));
+                            first_err.get_or_insert(err);
+                        }
+                        _ => return Err((err, vec![])),
+                    }
                 }
             }
+        }
+        if let Some(err) = first_err {
+            return Err((err, close));
         }
         Ok(Builder {
             cdt,
@@ -541,8 +621,8 @@ fn seg_error(
                 },
             }
         }
-        SegError::Crossing(0, p) => internal("constraint insertion failed", p),
-        SegError::Crossing(m, p) => {
+        SegError::Crossing(0, p, _) => internal("constraint insertion failed", p),
+        SegError::Crossing(m, p, _) => {
             let other = (m - 1) as usize;
             MeshError::CurvesTooClose {
                 first: c.min(other),
@@ -869,55 +949,78 @@ impl Refiner {
     /// Split subsegment a–b if it is encroached (or unconditionally when `forced`).
     /// Returns whether it was split.
     fn split_segment(&mut self, a: u32, b: u32, forced: bool) -> Result<bool, MeshError> {
-        let Some((t, e)) = self.cdt.find_edge(a, b) else {
-            return Ok(false);
-        };
-        let tri = self.cdt.tris[t as usize];
-        let cons = tri.c[e];
-        if cons == 0 {
-            return Ok(false);
-        }
-        let (t2, e2) = dec(tri.n[e]);
-        let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
-        if !forced {
-            let apex1 = self.cdt.p(tri.v[e]);
-            let apex2 = self.cdt.p(self.cdt.tris[t2 as usize].v[e2]);
-            let enc1 = self.live(t) && encroaches(pa, pb, apex1);
-            let enc2 = self.live(t2) && encroaches(pa, pb, apex2);
-            if !enc1 && !enc2 {
+        self.split_segment_depth(a, b, forced, 0)
+    }
+
+    fn split_segment_depth(
+        &mut self,
+        a: u32,
+        b: u32,
+        forced: bool,
+        depth: usize,
+    ) -> Result<bool, MeshError> {
+        let mut attempts = 0;
+        let (t, e, tri, t2, cons, curve, m, shell, side) = loop {
+            let Some((t, e)) = self.cdt.find_edge(a, b) else {
+                return Ok(false);
+            };
+            let tri = self.cdt.tris[t as usize];
+            let cons = tri.c[e];
+            if cons == 0 {
                 return Ok(false);
             }
-        }
-        let l2 = (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2);
-        if l2 < 4.0 * self.min_len2 {
-            self.refused_splits += 1;
-            return Ok(false);
-        }
-        let curve = cons - 1;
-        let (m, shell) = self.split_point(a, b, curve);
-        if m == pa || m == pb {
-            return Ok(false);
-        }
-        // Which adjacent triangle holds m?
-        let o = orient2d(pa, pb, m);
-        let inside = |cdt: &Cdt, tt: u32| {
-            let v = cdt.tris[tt as usize].v;
-            (0..3).all(|k| orient2d(cdt.p(v[nx(k)]), cdt.p(v[pv(k)]), m) >= 0.0)
+            let (t2, e2) = dec(tri.n[e]);
+            let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
+            if !forced && attempts == 0 {
+                let apex1 = self.cdt.p(tri.v[e]);
+                let apex2 = self.cdt.p(self.cdt.tris[t2 as usize].v[e2]);
+                let enc1 = self.live(t) && encroaches(pa, pb, apex1);
+                let enc2 = self.live(t2) && encroaches(pa, pb, apex2);
+                if !enc1 && !enc2 {
+                    return Ok(false);
+                }
+            }
+            let l2 = (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2);
+            if l2 < 4.0 * self.min_len2 {
+                self.refused_splits += 1;
+                return Ok(false);
+            }
+            let curve = cons - 1;
+            let (m, shell) = self.split_point(a, b, curve);
+            if m == pa || m == pb {
+                return Ok(false);
+            }
+            // The adjacent triangle on m's side, and the triangle holding m: usually the
+            // same; for a curved subsegment next to a thin triangle m may lie further
+            // out, reached by a walk — unless another curve's subsegment is in the way,
+            // which is then split first.
+            let side = if orient2d(pa, pb, m) >= 0.0 { t } else { t2 };
+            match self.cdt.walk_to(m, side) {
+                Walk::Found(tc) => break (t, e, tri, t2, cons, curve, m, shell, tc),
+                Walk::Blocked(tb, eb) if depth < 16 && attempts < 8 => {
+                    let bt = self.cdt.tris[tb as usize];
+                    let (x, y) = (bt.v[nx(eb)], bt.v[pv(eb)]);
+                    if !self.split_segment_depth(x, y, true, depth + 1)? {
+                        self.refused_splits += 1;
+                        return Ok(false);
+                    }
+                    attempts += 1;
+                }
+                _ => {
+                    self.refused_splits += 1;
+                    return Ok(false);
+                }
+            }
         };
-        let t0 = if o >= 0.0 && inside(&self.cdt, t) {
-            t
-        } else if o <= 0.0 && inside(&self.cdt, t2) {
-            t2
-        } else {
-            // The split point is not in either adjacent triangle (an extremely thin
-            // triangle next to a curved subsegment): refuse for now.
-            self.refused_splits += 1;
-            return Ok(false);
-        };
+        let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
+        let t0 = side;
+        let side_tri = if orient2d(pa, pb, m) >= 0.0 { t } else { t2 };
         let r_left = tri.region;
         let r_right = self.cdt.tris[t2 as usize].region;
         self.cdt.set_constraint(t, e, 0);
-        if !self.cdt.find_cavity(m, t0) {
+        // The cavity must hold the triangle next to a–b on m's side (then a and b are on
+        // its boundary and get joined to m).
+        if !self.cdt.find_cavity(m, t0) || !self.cdt.in_cavity(side_tri) {
             self.cdt.set_constraint(t, e, cons);
             self.refused_splits += 1;
             return Ok(false);
