@@ -74,6 +74,14 @@ impl MeshReport {
 
 /// Mesh a geometry model. See the module documentation for the algorithm and
 /// [`Geometry`] for the rules the model must follow.
+///
+/// The result: counter-clockwise triangles; `region_names` = the distinct names of the
+/// non-hole labels in label order (labels sharing a name form one region);
+/// `boundary_names` = [`Geometry::boundary_names`]; one [`BoundaryEdge`] per mesh edge on
+/// a curve that borders at least one meshed triangle (interfaces once), oriented along
+/// its curve (start → end; counter-clockwise for circles), tagged with the curve's tag.
+/// Nodes are numbered along a Hilbert curve and triangles by their first node (memory
+/// locality for assembly). Every input point used by a curve is a node, at its exact coordinates.
 pub fn mesh_geometry(geom: &Geometry, opts: &MeshOptions) -> Result<Mesh2d, MeshError> {
     mesh_geometry_report(geom, opts).map(|(m, _)| m)
 }
@@ -178,6 +186,10 @@ pub fn mesh_geometry_report(
         .map(|(p, &h)| (*p, h))
         .collect();
     let pfield = SizeField::new(&sources, alpha);
+    let prepare_s = t0.elapsed().as_secs_f64();
+
+    // ---- Fine CDT, regions.
+    let t1 = Instant::now();
     let mut b = loop {
         let cfield = SizeField::new(&close, alpha);
         let fine: Vec<Vec<f64>> = res
@@ -195,10 +207,6 @@ pub fn mesh_geometry_report(
             Err((e, found)) => retry_or_fail(&mut close, &mut rounds, e, found)?,
         }
     };
-    let prepare_s = t0.elapsed().as_secs_f64();
-
-    // ---- Fine CDT (built above), regions.
-    let t1 = Instant::now();
     b.flood(geom, &hints, true)?;
     let boundary_nodes = b.cdt.pts.len() - 3;
     let triangulate_s = t1.elapsed().as_secs_f64();
@@ -648,6 +656,8 @@ struct Refiner {
     curve_ends: Vec<[u32; 2]>,
     region_size: Vec<f64>,
     field: SizeField,
+    /// Growth slope of the size field (grading − 1).
+    alpha: f64,
     /// (radius-edge bound B)²·4.
     b2x4: f64,
     /// Off-centre distance factor (× shortest edge).
@@ -728,6 +738,7 @@ impl Refiner {
             curve_ends,
             region_size: label_size.to_vec(),
             field,
+            alpha: opts.grading - 1.0,
             b2x4: 4.0 * bnd * bnd,
             offc: 0.475 / (0.5 * th).tan(),
             min_len2: (1e-9 * scale).powi(2),
@@ -755,8 +766,12 @@ impl Refiner {
         let [ia, ib, ic] = tri.v;
         let (a, b, c) = (self.cdt.p(ia), self.cdt.p(ib), self.cdt.p(ic));
         let area2 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-        let hv = (self.vh[ia as usize] + self.vh[ib as usize] + self.vh[ic as usize]) / 3.0;
-        let h = self.region_size[tri.region as usize].min(hv);
+        // Target size: mean over the vertices of min(region size, size field).
+        let hr = self.region_size[tri.region as usize];
+        let h = (self.vh[ia as usize].min(hr)
+            + self.vh[ib as usize].min(hr)
+            + self.vh[ic as usize].min(hr))
+            / 3.0;
         if 0.5 * area2 > AREA_K * h * h {
             return true;
         }
@@ -920,7 +935,8 @@ impl Refiner {
                         self.skipped += 1;
                         continue;
                     }
-                    let v = self.new_vertex(c, NONE, NONE)?;
+                    let cap = self.region_size[self.cdt.tris[t as usize].region as usize];
+                    let v = self.new_vertex(c, NONE, NONE, &verts, cap)?;
                     self.cdt.commit_cavity(v);
                     for i in 0..self.cdt.new_tris.len() {
                         let nt = self.cdt.new_tris[i];
@@ -932,7 +948,29 @@ impl Refiner {
         Ok(())
     }
 
-    fn new_vertex(&mut self, p: [f64; 2], curve: u32, shell: u32) -> Result<u32, MeshError> {
+    /// min(size field at p, `cap`), using the stored sizes of nearby vertices as an upper
+    /// bound. Vertices inside a region store the size capped at the region's size (a
+    /// larger value would not matter, and the capped search is much cheaper far from small
+    /// features); vertices on curves store the exact size. Either is a valid bound for a
+    /// new vertex in the same region.
+    fn size_at(&self, p: [f64; 2], near: &[u32], cap: f64) -> f64 {
+        let mut ub = cap;
+        for &v in near {
+            let q = self.cdt.p(v);
+            let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+            ub = ub.min(self.vh[v as usize] + self.alpha * d);
+        }
+        self.field.eval_below(p, ub)
+    }
+
+    fn new_vertex(
+        &mut self,
+        p: [f64; 2],
+        curve: u32,
+        shell: u32,
+        near: &[u32],
+        cap: f64,
+    ) -> Result<u32, MeshError> {
         if self.cdt.pts.len() >= self.max_nodes + 3 {
             return Err(MeshError::TooManyNodes {
                 limit: self.max_nodes,
@@ -942,7 +980,8 @@ impl Refiner {
         self.vcurve.push(curve);
         self.vinput.push(false);
         self.vshell.push(shell);
-        self.vh.push(self.field.eval(p));
+        let h = self.size_at(p, near, cap);
+        self.vh.push(h);
         Ok(v)
     }
 
@@ -1032,7 +1071,7 @@ impl Refiner {
             .filter(|&(x, y, _)| encroaches(self.cdt.p(x), self.cdt.p(y), m))
             .map(|(x, y, _)| (x, y))
             .collect();
-        let v = self.new_vertex(m, curve, shell)?;
+        let v = self.new_vertex(m, curve, shell, &[a, b], f64::INFINITY)?;
         self.cdt.commit_cavity(v);
         // Regions by fans around v: from b counter-clockwise to a is left of a→v→b.
         let nt = self.cdt.new_tris.len();
@@ -1190,22 +1229,31 @@ impl Refiner {
             newid[v as usize] = i;
             nodes.push(cdt.p(v));
         }
-        let mut torder: Vec<(u64, u32)> = live
-            .iter()
-            .map(|&t| {
-                let v = cdt.tris[t as usize].v.map(|v| cdt.p(v));
-                let c = [
-                    (v[0][0] + v[1][0] + v[2][0]) / 3.0,
-                    (v[0][1] + v[1][1] + v[2][1]) / 3.0,
-                ];
-                (key(c), t)
-            })
-            .collect();
-        torder.sort_unstable();
+        // Triangles by their smallest (Hilbert-ordered) node: a counting sort.
+        let nn = nodes.len();
+        let mut start = vec![0u32; nn + 1];
+        let min_node = |t: u32| {
+            let v = cdt.tris[t as usize].v;
+            newid[v[0] as usize]
+                .min(newid[v[1] as usize])
+                .min(newid[v[2] as usize])
+        };
+        for &t in &live {
+            start[min_node(t) + 1] += 1;
+        }
+        for i in 0..nn {
+            start[i + 1] += start[i];
+        }
+        let mut torder = vec![0u32; live.len()];
+        for &t in &live {
+            let k = &mut start[min_node(t)];
+            torder[*k as usize] = t;
+            *k += 1;
+        }
         let mut triangles = Vec::with_capacity(live.len());
         let mut triangle_region = Vec::with_capacity(live.len());
         let mut boundary_edges = Vec::new();
-        for &(_, t) in &torder {
+        for &t in &torder {
             let tri = &cdt.tris[t as usize];
             triangles.push(tri.v.map(|v| newid[v as usize]));
             triangle_region.push(label_region[tri.region as usize]);

@@ -1,10 +1,36 @@
 //! 2-D meshes: the triangle mesh type shared by the mesher and the FEM, native meshing of
 //! geometry models, quality statistics and Gmsh `.msh` 4.1 I/O.
 //!
-//! - [`Geometry`] (points, segments, arcs, circles, region labels) → [`mesh_geometry`] →
-//!   [`Mesh2d`]: constrained Delaunay triangulation with quality refinement;
-//! - [`MeshQuality`]: angle/area/radius-edge statistics with a printable summary;
-//! - [`msh`]: Gmsh `.msh` 4.1 ASCII writer and reader.
+//! - [`Geometry`] (points, segments, arcs, circles, region labels with target sizes;
+//!   plain data, see [`geometry`] for the rules) → [`mesh_geometry`] → [`Mesh2d`]:
+//!   constrained Delaunay triangulation with Ruppert/Shewchuk quality refinement
+//!   (minimum angle ≥ [`MeshOptions::min_angle_deg`] away from small input angles, area
+//!   from a graded size field), regions by flood fill from the seeds, tagged boundary
+//!   edges on every curve, nodes exactly on the curves (on the circle, to round-off, for
+//!   arcs). See [`mesher`] for the algorithm.
+//! - [`MeshQuality`]: angle/area/radius-edge statistics with a printable summary.
+//! - [`msh`]: Gmsh `.msh` 4.1 ASCII writer (to any `std::io::Write`; the caller makes the
+//!   file atomic) and reader (meshes made by Gmsh, with physical groups).
+//! - [`predicates`]: exact-sign `orient2d` / `incircle`.
+//!
+//! ```
+//! use fluxmap::mesh::{Geometry, MeshOptions, MeshQuality, mesh_geometry, write_msh};
+//!
+//! let mut g = Geometry::new();
+//! let outer = g.add_boundary("outer");
+//! let iface = g.add_boundary("interface");
+//! g.add_polygon(&[[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]], outer);
+//! g.add_circle([0.05, 0.05], 0.02, iface);
+//! g.add_label("air", [0.005, 0.005], 5e-3);
+//! g.add_label("iron", [0.05, 0.05], 2e-3);
+//! let mesh = mesh_geometry(&g, &MeshOptions::default())?;
+//! let q = MeshQuality::of(&mesh);
+//! assert!(q.min_angle_deg >= 25.0);
+//! println!("{q}");
+//! let mut out = Vec::new();
+//! write_msh(&mesh, &mut out)?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub(crate) mod cdt;
 pub mod error;

@@ -49,10 +49,17 @@ impl SizeField {
 
     /// h(x); infinite when there are no sources.
     pub fn eval(&self, x: [f64; 2]) -> f64 {
+        self.eval_below(x, f64::INFINITY)
+    }
+
+    /// min(h(x), `upper`): exact h(x) when `upper` ≥ h(x) is a known upper bound (e.g.
+    /// h(v) + α|x − v| for a point v with exact h(v), as h is α-Lipschitz), which prunes
+    /// the search.
+    pub fn eval_below(&self, x: [f64; 2], upper: f64) -> f64 {
         if self.pts.is_empty() {
-            return f64::INFINITY;
+            return upper;
         }
-        let mut best = f64::INFINITY;
+        let mut best = upper;
         let mut stack: [(u32, f64); 64] = [(0, 0.0); 64];
         let mut sp = 1usize;
         stack[0] = (0, self.bound(0, x));
@@ -181,6 +188,10 @@ mod tests {
                 .map(|(p, h)| h + 0.25 * ((p[0] - x[0]).powi(2) + (p[1] - x[1]).powi(2)).sqrt())
                 .fold(f64::INFINITY, f64::min);
             assert!((f.eval(x) - brute).abs() <= 1e-15 * brute, "{x:?}");
+            // With an upper bound from a source point: still exact.
+            let (p, h) = src[(x[0].to_bits() % 3000) as usize];
+            let ub = h + 0.25 * ((p[0] - x[0]).powi(2) + (p[1] - x[1]).powi(2)).sqrt();
+            assert!((f.eval_below(x, ub) - brute).abs() <= 1e-15 * brute);
         }
     }
 }
