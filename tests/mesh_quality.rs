@@ -362,3 +362,49 @@ fn small_input_angles_terminate_and_stay_local() {
         println!("{name}: {} triangles, {nbad} below 25°", m.triangles.len());
     }
 }
+
+#[test]
+fn global_max_size_and_grading_options() {
+    let g = square_with_square_hole(0.2);
+    let coarse = mesh_geometry(&g, &opts()).unwrap();
+    let capped = mesh_geometry(
+        &g,
+        &MeshOptions {
+            max_size: 0.02,
+            ..opts()
+        },
+    )
+    .unwrap();
+    for t in 0..capped.triangles.len() {
+        assert!(area(&capped, t) <= 3f64.sqrt() / 4.0 * 0.02f64.powi(2) * (1.0 + 1e-12));
+    }
+    assert!(capped.triangles.len() > 20 * coarse.triangles.len());
+    // Slower growth (grading 1.05) needs more triangles than the default 1.25 around a
+    // small feature.
+    let mut g = Geometry::new();
+    let o = g.add_boundary("outer");
+    g.add_polygon(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], o);
+    g.add_circle([0.5, 0.5], 0.01, o);
+    g.add_label("plate", [0.1, 0.1], 0.1);
+    g.add_label("wire", [0.5, 0.5], 0.001);
+    let n = |grading: f64| {
+        mesh_geometry(&g, &MeshOptions { grading, ..opts() })
+            .unwrap()
+            .triangles
+            .len()
+    };
+    assert!(n(1.05) > 2 * n(1.25), "{} vs {}", n(1.05), n(1.25));
+    assert!(matches!(
+        mesh_geometry(
+            &g,
+            &MeshOptions {
+                grading: 0.9,
+                ..opts()
+            }
+        ),
+        Err(fluxmap::mesh::MeshError::BadOption {
+            name: "grading",
+            ..
+        })
+    ));
+}

@@ -23,9 +23,11 @@
 //! from `$PhysicalNames` (or `region<tag>` / `boundary<tag>` when unnamed). Errors:
 //! another version or binary format, any other element type (quadrangles, second-order
 //! elements, 3-D elements…), triangles on a surface without a physical group, nodes off
-//! the z = 0 plane, missing nodes. Clockwise triangles are reoriented; unused nodes are
-//! dropped; nodes are numbered by increasing node tag and elements by increasing element
-//! tag.
+//! the z = 0 plane, missing nodes. (Files re-written by meshio 5 declare no curve
+//! entities, so their lines carry no physical group and are ignored: such a mesh reads
+//! with regions but without boundary edges.) Clockwise triangles are reoriented; unused
+//! nodes are dropped; nodes are numbered by increasing node tag and elements by
+//! increasing element tag.
 
 use super::{BoundaryEdge, Mesh2d};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
