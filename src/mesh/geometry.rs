@@ -10,10 +10,12 @@
 //! - curves meet only at shared points (same point index). Crossing curves, a point on the
 //!   interior of a curve, and overlapping curves are **errors** (not split automatically):
 //!   split both curves at a common point;
-//! - every closed face of the curve graph holds exactly one label; a face without a label
-//!   is an error naming a point inside it (use a hole label, `hole = true`, for a face that
-//!   must not be meshed); a label outside every closed curve, or two labels in one face,
-//!   is an error;
+//! - every closed face of the curve graph holds exactly one label (also a face nested
+//!   inside a hole); a face without a label is an error naming a point inside it (use a
+//!   hole label, `hole = true`, for a face that must not be meshed); a label outside every
+//!   closed curve ("unclosed region": its face reaches the outside), two labels in one face
+//!   (even with the same name), or a label exactly on a curve is an error. Labels in
+//!   different faces may share a name: their faces form one region;
 //! - mesh sizes are positive and finite.
 //!
 //! Curves may also dangle inside a face (a free end): they are meshed as internal lines.
