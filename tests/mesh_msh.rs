@@ -834,6 +834,7 @@ fn round_trip_is_exact() {
     let mut m = mesh_geometry(&model(), &MeshOptions::default()).unwrap();
     // Names with quotes are written with ' (Gmsh names cannot contain ").
     m.boundary_names[0] = "outer 'box'".into();
+    m.region_names[0] = "steel grade\n2".into();
     let mut buf = Vec::new();
     write_msh(&m, &mut buf).unwrap();
     let text = String::from_utf8(buf.clone()).unwrap();
@@ -841,6 +842,8 @@ fn round_trip_is_exact() {
     assert!(text.contains("2 2 \"copper coil\""));
     assert!(text.contains("1 3 \"unused tag\""));
     let back = read_msh(&buf[..]).unwrap();
+    assert_eq!(back.region_names[0], "steel grade 2");
+    m.region_names[0] = "steel grade 2".into();
     assert_eq!(back, m);
     check_topology(&back);
 }

@@ -142,7 +142,11 @@ pub fn write_msh<W: Write>(mesh: &Mesh2d, mut w: W) -> Result<(), MshError> {
             )));
         }
     }
-    let quote = |s: &str| s.replace('"', "'");
+    if nr == 0 && nn > 0 {
+        return Err(MshError::BadMesh("a mesh with nodes but no regions".into()));
+    }
+    // Physical names are quoted, one per line: " becomes ', line breaks become spaces.
+    let quote = |s: &str| s.replace('"', "'").replace(['\n', '\r'], " ");
     writeln!(w, "$MeshFormat\n4.1 0 8\n$EndMeshFormat")?;
     writeln!(w, "$PhysicalNames\n{}", nr + nb)?;
     for (t, n) in mesh.boundary_names.iter().enumerate() {
