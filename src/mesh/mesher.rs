@@ -1,0 +1,1304 @@
+//! Geometry → mesh: discretization, constrained Delaunay triangulation, region flood fill
+//! and Ruppert/Shewchuk-style quality refinement.
+//!
+//! Pipeline of [`mesh_geometry`]:
+//! 1. validate the model ([`Geometry::validate`] checks);
+//! 2. a *coarse pass*: triangulate the curves with their minimal discretization (arcs at
+//!    the angular resolution) and flood-fill the faces from the label seeds. This finds
+//!    unclosed, unlabelled and doubly labelled faces, and which regions touch each curve;
+//! 3. discretize every curve with the local size: the smallest size of the regions on its
+//!    two sides, the arc resolution r·Δθ, and a graded field from the input points (so
+//!    short curves and small neighbouring features refine it). Arcs are also refined
+//!    next to label seeds (so no chord passes on the wrong side of a seed) and wherever
+//!    the polygons of two curves would cross (the triangulation is retried with the
+//!    discretization refined there, up to 30 rounds, before
+//!    [`MeshError::CurvesTooClose`]);
+//! 4. constrained Delaunay triangulation of that discretization, flood fill again;
+//! 5. refinement: encroached subsegments are split (lines at the midpoint, or at a power
+//!    of two from an input vertex — concentric shells — to survive small input angles;
+//!    arcs at the mid-angle, on the circle); bad triangles (minimum angle below
+//!    `min_angle_deg`, or area above √3/4·h² with h the graded size field) get an
+//!    off-centre (Üngör) or circumcentre vertex, unless it would encroach a subsegment,
+//!    which is then split instead. Triangles whose shortest edge joins two different
+//!    curves meeting at a common input vertex, at equal distances from it (the same
+//!    concentric shell), are exempt from the angle test (small input angles cannot be
+//!    fixed; Shewchuk's rule in Triangle), so refinement terminates.
+
+use super::cdt::{Cdt, NONE, SegError, Walk, circumcenter, dec, hilbert_index, nx, pv};
+use super::error::MeshError;
+use super::geometry::{
+    CurveGeom, Geometry, MeshOptions, Resolved, arc_min_edges, discretize_curve, dist, resolve,
+};
+use super::predicates::orient2d;
+use super::sizefield::SizeField;
+use super::{BoundaryEdge, Mesh2d};
+use std::collections::VecDeque;
+use std::time::Instant;
+
+/// Region id of triangles not (yet) in any region.
+const UNSET: u32 = NONE - 1;
+/// Region id of the exterior (and, after the flood, of holes).
+const DEAD: u32 = NONE;
+
+/// Timings (s) and counters of one meshing run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MeshReport {
+    /// Validation, coarse pass and curve discretization (s).
+    pub prepare_s: f64,
+    /// Constrained Delaunay triangulation of the discretized curves (s).
+    pub triangulate_s: f64,
+    /// Quality refinement (s).
+    pub refine_s: f64,
+    /// Building the [`Mesh2d`] (renumbering along a Hilbert curve) (s).
+    pub output_s: f64,
+    /// Nodes of the discretized curves (before refinement).
+    pub boundary_nodes: usize,
+    /// Subsegment splits during refinement.
+    pub segment_splits: usize,
+    /// Steiner points inserted in the interior of regions.
+    pub interior_points: usize,
+    /// Bad triangles left alone because their new vertex could not be placed (a walk or
+    /// cavity degenerated at floating-point resolution); 0 in normal runs.
+    pub skipped_triangles: usize,
+    /// Subsegment splits refused (split point outside both adjacent triangles, or
+    /// subsegment shorter than 10⁻⁹ of the model size); 0 in normal runs.
+    pub refused_splits: usize,
+}
+
+impl MeshReport {
+    /// Total time (s).
+    pub fn total_s(&self) -> f64 {
+        self.prepare_s + self.triangulate_s + self.refine_s + self.output_s
+    }
+}
+
+/// Mesh a geometry model. See the module documentation for the algorithm and
+/// [`Geometry`] for the rules the model must follow.
+///
+/// The result: counter-clockwise triangles; `region_names` = the distinct names of the
+/// non-hole labels in label order (labels sharing a name form one region);
+/// `boundary_names` = [`Geometry::boundary_names`]; one [`BoundaryEdge`] per mesh edge on
+/// a curve that borders at least one meshed triangle (interfaces once), oriented along
+/// its curve (start → end; counter-clockwise for circles), tagged with the curve's tag.
+/// Nodes are numbered along a Hilbert curve and triangles by their first node (memory
+/// locality for assembly). Every input point used by a curve is a node, at its exact coordinates.
+pub fn mesh_geometry(geom: &Geometry, opts: &MeshOptions) -> Result<Mesh2d, MeshError> {
+    mesh_geometry_report(geom, opts).map(|(m, _)| m)
+}
+
+/// [`mesh_geometry`], also returning timings and counters.
+pub fn mesh_geometry_report(
+    geom: &Geometry,
+    opts: &MeshOptions,
+) -> Result<(Mesh2d, MeshReport), MeshError> {
+    let t0 = Instant::now();
+    opts.check()?;
+    let res = resolve(geom)?;
+    let label_size: Vec<f64> = geom
+        .labels
+        .iter()
+        .map(|l| l.mesh_size.min(opts.max_size))
+        .collect();
+    let ncurves = res.curves.len();
+    let hints = dangling_hint(geom, &res);
+
+    // Local refinement sources added where discretized curves come too close (their
+    // polygons would cross): the discretization is retried, finer there.
+    let alpha = opts.grading - 1.0;
+    let mut close: Vec<([f64; 2], f64)> = Vec::new();
+    let mut rounds = 0usize;
+    let arc_h = |c: &CurveGeom| match *c {
+        CurveGeom::Arc { r, .. } => r * opts.max_arc_angle_deg.to_radians(),
+        CurveGeom::Line { .. } => c.length(),
+    };
+
+    // Seeds close to an arc: the arc's chords must not pass on the wrong side of the
+    // seed, so refine the arc there until the chord sagitta L²/(8r) is at most half the
+    // seed's distance d (L = √(4 r d)).
+    for l in &geom.labels {
+        for c in &res.curves {
+            if let CurveGeom::Arc { r, .. } = *c {
+                let (d, t) = c.distance(l.seed);
+                let l_max = (4.0 * r * d).sqrt();
+                if l_max < arc_h(c) && d > 0.0 {
+                    close.push((c.at(t), l_max));
+                }
+            }
+        }
+    }
+    // ---- Coarse pass: faces and curve ↔ region adjacency.
+    let mut curve_size = vec![f64::INFINITY; ncurves];
+    {
+        let mut b = loop {
+            let cfield = SizeField::new(&close, alpha);
+            let coarse: Vec<Vec<f64>> = res
+                .curves
+                .iter()
+                .map(|c| {
+                    let hc = arc_h(c);
+                    let mut h = |x: [f64; 2]| hc.min(cfield.eval(x));
+                    discretize_curve(c, arc_min_edges(c, opts.max_arc_angle_deg), &mut h)
+                })
+                .collect();
+            match Builder::new(geom, &res, &coarse) {
+                Ok(b) => break b,
+                Err((e, found)) => retry_or_fail(&mut close, &mut rounds, e, found)?,
+            }
+        };
+        b.flood(geom, &hints, false)?;
+        for t in &b.cdt.tris {
+            if t.region < UNSET {
+                for e in 0..3 {
+                    if t.c[e] != 0 {
+                        let c = (t.c[e] - 1) as usize;
+                        curve_size[c] = curve_size[c].min(label_size[t.region as usize]);
+                    }
+                }
+            }
+        }
+    }
+    let max_label = label_size.iter().cloned().fold(0.0f64, f64::max);
+    for (c, s) in curve_size.iter_mut().enumerate() {
+        if !s.is_finite() {
+            *s = max_label; // curve with no labelled side (outside everything)
+        }
+        if let CurveGeom::Arc { r, .. } = res.curves[c] {
+            *s = s.min(r * opts.max_arc_angle_deg.to_radians());
+        }
+        *s = s.min(opts.max_size);
+    }
+
+    // ---- Point sources for curve discretization: input points sized by their curves.
+    let alpha = opts.grading - 1.0;
+    let mut psize = vec![f64::INFINITY; geom.points.len()];
+    for (c, e) in res.ends.iter().enumerate() {
+        if let Some([s, t]) = *e {
+            let h = curve_size[c].min(res.curves[c].length());
+            psize[s] = psize[s].min(h);
+            psize[t] = psize[t].min(h);
+        }
+    }
+    let sources: Vec<([f64; 2], f64)> = geom
+        .points
+        .iter()
+        .zip(&psize)
+        .filter(|(_, h)| h.is_finite())
+        .map(|(p, &h)| (*p, h))
+        .collect();
+    let pfield = SizeField::new(&sources, alpha);
+    let prepare_s = t0.elapsed().as_secs_f64();
+
+    // ---- Fine CDT, regions.
+    let t1 = Instant::now();
+    let mut b = loop {
+        let cfield = SizeField::new(&close, alpha);
+        let fine: Vec<Vec<f64>> = res
+            .curves
+            .iter()
+            .enumerate()
+            .map(|(c, cg)| {
+                let hc = curve_size[c];
+                let mut h = |x: [f64; 2]| hc.min(pfield.eval(x)).min(cfield.eval(x));
+                discretize_curve(cg, arc_min_edges(cg, opts.max_arc_angle_deg), &mut h)
+            })
+            .collect();
+        match Builder::new(geom, &res, &fine) {
+            Ok(b) => break b,
+            Err((e, found)) => retry_or_fail(&mut close, &mut rounds, e, found)?,
+        }
+    };
+    b.flood(geom, &hints, true)?;
+    let boundary_nodes = b.cdt.pts.len() - 3;
+    let triangulate_s = t1.elapsed().as_secs_f64();
+
+    // ---- Refinement.
+    let t2 = Instant::now();
+    let mut r = Refiner::new(b, &res, geom, &label_size, opts);
+    r.refine()?;
+    let refine_s = t2.elapsed().as_secs_f64();
+
+    let t3 = Instant::now();
+    let mesh = r.output(geom, &res);
+    let output_s = t3.elapsed().as_secs_f64();
+    Ok((
+        mesh,
+        MeshReport {
+            prepare_s,
+            triangulate_s,
+            refine_s,
+            output_s,
+            boundary_nodes,
+            segment_splits: r.segment_splits,
+            interior_points: r.cdt.pts.len() - 3 - boundary_nodes - r.segment_splits,
+            skipped_triangles: r.skipped,
+            refused_splits: r.refused_splits,
+        },
+    ))
+}
+
+/// After a failed triangulation of the discretized curves: where two curves' polygons
+/// came too close, add refinement sources (half the local edge length) and retry, up to
+/// 30 rounds; otherwise fail.
+fn retry_or_fail(
+    close: &mut Vec<([f64; 2], f64)>,
+    rounds: &mut usize,
+    e: MeshError,
+    found: Vec<([f64; 2], f64)>,
+) -> Result<(), MeshError> {
+    *rounds += 1;
+    if found.is_empty() || *rounds > 30 {
+        return Err(e);
+    }
+    close.extend(found.into_iter().map(|(p, l)| (p, 0.5 * l)));
+    Ok(())
+}
+
+/// "; curve ends connected to nothing: point i (x, y), …" for error messages.
+fn dangling_hint(geom: &Geometry, res: &Resolved) -> String {
+    let mut deg = vec![0u32; geom.points.len()];
+    for e in res.ends.iter().flatten() {
+        deg[e[0]] += 1;
+        deg[e[1]] += 1;
+    }
+    let free: Vec<String> = deg
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| **d == 1)
+        .take(6)
+        .map(|(i, _)| format!("point {i} ({}, {})", geom.points[i][0], geom.points[i][1]))
+        .collect();
+    if free.is_empty() {
+        String::new()
+    } else {
+        format!("; curve ends connected to nothing: {}", free.join(", "))
+    }
+}
+
+/// Places (point, local edge length) where two discretized curves came too close.
+type CloseSpots = Vec<([f64; 2], f64)>;
+
+/// A triangulated discretization of the curves.
+struct Builder {
+    cdt: Cdt,
+    /// Curve index of vertices on curves (NONE for input points, super vertices, free).
+    vcurve: Vec<u32>,
+    /// Vertex is an input point.
+    vinput: Vec<bool>,
+    /// Vertex ids of the input points.
+    point_vertex: Vec<u32>,
+    /// Discretization vertices of each curve, start to end.
+    curve_vertices: Vec<Vec<u32>>,
+}
+
+impl Builder {
+    /// Triangulate the discretized curves. On failure also returns the places (point,
+    /// local edge length) where two curves came too close for their discretization (all
+    /// of them; empty for other errors).
+    fn new(
+        geom: &Geometry,
+        res: &Resolved,
+        params: &[Vec<f64>],
+    ) -> Result<Builder, (MeshError, CloseSpots)> {
+        let total: usize = params.iter().map(|p| p.len() + 1).sum::<usize>() + geom.points.len();
+        let mut cdt = Cdt::new(res.bbox, 4 * total + 16);
+        let mut vcurve = vec![NONE; 3];
+        let mut vinput = vec![false; 3];
+        let point_vertex: Vec<u32> = geom
+            .points
+            .iter()
+            .map(|&p| {
+                vcurve.push(NONE);
+                vinput.push(true);
+                cdt.push_vertex(p)
+            })
+            .collect();
+        let mut curve_vertices = Vec::with_capacity(params.len());
+        for (c, ts) in params.iter().enumerate() {
+            let cg = &res.curves[c];
+            let mut vs = Vec::with_capacity(ts.len() + 2);
+            match res.ends[c] {
+                Some([s, _]) => vs.push(point_vertex[s]),
+                None => {
+                    vcurve.push(c as u32);
+                    vinput.push(false);
+                    vs.push(cdt.push_vertex(cg.at(0.0)));
+                }
+            }
+            for &t in ts {
+                vcurve.push(c as u32);
+                vinput.push(false);
+                vs.push(cdt.push_vertex(cg.at(t)));
+            }
+            match res.ends[c] {
+                Some([_, e]) => vs.push(point_vertex[e]),
+                None => vs.push(vs[0]),
+            }
+            curve_vertices.push(vs);
+        }
+        // Insert in Hilbert order.
+        let (bx, by) = (res.bbox[0], res.bbox[1]);
+        let w = (res.bbox[2] - res.bbox[0])
+            .max(res.bbox[3] - res.bbox[1])
+            .max(1e-300);
+        let mut order: Vec<(u64, u32)> = (3..cdt.pts.len() as u32)
+            .map(|v| {
+                let p = cdt.p(v);
+                (hilbert_index((p[0] - bx) / w, (p[1] - by) / w), v)
+            })
+            .collect();
+        order.sort_unstable();
+        let mut last = 0u32;
+        for &(_, v) in &order {
+            let p = cdt.p(v);
+            let t = cdt.locate(p, last);
+            if t == NONE {
+                return Err((internal("point outside the bounding triangle", p), vec![]));
+            }
+            match cdt.insert_existing(v, t) {
+                Ok(()) => last = cdt.vtri[v as usize],
+                Err(w) => {
+                    return Err((
+                        coincident_vertices(geom, &vcurve, &vinput, &point_vertex, v, w, p),
+                        vec![],
+                    ));
+                }
+            }
+        }
+        // Constraints. Curves too close for their discretization are collected (all of
+        // them) so the caller can refine there; other failures stop at once.
+        let mut first_err = None;
+        let mut close = Vec::new();
+        for (c, vs) in curve_vertices.iter().enumerate() {
+            for k in 0..vs.len() - 1 {
+                let (a, b) = (vs[k], vs[k + 1]);
+                if let Err(e) = cdt.insert_segment(a, b, c as u32 + 1) {
+                    let spacing = match e {
+                        SegError::Crossing(_, _, l) => l,
+                        SegError::VertexOnSegment(_) => dist(cdt.p(a), cdt.p(b)),
+                    };
+                    let err = seg_error(&cdt, &vcurve, &vinput, &point_vertex, c, e);
+                    match err {
+                        MeshError::CurvesTooClose { x, y, .. } if spacing > 0.0 => {
+                            close.push(([x, y], spacing));
+                            first_err.get_or_insert(err);
+                        }
+                        _ => return Err((err, vec![])),
+                    }
+                }
+            }
+        }
+        if let Some(err) = first_err {
+            return Err((err, close));
+        }
+        Ok(Builder {
+            cdt,
+            vcurve,
+            vinput,
+            point_vertex,
+            curve_vertices,
+        })
+    }
+
+    /// Assign each triangle the label whose seed's face contains it; check that every
+    /// face is labelled once and no label reaches the outside. With `final_pass`, hole
+    /// faces and the exterior become DEAD.
+    fn flood(&mut self, geom: &Geometry, hints: &str, final_pass: bool) -> Result<(), MeshError> {
+        let cdt = &mut self.cdt;
+        for t in cdt.tris.iter_mut() {
+            t.region = UNSET;
+        }
+        let mut stack = Vec::new();
+        for (li, l) in geom.labels.iter().enumerate() {
+            let p = l.seed;
+            let t = cdt.locate(p, cdt.vtri[cdt.pts.len() - 1]);
+            if t == NONE {
+                return Err(internal("seed outside the bounding triangle", p));
+            }
+            // On a constrained edge or vertex?
+            let tri = cdt.tris[t as usize];
+            for e in 0..3 {
+                let a = cdt.p(tri.v[nx(e)]);
+                let b = cdt.p(tri.v[pv(e)]);
+                if tri.c[e] != 0 && orient2d(a, b, p) == 0.0 {
+                    return Err(MeshError::LabelOnCurve {
+                        region: l.name.clone(),
+                        curve: (tri.c[e] - 1) as usize,
+                        x: p[0],
+                        y: p[1],
+                    });
+                }
+            }
+            for &v in &tri.v {
+                if cdt.p(v) == p && (self.vinput[v as usize] || self.vcurve[v as usize] != NONE) {
+                    let c = if self.vcurve[v as usize] != NONE {
+                        self.vcurve[v as usize] as usize
+                    } else {
+                        self.curve_vertices
+                            .iter()
+                            .position(|vs| vs.contains(&v))
+                            .unwrap_or(0)
+                    };
+                    return Err(MeshError::LabelOnCurve {
+                        region: l.name.clone(),
+                        curve: c,
+                        x: p[0],
+                        y: p[1],
+                    });
+                }
+            }
+            let r0 = cdt.tris[t as usize].region;
+            if r0 != UNSET {
+                return Err(MeshError::OverlappingLabels {
+                    first: geom.labels[r0 as usize].name.clone(),
+                    second: l.name.clone(),
+                    hint: hints.to_string(),
+                });
+            }
+            stack.clear();
+            stack.push(t);
+            cdt.tris[t as usize].region = li as u32;
+            while let Some(t) = stack.pop() {
+                let tri = cdt.tris[t as usize];
+                if tri.v.iter().any(|&v| Cdt::is_super(v)) {
+                    return Err(MeshError::UnclosedRegion {
+                        region: l.name.clone(),
+                        x: p[0],
+                        y: p[1],
+                        hint: hints.to_string(),
+                    });
+                }
+                for e in 0..3 {
+                    if tri.c[e] == 0 && tri.n[e] != NONE {
+                        let tn = dec(tri.n[e]).0;
+                        let r = cdt.tris[tn as usize].region;
+                        if r == UNSET {
+                            cdt.tris[tn as usize].region = li as u32;
+                            stack.push(tn);
+                        } else if r != li as u32 {
+                            return Err(MeshError::OverlappingLabels {
+                                first: geom.labels[r as usize].name.clone(),
+                                second: l.name.clone(),
+                                hint: hints.to_string(),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        // Exterior.
+        stack.clear();
+        for (t, tri) in cdt.tris.iter_mut().enumerate() {
+            if tri.v.iter().any(|&v| Cdt::is_super(v)) && tri.region == UNSET {
+                tri.region = DEAD;
+                stack.push(t as u32);
+            }
+        }
+        while let Some(t) = stack.pop() {
+            let tri = cdt.tris[t as usize];
+            for e in 0..3 {
+                if tri.c[e] == 0 && tri.n[e] != NONE {
+                    let tn = dec(tri.n[e]).0;
+                    if cdt.tris[tn as usize].region == UNSET {
+                        cdt.tris[tn as usize].region = DEAD;
+                        stack.push(tn);
+                    }
+                }
+            }
+        }
+        // Unlabelled faces: report the centroid of the largest triangle of the face.
+        if let Some(t) = cdt.tris.iter().position(|t| t.region == UNSET) {
+            let mut best = (0.0, t as u32);
+            stack.clear();
+            stack.push(t as u32);
+            cdt.tris[t].region = DEAD;
+            while let Some(t) = stack.pop() {
+                let tri = cdt.tris[t as usize];
+                let a = cdt.orient_tri(t);
+                if a > best.0 {
+                    best = (a, t);
+                }
+                for e in 0..3 {
+                    if tri.c[e] == 0 && tri.n[e] != NONE {
+                        let tn = dec(tri.n[e]).0;
+                        if cdt.tris[tn as usize].region == UNSET {
+                            cdt.tris[tn as usize].region = DEAD;
+                            stack.push(tn);
+                        }
+                    }
+                }
+            }
+            let v = cdt.tris[best.1 as usize].v.map(|v| cdt.p(v));
+            return Err(MeshError::UnlabelledRegion {
+                x: (v[0][0] + v[1][0] + v[2][0]) / 3.0,
+                y: (v[0][1] + v[1][1] + v[2][1]) / 3.0,
+            });
+        }
+        if final_pass {
+            for t in cdt.tris.iter_mut() {
+                if t.region != DEAD && geom.labels[t.region as usize].hole {
+                    t.region = DEAD;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn internal(what: &str, p: [f64; 2]) -> MeshError {
+    MeshError::Internal {
+        what: what.to_string(),
+        x: p[0],
+        y: p[1],
+    }
+}
+
+/// Curve or point naming a vertex, for error messages.
+fn vertex_owner(vcurve: &[u32], vinput: &[bool], point_vertex: &[u32], v: u32) -> (bool, usize) {
+    if vinput[v as usize] {
+        (true, point_vertex.iter().position(|&x| x == v).unwrap_or(0))
+    } else {
+        (false, vcurve[v as usize] as usize)
+    }
+}
+
+fn coincident_vertices(
+    _geom: &Geometry,
+    vcurve: &[u32],
+    vinput: &[bool],
+    point_vertex: &[u32],
+    v: u32,
+    w: u32,
+    p: [f64; 2],
+) -> MeshError {
+    if w == NONE {
+        return internal("vertex on a constrained edge during triangulation", p);
+    }
+    let (vi, a) = vertex_owner(vcurve, vinput, point_vertex, v);
+    let (wi, b) = vertex_owner(vcurve, vinput, point_vertex, w);
+    match (vi, wi) {
+        (true, true) => MeshError::CoincidentPoints {
+            first: a.min(b),
+            second: a.max(b),
+            x: p[0],
+            y: p[1],
+        },
+        (true, false) => MeshError::PointOnCurve {
+            point: a,
+            curve: b,
+            x: p[0],
+            y: p[1],
+        },
+        (false, true) => MeshError::PointOnCurve {
+            point: b,
+            curve: a,
+            x: p[0],
+            y: p[1],
+        },
+        (false, false) => MeshError::CurvesTooClose {
+            first: a.min(b),
+            second: a.max(b),
+            x: p[0],
+            y: p[1],
+        },
+    }
+}
+
+fn seg_error(
+    cdt: &Cdt,
+    vcurve: &[u32],
+    vinput: &[bool],
+    point_vertex: &[u32],
+    c: usize,
+    e: SegError,
+) -> MeshError {
+    match e {
+        SegError::VertexOnSegment(v) => {
+            let p = cdt.p(v);
+            match vertex_owner(vcurve, vinput, point_vertex, v) {
+                (true, i) => MeshError::PointOnCurve {
+                    point: i,
+                    curve: c,
+                    x: p[0],
+                    y: p[1],
+                },
+                (false, other) => MeshError::CurvesTooClose {
+                    first: c.min(other),
+                    second: c.max(other),
+                    x: p[0],
+                    y: p[1],
+                },
+            }
+        }
+        SegError::Crossing(0, p, _) => internal("constraint insertion failed", p),
+        SegError::Crossing(m, p, _) => {
+            let other = (m - 1) as usize;
+            MeshError::CurvesTooClose {
+                first: c.min(other),
+                second: c.max(other),
+                x: p[0],
+                y: p[1],
+            }
+        }
+    }
+}
+
+/// Quality refinement state.
+struct Refiner {
+    cdt: Cdt,
+    vcurve: Vec<u32>,
+    vinput: Vec<bool>,
+    /// For vertices made by a concentric-shell split: the input vertex they are measured
+    /// from (NONE otherwise).
+    vshell: Vec<u32>,
+    vh: Vec<f64>,
+    curves: Vec<CurveGeom>,
+    /// Input-point vertex ids at the ends of each curve (NONE for circles).
+    curve_ends: Vec<[u32; 2]>,
+    region_size: Vec<f64>,
+    field: SizeField,
+    /// Growth slope of the size field (grading − 1).
+    alpha: f64,
+    /// (radius-edge bound B)²·4.
+    b2x4: f64,
+    /// Off-centre distance factor (× shortest edge).
+    offc: f64,
+    min_len2: f64,
+    max_nodes: usize,
+    segq: Vec<(u32, u32)>,
+    triq: VecDeque<(u32, [u32; 3])>,
+    scratch: Vec<(u32, u32)>,
+    skipped: usize,
+    refused_splits: usize,
+    segment_splits: usize,
+}
+
+const AREA_K: f64 = 0.433_012_701_892_219_3; // √3/4
+
+impl Refiner {
+    fn new(
+        b: Builder,
+        res: &Resolved,
+        _geom: &Geometry,
+        label_size: &[f64],
+        opts: &MeshOptions,
+    ) -> Refiner {
+        let Builder {
+            cdt,
+            vcurve,
+            vinput,
+            point_vertex,
+            curve_vertices,
+        } = b;
+        // Size field sources: boundary vertices with their local spacing.
+        let mut spacing = vec![f64::INFINITY; cdt.pts.len()];
+        let mut sum = vec![0.0f64; cdt.pts.len()];
+        let mut cnt = vec![0u32; cdt.pts.len()];
+        for vs in &curve_vertices {
+            for k in 0..vs.len() - 1 {
+                let l = dist(cdt.p(vs[k]), cdt.p(vs[k + 1]));
+                for v in [vs[k], vs[k + 1]] {
+                    sum[v as usize] += l;
+                    cnt[v as usize] += 1;
+                    spacing[v as usize] = spacing[v as usize].min(l);
+                }
+            }
+        }
+        let sources: Vec<([f64; 2], f64)> = (0..cdt.pts.len())
+            .filter(|&v| cnt[v] > 0)
+            .map(|v| (cdt.pts[v], sum[v] / cnt[v] as f64))
+            .collect();
+        let field = SizeField::new(&sources, opts.grading - 1.0);
+        let vh: Vec<f64> = (0..cdt.pts.len())
+            .map(|v| {
+                if v < 3 {
+                    f64::INFINITY
+                } else {
+                    field.eval(cdt.pts[v])
+                }
+            })
+            .collect();
+        let curve_ends = res
+            .ends
+            .iter()
+            .map(|e| match e {
+                Some([s, t]) => [point_vertex[*s], point_vertex[*t]],
+                None => [NONE, NONE],
+            })
+            .collect();
+        let th = opts.min_angle_deg.to_radians();
+        let bnd = 1.0 / (2.0 * th.sin());
+        let scale = (res.bbox[2] - res.bbox[0]).max(res.bbox[3] - res.bbox[1]);
+        Refiner {
+            vshell: vec![NONE; cdt.pts.len()],
+            cdt,
+            vcurve,
+            vinput,
+            vh,
+            curves: res.curves.clone(),
+            curve_ends,
+            region_size: label_size.to_vec(),
+            field,
+            alpha: opts.grading - 1.0,
+            b2x4: 4.0 * bnd * bnd,
+            offc: 0.475 / (0.5 * th).tan(),
+            min_len2: (1e-9 * scale).powi(2),
+            max_nodes: opts.max_nodes,
+            segq: Vec::new(),
+            triq: VecDeque::new(),
+            scratch: Vec::new(),
+            skipped: 0,
+            refused_splits: 0,
+            segment_splits: 0,
+        }
+    }
+
+    #[inline]
+    fn live(&self, t: u32) -> bool {
+        self.cdt.tris[t as usize].region < UNSET
+    }
+
+    /// Is the triangle too big or too skinny (and fixable)?
+    fn is_bad(&self, t: u32) -> bool {
+        let tri = &self.cdt.tris[t as usize];
+        if tri.region >= UNSET {
+            return false;
+        }
+        let [ia, ib, ic] = tri.v;
+        let (a, b, c) = (self.cdt.p(ia), self.cdt.p(ib), self.cdt.p(ic));
+        let area2 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+        // Target size: mean over the vertices of min(region size, size field).
+        let hr = self.region_size[tri.region as usize];
+        let h = (self.vh[ia as usize].min(hr)
+            + self.vh[ib as usize].min(hr)
+            + self.vh[ic as usize].min(hr))
+            / 3.0;
+        if 0.5 * area2 > AREA_K * h * h {
+            return true;
+        }
+        let l2 = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+        let (la, lb, lc) = (l2(b, c), l2(c, a), l2(a, b));
+        // Shortest edge and the product of the other two.
+        let (lmin, prod, e) = if la <= lb && la <= lc {
+            (la, lb * lc, 0)
+        } else if lb <= lc {
+            (lb, la * lc, 1)
+        } else {
+            (lc, la * lb, 2)
+        };
+        if prod <= self.b2x4 * area2 * area2 {
+            // R / l_min ≤ B  ⇔  l_mid² l_max² ≤ 4 B² (2A)²
+            return false;
+        }
+        if lmin < self.min_len2 {
+            return false;
+        }
+        // Small input angle exemption (after Shewchuk's rule in Triangle): the shortest
+        // edge joins two different curves meeting at a common input vertex s, its end
+        // points are equidistant from s, the angle u–s–w is below 60°, and they are
+        // concentric-shell vertices around s (or the triangle's third vertex is s). Splitting such a triangle would
+        // only recreate it one shell further in; everything else near s is refined.
+        let (u, w) = (tri.v[nx(e)], tri.v[pv(e)]);
+        let (cu, cw) = (self.vcurve[u as usize], self.vcurve[w as usize]);
+        if cu != NONE && cw != NONE && cu != cw {
+            let eu = self.curve_ends[cu as usize];
+            let ew = self.curve_ends[cw as usize];
+            for &s in &eu {
+                if s != NONE && ew.contains(&s) {
+                    let shells = self.vshell[u as usize] == s && self.vshell[w as usize] == s;
+                    if !(shells || tri.v[e] == s) {
+                        continue;
+                    }
+                    let ps = self.cdt.p(s);
+                    let (pu, pw) = (self.cdt.p(u), self.cdt.p(w));
+                    let du = l2(pu, ps);
+                    let dw = l2(pw, ps);
+                    // ... and only at a small input angle (u–s–w below 60°).
+                    let (xu, xw) = (
+                        [pu[0] - ps[0], pu[1] - ps[1]],
+                        [pw[0] - ps[0], pw[1] - ps[1]],
+                    );
+                    let cr = (xu[0] * xw[1] - xu[1] * xw[0]).abs();
+                    let dt = xu[0] * xw[0] + xu[1] * xw[1];
+                    let small = dt > 0.0 && cr < 3f64.sqrt() * dt;
+                    if small && du < 1.001 * dw && du > 0.999 * dw {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    fn push_if_bad(&mut self, t: u32) {
+        if self.is_bad(t) {
+            self.triq.push_back((t, self.cdt.tris[t as usize].v));
+        }
+    }
+
+    /// Steiner point for a bad triangle: the off-centre when it is closer to the shortest
+    /// edge than the circumcentre, else the circumcentre.
+    fn steiner_point(&self, t: u32) -> [f64; 2] {
+        let v = self.cdt.tris[t as usize].v.map(|v| self.cdt.p(v));
+        let cc = circumcenter(v[0], v[1], v[2]);
+        let l2 = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+        let ls = [l2(v[1], v[2]), l2(v[2], v[0]), l2(v[0], v[1])];
+        let e = if ls[0] <= ls[1] && ls[0] <= ls[2] {
+            0
+        } else if ls[1] <= ls[2] {
+            1
+        } else {
+            2
+        };
+        let (p, q) = (v[nx(e)], v[pv(e)]);
+        let m = [(p[0] + q[0]) * 0.5, (p[1] + q[1]) * 0.5];
+        let dm = dist(m, cc);
+        let doff = self.offc * ls[e].sqrt();
+        if dm > doff && dm > 0.0 {
+            let f = doff / dm;
+            [m[0] + (cc[0] - m[0]) * f, m[1] + (cc[1] - m[1]) * f]
+        } else {
+            cc
+        }
+    }
+
+    fn refine(&mut self) -> Result<(), MeshError> {
+        for t in 0..self.cdt.tris.len() as u32 {
+            if !self.live(t) {
+                continue;
+            }
+            let tri = self.cdt.tris[t as usize];
+            for e in 0..3 {
+                if tri.c[e] != 0 {
+                    self.segq.push((tri.v[nx(e)], tri.v[pv(e)]));
+                }
+            }
+            self.push_if_bad(t);
+        }
+        loop {
+            while let Some((a, b)) = self.segq.pop() {
+                self.split_segment(a, b, false)?;
+            }
+            let Some((t, verts)) = self.triq.pop_front() else {
+                break;
+            };
+            if self.cdt.tris[t as usize].v != verts || !self.is_bad(t) {
+                continue;
+            }
+            let c = self.steiner_point(t);
+            if !(c[0].is_finite() && c[1].is_finite()) {
+                continue;
+            }
+            match self.cdt.walk_to(c, t) {
+                Walk::Failed => {
+                    self.skipped += 1;
+                    continue;
+                }
+                Walk::Blocked(tb, e) => {
+                    let tri = self.cdt.tris[tb as usize];
+                    let (a, b) = (tri.v[nx(e)], tri.v[pv(e)]);
+                    if self.split_segment(a, b, true)? {
+                        self.triq.push_back((t, verts));
+                    } else {
+                        self.skipped += 1;
+                    }
+                }
+                Walk::Found(tc) => {
+                    if self.cdt.tris[tc as usize]
+                        .v
+                        .iter()
+                        .any(|&v| self.cdt.p(v) == c)
+                    {
+                        continue;
+                    }
+                    let star = self.cdt.find_cavity(c, tc);
+                    self.scratch.clear();
+                    let mut sc = std::mem::take(&mut self.scratch);
+                    sc.extend(
+                        self.cdt
+                            .cavity_constraints()
+                            .filter(|&(a, b, _)| encroaches(self.cdt.p(a), self.cdt.p(b), c))
+                            .map(|(a, b, _)| (a, b)),
+                    );
+                    if !sc.is_empty() {
+                        let mut any = false;
+                        for &(a, b) in &sc {
+                            any |= self.split_segment(a, b, true)?;
+                        }
+                        self.scratch = sc;
+                        if any {
+                            self.triq.push_back((t, verts));
+                        }
+                        continue;
+                    }
+                    self.scratch = sc;
+                    if !star {
+                        self.skipped += 1;
+                        continue;
+                    }
+                    let cap = self.region_size[self.cdt.tris[t as usize].region as usize];
+                    let v = self.new_vertex(c, NONE, NONE, &verts, cap)?;
+                    self.cdt.commit_cavity(v);
+                    for i in 0..self.cdt.new_tris.len() {
+                        let nt = self.cdt.new_tris[i];
+                        self.push_if_bad(nt);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// min(size field at p, `cap`), using the stored sizes of nearby vertices as an upper
+    /// bound. Vertices inside a region store the size capped at the region's size (a
+    /// larger value would not matter, and the capped search is much cheaper far from small
+    /// features); vertices on curves store the exact size. Either is a valid bound for a
+    /// new vertex in the same region.
+    fn size_at(&self, p: [f64; 2], near: &[u32], cap: f64) -> f64 {
+        let mut ub = cap;
+        for &v in near {
+            let q = self.cdt.p(v);
+            let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+            ub = ub.min(self.vh[v as usize] + self.alpha * d);
+        }
+        self.field.eval_below(p, ub)
+    }
+
+    fn new_vertex(
+        &mut self,
+        p: [f64; 2],
+        curve: u32,
+        shell: u32,
+        near: &[u32],
+        cap: f64,
+    ) -> Result<u32, MeshError> {
+        if self.cdt.pts.len() >= self.max_nodes + 3 {
+            return Err(MeshError::TooManyNodes {
+                limit: self.max_nodes,
+            });
+        }
+        let v = self.cdt.push_vertex(p);
+        self.vcurve.push(curve);
+        self.vinput.push(false);
+        self.vshell.push(shell);
+        let h = self.size_at(p, near, cap);
+        self.vh.push(h);
+        Ok(v)
+    }
+
+    /// Split subsegment a–b if it is encroached (or unconditionally when `forced`).
+    /// Returns whether it was split.
+    fn split_segment(&mut self, a: u32, b: u32, forced: bool) -> Result<bool, MeshError> {
+        self.split_segment_depth(a, b, forced, 0)
+    }
+
+    fn split_segment_depth(
+        &mut self,
+        a: u32,
+        b: u32,
+        forced: bool,
+        depth: usize,
+    ) -> Result<bool, MeshError> {
+        let mut attempts = 0;
+        let (t, e, tri, t2, cons, curve, m, shell, side) = loop {
+            let Some((t, e)) = self.cdt.find_edge(a, b) else {
+                return Ok(false);
+            };
+            let tri = self.cdt.tris[t as usize];
+            let cons = tri.c[e];
+            if cons == 0 {
+                return Ok(false);
+            }
+            let (t2, e2) = dec(tri.n[e]);
+            let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
+            if !forced && attempts == 0 {
+                let apex1 = self.cdt.p(tri.v[e]);
+                let apex2 = self.cdt.p(self.cdt.tris[t2 as usize].v[e2]);
+                let enc1 = self.live(t) && encroaches(pa, pb, apex1);
+                let enc2 = self.live(t2) && encroaches(pa, pb, apex2);
+                if !enc1 && !enc2 {
+                    return Ok(false);
+                }
+            }
+            let l2 = (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2);
+            if l2 < 4.0 * self.min_len2 {
+                self.refused_splits += 1;
+                return Ok(false);
+            }
+            let curve = cons - 1;
+            let (m, shell) = self.split_point(a, b, curve);
+            if m == pa || m == pb {
+                return Ok(false);
+            }
+            // The adjacent triangle on m's side, and the triangle holding m: usually the
+            // same; for a curved subsegment next to a thin triangle m may lie further
+            // out, reached by a walk — unless another curve's subsegment is in the way,
+            // which is then split first.
+            let side = if orient2d(pa, pb, m) >= 0.0 { t } else { t2 };
+            match self.cdt.walk_to(m, side) {
+                Walk::Found(tc) => break (t, e, tri, t2, cons, curve, m, shell, tc),
+                Walk::Blocked(tb, eb) if depth < 16 && attempts < 8 => {
+                    let bt = self.cdt.tris[tb as usize];
+                    let (x, y) = (bt.v[nx(eb)], bt.v[pv(eb)]);
+                    if !self.split_segment_depth(x, y, true, depth + 1)? {
+                        self.refused_splits += 1;
+                        return Ok(false);
+                    }
+                    attempts += 1;
+                }
+                _ => {
+                    self.refused_splits += 1;
+                    return Ok(false);
+                }
+            }
+        };
+        let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
+        let t0 = side;
+        let side_tri = if orient2d(pa, pb, m) >= 0.0 { t } else { t2 };
+        let r_left = tri.region;
+        let r_right = self.cdt.tris[t2 as usize].region;
+        self.cdt.set_constraint(t, e, 0);
+        // The cavity must hold the triangle next to a–b on m's side (then a and b are on
+        // its boundary and get joined to m).
+        if !self.cdt.find_cavity(m, t0) || !self.cdt.in_cavity(side_tri) {
+            self.cdt.set_constraint(t, e, cons);
+            self.refused_splits += 1;
+            return Ok(false);
+        }
+        // Subsegments on the cavity boundary that m encroaches: check them afterwards.
+        let enc: Vec<(u32, u32)> = self
+            .cdt
+            .cavity_constraints()
+            .filter(|&(x, y, _)| encroaches(self.cdt.p(x), self.cdt.p(y), m))
+            .map(|(x, y, _)| (x, y))
+            .collect();
+        let v = self.new_vertex(m, curve, shell, &[a, b], f64::INFINITY)?;
+        self.cdt.commit_cavity(v);
+        // Regions by fans around v: from b counter-clockwise to a is left of a→v→b.
+        let nt = self.cdt.new_tris.len();
+        let start_b = self.find_fan(b, v);
+        let mut tt = start_b;
+        let mut side = r_left;
+        for _ in 0..nt {
+            self.cdt.tris[tt as usize].region = side;
+            let w = self.cdt.tris[tt as usize].v[1];
+            if w == a {
+                side = r_right;
+            }
+            tt = dec(self.cdt.tris[tt as usize].n[0]).0;
+        }
+        // Constraint marks on v–a and v–b: edge 1 of the fan triangle starting at each.
+        let ta = self.find_fan(a, v);
+        self.cdt.set_constraint(ta, 1, cons);
+        self.cdt.set_constraint(start_b, 1, cons);
+        self.segment_splits += 1;
+        self.segq.push((a, v));
+        self.segq.push((v, b));
+        self.segq.extend(enc);
+        for i in 0..nt {
+            let t = self.cdt.new_tris[i];
+            self.push_if_bad(t);
+        }
+        Ok(true)
+    }
+
+    /// The new triangle [u, x, v] of the last commit whose boundary edge starts at u.
+    fn find_fan(&self, u: u32, v: u32) -> u32 {
+        for &t in &self.cdt.new_tris {
+            let tri = &self.cdt.tris[t as usize];
+            if tri.v[0] == u && tri.v[2] == v {
+                return t;
+            }
+        }
+        unreachable!("fan triangle exists")
+    }
+
+    /// Split point of subsegment a–b of curve `c`, and the input vertex it is a shell point
+    /// of: when exactly one end is an input vertex, the point at (chord) distance 2^k from
+    /// it nearest to half the subsegment (concentric shells, on the circle for arcs);
+    /// otherwise the midpoint (lines) or the mid-angle point (arcs).
+    fn split_point(&self, a: u32, b: u32, c: u32) -> ([f64; 2], u32) {
+        let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
+        match self.curves[c as usize] {
+            CurveGeom::Arc { c: cc, r, .. } => {
+                let ia = self.vinput[a as usize];
+                let ib = self.vinput[b as usize];
+                if ia != ib {
+                    // Concentric shell on the arc: the point at chord distance 2^k from the
+                    // input vertex, nearest to half the subsegment.
+                    let (apex, other, av) = if ia { (pa, pb, a) } else { (pb, pa, b) };
+                    let l = dist(pa, pb);
+                    let d = 2f64
+                        .powi((l * 0.5).log2().round() as i32)
+                        .clamp(0.25 * l, 0.75 * l);
+                    let phi = 2.0 * (d / (2.0 * r)).min(1.0).asin();
+                    let u = [apex[0] - cc[0], apex[1] - cc[1]];
+                    let w = [other[0] - cc[0], other[1] - cc[1]];
+                    let sgn = if u[0] * w[1] - u[1] * w[0] >= 0.0 {
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    let (sn, cs) = (sgn * phi).sin_cos();
+                    let nu = (u[0] * u[0] + u[1] * u[1]).sqrt();
+                    let v = [(u[0] * cs - u[1] * sn) / nu, (u[0] * sn + u[1] * cs) / nu];
+                    return ([cc[0] + r * v[0], cc[1] + r * v[1]], av);
+                }
+                let ua = [(pa[0] - cc[0]), (pa[1] - cc[1])];
+                let ub = [(pb[0] - cc[0]), (pb[1] - cc[1])];
+                let na = (ua[0] * ua[0] + ua[1] * ua[1]).sqrt();
+                let nb = (ub[0] * ub[0] + ub[1] * ub[1]).sqrt();
+                let s = [ua[0] / na + ub[0] / nb, ua[1] / na + ub[1] / nb];
+                let ns = (s[0] * s[0] + s[1] * s[1]).sqrt();
+                ([cc[0] + r * s[0] / ns, cc[1] + r * s[1] / ns], NONE)
+            }
+            CurveGeom::Line { .. } => {
+                let ia = self.vinput[a as usize];
+                let ib = self.vinput[b as usize];
+                let l = dist(pa, pb);
+                if ia != ib {
+                    let (from, to, apex) = if ia { (pa, pb, a) } else { (pb, pa, b) };
+                    let d = 2f64.powi((l * 0.5).log2().round() as i32);
+                    let f = (d / l).clamp(0.25, 0.75);
+                    (
+                        [
+                            from[0] + (to[0] - from[0]) * f,
+                            from[1] + (to[1] - from[1]) * f,
+                        ],
+                        apex,
+                    )
+                } else {
+                    ([(pa[0] + pb[0]) * 0.5, (pa[1] + pb[1]) * 0.5], NONE)
+                }
+            }
+        }
+    }
+
+    fn output(&self, geom: &Geometry, _res: &Resolved) -> Mesh2d {
+        let cdt = &self.cdt;
+        // Region names: unique names of non-hole labels.
+        let mut region_names: Vec<String> = Vec::new();
+        let label_region: Vec<u32> = geom
+            .labels
+            .iter()
+            .map(|l| {
+                if l.hole {
+                    return NONE;
+                }
+                match region_names.iter().position(|n| *n == l.name) {
+                    Some(i) => i as u32,
+                    None => {
+                        region_names.push(l.name.clone());
+                        (region_names.len() - 1) as u32
+                    }
+                }
+            })
+            .collect();
+        let live: Vec<u32> = (0..cdt.tris.len() as u32)
+            .filter(|&t| cdt.tris[t as usize].region < UNSET)
+            .collect();
+        let mut used = vec![false; cdt.pts.len()];
+        for &t in &live {
+            for &v in &cdt.tris[t as usize].v {
+                used[v as usize] = true;
+            }
+        }
+        let mut bb = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for (v, p) in cdt.pts.iter().enumerate() {
+            if used[v] {
+                bb[0] = bb[0].min(p[0]);
+                bb[1] = bb[1].min(p[1]);
+                bb[2] = bb[2].max(p[0]);
+                bb[3] = bb[3].max(p[1]);
+            }
+        }
+        let w = (bb[2] - bb[0]).max(bb[3] - bb[1]).max(1e-300);
+        let key = |p: [f64; 2]| hilbert_index((p[0] - bb[0]) / w, (p[1] - bb[1]) / w);
+        let mut order: Vec<(u64, u32)> = (0..cdt.pts.len() as u32)
+            .filter(|&v| used[v as usize])
+            .map(|v| (key(cdt.p(v)), v))
+            .collect();
+        order.sort_unstable();
+        let mut newid = vec![usize::MAX; cdt.pts.len()];
+        let mut nodes = Vec::with_capacity(order.len());
+        for (i, &(_, v)) in order.iter().enumerate() {
+            newid[v as usize] = i;
+            nodes.push(cdt.p(v));
+        }
+        // Triangles by their smallest (Hilbert-ordered) node: a counting sort.
+        let nn = nodes.len();
+        let mut start = vec![0u32; nn + 1];
+        let min_node = |t: u32| {
+            let v = cdt.tris[t as usize].v;
+            newid[v[0] as usize]
+                .min(newid[v[1] as usize])
+                .min(newid[v[2] as usize])
+        };
+        for &t in &live {
+            start[min_node(t) + 1] += 1;
+        }
+        for i in 0..nn {
+            start[i + 1] += start[i];
+        }
+        let mut torder = vec![0u32; live.len()];
+        for &t in &live {
+            let k = &mut start[min_node(t)];
+            torder[*k as usize] = t;
+            *k += 1;
+        }
+        let mut triangles = Vec::with_capacity(live.len());
+        let mut triangle_region = Vec::with_capacity(live.len());
+        let mut boundary_edges = Vec::new();
+        for &t in &torder {
+            let tri = &cdt.tris[t as usize];
+            triangles.push(tri.v.map(|v| newid[v as usize]));
+            triangle_region.push(label_region[tri.region as usize]);
+            for e in 0..3 {
+                if tri.c[e] == 0 {
+                    continue;
+                }
+                let (tn, _) = dec(tri.n[e]);
+                let other_live = cdt.tris[tn as usize].region < UNSET;
+                if other_live && tn < t {
+                    continue;
+                }
+                let (a, b) = (tri.v[nx(e)], tri.v[pv(e)]);
+                let c = (tri.c[e] - 1) as usize;
+                let (pa, pb) = (cdt.p(a), cdt.p(b));
+                let forward = match self.curves[c] {
+                    CurveGeom::Line { p0, p1 } => {
+                        (pb[0] - pa[0]) * (p1[0] - p0[0]) + (pb[1] - pa[1]) * (p1[1] - p0[1]) > 0.0
+                    }
+                    CurveGeom::Arc { c: cc, sweep, .. } => {
+                        let cr =
+                            (pa[0] - cc[0]) * (pb[1] - cc[1]) - (pa[1] - cc[1]) * (pb[0] - cc[0]);
+                        cr * sweep > 0.0
+                    }
+                };
+                let (na, nb) = (newid[a as usize], newid[b as usize]);
+                boundary_edges.push(BoundaryEdge {
+                    nodes: if forward { [na, nb] } else { [nb, na] },
+                    tag: geom.curves[c].tag,
+                });
+            }
+        }
+        Mesh2d {
+            nodes,
+            triangles,
+            triangle_region,
+            region_names,
+            boundary_edges,
+            boundary_names: geom.boundary_names.clone(),
+        }
+    }
+}
+
+/// Does p lie strictly inside the diametral circle of a–b?
+#[inline]
+fn encroaches(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> bool {
+    (a[0] - p[0]) * (b[0] - p[0]) + (a[1] - p[1]) * (b[1] - p[1]) < 0.0
+}
