@@ -67,6 +67,9 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use toml::Spanned;
 
+use std::sync::Arc;
+
+use crate::fem::{BhCurve, BoundaryCondition, MagnetDirection};
 use crate::io::source_toml::line_of;
 
 /// An error in a 2-D model file, with the place it was found.
@@ -102,15 +105,19 @@ pub enum ModelTomlError {
         /// What is wrong.
         message: String,
     },
-    /// A B–H table that cannot be used.
-    #[error("{path}:{line}: {message}")]
+    /// A B–H table that cannot be read or used.
+    #[error("{origin}:{line}: `{key}`: {path}: {source}")]
     BhTable {
+        /// Model file.
+        origin: String,
+        /// Line of the `bh_table` key.
+        line: usize,
+        /// Dotted key.
+        key: String,
         /// Table file.
         path: String,
-        /// 1-based line in the table.
-        line: usize,
-        /// What is wrong.
-        message: String,
+        /// What is wrong with it (with its line).
+        source: crate::fem::BhError,
     },
 }
 
@@ -123,30 +130,19 @@ pub enum ProblemKind {
     Axisymmetric,
 }
 
-/// Direction pattern of a permanent magnet's magnetization.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Magnetization {
-    /// Fixed direction at this angle from +x (rad).
-    Angle(f64),
-    /// Along the position vector from the origin (outwards).
-    Radial,
-    /// Counter-clockwise around the origin.
-    Tangential,
-}
-
 /// A material of the model.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct MaterialSpec {
     /// Name used by regions.
     pub name: String,
-    /// Relative permeability (linear materials and magnets; 1 for B–H materials' unused).
+    /// Relative permeability (linear materials and magnets; unused with a B–H curve).
     pub mu_r: f64,
     /// Coercivity H_c (A/m) of a permanent magnet.
     pub coercivity: Option<f64>,
-    /// Magnetization pattern of a magnet.
-    pub magnetization: Magnetization,
-    /// Tabulated B–H curve `(H A/m, B T)`, strictly increasing, starting at (0, 0).
-    pub bh_table: Option<Vec<(f64, f64)>>,
+    /// Magnetization pattern of a magnet (radial and tangential about the origin).
+    pub magnetization: MagnetDirection,
+    /// Tabulated nonlinear B–H curve.
+    pub bh_curve: Option<Arc<BhCurve>>,
 }
 
 /// A geometry curve (coordinates in m).
@@ -220,15 +216,6 @@ pub struct CircuitSpec {
     pub current: f64,
 }
 
-/// Condition on a named boundary.
-#[derive(Clone, Debug, PartialEq)]
-pub enum BoundaryCondition {
-    /// A (A_z, or A_φ) fixed to a value (Wb/m).
-    Dirichlet(f64),
-    /// Natural condition ∂A/∂n = 0 (flux parallel... tangential H = 0).
-    Neumann,
-}
-
 /// The open-boundary circle.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OpenBoundarySpec {
@@ -241,7 +228,7 @@ pub struct OpenBoundarySpec {
 }
 
 /// A validated 2-D model, in metres.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Fem2dModelSpec {
     /// Planar or axisymmetric.
     pub kind: ProblemKind,
@@ -438,63 +425,6 @@ impl Ctx<'_> {
     }
 }
 
-/// Read a B–H table CSV (header line, then `H_A_per_m,B_T` rows; `#` comments), checking
-/// that it starts at (0, 0) and that H and B strictly increase.
-pub fn read_bh_table(path: &Path) -> Result<Vec<(f64, f64)>, ModelTomlError> {
-    let shown = path.display().to_string();
-    let err = |line: usize, message: String| ModelTomlError::BhTable {
-        path: shown.clone(),
-        line,
-        message,
-    };
-    let text =
-        std::fs::read_to_string(path).map_err(|e| err(0, format!("cannot read B–H table: {e}")))?;
-    let mut rows: Vec<(usize, f64, f64)> = Vec::new();
-    let mut header_seen = false;
-    for (n, l) in text.lines().enumerate() {
-        let l = l.trim();
-        if l.is_empty() || l.starts_with('#') {
-            continue;
-        }
-        let f: Vec<&str> = l.split(',').map(str::trim).collect();
-        let parsed = (f.len() == 2).then(|| (f[0].parse::<f64>(), f[1].parse::<f64>()));
-        match parsed {
-            Some((Ok(h), Ok(b))) if h.is_finite() && b.is_finite() => rows.push((n + 1, h, b)),
-            _ if !header_seen && rows.is_empty() => header_seen = true,
-            _ => {
-                return Err(err(
-                    n + 1,
-                    format!("expected two numbers H_A_per_m,B_T, found `{l}`"),
-                ));
-            }
-        }
-    }
-    if rows.len() < 3 {
-        return Err(err(
-            0,
-            format!("a B–H table needs at least 3 points, found {}", rows.len()),
-        ));
-    }
-    if rows[0].1 != 0.0 || rows[0].2 != 0.0 {
-        return Err(err(
-            rows[0].0,
-            "the first point must be H = 0, B = 0".into(),
-        ));
-    }
-    for w in rows.windows(2) {
-        if !(w[1].1 > w[0].1 && w[1].2 > w[0].2) {
-            return Err(err(
-                w[1].0,
-                format!(
-                    "not strictly increasing: ({}, {}) follows ({}, {})",
-                    w[1].1, w[1].2, w[0].1, w[0].2
-                ),
-            ));
-        }
-    }
-    Ok(rows.into_iter().map(|(_, h, b)| (h, b)).collect())
-}
-
 /// Parse a model; `origin` names it in messages and relative `bh_table` paths are taken
 /// from `base_dir`.
 pub fn parse_fem2d_model(
@@ -580,8 +510,8 @@ pub fn parse_fem2d_model(
         name: "air".into(),
         mu_r: 1.0,
         coercivity: None,
-        magnetization: Magnetization::Angle(0.0),
-        bh_table: None,
+        magnetization: MagnetDirection::Angle(0.0),
+        bh_curve: None,
     };
     let mut materials = vec![air];
     for (i, m) in raw.material.iter().enumerate() {
@@ -599,7 +529,7 @@ pub fn parse_fem2d_model(
             Some(v) => c.positive(k("mu_r"), v)?,
             None => 1.0,
         };
-        let bh_table = match &m.bh_table {
+        let bh_curve = match &m.bh_table {
             Some(t) => {
                 if m.mu_r.is_some() {
                     return Err(c.err(
@@ -609,7 +539,22 @@ pub fn parse_fem2d_model(
                     ));
                 }
                 let path: PathBuf = base_dir.join(t.get_ref());
-                Some(read_bh_table(&path)?)
+                let text = std::fs::read_to_string(&path).map_err(|e| {
+                    c.err(
+                        k("bh_table"),
+                        t.span(),
+                        format!("cannot read {}: {e}", path.display()),
+                    )
+                })?;
+                let curve =
+                    BhCurve::from_csv_str(&text).map_err(|source| ModelTomlError::BhTable {
+                        origin: origin.to_string(),
+                        line: c.line(t.span()),
+                        key: k("bh_table"),
+                        path: path.display().to_string(),
+                        source,
+                    })?;
+                Some(Arc::new(curve))
             }
             None => None,
         };
@@ -626,9 +571,9 @@ pub fn parse_fem2d_model(
             .as_ref()
             .map(|s| (s.get_ref().as_str(), s.span()))
         {
-            None | Some(("angle", _)) => Magnetization::Angle(angle),
-            Some(("radial", _)) => Magnetization::Radial,
-            Some(("tangential", _)) => Magnetization::Tangential,
+            None | Some(("angle", _)) => MagnetDirection::Angle(angle),
+            Some(("radial", _)) => MagnetDirection::Radial { center: [0.0, 0.0] },
+            Some(("tangential", _)) => MagnetDirection::Tangential { center: [0.0, 0.0] },
             Some((other, span)) => {
                 return Err(c.err(
                     k("magnetization"),
@@ -642,7 +587,7 @@ pub fn parse_fem2d_model(
             mu_r,
             coercivity,
             magnetization,
-            bh_table,
+            bh_curve,
         });
     }
 
@@ -970,10 +915,10 @@ turns = -100
             }
         );
         assert_eq!(m.regions[1].circuit, Some((0, -100.0)));
-        assert_eq!(
+        assert!(matches!(
             m.materials[1].magnetization,
-            Magnetization::Angle(std::f64::consts::FRAC_PI_2)
-        );
+            MagnetDirection::Angle(a) if a == std::f64::consts::FRAC_PI_2
+        ));
         assert_eq!(m.open_boundary.as_ref().unwrap().radius, 0.1);
     }
 
@@ -1014,23 +959,19 @@ turns = -100
     #[test]
     fn bh_tables_are_checked() {
         let dir = tempfile::tempdir().unwrap();
-        let good =
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/data/steel_bh.csv");
-        let t = read_bh_table(&good).unwrap();
-        assert!(t.len() > 10 && t[0] == (0.0, 0.0));
         let bad = dir.path().join("bad.csv");
         std::fs::write(&bad, "H_A_per_m,B_T\n0,0\n100,0.5\n200,0.4\n300,0.9\n").unwrap();
-        let e = read_bh_table(&bad).unwrap_err().to_string();
-        assert!(
-            e.contains("bad.csv:4") && e.contains("not strictly increasing"),
-            "{e}"
-        );
         let text = GOOD.replace(
             "mu_r = 1.05\n",
             &format!("bh_table = \"{}\"\n", bad.display()),
         );
         let e = parse(&text).unwrap_err().to_string();
-        assert!(e.contains("bad.csv:4"), "{e}");
+        assert!(
+            e.contains("m.toml:13") && e.contains("bad.csv") && e.contains("line 4"),
+            "{e}"
+        );
+        let good = GOOD.replace("mu_r = 1.05\n", "bh_table = \"meshes/data/steel_bh.csv\"\n");
+        assert!(parse(&good).unwrap().materials[1].bh_curve.is_some());
     }
 }
 
