@@ -220,6 +220,8 @@ pub enum H5Dtype {
     F64,
     /// Unsigned 8-bit integer (masks such as `/on_source`).
     U8,
+    /// Unsigned 32-bit integer (mesh connectivity, region indices).
+    U32,
 }
 
 impl H5Dtype {
@@ -228,6 +230,7 @@ impl H5Dtype {
         match self {
             H5Dtype::F64 => 8,
             H5Dtype::U8 => 1,
+            H5Dtype::U32 => 4,
         }
     }
 
@@ -235,6 +238,7 @@ impl H5Dtype {
         match self {
             H5Dtype::F64 => f64_datatype(),
             H5Dtype::U8 => int_datatype(1, false),
+            H5Dtype::U32 => int_datatype(4, false),
         }
     }
 }
@@ -243,9 +247,10 @@ mod sealed {
     pub trait Sealed {}
     impl Sealed for f64 {}
     impl Sealed for u8 {}
+    impl Sealed for u32 {}
 }
 
-/// Rust element types that [`H5Writer::write_rows`] accepts (`f64`, `u8`).
+/// Rust element types that [`H5Writer::write_rows`] accepts (`f64`, `u8`, `u32`).
 pub trait H5Element: Copy + sealed::Sealed {
     /// The dataset element type this Rust type is written as.
     const DTYPE: H5Dtype;
@@ -266,6 +271,14 @@ impl H5Element for u8 {
     #[inline]
     fn put_le(self, out: &mut Vec<u8>) {
         out.push(self);
+    }
+}
+
+impl H5Element for u32 {
+    const DTYPE: H5Dtype = H5Dtype::U32;
+    #[inline]
+    fn put_le(self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.to_le_bytes());
     }
 }
 

@@ -1,0 +1,606 @@
+//! From a parsed 2-D model ([`Fem2dModelSpec`]) to a mesh and an FEM [`Problem`]: shared
+//! geometry points, boundary tags, native meshing, the open boundary and the solve.
+//!
+//! **Open boundary (exact Kelvin transformation).** With `[open_boundary]` the model domain
+//! is the disk (planar) or half-disk (axisymmetric) of radius R. Its exterior is mapped by
+//! the inversion `x' = c' + R² (x − c)/|x − c|²` onto a second disk of radius R centred at
+//! `c'` (placed 3R away), meshed as its own region, and the two rims are tied node by node
+//! at equal polar angles (both rims are given the same nodes: a rim edge of either mesh is
+//! split where the other has a node). Planar: the 2-D Dirichlet energy is invariant under
+//! inversion, so the image region is plain air and the image of infinity is a gauge point
+//! (A fixed there; the problem must carry no net current, or A would grow like ln r).
+//! Axisymmetric: with the flux function ψ = r A_φ the energy density is ν|∇ψ|²/r; under
+//! the inversion r = R² r'/ρ'² (ρ' the distance to c' on the axis), so the image region
+//! solved with the standard A_φ formulation is exact when its reluctivity is scaled by
+//! ρ'²/R² (and A' = A on the rim, where r = r'). Both are exact for any R: the field near
+//! the device does not depend on where the domain is cut.
+
+use std::sync::Arc;
+
+use crate::fem::{
+    self, BoundaryCondition, Circuit, Formulation, MagnetDirection, Order, PointFn, Problem,
+    RegionSpec,
+};
+use crate::io::fem2d_toml::{CurveSpec, Fem2dModelSpec, ProblemKind};
+use crate::mesh::{BoundaryEdge, Geometry, Mesh2d, MeshError, MeshOptions, mesh_geometry};
+
+/// Name of the image region of an open boundary.
+pub const KELVIN_REGION: &str = "kelvin_exterior";
+/// Boundary name of the open-boundary rim of the model domain.
+pub const OPEN_RIM: &str = "open_boundary";
+/// Boundary name of the image disk's rim.
+const KELVIN_RIM: &str = "kelvin_rim";
+/// Boundary name given to outer edges without a condition (they get A = 0).
+pub const DEFAULT_EXTERIOR: &str = "exterior_A0";
+/// Tag name of curves without a boundary name.
+const INTERFACE: &str = "interface";
+
+/// Why a model could not be turned into a mesh and problem.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    /// The geometry could not be meshed (its message names the curve, label or point).
+    #[error("{origin}: {source}")]
+    Mesh {
+        /// Model file.
+        origin: String,
+        /// The mesher's error.
+        source: MeshError,
+    },
+    /// A model inconsistency found while building.
+    #[error("{origin}: {message}")]
+    Model {
+        /// Model file.
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// The exact Kelvin map of an open boundary.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KelvinMap {
+    /// Centre of the model disk (m).
+    pub center: [f64; 2],
+    /// Centre of the image disk (m).
+    pub image_center: [f64; 2],
+    /// Radius R (m).
+    pub radius: f64,
+}
+
+impl KelvinMap {
+    /// The image of a point outside the model disk (`None` inside it).
+    pub fn image_of(&self, p: [f64; 2]) -> Option<[f64; 2]> {
+        let d = [p[0] - self.center[0], p[1] - self.center[1]];
+        let r2 = d[0] * d[0] + d[1] * d[1];
+        if r2 <= self.radius * self.radius {
+            return None;
+        }
+        let s = self.radius * self.radius / r2;
+        Some([
+            self.image_center[0] + s * d[0],
+            self.image_center[1] + s * d[1],
+        ])
+    }
+
+    /// Planar: B at `p` (outside the disk) from B' at its image. With A(p) = A'(p') and
+    /// the inversion's Jacobian `J = (R²/r²)(I − 2 r̂ r̂ᵀ)`, ∇A = Jᵀ ∇'A'; B = (∂A/∂y, −∂A/∂x).
+    pub fn planar_field_from_image(&self, p: [f64; 2], b_image: [f64; 2]) -> [f64; 2] {
+        let d = [p[0] - self.center[0], p[1] - self.center[1]];
+        let r2 = d[0] * d[0] + d[1] * d[1];
+        let (ux, uy) = (d[0] / r2.sqrt(), d[1] / r2.sqrt());
+        let s = self.radius * self.radius / r2;
+        let grad_img = [-b_image[1], b_image[0]]; // (∂A'/∂x', ∂A'/∂y')
+        let gx = s * ((1.0 - 2.0 * ux * ux) * grad_img[0] - 2.0 * ux * uy * grad_img[1]);
+        let gy = s * (-2.0 * ux * uy * grad_img[0] + (1.0 - 2.0 * uy * uy) * grad_img[1]);
+        [gy, -gx]
+    }
+}
+
+/// A meshed model ready to solve.
+#[derive(Clone, Debug)]
+pub struct Fem2dSetup {
+    /// The mesh (model domain plus, with an open boundary, the image disk).
+    pub mesh: Mesh2d,
+    /// The FEM problem.
+    pub problem: Problem,
+    /// The Kelvin map of the open boundary, if any.
+    pub kelvin: Option<KelvinMap>,
+    /// Nodes added to match the two rims.
+    pub rim_splits: usize,
+}
+
+/// Points shared by curves: coordinates merged within a tolerance.
+struct PointSet {
+    tol: f64,
+}
+
+impl PointSet {
+    fn index(&self, g: &mut Geometry, p: [f64; 2]) -> usize {
+        if let Some(i) = g
+            .points
+            .iter()
+            .position(|q| (q[0] - p[0]).abs() <= self.tol && (q[1] - p[1]).abs() <= self.tol)
+        {
+            return i;
+        }
+        g.add_point(p[0], p[1])
+    }
+}
+
+fn tag_for(g: &mut Geometry, name: &str) -> u32 {
+    match g.boundary_names.iter().position(|n| n == name) {
+        Some(i) => i as u32,
+        None => g.add_boundary(name),
+    }
+}
+
+fn polar(c: [f64; 2], r: f64, t: f64) -> [f64; 2] {
+    [c[0] + r * t.cos(), c[1] + r * t.sin()]
+}
+
+/// The disk (planar) or right half-disk (axisymmetric) rim of radius `r` about `c`, tagged
+/// `rim`; on the axis the half-disk is closed by axis segments split at `axis_points`.
+fn add_rim(
+    g: &mut Geometry,
+    ps: &PointSet,
+    kind: ProblemKind,
+    c: [f64; 2],
+    r: f64,
+    rim: &str,
+    axis_points: &[f64],
+) {
+    let tag = tag_for(g, rim);
+    match kind {
+        ProblemKind::Planar => {
+            g.add_circle(c, r, tag);
+        }
+        ProblemKind::Axisymmetric => {
+            let (bot, top) = (ps.index(g, [0.0, c[1] - r]), ps.index(g, [0.0, c[1] + r]));
+            g.add_arc(bot, top, 180.0, tag);
+            let axis = tag_for(g, "axis");
+            let mut zs: Vec<f64> = axis_points
+                .iter()
+                .copied()
+                .filter(|z| (*z - c[1]).abs() < r)
+                .collect();
+            zs.sort_by(f64::total_cmp);
+            let mut prev = top;
+            for z in zs.iter().rev() {
+                let i = ps.index(g, [0.0, *z]);
+                if i != prev {
+                    g.add_segment(prev, i, axis);
+                    prev = i;
+                }
+            }
+            g.add_segment(prev, bot, axis);
+        }
+    }
+}
+
+/// Rim nodes of `tag` with their polar angles about `c`, sorted by angle.
+fn rim_nodes(m: &Mesh2d, tag: u32, c: [f64; 2]) -> Vec<(f64, usize)> {
+    let mut v: Vec<(f64, usize)> = m
+        .boundary_edges
+        .iter()
+        .filter(|e| e.tag == tag)
+        .flat_map(|e| e.nodes)
+        .map(|n| ((m.nodes[n][1] - c[1]).atan2(m.nodes[n][0] - c[0]), n))
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    v.dedup_by(|a, b| a.1 == b.1);
+    v
+}
+
+/// Split the rim edge of `tag` that spans angle `t` (about `c`, radius `r`) by a node on
+/// the circle at `t`; the adjacent triangle is split in two. Returns the new node.
+fn split_rim_at(m: &mut Mesh2d, tag: u32, c: [f64; 2], r: f64, t: f64) -> Option<usize> {
+    let ang = |m: &Mesh2d, n: usize| (m.nodes[n][1] - c[1]).atan2(m.nodes[n][0] - c[0]);
+    let ei = m.boundary_edges.iter().position(|e| {
+        if e.tag != tag {
+            return false;
+        }
+        let (a0, a1) = (ang(m, e.nodes[0]), ang(m, e.nodes[1]));
+        let (lo, hi) = if a0 < a1 { (a0, a1) } else { (a1, a0) };
+        // Rim edges are short: an edge spanning more than π is the one across ±π.
+        if hi - lo < std::f64::consts::PI {
+            t > lo && t < hi
+        } else {
+            t > hi || t < lo
+        }
+    })?;
+    let [a, b] = m.boundary_edges[ei].nodes;
+    let new = m.nodes.len();
+    m.nodes.push(polar(c, r, t));
+    let ti = m
+        .triangles
+        .iter()
+        .position(|tr| tr.contains(&a) && tr.contains(&b))?;
+    let tr = m.triangles[ti];
+    let k = (0..3).find(|&k| tr[k] != a && tr[k] != b)?;
+    // Keep the orientation: replace one end of the edge by the new node in each half.
+    let (p, q) = (tr[(k + 1) % 3], tr[(k + 2) % 3]);
+    m.triangles[ti] = [tr[k], p, new];
+    m.triangles.push([tr[k], new, q]);
+    m.triangle_region.push(m.triangle_region[ti]);
+    m.boundary_edges[ei].nodes = [a, new];
+    m.boundary_edges.push(BoundaryEdge {
+        nodes: [new, b],
+        tag,
+    });
+    Some(new)
+}
+
+/// Give both rims the union of their node angles; returns the number of nodes added.
+fn match_rims(
+    dev: &mut Mesh2d,
+    dev_tag: u32,
+    img: &mut Mesh2d,
+    img_tag: u32,
+    k: &KelvinMap,
+) -> Result<usize, String> {
+    let eps = 1e-9;
+    let mut added = 0;
+    for _ in 0..2 {
+        let (da, ia) = (
+            rim_nodes(dev, dev_tag, k.center),
+            rim_nodes(img, img_tag, k.image_center),
+        );
+        let missing = |from: &[(f64, usize)], into: &[(f64, usize)]| -> Vec<f64> {
+            from.iter()
+                .map(|x| x.0)
+                .filter(|t| !into.iter().any(|y| (y.0 - t).abs() < eps))
+                .collect()
+        };
+        let (to_dev, to_img) = (missing(&ia, &da), missing(&da, &ia));
+        if to_dev.is_empty() && to_img.is_empty() {
+            return Ok(added);
+        }
+        for t in to_dev {
+            split_rim_at(dev, dev_tag, k.center, k.radius, t)
+                .ok_or("cannot split a model rim edge")?;
+            added += 1;
+        }
+        for t in to_img {
+            split_rim_at(img, img_tag, k.image_center, k.radius, t)
+                .ok_or("cannot split an image rim edge")?;
+            added += 1;
+        }
+    }
+    Err("the two rims could not be matched".into())
+}
+
+/// Mark outer edges (used by one triangle) whose tag has no condition as `DEFAULT_EXTERIOR`.
+fn tag_default_exterior(m: &mut Mesh2d, conditioned: &[String]) {
+    let mut count = std::collections::HashMap::new();
+    for t in &m.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *count.entry((a.min(b), a.max(b))).or_insert(0u8) += 1;
+        }
+    }
+    let exterior = m.boundary_names.len() as u32;
+    let mut used = false;
+    for e in &mut m.boundary_edges {
+        let key = (e.nodes[0].min(e.nodes[1]), e.nodes[0].max(e.nodes[1]));
+        let named = m
+            .boundary_names
+            .get(e.tag as usize)
+            .is_some_and(|n| conditioned.contains(n) || n == "axis");
+        if count.get(&key) == Some(&1) && !named {
+            e.tag = exterior;
+            used = true;
+        }
+    }
+    if used {
+        m.boundary_names.push(DEFAULT_EXTERIOR.into());
+    }
+}
+
+/// Mesh the model and build its FEM problem.
+pub fn build_fem2d(
+    spec: &Fem2dModelSpec,
+    origin: &str,
+    opts: &MeshOptions,
+) -> Result<Fem2dSetup, BuildError> {
+    let model_err = |message: String| BuildError::Model {
+        origin: origin.to_string(),
+        message,
+    };
+    let mesh_err = |source| BuildError::Mesh {
+        origin: origin.to_string(),
+        source,
+    };
+    let mut extent = spec
+        .open_boundary
+        .as_ref()
+        .map_or(0.0, |o| o.radius + o.center[0].abs() + o.center[1].abs());
+    for c in &spec.curves {
+        let e = match c.curve {
+            CurveSpec::Segment { from, to } => from[0]
+                .abs()
+                .max(from[1].abs())
+                .max(to[0].abs())
+                .max(to[1].abs()),
+            CurveSpec::Arc { center, radius, .. } | CurveSpec::Circle { center, radius } => {
+                center[0].abs().max(center[1].abs()) + radius
+            }
+        };
+        extent = f64::max(extent, e);
+    }
+    let ps = PointSet {
+        tol: 1e-9 * extent.max(1e-300),
+    };
+    let mut g = Geometry::new();
+    g.add_boundary(INTERFACE);
+    for c in &spec.curves {
+        let tag = match &c.boundary {
+            Some(n) => tag_for(&mut g, n),
+            None => 0,
+        };
+        match c.curve {
+            CurveSpec::Segment { from, to } => {
+                let (a, b) = (ps.index(&mut g, from), ps.index(&mut g, to));
+                g.add_segment(a, b, tag);
+            }
+            CurveSpec::Arc {
+                center,
+                radius,
+                start,
+                end,
+            } => {
+                let (a, b) = (
+                    ps.index(&mut g, polar(center, radius, start)),
+                    ps.index(&mut g, polar(center, radius, end)),
+                );
+                g.add_arc(a, b, (end - start).to_degrees(), tag);
+            }
+            CurveSpec::Circle { center, radius } => {
+                g.add_circle(center, radius, tag);
+            }
+        }
+    }
+    let kelvin = spec.open_boundary.as_ref().map(|o| KelvinMap {
+        center: o.center,
+        image_center: match spec.kind {
+            ProblemKind::Planar => [o.center[0] + 3.0 * o.radius, o.center[1]],
+            ProblemKind::Axisymmetric => [0.0, o.center[1] + 3.0 * o.radius],
+        },
+        radius: o.radius,
+    });
+    if let Some(k) = &kelvin {
+        let axis_pts: Vec<f64> = g
+            .points
+            .iter()
+            .filter(|p| p[0] == 0.0)
+            .map(|p| p[1])
+            .collect();
+        add_rim(
+            &mut g, &ps, spec.kind, k.center, k.radius, OPEN_RIM, &axis_pts,
+        );
+    }
+    for r in &spec.regions {
+        g.add_label(&r.name, r.label, r.mesh_size);
+    }
+    let mut mesh = mesh_geometry(&g, opts).map_err(mesh_err)?;
+    let mut rim_splits = 0;
+    let mut problem = Problem::new(
+        match spec.kind {
+            ProblemKind::Planar => Formulation::Planar { depth: spec.depth },
+            ProblemKind::Axisymmetric => Formulation::Axisymmetric,
+        },
+        if spec.order == 1 {
+            Order::P1
+        } else {
+            Order::P2
+        },
+    );
+
+    if let (Some(k), Some(o)) = (&kelvin, &spec.open_boundary) {
+        let mut gk = Geometry::new();
+        add_rim(
+            &mut gk,
+            &ps,
+            spec.kind,
+            k.image_center,
+            k.radius,
+            KELVIN_RIM,
+            &[],
+        );
+        let seed = match spec.kind {
+            ProblemKind::Planar => k.image_center,
+            ProblemKind::Axisymmetric => [0.5 * k.radius, k.image_center[1]],
+        };
+        gk.add_label(KELVIN_REGION, seed, o.mesh_size);
+        let mut img = mesh_geometry(&gk, opts).map_err(mesh_err)?;
+        let dev_tag = mesh
+            .boundary_names
+            .iter()
+            .position(|n| n == OPEN_RIM)
+            .expect("rim tag") as u32;
+        let img_tag = img
+            .boundary_names
+            .iter()
+            .position(|n| n == KELVIN_RIM)
+            .expect("rim tag") as u32;
+        rim_splits = match_rims(&mut mesh, dev_tag, &mut img, img_tag, k)
+            .map_err(|m| model_err(m.to_string()))?;
+        // Merge the image mesh into the model mesh.
+        let off = mesh.nodes.len();
+        let region = mesh.region_names.len() as u32;
+        mesh.region_names.push(KELVIN_REGION.into());
+        let tag_map: Vec<u32> = img
+            .boundary_names
+            .iter()
+            .map(|n| tag_for_mesh(&mut mesh, n))
+            .collect();
+        mesh.nodes.extend(img.nodes.iter().copied());
+        mesh.triangles.extend(
+            img.triangles
+                .iter()
+                .map(|t| [t[0] + off, t[1] + off, t[2] + off]),
+        );
+        mesh.triangle_region
+            .extend(img.triangle_region.iter().map(|_| region));
+        mesh.boundary_edges
+            .extend(img.boundary_edges.iter().map(|e| BoundaryEdge {
+                nodes: [e.nodes[0] + off, e.nodes[1] + off],
+                tag: tag_map[e.tag as usize],
+            }));
+        let (da, ia) = (
+            rim_nodes(&mesh, dev_tag, k.center),
+            rim_nodes(&mesh, tag_map[img_tag as usize], k.image_center),
+        );
+        if da.len() != ia.len() {
+            return Err(model_err(format!(
+                "open boundary rims have {} and {} nodes after matching",
+                da.len(),
+                ia.len()
+            )));
+        }
+        for (a, b) in da.iter().zip(&ia) {
+            let on_axis = spec.kind == ProblemKind::Axisymmetric && mesh.nodes[a.1][0] == 0.0;
+            if !on_axis {
+                problem = problem.link_nodes(a.1, b.1);
+            }
+        }
+        let mut kelvin_spec = RegionSpec::air();
+        match spec.kind {
+            ProblemKind::Planar => {
+                // Gauge: the image of infinity (the node nearest the image centre).
+                let c = k.image_center;
+                let gauge = (off..mesh.nodes.len())
+                    .min_by(|&i, &j| dist2(mesh.nodes[i], c).total_cmp(&dist2(mesh.nodes[j], c)))
+                    .expect("image nodes");
+                problem = problem.fix_node(gauge, 0.0);
+            }
+            ProblemKind::Axisymmetric => {
+                let (zc, r2) = (k.image_center[1], k.radius * k.radius);
+                kelvin_spec.nu_scale = Some(PointFn::new(move |p| {
+                    (p[0] * p[0] + (p[1] - zc) * (p[1] - zc)) / r2
+                }));
+            }
+        }
+        problem = problem.region(KELVIN_REGION, kelvin_spec);
+    } else {
+        let conditioned: Vec<String> = spec.boundaries.iter().map(|b| b.0.clone()).collect();
+        tag_default_exterior(&mut mesh, &conditioned);
+        if mesh.boundary_names.iter().any(|n| n == DEFAULT_EXTERIOR) {
+            problem = problem.boundary(DEFAULT_EXTERIOR, BoundaryCondition::Dirichlet(0.0));
+        }
+    }
+
+    let mut seen: Vec<&str> = Vec::new();
+    for r in &spec.regions {
+        if seen.contains(&r.name.as_str()) {
+            continue;
+        }
+        seen.push(&r.name);
+        let m = &spec.materials[r.material];
+        let mut rs = match &m.bh_curve {
+            Some(c) => RegionSpec::nonlinear(Arc::clone(c)),
+            None => RegionSpec::linear(m.mu_r),
+        };
+        if let Some(hc) = m.coercivity {
+            let dir = match r.magnetization_angle {
+                Some(a) => MagnetDirection::Angle(a),
+                None => m.magnetization.clone(),
+            };
+            rs = rs.with_magnet(hc, dir);
+        }
+        if r.current_density != 0.0 {
+            rs = rs.with_current_density(r.current_density);
+        }
+        problem = problem.region(&r.name, rs);
+    }
+    for (ci, c) in spec.circuits.iter().enumerate() {
+        let members: Vec<(&str, f64)> = spec
+            .regions
+            .iter()
+            .filter_map(|r| {
+                r.circuit
+                    .filter(|x| x.0 == ci)
+                    .map(|x| (r.name.as_str(), x.1))
+            })
+            .collect();
+        if !members.is_empty() {
+            problem = problem.circuit(Circuit::new(&c.name, c.current, &members));
+        }
+    }
+    for (name, cond) in &spec.boundaries {
+        problem = problem.boundary(name, cond.clone());
+    }
+    if kelvin.is_some() && spec.kind == ProblemKind::Planar {
+        let net = net_current(spec, &mesh);
+        let scale = spec
+            .regions
+            .iter()
+            .map(|r| r.current_density.abs())
+            .fold(0.0, f64::max)
+            * extent
+            * extent
+            + spec.circuits.iter().map(|c| c.current.abs()).sum::<f64>() * 1e3;
+        if net.abs() > 1e-9 * scale.max(1.0) {
+            return Err(model_err(format!(
+                "a planar open boundary needs zero net current (A grows like ln r at infinity); the model carries {net:.6e} A"
+            )));
+        }
+    }
+    Ok(Fem2dSetup {
+        mesh,
+        problem,
+        kelvin,
+        rim_splits,
+    })
+}
+
+fn tag_for_mesh(m: &mut Mesh2d, name: &str) -> u32 {
+    match m.boundary_names.iter().position(|n| n == name) {
+        Some(i) => i as u32,
+        None => {
+            m.boundary_names.push(name.into());
+            (m.boundary_names.len() - 1) as u32
+        }
+    }
+}
+
+fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1])
+}
+
+/// Net current through the plane (A): imposed densities times region areas, plus every
+/// circuit's current times its signed turns.
+fn net_current(spec: &Fem2dModelSpec, mesh: &Mesh2d) -> f64 {
+    let mut area = vec![0.0; mesh.region_names.len()];
+    for (t, &r) in mesh.triangles.iter().zip(&mesh.triangle_region) {
+        let [a, b, c] = t.map(|i| mesh.nodes[i]);
+        area[r as usize] += 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
+    }
+    let mut net = 0.0;
+    let mut seen: Vec<&str> = Vec::new();
+    for r in &spec.regions {
+        if seen.contains(&r.name.as_str()) {
+            continue;
+        }
+        seen.push(&r.name);
+        if let Some(i) = mesh.region_names.iter().position(|n| n == &r.name) {
+            net += r.current_density * area[i];
+        }
+        if let Some((c, turns)) = r.circuit {
+            net += spec.circuits[c].current * turns;
+        }
+    }
+    net
+}
+
+/// Solve a built model with the model's Newton settings.
+pub fn solve_fem2d(
+    spec: &Fem2dModelSpec,
+    setup: &Fem2dSetup,
+) -> Result<fem::Solution, fem::FemError> {
+    let opts = fem::SolveOptions {
+        tolerance: spec.newton_tolerance,
+        max_iterations: spec.max_newton_iterations,
+        ..Default::default()
+    };
+    fem::solve(&setup.mesh, &setup.problem, &opts)
+}

@@ -1,0 +1,133 @@
+//! The shipped 2-D models (`meshes/*.toml`) mesh, solve and give physically right answers.
+
+use std::path::Path;
+
+use fluxmap::io::fem2d_build::{build_fem2d, solve_fem2d};
+use fluxmap::io::fem2d_toml::load_fem2d_model;
+use fluxmap::mesh::MeshOptions;
+
+/// B at `p` by scanning the elements (test-only; the library has an indexed locator).
+fn b_at(sol: &fluxmap::fem::Solution, n_el: usize, p: [f64; 2]) -> Option<[f64; 2]> {
+    (0..n_el).find_map(|e| sol.b_in_element(e, p))
+}
+
+fn model(name: &str) -> (fluxmap::io::fem2d_toml::Fem2dModelSpec, String) {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("meshes")
+        .join(name);
+    let (m, _) = load_fem2d_model(&p).unwrap();
+    (m, p.display().to_string())
+}
+
+#[test]
+fn fcc_hh_axisymmetric_matches_biot_savart_on_the_axis() {
+    let (spec, origin) = model("fcc-hh-axisym.toml");
+    let t = std::time::Instant::now();
+    let setup = build_fem2d(&spec, &origin, &MeshOptions::default()).unwrap();
+    let sol = solve_fem2d(&spec, &setup).unwrap();
+    eprintln!(
+        "FCC axisym: {} nodes, {} triangles, rim splits {}, {:.2} s",
+        setup.mesh.nodes.len(),
+        setup.mesh.triangles.len(),
+        setup.rim_splits,
+        t.elapsed().as_secs_f64()
+    );
+    // Exact: the Biot–Savart engine on the same coils.
+    let src =
+        fluxmap::io::source_toml::parse_source_model(fluxmap::io::source_toml::FCC_HH_TOML, "fcc")
+            .unwrap();
+    use fluxmap::field::FieldSource;
+    let n_el = setup.mesh.triangles.len();
+    let mut worst: f64 = 0.0;
+    for &(r, z) in &[
+        (0.0, 0.0),
+        (0.0, 14.0),
+        (2.0, 5.0),
+        (8.0, 0.0),
+        (10.0, 12.0),
+        (4.0, -20.0),
+        (15.0, 30.0),
+    ] {
+        let b = b_at(&sol, n_el, [r, z]).unwrap();
+        let e = src.field_and_jacobian(&[fluxmap::math::Vec3::new(r, 0.0, z)])[0].b;
+        let err = ((b[0] - e.x).powi(2) + (b[1] - e.z).powi(2)).sqrt() / 4.0;
+        eprintln!(
+            "(r, z) = ({r}, {z}): FEM ({:.6}, {:.6}) T, Biot–Savart ({:.6}, {:.6}) T, |Δ|/4T = {err:.2e}",
+            b[0], b[1], e.x, e.z
+        );
+        worst = worst.max(err);
+    }
+    assert!(worst < 2e-3, "worst {worst}");
+}
+
+#[test]
+fn bldc_motor_solves() {
+    let (spec, origin) = model("bldc-ec32.toml");
+    let t = std::time::Instant::now();
+    let setup = build_fem2d(&spec, &origin, &MeshOptions::default()).unwrap();
+    let sol = solve_fem2d(&spec, &setup).unwrap();
+    eprintln!(
+        "BLDC: {} nodes, {} triangles, rim splits {}, Newton {} its, energy {:.4e} J, {:.2} s",
+        setup.mesh.nodes.len(),
+        setup.mesh.triangles.len(),
+        setup.rim_splits,
+        sol.newton.iterations,
+        sol.energy(),
+        t.elapsed().as_secs_f64()
+    );
+}
+
+#[test]
+fn open_boundary_radius_does_not_change_the_field_near_the_device() {
+    // Axisymmetric Kelvin: cut the domain at 30 m or at 90 m; the field at points inside
+    // both must agree to the discretisation error. For contrast, a plain A = 0 wall at
+    // 30 m (no Kelvin) is far off.
+    let (spec, origin) = model("fcc-hh-axisym.toml");
+    let pts = [[8.0, 0.0], [10.0, 12.0], [3.0, 22.0], [20.0, 5.0]];
+    let field = |radius: f64, open: bool| {
+        let mut s = spec.clone();
+        if open {
+            s.open_boundary.as_mut().unwrap().radius = radius;
+        } else {
+            s.open_boundary = None;
+            s.curves.push(fluxmap::io::fem2d_toml::TaggedCurve {
+                curve: fluxmap::io::fem2d_toml::CurveSpec::Arc {
+                    center: [0.0, 0.0],
+                    radius,
+                    start: -std::f64::consts::FRAC_PI_2,
+                    end: std::f64::consts::FRAC_PI_2,
+                },
+                boundary: None,
+                line: 0,
+            });
+            s.curves.push(fluxmap::io::fem2d_toml::TaggedCurve {
+                curve: fluxmap::io::fem2d_toml::CurveSpec::Segment {
+                    from: [0.0, radius],
+                    to: [0.0, -radius],
+                },
+                boundary: None,
+                line: 0,
+            });
+        }
+        let setup = build_fem2d(&s, &origin, &MeshOptions::default()).unwrap();
+        let sol = solve_fem2d(&s, &setup).unwrap();
+        let n = setup.mesh.triangles.len();
+        pts.map(|p| b_at(&sol, n, p).unwrap())
+    };
+    let (a, b, wall) = (field(30.0, true), field(90.0, true), field(30.0, false));
+    let diff = |x: &[[f64; 2]; 4], y: &[[f64; 2]; 4]| {
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt())
+            .fold(0.0, f64::max)
+    };
+    let (kelvin, truncated) = (diff(&a, &b), diff(&a, &wall));
+    eprintln!(
+        "max |ΔB| between R = 30 m and 90 m (Kelvin): {kelvin:.2e} T; Kelvin vs A = 0 wall at 30 m: {truncated:.2e} T"
+    );
+    assert!(kelvin < 3e-3, "{kelvin}");
+    assert!(
+        truncated > 10.0 * kelvin,
+        "the wall should be visibly wrong: {truncated} vs {kelvin}"
+    );
+}
