@@ -18,7 +18,11 @@ Chosen here (the thesis does not give them; each is a plain, documented guess):
   16-20 mm = 4 mm);
 - slot opening: a parallel-sided channel OPENING_W = 2.0 mm wide from the bore to the slot
   body (air, part of the air gap region);
-- slot axes at 90 deg + k*60 deg (k = 0..5), so slot 0 is at the top (+y);
+- slot axes at SLOT0_DEG + k*60 deg with SLOT0_DEG = 0 (k = 0..5): phase A's coil sides sit
+  at 0 and 180 deg, so its magnetic axis is the magnet's (+y). At the instant A = 0,
+  B = +3 A, C = -3 A the stator MMF is then perpendicular to the rotor field, the torque-
+  producing quadrature that a commutated BLDC holds (and what the thesis's ~90 deg offset
+  of the stator-only dipole describes). The thesis does not give the layout;
 - winding: single layer, phase sequence A+, C-, B+, A-, C+, B- around the slots
   (a 2-pole, 6-slot, 60-deg-phase-belt distributed winding), 100 turns per slot;
 - open boundary: exact Kelvin transformation outside OPEN_R = 50 mm (the field at the
@@ -37,6 +41,7 @@ STATOR_R = 20.0
 MAGNET_R = 8.0
 OPEN_R = 50.0
 TURNS = 100
+SLOT0_DEG = 0.0
 PHASES = ["A", "C", "B", "A", "C", "B"]
 SIGNS = [+1, -1, +1, -1, +1, -1]
 
@@ -94,7 +99,7 @@ def model(currents, rotor):
     gamma = math.degrees(math.asin(OPENING_W / 2 / BORE_R))
     beta = math.degrees(math.asin(OPENING_W / 2 / SLOT_R1))
     for k in range(6):
-        phi = 90.0 + 60.0 * k
+        phi = SLOT0_DEG + 60.0 * k
         nxt = phi + 60.0
         w("")
         w(f"# slot {k} (axis {phi:.0f} deg), phase {PHASES[k]}{'+' if SIGNS[k] > 0 else '-'}")
@@ -138,20 +143,20 @@ def model(currents, rotor):
     w("")
     w("[[region]]")
     w('name = "air_gap"')
-    w(f"label = {polar((MAGNET_R + BORE_R) / 2, 0.0)}")
+    w(f"label = {polar((MAGNET_R + BORE_R) / 2, 30.0)}")
     w('material = "air"')
     w("mesh_size = 0.25")
     w("")
     w("[[region]]")
     w('name = "stator"')
-    w(f"label = {polar((SLOT_R2 + STATOR_R) / 2, 0.0)}")
+    w(f"label = {polar((SLOT_R2 + STATOR_R) / 2, 30.0)}")
     w('material = "steel"')
     w("mesh_size = 0.4")
     for k in range(6):
         w("")
         w("[[region]]")
         w(f'name = "slot_{k}_{PHASES[k]}{"p" if SIGNS[k] > 0 else "n"}"')
-        w(f"label = {polar((SLOT_R1 + SLOT_R2) / 2, 90.0 + 60.0 * k)}")
+        w(f"label = {polar((SLOT_R1 + SLOT_R2) / 2, SLOT0_DEG + 60.0 * k)}")
         w('material = "copper"')
         w("mesh_size = 0.4")
         w(f'circuit = "{PHASES[k]}"')

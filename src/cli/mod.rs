@@ -5,6 +5,7 @@
 
 mod args;
 mod commands;
+mod fem2d;
 mod progress;
 
 use std::path::PathBuf;
@@ -53,6 +54,45 @@ enum Command {
         ZYX, SPEC §1) it is in body axes and is rotated body → NED → FCC. Forces and torques are\n\
         written in the FCC frame; force_max = |m| σ_max(G), torque_max = |m| |B|.")]
     Disturbance(DisturbanceArgs),
+    /// Solve a 2-D (planar or axisymmetric) magnetostatic model with the native FEM.
+    #[command(after_help = "Examples:\n  \
+        fluxmap fem2d meshes/bldc-ec32.toml --out bldc.h5 --sample-circle 1.0,360 --json\n  \
+        fluxmap fem2d meshes/fcc-hh-axisym.toml --out fcc.h5 --vtk fcc.vtu --sample-line 0,-40:0,40:801\n\n\
+        Meshes natively (minimum angle 25°), solves with faer sparse Cholesky and Newton–Raphson\n\
+        (nonlinear iron), and writes the mesh, A at the vertices and B per element. Sample\n\
+        coordinates are in metres, (x, y) planar or (r, z) axisymmetric; samples outside an open\n\
+        boundary are evaluated through its exact Kelvin image. A circle sample of a planar model\n\
+        is fitted with the 2-D multipole expansion (line dipole m' in A·m per unit length) and\n\
+        also reported as the thesis's 3-D number m = 2π r³ B_r(θ*)/μ0.")]
+    Fem2d(Fem2dArgs),
+}
+
+/// Arguments of `fluxmap fem2d`.
+#[derive(clap::Args, Debug)]
+struct Fem2dArgs {
+    /// Model TOML (see `meshes/*.toml`).
+    model: PathBuf,
+    /// Output HDF5 result (mesh, A, B, summary).
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write a VTK unstructured grid (.vtu) for ParaView.
+    #[arg(long)]
+    vtk: Option<PathBuf>,
+    /// Also write the mesh as Gmsh .msh 4.1.
+    #[arg(long)]
+    mesh_out: Option<PathBuf>,
+    /// Sample B on a circle about the origin: R[,N] (m; N = 360 by default).
+    #[arg(long, allow_hyphen_values = true, value_parser = args::parse_circle)]
+    sample_circle: Vec<(f64, usize)>,
+    /// Sample B on a line x0,y0:x1,y1:N (m).
+    #[arg(long, allow_hyphen_values = true, value_parser = args::parse_line2)]
+    sample_line: Vec<args::PointLine2>,
+    /// CSV file for the samples (default: the --out name with -samples.csv).
+    #[arg(long)]
+    samples: Option<PathBuf>,
+    /// Print a JSON summary on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Arguments of `fluxmap fieldmap`.
@@ -165,6 +205,7 @@ pub fn main() -> ExitCode {
         Command::Probe(a) => commands::probe(a),
         Command::Import(a) => commands::import(a),
         Command::Disturbance(a) => commands::disturbance(a),
+        Command::Fem2d(a) => fem2d::fem2d(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

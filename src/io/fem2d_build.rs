@@ -96,6 +96,28 @@ impl KelvinMap {
     }
 }
 
+impl KelvinMap {
+    /// Axisymmetric: B = (B_r, B_z) at `p` (outside the half-disk) from B' at its image
+    /// `q`. The flux function ψ = r A is continuous through the map, ψ(p) = ψ'(q) with
+    /// ψ' = r' Â, ∂ψ'/∂r' = r' B'_z, ∂ψ'/∂z' = −r' B'_r; ∇ψ = Jᵀ ∇'ψ' with the inversion's
+    /// Jacobian, and B_r = −(1/r) ∂ψ/∂z, B_z = (1/r) ∂ψ/∂r.
+    pub fn axisymmetric_field_from_image(
+        &self,
+        p: [f64; 2],
+        q: [f64; 2],
+        b_image: [f64; 2],
+    ) -> [f64; 2] {
+        let d = [p[0] - self.center[0], p[1] - self.center[1]];
+        let r2 = d[0] * d[0] + d[1] * d[1];
+        let (ux, uy) = (d[0] / r2.sqrt(), d[1] / r2.sqrt());
+        let s = self.radius * self.radius / r2;
+        let g = [q[0] * b_image[1], -q[0] * b_image[0]];
+        let gr = s * ((1.0 - 2.0 * ux * ux) * g[0] - 2.0 * ux * uy * g[1]);
+        let gz = s * (-2.0 * ux * uy * g[0] + (1.0 - 2.0 * uy * uy) * g[1]);
+        [-gz / p[0], gr / p[0]]
+    }
+}
+
 /// A meshed model ready to solve.
 #[derive(Clone, Debug)]
 pub struct Fem2dSetup {

@@ -1,0 +1,156 @@
+//! `fluxmap fem2d`: mesh, solve and post-process a 2-D model.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use serde_json::json;
+
+use super::Fem2dArgs;
+use crate::field::multipole2d::{fit_planar_multipole, thesis_3d_dipole_number};
+use crate::io::atomic::AtomicFile;
+use crate::io::fem2d_build::{build_fem2d, solve_fem2d};
+use crate::io::fem2d_output::{Locator, field_at, sample_circle, write_fem2d_h5, write_fem2d_vtu};
+use crate::io::fem2d_toml::{ProblemKind, load_fem2d_model};
+use crate::mesh::{MeshOptions, MeshQuality, write_msh};
+
+fn default_samples_path(out: &Path) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "fem2d".into());
+    out.with_file_name(format!("{stem}-samples.csv"))
+}
+
+pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let (spec, text) = load_fem2d_model(&a.model)?;
+    let origin = a.model.display().to_string();
+    let setup = build_fem2d(&spec, &origin, &MeshOptions::default())?;
+    let t_mesh = t0.elapsed().as_secs_f64();
+    let quality = MeshQuality::of(&setup.mesh);
+    if !a.json {
+        eprintln!("{quality}");
+    }
+    let sol = solve_fem2d(&spec, &setup).with_context(|| format!("solving {origin}"))?;
+    let t_solve = t0.elapsed().as_secs_f64() - t_mesh;
+
+    let loc = Locator::new(&setup);
+    let mut fits = Vec::new();
+    let mut rows: Vec<String> = Vec::new();
+    for &(r, n) in &a.sample_circle {
+        let s = sample_circle(&setup, &sol, &loc, [0.0, 0.0], r, n).map_err(anyhow::Error::msg)?;
+        for c in &s {
+            let (x, y) = (r * c.theta.cos(), r * c.theta.sin());
+            let (sn, cs) = c.theta.sin_cos();
+            let (b1, b2) = (c.b_r * cs - c.b_theta * sn, c.b_r * sn + c.b_theta * cs);
+            rows.push(format!(
+                "circle,{r:e},{:e},{x:e},{y:e},{b1:e},{b2:e},{:e},{:e}",
+                c.theta.to_degrees(),
+                c.b_r,
+                c.b_theta
+            ));
+        }
+        if spec.kind == ProblemKind::Planar {
+            let fit = fit_planar_multipole(&s, r, 4);
+            let (theta_star, m3d) = thesis_3d_dipole_number(&s, r);
+            fits.push(json!({
+                "radius_m": r, "samples": n, "planar_multipole": fit,
+                "thesis_3d_formula": { "theta_star_deg": theta_star,
+                    "offset_from_y_deg": 90.0 - theta_star, "m_Am2": m3d,
+                    "note": "m = 2 pi r^3 B_r(theta*)/mu0 treats the 2-D field as a 3-D dipole's; reported only to compare with the thesis" },
+            }));
+        }
+    }
+    for l in &a.sample_line {
+        for p in &l.0 {
+            let b = field_at(&setup, &sol, &loc, *p).ok_or_else(|| {
+                anyhow::anyhow!("line point ({:e}, {:e}) m is outside the mesh", p[0], p[1])
+            })?;
+            rows.push(format!(
+                "line,,,{:e},{:e},{:e},{:e},,",
+                p[0], p[1], b[0], b[1]
+            ));
+        }
+    }
+
+    let mut circuits = serde_json::Map::new();
+    for c in &spec.circuits {
+        if let Ok(l) = sol.flux_linkage(&c.name) {
+            circuits.insert(
+                c.name.clone(),
+                json!({ "current_a": c.current, "flux_linkage_wb": l }),
+            );
+        }
+    }
+    let tm = &sol.timings;
+    let summary = json!({
+        "command": "fem2d",
+        "model": origin,
+        "kind": if spec.kind == ProblemKind::Planar { "planar" } else { "axisymmetric" },
+        "order": spec.order,
+        "depth_m": if spec.kind == ProblemKind::Planar { Some(spec.depth) } else { None },
+        "mesh": { "nodes": quality.nodes, "triangles": quality.triangles,
+                  "min_angle_deg": quality.min_angle_deg, "mean_min_angle_deg": quality.mean_min_angle_deg,
+                  "open_boundary_rim_splits": setup.rim_splits },
+        "dofs": sol.potential().len(),
+        "newton": { "iterations": sol.newton.iterations, "residual_history": sol.newton.residual_history },
+        "energy_j": sol.energy(),
+        "coenergy_j": sol.coenergy(),
+        "circuits": circuits,
+        "circle_fits": fits,
+        "timings_s": { "mesh_and_build": t_mesh, "solve_total": t_solve, "setup": tm.setup,
+                       "assembly": tm.assembly, "symbolic": tm.symbolic, "numeric": tm.numeric,
+                       "triangular_solves": tm.solve, "factorizations": tm.n_factorizations },
+    });
+    let summary_text = serde_json::to_string_pretty(&summary)?;
+
+    let samples_path = (!rows.is_empty()).then(|| {
+        a.samples
+            .clone()
+            .unwrap_or_else(|| default_samples_path(&a.out))
+    });
+    write_fem2d_h5(&a.out, &setup, &sol, &text, &summary_text)
+        .with_context(|| format!("writing {}", a.out.display()))?;
+    if let Some(p) = &a.vtk {
+        write_fem2d_vtu(p, &setup, &sol).with_context(|| format!("writing {}", p.display()))?;
+    }
+    if let Some(p) = &a.mesh_out {
+        let mut f = AtomicFile::create(p).with_context(|| format!("creating {}", p.display()))?;
+        write_msh(&setup.mesh, &mut f).with_context(|| format!("writing {}", p.display()))?;
+        f.commit()?;
+    }
+    if let Some(p) = &samples_path {
+        let mut f = AtomicFile::create(p).with_context(|| format!("creating {}", p.display()))?;
+        // Planar: (x, y), (Bx, By); axisymmetric: (r, z), (Br, Bz). Circle rows add the
+        // polar components about the origin.
+        let cols = if spec.kind == ProblemKind::Planar {
+            "x_m,y_m,Bx_T,By_T"
+        } else {
+            "r_m,z_m,Br_T,Bz_T"
+        };
+        writeln!(
+            f,
+            "kind,radius_m,theta_deg,{cols},Bpolar_r_T,Bpolar_theta_T"
+        )?;
+        for r in &rows {
+            writeln!(f, "{r}")?;
+        }
+        f.commit()?;
+    }
+    if a.json {
+        println!("{summary_text}");
+    } else {
+        eprintln!(
+            "solved {origin}: {} DOFs, {} Newton iterations, W = {:.6e} J, {:.2} s mesh + {:.2} s solve; wrote {}",
+            sol.potential().len(),
+            sol.newton.iterations,
+            sol.energy(),
+            t_mesh,
+            t_solve,
+            a.out.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,314 @@
+//! Results of a 2-D solve: field evaluation anywhere (through the Kelvin image outside an
+//! open boundary), samples on circles and lines, the HDF5 result file and the VTU file.
+//!
+//! HDF5 layout: `/mesh/nodes [N,2]` (m), `/mesh/triangles [T,3]` (u32, counter-clockwise),
+//! `/mesh/triangle_region [T]` (u32, index into the `region_names` attribute, one name per
+//! line), `/A [N]` (Wb/m: A_z planar, A_φ axisymmetric, at the mesh vertices), `/B [T,2]`
+//! (T at element centroids: (B_x, B_y) planar, (B_r, B_z) axisymmetric); root attributes
+//! `kind`, `units`, `model_toml` (the exact input), `fluxmap_version`, `summary_json`.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::fem::{Formulation, Solution};
+use crate::field::multipole2d::CircleSample;
+use crate::io::atomic::AtomicFile;
+use crate::io::fem2d_build::{Fem2dSetup, KELVIN_REGION};
+use crate::io::h5write::{AttrValue, H5Dtype, H5Plan, H5WriteError, H5Writer};
+
+/// Locates points in the model part of the mesh (not the Kelvin image) through a uniform
+/// bucket grid over triangle bounding boxes.
+pub struct Locator {
+    min: [f64; 2],
+    cell: f64,
+    dims: [usize; 2],
+    buckets: Vec<Vec<u32>>,
+}
+
+impl Locator {
+    /// Index the triangles of `setup.mesh` (about one triangle per bucket).
+    pub fn new(setup: &Fem2dSetup) -> Locator {
+        let m = &setup.mesh;
+        let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in &m.nodes {
+            for k in 0..2 {
+                min[k] = min[k].min(p[k]);
+                max[k] = max[k].max(p[k]);
+            }
+        }
+        let area = ((max[0] - min[0]) * (max[1] - min[1])).max(f64::MIN_POSITIVE);
+        let cell = (area / m.triangles.len().max(1) as f64)
+            .sqrt()
+            .max(f64::MIN_POSITIVE);
+        let dims = [
+            ((max[0] - min[0]) / cell) as usize + 1,
+            ((max[1] - min[1]) / cell) as usize + 1,
+        ];
+        let mut buckets = vec![Vec::new(); dims[0] * dims[1]];
+        for (e, t) in m.triangles.iter().enumerate() {
+            let pts = t.map(|i| m.nodes[i]);
+            let lo = [0, 1].map(|k| pts.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min));
+            let hi = [0, 1].map(|k| pts.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max));
+            let (i0, j0) = (
+                ((lo[0] - min[0]) / cell) as usize,
+                ((lo[1] - min[1]) / cell) as usize,
+            );
+            let (i1, j1) = (
+                ((hi[0] - min[0]) / cell) as usize,
+                ((hi[1] - min[1]) / cell) as usize,
+            );
+            for i in i0..=i1.min(dims[0] - 1) {
+                for j in j0..=j1.min(dims[1] - 1) {
+                    buckets[i * dims[1] + j].push(e as u32);
+                }
+            }
+        }
+        Locator {
+            min,
+            cell,
+            dims,
+            buckets,
+        }
+    }
+
+    /// Candidate elements for a point.
+    fn candidates(&self, p: [f64; 2]) -> &[u32] {
+        let (fi, fj) = (
+            (p[0] - self.min[0]) / self.cell,
+            (p[1] - self.min[1]) / self.cell,
+        );
+        if fi < 0.0 || fj < 0.0 || fi >= self.dims[0] as f64 || fj >= self.dims[1] as f64 {
+            return &[];
+        }
+        &self.buckets[fi as usize * self.dims[1] + fj as usize]
+    }
+}
+
+/// B at `p` in model coordinates: (B_x, B_y) planar, (B_r, B_z) axisymmetric. Outside an
+/// open boundary the field comes from the Kelvin image. `None` outside the mesh.
+pub fn field_at(
+    setup: &Fem2dSetup,
+    sol: &Solution,
+    loc: &Locator,
+    p: [f64; 2],
+) -> Option<[f64; 2]> {
+    let kelvin_region = setup
+        .mesh
+        .region_names
+        .iter()
+        .position(|n| n == KELVIN_REGION)
+        .map(|r| r as u32);
+    let find = |q: [f64; 2], want_kelvin: bool| {
+        loc.candidates(q).iter().find_map(|&e| {
+            let in_kelvin = Some(setup.mesh.triangle_region[e as usize]) == kelvin_region;
+            if in_kelvin != want_kelvin {
+                return None;
+            }
+            sol.b_in_element(e as usize, q)
+        })
+    };
+    match setup
+        .kelvin
+        .as_ref()
+        .and_then(|k| k.image_of(p).map(|q| (k, q)))
+    {
+        None => find(p, false),
+        Some((k, q)) => {
+            let b = find(q, true)?;
+            Some(match sol.formulation() {
+                Formulation::Planar { .. } => k.planar_field_from_image(p, b),
+                Formulation::Axisymmetric => k.axisymmetric_field_from_image(p, q, b),
+            })
+        }
+    }
+}
+
+/// B_r and B_θ (polar about `center`, θ from +x) at `n` equally spaced angles on a circle.
+pub fn sample_circle(
+    setup: &Fem2dSetup,
+    sol: &Solution,
+    loc: &Locator,
+    center: [f64; 2],
+    radius: f64,
+    n: usize,
+) -> Result<Vec<CircleSample>, String> {
+    (0..n)
+        .map(|k| {
+            let t = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            let (s, c) = t.sin_cos();
+            let p = [center[0] + radius * c, center[1] + radius * s];
+            let b = field_at(setup, sol, loc, p).ok_or_else(|| {
+                format!(
+                    "circle point ({:.6e}, {:.6e}) m is outside the mesh",
+                    p[0], p[1]
+                )
+            })?;
+            Ok(CircleSample {
+                theta: t,
+                b_r: b[0] * c + b[1] * s,
+                b_theta: -b[0] * s + b[1] * c,
+            })
+        })
+        .collect()
+}
+
+/// A at the mesh vertices (from the element solution at each vertex).
+pub fn vertex_potential(setup: &Fem2dSetup, sol: &Solution) -> Vec<f64> {
+    let mut a = vec![0.0; setup.mesh.nodes.len()];
+    for (e, t) in setup.mesh.triangles.iter().enumerate() {
+        for (k, &n) in t.iter().enumerate() {
+            let mut lam = [0.0; 3];
+            lam[k] = 1.0;
+            if let Some((v, _)) = sol.eval_in_element(e, lam) {
+                a[n] = v;
+            }
+        }
+    }
+    a
+}
+
+/// Write the HDF5 result (see the module docs) atomically.
+pub fn write_fem2d_h5(
+    path: &Path,
+    setup: &Fem2dSetup,
+    sol: &Solution,
+    model_toml: &str,
+    summary_json: &str,
+) -> Result<(), H5WriteError> {
+    let m = &setup.mesh;
+    let (n, t) = (m.nodes.len(), m.triangles.len());
+    let mut p = H5Plan::new();
+    p.add_group("/mesh")?;
+    let nodes = p.add_dataset("/mesh/nodes", &[n, 2], H5Dtype::F64)?;
+    let tris = p.add_dataset("/mesh/triangles", &[t, 3], H5Dtype::U32)?;
+    let reg = p.add_dataset("/mesh/triangle_region", &[t], H5Dtype::U32)?;
+    let a = p.add_dataset("/A", &[n], H5Dtype::F64)?;
+    let b = p.add_dataset("/B", &[t, 2], H5Dtype::F64)?;
+    let (kind, units) = match sol.formulation() {
+        Formulation::Planar { .. } => (
+            "planar",
+            "nodes m; A = A_z Wb/m; B = (Bx, By) T at element centroids",
+        ),
+        Formulation::Axisymmetric => (
+            "axisymmetric",
+            "nodes (r, z) m; A = A_phi Wb/m; B = (Br, Bz) T at element centroids",
+        ),
+    };
+    p.set_attr("/", "kind", AttrValue::Str(kind.into()))?;
+    p.set_attr("/", "units", AttrValue::Str(units.into()))?;
+    p.set_attr("/", "model_toml", AttrValue::Str(model_toml.into()))?;
+    p.set_attr(
+        "/",
+        "fluxmap_version",
+        AttrValue::Str(env!("CARGO_PKG_VERSION").into()),
+    )?;
+    p.set_attr(
+        "/",
+        "region_names",
+        AttrValue::Str(m.region_names.join("\n")),
+    )?;
+    p.set_attr("/", "summary_json", AttrValue::Str(summary_json.into()))?;
+    let w = H5Writer::create(path, &p)?;
+    w.write_all(
+        nodes,
+        &m.nodes.iter().flatten().copied().collect::<Vec<f64>>(),
+    )?;
+    w.write_all(
+        tris,
+        &m.triangles
+            .iter()
+            .flatten()
+            .map(|&i| i as u32)
+            .collect::<Vec<u32>>(),
+    )?;
+    w.write_all(reg, &m.triangle_region)?;
+    w.write_all(a, &vertex_potential(setup, sol))?;
+    w.write_all(
+        b,
+        &sol.b_elements().into_iter().flatten().collect::<Vec<f64>>(),
+    )?;
+    w.finish()
+}
+
+/// Write a VTK XML unstructured grid (ASCII) with point data A and cell data B, |B| and
+/// region, atomically.
+pub fn write_fem2d_vtu(path: &Path, setup: &Fem2dSetup, sol: &Solution) -> std::io::Result<()> {
+    let m = &setup.mesh;
+    let mut f = AtomicFile::create(path)?;
+    writeln!(f, r#"<?xml version="1.0"?>"#)?;
+    writeln!(
+        f,
+        r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#
+    )?;
+    writeln!(
+        f,
+        "<UnstructuredGrid><Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
+        m.nodes.len(),
+        m.triangles.len()
+    )?;
+    writeln!(
+        f,
+        r#"<Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">"#
+    )?;
+    for p in &m.nodes {
+        writeln!(f, "{:e} {:e} 0", p[0], p[1])?;
+    }
+    writeln!(f, "</DataArray></Points>")?;
+    writeln!(
+        f,
+        r#"<Cells><DataArray type="Int64" Name="connectivity" format="ascii">"#
+    )?;
+    for t in &m.triangles {
+        writeln!(f, "{} {} {}", t[0], t[1], t[2])?;
+    }
+    writeln!(
+        f,
+        r#"</DataArray><DataArray type="Int64" Name="offsets" format="ascii">"#
+    )?;
+    for k in 1..=m.triangles.len() {
+        writeln!(f, "{}", 3 * k)?;
+    }
+    writeln!(
+        f,
+        r#"</DataArray><DataArray type="UInt8" Name="types" format="ascii">"#
+    )?;
+    for _ in &m.triangles {
+        writeln!(f, "5")?;
+    }
+    writeln!(f, "</DataArray></Cells>")?;
+    writeln!(
+        f,
+        r#"<PointData Scalars="A"><DataArray type="Float64" Name="A" format="ascii">"#
+    )?;
+    for v in vertex_potential(setup, sol) {
+        writeln!(f, "{v:e}")?;
+    }
+    writeln!(f, "</DataArray></PointData>")?;
+    writeln!(
+        f,
+        r#"<CellData Vectors="B"><DataArray type="Float64" Name="B" NumberOfComponents="3" format="ascii">"#
+    )?;
+    let b = sol.b_elements();
+    for v in &b {
+        writeln!(f, "{:e} {:e} 0", v[0], v[1])?;
+    }
+    writeln!(
+        f,
+        r#"</DataArray><DataArray type="Float64" Name="Bmag" format="ascii">"#
+    )?;
+    for v in &b {
+        writeln!(f, "{:e}", (v[0] * v[0] + v[1] * v[1]).sqrt())?;
+    }
+    writeln!(
+        f,
+        r#"</DataArray><DataArray type="Int32" Name="region" format="ascii">"#
+    )?;
+    for r in &m.triangle_region {
+        writeln!(f, "{r}")?;
+    }
+    writeln!(
+        f,
+        "</DataArray></CellData></Piece></UnstructuredGrid></VTKFile>"
+    )?;
+    f.commit()
+}
