@@ -316,3 +316,70 @@ fn interrupted_fieldmap_leaves_nothing_behind() {
         only_files(dir.path())
     );
 }
+
+#[test]
+fn fem2d_writes_results_and_rejects_bad_models_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = fluxmap(
+        &[
+            "fem2d",
+            &repo("meshes/bldc-ec32-no-rotor.toml"),
+            "--out",
+            "r.h5",
+            "--vtk",
+            "r.vtu",
+            "--mesh-out",
+            "r.msh",
+            "--sample-circle",
+            "1.0,36",
+            "--json",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let offset = s["circle_fits"][0]["planar_multipole"]["dipole_offset_from_y_deg"]
+        .as_f64()
+        .unwrap();
+    assert!((offset.abs() - 90.0).abs() < 0.1, "{offset}");
+    assert!(s["newton"]["iterations"].as_u64().unwrap() >= 1);
+    let (shape, _) = read(&dir.path().join("r.h5"), "mesh/nodes");
+    assert_eq!(shape[1], 2);
+    assert_eq!(
+        only_files(dir.path()),
+        vec!["r-samples.csv", "r.h5", "r.msh", "r.vtu"]
+    );
+    let csv = std::fs::read_to_string(dir.path().join("r-samples.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 37);
+
+    // Copies outside meshes/ point at the B–H table by absolute path.
+    let model = std::fs::read_to_string(repo("meshes/bldc-ec32.toml"))
+        .unwrap()
+        .replace(
+            "\"data/steel_bh.csv\"",
+            &format!("\"{}\"", repo("meshes/data/steel_bh.csv")),
+        );
+    let bad = model.replace("material = \"steel\"", "material = \"stele\"");
+    std::fs::write(dir.path().join("bad.toml"), bad).unwrap();
+    let o = fluxmap(&["fem2d", "bad.toml", "--out", "b.h5"], dir.path());
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("unknown material `stele`") && stderr(&o).contains("bad.toml:"),
+        "{}",
+        stderr(&o)
+    );
+    // A region without a label: drop the stator's [[region]] block.
+    let text = model;
+    let start = text.find("name = \"stator\"").unwrap();
+    let block_start = text[..start].rfind("[[region]]").unwrap();
+    let block_end = block_start + text[block_start..].find("\n\n").unwrap();
+    std::fs::write(
+        dir.path().join("nolabel.toml"),
+        format!("{}{}", &text[..block_start], &text[block_end..]),
+    )
+    .unwrap();
+    let o = fluxmap(&["fem2d", "nolabel.toml", "--out", "b.h5"], dir.path());
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("label"), "{}", stderr(&o));
+    assert!(!dir.path().join("b.h5").exists());
+}

@@ -60,21 +60,54 @@ fn fcc_hh_axisymmetric_matches_biot_savart_on_the_axis() {
     assert!(worst < 2e-3, "worst {worst}");
 }
 
-#[test]
-fn bldc_motor_solves() {
-    let (spec, origin) = model("bldc-ec32.toml");
-    let t = std::time::Instant::now();
+/// Line dipole (|m′| A·m, offset from +y in degrees) of a BLDC variant on the 1 m circle.
+fn bldc_dipole(name: &str) -> (f64, f64, f64, usize) {
+    use fluxmap::field::multipole2d::fit_planar_multipole;
+    use fluxmap::io::fem2d_output::{Locator, sample_circle};
+    let (spec, origin) = model(name);
     let setup = build_fem2d(&spec, &origin, &MeshOptions::default()).unwrap();
     let sol = solve_fem2d(&spec, &setup).unwrap();
-    eprintln!(
-        "BLDC: {} nodes, {} triangles, rim splits {}, Newton {} its, energy {:.4e} J, {:.2} s",
-        setup.mesh.nodes.len(),
-        setup.mesh.triangles.len(),
-        setup.rim_splits,
+    let loc = Locator::new(&setup);
+    let s = sample_circle(&setup, &sol, &loc, [0.0, 0.0], 1.0, 180).unwrap();
+    let f = fit_planar_multipole(&s, 1.0, 4);
+    (
+        f.dipole_magnitude_am,
+        f.dipole_offset_from_y_deg,
+        f.relative_residual,
         sol.newton.iterations,
-        sol.energy(),
-        t.elapsed().as_secs_f64()
+    )
+}
+
+#[test]
+fn bldc_variants_far_field_dipoles_follow_the_symmetry() {
+    // Coils off: the magnet (north up) in a stator symmetric under x → −x: m′ along +y.
+    // Rotor removed: phases B, C at ±3 A with phase A's axis along y: m′ along ±x.
+    // Full motor: the sum, dominated by the magnet.
+    let full = bldc_dipole("bldc-ec32.toml");
+    let off = bldc_dipole("bldc-ec32-coils-off.toml");
+    let stator = bldc_dipole("bldc-ec32-no-rotor.toml");
+    eprintln!("full {full:?}\ncoils off {off:?}\nno rotor {stator:?}");
+    assert!(off.1.abs() < 0.05, "coils-off offset {}", off.1);
+    assert!(
+        (stator.1.abs() - 90.0).abs() < 0.05,
+        "stator-only offset {}",
+        stator.1
     );
+    // The full motor's dipole is the magnet's plus the stator's, modified by the iron's
+    // nonlinearity: same size within a few per cent, turned towards the stator's.
+    assert!((full.0 - off.0).abs() / off.0 < 0.05);
+    assert!(
+        full.1.abs() > 0.1 && full.1.abs() < 10.0,
+        "full offset {}",
+        full.1
+    );
+    for r in [full, off, stator] {
+        assert!(
+            r.2 < 1e-3,
+            "the 1 m far field must be a clean dipole, residual {}",
+            r.2
+        );
+    }
 }
 
 #[test]
