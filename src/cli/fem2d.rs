@@ -25,7 +25,17 @@ fn default_samples_path(out: &Path) -> PathBuf {
 
 pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     let t0 = Instant::now();
-    let (spec, text) = load_fem2d_model(&a.model)?;
+    let (mut spec, text) = load_fem2d_model(&a.model)?;
+    anyhow::ensure!(a.refine.is_finite() && a.refine > 0.0, "--refine must be a positive number (got {})", a.refine);
+    if let Some(o) = a.order {
+        spec.order = o;
+    }
+    for r in &mut spec.regions {
+        r.mesh_size /= a.refine;
+    }
+    if let Some(o) = &mut spec.open_boundary {
+        o.mesh_size /= a.refine;
+    }
     let origin = a.model.display().to_string();
     let setup = build_fem2d(&spec, &origin, &MeshOptions::default())?;
     let t_mesh = t0.elapsed().as_secs_f64();
@@ -90,6 +100,7 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         "model": origin,
         "kind": if spec.kind == ProblemKind::Planar { "planar" } else { "axisymmetric" },
         "order": spec.order,
+        "refine": a.refine,
         "depth_m": if spec.kind == ProblemKind::Planar { Some(spec.depth) } else { None },
         "mesh": { "nodes": quality.nodes, "triangles": quality.triangles,
                   "min_angle_deg": quality.min_angle_deg, "mean_min_angle_deg": quality.mean_min_angle_deg,

@@ -87,6 +87,12 @@ struct Fem2dArgs {
     /// Sample B on a line x0,y0:x1,y1:N (m).
     #[arg(long, allow_hyphen_values = true, value_parser = args::parse_line2)]
     sample_line: Vec<args::PointLine2>,
+    /// Element order, overriding the model's `problem.order` (1 or 2).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=2))]
+    order: Option<u8>,
+    /// Divide every mesh size of the model by F (> 0; e.g. 2 for ≈ 4× the elements).
+    #[arg(long, default_value_t = 1.0)]
+    refine: f64,
     /// CSV file for the samples (default: the --out name with -samples.csv).
     #[arg(long)]
     samples: Option<PathBuf>,
