@@ -301,6 +301,11 @@ impl Cdt {
         self.mark[t as usize] == self.epoch
     }
 
+    /// Vertices on the boundary of the last cavity.
+    pub fn cavity_vertices(&self) -> impl Iterator<Item = u32> + '_ {
+        self.bnd.iter().map(|b| b.a)
+    }
+
     /// Constrained edges on the boundary of the last cavity: (a, b, mark).
     pub fn cavity_constraints(&self) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
         self.bnd

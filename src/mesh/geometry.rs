@@ -65,7 +65,19 @@ pub struct Curve {
     /// Boundary tag (index into [`Geometry::boundary_names`]); mesh edges on this curve
     /// carry it as [`super::BoundaryEdge::tag`].
     pub tag: u32,
+    /// Frozen discretization: `Some(n)` gives the curve exactly `n` mesh edges, uniform in
+    /// the curve parameter (in angle for arcs and circles, the first node of a circle at
+    /// polar angle 0 about its centre, node k at k·2π/n; in length for segments), and
+    /// refinement never inserts a node on it (Triangle's `-Y` for this curve). `None`
+    /// (the default of the `add_*` methods) lets the size field choose and refinement
+    /// split. For nodes at given points, draw the curve as pieces between shared points,
+    /// each frozen with `Some(1)`. See [`super::mesher`] for the quality near frozen
+    /// curves. `1 ≤ n ≤ 2²⁴` (`n ≥ 3` for circles).
+    pub frozen: Option<usize>,
 }
+
+/// Largest frozen discretization accepted ([`Curve::frozen`]).
+pub const MAX_FROZEN_SEGMENTS: usize = 1 << 24;
 
 /// A region label: a seed point inside a closed region, the region's name and its target
 /// mesh size.
@@ -120,6 +132,7 @@ impl Geometry {
         self.curves.push(Curve {
             shape: CurveShape::Segment { start, end },
             tag,
+            frozen: None,
         });
         self.curves.len() - 1
     }
@@ -134,6 +147,7 @@ impl Geometry {
                 sweep_deg,
             },
             tag,
+            frozen: None,
         });
         self.curves.len() - 1
     }
@@ -143,6 +157,28 @@ impl Geometry {
         self.curves.push(Curve {
             shape: CurveShape::Circle { center, radius },
             tag,
+            frozen: None,
+        });
+        self.curves.len() - 1
+    }
+
+    /// Add a full circle with a frozen discretization ([`Curve::frozen`]): exactly
+    /// `segments` edges, nodes at polar angles k·2π/`segments` (k = 0 … `segments` − 1)
+    /// about `center`, never refined. Two frozen circles with the same `segments` get
+    /// the same node angles (to round-off), e.g. to tie the boundary of a Kelvin
+    /// exterior disk to the device's outer circle; see [`super::boundary_nodes_by_angle`].
+    /// Returns the curve index.
+    pub fn add_circle_frozen(
+        &mut self,
+        center: [f64; 2],
+        radius: f64,
+        segments: usize,
+        tag: u32,
+    ) -> usize {
+        self.curves.push(Curve {
+            shape: CurveShape::Circle { center, radius },
+            tag,
+            frozen: Some(segments),
         });
         self.curves.len() - 1
     }
@@ -440,6 +476,22 @@ pub(crate) fn resolve(g: &Geometry) -> Result<Resolved, MeshError> {
                 tag: c.tag,
                 count: g.boundary_names.len(),
             });
+        }
+        if let Some(n) = c.frozen {
+            let min = if matches!(c.shape, CurveShape::Circle { .. }) {
+                3
+            } else {
+                1
+            };
+            if !(min..=MAX_FROZEN_SEGMENTS).contains(&n) {
+                return Err(MeshError::DegenerateCurve {
+                    curve: ci,
+                    reason: format!(
+                        "frozen discretization with {n} edges (must be {min} to \
+                         {MAX_FROZEN_SEGMENTS})"
+                    ),
+                });
+            }
         }
         let check_pt = |p: usize| {
             if p >= np {

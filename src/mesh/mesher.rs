@@ -32,7 +32,7 @@ use super::geometry::{
 use super::predicates::orient2d;
 use super::sizefield::SizeField;
 use super::{BoundaryEdge, Mesh2d};
-use std::collections::VecDeque;
+use std::collections::{HashSet, VecDeque};
 use std::time::Instant;
 
 /// Region id of triangles not (yet) in any region.
@@ -63,6 +63,11 @@ pub struct MeshReport {
     /// Subsegment splits refused (split point outside both adjacent triangles, or
     /// subsegment shorter than 10⁻⁹ of the model size); 0 in normal runs.
     pub refused_splits: usize,
+    /// Apex vertices inserted next to frozen subsegments (see the module documentation).
+    pub frozen_apexes: usize,
+    /// Bad triangles left alone because their new vertex would have encroached a frozen
+    /// subsegment (and its apex vertex was already there or could not be placed).
+    pub frozen_rejected: usize,
 }
 
 impl MeshReport {
@@ -116,7 +121,10 @@ pub fn mesh_geometry_report(
     // seed, so refine the arc there until the chord sagitta L²/(8r) is at most half the
     // seed's distance d (L = √(4 r d)).
     for l in &geom.labels {
-        for c in &res.curves {
+        for (c, gc) in res.curves.iter().zip(&geom.curves) {
+            if gc.frozen.is_some() {
+                continue;
+            }
             if let CurveGeom::Arc { r, .. } = *c {
                 let (d, t) = c.distance(l.seed);
                 let l_max = (4.0 * r * d).sqrt();
@@ -134,7 +142,11 @@ pub fn mesh_geometry_report(
             let coarse: Vec<Vec<f64>> = res
                 .curves
                 .iter()
-                .map(|c| {
+                .zip(&geom.curves)
+                .map(|(c, gc)| {
+                    if let Some(n) = gc.frozen {
+                        return frozen_params(n);
+                    }
                     let hc = arc_h(c);
                     let mut h = |x: [f64; 2]| hc.min(cfield.eval(x));
                     discretize_curve(c, arc_min_edges(c, opts.max_arc_angle_deg), &mut h)
@@ -166,6 +178,9 @@ pub fn mesh_geometry_report(
             *s = s.min(r * opts.max_arc_angle_deg.to_radians());
         }
         *s = s.min(opts.max_size);
+        if let Some(n) = geom.curves[c].frozen {
+            *s = res.curves[c].length() / n as f64;
+        }
     }
 
     // ---- Point sources for curve discretization: input points sized by their curves.
@@ -197,6 +212,9 @@ pub fn mesh_geometry_report(
             .iter()
             .enumerate()
             .map(|(c, cg)| {
+                if let Some(n) = geom.curves[c].frozen {
+                    return frozen_params(n);
+                }
                 let hc = curve_size[c];
                 let mut h = |x: [f64; 2]| hc.min(pfield.eval(x)).min(cfield.eval(x));
                 discretize_curve(cg, arc_min_edges(cg, opts.max_arc_angle_deg), &mut h)
@@ -232,8 +250,16 @@ pub fn mesh_geometry_report(
             interior_points: r.cdt.pts.len() - 3 - boundary_nodes - r.segment_splits,
             skipped_triangles: r.skipped,
             refused_splits: r.refused_splits,
+            frozen_apexes: r.frozen_apexes,
+            frozen_rejected: r.frozen_rejected,
         },
     ))
+}
+
+/// Interior parameters of a frozen discretization with `n` edges: k/n, k = 1 … n − 1
+/// (uniform in angle on arcs and circles, see [`CurveGeom::at`]).
+fn frozen_params(n: usize) -> Vec<f64> {
+    (1..n).map(|k| k as f64 / n as f64).collect()
 }
 
 /// After a failed triangulation of the discretized curves: where two curves' polygons
@@ -666,19 +692,42 @@ struct Refiner {
     max_nodes: usize,
     segq: Vec<(u32, u32)>,
     triq: VecDeque<(u32, [u32; 3])>,
-    scratch: Vec<(u32, u32)>,
+    scratch: Vec<(u32, u32, u32)>,
     skipped: usize,
     refused_splits: usize,
     segment_splits: usize,
+    /// Per curve: frozen (never split, see [`Curve::frozen`](super::Curve::frozen)).
+    frozen: Vec<bool>,
+    /// Directed frozen subsegments (apex side on the left) whose apex vertex was tried.
+    apex_tried: HashSet<(u32, u32)>,
+    frozen_apexes: usize,
+    frozen_rejected: usize,
 }
 
 const AREA_K: f64 = 0.433_012_701_892_219_3; // √3/4
+
+/// Base angle β of the apex triangle a–b–q of a frozen subsegment a–b (30°): q sits on
+/// the bisector at height tan β · |ab| / 2.
+const FROZEN_TAN: f64 = 0.577_350_269_189_625_8; // tan 30°
+/// cos(180° − 2β) magnitude: a point p is forbidden next to frozen a–b when ∠apb >
+/// 180° − 2β = 120°, i.e. when it lies strictly inside the circumcircle of a–b–q.
+const FROZEN_COS: f64 = 0.5; // −cos 120°
+
+/// Does p lie strictly inside the protecting circle of frozen subsegment a–b on p's side
+/// (the circumcircle of a, b and the apex q on that side: ∠apb > 120°)?
+#[inline]
+fn frozen_encroaches(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> bool {
+    let u = [a[0] - p[0], a[1] - p[1]];
+    let w = [b[0] - p[0], b[1] - p[1]];
+    let d = u[0] * w[0] + u[1] * w[1];
+    d < 0.0 && d < -FROZEN_COS * ((u[0] * u[0] + u[1] * u[1]) * (w[0] * w[0] + w[1] * w[1])).sqrt()
+}
 
 impl Refiner {
     fn new(
         b: Builder,
         res: &Resolved,
-        _geom: &Geometry,
+        geom: &Geometry,
         label_size: &[f64],
         opts: &MeshOptions,
     ) -> Refiner {
@@ -749,6 +798,10 @@ impl Refiner {
             skipped: 0,
             refused_splits: 0,
             segment_splits: 0,
+            frozen: geom.curves.iter().map(|c| c.frozen.is_some()).collect(),
+            apex_tried: HashSet::new(),
+            frozen_apexes: 0,
+            frozen_rejected: 0,
         }
     }
 
@@ -896,7 +949,14 @@ impl Refiner {
                 Walk::Blocked(tb, e) => {
                     let tri = self.cdt.tris[tb as usize];
                     let (a, b) = (tri.v[nx(e)], tri.v[pv(e)]);
-                    if self.split_segment(a, b, true)? {
+                    if self.is_frozen(tri.c[e]) {
+                        // tb lies left of a→b: that is the apex side.
+                        if self.insert_apex(a, b)? {
+                            self.triq.push_back((t, verts));
+                        } else {
+                            self.frozen_rejected += 1;
+                        }
+                    } else if self.split_segment(a, b, true)? {
                         self.triq.push_back((t, verts));
                     } else {
                         self.skipped += 1;
@@ -913,20 +973,32 @@ impl Refiner {
                     let star = self.cdt.find_cavity(c, tc);
                     self.scratch.clear();
                     let mut sc = std::mem::take(&mut self.scratch);
-                    sc.extend(
-                        self.cdt
-                            .cavity_constraints()
-                            .filter(|&(a, b, _)| encroaches(self.cdt.p(a), self.cdt.p(b), c))
-                            .map(|(a, b, _)| (a, b)),
-                    );
+                    sc.extend(self.cdt.cavity_constraints().filter(|&(a, b, m)| {
+                        let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
+                        if self.is_frozen(m) {
+                            frozen_encroaches(pa, pb, c)
+                        } else {
+                            encroaches(pa, pb, c)
+                        }
+                    }));
                     if !sc.is_empty() {
+                        // Split the encroached free subsegments first; only when the point
+                        // encroaches nothing but frozen ones, place their apex vertices
+                        // (the cavity lies left of each boundary edge a→b).
+                        let free = sc.iter().any(|&(_, _, m)| !self.is_frozen(m));
                         let mut any = false;
-                        for &(a, b) in &sc {
-                            any |= self.split_segment(a, b, true)?;
+                        for &(a, b, m) in &sc {
+                            if !self.is_frozen(m) {
+                                any |= self.split_segment(a, b, true)?;
+                            } else if !free {
+                                any |= self.insert_apex(a, b)?;
+                            }
                         }
                         self.scratch = sc;
                         if any {
                             self.triq.push_back((t, verts));
+                        } else if !free {
+                            self.frozen_rejected += 1;
                         }
                         continue;
                     }
@@ -946,6 +1018,72 @@ impl Refiner {
             }
         }
         Ok(())
+    }
+
+    /// Is constraint mark `m` (curve index + 1) a frozen curve?
+    #[inline]
+    fn is_frozen(&self, m: u32) -> bool {
+        m != 0 && self.frozen[(m - 1) as usize]
+    }
+
+    /// Insert the apex vertex q of frozen subsegment a–b on its left side (once per
+    /// directed subsegment): q on the bisector at height tan 30° · |ab| / 2, so that a–b–q
+    /// (angles 30°, 30°, 120°) is the triangle on a–b for good, as no later vertex may
+    /// enter its circumcircle ([`frozen_encroaches`]). Refused (false) when q falls outside
+    /// the live triangles next to a–b, would encroach another subsegment, or comes within
+    /// |aq|/4 of an existing vertex (which then plays the apex's part).
+    fn insert_apex(&mut self, a: u32, b: u32) -> Result<bool, MeshError> {
+        if !self.apex_tried.insert((a, b)) {
+            return Ok(false);
+        }
+        let Some((t, _)) = self.cdt.find_edge(a, b) else {
+            return Ok(false);
+        };
+        if !self.live(t) {
+            return Ok(false);
+        }
+        let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
+        let d = [pb[0] - pa[0], pb[1] - pa[1]];
+        let h = 0.5 * FROZEN_TAN;
+        let q = [
+            0.5 * (pa[0] + pb[0]) - d[1] * h,
+            0.5 * (pa[1] + pb[1]) + d[0] * h,
+        ];
+        let Walk::Found(tc) = self.cdt.walk_to(q, t) else {
+            return Ok(false);
+        };
+        if self.cdt.tris[tc as usize].v.iter().any(|&v| self.cdt.p(v) == q) {
+            return Ok(false);
+        }
+        if !self.cdt.find_cavity(q, tc) {
+            return Ok(false);
+        }
+        let near2 = 0.0625 * ((pa[0] - q[0]).powi(2) + (pa[1] - q[1]).powi(2));
+        let crowded = self.cdt.cavity_vertices().any(|v| {
+            let p = self.cdt.p(v);
+            v != a && v != b && (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) < near2
+        });
+        let blocked = self.cdt.cavity_constraints().any(|(x, y, m)| {
+            let (px, py) = (self.cdt.p(x), self.cdt.p(y));
+            (x, y) != (a, b)
+                && if self.is_frozen(m) {
+                    frozen_encroaches(px, py, q)
+                } else {
+                    encroaches(px, py, q)
+                }
+        });
+        if crowded || blocked {
+            return Ok(false);
+        }
+        let cap = self.region_size[self.cdt.tris[t as usize].region as usize];
+        let v = self.new_vertex(q, NONE, NONE, &[a, b], cap)?;
+        self.cdt.commit_cavity(v);
+        self.frozen_apexes += 1;
+        for i in 0..self.cdt.new_tris.len() {
+            let nt = self.cdt.new_tris[i];
+            self.push_if_bad(nt);
+        }
+        Ok(true)
     }
 
     /// min(size field at p, `cap`), using the stored sizes of nearby vertices as an upper
@@ -1005,7 +1143,7 @@ impl Refiner {
             };
             let tri = self.cdt.tris[t as usize];
             let cons = tri.c[e];
-            if cons == 0 {
+            if cons == 0 || self.is_frozen(cons) {
                 return Ok(false);
             }
             let (t2, e2) = dec(tri.n[e]);

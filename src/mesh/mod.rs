@@ -8,6 +8,10 @@
 //!   from a graded size field), regions by flood fill from the seeds, tagged boundary
 //!   edges on every curve, nodes exactly on the curves (on the circle, to round-off, for
 //!   arcs). See [`mesher`] for the algorithm.
+//! - Frozen curves ([`Curve::frozen`], [`Geometry::add_circle_frozen`]): a fixed
+//!   discretization that refinement never splits; with [`boundary_nodes_by_angle`] and
+//!   [`pair_by_angle`], the node-by-node tie of two circles with the same polar angles
+//!   (the exact Kelvin transformation of an open boundary).
 //! - [`MeshQuality`]: angle/area/radius-edge statistics with a printable summary.
 //! - [`msh`]: Gmsh `.msh` 4.1 ASCII writer (to any `std::io::Write`; the caller makes the
 //!   file atomic) and reader (meshes made by Gmsh, with physical groups).
@@ -32,6 +36,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod boundary;
 pub(crate) mod cdt;
 pub mod error;
 pub mod geometry;
@@ -41,6 +46,7 @@ pub mod predicates;
 pub mod quality;
 pub(crate) mod sizefield;
 
+pub use boundary::{AngleMismatch, boundary_nodes_by_angle, pair_by_angle};
 pub use error::MeshError;
 pub use geometry::{Curve, CurveShape, Geometry, MeshOptions, RegionLabel};
 pub use mesher::{MeshReport, mesh_geometry, mesh_geometry_report};
