@@ -97,7 +97,7 @@ pub fn pair_by_angle(
     let mut out = Vec::with_capacity(n);
     for (i, &(a, ta)) in first.iter().enumerate() {
         let (b, tb) = second[(i + shift) % n];
-        if !(gap(ta, tb) <= tol) {
+        if gap(ta, tb) > tol || gap(ta, tb).is_nan() {
             return Err(AngleMismatch::Angle {
                 first: a,
                 first_angle: ta,

@@ -23,6 +23,30 @@
 //!    curves meeting at a common input vertex, at equal distances from it (the same
 //!    concentric shell), are exempt from the angle test (small input angles cannot be
 //!    fixed; Shewchuk's rule in Triangle), so refinement terminates.
+//!
+//! **Frozen curves** ([`Curve::frozen`](super::Curve::frozen)) keep their uniform
+//! discretization: no pass refines them (no seed-, closeness- or size-driven splits; two
+//! frozen curves whose polygons cross give [`MeshError::CurvesTooClose`], and a label
+//! seed must lie on the correct side of a frozen arc's chords), and refinement never
+//! splits their subsegments (Triangle's `-Y`). Instead:
+//! - a Steiner point may not enter the *protecting circle* of a frozen subsegment a–b on
+//!   its side (the points p with ∠apb > 120°); such a point is rejected and the apex q of
+//!   a–b (on the bisector, base angles 30°) is inserted instead, once per side. Nothing
+//!   can then enter the circumcircle of a–b–q, so that triangle (30°, 30°, 120°) stays.
+//!   When q cannot be placed either, the bad triangle is left as it is (counted in
+//!   [`MeshReport::frozen_rejected`]); every rejection is final, so refinement terminates;
+//! - the target size is floored next to frozen curves: h(x) ≥ s_p − 0.5·|x − p| over the
+//!   frozen nodes p with local spacing s_p, so a region size much smaller than the frozen
+//!   spacing is reached about 2·s from the curve and the mesh grades down to it instead
+//!   of forcing points into the protecting circles.
+//!
+//! Quality next to frozen curves: guaranteed, every triangle on a frozen subsegment is
+//! either a good Ruppert triangle (min angle ≥ `min_angle_deg`) or one its Steiner point
+//! could not fix (`frozen_rejected`; if 0, none), the apex triangles having 30°. Measured
+//! (tests/mesh_frozen.rs, circles with N = 16 … 2048 edges, region sizes 1/20 … 20× the
+//! spacing, min_angle_deg = 25°): `frozen_rejected` = 0 and min angle ≥ 25° everywhere,
+//! also in the triangles touching the frozen circle. Frozen spacing is not adapted to the
+//! size field: a frozen curve much finer than its neighbours only grades out as usual.
 
 use super::cdt::{Cdt, NONE, SegError, Walk, circumcenter, dec, hilbert_index, nx, pv};
 use super::error::MeshError;
@@ -677,6 +701,11 @@ struct Refiner {
     /// from (NONE otherwise).
     vshell: Vec<u32>,
     vh: Vec<f64>,
+    /// Size floor of each vertex from the frozen curves (0 far from them).
+    vfloor: Vec<f64>,
+    /// Frozen-curve size floor: −(max over frozen nodes p of s_p − α|x − p|) as a cone
+    /// envelope of the negated spacings (None without frozen curves).
+    floor: Option<SizeField>,
     curves: Vec<CurveGeom>,
     /// Input-point vertex ids at the ends of each curve (NONE for circles).
     curve_ends: Vec<[u32; 2]>,
@@ -705,6 +734,12 @@ struct Refiner {
 }
 
 const AREA_K: f64 = 0.433_012_701_892_219_3; // √3/4
+
+/// Decay rate of the size floor next to frozen curves: target sizes are at least
+/// s_p − 0.5·|x − p| over the frozen nodes p with local spacing s_p (measured: with 0.25
+/// = grading − 1 the floor is wider than needed, with 1.0 some Steiner points hit the
+/// protecting circles and their triangles stay below 25°).
+const FROZEN_FLOOR_SLOPE: f64 = 0.5;
 
 /// Base angle β of the apex triangle a–b–q of a frozen subsegment a–b (30°): q sits on
 /// the bisector at height tan β · |ab| / 2.
@@ -757,6 +792,23 @@ impl Refiner {
             .map(|v| (cdt.pts[v], sum[v] / cnt[v] as f64))
             .collect();
         let field = SizeField::new(&sources, opts.grading - 1.0);
+        let fsources: Vec<([f64; 2], f64)> = curve_vertices
+            .iter()
+            .zip(&geom.curves)
+            .filter(|(_, gc)| gc.frozen.is_some())
+            .flat_map(|(vs, _)| vs.iter())
+            .map(|&v| {
+                (
+                    cdt.pts[v as usize],
+                    -sum[v as usize] / cnt[v as usize] as f64,
+                )
+            })
+            .collect();
+        let floor = (!fsources.is_empty()).then(|| SizeField::new(&fsources, FROZEN_FLOOR_SLOPE));
+        let vfloor: Vec<f64> = match &floor {
+            Some(f) => cdt.pts.iter().map(|&p| -f.eval_below(p, 0.0)).collect(),
+            None => vec![0.0; cdt.pts.len()],
+        };
         let vh: Vec<f64> = (0..cdt.pts.len())
             .map(|v| {
                 if v < 3 {
@@ -783,6 +835,8 @@ impl Refiner {
             vcurve,
             vinput,
             vh,
+            vfloor,
+            floor,
             curves: res.curves.clone(),
             curve_ends,
             region_size: label_size.to_vec(),
@@ -821,10 +875,8 @@ impl Refiner {
         let area2 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
         // Target size: mean over the vertices of min(region size, size field).
         let hr = self.region_size[tri.region as usize];
-        let h = (self.vh[ia as usize].min(hr)
-            + self.vh[ib as usize].min(hr)
-            + self.vh[ic as usize].min(hr))
-            / 3.0;
+        let hv = |v: u32| self.vh[v as usize].min(hr).max(self.vfloor[v as usize]);
+        let h = (hv(ia) + hv(ib) + hv(ic)) / 3.0;
         if 0.5 * area2 > AREA_K * h * h {
             return true;
         }
@@ -1052,7 +1104,11 @@ impl Refiner {
         let Walk::Found(tc) = self.cdt.walk_to(q, t) else {
             return Ok(false);
         };
-        if self.cdt.tris[tc as usize].v.iter().any(|&v| self.cdt.p(v) == q) {
+        if self.cdt.tris[tc as usize]
+            .v
+            .iter()
+            .any(|&v| self.cdt.p(v) == q)
+        {
             return Ok(false);
         }
         if !self.cdt.find_cavity(q, tc) {
@@ -1120,6 +1176,8 @@ impl Refiner {
         self.vshell.push(shell);
         let h = self.size_at(p, near, cap);
         self.vh.push(h);
+        let fl = self.floor.as_ref().map_or(0.0, |f| -f.eval_below(p, 0.0));
+        self.vfloor.push(fl);
         Ok(v)
     }
 
