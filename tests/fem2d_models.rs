@@ -26,10 +26,9 @@ fn fcc_hh_axisymmetric_matches_biot_savart_on_the_axis() {
     let setup = build_fem2d(&spec, &origin, &MeshOptions::default()).unwrap();
     let sol = solve_fem2d(&spec, &setup).unwrap();
     eprintln!(
-        "FCC axisym: {} nodes, {} triangles, rim splits {}, {:.2} s",
+        "FCC axisym: {} nodes, {} triangles, {:.2} s",
         setup.mesh.nodes.len(),
         setup.mesh.triangles.len(),
-        setup.rim_splits,
         t.elapsed().as_secs_f64()
     );
     // Exact: the Biot–Savart engine on the same coils.
@@ -147,20 +146,32 @@ fn open_boundary_radius_does_not_change_the_field_near_the_device() {
         let n = setup.mesh.triangles.len();
         pts.map(|p| b_at(&sol, n, p).unwrap())
     };
-    let (a, b, wall) = (field(30.0, true), field(90.0, true), field(30.0, false));
-    let diff = |x: &[[f64; 2]; 4], y: &[[f64; 2]; 4]| {
+    // Compare each with the exact field of the same coils (Biot–Savart engine).
+    use fluxmap::field::FieldSource;
+    let src =
+        fluxmap::io::source_toml::parse_source_model(fluxmap::io::source_toml::FCC_HH_TOML, "fcc")
+            .unwrap();
+    let exact = pts.map(|p| {
+        let b = src.field_and_jacobian(&[fluxmap::math::Vec3::new(p[0], 0.0, p[1])])[0].b;
+        [b.x, b.z]
+    });
+    let err = |x: &[[f64; 2]; 4]| {
         x.iter()
-            .zip(y)
+            .zip(&exact)
             .map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt())
             .fold(0.0, f64::max)
     };
-    let (kelvin, truncated) = (diff(&a, &b), diff(&a, &wall));
-    eprintln!(
-        "max |ΔB| between R = 30 m and 90 m (Kelvin): {kelvin:.2e} T; Kelvin vs A = 0 wall at 30 m: {truncated:.2e} T"
+    let (e30, e90, wall) = (
+        err(&field(30.0, true)),
+        err(&field(90.0, true)),
+        err(&field(30.0, false)),
     );
-    assert!(kelvin < 3e-3, "{kelvin}");
+    eprintln!(
+        "max |B − B_exact| near the coils: Kelvin at R = 30 m {e30:.2e} T, at R = 90 m {e90:.2e} T; A = 0 wall at 30 m {wall:.2e} T"
+    );
+    assert!(e30 < 3e-3 && e90 < 3e-3, "Kelvin errors {e30}, {e90}");
     assert!(
-        truncated > 10.0 * kelvin,
-        "the wall should be visibly wrong: {truncated} vs {kelvin}"
+        wall > 10.0 * e30.max(e90),
+        "the wall should be visibly wrong: {wall}"
     );
 }

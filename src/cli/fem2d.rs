@@ -26,7 +26,11 @@ fn default_samples_path(out: &Path) -> PathBuf {
 pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     let t0 = Instant::now();
     let (mut spec, text) = load_fem2d_model(&a.model)?;
-    anyhow::ensure!(a.refine.is_finite() && a.refine > 0.0, "--refine must be a positive number (got {})", a.refine);
+    anyhow::ensure!(
+        a.refine.is_finite() && a.refine > 0.0,
+        "--refine must be a positive number (got {})",
+        a.refine
+    );
     if let Some(o) = a.order {
         spec.order = o;
     }
@@ -103,8 +107,7 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         "refine": a.refine,
         "depth_m": if spec.kind == ProblemKind::Planar { Some(spec.depth) } else { None },
         "mesh": { "nodes": quality.nodes, "triangles": quality.triangles,
-                  "min_angle_deg": quality.min_angle_deg, "mean_min_angle_deg": quality.mean_min_angle_deg,
-                  "open_boundary_rim_splits": setup.rim_splits },
+                  "min_angle_deg": quality.min_angle_deg, "mean_min_angle_deg": quality.mean_min_angle_deg },
         "dofs": sol.potential().len(),
         "newton": { "iterations": sol.newton.iterations, "residual_history": sol.newton.residual_history },
         "energy_j": sol.energy(),

@@ -5,8 +5,7 @@
 //! is the disk (planar) or half-disk (axisymmetric) of radius R. Its exterior is mapped by
 //! the inversion `x' = c' + R² (x − c)/|x − c|²` onto a second disk of radius R centred at
 //! `c'` (placed 3R away), meshed as its own region, and the two rims are tied node by node
-//! at equal polar angles (both rims are given the same nodes: a rim edge of either mesh is
-//! split where the other has a node). Planar: the 2-D Dirichlet energy is invariant under
+//! at equal polar angles (both rims are frozen curves with the same number of equal edges). Planar: the 2-D Dirichlet energy is invariant under
 //! inversion, so the image region is plain air and the image of infinity is a gauge point
 //! (A fixed there; the problem must carry no net current, or A would grow like ln r).
 //! Axisymmetric: with the flux function ψ = r A_φ the energy density is ν|∇ψ|²/r; under
@@ -22,7 +21,10 @@ use crate::fem::{
     RegionSpec,
 };
 use crate::io::fem2d_toml::{CurveSpec, Fem2dModelSpec, ProblemKind};
-use crate::mesh::{BoundaryEdge, Geometry, Mesh2d, MeshError, MeshOptions, mesh_geometry};
+use crate::mesh::{
+    BoundaryEdge, Geometry, Mesh2d, MeshError, MeshOptions, boundary_nodes_by_angle, mesh_geometry,
+    pair_by_angle,
+};
 
 /// Name of the image region of an open boundary.
 pub const KELVIN_REGION: &str = "kelvin_exterior";
@@ -127,8 +129,6 @@ pub struct Fem2dSetup {
     pub problem: Problem,
     /// The Kelvin map of the open boundary, if any.
     pub kelvin: Option<KelvinMap>,
-    /// Nodes added to match the two rims.
-    pub rim_splits: usize,
 }
 
 /// Points shared by curves: coordinates merged within a tolerance.
@@ -168,17 +168,21 @@ fn add_rim(
     kind: ProblemKind,
     c: [f64; 2],
     r: f64,
+    size: f64,
     rim: &str,
     axis_points: &[f64],
 ) {
     let tag = tag_for(g, rim);
+    // Frozen: the same number of equal edges on both rims, so their nodes pair by angle.
+    let per_turn = ((std::f64::consts::TAU * r / size).ceil() as usize).max(32);
     match kind {
         ProblemKind::Planar => {
-            g.add_circle(c, r, tag);
+            g.add_circle_frozen(c, r, per_turn, tag);
         }
         ProblemKind::Axisymmetric => {
             let (bot, top) = (ps.index(g, [0.0, c[1] - r]), ps.index(g, [0.0, c[1] + r]));
-            g.add_arc(bot, top, 180.0, tag);
+            let arc = g.add_arc(bot, top, 180.0, tag);
+            g.curves[arc].frozen = Some(per_turn / 2);
             let axis = tag_for(g, "axis");
             let mut zs: Vec<f64> = axis_points
                 .iter()
@@ -197,98 +201,6 @@ fn add_rim(
             g.add_segment(prev, bot, axis);
         }
     }
-}
-
-/// Rim nodes of `tag` with their polar angles about `c`, sorted by angle.
-fn rim_nodes(m: &Mesh2d, tag: u32, c: [f64; 2]) -> Vec<(f64, usize)> {
-    let mut v: Vec<(f64, usize)> = m
-        .boundary_edges
-        .iter()
-        .filter(|e| e.tag == tag)
-        .flat_map(|e| e.nodes)
-        .map(|n| ((m.nodes[n][1] - c[1]).atan2(m.nodes[n][0] - c[0]), n))
-        .collect();
-    v.sort_by(|a, b| a.0.total_cmp(&b.0));
-    v.dedup_by(|a, b| a.1 == b.1);
-    v
-}
-
-/// Split the rim edge of `tag` that spans angle `t` (about `c`, radius `r`) by a node on
-/// the circle at `t`; the adjacent triangle is split in two. Returns the new node.
-fn split_rim_at(m: &mut Mesh2d, tag: u32, c: [f64; 2], r: f64, t: f64) -> Option<usize> {
-    let ang = |m: &Mesh2d, n: usize| (m.nodes[n][1] - c[1]).atan2(m.nodes[n][0] - c[0]);
-    let ei = m.boundary_edges.iter().position(|e| {
-        if e.tag != tag {
-            return false;
-        }
-        let (a0, a1) = (ang(m, e.nodes[0]), ang(m, e.nodes[1]));
-        let (lo, hi) = if a0 < a1 { (a0, a1) } else { (a1, a0) };
-        // Rim edges are short: an edge spanning more than π is the one across ±π.
-        if hi - lo < std::f64::consts::PI {
-            t > lo && t < hi
-        } else {
-            t > hi || t < lo
-        }
-    })?;
-    let [a, b] = m.boundary_edges[ei].nodes;
-    let new = m.nodes.len();
-    m.nodes.push(polar(c, r, t));
-    let ti = m
-        .triangles
-        .iter()
-        .position(|tr| tr.contains(&a) && tr.contains(&b))?;
-    let tr = m.triangles[ti];
-    let k = (0..3).find(|&k| tr[k] != a && tr[k] != b)?;
-    // Keep the orientation: replace one end of the edge by the new node in each half.
-    let (p, q) = (tr[(k + 1) % 3], tr[(k + 2) % 3]);
-    m.triangles[ti] = [tr[k], p, new];
-    m.triangles.push([tr[k], new, q]);
-    m.triangle_region.push(m.triangle_region[ti]);
-    m.boundary_edges[ei].nodes = [a, new];
-    m.boundary_edges.push(BoundaryEdge {
-        nodes: [new, b],
-        tag,
-    });
-    Some(new)
-}
-
-/// Give both rims the union of their node angles; returns the number of nodes added.
-fn match_rims(
-    dev: &mut Mesh2d,
-    dev_tag: u32,
-    img: &mut Mesh2d,
-    img_tag: u32,
-    k: &KelvinMap,
-) -> Result<usize, String> {
-    let eps = 1e-9;
-    let mut added = 0;
-    for _ in 0..2 {
-        let (da, ia) = (
-            rim_nodes(dev, dev_tag, k.center),
-            rim_nodes(img, img_tag, k.image_center),
-        );
-        let missing = |from: &[(f64, usize)], into: &[(f64, usize)]| -> Vec<f64> {
-            from.iter()
-                .map(|x| x.0)
-                .filter(|t| !into.iter().any(|y| (y.0 - t).abs() < eps))
-                .collect()
-        };
-        let (to_dev, to_img) = (missing(&ia, &da), missing(&da, &ia));
-        if to_dev.is_empty() && to_img.is_empty() {
-            return Ok(added);
-        }
-        for t in to_dev {
-            split_rim_at(dev, dev_tag, k.center, k.radius, t)
-                .ok_or("cannot split a model rim edge")?;
-            added += 1;
-        }
-        for t in to_img {
-            split_rim_at(img, img_tag, k.image_center, k.radius, t)
-                .ok_or("cannot split an image rim edge")?;
-            added += 1;
-        }
-    }
-    Err("the two rims could not be matched".into())
 }
 
 /// Mark outer edges (used by one triangle) whose tag has no condition as `DEFAULT_EXTERIOR`.
@@ -396,15 +308,18 @@ pub fn build_fem2d(
             .filter(|p| p[0] == 0.0)
             .map(|p| p[1])
             .collect();
+        let size = spec
+            .open_boundary
+            .as_ref()
+            .map_or(k.radius, |o| o.mesh_size);
         add_rim(
-            &mut g, &ps, spec.kind, k.center, k.radius, OPEN_RIM, &axis_pts,
+            &mut g, &ps, spec.kind, k.center, k.radius, size, OPEN_RIM, &axis_pts,
         );
     }
     for r in &spec.regions {
         g.add_label(&r.name, r.label, r.mesh_size);
     }
     let mut mesh = mesh_geometry(&g, opts).map_err(mesh_err)?;
-    let mut rim_splits = 0;
     let mut problem = Problem::new(
         match spec.kind {
             ProblemKind::Planar => Formulation::Planar { depth: spec.depth },
@@ -425,6 +340,7 @@ pub fn build_fem2d(
             spec.kind,
             k.image_center,
             k.radius,
+            o.mesh_size,
             KELVIN_RIM,
             &[],
         );
@@ -433,7 +349,7 @@ pub fn build_fem2d(
             ProblemKind::Axisymmetric => [0.5 * k.radius, k.image_center[1]],
         };
         gk.add_label(KELVIN_REGION, seed, o.mesh_size);
-        let mut img = mesh_geometry(&gk, opts).map_err(mesh_err)?;
+        let img = mesh_geometry(&gk, opts).map_err(mesh_err)?;
         let dev_tag = mesh
             .boundary_names
             .iter()
@@ -444,8 +360,6 @@ pub fn build_fem2d(
             .iter()
             .position(|n| n == KELVIN_RIM)
             .expect("rim tag") as u32;
-        rim_splits = match_rims(&mut mesh, dev_tag, &mut img, img_tag, k)
-            .map_err(|m| model_err(m.to_string()))?;
         // Merge the image mesh into the model mesh.
         let off = mesh.nodes.len();
         let region = mesh.region_names.len() as u32;
@@ -468,21 +382,14 @@ pub fn build_fem2d(
                 nodes: [e.nodes[0] + off, e.nodes[1] + off],
                 tag: tag_map[e.tag as usize],
             }));
-        let (da, ia) = (
-            rim_nodes(&mesh, dev_tag, k.center),
-            rim_nodes(&mesh, tag_map[img_tag as usize], k.image_center),
-        );
-        if da.len() != ia.len() {
-            return Err(model_err(format!(
-                "open boundary rims have {} and {} nodes after matching",
-                da.len(),
-                ia.len()
-            )));
-        }
-        for (a, b) in da.iter().zip(&ia) {
-            let on_axis = spec.kind == ProblemKind::Axisymmetric && mesh.nodes[a.1][0] == 0.0;
+        let da = boundary_nodes_by_angle(&mesh, dev_tag, k.center);
+        let ia = boundary_nodes_by_angle(&mesh, tag_map[img_tag as usize], k.image_center);
+        let pairs = pair_by_angle(&da, &ia, 1e-9)
+            .map_err(|e| model_err(format!("open boundary rims: {e}")))?;
+        for [a, b] in pairs {
+            let on_axis = spec.kind == ProblemKind::Axisymmetric && mesh.nodes[a][0] == 0.0;
             if !on_axis {
-                problem = problem.link_nodes(a.1, b.1);
+                problem = problem.link_nodes(a, b);
             }
         }
         let mut kelvin_spec = RegionSpec::air();
@@ -571,7 +478,6 @@ pub fn build_fem2d(
         mesh,
         problem,
         kelvin,
-        rim_splits,
     })
 }
 
