@@ -166,12 +166,11 @@ fn add_rim(
     g: &mut Geometry,
     ps: &PointSet,
     kind: ProblemKind,
-    c: [f64; 2],
-    r: f64,
-    size: f64,
+    circle: ([f64; 2], f64, f64),
     rim: &str,
     axis_points: &[f64],
 ) {
+    let (c, r, size) = circle;
     let tag = tag_for(g, rim);
     // Frozen: the same number of equal edges on both rims, so their nodes pair by angle.
     let per_turn = ((std::f64::consts::TAU * r / size).ceil() as usize).max(32);
@@ -313,7 +312,12 @@ pub fn build_fem2d(
             .as_ref()
             .map_or(k.radius, |o| o.mesh_size);
         add_rim(
-            &mut g, &ps, spec.kind, k.center, k.radius, size, OPEN_RIM, &axis_pts,
+            &mut g,
+            &ps,
+            spec.kind,
+            (k.center, k.radius, size),
+            OPEN_RIM,
+            &axis_pts,
         );
     }
     for r in &spec.regions {
@@ -338,9 +342,7 @@ pub fn build_fem2d(
             &mut gk,
             &ps,
             spec.kind,
-            k.image_center,
-            k.radius,
-            o.mesh_size,
+            (k.image_center, k.radius, o.mesh_size),
             KELVIN_RIM,
             &[],
         );

@@ -117,7 +117,7 @@ pub enum ModelTomlError {
         /// Table file.
         path: String,
         /// What is wrong with it (with its line).
-        source: crate::fem::BhError,
+        source: Box<crate::fem::BhError>,
     },
 }
 
@@ -552,7 +552,7 @@ pub fn parse_fem2d_model(
                         line: c.line(t.span()),
                         key: k("bh_table"),
                         path: path.display().to_string(),
-                        source,
+                        source: Box::new(source),
                     })?;
                 Some(Arc::new(curve))
             }
