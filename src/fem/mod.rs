@@ -29,23 +29,34 @@
 pub mod assembly;
 pub mod bh;
 pub mod error;
+pub mod locate;
+pub mod nodal;
 pub mod post;
 pub mod problem;
 pub mod quadrature;
+pub mod sample;
 pub mod solver;
 pub mod space;
 pub mod sparse;
+pub mod stress;
 pub mod testmesh;
 
 pub use assembly::Discretization;
 pub use bh::BhCurve;
 pub use error::{BhError, FemError};
+pub use locate::{FieldProbe, PointLocator};
+pub use nodal::{RegionNodalField, nodal_b, nodal_b_by_region};
 pub use post::{QuadPoint, Solution};
 pub use problem::{
     BoundaryCondition, Circuit, CircuitRegion, Formulation, Magnet, MagnetDirection, Material,
     PointFn, Problem, RegionSpec,
 };
 pub use quadrature::TriangleRule;
+pub use sample::{CircleSample, LineSample, SampleError, sample_circle, sample_line};
 pub use solver::{LineSearch, MagnetostaticSolver, NewtonReport, SolveOptions, Timings, solve};
 pub use space::{FeSpace, Order, TriangleGeometry};
 pub use sparse::{CscPattern, SparseCholesky};
+pub use stress::{
+    ForceTorque, ShellWeight, ShellWeightField, StressOptions, region_force_torque,
+    region_force_torque_with, shell_weight,
+};
