@@ -80,7 +80,7 @@ pub fn sample_circle(
     n: usize,
 ) -> Result<Vec<CircleSample>, SampleError> {
     let what = "circle";
-    if !(radius.is_finite() && radius > 0.0) || !finite2(center) || n == 0 {
+    if !(radius.is_finite() && radius > 0.0 && finite2(center)) || n == 0 {
         return Err(SampleError::Invalid {
             what,
             reason: format!(

@@ -1,0 +1,212 @@
+//! Axisymmetric weighted-stress-tensor force: axial force between two coaxial thick coils
+//! against the exact Biot–Savart field (`F_z = −2π ∫∫_coil2 J2 B_r1 r dr dz`, the
+//! self-force of coil 2 has no axial part), with exact Dirichlet data A_φ = A_1 + A_2 on
+//! the outer boundary (no image error); P1/P2 convergence, and a virtual-work cross-check
+//! (the FEM energy functional Π = W' − Σ I ψ under a rigid virtual displacement of coil 2:
+//! F_z = −dΠ/dz).
+
+use fluxmap::fem::{
+    self, BoundaryCondition, Circuit, Formulation, Order, PointFn, Problem, RegionSpec,
+    ShellWeight, SolveOptions, StressOptions, testmesh,
+};
+use fluxmap::math::MU0;
+use fluxmap::mesh::Mesh2d;
+use fluxmap::sources::gauss::gauss_legendre;
+use fluxmap::sources::thick_solenoid_field_cylindrical;
+use std::f64::consts::PI;
+
+const R_IN: f64 = 0.5;
+const R_OUT: f64 = 0.7;
+const LEN: f64 = 0.4;
+const Z1: f64 = -0.3; // coil 1 centre
+const Z2: f64 = 0.3; // coil 2 centre
+const J1: f64 = 1.0e6;
+const J2: f64 = 0.6e6;
+const RMAX: f64 = 2.0;
+const ZMAX: f64 = 2.0;
+
+/// Exact A_φ of one thick coil (centre z = 0, current density j) at (ρ, z): loop potential
+/// integrated over the cross-section (Gauss–Legendre in r and z, trapezoidal azimuth).
+fn a_coil(j: f64, rho: f64, z: f64) -> f64 {
+    if rho <= 0.0 {
+        return 0.0;
+    }
+    let gr = gauss_legendre(10);
+    let gz = gauss_legendre(24);
+    let nphi = 96;
+    let mut acc = 0.0;
+    for (xr, wr) in gr.x.iter().zip(&gr.w) {
+        let a = 0.5 * (R_IN + R_OUT) + 0.5 * (R_OUT - R_IN) * xr;
+        for (xz, wz) in gz.x.iter().zip(&gz.w) {
+            let dz = z - 0.5 * LEN * xz;
+            let mut s = 0.0;
+            for k in 0..nphi {
+                let c = (2.0 * PI * k as f64 / nphi as f64).cos();
+                s += c / (a * a + rho * rho - 2.0 * a * rho * c + dz * dz).sqrt();
+            }
+            acc += wr * wz * a * s * 2.0 * PI / nphi as f64;
+        }
+    }
+    MU0 * j / (4.0 * PI) * acc * 0.25 * (R_OUT - R_IN) * LEN
+}
+
+fn exact_force() -> f64 {
+    let g = gauss_legendre(12);
+    let mut f = 0.0;
+    for (xr, wr) in g.x.iter().zip(&g.w) {
+        let r = 0.5 * (R_IN + R_OUT) + 0.5 * (R_OUT - R_IN) * xr;
+        for (xz, wz) in g.x.iter().zip(&g.w) {
+            let z = Z2 + 0.5 * LEN * xz;
+            let b = thick_solenoid_field_cylindrical(R_IN, R_OUT, LEN, J1, r, z - Z1);
+            f += wr * wz * r * b.b_rho;
+        }
+    }
+    -2.0 * PI * J2 * f * 0.25 * (R_OUT - R_IN) * LEN
+}
+
+fn in_coil(p: [f64; 2], zc: f64) -> bool {
+    p[0] > R_IN && p[0] < R_OUT && (p[1] - zc).abs() < 0.5 * LEN
+}
+
+fn mesh(h: f64) -> Mesh2d {
+    let rs = testmesh::graded(&[0.0, R_IN, R_OUT, RMAX], &[2.0 * h, h, 2.0 * h]);
+    let zb = [
+        -ZMAX,
+        Z1 - 0.5 * LEN,
+        Z1 + 0.5 * LEN,
+        Z2 - 0.5 * LEN,
+        Z2 + 0.5 * LEN,
+        ZMAX,
+    ];
+    let zs = testmesh::graded(&zb, &[2.0 * h, h, h, h, 2.0 * h]);
+    testmesh::rectangle(&rs, &zs, &["air", "coil1", "coil2"], |c| {
+        if in_coil(c, Z1) {
+            1
+        } else if in_coil(c, Z2) {
+            2
+        } else {
+            0
+        }
+    })
+}
+
+fn problem(order: Order) -> Problem {
+    let area = (R_OUT - R_IN) * LEN;
+    let bc = BoundaryCondition::DirichletFn(PointFn::new(|p| {
+        a_coil(J1, p[0], p[1] - Z1) + a_coil(J2, p[0], p[1] - Z2)
+    }));
+    let mut p = Problem::new(Formulation::Axisymmetric, order)
+        .region("air", RegionSpec::air())
+        .region("coil1", RegionSpec::air())
+        .region("coil2", RegionSpec::air())
+        .circuit(Circuit::new("c1", 1.0, &[("coil1", J1 * area)]))
+        .circuit(Circuit::new("c2", 1.0, &[("coil2", J2 * area)]));
+    for b in ["xmax", "ymin", "ymax"] {
+        p = p.boundary(b, bc.clone());
+    }
+    p
+}
+
+#[test]
+fn axial_force_between_coaxial_coils() {
+    let exact = exact_force();
+    eprintln!("exact F_z on coil 2 = {exact:.6} N");
+    assert!(exact < 0.0, "like currents attract");
+    let mut table = Vec::new();
+    for order in [Order::P1, Order::P2] {
+        let mut errs = Vec::new();
+        let mut spreads = Vec::new();
+        for h in [0.05, 0.025, 0.0125] {
+            let m = mesh(h);
+            let pb = problem(order);
+            let sol = fem::solve(&m, &pb, &SolveOptions::default()).unwrap();
+            let mut fz = Vec::new();
+            for w in [
+                ShellWeight::Layers(1),
+                ShellWeight::Layers(2),
+                ShellWeight::Laplace,
+            ] {
+                let ft = fem::region_force_torque_with(
+                    &sol,
+                    &pb,
+                    &["coil2"],
+                    [0.0, 0.0],
+                    &StressOptions { weight: w },
+                )
+                .unwrap();
+                assert_eq!(ft.force[0], 0.0);
+                assert_eq!(ft.torque, 0.0);
+                fz.push(ft.force[1]);
+            }
+            let err = (fz[1] - exact).abs() / exact.abs();
+            let spread = (fz.iter().cloned().fold(f64::MIN, f64::max)
+                - fz.iter().cloned().fold(f64::MAX, f64::min))
+                / exact.abs();
+            eprintln!(
+                "{order:?} h = {h}: {} elements, F_z = {:.6} N (Layers(2)), rel err {err:.2e}; \
+                 Layers(1)/(2)/Laplace: {:.6?}, spread {spread:.2e}",
+                m.triangles.len(),
+                fz[1],
+                fz
+            );
+            errs.push(err);
+            spreads.push(spread);
+        }
+        let rates: Vec<f64> = errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+        eprintln!("{order:?}: errors {errs:?}, orders {rates:.2?}; shell spreads {spreads:?}");
+        // (d) the shell choice matters less and less under refinement.
+        assert!(
+            spreads[2] < 0.3 * spreads[0],
+            "{order:?}: spreads {spreads:?}"
+        );
+        let tol = if order == Order::P1 { 2e-3 } else { 2e-5 };
+        assert!(
+            spreads[2] < tol,
+            "{order:?}: finest shell spread {}",
+            spreads[2]
+        );
+        table.push(errs);
+    }
+    assert!(
+        table[0][2] < 0.5 * table[0][0] && table[0][2] < 5e-3,
+        "P1 {:?}",
+        table[0]
+    );
+    assert!(
+        table[1][2] < 0.3 * table[1][0] && table[1][2] < 1e-3,
+        "P2 {:?}",
+        table[1]
+    );
+}
+
+#[test]
+fn axial_force_virtual_work_cross_check() {
+    let h = 0.025;
+    let m = mesh(h);
+    let pb = problem(Order::P2);
+    let sol = fem::solve(&m, &pb, &SolveOptions::default()).unwrap();
+    let w = fem::shell_weight(&sol, &pb, &["coil2"], ShellWeight::Layers(2)).unwrap();
+    let f_mst = fem::stress::stress_integral(&sol, &w, [0.0, 0.0]).force[1];
+    let delta = 1e-3 * h;
+    let mut pi = [0.0; 2];
+    for (k, s) in [1.0, -1.0].iter().enumerate() {
+        let mut md = m.clone();
+        for (n, p) in md.nodes.iter_mut().enumerate() {
+            p[1] += s * delta * w.g[n];
+        }
+        let sd = fem::solve(&md, &pb, &SolveOptions::default()).unwrap();
+        let work: f64 = ["c1", "c2"]
+            .iter()
+            .map(|c| sd.circuit_current(c).unwrap() * sd.flux_linkage(c).unwrap())
+            .sum();
+        pi[k] = sd.coenergy() - work;
+    }
+    let f_vw = -(pi[0] - pi[1]) / (2.0 * delta);
+    let exact = exact_force();
+    eprintln!(
+        "axisym: virtual work F_z = {f_vw:.6} N, stress tensor {f_mst:.6} N, exact {exact:.6} \
+         (VW−MST {:.2e} relative)",
+        (f_vw - f_mst).abs() / exact.abs()
+    );
+    assert!((f_vw - f_mst).abs() < 1e-4 * exact.abs());
+}
