@@ -31,6 +31,8 @@ pub const LEAF_SIZE: usize = 8;
 pub const BARY_TOL: f64 = 1e-10;
 /// Batches at least this large are evaluated in parallel (rayon).
 const PAR_MIN: usize = 4096;
+/// Batches at least this large are processed in Morton order.
+const SORT_MIN: usize = 256;
 
 #[derive(Clone, Copy, Debug)]
 struct TreeNode {
@@ -204,12 +206,62 @@ impl PointLocator {
 
     /// [`locate`](Self::locate) for many points (in parallel for large batches).
     pub fn locate_many(&self, points: &[[f64; 2]]) -> Vec<Option<(usize, [f64; 3])>> {
-        if points.len() >= PAR_MIN {
-            points.par_iter().map(|&p| self.locate(p)).collect()
-        } else {
-            points.iter().map(|&p| self.locate(p)).collect()
-        }
+        self.map_points(points, None, |p| self.locate(p))
     }
+
+    /// `f(p)` for every point, results in input order. Large batches are processed in
+    /// Morton (z-curve) order of the points over the mesh's bounding box — neighbouring
+    /// queries then share the tree path and leaves in cache (random queries on a 10⁶-element
+    /// mesh are otherwise bound by cache misses) — and in parallel.
+    pub fn map_points<T: Copy + Send + Sync>(
+        &self,
+        points: &[[f64; 2]],
+        init: T,
+        f: impl Fn([f64; 2]) -> T + Sync,
+    ) -> Vec<T> {
+        let Some(bb) = self.bounding_box().filter(|_| points.len() >= SORT_MIN) else {
+            return points.iter().map(|&p| f(p)).collect();
+        };
+        let sx = 65535.0 / (bb[2] - bb[0]).max(f64::MIN_POSITIVE);
+        let sy = 65535.0 / (bb[3] - bb[1]).max(f64::MIN_POSITIVE);
+        let mut keyed: Vec<(u32, u32)> = points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                // Out-of-box and non-finite points clamp to the box edge (NaN → 0).
+                let qx = ((p[0] - bb[0]) * sx).clamp(0.0, 65535.0) as u32;
+                let qy = ((p[1] - bb[1]) * sy).clamp(0.0, 65535.0) as u32;
+                (morton(qx, qy), i as u32)
+            })
+            .collect();
+        keyed.sort_unstable();
+        let vals: Vec<T> = if points.len() >= PAR_MIN {
+            keyed
+                .par_iter()
+                .map(|&(_, i)| f(points[i as usize]))
+                .collect()
+        } else {
+            keyed.iter().map(|&(_, i)| f(points[i as usize])).collect()
+        };
+        let mut out = vec![init; points.len()];
+        for (&(_, i), v) in keyed.iter().zip(vals) {
+            out[i as usize] = v;
+        }
+        out
+    }
+}
+
+/// Interleave the bits of two 16-bit integers.
+fn morton(x: u32, y: u32) -> u32 {
+    fn spread(mut v: u32) -> u32 {
+        v &= 0xffff;
+        v = (v | (v << 8)) & 0x00ff_00ff;
+        v = (v | (v << 4)) & 0x0f0f_0f0f;
+        v = (v | (v << 2)) & 0x3333_3333;
+        v = (v | (v << 1)) & 0x5555_5555;
+        v
+    }
+    spread(x) | (spread(y) << 1)
 }
 
 fn clamp_bary(l: [f64; 3]) -> [f64; 3] {
@@ -332,28 +384,17 @@ impl<'a> FieldProbe<'a> {
             .locate(p)
             .map(|(e, _)| (e, self.sol.element_region(e)))
     }
-    /// [`ab_at`](Self::ab_at) for many points (in parallel for large batches).
+    /// [`ab_at`](Self::ab_at) for many points (in parallel, in Morton order, for large
+    /// batches; results in input order).
     pub fn ab_at_many(&self, points: &[[f64; 2]]) -> Vec<Option<(f64, [f64; 2])>> {
-        if points.len() >= PAR_MIN {
-            points.par_iter().map(|&p| self.ab_at(p)).collect()
-        } else {
-            points.iter().map(|&p| self.ab_at(p)).collect()
-        }
+        self.locator.map_points(points, None, |p| self.ab_at(p))
     }
     /// [`b_at`](Self::b_at) for many points.
     pub fn b_at_many(&self, points: &[[f64; 2]]) -> Vec<Option<[f64; 2]>> {
-        if points.len() >= PAR_MIN {
-            points.par_iter().map(|&p| self.b_at(p)).collect()
-        } else {
-            points.iter().map(|&p| self.b_at(p)).collect()
-        }
+        self.locator.map_points(points, None, |p| self.b_at(p))
     }
     /// [`a_at`](Self::a_at) for many points.
     pub fn a_at_many(&self, points: &[[f64; 2]]) -> Vec<Option<f64>> {
-        if points.len() >= PAR_MIN {
-            points.par_iter().map(|&p| self.a_at(p)).collect()
-        } else {
-            points.iter().map(|&p| self.a_at(p)).collect()
-        }
+        self.locator.map_points(points, None, |p| self.a_at(p))
     }
 }
