@@ -79,11 +79,13 @@ fn mesh(h: f64) -> Mesh2d {
         ZMAX,
     ];
     let zs = testmesh::graded(&zb, &[2.0 * h, h, h, h, 2.0 * h]);
-    testmesh::rectangle(&rs, &zs, &["air", "coil1", "coil2"], |c| {
+    testmesh::rectangle(&rs, &zs, &["air", "coil1", "coil2", "core2"], |c| {
         if in_coil(c, Z1) {
             1
         } else if in_coil(c, Z2) {
             2
+        } else if c[0] < R_IN && (c[1] - Z2).abs() < 0.5 * LEN {
+            3 // the air column inside coil 2, from the axis
         } else {
             0
         }
@@ -99,6 +101,7 @@ fn problem(order: Order) -> Problem {
         .region("air", RegionSpec::air())
         .region("coil1", RegionSpec::air())
         .region("coil2", RegionSpec::air())
+        .region("core2", RegionSpec::air())
         .circuit(Circuit::new("c1", 1.0, &[("coil1", J1 * area)]))
         .circuit(Circuit::new("c2", 1.0, &[("coil2", J2 * area)]));
     for b in ["xmax", "ymin", "ymax"] {
@@ -209,4 +212,40 @@ fn axial_force_virtual_work_cross_check() {
         (f_vw - f_mst).abs() / exact.abs()
     );
     assert!((f_vw - f_mst).abs() < 1e-4 * exact.abs());
+}
+
+#[test]
+fn axial_force_on_a_body_touching_the_axis() {
+    // Coil 2 together with the air column inside it (r = 0 .. R_IN): the body touches the
+    // axis, where the shell needs no air (boundary weight r = 0). Air carries no force, so
+    // the result must equal the force on coil 2.
+    let exact = exact_force();
+    let m = mesh(0.025);
+    let pb = problem(Order::P2);
+    let sol = fem::solve(&m, &pb, &SolveOptions::default()).unwrap();
+    let w = fem::shell_weight(&sol, &pb, &["coil2", "core2"], ShellWeight::Layers(2)).unwrap();
+    let on_axis = m
+        .nodes
+        .iter()
+        .zip(&w.g)
+        .filter(|(p, g)| p[0] == 0.0 && **g == 1.0)
+        .count();
+    assert!(on_axis > 0, "body should reach the axis");
+    let f = fem::stress::stress_integral(&sol, &w, [0.0, 0.0]).force[1];
+    let f_coil = fem::region_force_torque(&sol, &pb, &["coil2"], [0.0, 0.0])
+        .unwrap()
+        .force[1];
+    eprintln!(
+        "body touching the axis: F_z = {f:.6} N, coil alone {f_coil:.6} N, exact {exact:.6} N \
+         (rel err {:.2e})",
+        (f - exact).abs() / exact.abs()
+    );
+    assert!((f - exact).abs() < 1e-4 * exact.abs());
+    assert!((f - f_coil).abs() < 1e-4 * exact.abs());
+    // In a planar problem the same mesh edge x = 0 is an ordinary boundary: an error.
+    let mut planar = pb.clone();
+    planar.formulation = Formulation::Planar { depth: 1.0 };
+    let sp = fem::solve(&m, &planar, &SolveOptions::default()).unwrap();
+    let e = fem::region_force_torque(&sp, &planar, &["coil2", "core2"], [0.0; 2]).unwrap_err();
+    assert!(e.to_string().contains("mesh boundary"), "{e}");
 }

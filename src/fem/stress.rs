@@ -34,7 +34,10 @@
 //! circuit, no magnet, no reluctivity scaling such as a Kelvin exterior): a body node on the
 //! mesh boundary or shared with a non-air region outside the body is an
 //! [`FemError::InvalidRegion`] naming the node. Include touching iron/magnets in the body
-//! instead (e.g. a whole rotor). Materials are read from the [`Problem`] the solution was
+//! instead (e.g. a whole rotor). Exception: in axisymmetric problems the symmetry axis
+//! (r = 0) is not a barrier — the boundary term there has weight r = 0 — so a plunger or
+//! a coil on the axis is fine. Planar symmetry planes of half models are not supported (the
+//! mesh boundary is always treated as the outside of the shell). Materials are read from the [`Problem`] the solution was
 //! computed from (the [`Solution`] keeps them private).
 
 use super::error::FemError;
@@ -176,8 +179,17 @@ pub fn shell_weight(
             }
         }
     }
+    // Mesh-boundary nodes get g = 0, except on the symmetry axis of an axisymmetric
+    // problem: there the boundary term of the shell integral carries the weight r = 0, so a
+    // body may touch (or contain part of) the axis.
+    let axisym = sol.formulation() == Formulation::Axisymmetric;
+    let extent = nodes
+        .iter()
+        .fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()));
     for n in mesh_boundary_nodes(tris) {
-        blocked[n] = Some(usize::MAX);
+        if !(axisym && nodes[n][0].abs() <= 1e-12 * extent) {
+            blocked[n] = Some(usize::MAX);
+        }
     }
     for n in 0..nn {
         if let (true, Some(r)) = (body[n], blocked[n]) {
