@@ -416,6 +416,14 @@ fn stress_errors_name_the_problem() {
     let e = fem::region_force_torque(&sol, &other, &["magnet"], [0.0; 2]).unwrap_err();
     assert!(matches!(e, FemError::MissingRegion { .. }), "{e}");
 
+    // Hand-made weight fields are checked.
+    let mut w = fem::shell_weight(&sol, &problem, &["magnet"], ShellWeight::Layers(1)).unwrap();
+    w.g.pop();
+    assert!(fem::stress::stress_integral(&sol, &w, [0.0; 2]).is_err());
+    let mut w = fem::shell_weight(&sol, &problem, &["magnet"], ShellWeight::Layers(1)).unwrap();
+    w.shell_elements.push(usize::MAX);
+    assert!(fem::stress::stress_integral(&sol, &w, [0.0; 2]).is_err());
+
     // A body touching a non-air region: an iron ring directly around the magnet.
     let mesh = testmesh::disk(&[0.5, 0.8, 2.0], &["magnet", "iron", "air"], 0.1, None);
     let problem = Problem::new(Formulation::Planar { depth: 1.0 }, Order::P1)

@@ -189,7 +189,9 @@ fn axial_force_virtual_work_cross_check() {
     let pb = problem(Order::P2);
     let sol = fem::solve(&m, &pb, &SolveOptions::default()).unwrap();
     let w = fem::shell_weight(&sol, &pb, &["coil2"], ShellWeight::Layers(2)).unwrap();
-    let f_mst = fem::stress::stress_integral(&sol, &w, [0.0, 0.0]).force[1];
+    let f_mst = fem::stress::stress_integral(&sol, &w, [0.0, 0.0])
+        .unwrap()
+        .force[1];
     let delta = 1e-3 * h;
     let mut pi = [0.0; 2];
     for (k, s) in [1.0, -1.0].iter().enumerate() {
@@ -231,7 +233,9 @@ fn axial_force_on_a_body_touching_the_axis() {
         .filter(|(p, g)| p[0] == 0.0 && **g == 1.0)
         .count();
     assert!(on_axis > 0, "body should reach the axis");
-    let f = fem::stress::stress_integral(&sol, &w, [0.0, 0.0]).force[1];
+    let f = fem::stress::stress_integral(&sol, &w, [0.0, 0.0])
+        .unwrap()
+        .force[1];
     let f_coil = fem::region_force_torque(&sol, &pb, &["coil2"], [0.0, 0.0])
         .unwrap()
         .force[1];

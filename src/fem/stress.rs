@@ -446,13 +446,33 @@ pub fn region_force_torque_with(
         )));
     }
     let w = shell_weight(sol, problem, regions, opts.weight)?;
-    Ok(stress_integral(sol, &w, about))
+    stress_integral(sol, &w, about)
 }
 
-/// `−∫ T·∇g` and its moment over the shell of `w` (see the module docs).
-pub fn stress_integral(sol: &Solution, w: &ShellWeightField, about: [f64; 2]) -> ForceTorque {
+/// `−∫ T·∇g` and its moment over the shell of `w` (see the module docs). `w` normally
+/// comes from [`shell_weight`]; a hand-made one must have one finite `g` per mesh node and
+/// list (in `shell_elements`) every element where `g` is not constant, all in air — this
+/// function checks only the sizes, indices and finiteness.
+pub fn stress_integral(
+    sol: &Solution,
+    w: &ShellWeightField,
+    about: [f64; 2],
+) -> Result<ForceTorque, FemError> {
     let space = sol.space();
     let tris = space.triangles();
+    if w.g.len() != space.nodes().len() || w.g.iter().any(|v| !v.is_finite()) {
+        return Err(FemError::InvalidOption(format!(
+            "force/torque: weight field has {} values (need {} finite values, one per node)",
+            w.g.len(),
+            space.nodes().len()
+        )));
+    }
+    if let Some(&e) = w.shell_elements.iter().find(|&&e| e >= tris.len()) {
+        return Err(FemError::InvalidOption(format!(
+            "force/torque: shell element {e} out of range ({} elements)",
+            tris.len()
+        )));
+    }
     let axisym = sol.formulation() == Formulation::Axisymmetric;
     let p = space.order().degree();
     let rule = TriangleRule::of_degree(2 * (p - 1) + 1);
@@ -488,10 +508,10 @@ pub fn stress_integral(sol: &Solution, w: &ShellWeightField, about: [f64; 2]) ->
         Formulation::Planar { depth } => ([fx * depth, fy * depth], tz * depth),
         Formulation::Axisymmetric => ([0.0, 2.0 * PI * fy], 0.0),
     };
-    ForceTorque {
+    Ok(ForceTorque {
         force,
         torque,
         shell_elements: w.shell_elements.len(),
         shell_area: area,
-    }
+    })
 }
