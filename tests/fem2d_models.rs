@@ -6,7 +6,7 @@ use fluxmap::io::fem2d_build::{build_fem2d, solve_fem2d};
 use fluxmap::io::fem2d_toml::load_fem2d_model;
 use fluxmap::mesh::MeshOptions;
 
-/// B at `p` by scanning the elements (test-only; the library has an indexed locator).
+/// B at `p` by scanning the elements (test-only, independent of the library's locator).
 fn b_at(sol: &fluxmap::fem::Solution, n_el: usize, p: [f64; 2]) -> Option<[f64; 2]> {
     (0..n_el).find_map(|e| sol.b_in_element(e, p))
 }
@@ -62,12 +62,12 @@ fn fcc_hh_axisymmetric_matches_biot_savart_on_the_axis() {
 /// Line dipole (|m′| A·m, offset from +y in degrees) of a BLDC variant on the 1 m circle.
 fn bldc_dipole(name: &str) -> (f64, f64, f64, usize) {
     use fluxmap::field::multipole2d::fit_planar_multipole;
-    use fluxmap::io::fem2d_output::{Locator, sample_circle};
+    use fluxmap::io::fem2d_output::sample_circle;
     let (spec, origin) = model(name);
     let setup = build_fem2d(&spec, &origin, &MeshOptions::default()).unwrap();
     let sol = solve_fem2d(&spec, &setup).unwrap();
-    let loc = Locator::new(&setup);
-    let s = sample_circle(&setup, &sol, &loc, [0.0, 0.0], 1.0, 180).unwrap();
+    let probe = sol.probe().unwrap();
+    let s = sample_circle(&setup, &probe, sol.formulation(), [0.0, 0.0], 1.0, 180).unwrap();
     let f = fit_planar_multipole(&s, 1.0, 4);
     (
         f.dipole_magnitude_am,
@@ -174,4 +174,29 @@ fn open_boundary_radius_does_not_change_the_field_near_the_device() {
         wall > 10.0 * e30.max(e90),
         "the wall should be visibly wrong: {wall}"
     );
+}
+
+#[test]
+fn bldc_torque_on_magnet_balances_torque_on_stator_and_coils() {
+    let (spec, origin) = model("bldc-ec32.toml");
+    let setup = build_fem2d(&spec, &origin, &MeshOptions::default()).unwrap();
+    let sol = solve_fem2d(&spec, &setup).unwrap();
+    let magnet =
+        fluxmap::fem::region_force_torque(&sol, &setup.problem, &["magnet"], [0.0, 0.0]).unwrap();
+    let stator: Vec<&str> = setup
+        .mesh
+        .region_names
+        .iter()
+        .map(String::as_str)
+        .filter(|n| *n == "stator" || n.starts_with("slot_"))
+        .collect();
+    let rest =
+        fluxmap::fem::region_force_torque(&sol, &setup.problem, &stator, [0.0, 0.0]).unwrap();
+    eprintln!(
+        "torque on magnet {:.6} N·m/m, on stator + coils {:.6} N·m/m",
+        magnet.torque, rest.torque
+    );
+    // The stator MMF is in quadrature with the magnet: a large torque, equal and opposite.
+    assert!(magnet.torque.abs() > 1.0);
+    assert!((magnet.torque + rest.torque).abs() < 2e-3 * magnet.torque.abs());
 }

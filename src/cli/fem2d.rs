@@ -11,7 +11,7 @@ use super::Fem2dArgs;
 use crate::field::multipole2d::{fit_planar_multipole, thesis_3d_dipole_number};
 use crate::io::atomic::AtomicFile;
 use crate::io::fem2d_build::{build_fem2d, solve_fem2d};
-use crate::io::fem2d_output::{Locator, field_at, sample_circle, write_fem2d_h5, write_fem2d_vtu};
+use crate::io::fem2d_output::{field_at, sample_circle, write_fem2d_h5, write_fem2d_vtu};
 use crate::io::fem2d_toml::{ProblemKind, load_fem2d_model};
 use crate::mesh::{MeshOptions, MeshQuality, write_msh};
 
@@ -50,11 +50,13 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     let sol = solve_fem2d(&spec, &setup).with_context(|| format!("solving {origin}"))?;
     let t_solve = t0.elapsed().as_secs_f64() - t_mesh;
 
-    let loc = Locator::new(&setup);
+    let probe = sol.probe()?;
+    let formulation = sol.formulation();
     let mut fits = Vec::new();
     let mut rows: Vec<String> = Vec::new();
     for &(r, n) in &a.sample_circle {
-        let s = sample_circle(&setup, &sol, &loc, [0.0, 0.0], r, n).map_err(anyhow::Error::msg)?;
+        let s = sample_circle(&setup, &probe, formulation, [0.0, 0.0], r, n)
+            .map_err(anyhow::Error::msg)?;
         for c in &s {
             let (x, y) = (r * c.theta.cos(), r * c.theta.sin());
             let (sn, cs) = c.theta.sin_cos();
@@ -79,7 +81,7 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     }
     for l in &a.sample_line {
         for p in &l.0 {
-            let b = field_at(&setup, &sol, &loc, *p).ok_or_else(|| {
+            let b = field_at(&setup, &probe, formulation, *p).ok_or_else(|| {
                 anyhow::anyhow!("line point ({:e}, {:e}) m is outside the mesh", p[0], p[1])
             })?;
             rows.push(format!(
@@ -89,6 +91,14 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         }
     }
 
+    let mut forces = Vec::new();
+    for group in &a.torque {
+        let names: Vec<&str> = group.split('+').map(str::trim).collect();
+        let ft = crate::fem::region_force_torque(&sol, &setup.problem, &names, [0.0, 0.0])
+            .with_context(|| format!("force/torque on {group}"))?;
+        forces.push(json!({ "regions": names, "about_m": [0.0, 0.0], "force_n": ft.force, "torque_nm": ft.torque,
+                            "method": "weighted Maxwell stress tensor (eggshell), 2 element layers of air" }));
+    }
     let mut circuits = serde_json::Map::new();
     for c in &spec.circuits {
         if let Ok(l) = sol.flux_linkage(&c.name) {
@@ -114,6 +124,7 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         "coenergy_j": sol.coenergy(),
         "circuits": circuits,
         "circle_fits": fits,
+        "forces": forces,
         "timings_s": { "mesh_and_build": t_mesh, "solve_total": t_solve, "setup": tm.setup,
                        "assembly": tm.assembly, "symbolic": tm.symbolic, "numeric": tm.numeric,
                        "triangular_solves": tm.solve, "factorizations": tm.n_factorizations },

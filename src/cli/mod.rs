@@ -87,6 +87,10 @@ struct Fem2dArgs {
     /// Sample B on a line x0,y0:x1,y1:N (m).
     #[arg(long, allow_hyphen_values = true, value_parser = args::parse_line2)]
     sample_line: Vec<args::PointLine2>,
+    /// Force and torque (about the origin) on a region or a `+`-joined group of regions,
+    /// by the weighted Maxwell stress tensor; repeatable.
+    #[arg(long)]
+    torque: Vec<String>,
     /// Element order, overriding the model's `problem.order` (1 or 2).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=2))]
     order: Option<u8>,

@@ -10,112 +10,31 @@
 use std::io::Write;
 use std::path::Path;
 
-use crate::fem::{Formulation, Solution};
+use crate::fem::{FieldProbe, Formulation, Solution};
 use crate::field::multipole2d::CircleSample;
 use crate::io::atomic::AtomicFile;
-use crate::io::fem2d_build::{Fem2dSetup, KELVIN_REGION};
+use crate::io::fem2d_build::Fem2dSetup;
 use crate::io::h5write::{AttrValue, H5Dtype, H5Plan, H5WriteError, H5Writer};
-
-/// Locates points in the model part of the mesh (not the Kelvin image) through a uniform
-/// bucket grid over triangle bounding boxes.
-pub struct Locator {
-    min: [f64; 2],
-    cell: f64,
-    dims: [usize; 2],
-    buckets: Vec<Vec<u32>>,
-}
-
-impl Locator {
-    /// Index the triangles of `setup.mesh` (about one triangle per bucket).
-    pub fn new(setup: &Fem2dSetup) -> Locator {
-        let m = &setup.mesh;
-        let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in &m.nodes {
-            for k in 0..2 {
-                min[k] = min[k].min(p[k]);
-                max[k] = max[k].max(p[k]);
-            }
-        }
-        let area = ((max[0] - min[0]) * (max[1] - min[1])).max(f64::MIN_POSITIVE);
-        let cell = (area / m.triangles.len().max(1) as f64)
-            .sqrt()
-            .max(f64::MIN_POSITIVE);
-        let dims = [
-            ((max[0] - min[0]) / cell) as usize + 1,
-            ((max[1] - min[1]) / cell) as usize + 1,
-        ];
-        let mut buckets = vec![Vec::new(); dims[0] * dims[1]];
-        for (e, t) in m.triangles.iter().enumerate() {
-            let pts = t.map(|i| m.nodes[i]);
-            let lo = [0, 1].map(|k| pts.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min));
-            let hi = [0, 1].map(|k| pts.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max));
-            let (i0, j0) = (
-                ((lo[0] - min[0]) / cell) as usize,
-                ((lo[1] - min[1]) / cell) as usize,
-            );
-            let (i1, j1) = (
-                ((hi[0] - min[0]) / cell) as usize,
-                ((hi[1] - min[1]) / cell) as usize,
-            );
-            for i in i0..=i1.min(dims[0] - 1) {
-                for j in j0..=j1.min(dims[1] - 1) {
-                    buckets[i * dims[1] + j].push(e as u32);
-                }
-            }
-        }
-        Locator {
-            min,
-            cell,
-            dims,
-            buckets,
-        }
-    }
-
-    /// Candidate elements for a point.
-    fn candidates(&self, p: [f64; 2]) -> &[u32] {
-        let (fi, fj) = (
-            (p[0] - self.min[0]) / self.cell,
-            (p[1] - self.min[1]) / self.cell,
-        );
-        if fi < 0.0 || fj < 0.0 || fi >= self.dims[0] as f64 || fj >= self.dims[1] as f64 {
-            return &[];
-        }
-        &self.buckets[fi as usize * self.dims[1] + fj as usize]
-    }
-}
 
 /// B at `p` in model coordinates: (B_x, B_y) planar, (B_r, B_z) axisymmetric. Outside an
 /// open boundary the field comes from the Kelvin image. `None` outside the mesh.
 pub fn field_at(
     setup: &Fem2dSetup,
-    sol: &Solution,
-    loc: &Locator,
+    probe: &FieldProbe,
+    formulation: Formulation,
     p: [f64; 2],
 ) -> Option<[f64; 2]> {
-    let kelvin_region = setup
-        .mesh
-        .region_names
-        .iter()
-        .position(|n| n == KELVIN_REGION)
-        .map(|r| r as u32);
-    let find = |q: [f64; 2], want_kelvin: bool| {
-        loc.candidates(q).iter().find_map(|&e| {
-            let in_kelvin = Some(setup.mesh.triangle_region[e as usize]) == kelvin_region;
-            if in_kelvin != want_kelvin {
-                return None;
-            }
-            sol.b_in_element(e as usize, q)
-        })
-    };
+    // The image disk lies 3R away from the model disk, so locating in the whole mesh is
+    // unambiguous for both p and its image.
     match setup
         .kelvin
         .as_ref()
         .and_then(|k| k.image_of(p).map(|q| (k, q)))
     {
-        None => find(p, false),
+        None => probe.b_at(p),
         Some((k, q)) => {
-            let b = find(q, true)?;
-            Some(match sol.formulation() {
+            let b = probe.b_at(q)?;
+            Some(match formulation {
                 Formulation::Planar { .. } => k.planar_field_from_image(p, b),
                 Formulation::Axisymmetric => k.axisymmetric_field_from_image(p, q, b),
             })
@@ -126,8 +45,8 @@ pub fn field_at(
 /// B_r and B_θ (polar about `center`, θ from +x) at `n` equally spaced angles on a circle.
 pub fn sample_circle(
     setup: &Fem2dSetup,
-    sol: &Solution,
-    loc: &Locator,
+    probe: &FieldProbe,
+    formulation: Formulation,
     center: [f64; 2],
     radius: f64,
     n: usize,
@@ -137,7 +56,7 @@ pub fn sample_circle(
             let t = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
             let (s, c) = t.sin_cos();
             let p = [center[0] + radius * c, center[1] + radius * s];
-            let b = field_at(setup, sol, loc, p).ok_or_else(|| {
+            let b = field_at(setup, probe, formulation, p).ok_or_else(|| {
                 format!(
                     "circle point ({:.6e}, {:.6e}) m is outside the mesh",
                     p[0], p[1]
