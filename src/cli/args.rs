@@ -50,6 +50,15 @@ pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
     Ok(Vec3::new(v[0], v[1], v[2]))
 }
 
+/// The `N` of a line argument `whole`: a whole number ≥ 2.
+fn line_point_count(t: &str, whole: &str) -> Result<usize, String> {
+    t.trim()
+        .parse()
+        .ok()
+        .filter(|&n| n >= 2)
+        .ok_or_else(|| format!("`{t}` in `{whole}`: need a whole number of points ≥ 2"))
+}
+
 /// The points of a `--line` argument (a newtype so clap takes it as one value).
 #[derive(Clone, Debug)]
 pub struct PointLine(pub Vec<Vec3>);
@@ -61,12 +70,7 @@ pub fn parse_line(s: &str) -> Result<PointLine, String> {
         return Err(format!("`{s}` is not a line x0,y0,z0:x1,y1,z1:N"));
     }
     let (a, b) = (parse_vec3(parts[0])?, parse_vec3(parts[1])?);
-    let n: usize = parts[2]
-        .trim()
-        .parse()
-        .ok()
-        .filter(|&n| n >= 2)
-        .ok_or_else(|| format!("`{}` in `{s}`: need a whole number of points ≥ 2", parts[2]))?;
+    let n = line_point_count(parts[2], s)?;
     Ok(PointLine(
         (0..n)
             .map(|i| a + (b - a) * (i as f64 / (n - 1) as f64))
@@ -120,12 +124,7 @@ pub fn parse_line2(s: &str) -> Result<PointLine2, String> {
         return Err(format!("`{s}` is not a line x0,y0:x1,y1:N"));
     }
     let (a, b) = (pt(parts[0])?, pt(parts[1])?);
-    let n: usize = parts[2]
-        .trim()
-        .parse()
-        .ok()
-        .filter(|&n| n >= 2)
-        .ok_or_else(|| format!("`{}` in `{s}`: need a whole number of points ≥ 2", parts[2]))?;
+    let n = line_point_count(parts[2], s)?;
     Ok(PointLine2(
         (0..n)
             .map(|i| {
