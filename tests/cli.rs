@@ -383,3 +383,53 @@ fn fem2d_writes_results_and_rejects_bad_models_cleanly() {
     assert!(stderr(&o).contains("label"), "{}", stderr(&o));
     assert!(!dir.path().join("b.h5").exists());
 }
+
+#[test]
+fn fem2d_solves_on_a_msh_mesh_read_back() {
+    // A round conductor in air inside a tagged outer circle (A = 0): meshing it natively
+    // and solving on the same mesh read back from .msh must give the same energy.
+    let dir = tempfile::tempdir().unwrap();
+    let model = "[problem]\nkind = \"planar\"\norder = 2\n\n[[circle]]\ncenter = [0.0, 0.0]\nradius = 0.01\n\n\
+        [[circle]]\ncenter = [0.0, 0.0]\nradius = 0.1\nboundary = \"outer\"\n\n\
+        [[region]]\nname = \"wire\"\nlabel = [0.0, 0.0]\nmaterial = \"air\"\nmesh_size = 0.002\ncurrent_density = 1e6\n\n\
+        [[region]]\nname = \"air\"\nlabel = [0.05, 0.0]\nmaterial = \"air\"\nmesh_size = 0.01\n\n\
+        [[boundary]]\nname = \"outer\"\ncondition = \"dirichlet\"\n";
+    std::fs::write(dir.path().join("wire.toml"), model).unwrap();
+    let energy = |args: &[&str]| {
+        let o = fluxmap(args, dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        s["energy_j"].as_f64().unwrap()
+    };
+    let w1 = energy(&[
+        "fem2d",
+        "wire.toml",
+        "--out",
+        "a.h5",
+        "--mesh-out",
+        "wire.msh",
+        "--json",
+    ]);
+    let w2 = energy(&[
+        "fem2d",
+        "wire.toml",
+        "--mesh",
+        "wire.msh",
+        "--out",
+        "b.h5",
+        "--json",
+    ]);
+    assert!((w1 - w2).abs() < 1e-12 * w1.abs(), "{w1} vs {w2}");
+    // Exact energy per metre of a wire of radius a in a shell of radius b with A = 0 there:
+    // W = μ0 I²/(4π) (1/4 + ln(b/a)), I = J π a².
+    let i = 1e6 * std::f64::consts::PI * 1e-4;
+    let exact =
+        4e-7 * std::f64::consts::PI * i * i / (4.0 * std::f64::consts::PI) * (0.25 + 10f64.ln());
+    // The wire is meshed as a 72-gon (5° arcs): its area, hence I, is short by
+    // 1 − sin(5°)/(5° in rad) ≈ 1.3e-3, so W is short by ≈ 2.5e-3.
+    let rel = (w1 - exact) / exact;
+    assert!(
+        rel < 0.0 && rel > -4e-3,
+        "W = {w1}, exact {exact}, relative {rel}"
+    );
+}

@@ -10,10 +10,10 @@ use serde_json::json;
 use super::Fem2dArgs;
 use crate::field::multipole2d::{fit_planar_multipole, thesis_3d_dipole_number};
 use crate::io::atomic::AtomicFile;
-use crate::io::fem2d_build::{build_fem2d, solve_fem2d};
+use crate::io::fem2d_build::{build_fem2d, setup_from_mesh, solve_fem2d};
 use crate::io::fem2d_output::{field_at, sample_circle, write_fem2d_h5, write_fem2d_vtu};
 use crate::io::fem2d_toml::{ProblemKind, load_fem2d_model};
-use crate::mesh::{MeshOptions, MeshQuality, write_msh};
+use crate::mesh::{MeshOptions, MeshQuality, read_msh, write_msh};
 
 fn default_samples_path(out: &Path) -> PathBuf {
     let stem = out
@@ -41,7 +41,16 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         o.mesh_size /= a.refine;
     }
     let origin = a.model.display().to_string();
-    let setup = build_fem2d(&spec, &origin, &MeshOptions::default())?;
+    let setup = match &a.mesh {
+        Some(p) => {
+            let file = std::fs::File::open(p)
+                .with_context(|| format!("cannot open mesh {}", p.display()))?;
+            let mesh = read_msh(std::io::BufReader::new(file))
+                .with_context(|| format!("reading mesh {}", p.display()))?;
+            setup_from_mesh(&spec, &origin, mesh)?
+        }
+        None => build_fem2d(&spec, &origin, &MeshOptions::default())?,
+    };
     let t_mesh = t0.elapsed().as_secs_f64();
     let quality = MeshQuality::of(&setup.mesh);
     if !a.json {

@@ -81,6 +81,10 @@ struct Fem2dArgs {
     /// Also write the mesh as Gmsh .msh 4.1.
     #[arg(long)]
     mesh_out: Option<PathBuf>,
+    /// Solve on this Gmsh .msh 4.1 mesh (physical groups named like the model's regions
+    /// and boundaries) instead of meshing the model's geometry.
+    #[arg(long)]
+    mesh: Option<PathBuf>,
     /// Sample B on a circle about the origin: R[,N] (m; N = 360 by default).
     #[arg(long, allow_hyphen_values = true, value_parser = args::parse_circle)]
     sample_circle: Vec<(f64, usize)>,

@@ -229,6 +229,97 @@ fn tag_default_exterior(m: &mut Mesh2d, conditioned: &[String]) {
     }
 }
 
+/// Regions (materials, magnets, current densities), circuits and named boundary conditions
+/// of the model, added to `problem`.
+fn add_model_physics(spec: &Fem2dModelSpec, mut problem: Problem) -> Problem {
+    let mut seen: Vec<&str> = Vec::new();
+    for r in &spec.regions {
+        if seen.contains(&r.name.as_str()) {
+            continue;
+        }
+        seen.push(&r.name);
+        let m = &spec.materials[r.material];
+        let mut rs = match &m.bh_curve {
+            Some(c) => RegionSpec::nonlinear(Arc::clone(c)),
+            None => RegionSpec::linear(m.mu_r),
+        };
+        if let Some(hc) = m.coercivity {
+            let dir = match r.magnetization_angle {
+                Some(a) => MagnetDirection::Angle(a),
+                None => m.magnetization.clone(),
+            };
+            rs = rs.with_magnet(hc, dir);
+        }
+        if r.current_density != 0.0 {
+            rs = rs.with_current_density(r.current_density);
+        }
+        problem = problem.region(&r.name, rs);
+    }
+    for (ci, c) in spec.circuits.iter().enumerate() {
+        let members: Vec<(&str, f64)> = spec
+            .regions
+            .iter()
+            .filter_map(|r| {
+                r.circuit
+                    .filter(|x| x.0 == ci)
+                    .map(|x| (r.name.as_str(), x.1))
+            })
+            .collect();
+        if !members.is_empty() {
+            problem = problem.circuit(Circuit::new(&c.name, c.current, &members));
+        }
+    }
+    for (name, cond) in &spec.boundaries {
+        problem = problem.boundary(name, cond.clone());
+    }
+    problem
+}
+
+fn new_problem(spec: &Fem2dModelSpec) -> Problem {
+    Problem::new(
+        match spec.kind {
+            ProblemKind::Planar => Formulation::Planar { depth: spec.depth },
+            ProblemKind::Axisymmetric => Formulation::Axisymmetric,
+        },
+        if spec.order == 1 {
+            Order::P1
+        } else {
+            Order::P2
+        },
+    )
+}
+
+/// Use an existing mesh (e.g. a Gmsh `.msh` with physical groups named like the model's
+/// regions and boundaries) instead of meshing the model's geometry; the model supplies the
+/// materials, sources and conditions. Outer edges without a condition get A = 0. An
+/// `[open_boundary]` needs the model's own geometry and is refused here.
+pub fn setup_from_mesh(
+    spec: &Fem2dModelSpec,
+    origin: &str,
+    mut mesh: Mesh2d,
+) -> Result<Fem2dSetup, BuildError> {
+    if spec.open_boundary.is_some() {
+        return Err(BuildError::Model {
+            origin: origin.to_string(),
+            message:
+                "[open_boundary] builds its own exterior mesh; remove it to solve on a given mesh"
+                    .into(),
+        });
+    }
+    let conditioned: Vec<String> = spec.boundaries.iter().map(|b| b.0.clone()).collect();
+    tag_default_exterior(&mut mesh, &conditioned);
+    let mut problem = new_problem(spec);
+    if mesh.boundary_names.iter().any(|n| n == DEFAULT_EXTERIOR) {
+        problem = problem.boundary(DEFAULT_EXTERIOR, BoundaryCondition::Dirichlet(0.0));
+    }
+    problem = add_model_physics(spec, problem);
+    Ok(Fem2dSetup {
+        mesh,
+        problem,
+        kelvin: None,
+    })
+}
+
 /// Mesh the model and build its FEM problem.
 pub fn build_fem2d(
     spec: &Fem2dModelSpec,
@@ -324,17 +415,7 @@ pub fn build_fem2d(
         g.add_label(&r.name, r.label, r.mesh_size);
     }
     let mut mesh = mesh_geometry(&g, opts).map_err(mesh_err)?;
-    let mut problem = Problem::new(
-        match spec.kind {
-            ProblemKind::Planar => Formulation::Planar { depth: spec.depth },
-            ProblemKind::Axisymmetric => Formulation::Axisymmetric,
-        },
-        if spec.order == 1 {
-            Order::P1
-        } else {
-            Order::P2
-        },
-    );
+    let mut problem = new_problem(spec);
 
     if let (Some(k), Some(o)) = (&kelvin, &spec.open_boundary) {
         let mut gk = Geometry::new();
@@ -420,46 +501,7 @@ pub fn build_fem2d(
         }
     }
 
-    let mut seen: Vec<&str> = Vec::new();
-    for r in &spec.regions {
-        if seen.contains(&r.name.as_str()) {
-            continue;
-        }
-        seen.push(&r.name);
-        let m = &spec.materials[r.material];
-        let mut rs = match &m.bh_curve {
-            Some(c) => RegionSpec::nonlinear(Arc::clone(c)),
-            None => RegionSpec::linear(m.mu_r),
-        };
-        if let Some(hc) = m.coercivity {
-            let dir = match r.magnetization_angle {
-                Some(a) => MagnetDirection::Angle(a),
-                None => m.magnetization.clone(),
-            };
-            rs = rs.with_magnet(hc, dir);
-        }
-        if r.current_density != 0.0 {
-            rs = rs.with_current_density(r.current_density);
-        }
-        problem = problem.region(&r.name, rs);
-    }
-    for (ci, c) in spec.circuits.iter().enumerate() {
-        let members: Vec<(&str, f64)> = spec
-            .regions
-            .iter()
-            .filter_map(|r| {
-                r.circuit
-                    .filter(|x| x.0 == ci)
-                    .map(|x| (r.name.as_str(), x.1))
-            })
-            .collect();
-        if !members.is_empty() {
-            problem = problem.circuit(Circuit::new(&c.name, c.current, &members));
-        }
-    }
-    for (name, cond) in &spec.boundaries {
-        problem = problem.boundary(name, cond.clone());
-    }
+    problem = add_model_physics(spec, problem);
     if kelvin.is_some() && spec.kind == ProblemKind::Planar {
         let net = net_current(spec, &mesh);
         let scale = spec
