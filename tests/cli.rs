@@ -349,6 +349,19 @@ fn fem2d_writes_results_and_rejects_bad_models_cleanly() {
         only_files(dir.path()),
         vec!["r-samples.csv", "r.h5", "r.msh", "r.vtu"]
     );
+    let vtu = std::fs::read_to_string(dir.path().join("r.vtu")).unwrap();
+    let cells: usize = vtu
+        .split("NumberOfCells=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        cells > 1000 && vtu.contains("Name=\"B_nodal\"") && vtu.trim_end().ends_with("</VTKFile>")
+    );
     let csv = std::fs::read_to_string(dir.path().join("r-samples.csv")).unwrap();
     assert_eq!(csv.lines().count(), 37);
 

@@ -149,8 +149,8 @@ pub fn write_fem2d_h5(
     w.finish()
 }
 
-/// Write a VTK XML unstructured grid (ASCII) with point data A and cell data B, |B| and
-/// region, atomically.
+/// Write a VTK XML unstructured grid (ASCII) with point data A and smoothed B, and cell
+/// data B, |B| and region, atomically.
 pub fn write_fem2d_vtu(path: &Path, setup: &Fem2dSetup, sol: &Solution) -> std::io::Result<()> {
     let m = &setup.mesh;
     let mut f = AtomicFile::create(path)?;
@@ -201,6 +201,15 @@ pub fn write_fem2d_vtu(path: &Path, setup: &Fem2dSetup, sol: &Solution) -> std::
     )?;
     for v in vertex_potential(setup, sol) {
         writeln!(f, "{v:e}")?;
+    }
+    // Area-weighted average of the elements around each node (smears the jump of B at
+    // material interfaces; the cell data keep it).
+    writeln!(
+        f,
+        r#"</DataArray><DataArray type="Float64" Name="B_nodal" NumberOfComponents="3" format="ascii">"#
+    )?;
+    for v in crate::fem::nodal_b(sol) {
+        writeln!(f, "{:e} {:e} 0", v[0], v[1])?;
     }
     writeln!(f, "</DataArray></PointData>")?;
     writeln!(
