@@ -70,41 +70,14 @@ use toml::Spanned;
 use std::sync::Arc;
 
 use crate::fem::{BhCurve, BoundaryCondition, MagnetDirection};
-use crate::io::source_toml::line_of;
+use crate::io::toml_diag::{self, Diag, TomlError};
 
 /// An error in a 2-D model file, with the place it was found.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelTomlError {
-    /// The file could not be read.
-    #[error("cannot read model file {origin}: {source}")]
-    Io {
-        /// File name.
-        origin: String,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// TOML syntax or schema error (unknown key, missing key, wrong type).
-    #[error("{origin}:{line}: {message}")]
-    Syntax {
-        /// File name.
-        origin: String,
-        /// 1-based line (0 when the parser gave no position).
-        line: usize,
-        /// The parser's message, naming the key.
-        message: String,
-    },
-    /// A well-formed value that makes no sense.
-    #[error("{origin}:{line}: `{key}`: {message}")]
-    Invalid {
-        /// File name.
-        origin: String,
-        /// 1-based line.
-        line: usize,
-        /// Dotted key, e.g. `region[2].material`.
-        key: String,
-        /// What is wrong.
-        message: String,
-    },
+    /// Unreadable file, TOML syntax or schema error, or an invalid value (file, line, key).
+    #[error(transparent)]
+    Toml(#[from] TomlError),
     /// A B–H table that cannot be read or used.
     #[error("{origin}:{line}: `{key}`: {path}: {source}")]
     BhTable {
@@ -372,10 +345,17 @@ struct RawBoundary {
     value: Option<S<f64>>,
 }
 
+/// [`Diag`] plus the unit conversion of a model.
 struct Ctx<'a> {
-    text: &'a str,
-    origin: &'a str,
+    d: Diag<'a>,
     unit: f64,
+}
+
+impl<'a> std::ops::Deref for Ctx<'a> {
+    type Target = Diag<'a>;
+    fn deref(&self) -> &Diag<'a> {
+        &self.d
+    }
 }
 
 impl Ctx<'_> {
@@ -385,31 +365,7 @@ impl Ctx<'_> {
         span: std::ops::Range<usize>,
         message: impl Into<String>,
     ) -> ModelTomlError {
-        ModelTomlError::Invalid {
-            origin: self.origin.to_string(),
-            line: line_of(self.text, span.start),
-            key,
-            message: message.into(),
-        }
-    }
-    fn line(&self, span: std::ops::Range<usize>) -> usize {
-        line_of(self.text, span.start)
-    }
-    fn finite(&self, key: String, v: &S<f64>) -> Result<f64, ModelTomlError> {
-        let x = *v.get_ref();
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.err(key, v.span(), format!("{x} is not a finite number")))
-        }
-    }
-    fn positive(&self, key: String, v: &S<f64>) -> Result<f64, ModelTomlError> {
-        let x = self.finite(key.clone(), v)?;
-        if x > 0.0 {
-            Ok(x)
-        } else {
-            Err(self.err(key, v.span(), format!("must be > 0 (got {x})")))
-        }
+        self.invalid(key, span, message).into()
     }
     /// A length in model units, converted to m.
     fn length(&self, key: String, v: &S<f64>) -> Result<f64, ModelTomlError> {
@@ -432,15 +388,10 @@ pub fn parse_fem2d_model(
     origin: &str,
     base_dir: &Path,
 ) -> Result<Fem2dModelSpec, ModelTomlError> {
-    let raw: RawModel = toml::from_str(text).map_err(|e| ModelTomlError::Syntax {
-        origin: origin.to_string(),
-        line: e.span().map_or(0, |s| line_of(text, s.start)),
-        message: e.message().trim().to_string(),
-    })?;
+    let raw: RawModel = toml_diag::from_str(text, origin)?;
     let p = raw.problem.get_ref();
     let mut c = Ctx {
-        text,
-        origin,
+        d: Diag { text, origin },
         unit: 1.0,
     };
     let kind = match p.kind.get_ref().as_str() {
@@ -770,12 +721,13 @@ pub fn parse_fem2d_model(
         });
     }
     if regions.is_empty() {
-        return Err(ModelTomlError::Invalid {
+        return Err(TomlError::Invalid {
             origin: origin.into(),
             line: 1,
             key: "region".into(),
             message: "the model has no [[region]] labels".into(),
-        });
+        }
+        .into());
     }
 
     let mut boundaries: Vec<(String, BoundaryCondition)> = Vec::new();
@@ -848,10 +800,7 @@ pub fn parse_fem2d_model(
 /// Read and parse a model file.
 pub fn load_fem2d_model(path: &Path) -> Result<(Fem2dModelSpec, String), ModelTomlError> {
     let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ModelTomlError::Io {
-        origin: origin.clone(),
-        source,
-    })?;
+    let text = toml_diag::read_text(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
     Ok((parse_fem2d_model(&text, &origin, base)?, text))
 }

@@ -12,4 +12,5 @@ pub mod h5write;
 pub mod import_map;
 pub mod source_toml;
 pub mod table_import;
+pub mod toml_diag;
 pub mod vtk;

@@ -23,6 +23,7 @@
 use serde::Deserialize;
 use toml::Spanned;
 
+use crate::io::toml_diag::{self, Diag, TomlError};
 use crate::math::Vec3;
 use crate::sources::{CircularLoop, PointDipole, Polyline, SourceModel, ThickSolenoid};
 
@@ -30,40 +31,8 @@ use crate::sources::{CircularLoop, PointDipole, Polyline, SourceModel, ThickSole
 /// that `fluxmap fieldmap` works with no arguments.
 pub const FCC_HH_TOML: &str = include_str!("../../fields/fcc-hh.toml");
 
-/// An error in a source file, with the place it was found.
-#[derive(Debug, thiserror::Error)]
-pub enum SourceTomlError {
-    /// The file could not be read.
-    #[error("cannot read source file {origin}: {source}")]
-    Io {
-        /// File name.
-        origin: String,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// TOML syntax or schema error (unknown key, missing key, wrong type).
-    #[error("{origin}:{line}: {message}")]
-    Syntax {
-        /// File name (or `<built-in>`).
-        origin: String,
-        /// 1-based line (0 when the parser gave no position).
-        line: usize,
-        /// The parser's message, naming the key.
-        message: String,
-    },
-    /// A well-formed value that makes no physical sense.
-    #[error("{origin}:{line}: `{key}`: {message}")]
-    Invalid {
-        /// File name.
-        origin: String,
-        /// 1-based line of the offending value.
-        line: usize,
-        /// Dotted key, e.g. `solenoid[1].inner_radius`.
-        key: String,
-        /// What is wrong.
-        message: String,
-    },
-}
+/// An error in a source file: [`TomlError`] names the file, line and key.
+pub type SourceTomlError = TomlError;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -128,55 +97,17 @@ struct RawUniform {
     field: S<[f64; 3]>,
 }
 
-/// 1-based line of byte offset `pos` in `text`.
-pub(crate) fn line_of(text: &str, pos: usize) -> usize {
-    1 + text.as_bytes()[..pos.min(text.len())]
-        .iter()
-        .filter(|&&c| c == b'\n')
-        .count()
-}
+/// [`Diag`] plus the vector checks of source files.
+struct Checker<'a>(Diag<'a>);
 
-struct Checker<'a> {
-    text: &'a str,
-    origin: &'a str,
+impl<'a> std::ops::Deref for Checker<'a> {
+    type Target = Diag<'a>;
+    fn deref(&self) -> &Diag<'a> {
+        &self.0
+    }
 }
 
 impl Checker<'_> {
-    fn invalid(
-        &self,
-        key: String,
-        span: std::ops::Range<usize>,
-        message: impl Into<String>,
-    ) -> SourceTomlError {
-        SourceTomlError::Invalid {
-            origin: self.origin.to_string(),
-            line: line_of(self.text, span.start),
-            key,
-            message: message.into(),
-        }
-    }
-
-    fn finite(&self, key: String, v: &S<f64>) -> Result<f64, SourceTomlError> {
-        if v.get_ref().is_finite() {
-            Ok(*v.get_ref())
-        } else {
-            Err(self.invalid(
-                key,
-                v.span(),
-                format!("{} is not a finite number", v.get_ref()),
-            ))
-        }
-    }
-
-    fn positive(&self, key: String, v: &S<f64>) -> Result<f64, SourceTomlError> {
-        let x = self.finite(key.clone(), v)?;
-        if x > 0.0 {
-            Ok(x)
-        } else {
-            Err(self.invalid(key, v.span(), format!("must be > 0 (got {x})")))
-        }
-    }
-
     fn vec3(&self, key: String, v: &S<[f64; 3]>) -> Result<Vec3, SourceTomlError> {
         let a = v.get_ref();
         if a.iter().all(|x| x.is_finite()) {
@@ -199,12 +130,8 @@ impl Checker<'_> {
 
 /// Parse a source model from TOML text; `origin` names the file in messages.
 pub fn parse_source_model(text: &str, origin: &str) -> Result<SourceModel, SourceTomlError> {
-    let raw: RawFile = toml::from_str(text).map_err(|e| SourceTomlError::Syntax {
-        origin: origin.to_string(),
-        line: e.span().map_or(0, |s| line_of(text, s.start)),
-        message: e.message().trim().to_string(),
-    })?;
-    let c = Checker { text, origin };
+    let raw: RawFile = toml_diag::from_str(text, origin)?;
+    let c = Checker(Diag { text, origin });
     let mut model = SourceModel::default();
 
     for (i, s) in raw.solenoid.iter().enumerate() {
@@ -322,10 +249,7 @@ pub fn parse_source_model(text: &str, origin: &str) -> Result<SourceModel, Sourc
 /// Read and parse a source model file.
 pub fn load_source_model(path: &std::path::Path) -> Result<(SourceModel, String), SourceTomlError> {
     let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| SourceTomlError::Io {
-        origin: origin.clone(),
-        source,
-    })?;
+    let text = toml_diag::read_text(path)?;
     let model = parse_source_model(&text, &origin)?;
     Ok((model, text))
 }
