@@ -57,6 +57,7 @@ fn forward_dipoles_give_4_tesla_metres_along_the_beam() {
     }
     // The positive-z dipole gives +4 T·m by construction; the negative-z one (opposite
     // polarity, 28 m away) takes a little off on this half-axis.
+    eprintln!("∫By dz over z > 0 = {integral:.4} T·m");
     assert!(
         (integral - 4.0).abs() < 0.1,
         "∫By dz over z > 0 = {integral} T·m"
