@@ -22,22 +22,7 @@ fn steel() -> Arc<BhCurve> {
 }
 
 fn ecore(h: f64) -> Mesh2d {
-    let xb = [-1.0, -0.6, -0.45, -0.15, 0.15, 0.45, 0.6, 1.0];
-    let yb = [-1.0, -0.5, -0.35, -0.02, 0.02, 0.35, 0.5, 1.0];
-    let xs = testmesh::graded(&xb, &[h; 7]);
-    let ys = testmesh::graded(&yb, &[h; 7]);
-    testmesh::rectangle(&xs, &ys, &["air", "iron", "coil_l", "coil_r", "gap"], |p| {
-        let (x, y) = (p[0], p[1]);
-        if x.abs() > 0.6 || y.abs() > 0.5 {
-            0
-        } else if (0.15..0.45).contains(&x.abs()) && y.abs() < 0.35 {
-            if x < 0.0 { 2 } else { 3 }
-        } else if x.abs() < 0.15 && y.abs() < 0.02 {
-            4
-        } else {
-            1
-        }
-    })
+    testmesh::ecore(&[h; 7], &[h; 7])
 }
 
 fn problem(order: Order) -> Problem {

@@ -183,22 +183,10 @@ fn non_monotone_table_is_an_error_naming_the_line() {
 
 /// Planar E-core with an air gap in the centre leg, two coil windows, in a Dirichlet box.
 fn ecore_mesh(h: f64) -> fluxmap::mesh::Mesh2d {
-    let xb = [-1.0, -0.6, -0.45, -0.15, 0.15, 0.45, 0.6, 1.0];
-    let yb = [-1.0, -0.5, -0.35, -0.02, 0.02, 0.35, 0.5, 1.0];
-    let xs = testmesh::graded(&xb, &[4.0 * h, h, h, h, h, h, 4.0 * h]);
-    let ys = testmesh::graded(&yb, &[4.0 * h, h, h, 0.02, h, h, 4.0 * h]);
-    testmesh::rectangle(&xs, &ys, &["air", "iron", "coil_l", "coil_r", "gap"], |p| {
-        let (x, y) = (p[0], p[1]);
-        if x.abs() > 0.6 || y.abs() > 0.5 {
-            0
-        } else if (0.15..0.45).contains(&x.abs()) && y.abs() < 0.35 {
-            if x < 0.0 { 2 } else { 3 }
-        } else if x.abs() < 0.15 && y.abs() < 0.02 {
-            4
-        } else {
-            1
-        }
-    })
+    testmesh::ecore(
+        &[4.0 * h, h, h, h, h, h, 4.0 * h],
+        &[4.0 * h, h, h, 0.02, h, h, 4.0 * h],
+    )
 }
 
 fn ecore_problem(order: Order, current: f64) -> Problem {

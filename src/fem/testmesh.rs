@@ -240,6 +240,30 @@ pub fn disk(radii: &[f64], region_names: &[&str], h: f64, polar_from: Option<f64
     m
 }
 
+/// E-core test magnet: iron frame 2 × 1.2 (x ∈ ±0.6, y ∈ ±0.5) with two coil windows
+/// (`coil_l`, `coil_r`: 0.15 < |x| < 0.45, |y| < 0.35) and a central air gap (`gap`:
+/// |x| < 0.15, |y| < 0.02), in air out to ±1. `x_sizes`/`y_sizes` are the element sizes of
+/// the seven bands between the breaks −1, −0.6, −0.45, −0.15, 0.15, 0.45, 0.6, 1 (x) and
+/// −1, −0.5, −0.35, −0.02, 0.02, 0.35, 0.5, 1 (y). Regions: air, iron, coil_l, coil_r, gap.
+pub fn ecore(x_sizes: &[f64; 7], y_sizes: &[f64; 7]) -> Mesh2d {
+    let xb = [-1.0, -0.6, -0.45, -0.15, 0.15, 0.45, 0.6, 1.0];
+    let yb = [-1.0, -0.5, -0.35, -0.02, 0.02, 0.35, 0.5, 1.0];
+    let xs = graded(&xb, x_sizes);
+    let ys = graded(&yb, y_sizes);
+    rectangle(&xs, &ys, &["air", "iron", "coil_l", "coil_r", "gap"], |p| {
+        let (x, y) = (p[0], p[1]);
+        if x.abs() > 0.6 || y.abs() > 0.5 {
+            0
+        } else if (0.15..0.45).contains(&x.abs()) && y.abs() < 0.35 {
+            if x < 0.0 { 2 } else { 3 }
+        } else if x.abs() < 0.15 && y.abs() < 0.02 {
+            4
+        } else {
+            1
+        }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
