@@ -595,6 +595,36 @@ fn divergence_and_symmetry_outside_sources() {
     eprintln!("div/curl outside: worst {worst:.2e}");
 }
 
+/// B and G of a model's (axis-z) solenoids by the 2-D loop-quadrature reference.
+fn reference_model_field(model: &SourceModel, p: Vec3) -> (Vec3, Mat3) {
+    let (mut b, mut g) = (Vec3::zeros(), Mat3::zeros());
+    for s in &model.solenoids {
+        let q = p - s.center;
+        let rho = q.x.hypot(q.y);
+        let r = ref_outside(
+            s.inner_radius,
+            s.outer_radius,
+            s.length,
+            s.current_density,
+            rho,
+            q.z,
+        );
+        let cf = CylindricalField {
+            b_rho: r[0],
+            b_z: r[1],
+            b_rho_over_rho: r[0] / rho,
+            db_rho_drho: r[2],
+            db_rho_dz: r[3],
+            db_z_drho: r[4],
+            db_z_dz: r[5],
+        };
+        let (bb, gg) = fluxmap::sources::axisym::cylindrical_to_cartesian(&q, &cf);
+        b += bb;
+        g += gg;
+    }
+    (b, g)
+}
+
 fn fcc_model() -> SourceModel {
     let (ri, ro, l, j) = MAIN;
     let (fi, fo, fl, fj) = FWD;
@@ -981,32 +1011,7 @@ fn far_points_1km_and_10km() {
     ] {
         let f = model.field_and_jacobian(&[p])[0];
         // reference: 2-D loop quadrature of each coil
-        let mut b = Vec3::zeros();
-        let mut g = Mat3::zeros();
-        for s in &model.solenoids {
-            let q = p - s.center;
-            let rho = q.x.hypot(q.y);
-            let r = ref_outside(
-                s.inner_radius,
-                s.outer_radius,
-                s.length,
-                s.current_density,
-                rho,
-                q.z,
-            );
-            let cf = CylindricalField {
-                b_rho: r[0],
-                b_z: r[1],
-                b_rho_over_rho: r[0] / rho,
-                db_rho_drho: r[2],
-                db_rho_dz: r[3],
-                db_z_drho: r[4],
-                db_z_dz: r[5],
-            };
-            let (bb, gg) = fluxmap::sources::axisym::cylindrical_to_cartesian(&q, &cf);
-            b += bb;
-            g += gg;
-        }
+        let (b, g) = reference_model_field(&model, p);
         let e = ((f.b - b).norm() / b.norm()).max((f.g - g).norm() / g.norm());
         worst = worst.max(e);
         assert!(e < 1e-10, "{p:?}: {e:e}");
@@ -1131,31 +1136,7 @@ fn random_cavern_points_vs_2d_loop_quadrature() {
         }
         count += 1;
         let f = model.field_and_jacobian(&[p])[0];
-        let (mut b, mut g) = (Vec3::zeros(), Mat3::zeros());
-        for s in &model.solenoids {
-            let q = p - s.center;
-            let rho = q.x.hypot(q.y);
-            let r = ref_outside(
-                s.inner_radius,
-                s.outer_radius,
-                s.length,
-                s.current_density,
-                rho,
-                q.z,
-            );
-            let cf = CylindricalField {
-                b_rho: r[0],
-                b_z: r[1],
-                b_rho_over_rho: r[0] / rho,
-                db_rho_drho: r[2],
-                db_rho_dz: r[3],
-                db_z_drho: r[4],
-                db_z_dz: r[5],
-            };
-            let (bb, gg) = fluxmap::sources::axisym::cylindrical_to_cartesian(&q, &cf);
-            b += bb;
-            g += gg;
-        }
+        let (b, g) = reference_model_field(&model, p);
         let e = ((f.b - b).norm() / b.norm()).max((f.g - g).norm() / g.norm().max(b.norm() / 6.0));
         worst = worst.max(e);
         assert!(e < 1e-10, "{p:?}: {e:e}");
