@@ -7,8 +7,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use fluxmap::fem::{
-    BhCurve, BoundaryCondition, Circuit, Discretization, Formulation, MagnetostaticSolver, Order,
-    Problem, RegionSpec, SolveOptions, SparseCholesky, testmesh,
+    BhCurve, Discretization, MagnetostaticSolver, Order, Problem, SolveOptions, SparseCholesky,
+    testmesh,
 };
 use fluxmap::mesh::Mesh2d;
 use std::hint::black_box;
@@ -26,21 +26,7 @@ fn ecore(h: f64) -> Mesh2d {
 }
 
 fn problem(order: Order) -> Problem {
-    let mut p = Problem::new(Formulation::Planar { depth: 0.1 }, order)
-        .region("air", RegionSpec::air())
-        .region("gap", RegionSpec::air())
-        .region("coil_l", RegionSpec::air())
-        .region("coil_r", RegionSpec::air())
-        .region("iron", RegionSpec::nonlinear(steel()))
-        .circuit(Circuit::new(
-            "coil",
-            1000.0,
-            &[("coil_l", 100.0), ("coil_r", -100.0)],
-        ));
-    for b in ["xmin", "xmax", "ymin", "ymax"] {
-        p = p.boundary(b, BoundaryCondition::Dirichlet(0.0));
-    }
-    p
+    testmesh::ecore_problem(order, 1000.0, steel())
 }
 
 fn bench_size(c: &mut Criterion, label: &str, order: Order, h: f64, full_newton: bool) {

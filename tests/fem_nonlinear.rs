@@ -4,8 +4,8 @@
 //! in a solenoid), co-energy/flux-linkage identity, and the not-converged error.
 
 use fluxmap::fem::{
-    self, BhCurve, BhError, BoundaryCondition, Circuit, Discretization, FemError, Formulation,
-    Order, Problem, RegionSpec, SolveOptions, testmesh,
+    self, BhCurve, BhError, BoundaryCondition, Discretization, FemError, Formulation, Order,
+    Problem, RegionSpec, SolveOptions, testmesh,
 };
 use fluxmap::math::MU0;
 use std::sync::Arc;
@@ -190,21 +190,7 @@ fn ecore_mesh(h: f64) -> fluxmap::mesh::Mesh2d {
 }
 
 fn ecore_problem(order: Order, current: f64) -> Problem {
-    let mut p = Problem::new(Formulation::Planar { depth: 0.1 }, order)
-        .region("air", RegionSpec::air())
-        .region("gap", RegionSpec::air())
-        .region("coil_l", RegionSpec::air())
-        .region("coil_r", RegionSpec::air())
-        .region("iron", RegionSpec::nonlinear(steel()))
-        .circuit(Circuit::new(
-            "coil",
-            current,
-            &[("coil_l", 100.0), ("coil_r", -100.0)],
-        ));
-    for b in ["xmin", "xmax", "ymin", "ymax"] {
-        p = p.boundary(b, BoundaryCondition::Dirichlet(0.0));
-    }
-    p
+    testmesh::ecore_problem(order, current, steel())
 }
 
 /// Observed local convergence orders `log(r_{k+1}/r_k) / log(r_k/r_{k-1})` of the tail,

@@ -4,10 +4,7 @@
 //! P1 and P2, with the phases timed separately (mesh, setup, assembly, symbolic and numeric
 //! Cholesky, triangular solves) and the peak resident memory.
 
-use fluxmap::fem::{
-    self, BhCurve, BoundaryCondition, Circuit, Formulation, Order, Problem, RegionSpec,
-    SolveOptions, testmesh,
-};
+use fluxmap::fem::{self, BhCurve, Order, SolveOptions, testmesh};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -41,20 +38,7 @@ fn run(order: Order, h: f64) {
     let t = Instant::now();
     let mesh = ecore(h);
     let t_mesh = t.elapsed().as_secs_f64();
-    let mut p = Problem::new(Formulation::Planar { depth: 0.1 }, order)
-        .region("air", RegionSpec::air())
-        .region("gap", RegionSpec::air())
-        .region("coil_l", RegionSpec::air())
-        .region("coil_r", RegionSpec::air())
-        .region("iron", RegionSpec::nonlinear(steel()))
-        .circuit(Circuit::new(
-            "coil",
-            1000.0,
-            &[("coil_l", 100.0), ("coil_r", -100.0)],
-        ));
-    for b in ["xmin", "xmax", "ymin", "ymax"] {
-        p = p.boundary(b, BoundaryCondition::Dirichlet(0.0));
-    }
+    let p = testmesh::ecore_problem(order, 1000.0, steel());
     let t = Instant::now();
     let mut solver = fem::MagnetostaticSolver::new(&mesh, &p).unwrap();
     let t_setup = t.elapsed().as_secs_f64();

@@ -264,6 +264,32 @@ pub fn ecore(x_sizes: &[f64; 7], y_sizes: &[f64; 7]) -> Mesh2d {
     })
 }
 
+/// The magnetostatic problem on [`ecore`]: planar (depth 0.1 m), `iron` in the frame, a
+/// 100-turn coil `coil` carrying `current` (A) out of `coil_l` and into `coil_r`, A = 0 on
+/// the outer rectangle.
+pub fn ecore_problem(
+    order: crate::fem::Order,
+    current: f64,
+    iron: std::sync::Arc<crate::fem::BhCurve>,
+) -> crate::fem::Problem {
+    use crate::fem::{BoundaryCondition, Circuit, Formulation, Problem, RegionSpec};
+    let mut p = Problem::new(Formulation::Planar { depth: 0.1 }, order)
+        .region("air", RegionSpec::air())
+        .region("gap", RegionSpec::air())
+        .region("coil_l", RegionSpec::air())
+        .region("coil_r", RegionSpec::air())
+        .region("iron", RegionSpec::nonlinear(iron))
+        .circuit(Circuit::new(
+            "coil",
+            current,
+            &[("coil_l", 100.0), ("coil_r", -100.0)],
+        ));
+    for b in ["xmin", "xmax", "ymin", "ymax"] {
+        p = p.boundary(b, BoundaryCondition::Dirichlet(0.0));
+    }
+    p
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
