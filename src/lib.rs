@@ -9,13 +9,14 @@
 //! (z along the beam, y up).
 //!
 //! Layering (dependencies point one way):
-//! `math` ← `sources`, `field` ← `io` ← `cli`.
+//! `math` ← `sources`, `field`, `magnet` ← `io` ← `cli`.
 #![warn(missing_docs)]
 
 pub mod cli;
 pub mod fem;
 pub mod field;
 pub mod io;
+pub mod magnet;
 pub mod math;
 pub mod mesh;
 pub mod sources;

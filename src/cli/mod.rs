@@ -5,6 +5,7 @@
 
 mod args;
 mod commands;
+mod dipole_fit;
 mod fem2d;
 mod progress;
 
@@ -65,6 +66,62 @@ enum Command {
         is fitted with the 2-D multipole expansion (line dipole m' in A·m per unit length) and\n\
         also reported as the thesis's 3-D number m = 2π r³ B_r(θ*)/μ0.")]
     Fem2d(Fem2dArgs),
+    /// Fit a motor's magnetic dipoles (rotor m1 ⊥ axis, induced cover m2 along it) to a
+    /// torque sweep τ(θ) in uniform fields.
+    #[command(after_help = "Examples:\n  \
+        fluxmap dipole-fit bench.csv --field 0.3 --model-out motor.toml\n  \
+        fluxmap dipole-fit sweep.h5 --r-m 8 --l-m 10 --method lsq --json\n\n\
+        Sweep columns: theta_deg, torque_Nm (or tau_total_Nm), optional B_T, r_m_mm and l_m_mm,\n\
+        tau_magnet_Nm, tau_cover_Nm (CSV with a header, or HDF5 1-D datasets of those names).\n\
+        theta is the motor axis angle from +y towards +x, B is along +y (SPEC §4.2).\n\n\
+        thesis: the procedure of SPEC §4.3 (m1 = -tau(0)/B, m2 = max(tau - tau1)/B, stable zero\n\
+        crossing, m_tot projections). lsq: least squares of\n\
+        tau = B m1 sin(theta - 90° + offset) + B m2(B) tanh(cos(theta)/w) sin(theta), m1, offset and w\n\
+        shared by all fields, one m2 per field (and m2 = m2_sat tanh(B/B_s) with >= 3 fields);\n\
+        standard errors from sigma^2 (J^T J)^-1. JSON keys per method: m1, m2 (A m^2, at the\n\
+        largest field), offset_deg, residual_rms (N m), uncertainties, equilibrium_deg, per_field.\n\
+        --model-out writes the least-squares model when it was fitted, else the thesis one.")]
+    DipoleFit(DipoleFitArgs),
+}
+
+/// Which fits `fluxmap dipole-fit` runs.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum FitChoice {
+    /// The thesis procedure (SPEC §4.3).
+    Thesis,
+    /// The least-squares fit.
+    Lsq,
+    /// Both.
+    Both,
+}
+
+/// Arguments of `fluxmap dipole-fit`.
+#[derive(clap::Args, Debug)]
+struct DipoleFitArgs {
+    /// Torque sweep: CSV (theta_deg,torque_Nm[,B_T] or the FEM sweep columns) or HDF5.
+    sweep: PathBuf,
+    /// Field B along +y (T): for a sweep without a B_T column, or selecting one field of
+    /// a sweep with several.
+    #[arg(long, allow_hyphen_values = true)]
+    field: Option<f64>,
+    /// Which fits to run.
+    #[arg(long, value_enum, default_value = "both")]
+    method: FitChoice,
+    /// Rotor magnet radius (mm) of the geometry to fit in a multi-geometry sweep.
+    #[arg(long, requires = "l_m")]
+    r_m: Option<f64>,
+    /// Rotor magnet length (mm) of the geometry to fit in a multi-geometry sweep.
+    #[arg(long, requires = "r_m")]
+    l_m: Option<f64>,
+    /// Hold the rotor offset at 0 in the least-squares fits.
+    #[arg(long)]
+    no_offset: bool,
+    /// Write the motor magnetic model (TOML, see src/io/motor_model.rs).
+    #[arg(long)]
+    model_out: Option<PathBuf>,
+    /// Print a JSON summary on stdout instead of the text one.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Arguments of `fluxmap fem2d`.
@@ -220,6 +277,7 @@ pub fn main() -> ExitCode {
         Command::Import(a) => commands::import(a),
         Command::Disturbance(a) => commands::disturbance(a),
         Command::Fem2d(a) => fem2d::fem2d(a),
+        Command::DipoleFit(a) => dipole_fit::dipole_fit(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,4 +1,5 @@
-//! File formats: TOML source models, HDF5 field maps, VTK, CSV.
+//! File formats: TOML source models, HDF5 field maps, VTK, CSV, torque sweeps and motor
+//! magnetic models.
 
 pub mod atomic;
 pub mod csv;
@@ -10,7 +11,9 @@ pub mod fieldmap;
 pub mod h5read;
 pub mod h5write;
 pub mod import_map;
+pub mod motor_model;
 pub mod source_toml;
+pub mod sweep_io;
 pub mod table_import;
 pub mod toml_diag;
 pub mod vtk;
