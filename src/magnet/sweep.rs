@@ -282,7 +282,10 @@ fn check_values(rows: &[SweepRow], place: &impl Fn(&SweepRow) -> String) -> Resu
         ("l_m_mm", |r| r.l_m_mm),
     ];
     for r in rows {
-        for (column, value) in [("theta_deg", r.theta_deg), ("tau_total_Nm", r.tau_total_nm)] {
+        for (column, value) in [
+            ("theta_deg", r.theta_deg),
+            ("torque_Nm/tau_total_Nm", r.tau_total_nm),
+        ] {
             if !value.is_finite() {
                 return Err(SweepError::NonFinite {
                     place: place(r),
