@@ -333,12 +333,15 @@ fn check_values(rows: &[SweepRow], place: &impl Fn(&SweepRow) -> String) -> Resu
     Ok(())
 }
 
+/// Rows of one geometry and that geometry (r_m, l_m) in mm, if the file gives one.
+type SelectedRows = (Vec<SweepRow>, Option<(f64, f64)>);
+
 /// The rows of the one (or chosen) geometry.
 fn select_geometry(
     origin: &str,
     rows: &[SweepRow],
     options: &SweepOptions,
-) -> Result<(Vec<SweepRow>, Option<(f64, f64)>), SweepError> {
+) -> Result<SelectedRows, SweepError> {
     let geo = |r: &SweepRow| r.r_m_mm.zip(r.l_m_mm);
     let mut list: Vec<(f64, f64)> = Vec::new();
     for g in rows.iter().filter_map(geo) {
@@ -387,11 +390,16 @@ fn assign_fields(
 ) -> Result<Vec<Checked>, SweepError> {
     let per_row = rows.iter().any(|r| r.field_t.is_some());
     if let Some(b) = options.field_t {
-        if !b.is_finite() || b < 0.0 {
-            return Err(SweepError::NegativeField {
-                place: format!("{origin} (given field)"),
+        let place = format!("{origin} (given field)");
+        if !b.is_finite() {
+            return Err(SweepError::NonFinite {
+                place,
+                column: "B_T",
                 value: b,
             });
+        }
+        if b < 0.0 {
+            return Err(SweepError::NegativeField { place, value: b });
         }
     }
     let mut checked: Vec<Checked> = match (per_row, options.field_t) {

@@ -47,13 +47,6 @@ pub struct ThesisFit {
     pub notes: Vec<String>,
 }
 
-impl ThesisFit {
-    /// The thesis model with the first pair (m1 = −τ(0)/B): no offset, hard flip.
-    pub fn model(&self) -> TorqueModel {
-        hard_flip_model(self.m1_am2)
-    }
-}
-
 /// The thesis's component fits at one field: peaks of the magnet and cover torques.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThesisComponents {
