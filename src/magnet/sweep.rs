@@ -234,13 +234,7 @@ impl TorqueSweep {
         let (rows, geometry_mm) = select_geometry(origin, rows, options)?;
         let checked = assign_fields(origin, &rows, options, &mut notes)?;
 
-        let mut fields: Vec<f64> = Vec::new();
-        for c in &checked {
-            if !fields.iter().any(|&f| same(f, c.field_t)) {
-                fields.push(c.field_t);
-            }
-        }
-        fields.sort_by(f64::total_cmp);
+        let fields = distinct_sorted(checked.iter().map(|c| c.field_t));
         let mut out = Vec::with_capacity(fields.len());
         for &field_t in &fields {
             let group: Vec<&Checked> = checked
@@ -381,14 +375,13 @@ fn select_geometry(
     Ok((picked, Some(wanted)))
 }
 
-/// Give every row its field, select the requested one, drop B = 0.
+/// Give every row its field and normalised angle, select the requested field, drop B = 0.
 fn assign_fields(
     origin: &str,
     rows: &[SweepRow],
     options: &SweepOptions,
     notes: &mut Vec<String>,
 ) -> Result<Vec<Checked>, SweepError> {
-    let per_row = rows.iter().any(|r| r.field_t.is_some());
     if let Some(b) = options.field_t {
         let place = format!("{origin} (given field)");
         if !b.is_finite() {
@@ -402,53 +395,37 @@ fn assign_fields(
             return Err(SweepError::NegativeField { place, value: b });
         }
     }
-    let mut checked: Vec<Checked> = match (per_row, options.field_t) {
-        (false, None) => {
-            return Err(SweepError::NoField {
+    let per_row = rows.iter().any(|r| r.field_t.is_some());
+    let field_of = |r: &SweepRow| match (per_row, options.field_t) {
+        (true, _) => r.field_t,
+        (false, given) => given,
+    };
+    let mut checked = Vec::with_capacity(rows.len());
+    for &row in rows {
+        let field_t = field_of(&row).ok_or_else(|| SweepError::NoField {
+            origin: origin.into(),
+        })?;
+        let mut theta_norm = row.theta_deg.rem_euclid(360.0);
+        if (theta_norm - 360.0).abs() <= ANGLE_TOL_DEG {
+            theta_norm = 0.0;
+        }
+        checked.push(Checked {
+            row,
+            field_t,
+            theta_norm,
+        });
+    }
+    if let (true, Some(b)) = (per_row, options.field_t) {
+        let available = distinct_sorted(checked.iter().map(|c| c.field_t));
+        checked.retain(|c| same(c.field_t, b));
+        if checked.is_empty() {
+            return Err(SweepError::FieldNotInSweep {
                 origin: origin.into(),
+                field_t: b,
+                available,
             });
         }
-        (false, Some(b)) => rows
-            .iter()
-            .map(|&row| Checked {
-                row,
-                field_t: b,
-                theta_norm: 0.0,
-            })
-            .collect(),
-        (true, wanted) => {
-            let all: Vec<Checked> = rows
-                .iter()
-                .map(|&row| Checked {
-                    row,
-                    field_t: row.field_t.expect("checked: every row has B"),
-                    theta_norm: 0.0,
-                })
-                .collect();
-            match wanted {
-                None => all,
-                Some(b) => {
-                    let mut available: Vec<f64> = Vec::new();
-                    for c in &all {
-                        if !available.iter().any(|&f| same(f, c.field_t)) {
-                            available.push(c.field_t);
-                        }
-                    }
-                    available.sort_by(f64::total_cmp);
-                    let picked: Vec<Checked> =
-                        all.into_iter().filter(|c| same(c.field_t, b)).collect();
-                    if picked.is_empty() {
-                        return Err(SweepError::FieldNotInSweep {
-                            origin: origin.into(),
-                            field_t: b,
-                            available,
-                        });
-                    }
-                    picked
-                }
-            }
-        }
-    };
+    }
     let zero = checked.iter().filter(|c| c.field_t == 0.0).count();
     if zero > 0 {
         checked.retain(|c| c.field_t > 0.0);
@@ -461,22 +438,28 @@ fn assign_fields(
             "{zero} rows at B = 0 T skipped (no torque, no moment information)"
         ));
     }
-    let mut wrapped = 0;
-    for c in &mut checked {
-        c.theta_norm = c.row.theta_deg.rem_euclid(360.0);
-        if (c.theta_norm - 360.0).abs() <= ANGLE_TOL_DEG {
-            c.theta_norm = 0.0;
-        }
-        if (c.theta_norm - c.row.theta_deg).abs() > ANGLE_TOL_DEG {
-            wrapped += 1;
-        }
-    }
+    let wrapped = checked
+        .iter()
+        .filter(|c| !(0.0..=360.0).contains(&c.row.theta_deg))
+        .count();
     if wrapped > 0 {
         notes.push(format!(
-            "{wrapped} angles outside [0°, 360°) taken modulo 360°"
+            "{wrapped} angles outside [0°, 360°] taken modulo 360°"
         ));
     }
     Ok(checked)
+}
+
+/// The distinct values (to [`same`]), ascending.
+fn distinct_sorted(values: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::new();
+    for v in values {
+        if !out.iter().any(|&f| same(f, v)) {
+            out.push(v);
+        }
+    }
+    out.sort_by(f64::total_cmp);
+    out
 }
 
 /// Sort one field's rows by angle, drop periodic closing samples, reject repeats.
