@@ -106,7 +106,11 @@ fn angles_are_normalised_closing_samples_dropped_and_repeats_rejected() {
             .iter()
             .any(|n| n.contains("s.csv:38") && n.contains("closing"))
     );
-    assert!(!s.notes.iter().any(|n| n.contains("modulo")), "{:?}", s.notes);
+    assert!(
+        !s.notes.iter().any(|n| n.contains("modulo")),
+        "{:?}",
+        s.notes
+    );
     // −90 … 260 is the same sweep shifted; angles come back sorted in [0, 360).
     let text = "theta_deg,torque_Nm,B_T\n".to_string()
         + &(0..36)

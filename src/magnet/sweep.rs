@@ -236,12 +236,19 @@ impl TorqueSweep {
 
         let fields = distinct_sorted(checked.iter().map(|c| c.field_t));
         let mut out = Vec::with_capacity(fields.len());
+        let mut closing = Vec::new();
         for &field_t in &fields {
             let group: Vec<&Checked> = checked
                 .iter()
                 .filter(|c| same(c.field_t, field_t))
                 .collect();
-            out.push(field_sweep(origin, field_t, group, &place, &mut notes)?);
+            out.push(field_sweep(origin, field_t, group, &place, &mut closing)?);
+        }
+        if let Some(first) = closing.first() {
+            notes.push(format!(
+                "{} periodic closing samples dropped (a whole turn from another row's angle), first {first}",
+                closing.len()
+            ));
         }
         Ok(TorqueSweep {
             origin: origin.into(),
@@ -462,13 +469,14 @@ fn distinct_sorted(values: impl Iterator<Item = f64>) -> Vec<f64> {
     out
 }
 
-/// Sort one field's rows by angle, drop periodic closing samples, reject repeats.
+/// Sort one field's rows by angle, drop periodic closing samples (described in
+/// `closing`), reject repeats.
 fn field_sweep(
     origin: &str,
     field_t: f64,
     mut group: Vec<&Checked>,
     place: &impl Fn(&SweepRow) -> String,
-    notes: &mut Vec<String>,
+    closing: &mut Vec<String>,
 ) -> Result<FieldSweep, SweepError> {
     group.sort_by(|a, b| a.theta_norm.total_cmp(&b.theta_norm));
     let mut kept: Vec<&Checked> = Vec::with_capacity(group.len());
@@ -479,8 +487,8 @@ fn field_sweep(
             // Same orientation: a closing sample (a whole turn apart) or a true repeat.
             let turns = (c.row.theta_deg - prev.row.theta_deg) / 360.0;
             if (turns.round() - turns).abs() * 360.0 <= ANGLE_TOL_DEG && turns.round() != 0.0 {
-                notes.push(format!(
-                    "{}: θ = {}° is the periodic closing sample of θ = {}° at B = {field_t} T; dropped",
+                closing.push(format!(
+                    "{}: θ = {}° (of θ = {}° at B = {field_t} T)",
                     place(&c.row),
                     c.row.theta_deg,
                     prev.row.theta_deg
