@@ -206,6 +206,87 @@ pub enum MeshError {
         /// The limit.
         limit: usize,
     },
+    /// A meridian mesh to revolve is not a valid (r, z) half-plane mesh.
+    #[error("meridian mesh: {what}")]
+    BadMeridian {
+        /// What is wrong (names the node, triangle or edge).
+        what: String,
+    },
+    /// A coaxial part has an invalid dimension or mesh size.
+    #[error("part '{part}': {key} = {value} is invalid: {reason}")]
+    BadPart {
+        /// Part name.
+        part: String,
+        /// The parameter (`r_inner`, `r_outer`, `z_min`, `z_max`, `mesh_size`).
+        key: &'static str,
+        /// Its value (m).
+        value: f64,
+        /// What it must be.
+        reason: &'static str,
+    },
+    /// A coaxial part's name is empty, repeated, reserved or contains the separator `|`.
+    #[error("part {index} has an invalid name '{name}': {reason}")]
+    BadPartName {
+        /// Index of the part in the model.
+        index: usize,
+        /// The name.
+        name: String,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// Two coaxial parts overlap (their meridian rectangles share interior points).
+    #[error(
+        "parts '{first}' and '{second}' overlap in r ∈ [{r_min}, {r_max}] m, z ∈ [{z_min},          {z_max}] m; parts may touch (equal faces) but not overlap"
+    )]
+    PartsOverlap {
+        /// First part name.
+        first: String,
+        /// Second part name.
+        second: String,
+        /// Overlap box: smallest r (m).
+        r_min: f64,
+        /// Largest r (m).
+        r_max: f64,
+        /// Smallest z (m).
+        z_min: f64,
+        /// Largest z (m).
+        z_max: f64,
+    },
+    /// Neighbouring coaxial parts have coordinates that nearly, but not exactly, coincide
+    /// (a gap or step far below the mesh resolution).
+    #[error(
+        "parts '{first}' ({first_key} = {first_value}) and '{second}' ({second_key} = \
+         {second_value}) nearly touch; make the values equal for touching parts, or move \
+         them apart"
+    )]
+    PartsNearlyTouch {
+        /// First part name.
+        first: String,
+        /// Its parameter.
+        first_key: &'static str,
+        /// Its value (m).
+        first_value: f64,
+        /// Second part name.
+        second: String,
+        /// Its parameter.
+        second_key: &'static str,
+        /// Its value (m).
+        second_value: f64,
+    },
+    /// A coaxial part reaches too close to (or beyond) the outer sphere.
+    #[error(
+        "part '{part}' reaches {extent} m from the origin; outer_radius = {outer_radius} m          must be at least {min_ratio} times that"
+    )]
+    OuterTooClose {
+        /// The part reaching farthest from the origin.
+        part: String,
+        /// Its largest distance from the origin (m).
+        extent: f64,
+        /// The outer sphere's radius (m).
+        outer_radius: f64,
+        /// Required ratio outer_radius / extent.
+        min_ratio: f64,
+    },
     /// An internal consistency failure (a bug, or input beyond floating-point resolution).
     #[error("internal meshing failure near ({x}, {y}): {what}")]
     Internal {

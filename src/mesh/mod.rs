@@ -1,6 +1,8 @@
-//! 2-D meshes: the triangle mesh type shared by the mesher and the FEM, native meshing of
-//! geometry models, quality statistics and Gmsh `.msh` 4.1 I/O.
+//! Meshes: the triangle and tetrahedron mesh types shared by the meshers and the FEM,
+//! native meshing of 2-D geometry models and of 3-D coaxial (motor-like) geometry,
+//! quality statistics and Gmsh `.msh` 4.1 I/O.
 //!
+//! **2-D**
 //! - [`Geometry`] (points, segments, arcs, circles, region labels with target sizes;
 //!   plain data, see [`geometry`] for the rules) → [`mesh_geometry`] → [`Mesh2d`]:
 //!   constrained Delaunay triangulation with Ruppert/Shewchuk quality refinement
@@ -16,6 +18,19 @@
 //! - [`msh`]: Gmsh `.msh` 4.1 ASCII writer (to any `std::io::Write`; the caller makes the
 //!   file atomic) and reader (meshes made by Gmsh, with physical groups).
 //! - [`predicates`]: exact-sign `orient2d` / `incircle`.
+//!
+//! **3-D** ([`Mesh3d`]: positively oriented linear tetrahedra, regions, tagged faces)
+//! - [`revolve_meridian`]: an (r, z) meridian [`Mesh2d`] revolved about the z axis into
+//!   n sectors, prisms / pyramids / tetrahedra split conformingly by the
+//!   minimum-index diagonal rule (see [`revolve`]).
+//! - [`CoaxialModel`] ([`coaxial`]): parametric coaxial cylinders, tubes and disks in an
+//!   air sphere, validated, meshed as a graded meridian and revolved; interface tags
+//!   named `"A|B"` by the regions they separate ([`meridian`]).
+//! - [`sphere_mesh`] / [`sphere_meridian`] ([`sphere`]): a sphere in an air ball, for the
+//!   3-D FEM's exact-solution tests.
+//! - [`MeshQuality3d`]: volume, dihedral-angle, radius-ratio and edge statistics.
+//! - [`msh3d`]: `.msh` 4.1 writer and reader for tetrahedra (Gmsh tetrahedral meshes with
+//!   physical groups read as well).
 //!
 //! ```
 //! use fluxmap::mesh::{Geometry, MeshOptions, MeshQuality, mesh_geometry, write_msh};
@@ -38,22 +53,36 @@
 
 pub mod boundary;
 pub(crate) mod cdt;
+pub mod coaxial;
+mod coaxial_check;
 pub mod error;
 pub mod geometry;
+pub mod meridian;
 pub mod mesh3d;
 pub mod mesher;
 pub mod msh;
+pub mod msh3d;
+mod msh_parse;
 pub mod predicates;
 pub mod quality;
+pub mod quality3d;
+pub mod revolve;
 pub(crate) mod sizefield;
+pub mod sphere;
 
 pub use boundary::{AngleMismatch, boundary_nodes_by_angle, pair_by_angle};
+pub use coaxial::{CoaxialModel, CoaxialPart};
 pub use error::MeshError;
 pub use geometry::{Curve, CurveShape, Geometry, MeshOptions, RegionLabel};
+pub use meridian::tag_interfaces;
 pub use mesh3d::{BoundaryFace, Mesh3d};
 pub use mesher::{MeshReport, mesh_geometry, mesh_geometry_report};
 pub use msh::{MshError, read_msh, read_msh_str, write_msh};
+pub use msh3d::{read_msh3d, read_msh3d_str, write_msh3d};
 pub use quality::MeshQuality;
+pub use quality3d::MeshQuality3d;
+pub use revolve::revolve_meridian;
+pub use sphere::{sphere_mesh, sphere_meridian};
 
 /// A tagged boundary edge of a [`Mesh2d`] (a piece of a geometry curve).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
