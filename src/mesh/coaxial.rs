@@ -152,7 +152,11 @@ impl CoaxialModel {
     pub(crate) fn near_box(&self) -> (f64, f64, f64) {
         let m = self.near_margin();
         let r = self.parts.iter().map(|p| p.r_outer).fold(0.0, f64::max);
-        let lo = self.parts.iter().map(|p| p.z_min).fold(f64::INFINITY, f64::min);
+        let lo = self
+            .parts
+            .iter()
+            .map(|p| p.z_min)
+            .fold(f64::INFINITY, f64::min);
         let hi = self
             .parts
             .iter()
@@ -220,6 +224,7 @@ impl CoaxialModel {
         for w in box_pts.windows(2) {
             g.add_segment(w[0], w[1], near);
         }
+        let (south, north) = (point(&mut g, [0.0, -big_r]), point(&mut g, [0.0, big_r]));
         // The axis, split at every point on it.
         let mut on_axis: Vec<(f64, usize)> = g
             .points
@@ -232,7 +237,6 @@ impl CoaxialModel {
         for w in on_axis.windows(2) {
             g.add_segment(w[0].1, w[1].1, axis);
         }
-        let (south, north) = (point(&mut g, [0.0, -big_r]), point(&mut g, [0.0, big_r]));
         g.add_arc(south, north, 180.0, outer);
         // Labels: parts, the near layer, the far air, enclosed air pockets.
         for p in &self.parts {
@@ -240,17 +244,9 @@ impl CoaxialModel {
             g.add_label(&p.name, seed, p.mesh_size);
         }
         let m = self.near_margin();
-        g.add_label(
-            AIR,
-            [rb - 0.5 * m, 0.5 * (zb + zt)],
-            self.air_size_near,
-        );
+        g.add_label(AIR, [rb - 0.5 * m, 0.5 * (zb + zt)], self.air_size_near);
         let box_extent = rb.hypot(zb.abs().max(zt.abs()));
-        g.add_label(
-            AIR,
-            [0.5 * (box_extent + big_r), 0.0],
-            self.air_size_far,
-        );
+        g.add_label(AIR, [0.5 * (box_extent + big_r), 0.0], self.air_size_far);
         for seed in air_pockets(&self.parts) {
             g.add_label(AIR, seed, self.air_size_near);
         }

@@ -20,10 +20,6 @@ pub(crate) fn check_model(m: &CoaxialModel) -> Result<(), MeshError> {
             reason: "at least one part is needed",
         });
     }
-    for (i, p) in m.parts.iter().enumerate() {
-        check_name(m, i)?;
-        check_part(p)?;
-    }
     let positive = |name, value: f64| {
         if value > 0.0 && value.is_finite() {
             Ok(())
@@ -38,6 +34,10 @@ pub(crate) fn check_model(m: &CoaxialModel) -> Result<(), MeshError> {
     positive("outer_radius", m.outer_radius)?;
     positive("air_size_near", m.air_size_near)?;
     positive("air_size_far", m.air_size_far)?;
+    for (i, p) in m.parts.iter().enumerate() {
+        check_name(m, i)?;
+        check_part(p, NEAR_TOUCH * m.outer_radius)?;
+    }
     for (i, a) in m.parts.iter().enumerate() {
         for b in &m.parts[i + 1..] {
             check_pair(a, b, NEAR_TOUCH * m.outer_radius)?;
@@ -111,7 +111,7 @@ fn check_name(m: &CoaxialModel, i: usize) -> Result<(), MeshError> {
     })
 }
 
-fn check_part(p: &CoaxialPart) -> Result<(), MeshError> {
+fn check_part(p: &CoaxialPart, tol: f64) -> Result<(), MeshError> {
     let bad = |key, value, reason| {
         Err(MeshError::BadPart {
             part: p.name.clone(),
@@ -141,11 +141,18 @@ fn check_part(p: &CoaxialPart) -> Result<(), MeshError> {
     if !(p.mesh_size > 0.0 && p.mesh_size.is_finite()) {
         return bad("mesh_size", p.mesh_size, "must be positive and finite");
     }
+    if p.r_inner > 0.0 && p.r_inner < tol {
+        return bad(
+            "r_inner",
+            p.r_inner,
+            "is nearly on the axis; use 0 for a solid part",
+        );
+    }
     Ok(())
 }
 
 /// Overlap, and coordinates of neighbouring features that nearly (but not exactly)
-/// coincide, including an inner radius next to the axis.
+/// coincide.
 fn check_pair(a: &CoaxialPart, b: &CoaxialPart, tol: f64) -> Result<(), MeshError> {
     let (r0, r1) = (a.r_inner.max(b.r_inner), a.r_outer.min(b.r_outer));
     let (z0, z1) = (a.z_min.max(b.z_min), a.z_max.min(b.z_max));
@@ -189,16 +196,6 @@ fn check_pair(a: &CoaxialPart, b: &CoaxialPart, tol: f64) -> Result<(), MeshErro
                     return nearly(ka, va, kb, vb);
                 }
             }
-        }
-    }
-    for p in [a, b] {
-        if p.r_inner > 0.0 && p.r_inner < tol {
-            return Err(MeshError::BadPart {
-                part: p.name.clone(),
-                key: "r_inner",
-                value: p.r_inner,
-                reason: "is nearly on the axis; use 0 for a solid part",
-            });
         }
     }
     Ok(())

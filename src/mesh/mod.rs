@@ -82,7 +82,7 @@ pub use msh3d::{read_msh3d, read_msh3d_str, write_msh3d};
 pub use quality::MeshQuality;
 pub use quality3d::MeshQuality3d;
 pub use revolve::revolve_meridian;
-pub use sphere::{sphere_mesh, sphere_meridian};
+pub use sphere::{sphere_meridian, sphere_mesh};
 
 /// A tagged boundary edge of a [`Mesh2d`] (a piece of a geometry curve).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

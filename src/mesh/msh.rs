@@ -30,8 +30,8 @@
 //! nodes are dropped; nodes are numbered by increasing node tag and elements by
 //! increasing element tag.
 
-use super::{BoundaryEdge, Mesh2d};
 use super::msh_parse::{UsedNodes, parse};
+use super::{BoundaryEdge, Mesh2d};
 use std::io::{BufRead, Write};
 
 /// Errors of `.msh` reading and writing.
@@ -367,7 +367,10 @@ pub fn read_msh_str(text: &str) -> Result<Mesh2d, MshError> {
     let mut line_raw = Vec::with_capacity(line_el.len());
     for &(_, l, ent, line) in &line_el {
         line_raw.push((
-            [used.lookup(&raw, l[0], line)?, used.lookup(&raw, l[1], line)?],
+            [
+                used.lookup(&raw, l[0], line)?,
+                used.lookup(&raw, l[1], line)?,
+            ],
             ent,
         ));
     }

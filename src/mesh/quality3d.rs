@@ -101,15 +101,7 @@ fn shape(p: [[f64; 3]; 4]) -> TetShape {
     } else {
         0.0
     };
-    let edges = [
-        a,
-        b,
-        c,
-        sub(p[2], p[1]),
-        sub(p[3], p[1]),
-        sub(p[3], p[2]),
-    ]
-    .map(norm);
+    let edges = [a, b, c, sub(p[2], p[1]), sub(p[3], p[1]), sub(p[3], p[2])].map(norm);
     TetShape {
         volume,
         min_dihedral: dmin.to_degrees(),

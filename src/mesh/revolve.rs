@@ -116,7 +116,9 @@ fn check(m: &Mesh2d, n_phi: usize) -> Result<(), MeshError> {
             return bad(format!("triangle {t} refers to a missing node"));
         }
         if tri.iter().all(|&i| m.nodes[i][0] == 0.0) {
-            return bad(format!("triangle {t} has all three nodes on the axis r = 0"));
+            return bad(format!(
+                "triangle {t} has all three nodes on the axis r = 0"
+            ));
         }
         if m.triangle_region[t] as usize >= m.region_names.len() {
             return bad(format!(
@@ -287,7 +289,10 @@ mod tests {
             e.sort();
             e
         };
-        assert_eq!(d(quad_triangles([5, 1, 7, 9])), d(quad_triangles([9, 7, 1, 5])));
+        assert_eq!(
+            d(quad_triangles([5, 1, 7, 9])),
+            d(quad_triangles([9, 7, 1, 5]))
+        );
     }
 
     #[test]
