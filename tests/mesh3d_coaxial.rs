@@ -235,7 +235,8 @@ fn err(model: &CoaxialModel) -> (MeshError, String) {
 
 #[test]
 fn bad_parts_name_the_part_and_key() {
-    let cases: [(&str, fn(&mut CoaxialPart), &str); 8] = [
+    type Case = (&'static str, fn(&mut CoaxialPart), &'static str);
+    let cases: [Case; 8] = [
         ("r_inner", |p| p.r_inner = -1e-3, "r_inner = -0.001"),
         ("r_outer", |p| p.r_outer = 0.0, "r_outer = 0"),
         ("r_outer", |p| p.r_outer = p.r_inner, "larger than r_inner"),

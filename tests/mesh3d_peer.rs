@@ -12,7 +12,12 @@ use std::path::PathBuf;
 
 fn stats(m: &Mesh3d) -> serde_json::Value {
     let faces: Vec<usize> = (0..m.boundary_names.len())
-        .map(|t| m.boundary_faces.iter().filter(|f| f.tag as usize == t).count())
+        .map(|t| {
+            m.boundary_faces
+                .iter()
+                .filter(|f| f.tag as usize == t)
+                .count()
+        })
         .collect();
     json!({
         "nodes": m.nodes.len(),
@@ -26,9 +31,10 @@ fn stats(m: &Mesh3d) -> serde_json::Value {
 }
 
 fn env_path(name: &str) -> PathBuf {
-    PathBuf::from(std::env::var(name).unwrap_or_else(|_| {
-        panic!("{name} is not set: run validation/mesh3d_gmsh_meshio.py")
-    }))
+    PathBuf::from(
+        std::env::var(name)
+            .unwrap_or_else(|_| panic!("{name} is not set: run validation/mesh3d_gmsh_meshio.py")),
+    )
 }
 
 #[test]

@@ -11,10 +11,14 @@
 //! semicircle of radius R, and a construction box one `air_size_near` around the parts
 //! (the *near layer*).
 //!
-//! Sizes: part p's elements have size `mesh_size`; air elements are at most
-//! `air_size_near` inside the near layer box, and grow with distance at the rate `grading`
-//! (the 2-D mesher's [`MeshOptions::grading`]) from the box and the part surfaces up to
-//! `air_size_far` (also the size on the outer sphere, with the arc resolution 5°).
+//! Sizes (in the sense of [`super::RegionLabel::mesh_size`]: the meridian triangles'
+//! target size, refined by area): part p's elements have size `mesh_size`; air elements
+//! are at most `air_size_near` inside the near layer box, and grow with distance at the
+//! rate `grading` (the 2-D mesher's [`MeshOptions::grading`]) from the box and the part
+//! surfaces up to `air_size_far` (also the size on the outer sphere, together with the
+//! mesher's arc resolution of 5°). In φ the sectors have the arc length r · 2π/n_phi, so
+//! elements are flat near the axis (their φ-extent shrinks with r; inherent in a revolved
+//! mesh).
 //! Air pockets enclosed by parts (e.g. between a magnet and a capped cover) are air too.
 //!
 //! Regions: the parts' names in order, then `"air"`. Boundary tags (see
@@ -106,8 +110,8 @@ pub struct CoaxialModel {
 
 impl CoaxialModel {
     /// A model with the default air sizes: `air_size_near` = the largest part size,
-    /// `air_size_far` = `outer_radius` / 10, grading 1.25 (the 2-D mesher's default), and
-    /// the default number of sectors.
+    /// `air_size_far` = the larger of `outer_radius` / 10 and `air_size_near`, grading 1.25
+    /// (the 2-D mesher's default), and the default number of sectors.
     pub fn new(parts: Vec<CoaxialPart>, outer_radius: f64) -> CoaxialModel {
         let near = parts.iter().map(|p| p.mesh_size).fold(0.0, f64::max);
         CoaxialModel {
@@ -143,14 +147,10 @@ impl CoaxialModel {
         })
     }
 
-    /// Half-width of the near layer around the parts (m).
-    pub(crate) fn near_margin(&self) -> f64 {
-        self.air_size_near
-    }
-
-    /// The near-layer box [0, r] × [z_lo, z_hi] (m).
+    /// The near-layer box [0, r] × [z_lo, z_hi] (m): the parts' bounding box grown by
+    /// `air_size_near`.
     pub(crate) fn near_box(&self) -> (f64, f64, f64) {
-        let m = self.near_margin();
+        let m = self.air_size_near;
         let r = self.parts.iter().map(|p| p.r_outer).fold(0.0, f64::max);
         let lo = self
             .parts
@@ -243,7 +243,7 @@ impl CoaxialModel {
             let seed = [0.5 * (p.r_inner + p.r_outer), 0.5 * (p.z_min + p.z_max)];
             g.add_label(&p.name, seed, p.mesh_size);
         }
-        let m = self.near_margin();
+        let m = self.air_size_near;
         g.add_label(AIR, [rb - 0.5 * m, 0.5 * (zb + zt)], self.air_size_near);
         let box_extent = rb.hypot(zb.abs().max(zt.abs()));
         g.add_label(AIR, [0.5 * (box_extent + big_r), 0.0], self.air_size_far);

@@ -15,6 +15,8 @@
 use super::{BoundaryEdge, Mesh2d};
 use std::collections::{BTreeMap, HashMap};
 
+type OrientedEdge = ([usize; 2], Option<(u32, u32)>);
+
 /// Re-tag and orient the boundary edges of the meridian mesh `m` by the regions they
 /// separate (see the module documentation); `outer` names the outer boundary (tag 0).
 /// Only edges already in `m.boundary_edges` are considered (the mesher tags every edge on
@@ -28,7 +30,8 @@ pub fn tag_interfaces(m: &mut Mesh2d, outer: &str) {
     }
     // (A, B) region pair → tag; 0 is the outer boundary.
     let mut pairs: BTreeMap<(u32, u32), u32> = BTreeMap::new();
-    let mut kept: Vec<([usize; 2], Option<(u32, u32)>)> = Vec::new();
+    // Oriented edge and its region pair (None: the outer boundary).
+    let mut kept: Vec<OrientedEdge> = Vec::new();
     for e in &m.boundary_edges {
         let [p, q] = e.nodes;
         if m.nodes[p][0] == 0.0 && m.nodes[q][0] == 0.0 {

@@ -199,7 +199,7 @@ impl Layout {
 /// cos and sin of 2πk/n, exact at quarter turns (so the planes x = 0 and y = 0 are exact
 /// when n is a multiple of 4).
 fn cos_sin(k: usize, n: usize) -> (f64, f64) {
-    if (4 * k) % n == 0 {
+    if (4 * k).is_multiple_of(n) {
         return [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)][4 * k / n];
     }
     let phi = std::f64::consts::TAU * k as f64 / n as f64;
@@ -219,8 +219,8 @@ fn quad_triangles(q: [usize; 4]) -> [[usize; 3]; 2] {
 
 /// Tetrahedra of sector `k` of meridian triangle `tri` (unoriented), appended to `out`.
 fn split_wedge(l: &Layout, tri: [usize; 3], k: usize, out: &mut Vec<[usize; 4]>) {
-    let on: Vec<usize> = (0..3).filter(|&i| l.on_axis(tri[i])).collect();
-    match on.len() {
+    let on = tri.map(|i| l.on_axis(i));
+    match on.iter().filter(|&&a| a).count() {
         0 => {
             let [a, b, c] = tri;
             // Prism: bottom (0 1 2) in plane k, top (3 4 5) in plane k + 1.
@@ -247,7 +247,7 @@ fn split_wedge(l: &Layout, tri: [usize; 3], k: usize, out: &mut Vec<[usize; 4]>)
         }
         1 => {
             // Pyramid: apex on the axis, base = the revolved opposite edge.
-            let i = on[0];
+            let i = (0..3).find(|&i| on[i]).unwrap_or(0);
             let (a, b, c) = (tri[i], tri[(i + 1) % 3], tri[(i + 2) % 3]);
             let base = [l.id(b, k), l.id(c, k), l.id(c, k + 1), l.id(b, k + 1)];
             for t in quad_triangles(base) {
@@ -255,7 +255,7 @@ fn split_wedge(l: &Layout, tri: [usize; 3], k: usize, out: &mut Vec<[usize; 4]>)
             }
         }
         _ => {
-            let i = (0..3).find(|&i| !l.on_axis(tri[i])).unwrap_or(0);
+            let i = (0..3).find(|&i| !on[i]).unwrap_or(0);
             let (c, a, b) = (tri[i], tri[(i + 1) % 3], tri[(i + 2) % 3]);
             out.push([l.id(a, k), l.id(b, k), l.id(c, k), l.id(c, k + 1)]);
         }
