@@ -207,10 +207,11 @@ mod tests {
 
     #[test]
     fn regular_tetrahedron_is_perfect() {
+        // Positively oriented (the other order has volume −8/3 and ratio 0).
         let s = shape([
             [1.0, 1.0, 1.0],
-            [1.0, -1.0, -1.0],
             [-1.0, 1.0, -1.0],
+            [1.0, -1.0, -1.0],
             [-1.0, -1.0, 1.0],
         ]);
         let theta = (1.0f64 / 3.0).acos().to_degrees(); // 70.528779°
