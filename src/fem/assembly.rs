@@ -22,6 +22,7 @@
 
 use super::bh::BhCurve;
 use super::error::FemError;
+use super::pattern::element_pattern;
 use super::problem::{BoundaryCondition, Formulation, Magnet, Material, PointFn, Problem};
 use super::quadrature::TriangleRule;
 use super::space::{FeSpace, Order, eval_basis};
@@ -423,95 +424,8 @@ impl Discretization {
         if nf == 0 {
             return Ok(());
         }
-        // Free DOF → elements (CSR).
-        let mut cnt = vec![0usize; nf + 1];
-        for e in 0..ne {
-            for &d in space.element_dofs(e) {
-                let f = self.free_index[d];
-                if f != usize::MAX {
-                    cnt[f + 1] += 1;
-                }
-            }
-        }
-        for i in 0..nf {
-            cnt[i + 1] += cnt[i];
-        }
-        let mut fill = cnt.clone();
-        let mut adj = vec![0u32; cnt[nf]];
-        for e in 0..ne {
-            for &d in space.element_dofs(e) {
-                let f = self.free_index[d];
-                if f != usize::MAX {
-                    adj[fill[f]] = e as u32;
-                    fill[f] += 1;
-                }
-            }
-        }
-        // Columns in parallel chunks: rows ≤ col among the free DOFs of adjacent elements.
-        let free_index = &self.free_index;
-        let chunks: Vec<(Vec<usize>, Vec<usize>)> = (0..nf.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let (j0, j1) = (c * CHUNK, ((c + 1) * CHUNK).min(nf));
-                let mut lens = Vec::with_capacity(j1 - j0);
-                let mut rows = Vec::new();
-                let mut tmp = Vec::new();
-                for j in j0..j1 {
-                    tmp.clear();
-                    for &e in &adj[cnt[j]..cnt[j + 1]] {
-                        for &d in space.element_dofs(e as usize) {
-                            let f = free_index[d];
-                            if f <= j {
-                                tmp.push(f);
-                            }
-                        }
-                    }
-                    tmp.sort_unstable();
-                    tmp.dedup();
-                    lens.push(tmp.len());
-                    rows.extend_from_slice(&tmp);
-                }
-                (lens, rows)
-            })
-            .collect();
-        let mut col_ptr = Vec::with_capacity(nf + 1);
-        col_ptr.push(0usize);
-        let total: usize = chunks.iter().map(|c| c.1.len()).sum();
-        if total >= u32::MAX as usize {
-            return Err(FemError::Solver(format!(
-                "{total} matrix entries exceed the 32-bit scatter map"
-            )));
-        }
-        let mut row_idx = Vec::with_capacity(total);
-        for (lens, rows) in chunks {
-            for l in lens {
-                let last = *col_ptr.last().unwrap_or(&0);
-                col_ptr.push(last + l);
-            }
-            row_idx.extend_from_slice(&rows);
-        }
-        let pattern = CscPattern::new(nf, col_ptr, row_idx)?;
-        // Scatter map.
-        let nu_ = n_upper(nl);
-        let mut scatter = vec![u32::MAX; ne * nu_];
-        scatter
-            .par_chunks_mut(nu_ * CHUNK)
-            .enumerate()
-            .for_each(|(c, out)| {
-                for (k, slot) in out.chunks_mut(nu_).enumerate() {
-                    let dofs = space.element_dofs(c * CHUNK + k);
-                    let mut m = 0;
-                    for a in 0..nl {
-                        for b in a..nl {
-                            let (fa, fb) = (free_index[dofs[a]], free_index[dofs[b]]);
-                            if fa != usize::MAX && fb != usize::MAX {
-                                slot[m] = pattern.position(fa, fb).map_or(u32::MAX, |p| p as u32);
-                            }
-                            m += 1;
-                        }
-                    }
-                }
-            });
+        let (pattern, scatter) =
+            element_pattern(nf, ne, nl, &self.free_index, |e| space.element_dofs(e))?;
         self.pattern = Some(pattern);
         self.scatter = scatter;
         Ok(())

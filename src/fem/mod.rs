@@ -30,7 +30,9 @@ pub mod assembly;
 pub mod bh;
 pub mod error;
 pub mod locate;
+pub mod newton;
 pub mod nodal;
+pub mod pattern;
 pub mod post;
 pub mod problem;
 pub mod quadrature;
@@ -40,11 +42,13 @@ pub mod space;
 pub mod sparse;
 pub mod stress;
 pub mod testmesh;
+pub mod three;
 
 pub use assembly::Discretization;
 pub use bh::BhCurve;
 pub use error::{BhError, FemError};
 pub use locate::{FieldProbe, PointLocator};
+pub use newton::{LineSearch, NewtonReport, NewtonState, NewtonSystem, SolveOptions, Timings};
 pub use nodal::{RegionNodalField, nodal_b, nodal_b_by_region};
 pub use post::{QuadPoint, Solution};
 pub use problem::{
@@ -53,7 +57,7 @@ pub use problem::{
 };
 pub use quadrature::TriangleRule;
 pub use sample::{CircleSample, LineSample, SampleError, sample_circle, sample_line};
-pub use solver::{LineSearch, MagnetostaticSolver, NewtonReport, SolveOptions, Timings, solve};
+pub use solver::{MagnetostaticSolver, solve};
 pub use space::{FeSpace, Order, TriangleGeometry};
 pub use sparse::{CscPattern, SparseCholesky};
 pub use stress::{

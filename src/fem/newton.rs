@@ -1,0 +1,468 @@
+//! The damped Newton–Raphson driver shared by the 2-D and 3-D magnetostatic solvers.
+//!
+//! All problems go through one loop on the free DOFs:
+//! `J(u_k) δ = −R(u_k)`, `u_{k+1} = u_k + α δ`, with α from a line search (default: the
+//! minimiser of the convex energy functional along δ, see [`LineSearch`]). `R` is the
+//! gradient of a convex functional (magnetic energy for vector potentials, co-energy for the
+//! scalar potential), convex for monotone B–H curves. The convergence measure is the
+//! **relative residual** `‖R(u_k)‖₂ / ‖R(u_D)‖₂`, where `u_D` is the Dirichlet lift (free DOFs
+//! zero): the norm of all sources (currents, magnets, applied fields, boundary data) as seen
+//! by the free equations. For linear problems the Jacobian is factorized once and further
+//! steps (and further solves with changed sources) are iterative refinement with the same
+//! factor. Not reaching the tolerance within `max_iterations` (or stagnating) is an error
+//! ([`FemError::NotConverged`]) carrying the residual history.
+
+use super::error::FemError;
+use super::sparse::{CscPattern, SparseCholesky};
+use std::time::Instant;
+
+/// A discretized problem the Newton driver can solve: residual and Jacobian on the free DOFs.
+pub trait NewtonSystem {
+    /// Number of free (unknown) DOFs.
+    fn n_free(&self) -> usize;
+    /// Whether the Jacobian depends on the solution (nonlinear materials).
+    fn is_nonlinear(&self) -> bool;
+    /// Sparsity pattern of the Jacobian on the free DOFs (upper triangle, CSC).
+    fn pattern(&self) -> Option<&CscPattern>;
+    /// Full DOF vector from the free values (Dirichlet values filled in).
+    fn expand(&self, free: &[f64]) -> Vec<f64>;
+    /// Residual on the free DOFs at the full DOF vector `u` and, when `values` is given, the
+    /// Jacobian values on [`pattern`](Self::pattern).
+    fn evaluate(
+        &self,
+        u: &[f64],
+        residual: &mut [f64],
+        values: Option<&mut [f64]>,
+    ) -> Result<(), FemError>;
+}
+
+/// Line-search strategy of the Newton iteration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LineSearch {
+    /// Full Newton steps.
+    None,
+    /// Armijo backtracking on the residual norm (α = 1, ½, ¼, …).
+    Backtracking,
+    /// Minimise the convex energy functional along the Newton direction (root of
+    /// `R(u + αδ)·δ` by regula falsi; α = 1 accepted when `|R(u+δ)·δ| ≤ ½|R(u)·δ|`). The
+    /// functional is convex because the B–H curves are monotone, so this is globally
+    /// convergent.
+    Energy,
+}
+
+/// Options of the nonlinear/linear solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolveOptions {
+    /// Relative residual to reach (see the module docs). Default 1e-10.
+    pub tolerance: f64,
+    /// Maximum Newton iterations. Default 50.
+    pub max_iterations: usize,
+    /// Line-search strategy (default [`LineSearch::Energy`]).
+    pub line_search: LineSearch,
+    /// Threads for the factorization (0 = rayon pool, 1 = sequential). Default 0.
+    pub threads: usize,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            tolerance: 1e-10,
+            max_iterations: 50,
+            line_search: LineSearch::Energy,
+            threads: 0,
+        }
+    }
+}
+
+/// Convergence record of one solve.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NewtonReport {
+    /// Newton iterations (linear systems solved).
+    pub iterations: usize,
+    /// Relative residual before the first and after each iteration.
+    pub residual_history: Vec<f64>,
+    /// Accepted line-search step length of each iteration.
+    pub step_lengths: Vec<f64>,
+    /// `‖R(u_D)‖₂`, the normalization of the relative residual.
+    pub reference_norm: f64,
+    /// Whether the tolerance was reached (always true for a returned solution).
+    pub converged: bool,
+}
+
+/// Wall-clock timings (s), accumulated over the solver's life.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Timings {
+    /// DOF map, Dirichlet data, sparsity pattern and scatter map.
+    pub setup: f64,
+    /// Residual/Jacobian assembly (all evaluations).
+    pub assembly: f64,
+    /// Symbolic Cholesky analysis (once).
+    pub symbolic: f64,
+    /// Numeric factorizations (all).
+    pub numeric: f64,
+    /// Triangular solves (all).
+    pub solve: f64,
+    /// Number of residual (+Jacobian) evaluations.
+    pub n_assemblies: usize,
+    /// Number of numeric factorizations.
+    pub n_factorizations: usize,
+}
+
+/// Newton state kept between solves on one discretization: the symbolic (and for linear
+/// problems the numeric) Cholesky factor, the Jacobian values, the last solution (warm
+/// start) and the accumulated timings.
+#[derive(Debug)]
+pub struct NewtonState {
+    chol: Option<SparseCholesky>,
+    values: Vec<f64>,
+    /// Whether `chol` holds the factor of the (constant) matrix of a linear problem.
+    linear_factor_valid: bool,
+    /// Free DOF values of the last solution (warm start).
+    last_free: Vec<f64>,
+    timings: Timings,
+}
+
+impl NewtonState {
+    /// Fresh state for `sys`; `setup_seconds` is recorded as [`Timings::setup`].
+    pub fn new<S: NewtonSystem>(sys: &S, setup_seconds: f64) -> NewtonState {
+        NewtonState {
+            chol: None,
+            values: vec![0.0; sys.pattern().map_or(0, |p| p.nnz())],
+            linear_factor_valid: false,
+            last_free: vec![0.0; sys.n_free()],
+            timings: Timings {
+                setup: setup_seconds,
+                ..Timings::default()
+            },
+        }
+    }
+
+    /// Accumulated timings.
+    pub fn timings(&self) -> &Timings {
+        &self.timings
+    }
+
+    /// Forget the numeric factor of a linear problem (its matrix changed).
+    pub fn invalidate_factor(&mut self) {
+        self.linear_factor_valid = false;
+    }
+
+    /// Forget the last solution: the next run starts from the Dirichlet lift.
+    pub fn reset_start(&mut self) {
+        self.last_free.iter_mut().for_each(|v| *v = 0.0);
+    }
+
+    fn eval<S: NewtonSystem>(
+        &mut self,
+        sys: &S,
+        u: &[f64],
+        r: &mut [f64],
+        matrix: bool,
+    ) -> Result<(), FemError> {
+        let t = Instant::now();
+        let res = sys.evaluate(u, r, if matrix { Some(&mut self.values) } else { None });
+        self.timings.assembly += t.elapsed().as_secs_f64();
+        self.timings.n_assemblies += 1;
+        res
+    }
+
+    fn factorize<S: NewtonSystem>(&mut self, sys: &S, threads: usize) -> Result<(), FemError> {
+        if self.chol.is_none() {
+            let t = Instant::now();
+            let pattern = sys.pattern().ok_or(FemError::NoFreeDofs)?;
+            self.chol = Some(SparseCholesky::analyze(pattern, threads)?);
+            self.timings.symbolic += t.elapsed().as_secs_f64();
+        }
+        let t = Instant::now();
+        let chol = self.chol.as_mut().ok_or(FemError::NoFreeDofs)?;
+        chol.factorize(&self.values)?;
+        self.timings.numeric += t.elapsed().as_secs_f64();
+        self.timings.n_factorizations += 1;
+        Ok(())
+    }
+
+    /// Run the Newton iteration on `sys` from the last solution (warm start) or from the
+    /// Dirichlet lift; returns the full DOF vector and the convergence record.
+    pub fn run<S: NewtonSystem>(
+        &mut self,
+        sys: &S,
+        opts: &SolveOptions,
+    ) -> Result<(Vec<f64>, NewtonReport), FemError> {
+        if !(opts.tolerance > 0.0 && opts.tolerance.is_finite()) || opts.max_iterations == 0 {
+            return Err(FemError::InvalidOption(format!(
+                "tolerance must be > 0 and max_iterations ≥ 1 (got {}, {})",
+                opts.tolerance, opts.max_iterations
+            )));
+        }
+        let nf = sys.n_free();
+        let mut report = NewtonReport::default();
+        if nf == 0 {
+            report.converged = true;
+            return Ok((sys.expand(&[]), report));
+        }
+        let linear = !sys.is_nonlinear();
+        let mut r = vec![0.0; nf];
+        // Reference norm: residual at the Dirichlet lift.
+        let zero = vec![0.0; nf];
+        let lift = sys.expand(&zero);
+        let warm = self.last_free.iter().any(|&v| v != 0.0);
+        let need_matrix = !(linear && self.linear_factor_valid);
+        self.eval(sys, &lift, &mut r, need_matrix && !warm)?;
+        let ref_norm = norm(&r);
+        report.reference_norm = ref_norm;
+        if !ref_norm.is_finite() {
+            return Err(FemError::NonFinite("initial residual".into()));
+        }
+        if ref_norm == 0.0 {
+            report.converged = true;
+            report.residual_history.push(0.0);
+            self.last_free = zero;
+            return Ok((lift, report));
+        }
+        let mut free = if warm { self.last_free.clone() } else { zero };
+        let mut u = sys.expand(&free);
+        if warm {
+            self.eval(sys, &u, &mut r, need_matrix)?;
+        }
+        let mut rel = norm(&r) / ref_norm;
+        report.residual_history.push(rel);
+        let mut delta = vec![0.0; nf];
+        let mut r_trial = vec![0.0; nf];
+        let mut stalls = 0;
+        while rel > opts.tolerance {
+            if report.iterations >= opts.max_iterations {
+                return Err(self.not_converged(report, opts));
+            }
+            if !(linear && self.linear_factor_valid) {
+                self.factorize(sys, opts.threads)?;
+                self.linear_factor_valid = linear;
+            }
+            for i in 0..nf {
+                delta[i] = -r[i];
+            }
+            let t = Instant::now();
+            self.chol
+                .as_mut()
+                .ok_or(FemError::NoFreeDofs)?
+                .solve_in_place(&mut delta)?;
+            self.timings.solve += t.elapsed().as_secs_f64();
+            report.iterations += 1;
+            // Line search.
+            let r_norm = rel * ref_norm;
+            let matrix_next = !linear;
+            let step = match opts.line_search {
+                LineSearch::Energy if !linear => {
+                    self.energy_line_search(sys, &free, &delta, &r, &mut r_trial, opts)?
+                }
+                LineSearch::None | LineSearch::Energy => {
+                    let trial = axpy(&free, 1.0, &delta);
+                    let ut = sys.expand(&trial);
+                    self.eval(sys, &ut, &mut r_trial, matrix_next)?;
+                    Step {
+                        alpha: 1.0,
+                        free: trial,
+                        u: ut,
+                        matrix_done: true,
+                    }
+                }
+                LineSearch::Backtracking => {
+                    match self.backtracking(
+                        sys,
+                        &free,
+                        &delta,
+                        r_norm,
+                        ref_norm,
+                        &mut r_trial,
+                        opts,
+                    )? {
+                        Some(st) => {
+                            stalls = 0;
+                            st
+                        }
+                        None => {
+                            stalls += 1;
+                            if stalls >= 3 {
+                                return Err(self.not_converged(report, opts));
+                            }
+                            // No sufficient decrease: take a small step and go on.
+                            let trial = axpy(&free, 1.0 / 4096.0, &delta);
+                            let ut = sys.expand(&trial);
+                            self.eval(sys, &ut, &mut r_trial, matrix_next)?;
+                            Step {
+                                alpha: 1.0 / 4096.0,
+                                free: trial,
+                                u: ut,
+                                matrix_done: true,
+                            }
+                        }
+                    }
+                }
+            };
+            if step.alpha < 1e-8 {
+                report.residual_history.push(norm(&r_trial) / ref_norm);
+                report.step_lengths.push(step.alpha);
+                return Err(self.not_converged(report, opts));
+            }
+            let alpha = step.alpha;
+            free = step.free;
+            u = step.u;
+            std::mem::swap(&mut r, &mut r_trial);
+            if matrix_next && !step.matrix_done {
+                self.eval(sys, &u, &mut r, true)?;
+            }
+            rel = norm(&r) / ref_norm;
+            if !rel.is_finite() {
+                return Err(FemError::NonFinite("residual after a Newton step".into()));
+            }
+            report.residual_history.push(rel);
+            report.step_lengths.push(alpha);
+        }
+        report.converged = true;
+        self.last_free = free;
+        Ok((u, report))
+    }
+
+    /// Step length minimising the (convex) magnetic energy functional `Π(u + αδ)` along
+    /// the Newton direction: root of `g(α) = R(u + αδ)·δ` (g(0) < 0, g increasing) by the
+    /// Illinois variant of regula falsi, accepted as soon as `|g(α)| ≤ ½|g(0)|`
+    /// (α = 1 is tried first and accepted in the quadratic phase). On return `r_trial` holds
+    /// the residual at the accepted point.
+    fn energy_line_search<S: NewtonSystem>(
+        &mut self,
+        sys: &S,
+        free: &[f64],
+        delta: &[f64],
+        r: &[f64],
+        r_trial: &mut [f64],
+        _opts: &SolveOptions,
+    ) -> Result<Step, FemError> {
+        let g0 = dot(r, delta);
+        let trial = axpy(free, 1.0, delta);
+        let ut = sys.expand(&trial);
+        self.eval(sys, &ut, r_trial, true)?;
+        let g1 = dot(r_trial, delta);
+        if g0.is_nan() || g0 >= 0.0 || g1 <= 0.5 * g0.abs() {
+            // Not a descent direction numerically (round-off level) or α = 1 acceptable.
+            return Ok(Step {
+                alpha: 1.0,
+                free: trial,
+                u: ut,
+                matrix_done: true,
+            });
+        }
+        let (mut a, mut ga, mut b, mut gb) = (0.0, g0, 1.0, g1);
+        let mut side = 0i32;
+        let mut best = (1.0, g1.abs());
+        for _ in 0..30 {
+            let alpha = (a * gb - b * ga) / (gb - ga);
+            let trial = axpy(free, alpha, delta);
+            let ut = sys.expand(&trial);
+            self.eval(sys, &ut, r_trial, false)?;
+            let g = dot(r_trial, delta);
+            if !g.is_finite() {
+                return Err(FemError::NonFinite("residual during line search".into()));
+            }
+            if g.abs() < best.1 {
+                best = (alpha, g.abs());
+            }
+            if g.abs() <= 0.5 * g0.abs() {
+                return Ok(Step {
+                    alpha,
+                    free: trial,
+                    u: ut,
+                    matrix_done: false,
+                });
+            }
+            if g < 0.0 {
+                a = alpha;
+                ga = g;
+                if side == -1 {
+                    gb *= 0.5;
+                }
+                side = -1;
+            } else {
+                b = alpha;
+                gb = g;
+                if side == 1 {
+                    ga *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        let alpha = best.0;
+        let trial = axpy(free, alpha, delta);
+        let ut = sys.expand(&trial);
+        self.eval(sys, &ut, r_trial, false)?;
+        Ok(Step {
+            alpha,
+            free: trial,
+            u: ut,
+            matrix_done: false,
+        })
+    }
+
+    /// Armijo backtracking on the residual norm (α = 1, ½, ¼, … ≥ 2⁻¹¹); `None` if no
+    /// trial decreased `‖R‖` sufficiently.
+    fn backtracking<S: NewtonSystem>(
+        &mut self,
+        sys: &S,
+        free: &[f64],
+        delta: &[f64],
+        r_norm: f64,
+        ref_norm: f64,
+        r_trial: &mut [f64],
+        opts: &SolveOptions,
+    ) -> Result<Option<Step>, FemError> {
+        let mut alpha = 1.0;
+        let matrix = sys.is_nonlinear();
+        for _ in 0..12 {
+            let trial = axpy(free, alpha, delta);
+            let ut = sys.expand(&trial);
+            self.eval(sys, &ut, r_trial, matrix)?;
+            let nt = norm(r_trial);
+            if !nt.is_finite() {
+                return Err(FemError::NonFinite("residual during line search".into()));
+            }
+            if nt <= (1.0 - 1e-4 * alpha) * r_norm || nt / ref_norm <= opts.tolerance {
+                return Ok(Some(Step {
+                    alpha,
+                    free: trial,
+                    u: ut,
+                    matrix_done: true,
+                }));
+            }
+            alpha *= 0.5;
+        }
+        Ok(None)
+    }
+
+    fn not_converged(&self, report: NewtonReport, opts: &SolveOptions) -> FemError {
+        FemError::NotConverged {
+            iterations: report.iterations,
+            residual: report.residual_history.last().copied().unwrap_or(f64::NAN),
+            tolerance: opts.tolerance,
+            history: report.residual_history,
+        }
+    }
+}
+
+/// An accepted Newton step.
+struct Step {
+    alpha: f64,
+    free: Vec<f64>,
+    u: Vec<f64>,
+    /// Whether the Jacobian was assembled at `u` by the last evaluation.
+    matrix_done: bool,
+}
+
+fn axpy(x: &[f64], a: f64, y: &[f64]) -> Vec<f64> {
+    x.iter().zip(y).map(|(p, q)| p + a * q).collect()
+}
+
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(p, q)| p * q).sum()
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}

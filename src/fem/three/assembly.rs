@@ -1,0 +1,588 @@
+//! Discretization of a [`ScalarProblem`] on a [`Mesh3d`]: DOF map, far-field boundary terms,
+//! sparsity pattern, and the element kernels of the residual and the consistent Jacobian.
+//!
+//! # Weak form
+//! With `H = −∇ψ` and `B = B(H)` (including magnets' remanence), `∇·B = 0` reads
+//! `R_a(ψ) = −∫ B(−∇ψ)·∇φ_a dV + ∮_Γ φ_a μ0 [κ ψ + κ H_a·x + H_a·n] dS = 0`, where the
+//! boundary term is the dipole (Robin) condition on the reduced potential `φ = ψ + H_a·x`,
+//! `∂φ/∂n = −κ φ` with `κ = 2 (x−c)·n/|x−c|²` (see [`FarField::Dipole`]). `R` is the gradient
+//! of the convex co-energy functional `Π(ψ) = ∫ [w′(H) + B_r·H] dV + ∮ ½ μ0 κ ψ² + …`, so the
+//! Jacobian `K_ab = ∫ ∇φ_a·(∂B/∂H)·∇φ_b dV + ∮ μ0 κ φ_a φ_b dS` is symmetric positive
+//! definite. A uniform field with no bodies is reproduced exactly (ψ = −H_a·x is linear).
+
+use super::law::Law;
+use super::problem::{FarField, ScalarProblem};
+use super::quadrature::TetRule;
+use super::space::TetSpace;
+use crate::fem::error::FemError;
+use crate::fem::newton::NewtonSystem;
+use crate::fem::pattern::element_pattern;
+use crate::fem::quadrature::TriangleRule;
+use crate::fem::space::{Order, eval_basis};
+use crate::fem::sparse::CscPattern;
+use crate::math::MU0;
+use crate::mesh::Mesh3d;
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+const CHUNK: usize = 512;
+const BATCH: usize = 64;
+
+/// A constant (field-independent) entry of the boundary matrix on the free DOFs.
+#[derive(Clone, Copy, Debug)]
+struct BoundaryEntry {
+    /// Free indices (row ≤ column) and DOFs of the pair.
+    fa: usize,
+    fb: usize,
+    da: usize,
+    db: usize,
+    /// Position in the pattern's values.
+    pos: usize,
+    val: f64,
+}
+
+/// A problem discretized on a tetrahedral mesh (see the module docs).
+#[derive(Debug)]
+pub struct ScalarDiscretization {
+    space: Arc<TetSpace>,
+    rule: TetRule,
+    elem_region: Vec<u32>,
+    region_names: Vec<String>,
+    laws: Vec<Law>,
+    free_index: Vec<usize>,
+    /// Boundary DOFs with Dirichlet data (DOF index), for [`FarField::Dirichlet`].
+    dirichlet: Vec<usize>,
+    n_free: usize,
+    pattern: Option<CscPattern>,
+    scatter: Vec<u32>,
+    boundary: Vec<BoundaryEntry>,
+    /// `(free index, g)`: load `H_a·g` of the far-field condition.
+    boundary_load: Vec<(usize, [f64; 3])>,
+    h_applied: [f64; 3],
+    nonlinear: bool,
+}
+
+/// Entries stored per element: upper triangle of the local matrix.
+const fn n_upper(nl: usize) -> usize {
+    nl * (nl + 1) / 2
+}
+
+impl ScalarDiscretization {
+    /// Validate `problem` against `mesh` and discretize it.
+    pub fn new(mesh: &Mesh3d, problem: &ScalarProblem) -> Result<ScalarDiscretization, FemError> {
+        if mesh.tet_region.len() != mesh.tets.len() {
+            return Err(FemError::InvalidMesh(format!(
+                "{} tetrahedra but {} region indices",
+                mesh.tets.len(),
+                mesh.tet_region.len()
+            )));
+        }
+        let known = mesh.region_names.join(", ");
+        for name in problem.regions.keys() {
+            if !mesh.region_names.contains(name) {
+                return Err(FemError::UnknownRegion {
+                    region: name.clone(),
+                    context: "3-D problem".into(),
+                    known: known.clone(),
+                });
+            }
+        }
+        let mut laws = Vec::with_capacity(mesh.region_names.len());
+        for name in &mesh.region_names {
+            let m = problem
+                .regions
+                .get(name)
+                .ok_or_else(|| FemError::MissingRegion {
+                    region: name.clone(),
+                })?;
+            check_material(name, m)?;
+            laws.push(Law::of(m));
+        }
+        for (e, &r) in mesh.tet_region.iter().enumerate() {
+            if r as usize >= laws.len() {
+                return Err(FemError::InvalidMesh(format!(
+                    "tetrahedron {e} has region index {r} ≥ {}",
+                    laws.len()
+                )));
+            }
+        }
+        if !problem.applied_b.iter().all(|c| c.is_finite()) {
+            return Err(FemError::InvalidOption(format!(
+                "applied field {:?} T is not finite",
+                problem.applied_b
+            )));
+        }
+        let tag = mesh
+            .boundary_index(&problem.outer_boundary)
+            .ok_or_else(|| FemError::UnknownBoundary {
+                boundary: problem.outer_boundary.clone(),
+                known: mesh.boundary_names.join(", "),
+            })? as u32;
+        let space = Arc::new(TetSpace::new(mesh, problem.order)?);
+        let faces = outer_faces(mesh, tag)?;
+        let nd = space.n_dofs();
+        let mut free_index = vec![0usize; nd];
+        let mut dirichlet = Vec::new();
+        if problem.far_field == FarField::Dirichlet {
+            let mut fixed = vec![false; nd];
+            for f in &faces {
+                let dofs = space.face_dofs(f.nodes).ok_or_else(|| {
+                    FemError::InvalidMesh("outer boundary face not on a tetrahedron".into())
+                })?;
+                for d in dofs {
+                    fixed[d] = true;
+                }
+            }
+            let mut k = 0;
+            for d in 0..nd {
+                if fixed[d] {
+                    free_index[d] = usize::MAX;
+                    dirichlet.push(d);
+                } else {
+                    free_index[d] = k;
+                    k += 1;
+                }
+            }
+        } else {
+            for (d, f) in free_index.iter_mut().enumerate() {
+                *f = d;
+            }
+        }
+        let n_free = free_index.iter().filter(|&&f| f != usize::MAX).count();
+        let nl = space.n_local();
+        let (pattern, scatter) = if n_free > 0 {
+            let (p, s) = element_pattern(n_free, space.n_elements(), nl, &free_index, |e| {
+                space.element_dofs(e)
+            })?;
+            (Some(p), s)
+        } else {
+            (None, Vec::new())
+        };
+        let nonlinear = laws.iter().any(|l| l.is_nonlinear());
+        let mut disc = ScalarDiscretization {
+            rule: TetRule::of_degree(2 * (problem.order.degree() - 1)),
+            elem_region: mesh.tet_region.clone(),
+            region_names: mesh.region_names.clone(),
+            laws,
+            free_index,
+            dirichlet,
+            n_free,
+            pattern,
+            scatter,
+            boundary: Vec::new(),
+            boundary_load: Vec::new(),
+            h_applied: problem.applied_b.map(|b| b / MU0),
+            nonlinear,
+            space,
+        };
+        if problem.far_field == FarField::Dipole {
+            disc.build_dipole_condition(&faces, problem.center)?;
+        }
+        Ok(disc)
+    }
+
+    /// Robin matrix entries and load vectors of the dipole far-field condition.
+    fn build_dipole_condition(&mut self, faces: &[OuterFace], c: [f64; 3]) -> Result<(), FemError> {
+        let order = self.space.order();
+        let nl = if order == Order::P1 { 3 } else { 6 };
+        let rule = TriangleRule::of_degree(5);
+        let mut entries: HashMap<(usize, usize), f64> = HashMap::new();
+        let mut load: HashMap<usize, [f64; 3]> = HashMap::new();
+        let mut phi = [0.0; 6];
+        let mut grad = [[0.0; 2]; 6];
+        let gl0 = [[0.0; 2]; 3];
+        for f in faces {
+            let dofs = self.space.face_dofs(f.nodes).ok_or_else(|| {
+                FemError::InvalidMesh("outer boundary face not on a tetrahedron".into())
+            })?;
+            for (l, &w) in rule.points.iter().zip(&rule.weights) {
+                eval_basis(order, l, &gl0, &mut phi, &mut grad);
+                let mut x = [0.0; 3];
+                for k in 0..3 {
+                    for (cc, xc) in x.iter_mut().enumerate() {
+                        *xc += l[k] * f.vertices[k][cc];
+                    }
+                }
+                let d = [x[0] - c[0], x[1] - c[1], x[2] - c[2]];
+                let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                if r2 == 0.0 {
+                    return Err(FemError::InvalidMesh(
+                        "the far-field centre lies on the outer boundary".into(),
+                    ));
+                }
+                let n = f.normal;
+                let kappa = 2.0 * (d[0] * n[0] + d[1] * n[1] + d[2] * n[2]) / r2;
+                let wq = w * f.area * MU0;
+                for a in 0..nl {
+                    let fa = self.free_index[dofs[a]];
+                    if fa == usize::MAX {
+                        continue;
+                    }
+                    let g = load.entry(fa).or_insert([0.0; 3]);
+                    for cc in 0..3 {
+                        g[cc] += wq * phi[a] * (kappa * x[cc] + n[cc]);
+                    }
+                    for b in 0..nl {
+                        let fb = self.free_index[dofs[b]];
+                        if fb == usize::MAX || fb < fa {
+                            continue;
+                        }
+                        *entries.entry((fa, fb)).or_insert(0.0) += wq * kappa * phi[a] * phi[b];
+                    }
+                }
+            }
+        }
+        let pattern = self.pattern.as_ref().ok_or(FemError::NoFreeDofs)?;
+        let mut free_dof = vec![0usize; self.n_free];
+        for (d, &f) in self.free_index.iter().enumerate() {
+            if f != usize::MAX {
+                free_dof[f] = d;
+            }
+        }
+        let mut list: Vec<BoundaryEntry> = Vec::with_capacity(entries.len());
+        for ((fa, fb), val) in entries {
+            let pos = pattern.position(fa, fb).ok_or_else(|| {
+                FemError::InvalidMesh("outer boundary face DOFs not coupled by an element".into())
+            })?;
+            list.push(BoundaryEntry {
+                fa,
+                fb,
+                da: free_dof[fa],
+                db: free_dof[fb],
+                pos,
+                val,
+            });
+        }
+        list.sort_by_key(|e| (e.fb, e.fa));
+        let mut load: Vec<(usize, [f64; 3])> = load.into_iter().collect();
+        load.sort_by_key(|e| e.0);
+        self.boundary = list;
+        self.boundary_load = load;
+        Ok(())
+    }
+
+    /// Set the uniform applied field `B_a` (T). Only the load changes: a linear problem keeps
+    /// its factorization.
+    pub fn set_applied_field(&mut self, b: [f64; 3]) -> Result<(), FemError> {
+        if !b.iter().all(|c| c.is_finite()) {
+            return Err(FemError::InvalidOption(format!(
+                "applied field {b:?} T is not finite"
+            )));
+        }
+        self.h_applied = b.map(|c| c / MU0);
+        Ok(())
+    }
+
+    /// Applied field `H_a` (A/m).
+    pub fn applied_h(&self) -> [f64; 3] {
+        self.h_applied
+    }
+
+    /// The FE space.
+    pub fn space(&self) -> &Arc<TetSpace> {
+        &self.space
+    }
+
+    /// Region names (mesh order).
+    pub fn region_names(&self) -> &[String] {
+        &self.region_names
+    }
+
+    /// Region index of element `e`.
+    pub fn element_region(&self, e: usize) -> usize {
+        self.elem_region[e] as usize
+    }
+
+    pub(crate) fn laws(&self) -> &[Law] {
+        &self.laws
+    }
+
+    fn element(&self, e: usize, u: &[f64], want_k: bool, ke: &mut [f64], re: &mut [f64]) -> bool {
+        let nl = self.space.n_local();
+        let g = self.space.geometry(e);
+        let dofs = self.space.element_dofs(e);
+        let law = &self.laws[self.elem_region[e] as usize];
+        let mut ul = [0.0; 10];
+        for a in 0..nl {
+            ul[a] = u[dofs[a]];
+        }
+        ke.iter_mut().for_each(|x| *x = 0.0);
+        re[..nl].iter_mut().for_each(|x| *x = 0.0);
+        let mut phi = [0.0; 10];
+        let mut grad = [[0.0; 3]; 10];
+        for (l, &wq) in self.rule.points.iter().zip(&self.rule.weights) {
+            super::tet::eval_tet_basis(nl, l, &g.grad_lambda, &mut phi, &mut grad);
+            let w = g.volume * wq;
+            let mut h = [0.0; 3];
+            for a in 0..nl {
+                for c in 0..3 {
+                    h[c] -= ul[a] * grad[a][c];
+                }
+            }
+            let r = law.response(h);
+            for a in 0..nl {
+                re[a] -= w * (r.b[0] * grad[a][0] + r.b[1] * grad[a][1] + r.b[2] * grad[a][2]);
+            }
+            if want_k {
+                let mut m = 0;
+                if r.t == 0.0 {
+                    for a in 0..nl {
+                        for b in a..nl {
+                            ke[m] += w
+                                * r.mu
+                                * (grad[a][0] * grad[b][0]
+                                    + grad[a][1] * grad[b][1]
+                                    + grad[a][2] * grad[b][2]);
+                            m += 1;
+                        }
+                    }
+                } else {
+                    let mut hg = [0.0; 10];
+                    for a in 0..nl {
+                        hg[a] = r.hhat[0] * grad[a][0]
+                            + r.hhat[1] * grad[a][1]
+                            + r.hhat[2] * grad[a][2];
+                    }
+                    for a in 0..nl {
+                        for b in a..nl {
+                            ke[m] += w
+                                * (r.mu
+                                    * (grad[a][0] * grad[b][0]
+                                        + grad[a][1] * grad[b][1]
+                                        + grad[a][2] * grad[b][2])
+                                    + r.t * hg[a] * hg[b]);
+                            m += 1;
+                        }
+                    }
+                }
+            }
+        }
+        re[..nl].iter().all(|v| v.is_finite())
+    }
+}
+
+fn check_material(name: &str, m: &super::problem::Material3d) -> Result<(), FemError> {
+    use super::problem::Material3d as M;
+    let bad = |reason: String| FemError::InvalidRegion {
+        region: name.to_string(),
+        reason,
+    };
+    match m {
+        M::Air | M::Nonlinear(_) => Ok(()),
+        M::Linear { mu_r } => {
+            if mu_r.is_finite() && *mu_r > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(format!(
+                    "relative permeability must be > 0 (got {mu_r})"
+                )))
+            }
+        }
+        M::Magnet { mu_r, br } => {
+            if !(mu_r.is_finite() && *mu_r > 0.0) {
+                Err(bad(format!(
+                    "magnet recoil permeability must be > 0 (got {mu_r})"
+                )))
+            } else if !br.iter().all(|c| c.is_finite()) {
+                Err(bad(format!("magnet remanence {br:?} T is not finite")))
+            } else {
+                Ok(())
+            }
+        }
+    }
+}
+
+/// An outer boundary triangle with its outward unit normal.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct OuterFace {
+    pub nodes: [usize; 3],
+    pub vertices: [[f64; 3]; 3],
+    pub normal: [f64; 3],
+    pub area: f64,
+}
+
+/// The faces tagged `tag`, oriented outwards using the tetrahedron each one bounds; errors if
+/// a tagged face is not a face of exactly one tetrahedron (then it is not an outer boundary).
+fn outer_faces(mesh: &Mesh3d, tag: u32) -> Result<Vec<OuterFace>, FemError> {
+    let mut want: HashMap<[usize; 3], (usize, usize)> = HashMap::new();
+    for (k, f) in mesh.boundary_faces.iter().enumerate() {
+        if f.tag == tag {
+            let mut s = f.nodes;
+            s.sort_unstable();
+            want.insert(s, (k, 0));
+        }
+    }
+    if want.is_empty() {
+        return Err(FemError::UnknownBoundary {
+            boundary: mesh.boundary_names[tag as usize].clone(),
+            known: "(the tag has no faces)".into(),
+        });
+    }
+    let mut inner_vertex: HashMap<[usize; 3], usize> = HashMap::new();
+    for t in &mesh.tets {
+        for skip in 0..4 {
+            let mut s = [0usize; 3];
+            let mut k = 0;
+            for (j, &n) in t.iter().enumerate() {
+                if j != skip {
+                    s[k] = n;
+                    k += 1;
+                }
+            }
+            s.sort_unstable();
+            if let Some(entry) = want.get_mut(&s) {
+                entry.1 += 1;
+                inner_vertex.insert(s, t[skip]);
+            }
+        }
+    }
+    let mut out = Vec::with_capacity(want.len());
+    for (s, (k, count)) in want {
+        if count != 1 {
+            return Err(FemError::BadBoundaryEdge {
+                edge: k,
+                reason: format!(
+                    "outer boundary face {:?} belongs to {count} tetrahedra (must be 1)",
+                    mesh.boundary_faces[k].nodes
+                ),
+            });
+        }
+        let v = s.map(|i| mesh.nodes[i]);
+        let p = mesh.nodes[inner_vertex[&s]];
+        let e1 = [v[1][0] - v[0][0], v[1][1] - v[0][1], v[1][2] - v[0][2]];
+        let e2 = [v[2][0] - v[0][0], v[2][1] - v[0][1], v[2][2] - v[0][2]];
+        let mut n = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ];
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        let to_in = [p[0] - v[0][0], p[1] - v[0][1], p[2] - v[0][2]];
+        let sign = if n[0] * to_in[0] + n[1] * to_in[1] + n[2] * to_in[2] > 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
+        n = n.map(|c| sign * c / len);
+        out.push(OuterFace {
+            nodes: s,
+            vertices: v,
+            normal: n,
+            area: 0.5 * len,
+        });
+    }
+    out.sort_by_key(|f| f.nodes);
+    Ok(out)
+}
+
+impl NewtonSystem for ScalarDiscretization {
+    fn n_free(&self) -> usize {
+        self.n_free
+    }
+
+    fn is_nonlinear(&self) -> bool {
+        self.nonlinear
+    }
+
+    fn pattern(&self) -> Option<&CscPattern> {
+        self.pattern.as_ref()
+    }
+
+    fn expand(&self, free: &[f64]) -> Vec<f64> {
+        let mut u: Vec<f64> = self
+            .free_index
+            .iter()
+            .map(|&f| if f < free.len() { free[f] } else { 0.0 })
+            .collect();
+        let h = self.h_applied;
+        let x = self.space.dof_coords();
+        for &d in &self.dirichlet {
+            u[d] = -(h[0] * x[d][0] + h[1] * x[d][1] + h[2] * x[d][2]);
+        }
+        u
+    }
+
+    fn evaluate(
+        &self,
+        u: &[f64],
+        residual: &mut [f64],
+        mut values: Option<&mut [f64]>,
+    ) -> Result<(), FemError> {
+        let nl = self.space.n_local();
+        let nu_ = n_upper(nl);
+        let ne = self.space.n_elements();
+        residual.iter_mut().for_each(|r| *r = 0.0);
+        if let Some(v) = values.as_deref_mut() {
+            v.iter_mut().for_each(|x| *x = 0.0);
+        }
+        let want_k = values.is_some();
+        let per_chunk = CHUNK * (nu_ + nl);
+        let mut buf = vec![0.0; BATCH * per_chunk];
+        let n_chunks = ne.div_ceil(CHUNK);
+        let mut c0 = 0;
+        while c0 < n_chunks {
+            let c1 = (c0 + BATCH).min(n_chunks);
+            let bad: Option<usize> = buf[..(c1 - c0) * per_chunk]
+                .par_chunks_mut(per_chunk)
+                .enumerate()
+                .map(|(k, out)| {
+                    let c = c0 + k;
+                    let (e0, e1) = (c * CHUNK, ((c + 1) * CHUNK).min(ne));
+                    for e in e0..e1 {
+                        let o = (e - e0) * (nu_ + nl);
+                        let (ke, re) = out[o..o + nu_ + nl].split_at_mut(nu_);
+                        if !self.element(e, u, want_k, ke, re) {
+                            return Some(e);
+                        }
+                    }
+                    None
+                })
+                .reduce(|| None, |a, b| a.or(b));
+            if let Some(e) = bad {
+                return Err(FemError::NonFinite(format!(
+                    "material response in element {e} (region '{}')",
+                    self.region_names[self.elem_region[e] as usize]
+                )));
+            }
+            for c in c0..c1 {
+                let out = &buf[(c - c0) * per_chunk..];
+                let (e0, e1) = (c * CHUNK, ((c + 1) * CHUNK).min(ne));
+                for e in e0..e1 {
+                    let o = (e - e0) * (nu_ + nl);
+                    let dofs = self.space.element_dofs(e);
+                    for a in 0..nl {
+                        let f = self.free_index[dofs[a]];
+                        if f != usize::MAX {
+                            residual[f] += out[o + nu_ + a];
+                        }
+                    }
+                    if let Some(v) = values.as_deref_mut() {
+                        let sc = &self.scatter[e * nu_..(e + 1) * nu_];
+                        for m in 0..nu_ {
+                            let p = sc[m];
+                            if p != u32::MAX {
+                                v[p as usize] += out[o + m];
+                            }
+                        }
+                    }
+                }
+            }
+            c0 = c1;
+        }
+        for be in &self.boundary {
+            residual[be.fa] += be.val * u[be.db];
+            if be.fa != be.fb {
+                residual[be.fb] += be.val * u[be.da];
+            }
+            if let Some(v) = values.as_deref_mut() {
+                v[be.pos] += be.val;
+            }
+        }
+        let h = self.h_applied;
+        for (f, g) in &self.boundary_load {
+            residual[*f] += h[0] * g[0] + h[1] * g[1] + h[2] * g[2];
+        }
+        Ok(())
+    }
+}

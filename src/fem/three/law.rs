@@ -1,0 +1,94 @@
+//! Pointwise constitutive response `B(H)` and its tangent `∂B/∂H` for the scalar-potential
+//! formulation, compiled from [`Material3d`].
+
+use super::problem::Material3d;
+use crate::fem::bh::BhCurve;
+use crate::math::MU0;
+use std::sync::Arc;
+
+/// Compiled material law of one region.
+#[derive(Clone, Debug)]
+pub(crate) enum Law {
+    /// `B = μ H + B_r` with constant μ (air, linear, magnets; `br = 0` unless a magnet).
+    Linear { mu: f64, br: [f64; 3] },
+    /// `|B| = B(|H|)`, `B ∥ H`.
+    Nonlinear(Arc<BhCurve>),
+}
+
+/// Response at one point: `B` and the tangent, stored as `∂B/∂H = μ I + t ĥĥᵀ` with `ĥ` the
+/// unit vector of `H` (`t = 0` for linear laws).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Response {
+    pub b: [f64; 3],
+    pub mu: f64,
+    pub t: f64,
+    pub hhat: [f64; 3],
+}
+
+impl Law {
+    pub fn of(m: &Material3d) -> Law {
+        match m {
+            Material3d::Air => Law::Linear {
+                mu: MU0,
+                br: [0.0; 3],
+            },
+            Material3d::Linear { mu_r } => Law::Linear {
+                mu: MU0 * mu_r,
+                br: [0.0; 3],
+            },
+            Material3d::Magnet { mu_r, br } => Law::Linear {
+                mu: MU0 * mu_r,
+                br: *br,
+            },
+            Material3d::Nonlinear(c) => Law::Nonlinear(c.clone()),
+        }
+    }
+
+    pub fn is_nonlinear(&self) -> bool {
+        matches!(self, Law::Nonlinear(_))
+    }
+
+    /// Whether the law is plain air (μ0, no remanence): the stress tensor of air holds there.
+    pub fn is_air(&self) -> bool {
+        match self {
+            Law::Linear { mu, br } => {
+                (*mu - MU0).abs() <= 1e-12 * MU0 && br.iter().all(|&c| c == 0.0)
+            }
+            Law::Nonlinear(_) => false,
+        }
+    }
+
+    #[inline]
+    pub fn response(&self, h: [f64; 3]) -> Response {
+        match self {
+            Law::Linear { mu, br } => Response {
+                b: [mu * h[0] + br[0], mu * h[1] + br[1], mu * h[2] + br[2]],
+                mu: *mu,
+                t: 0.0,
+                hhat: [0.0; 3],
+            },
+            Law::Nonlinear(curve) => {
+                let hm = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+                if hm == 0.0 {
+                    let mu = MU0 * curve.mu_r_initial();
+                    return Response {
+                        b: [0.0; 3],
+                        mu,
+                        t: 0.0,
+                        hhat: [0.0; 3],
+                    };
+                }
+                let bm = curve.b_of_h(hm);
+                let (_, dhdb) = curve.h_and_dh(bm);
+                let mu = bm / hm;
+                let hhat = [h[0] / hm, h[1] / hm, h[2] / hm];
+                Response {
+                    b: [mu * h[0], mu * h[1], mu * h[2]],
+                    mu,
+                    t: 1.0 / dhdb - mu,
+                    hhat,
+                }
+            }
+        }
+    }
+}

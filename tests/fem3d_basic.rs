@@ -1,0 +1,55 @@
+//! 3-D scalar-potential FEM on structured box meshes: exactness for a uniform field,
+//! Newton reuse, and far-field condition sanity.
+
+use fluxmap::fem::three::testmesh::box_mesh;
+use fluxmap::fem::three::{FarField, Material3d, ScalarPotentialSolver, ScalarProblem};
+use fluxmap::fem::{Order, SolveOptions};
+
+#[test]
+fn uniform_field_without_bodies_is_exact_for_both_orders_and_far_fields() {
+    let mesh = box_mesh(6, 1.0, 0.3);
+    for order in [Order::P1, Order::P2] {
+        for ff in [FarField::Dipole, FarField::Dirichlet] {
+            let p = ScalarProblem::new(order, "outer")
+                .region("inner", Material3d::Air)
+                .region("air", Material3d::Air)
+                .applied_field([0.1, -0.2, 0.3])
+                .far_field(ff);
+            let sol =
+                fluxmap::fem::three::solve_scalar(&mesh, &p, &SolveOptions::default()).unwrap();
+            for b in sol.element_b() {
+                let d = [b[0] - 0.1, b[1] + 0.2, b[2] - 0.3];
+                assert!(d.iter().all(|x| x.abs() < 1e-9), "{order:?} {ff:?}: {b:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn linear_solver_reuses_its_factor_across_field_directions() {
+    let mesh = box_mesh(8, 1.0, 0.3);
+    let p = ScalarProblem::new(Order::P1, "outer")
+        .region("inner", Material3d::Linear { mu_r: 50.0 })
+        .region("air", Material3d::Air);
+    let mut s = ScalarPotentialSolver::new(&mesh, &p).unwrap();
+    let mut moments = Vec::new();
+    for deg in [0.0f64, 90.0, 45.0, 180.0] {
+        let a = deg.to_radians();
+        s.set_applied_field([0.2 * a.cos(), 0.2 * a.sin(), 0.0])
+            .unwrap();
+        let sol = s.solve(&SolveOptions::default()).unwrap();
+        moments.push(sol.moment(&["inner"]).unwrap());
+    }
+    assert_eq!(s.timings().n_factorizations, 1);
+    // Linearity: m(45°) = (m(0°) + m(90°)) cos 45°, m(180°) = −m(0°) (to solver precision).
+    let m0 = moments[0][0];
+    assert!(m0 > 0.0);
+    let c = std::f64::consts::FRAC_1_SQRT_2;
+    for i in 0..3 {
+        assert!((moments[2][i] - c * (moments[0][i] + moments[1][i])).abs() < 1e-8 * m0);
+        assert!((moments[3][i] + moments[0][i]).abs() < 1e-8 * m0);
+    }
+    // m ∥ B_a up to the mesh's anisotropy (Kuhn diagonals).
+    assert!(moments[0][1].abs() < 0.05 * m0 && moments[1][0].abs() < 0.05 * m0);
+    assert!((moments[1][1] - m0).abs() < 0.05 * m0);
+}
