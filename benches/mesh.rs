@@ -12,8 +12,7 @@ mod common3d;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use fluxmap::mesh::{
-    MeshOptions, MeshQuality, MeshQuality3d, mesh_geometry, mesh_geometry_report,
-    revolve_meridian,
+    MeshOptions, MeshQuality, MeshQuality3d, mesh_geometry, mesh_geometry_report, revolve_meridian,
 };
 use std::hint::black_box;
 use std::time::Instant;

@@ -53,3 +53,42 @@ fn linear_solver_reuses_its_factor_across_field_directions() {
     assert!(moments[0][1].abs() < 0.05 * m0 && moments[1][0].abs() < 0.05 * m0);
     assert!((moments[1][1] - m0).abs() < 0.05 * m0);
 }
+
+/// A μr = 1 magnet in a uniform field: the torque is exactly m × B_a (its own field exerts
+/// none on it), with m = B_r V/μ0; the eggshell torque converges to it and the net force to 0.
+#[test]
+fn eggshell_torque_on_a_unit_permeability_magnet_is_m_cross_b() {
+    let br = [0.0, 0.0, 1.2];
+    let ba = [0.3, 0.0, 0.0];
+    let mut errs = Vec::new();
+    for (n, order) in [(10, Order::P1), (10, Order::P2), (20, Order::P2)] {
+        let mesh = box_mesh(n, 1.0, 0.3);
+        let p = ScalarProblem::new(order, "outer")
+            .region("inner", Material3d::Magnet { mu_r: 1.0, br })
+            .region("air", Material3d::Air)
+            .applied_field(ba);
+        let sol = fluxmap::fem::three::solve_scalar(&mesh, &p, &SolveOptions::default()).unwrap();
+        let v = sol.volume(&["inner"]).unwrap();
+        let m = br.map(|c| c * v / fluxmap::math::MU0);
+        let exact = [
+            m[1] * ba[2] - m[2] * ba[1],
+            m[2] * ba[0] - m[0] * ba[2],
+            m[0] * ba[1] - m[1] * ba[0],
+        ];
+        let direct = sol.applied_field_torque(&["inner"]).unwrap();
+        assert!((direct[1] - exact[1]).abs() < 1e-9 * exact[1].abs());
+        let w = fluxmap::fem::three::ShellWeight3d::layers(&sol, &["inner"], 2).unwrap();
+        let ft = w.force_torque(&sol, [0.0; 3]).unwrap();
+        let err = (ft.torque[1] - exact[1]).abs() / exact[1].abs();
+        eprintln!(
+            "n = {n} {order:?}: tau_y = {:.6e} exact {:.6e} rel err {err:.2e}, |F| = {:.2e}",
+            ft.torque[1],
+            exact[1],
+            ft.force[0].abs() + ft.force[1].abs() + ft.force[2].abs()
+        );
+        eprintln!("{:?} dofs {}", sol.timings, sol.space().n_dofs());
+        errs.push(err);
+    }
+    assert!(errs[2] < 0.01, "{errs:?}");
+    assert!(errs[2] < errs[1], "{errs:?}");
+}

@@ -29,6 +29,7 @@ pub mod quadrature;
 pub mod solution;
 pub mod solver;
 pub mod space;
+pub mod stress;
 pub mod testmesh;
 pub mod tet;
 
@@ -38,4 +39,5 @@ pub use quadrature::TetRule;
 pub use solution::ScalarSolution;
 pub use solver::{ScalarPotentialSolver, solve_scalar};
 pub use space::TetSpace;
+pub use stress::{ForceTorque3d, ShellWeight3d};
 pub use tet::TetGeometry;

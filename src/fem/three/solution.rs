@@ -168,14 +168,17 @@ impl ScalarSolution {
     }
 
     /// Relative L2 error of B over the selected regions against `exact(x)` (dimensionless,
-    /// normalised by the L2 norm of the exact field there).
+    /// normalised by the L2 norm of the exact field there); points where `exact` returns
+    /// `None` are left out (e.g. a layer next to a curved interface).
     pub fn b_error_l2(
         &self,
         regions: &[&str],
-        exact: impl Fn([f64; 3]) -> [f64; 3],
+        exact: impl Fn([f64; 3]) -> Option<[f64; 3]>,
     ) -> Result<f64, FemError> {
         let [num, den] = self.integrate(regions, |x, _, b| {
-            let be = exact(x);
+            let Some(be) = exact(x) else {
+                return [0.0, 0.0];
+            };
             let d = [b[0] - be[0], b[1] - be[1], b[2] - be[2]];
             [
                 d[0] * d[0] + d[1] * d[1] + d[2] * d[2],

@@ -1,0 +1,246 @@
+//! Force and torque on a group of regions by the weighted Maxwell stress tensor (eggshell
+//! method), the 3-D counterpart of [`crate::fem::stress`].
+//!
+//! With the body `Ω_b` (union of the selected regions) and a continuous P1 weight `g` = 1 on
+//! the body's nodes, 0 on the mesh boundary and on other non-air regions, and decaying through
+//! air in between, the surface force on any closed surface in the air around the body is
+//!
+//! `F = −∫ T·∇g dV`,  `τ = −∫ (x − x0) × (T·∇g) dV`,  `T = (B ⊗ B − ½|B|² I)/μ0`,
+//!
+//! where only the shell elements (air, `g` not constant) contribute. `B` is the total field
+//! (applied + reaction), so in a uniform applied field the body's torque includes the
+//! applied field's torque on it. Weight: `g = 1 − d/k` at graph distance `d ≤ k` edge hops
+//! through air elements (`k` layers, default 2).
+
+use super::quadrature::TetRule;
+use super::solution::ScalarSolution;
+use crate::fem::error::FemError;
+use crate::math::MU0;
+use std::collections::HashMap;
+
+/// Force and torque on a body (N, N·m, about the stated point).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceTorque3d {
+    /// Force (N).
+    pub force: [f64; 3],
+    /// Torque (N·m) about `center`.
+    pub torque: [f64; 3],
+    /// Reference point of the torque (m).
+    pub center: [f64; 3],
+}
+
+/// The eggshell weight of one body on one mesh (reusable for every solution on that mesh).
+#[derive(Clone, Debug)]
+pub struct ShellWeight3d {
+    /// Weight per vertex DOF.
+    g: Vec<f64>,
+    /// Elements where `g` is not constant (all air).
+    shell: Vec<usize>,
+    n_dofs: usize,
+}
+
+impl ShellWeight3d {
+    /// Weight of the union of `body` regions, `layers` (≥ 1) element layers of air thick.
+    /// Errors if a body node lies on the mesh boundary or on a non-air region outside the body
+    /// (include touching parts in the body), or if no air surrounds the body.
+    pub fn layers(
+        sol: &ScalarSolution,
+        body: &[&str],
+        layers: usize,
+    ) -> Result<ShellWeight3d, FemError> {
+        if layers == 0 {
+            return Err(FemError::InvalidOption("eggshell needs ≥ 1 layer".into()));
+        }
+        let space = sol.space();
+        let names = sol.region_names();
+        let mut in_body = vec![false; names.len()];
+        for b in body {
+            let r = names
+                .iter()
+                .position(|n| n == b)
+                .ok_or_else(|| FemError::UnknownRegion {
+                    region: b.to_string(),
+                    context: "eggshell body".into(),
+                    known: names.join(", "),
+                })?;
+            in_body[r] = true;
+        }
+        let ne = space.n_elements();
+        let verts = |e: usize| -> [usize; 4] {
+            let d = space.element_dofs(e);
+            [d[0], d[1], d[2], d[3]]
+        };
+        let nv = (0..ne)
+            .flat_map(|e| verts(e).into_iter())
+            .max()
+            .map_or(0, |m| m + 1);
+        // Boundary vertices: on faces that belong to one tetrahedron.
+        let mut face_count: HashMap<[usize; 3], u8> = HashMap::with_capacity(2 * ne);
+        for e in 0..ne {
+            let v = verts(e);
+            for skip in 0..4 {
+                let mut f = [0; 3];
+                let mut k = 0;
+                for (j, &x) in v.iter().enumerate() {
+                    if j != skip {
+                        f[k] = x;
+                        k += 1;
+                    }
+                }
+                f.sort_unstable();
+                *face_count.entry(f).or_insert(0) += 1;
+            }
+        }
+        let mut forbidden = vec![false; nv];
+        for (f, c) in &face_count {
+            if *c == 1 {
+                for &x in f {
+                    forbidden[x] = true;
+                }
+            }
+        }
+        let mut is_body = vec![false; nv];
+        for e in 0..ne {
+            let r = sol.element_region(e);
+            for x in verts(e) {
+                if in_body[r] {
+                    is_body[x] = true;
+                } else if !sol.region_is_air(r) {
+                    forbidden[x] = true;
+                }
+            }
+        }
+        if let Some(x) = (0..nv).find(|&x| is_body[x] && forbidden[x]) {
+            return Err(FemError::InvalidRegion {
+                region: body.join("+"),
+                reason: format!(
+                    "body node {x} lies on the mesh boundary or on a non-air region outside the \
+                     body; the stress shell must lie in air (include touching parts in the body)"
+                ),
+            });
+        }
+        // Vertex → elements.
+        let mut cnt = vec![0usize; nv + 1];
+        for e in 0..ne {
+            for x in verts(e) {
+                cnt[x + 1] += 1;
+            }
+        }
+        for i in 0..nv {
+            cnt[i + 1] += cnt[i];
+        }
+        let mut fill = cnt.clone();
+        let mut adj = vec![0usize; cnt[nv]];
+        for e in 0..ne {
+            for x in verts(e) {
+                adj[fill[x]] = e;
+                fill[x] += 1;
+            }
+        }
+        let mut dist = vec![usize::MAX; nv];
+        let mut front: Vec<usize> = (0..nv).filter(|&x| is_body[x]).collect();
+        for &x in &front {
+            dist[x] = 0;
+        }
+        for d in 1..=layers {
+            let mut next = Vec::new();
+            for &x in &front {
+                for &e in &adj[cnt[x]..cnt[x + 1]] {
+                    if !sol.region_is_air(sol.element_region(e)) {
+                        continue;
+                    }
+                    for y in verts(e) {
+                        if dist[y] == usize::MAX && !forbidden[y] {
+                            dist[y] = d;
+                            next.push(y);
+                        }
+                    }
+                }
+            }
+            front = next;
+        }
+        let g: Vec<f64> = dist
+            .iter()
+            .map(|&d| {
+                if d == usize::MAX {
+                    0.0
+                } else {
+                    1.0 - d as f64 / layers as f64
+                }
+            })
+            .collect();
+        let shell: Vec<usize> = (0..ne)
+            .filter(|&e| {
+                let v = verts(e).map(|x| g[x]);
+                v.iter().any(|&w| w != v[0])
+            })
+            .collect();
+        if shell.is_empty() {
+            return Err(FemError::InvalidRegion {
+                region: body.join("+"),
+                reason: "no air around the body: the stress shell is empty".into(),
+            });
+        }
+        Ok(ShellWeight3d {
+            g,
+            shell,
+            n_dofs: space.n_dofs(),
+        })
+    }
+
+    /// Number of shell elements.
+    pub fn n_shell_elements(&self) -> usize {
+        self.shell.len()
+    }
+
+    /// Force and torque about `center` on the body, from solution `sol` (same mesh and order
+    /// as the weight was built on).
+    pub fn force_torque(
+        &self,
+        sol: &ScalarSolution,
+        center: [f64; 3],
+    ) -> Result<ForceTorque3d, FemError> {
+        let space = sol.space();
+        if space.n_dofs() != self.n_dofs {
+            return Err(FemError::InvalidOption(
+                "eggshell weight built on a different mesh/space".into(),
+            ));
+        }
+        let rule = TetRule::of_degree(if space.n_local() == 4 { 2 } else { 5 });
+        let (mut f, mut t) = ([0.0; 3], [0.0; 3]);
+        for &e in &self.shell {
+            let geo = space.geometry(e);
+            let d = space.element_dofs(e);
+            let mut gg = [0.0; 3];
+            for k in 0..4 {
+                for c in 0..3 {
+                    gg[c] += self.g[d[k]] * geo.grad_lambda[k][c];
+                }
+            }
+            for (l, &w) in rule.points.iter().zip(&rule.weights) {
+                let (_, b) = sol.h_b_at(e, l);
+                let bg = b[0] * gg[0] + b[1] * gg[1] + b[2] * gg[2];
+                let b2 = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+                let wv = w * geo.volume / MU0;
+                let tg = [
+                    wv * (b[0] * bg - 0.5 * b2 * gg[0]),
+                    wv * (b[1] * bg - 0.5 * b2 * gg[1]),
+                    wv * (b[2] * bg - 0.5 * b2 * gg[2]),
+                ];
+                let x = geo.point(l);
+                let r = [x[0] - center[0], x[1] - center[1], x[2] - center[2]];
+                for c in 0..3 {
+                    f[c] -= tg[c];
+                }
+                t[0] -= r[1] * tg[2] - r[2] * tg[1];
+                t[1] -= r[2] * tg[0] - r[0] * tg[2];
+                t[2] -= r[0] * tg[1] - r[1] * tg[0];
+            }
+        }
+        Ok(ForceTorque3d {
+            force: f,
+            torque: t,
+            center,
+        })
+    }
+}

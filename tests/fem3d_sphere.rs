@@ -1,0 +1,140 @@
+//! Exact solutions of the 3-D scalar-potential FEM on revolved sphere-in-sphere meshes:
+//! a permeable sphere and a uniformly magnetized sphere in a uniform field, with the observed
+//! convergence orders of B asserted, and the eggshell torque on a magnetized sphere.
+
+use fluxmap::fem::three::{Material3d, ScalarProblem, ShellWeight3d, solve_scalar};
+use fluxmap::fem::{Order, SolveOptions};
+use fluxmap::math::MU0;
+use fluxmap::mesh::{Geometry, MeshOptions, mesh_geometry, revolve_meridian};
+
+const A: f64 = 0.01;
+
+/// Sphere of radius A in an air ball of 3A, element size h = A/n in the sphere and on its
+/// surface (arc edges of length ≈ h), n_phi ≈ 2πn sectors: uniform refinement with n.
+fn mesh(n: f64) -> fluxmap::mesh::Mesh3d {
+    let h = A / n;
+    let mut g = Geometry::new();
+    let outer = g.add_boundary("outer");
+    let surface = g.add_boundary("surface");
+    let axis = g.add_boundary("axis");
+    let z = [-3.0 * A, -A, A, 3.0 * A].map(|z| g.add_point(0.0, z));
+    for k in 0..3 {
+        g.add_segment(z[k], z[k + 1], axis);
+    }
+    g.add_arc(z[1], z[2], 180.0, surface);
+    g.add_arc(z[0], z[3], 180.0, outer);
+    g.add_label("sphere", [0.5 * A, 0.0], h);
+    g.add_label("air", [2.0 * A, 0.0], A);
+    let opts = MeshOptions {
+        max_arc_angle_deg: (h / A).to_degrees(),
+        ..MeshOptions::default()
+    };
+    let meridian = mesh_geometry(&g, &opts).unwrap();
+    let n_phi = (2.0 * std::f64::consts::PI * n).round() as usize;
+    revolve_meridian(&meridian, n_phi).unwrap()
+}
+
+/// Exact field inside `r < 0.6 A` (away from the faceted surface), else not compared.
+fn core(b: [f64; 3]) -> impl Fn([f64; 3]) -> Option<[f64; 3]> {
+    move |x: [f64; 3]| (x[0] * x[0] + x[1] * x[1] + x[2] * x[2] < 0.36 * A * A).then_some(b)
+}
+
+/// Observed orders between successive (h, error) pairs.
+fn order_of(e: &[(f64, f64)]) -> Vec<f64> {
+    e.windows(2)
+        .map(|w| (w[0].1 / w[1].1).ln() / (w[0].0 / w[1].0).ln())
+        .collect()
+}
+
+/// Effective element size in the sphere: (volume per tetrahedron)^(1/3).
+fn h_eff(m: &fluxmap::mesh::Mesh3d) -> f64 {
+    let r = m.region_index("sphere").unwrap() as u32;
+    let (mut v, mut n) = (0.0, 0usize);
+    for t in 0..m.tets.len() {
+        if m.tet_region[t] == r {
+            v += m.tet_volume(t);
+            n += 1;
+        }
+    }
+    (v / n as f64).cbrt()
+}
+
+#[test]
+fn permeable_sphere_interior_field_converges_at_the_expected_orders() {
+    let mu_r = 50.0;
+    let b0 = [0.0, 0.2, 0.0];
+    let exact = 3.0 * mu_r / (mu_r + 2.0) * b0[1];
+    for (order, levels, min_rate) in [
+        (Order::P1, vec![2.0, 4.0, 8.0], 1.3),
+        (Order::P2, vec![1.5, 3.0], 1.8),
+    ] {
+        let mut errs = Vec::new();
+        for level in levels {
+            let m = mesh(level);
+            let p = ScalarProblem::new(order, "outer")
+                .region("sphere", Material3d::Linear { mu_r })
+                .region("air", Material3d::Air)
+                .applied_field(b0);
+            let sol = solve_scalar(&m, &p, &SolveOptions::default()).unwrap();
+            let e = sol
+                .b_error_l2(&["sphere"], core([0.0, exact, 0.0]))
+                .unwrap();
+            let e_all = sol
+                .b_error_l2(&["sphere"], |_| Some([0.0, exact, 0.0]))
+                .unwrap();
+            eprintln!("  whole sphere L2 err {e_all:.3e}");
+            let mean = sol.mean_b(&["sphere"]).unwrap();
+            eprintln!(
+                "{order:?} n {level} h_eff {:.3e}: {} tets, {} DOFs, mean B_y {:.6} (exact {exact:.6}), L2 err {e:.3e}",
+                h_eff(&m),
+                m.tets.len(),
+                sol.space().n_dofs(),
+                mean[1]
+            );
+            errs.push((h_eff(&m), e));
+        }
+        let rates = order_of(&errs);
+        eprintln!("{order:?} observed orders {rates:?}");
+        assert!(rates.iter().all(|&r| r > min_rate), "{order:?}: {rates:?}");
+    }
+}
+
+#[test]
+fn magnetized_sphere_interior_field_is_two_thirds_of_the_remanence_and_torque_is_m_cross_b() {
+    let br = [0.0, 0.0, 1.2];
+    let ba = [0.3, 0.0, 0.0];
+    let m_exact = 4.0 / 3.0 * std::f64::consts::PI * A.powi(3) * br[2] / MU0;
+    let tau_exact = m_exact * ba[0]; // (m ẑ × B x̂)_y = m B
+    let mut errs = Vec::new();
+    let mut terrs = Vec::new();
+    for level in [2.0, 4.0] {
+        let m = mesh(level);
+        let p = ScalarProblem::new(Order::P2, "outer")
+            .region("sphere", Material3d::Magnet { mu_r: 1.0, br })
+            .region("air", Material3d::Air);
+        let sol = solve_scalar(&m, &p, &SolveOptions::default()).unwrap();
+        let e = sol
+            .b_error_l2(&["sphere"], core([0.0, 0.0, 2.0 / 3.0 * br[2]]))
+            .unwrap();
+        errs.push(e);
+        let p = p.applied_field(ba);
+        let sol = solve_scalar(&m, &p, &SolveOptions::default()).unwrap();
+        let w = ShellWeight3d::layers(&sol, &["sphere"], 2).unwrap();
+        let ft = w.force_torque(&sol, [0.0; 3]).unwrap();
+        let te = (ft.torque[1] - tau_exact).abs() / tau_exact;
+        eprintln!(
+            "level {level}: interior L2 err {e:.3e}; torque {:.6e} vs m×B {tau_exact:.6e} (rel {te:.2e}), |F| {:.1e} N",
+            ft.torque[1],
+            ft.force.iter().map(|f| f.abs()).sum::<f64>()
+        );
+        terrs.push(te);
+    }
+    // Interior field: 1.28e-2 → 2.2e-3 measured.
+    assert!(
+        errs[1] < 5e-3 && (errs[0] / errs[1]).log2() > 1.8,
+        "{errs:?}"
+    );
+    // Torque: 7.1e-2 → 1.9e-2 measured (order ≈ 1.9 in h).
+    assert!(terrs[1] < 0.025, "{terrs:?}");
+    assert!((terrs[0] / terrs[1]).log2() > 1.5, "{terrs:?}");
+}
