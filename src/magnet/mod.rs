@@ -6,7 +6,8 @@
 //! - [`model`]: the torque model, its flip s(θ) and its stable equilibria;
 //! - [`thesis_fit`]: the thesis procedure (SPEC §4.3) and its component fits;
 //! - [`lsq_fit`]: the least-squares fit with uncertainties, and component fits;
-//! - [`m2_law`]: m2(B) = m2_sat tanh(B/B_s) over several fields.
+//! - [`m2_law`]: m2(B) = m2_sat tanh(B/B_s) over several fields;
+//! - [`torque_sweep`]: the sweeps themselves, by 3-D FEM of the motor in a uniform field.
 
 mod levmar;
 pub mod lsq_fit;
@@ -14,6 +15,7 @@ pub mod m2_law;
 pub mod model;
 pub mod sweep;
 pub mod thesis_fit;
+pub mod torque_sweep;
 
 pub use lsq_fit::{
     ComponentFit, Estimate, FieldFit, LsqFit, LsqOptions, fit_components, fit_total,
@@ -22,3 +24,7 @@ pub use m2_law::{M2Law, M2LawFit, fit_m2_law};
 pub use model::TorqueModel;
 pub use sweep::{FieldSweep, RowUnit, SweepError, SweepOptions, SweepRow, TorqueSweep};
 pub use thesis_fit::{ThesisComponents, ThesisFit, thesis_components, thesis_fit};
+pub use torque_sweep::{
+    CoverMaterial, MotorError, MotorGeometry, MotorMagnetics, MotorSweepSolver, TorquePoint,
+    sweep_geometry,
+};

@@ -1,0 +1,345 @@
+//! Torque sweeps of the SPEC §4.2 motor by 3-D FEM: a permanent-magnet rotor cylinder
+//! (radius r_m, length l_m, magnetized ⊥ its axis) coaxial inside a soft-iron cover tube
+//! (optionally with end caps), in a uniform field B along +y, the motor axis at angle θ from
+//! +y towards +x in the x–y plane.
+//!
+//! The mesh is fixed (motor axis = mesh z axis, rotor magnetization along mesh −x) and the
+//! field is rotated: in mesh coordinates `B_a(θ) = B (−sin θ, 0, cos θ)`, and the lab torque
+//! about +z is `τ_z = −τ_y(mesh)` (the lab frame is the mesh frame turned so that mesh z →
+//! a(θ) = (sin θ, cos θ, 0), mesh x → (cos θ, −sin θ, 0), mesh y → −z). Torques on the magnet,
+//! on the cover (tube + caps) and on the whole motor come from the eggshell Maxwell stress
+//! ([`ShellWeight3d`], 2 air layers) about the motor centre; `∫ M × B_a dV` over the whole
+//! motor is reported as an independent check of the total.
+//!
+//! One [`MotorSweepSolver`] per geometry keeps the discretization, the symbolic Cholesky
+//! analysis (and for a linear cover the numeric factor) and the last solution across angles.
+
+use crate::fem::bh::BhCurve;
+use crate::fem::error::FemError;
+use crate::fem::newton::SolveOptions;
+use crate::fem::space::Order;
+use crate::fem::three::{Material3d, ScalarPotentialSolver, ScalarProblem, ShellWeight3d};
+use crate::math::MU0;
+use crate::mesh::{CoaxialModel, CoaxialPart, Mesh3d, MeshError};
+use std::sync::Arc;
+
+/// Motor geometry and mesh settings (all lengths in m).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotorGeometry {
+    /// Rotor magnet radius r_m.
+    pub magnet_radius: f64,
+    /// Rotor magnet length l_m.
+    pub magnet_length: f64,
+    /// Cover tube inner radius.
+    pub cover_r_inner: f64,
+    /// Cover tube outer radius.
+    pub cover_r_outer: f64,
+    /// Cover tube length.
+    pub cover_length: f64,
+    /// End-cap thickness (disks of the cover's outer radius closing both ends); `None` = open.
+    pub cap_thickness: Option<f64>,
+    /// Element size in the magnet and the cover.
+    pub mesh_size: f64,
+    /// Radius of the air sphere (far-field boundary).
+    pub outer_radius: f64,
+}
+
+/// Errors of the motor sweep: geometry, mesh or solve, each naming the problem.
+#[derive(Debug, thiserror::Error)]
+pub enum MotorError {
+    /// A dimension is not positive/finite or the parts do not nest as the model says.
+    #[error("motor geometry: {key}: {reason}")]
+    Geometry {
+        /// The offending parameter.
+        key: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Meshing failed.
+    #[error("motor mesh: {0}")]
+    Mesh(#[from] MeshError),
+    /// The FEM solve failed.
+    #[error("motor FEM: {0}")]
+    Fem(#[from] FemError),
+}
+
+impl MotorGeometry {
+    /// The SPEC §4.2 default: cover r 9–10 mm, 30 mm long, open; magnet r 5 mm, 20 mm long.
+    pub fn spec_default() -> MotorGeometry {
+        MotorGeometry {
+            magnet_radius: 5e-3,
+            magnet_length: 20e-3,
+            cover_r_inner: 9e-3,
+            cover_r_outer: 10e-3,
+            cover_length: 30e-3,
+            cap_thickness: None,
+            mesh_size: 1e-3,
+            outer_radius: 0.1,
+        }
+    }
+
+    /// Check dimensions and that the magnet sits inside the cover.
+    pub fn validate(&self) -> Result<(), MotorError> {
+        let geo = |key, reason: String| MotorError::Geometry { key, reason };
+        for (key, v) in [
+            ("magnet radius", self.magnet_radius),
+            ("magnet length", self.magnet_length),
+            ("cover inner radius", self.cover_r_inner),
+            ("cover outer radius", self.cover_r_outer),
+            ("cover length", self.cover_length),
+            ("mesh size", self.mesh_size),
+            ("outer radius", self.outer_radius),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(geo(key, format!("must be positive and finite (got {v} m)")));
+            }
+        }
+        if let Some(t) = self.cap_thickness
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(geo(
+                "cap thickness",
+                format!("must be positive and finite (got {t} m)"),
+            ));
+        }
+        if self.cover_r_inner >= self.cover_r_outer {
+            return Err(geo(
+                "cover inner radius",
+                format!(
+                    "{} m must be smaller than the outer radius {} m",
+                    self.cover_r_inner, self.cover_r_outer
+                ),
+            ));
+        }
+        if self.magnet_radius >= self.cover_r_inner {
+            return Err(geo(
+                "magnet radius",
+                format!(
+                    "{} m: the magnet must lie inside the cover (inner radius {} m)",
+                    self.magnet_radius, self.cover_r_inner
+                ),
+            ));
+        }
+        if self.magnet_length > self.cover_length {
+            return Err(geo(
+                "magnet length",
+                format!(
+                    "{} m: the magnet must lie inside the cover (length {} m)",
+                    self.magnet_length, self.cover_length
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Names of the cover's regions (tube and caps).
+    pub fn cover_regions(&self) -> Vec<&'static str> {
+        if self.cap_thickness.is_some() {
+            vec!["cover", "cap_low", "cap_high"]
+        } else {
+            vec!["cover"]
+        }
+    }
+
+    /// The coaxial mesh model: regions `magnet`, `cover` (+ `cap_low`, `cap_high`), `air`.
+    pub fn coaxial_model(&self) -> Result<CoaxialModel, MotorError> {
+        self.validate()?;
+        let h = self.mesh_size;
+        let (lm, lc) = (0.5 * self.magnet_length, 0.5 * self.cover_length);
+        let mut parts = vec![
+            CoaxialPart::new("magnet", 0.0, self.magnet_radius, -lm, lm, h),
+            CoaxialPart::new("cover", self.cover_r_inner, self.cover_r_outer, -lc, lc, h),
+        ];
+        if let Some(t) = self.cap_thickness {
+            parts.push(CoaxialPart::new(
+                "cap_low",
+                0.0,
+                self.cover_r_outer,
+                -lc - t,
+                -lc,
+                h,
+            ));
+            parts.push(CoaxialPart::new(
+                "cap_high",
+                0.0,
+                self.cover_r_outer,
+                lc,
+                lc + t,
+                h,
+            ));
+        }
+        let mut m = CoaxialModel::new(parts, self.outer_radius);
+        m.air_size_near = 2.0 * h;
+        Ok(m)
+    }
+
+    /// The tetrahedral mesh.
+    pub fn mesh(&self) -> Result<Mesh3d, MotorError> {
+        Ok(self.coaxial_model()?.mesh()?)
+    }
+}
+
+/// Cover material.
+#[derive(Clone, Debug)]
+pub enum CoverMaterial {
+    /// Linear, relative permeability μr.
+    Linear(f64),
+    /// Nonlinear B–H curve.
+    Nonlinear(Arc<BhCurve>),
+}
+
+/// Materials and discretization of the motor.
+#[derive(Clone, Debug)]
+pub struct MotorMagnetics {
+    /// Magnet recoil permeability (N42: 1.05).
+    pub magnet_mu_r: f64,
+    /// Magnet coercivity H_c (A/m; N42: 994 529); remanence `B_r = μ0 μr H_c`.
+    pub magnet_hc: f64,
+    /// Cover material.
+    pub cover: CoverMaterial,
+    /// Element order.
+    pub order: Order,
+}
+
+/// Torques (z, lab frame, about the motor centre) at one field and angle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TorquePoint {
+    /// Field magnitude B (T), along +y.
+    pub field_t: f64,
+    /// Motor angle θ (degrees from +y towards +x).
+    pub theta_deg: f64,
+    /// Torque on the magnet (N·m).
+    pub tau_magnet: f64,
+    /// Torque on the cover (tube + caps) (N·m).
+    pub tau_cover: f64,
+    /// Torque on the whole motor, eggshell around magnet + cover (N·m).
+    pub tau_total: f64,
+    /// `(∫ M × B_a dV)_z` over the motor: independent total (N·m).
+    pub tau_total_mxb: f64,
+    /// Newton iterations of this solve.
+    pub newton_iterations: usize,
+}
+
+/// A reusable sweep solver for one geometry (see the module docs).
+pub struct MotorSweepSolver {
+    solver: ScalarPotentialSolver,
+    cover: Vec<&'static str>,
+    weights: Option<[ShellWeight3d; 3]>,
+    n_tets: usize,
+}
+
+impl MotorSweepSolver {
+    /// Mesh `geometry` and set up the problem.
+    pub fn new(
+        geometry: &MotorGeometry,
+        mag: &MotorMagnetics,
+    ) -> Result<MotorSweepSolver, MotorError> {
+        if !(mag.magnet_mu_r.is_finite() && mag.magnet_mu_r > 0.0 && mag.magnet_hc.is_finite()) {
+            return Err(MotorError::Geometry {
+                key: "magnet",
+                reason: format!(
+                    "mu_r must be > 0 and H_c finite (got {}, {})",
+                    mag.magnet_mu_r, mag.magnet_hc
+                ),
+            });
+        }
+        let mesh = geometry.mesh()?;
+        let br = MU0 * mag.magnet_mu_r * mag.magnet_hc;
+        let cover_mat = match &mag.cover {
+            CoverMaterial::Linear(mu_r) => Material3d::Linear { mu_r: *mu_r },
+            CoverMaterial::Nonlinear(c) => Material3d::Nonlinear(c.clone()),
+        };
+        let mut p = ScalarProblem::new(mag.order, "outer")
+            .region(
+                "magnet",
+                Material3d::Magnet {
+                    mu_r: mag.magnet_mu_r,
+                    br: [-br, 0.0, 0.0],
+                },
+            )
+            .region("air", Material3d::Air);
+        let cover = geometry.cover_regions();
+        for c in &cover {
+            p = p.region(c, cover_mat.clone());
+        }
+        Ok(MotorSweepSolver {
+            solver: ScalarPotentialSolver::new(&mesh, &p)?,
+            cover,
+            weights: None,
+            n_tets: mesh.tets.len(),
+        })
+    }
+
+    /// Number of DOFs.
+    pub fn n_dofs(&self) -> usize {
+        self.solver.discretization().space().n_dofs()
+    }
+
+    /// Number of tetrahedra.
+    pub fn n_tets(&self) -> usize {
+        self.n_tets
+    }
+
+    /// The underlying solver (timings).
+    pub fn solver(&self) -> &ScalarPotentialSolver {
+        &self.solver
+    }
+
+    /// Solve at field `b` (T) and motor angle `theta_deg` and evaluate the torques.
+    pub fn torque_at(
+        &mut self,
+        b: f64,
+        theta_deg: f64,
+        opts: &SolveOptions,
+    ) -> Result<TorquePoint, MotorError> {
+        let th = theta_deg.to_radians();
+        self.solver
+            .set_applied_field([-b * th.sin(), 0.0, b * th.cos()])?;
+        let sol = self.solver.solve(opts)?;
+        if self.weights.is_none() {
+            let mut all = vec!["magnet"];
+            all.extend(self.cover.iter().copied());
+            self.weights = Some([
+                ShellWeight3d::layers(&sol, &["magnet"], 2)?,
+                ShellWeight3d::layers(&sol, &self.cover, 2)?,
+                ShellWeight3d::layers(&sol, &all, 2)?,
+            ]);
+        }
+        let w = self.weights.as_ref().ok_or_else(|| {
+            MotorError::Fem(FemError::InvalidOption("eggshell weights missing".into()))
+        })?;
+        let tz = |k: usize| -> Result<f64, MotorError> {
+            Ok(-w[k].force_torque(&sol, [0.0; 3])?.torque[1])
+        };
+        let mut all = vec!["magnet"];
+        all.extend(self.cover.iter().copied());
+        Ok(TorquePoint {
+            field_t: b,
+            theta_deg,
+            tau_magnet: tz(0)?,
+            tau_cover: tz(1)?,
+            tau_total: tz(2)?,
+            tau_total_mxb: -sol.applied_field_torque(&all)?[1],
+            newton_iterations: sol.newton.iterations,
+        })
+    }
+}
+
+/// Sweep every field in `fields_t` over `angles_deg` on one geometry (angles in order, warm
+/// starts between neighbours).
+pub fn sweep_geometry(
+    geometry: &MotorGeometry,
+    mag: &MotorMagnetics,
+    fields_t: &[f64],
+    angles_deg: &[f64],
+    opts: &SolveOptions,
+) -> Result<Vec<TorquePoint>, MotorError> {
+    let mut s = MotorSweepSolver::new(geometry, mag)?;
+    let mut out = Vec::with_capacity(fields_t.len() * angles_deg.len());
+    for &b in fields_t {
+        for &a in angles_deg {
+            out.push(s.torque_at(b, a, opts)?);
+        }
+    }
+    Ok(out)
+}
