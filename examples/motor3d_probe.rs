@@ -45,13 +45,18 @@ fn main() {
         .region("air", Material3d::Air);
     let mut s = ScalarPotentialSolver::new(&mesh, &p).unwrap();
     let b0 = 0.3;
-    for deg in [0.0f64, 40.0, 65.0, 90.0] {
+    let step: f64 = args.get(4).map_or(40.0, |s| s.parse().unwrap());
+    for k in 0..=((90.0 / step) as usize) {
+        let deg = k as f64 * step;
         let th = deg.to_radians();
         s.set_applied_field([-b0 * th.sin(), 0.0, b0 * th.cos()])
             .unwrap();
         let t = std::time::Instant::now();
         let sol = s.solve(&SolveOptions::default()).unwrap();
         let dt = t.elapsed().as_secs_f64();
+        if std::env::var("HIST").is_ok() {
+            println!("history {:?}\nsteps {:.2?}", sol.newton.residual_history, sol.newton.step_lengths);
+        }
         let tz = |names: &[&str]| {
             let w = ShellWeight3d::layers(&sol, names, 2).unwrap();
             -w.force_torque(&sol, [0.0; 3]).unwrap().torque[1]

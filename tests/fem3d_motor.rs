@@ -39,8 +39,14 @@ fn motor_torque_is_independent_of_the_outer_radius_and_consistent() {
         res.push(t);
     }
     let scale = res[0].tau_magnet.abs().max(res[0].tau_cover.abs());
-    assert!((res[0].tau_total - res[1].tau_total).abs() < 0.01 * scale, "{res:?}");
-    assert!((res[0].tau_magnet - res[1].tau_magnet).abs() < 0.01 * scale, "{res:?}");
+    assert!(
+        (res[0].tau_total - res[1].tau_total).abs() < 0.01 * scale,
+        "{res:?}"
+    );
+    assert!(
+        (res[0].tau_magnet - res[1].tau_magnet).abs() < 0.01 * scale,
+        "{res:?}"
+    );
 }
 
 #[test]
@@ -49,12 +55,21 @@ fn magnet_inside_cover_is_enforced() {
         magnet_radius: 9.5e-3,
         ..MotorGeometry::spec_default()
     };
-    let e = MotorSweepSolver::new(&g, &magnetics()).err().unwrap().to_string();
-    assert!(e.contains("magnet radius") && e.contains("inside the cover"), "{e}");
+    let e = MotorSweepSolver::new(&g, &magnetics())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("magnet radius") && e.contains("inside the cover"),
+        "{e}"
+    );
     let g = MotorGeometry {
         cover_length: -1.0,
         ..MotorGeometry::spec_default()
     };
-    let e = MotorSweepSolver::new(&g, &magnetics()).err().unwrap().to_string();
+    let e = MotorSweepSolver::new(&g, &magnetics())
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("cover length") && e.contains("positive"), "{e}");
 }

@@ -147,6 +147,13 @@ impl NewtonState {
         self.linear_factor_valid = false;
     }
 
+    /// The free DOF values the next run starts from (the last solution; all zero before the
+    /// first solve or after [`reset_start`](Self::reset_start)), for callers that can
+    /// improve the start when the sources change.
+    pub fn start_mut(&mut self) -> &mut [f64] {
+        &mut self.last_free
+    }
+
     /// Forget the last solution: the next run starts from the Dirichlet lift.
     pub fn reset_start(&mut self) {
         self.last_free.iter_mut().for_each(|v| *v = 0.0);

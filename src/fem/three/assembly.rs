@@ -274,6 +274,15 @@ impl ScalarDiscretization {
         Ok(())
     }
 
+    /// `(DOF, free index)` of every free DOF.
+    pub fn free_dofs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.free_index
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| **f != usize::MAX)
+            .map(|(d, &f)| (d, f))
+    }
+
     /// Applied field `H_a` (A/m).
     pub fn applied_h(&self) -> [f64; 3] {
         self.h_applied

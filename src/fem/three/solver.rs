@@ -37,9 +37,22 @@ impl ScalarPotentialSolver {
     }
 
     /// Change the uniform applied field (T); the next solve warm-starts from the last
-    /// solution and, for linear problems, reuses the numeric factorization.
+    /// solution with its applied part replaced, `ψ₀ = ψ_last − (H_new − H_old)·x` (the bodies'
+    /// reaction field is kept, the applied field is exact), and for linear problems reuses the
+    /// numeric factorization.
     pub fn set_applied_field(&mut self, b: [f64; 3]) -> Result<(), FemError> {
-        self.disc.set_applied_field(b)
+        let old = self.disc.applied_h();
+        self.disc.set_applied_field(b)?;
+        let new = self.disc.applied_h();
+        let dh = [new[0] - old[0], new[1] - old[1], new[2] - old[2]];
+        let start = self.state.start_mut();
+        if start.iter().any(|&v| v != 0.0) {
+            let x = self.disc.space().dof_coords();
+            for (d, f) in self.disc.free_dofs() {
+                start[f] -= dh[0] * x[d][0] + dh[1] * x[d][1] + dh[2] * x[d][2];
+            }
+        }
+        Ok(())
     }
 
     /// Solve (Newton with line search; one factorization for linear problems).
