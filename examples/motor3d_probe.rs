@@ -52,10 +52,21 @@ fn main() {
         s.set_applied_field([-b0 * th.sin(), 0.0, b0 * th.cos()])
             .unwrap();
         let t = std::time::Instant::now();
-        let sol = s.solve(&SolveOptions::default()).unwrap();
+        let mut opts = SolveOptions::default();
+        if let Ok(v) = std::env::var("LS") {
+            opts.line_search = match v.as_str() {
+                "none" => fluxmap::fem::LineSearch::None,
+                "bt" => fluxmap::fem::LineSearch::Backtracking,
+                _ => fluxmap::fem::LineSearch::Energy,
+            };
+        }
+        let sol = s.solve(&opts).unwrap();
         let dt = t.elapsed().as_secs_f64();
         if std::env::var("HIST").is_ok() {
-            println!("history {:?}\nsteps {:.2?}", sol.newton.residual_history, sol.newton.step_lengths);
+            println!(
+                "history {:?}\nsteps {:.2?}",
+                sol.newton.residual_history, sol.newton.step_lengths
+            );
         }
         let tz = |names: &[&str]| {
             let w = ShellWeight3d::layers(&sol, names, 2).unwrap();
