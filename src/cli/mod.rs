@@ -8,6 +8,7 @@ mod commands;
 mod dipole_fit;
 mod fem2d;
 mod progress;
+mod torque_sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -82,6 +83,56 @@ enum Command {
         largest field), offset_deg, residual_rms (N m), uncertainties, equilibrium_deg, per_field.\n\
         --model-out writes the least-squares model when it was fitted, else the thesis one.")]
     DipoleFit(DipoleFitArgs),
+    /// Torque τ(θ) on the SPEC §4.2 motor (magnet, cover, total) by 3-D FEM, over lists of
+    /// fields and magnet geometries, as a sweep file for `dipole-fit`.
+    #[command(after_help = "Examples:\n  \
+        fluxmap torque-sweep meshes/motor-cst.toml --out sweep.h5 --csv sweep.csv\n  \
+        fluxmap torque-sweep meshes/motor-cst-grid.toml --out grid.h5 --json\n  \
+        fluxmap torque-sweep meshes/motor-cst.toml --field 0.1,0.3 --r-m 5,8 --l-m 10 \
+        --mesh-size 2 --order 1 --out quick.h5\n\n\
+        The motor file (schema in src/io/motor3d_toml.rs and the comments of meshes/motor-cst.toml)\n\
+        gives magnet, cover, mesh and [sweep]; options override [sweep] and [mesh]. The mesh is\n\
+        fixed (motor axis = mesh z) and the field B along +y is rotated; theta is the motor axis\n\
+        angle from +y towards +x. Geometries run in parallel, angles in order with warm starts.\n\
+        Columns (HDF5 1-D datasets, CSV header): B_T, r_m_mm, l_m_mm, theta_deg, tau_magnet_Nm,\n\
+        tau_cover_Nm, tau_total_Nm (eggshell Maxwell stress about the motor centre),\n\
+        tau_total_mxb_Nm (integral of M x B_a over the motor: independent check of the total),\n\
+        newton_iterations. HDF5 root attribute source_toml = the motor file.")]
+    TorqueSweep(TorqueSweepArgs),
+}
+
+/// Arguments of `fluxmap torque-sweep`.
+#[derive(clap::Args, Debug)]
+struct TorqueSweepArgs {
+    /// Motor sweep file (TOML, see meshes/motor-cst.toml).
+    motor: PathBuf,
+    /// Field magnitudes B along +y (T, ≥ 0), comma separated; replaces [sweep] fields_T.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    field: Option<Vec<f64>>,
+    /// Angles START:STOP:N in degrees (STOP included, N ≥ 2); replaces [sweep] angles.
+    #[arg(long, allow_hyphen_values = true)]
+    angles: Option<String>,
+    /// Magnet radii r_m (mm), comma separated; replaces [sweep] r_m_mm.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    r_m: Option<Vec<f64>>,
+    /// Magnet lengths l_m (mm), comma separated; replaces [sweep] l_m_mm.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    l_m: Option<Vec<f64>>,
+    /// Element order (1 or 2); replaces [mesh] order.
+    #[arg(long)]
+    order: Option<u8>,
+    /// Element size in magnet and cover (mm); replaces [mesh] size_mm.
+    #[arg(long, allow_hyphen_values = true)]
+    mesh_size: Option<f64>,
+    /// Output HDF5 sweep.
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write the sweep as CSV.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Print a JSON summary on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Which fits `fluxmap dipole-fit` runs.
@@ -278,6 +329,7 @@ pub fn main() -> ExitCode {
         Command::Disturbance(a) => commands::disturbance(a),
         Command::Fem2d(a) => fem2d::fem2d(a),
         Command::DipoleFit(a) => dipole_fit::dipole_fit(a),
+        Command::TorqueSweep(a) => torque_sweep::torque_sweep(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

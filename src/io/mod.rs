@@ -11,6 +11,7 @@ pub mod fieldmap;
 pub mod h5read;
 pub mod h5write;
 pub mod import_map;
+pub mod motor3d_toml;
 pub mod motor_model;
 pub mod source_toml;
 pub mod sweep_io;

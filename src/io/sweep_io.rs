@@ -9,6 +9,7 @@
 //! | `B_T` | uniform field along +y | optional (else `--field`) |
 //! | `r_m_mm`, `l_m_mm` | rotor magnet radius and length | optional, together |
 //! | `tau_magnet_Nm`, `tau_cover_Nm` | torque on the magnet, on the cover | optional |
+//! | `tau_total_mxb_Nm`, `newton_iterations` | `torque-sweep`'s M × B check, solver count | ignored |
 //!
 //! A measured bench sweep is `theta_deg,torque_Nm[,B_T]`; the FEM sweep (`torque-sweep`)
 //! is `B_T,r_m_mm,l_m_mm,theta_deg,tau_magnet_Nm,tau_cover_Nm,tau_total_Nm`, as CSV or as
@@ -35,6 +36,9 @@ pub const SWEEP_COLUMNS: [&str; 8] = [
     "tau_magnet_Nm",
     "tau_cover_Nm",
 ];
+
+/// Columns `torque-sweep` writes for inspection; accepted and not used by the fits.
+pub const IGNORED_COLUMNS: [&str; 2] = ["tau_total_mxb_Nm", "newton_iterations"];
 
 /// The HDF5 file signature (format specification §2.2).
 const HDF5_SIGNATURE: &[u8; 8] = b"\x89HDF\r\n\x1a\n";
@@ -139,7 +143,9 @@ impl ColumnMap {
     fn new(names: &[String], origin: &str) -> Result<ColumnMap, SweepIoError> {
         let unknown: Vec<String> = names
             .iter()
-            .filter(|n| !SWEEP_COLUMNS.contains(&n.as_str()))
+            .filter(|n| {
+                !SWEEP_COLUMNS.contains(&n.as_str()) && !IGNORED_COLUMNS.contains(&n.as_str())
+            })
             .cloned()
             .collect();
         if !unknown.is_empty() {

@@ -1,0 +1,210 @@
+//! `fluxmap torque-sweep`: τ(θ) of the SPEC §4.2 motor by 3-D FEM over fields and
+//! geometries (the work is in `magnet::torque_sweep`), written in the sweep format that
+//! `fluxmap dipole-fit` reads (`io::sweep_io`).
+
+use std::io::Write;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use rayon::prelude::*;
+use serde_json::{Value, json};
+
+use super::TorqueSweepArgs;
+use super::progress::points_bar;
+use crate::fem::{SolveOptions, Timings};
+use crate::io::atomic::AtomicFile;
+use crate::io::h5write::{AttrValue, H5Dtype, H5Plan, H5Writer};
+use crate::io::motor3d_toml::{MotorSweepSpec, SweepOverrides, load_motor3d};
+use crate::magnet::{MotorError, MotorSweepSolver, TorquePoint};
+
+/// Output columns, in order: the `sweep_io` FEM columns, then the M × B check and the
+/// Newton iteration count (accepted and ignored by the sweep reader).
+const COLUMNS: [&str; 9] = [
+    "B_T",
+    "r_m_mm",
+    "l_m_mm",
+    "theta_deg",
+    "tau_magnet_Nm",
+    "tau_cover_Nm",
+    "tau_total_Nm",
+    "tau_total_mxb_Nm",
+    "newton_iterations",
+];
+
+/// One geometry's solves and bookkeeping.
+struct GeometryRun {
+    r_m_mm: f64,
+    l_m_mm: f64,
+    n_dofs: usize,
+    n_tets: usize,
+    wall_s: f64,
+    timings: Timings,
+    points: Vec<TorquePoint>,
+}
+
+impl GeometryRun {
+    /// The output row of point `p` (see [`COLUMNS`]).
+    fn row(&self, p: &TorquePoint) -> [f64; 9] {
+        [
+            p.field_t,
+            self.r_m_mm,
+            self.l_m_mm,
+            p.theta_deg,
+            p.tau_magnet,
+            p.tau_cover,
+            p.tau_total,
+            p.tau_total_mxb,
+            p.newton_iterations as f64,
+        ]
+    }
+}
+
+pub(super) fn torque_sweep(a: TorqueSweepArgs) -> Result<()> {
+    if a.csv.as_ref().is_some_and(|c| c == &a.out) {
+        bail!("--csv and --out are the same file {}", a.out.display());
+    }
+    let overrides = SweepOverrides {
+        fields_t: a.field.clone(),
+        angles: a.angles.clone(),
+        r_m_mm: a.r_m.clone(),
+        l_m_mm: a.l_m.clone(),
+        order: a.order,
+        mesh_size_mm: a.mesh_size,
+    };
+    let spec = load_motor3d(&a.motor, &overrides)?;
+    let per_geometry = spec.fields_t.len() * spec.angles_deg.len();
+    let bar = points_bar(
+        (per_geometry * spec.geometries.len()) as u64,
+        "torque-sweep",
+    );
+    let opts = SolveOptions::default();
+    let runs = spec
+        .geometries
+        .par_iter()
+        .zip(&spec.geometry_mm)
+        .map(|(g, &(r_m_mm, l_m_mm))| {
+            let start = Instant::now();
+            let mut solver = MotorSweepSolver::new(g, &spec.magnetics)?;
+            let mut points = Vec::with_capacity(per_geometry);
+            for &b in &spec.fields_t {
+                for &theta in &spec.angles_deg {
+                    points.push(solver.torque_at(b, theta, &opts)?);
+                    bar.inc(1);
+                }
+            }
+            Ok(GeometryRun {
+                r_m_mm,
+                l_m_mm,
+                n_dofs: solver.n_dofs(),
+                n_tets: solver.n_tets(),
+                wall_s: start.elapsed().as_secs_f64(),
+                timings: solver.solver().timings().clone(),
+                points,
+            })
+        })
+        .collect::<Result<Vec<GeometryRun>, MotorError>>();
+    bar.finish_and_clear();
+    let runs = runs.with_context(|| format!("solving {}", a.motor.display()))?;
+
+    let rows: Vec<[f64; 9]> = runs
+        .iter()
+        .flat_map(|r| r.points.iter().map(|p| r.row(p)))
+        .collect();
+    let h5 = h5_writer(&a.out, &spec, &rows)?;
+    let csv = match &a.csv {
+        Some(p) => Some(csv_file(p, &rows).with_context(|| format!("writing {}", p.display()))?),
+        None => None,
+    };
+    h5.finish()
+        .with_context(|| format!("writing {}", a.out.display()))?;
+    if let (Some(f), Some(p)) = (csv, &a.csv) {
+        f.commit()
+            .with_context(|| format!("writing {}", p.display()))?;
+    }
+    let summary = summary(&a, &spec, &runs);
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        eprintln!(
+            "torque-sweep: {} geometries × {} fields × {} angles = {} solves, max |τ_total − τ_M×B| = {:.3e} N·m → {}",
+            runs.len(),
+            spec.fields_t.len(),
+            spec.angles_deg.len(),
+            rows.len(),
+            summary["max_abs_total_minus_mxb_Nm"]
+                .as_f64()
+                .unwrap_or(f64::NAN),
+            a.out.display()
+        );
+    }
+    Ok(())
+}
+
+/// The HDF5 sweep with every column written, ready to be committed by `finish`.
+fn h5_writer(path: &std::path::Path, spec: &MotorSweepSpec, rows: &[[f64; 9]]) -> Result<H5Writer> {
+    let ctx = || format!("writing {}", path.display());
+    let mut plan = H5Plan::new();
+    let ids = COLUMNS
+        .iter()
+        .map(|n| plan.add_dataset(&format!("/{n}"), &[rows.len()], H5Dtype::F64))
+        .collect::<Result<Vec<_>, _>>()
+        .with_context(ctx)?;
+    plan.set_attr("/", "source_toml", AttrValue::Str(spec.source_toml.clone()))
+        .with_context(ctx)?;
+    let w = H5Writer::create(path, &plan).with_context(ctx)?;
+    for (c, id) in ids.iter().enumerate() {
+        let column: Vec<f64> = rows.iter().map(|r| r[c]).collect();
+        w.write_all(*id, &column).with_context(ctx)?;
+    }
+    Ok(w)
+}
+
+/// The CSV sweep, written but not yet committed.
+fn csv_file(path: &std::path::Path, rows: &[[f64; 9]]) -> std::io::Result<AtomicFile> {
+    let mut f = AtomicFile::create(path)?;
+    writeln!(f, "{}", COLUMNS.join(","))?;
+    for r in rows {
+        let cells: Vec<String> = r.iter().map(|v| v.to_string()).collect();
+        writeln!(f, "{}", cells.join(","))?;
+    }
+    Ok(f)
+}
+
+/// The `--json` summary (also the source of the text line's M × B check).
+fn summary(a: &TorqueSweepArgs, spec: &MotorSweepSpec, runs: &[GeometryRun]) -> Value {
+    let max_mxb = runs
+        .iter()
+        .flat_map(|r| &r.points)
+        .map(|p| (p.tau_total - p.tau_total_mxb).abs())
+        .fold(0.0, f64::max);
+    let geometries: Vec<Value> = runs
+        .iter()
+        .map(|r| {
+            let t = &r.timings;
+            let iterations: Vec<Vec<usize>> = r
+                .points
+                .chunks(spec.angles_deg.len())
+                .map(|c| c.iter().map(|p| p.newton_iterations).collect())
+                .collect();
+            json!({
+                "r_m_mm": r.r_m_mm, "l_m_mm": r.l_m_mm, "n_dofs": r.n_dofs, "n_tets": r.n_tets,
+                "wall_s": r.wall_s, "newton_iterations": iterations,
+                "timings_s": { "setup": t.setup, "assembly": t.assembly, "symbolic": t.symbolic,
+                    "numeric": t.numeric, "solve": t.solve, "n_assemblies": t.n_assemblies,
+                    "n_factorizations": t.n_factorizations },
+            })
+        })
+        .collect();
+    json!({
+        "motor": a.motor.display().to_string(),
+        "out": a.out.display().to_string(),
+        "csv": a.csv.as_ref().map(|p| p.display().to_string()),
+        "fields_T": spec.fields_t,
+        "angles_deg": spec.angles_deg,
+        "order": spec.magnetics.order.degree(),
+        "mesh_size_mm": spec.geometries.first().map(|g| g.mesh_size * 1e3),
+        "n_solves": runs.iter().map(|r| r.points.len()).sum::<usize>(),
+        "max_abs_total_minus_mxb_Nm": max_mxb,
+        "geometries": geometries,
+    })
+}

@@ -1,0 +1,236 @@
+//! End-to-end tests of `fluxmap torque-sweep`: a coarse linear-cover sweep checked for
+//! consistency (parts add up to the total, eggshell total = ∫ M × B, the B-odd/B-even
+//! structure of a linear problem), read back by `dipole-fit`; the shipped motor model at
+//! a coarse setting; bad inputs that fail cleanly and write nothing.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use fluxmap::io::sweep_io::read_sweep_file;
+
+fn fluxmap(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fluxmap"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run fluxmap")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Coarse motor: SPEC §4.2 dimensions, linear cover (one factorization for every solve).
+const COARSE: &str = "[magnet]\nradius_mm = 5.0\nlength_mm = 20.0\n\n[cover]\nmu_r = 1000.0\n\n\
+    [mesh]\nsize_mm = 3.0\nouter_radius_mm = 60.0\norder = 1\n\n\
+    [sweep]\nfields_T = [0.15, 0.3]\nangles = \"0:330:12\"\n";
+
+/// The CSV's columns by header name.
+fn csv_columns(text: &str) -> std::collections::HashMap<String, Vec<f64>> {
+    let mut lines = text.lines();
+    let names: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let mut cols = vec![Vec::new(); names.len()];
+    for l in lines {
+        for (c, v) in l.split(',').enumerate() {
+            cols[c].push(v.parse::<f64>().unwrap());
+        }
+    }
+    names.into_iter().map(String::from).zip(cols).collect()
+}
+
+#[test]
+fn coarse_linear_sweep_is_consistent_and_fits() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("m.toml"), COARSE).unwrap();
+    let o = fluxmap(
+        &[
+            "torque-sweep",
+            "m.toml",
+            "--out",
+            "s.h5",
+            "--csv",
+            "s.csv",
+            "--json",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let g = &summary["geometries"][0];
+    let dofs = g["n_dofs"].as_u64().unwrap();
+    assert!(dofs > 500 && dofs < 20_000, "{dofs} DOFs");
+    assert_eq!(summary["n_solves"], 24);
+    // Linear cover: one numeric factorization serves both fields and all angles.
+    assert_eq!(g["timings_s"]["n_factorizations"], 1);
+
+    let cols = csv_columns(&std::fs::read_to_string(dir.path().join("s.csv")).unwrap());
+    assert_eq!(cols.len(), 9);
+    let h5 = read_sweep_file(&dir.path().join("s.h5")).unwrap();
+    assert_eq!(h5.rows.len(), 24);
+    for (i, r) in h5.rows.iter().enumerate() {
+        assert_eq!(r.theta_deg, cols["theta_deg"][i]);
+        assert_eq!(r.tau_total_nm, cols["tau_total_Nm"][i]);
+        assert_eq!(r.field_t, Some(cols["B_T"][i]));
+        assert_eq!((r.r_m_mm, r.l_m_mm), (Some(5.0), Some(20.0)));
+    }
+    let (tm, tc, tt, mxb) = (
+        &cols["tau_magnet_Nm"],
+        &cols["tau_cover_Nm"],
+        &cols["tau_total_Nm"],
+        &cols["tau_total_mxb_Nm"],
+    );
+    let scale = tt.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    assert!(scale > 1e-4, "torques too small: {scale}");
+    for i in 0..24 {
+        let parts = tm[i] + tc[i] - tt[i];
+        assert!(
+            parts.abs() < 0.05 * scale,
+            "row {i}: magnet + cover − total = {parts}"
+        );
+        let check = tt[i] - mxb[i];
+        assert!(check.abs() < 0.05 * scale, "row {i}: total − M×B = {check}");
+    }
+    // θ + 180° reverses the applied field. In a linear problem the magnet torque is odd in
+    // B (τ(θ + 180°) = −τ(θ)); the cover's is odd part ∝ B plus even part ∝ B².
+    let half = 6;
+    for k in 0..half {
+        let (lo, hi) = (k, k + half); // field 0.15 T rows
+        let (lo2, hi2) = (12 + k, 12 + k + half); // field 0.3 T rows
+        assert!(
+            (tm[lo] + tm[hi]).abs() < 0.03 * scale,
+            "magnet θ={}: {} vs {}",
+            cols["theta_deg"][lo],
+            tm[lo],
+            tm[hi]
+        );
+        for t in [tc, tt] {
+            let (odd1, odd2) = (t[lo] - t[hi], t[lo2] - t[hi2]);
+            let (even1, even2) = (t[lo] + t[hi], t[lo2] + t[hi2]);
+            assert!(
+                (odd2 - 2.0 * odd1).abs() < 0.03 * scale,
+                "odd {odd1} {odd2}"
+            );
+            assert!(
+                (even2 - 4.0 * even1).abs() < 0.03 * scale,
+                "even {even1} {even2}"
+            );
+        }
+    }
+    // τ_magnet(0) = −B m1 < 0; the field along the axis turns nothing else.
+    assert!(tm[12] < -0.1 * scale, "τ_magnet(0) = {}", tm[12]);
+
+    let fit = fluxmap(
+        &["dipole-fit", "s.h5", "--field", "0.3", "--json"],
+        dir.path(),
+    );
+    assert!(fit.status.success(), "{}", stderr(&fit));
+    let f: serde_json::Value = serde_json::from_slice(&fit.stdout).unwrap();
+    let m1 = f["thesis"]["per_field"][0]["m1"]
+        .as_f64()
+        .or_else(|| f["thesis"]["m1"].as_f64())
+        .unwrap_or_else(|| panic!("no thesis m1 in {f}"));
+    // m1 = −τ(0)/B from the same file.
+    assert!((m1 + tt[12] / 0.3).abs() < 1e-9 * m1.abs().max(1.0), "{m1}");
+    let fit = fluxmap(&["dipole-fit", "s.csv", "--field", "0.15"], dir.path());
+    assert!(fit.status.success(), "{}", stderr(&fit));
+}
+
+#[test]
+fn shipped_motor_at_a_coarse_setting() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/motor-cst.toml");
+    let o = fluxmap(
+        &[
+            "torque-sweep",
+            model.to_str().unwrap(),
+            "--mesh-size",
+            "3",
+            "--order",
+            "1",
+            "--angles",
+            "0:180:5",
+            "--out",
+            "s.h5",
+            "--csv",
+            "s.csv",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cols = csv_columns(&std::fs::read_to_string(dir.path().join("s.csv")).unwrap());
+    assert_eq!(cols["theta_deg"], vec![0.0, 45.0, 90.0, 135.0, 180.0]);
+    assert!(cols["B_T"].iter().all(|&b| b == 0.3));
+    let (tm, tc) = (&cols["tau_magnet_Nm"], &cols["tau_cover_Nm"]);
+    assert!(tm[0] < 0.0, "τ_magnet(0) = {}", tm[0]);
+    assert!(tm[4] > 0.0, "τ_magnet(180) = {}", tm[4]);
+    assert!(tc[1] > 0.0, "τ_cover(45) = {}", tc[1]);
+    assert!(
+        cols["newton_iterations"].iter().all(|&n| n >= 1.0),
+        "nonlinear cover: Newton iterations"
+    );
+    assert!(read_sweep_file(&dir.path().join("s.h5")).is_ok());
+}
+
+#[test]
+fn bad_inputs_fail_cleanly_and_write_nothing() {
+    let cases: [(&str, String, &[&str], &[&str]); 6] = [
+        (
+            "magnet radius ≥ cover inner radius",
+            COARSE.replace("radius_mm = 5.0", "radius_mm = 9.0"),
+            &[],
+            &["magnet radius", "inside the cover"],
+        ),
+        (
+            "negative length",
+            COARSE.replace("length_mm = 20.0", "length_mm = -20.0"),
+            &[],
+            &["m.toml:3", "magnet.length_mm", "> 0"],
+        ),
+        (
+            "magnet overlapping the caps",
+            COARSE.replace("mu_r = 1000.0", "mu_r = 1000.0\ncap_thickness_mm = 1.0"),
+            &["--l-m", "32"],
+            &["magnet length", "inside the cover"],
+        ),
+        (
+            "unknown key",
+            COARSE.replace("order = 1", "order = 1\nelement = \"tet\""),
+            &[],
+            &["m.toml:12", "element"],
+        ),
+        (
+            "one angle",
+            COARSE.to_string(),
+            &["--angles", "0:0:1"],
+            &["--angles", "at least 2"],
+        ),
+        (
+            "zero mesh size",
+            COARSE.to_string(),
+            &["--mesh-size", "0"],
+            &["--mesh-size", "> 0"],
+        ),
+    ];
+    for (what, toml, extra, needles) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("m.toml"), toml).unwrap();
+        let mut args = vec!["torque-sweep", "m.toml", "--out", "s.h5", "--csv", "s.csv"];
+        args.extend_from_slice(extra);
+        let o = fluxmap(&args, dir.path());
+        let e = stderr(&o);
+        assert!(!o.status.success(), "{what}: succeeded");
+        for n in needles {
+            assert!(e.contains(n), "{what}: `{n}` not in {e}");
+        }
+        assert_eq!(files(dir.path()), vec!["m.toml"], "{what}: wrote files");
+    }
+}
