@@ -97,16 +97,20 @@ fn coarse_linear_sweep_is_consistent_and_fits() {
             "row {i}: magnet + cover − total = {parts}"
         );
         let check = tt[i] - mxb[i];
-        assert!(check.abs() < 0.05 * scale, "row {i}: total − M×B = {check}");
+        assert!(check.abs() < 0.03 * scale, "row {i}: total − M×B = {check}");
     }
+    // Measured on this mesh (relative to max |τ_total|): parts 5e-4, M×B 9.4e-3, magnet
+    // odd 4e-4, even part 5e-4; the bounds leave ~3–10× margin.
     // θ + 180° reverses the applied field. In a linear problem the magnet torque is odd in
-    // B (τ(θ + 180°) = −τ(θ)); the cover's is odd part ∝ B plus even part ∝ B².
+    // B (τ(θ + 180°) = −τ(θ)); the cover's and the total are an odd part ∝ B (exact: the
+    // discrete problem is linear) plus an even part ∝ B² (up to the B-independent
+    // magnet-on-cover torque, zero by symmetry but not on an unsymmetric mesh).
     let half = 6;
     for k in 0..half {
         let (lo, hi) = (k, k + half); // field 0.15 T rows
         let (lo2, hi2) = (12 + k, 12 + k + half); // field 0.3 T rows
         assert!(
-            (tm[lo] + tm[hi]).abs() < 0.03 * scale,
+            (tm[lo] + tm[hi]).abs() < 5e-3 * scale,
             "magnet θ={}: {} vs {}",
             cols["theta_deg"][lo],
             tm[lo],
@@ -157,7 +161,7 @@ fn shipped_motor_at_a_coarse_setting() {
             "--order",
             "1",
             "--angles",
-            "0:180:5",
+            "0:45:2",
             "--out",
             "s.h5",
             "--csv",
@@ -167,11 +171,19 @@ fn shipped_motor_at_a_coarse_setting() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let cols = csv_columns(&std::fs::read_to_string(dir.path().join("s.csv")).unwrap());
-    assert_eq!(cols["theta_deg"], vec![0.0, 45.0, 90.0, 135.0, 180.0]);
+    // Two angles only: the nonlinear cover needs 8–16 Newton steps per angle (~7 s each on
+    // a loaded 2-core machine at 15.7k DOFs).
+    assert_eq!(cols["theta_deg"], vec![0.0, 45.0]);
     assert!(cols["B_T"].iter().all(|&b| b == 0.3));
     let (tm, tc) = (&cols["tau_magnet_Nm"], &cols["tau_cover_Nm"]);
     assert!(tm[0] < 0.0, "τ_magnet(0) = {}", tm[0]);
-    assert!(tm[4] > 0.0, "τ_magnet(180) = {}", tm[4]);
+    let (tt, mxb) = (&cols["tau_total_Nm"], &cols["tau_total_mxb_Nm"]);
+    assert!(
+        (tt[0] - mxb[0]).abs() < 0.03 * tt[0].abs(),
+        "{} vs {}",
+        tt[0],
+        mxb[0]
+    );
     assert!(tc[1] > 0.0, "τ_cover(45) = {}", tc[1]);
     assert!(
         cols["newton_iterations"].iter().all(|&n| n >= 1.0),
