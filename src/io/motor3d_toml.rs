@@ -85,7 +85,7 @@ pub enum Motor3dError {
         /// Magnet length (mm).
         l_m_mm: f64,
         /// The library's reason.
-        source: MotorError,
+        source: Box<MotorError>,
     },
 }
 
@@ -421,7 +421,7 @@ pub fn parse_motor3d(
                 origin: origin.into(),
                 r_m_mm,
                 l_m_mm,
-                source,
+                source: Box::new(source),
             })?;
             geometries.push(g);
             geometry_mm.push((r_m_mm, l_m_mm));
