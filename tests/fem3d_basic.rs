@@ -45,9 +45,10 @@ fn linear_solver_reuses_its_factor_across_field_directions() {
     let m0 = moments[0][0];
     assert!(m0 > 0.0);
     let c = std::f64::consts::FRAC_1_SQRT_2;
+    let [m_0, m_90, m_45, m_180] = [0, 1, 2, 3].map(|k| moments[k]);
     for i in 0..3 {
-        assert!((moments[2][i] - c * (moments[0][i] + moments[1][i])).abs() < 1e-8 * m0);
-        assert!((moments[3][i] + moments[0][i]).abs() < 1e-8 * m0);
+        assert!((m_45[i] - c * (m_0[i] + m_90[i])).abs() < 1e-8 * m0);
+        assert!((m_180[i] + m_0[i]).abs() < 1e-8 * m0);
     }
     // m ∥ B_a up to the mesh's anisotropy (Kuhn diagonals).
     assert!(moments[0][1].abs() < 0.05 * m0 && moments[1][0].abs() < 0.05 * m0);

@@ -277,8 +277,7 @@ impl NewtonState {
                         sys,
                         &free,
                         &delta,
-                        r_norm,
-                        ref_norm,
+                        (r_norm, ref_norm),
                         &mut r_trial,
                         opts,
                     )? {
@@ -415,8 +414,7 @@ impl NewtonState {
         sys: &S,
         free: &[f64],
         delta: &[f64],
-        r_norm: f64,
-        ref_norm: f64,
+        (r_norm, ref_norm): (f64, f64),
         r_trial: &mut [f64],
         opts: &SolveOptions,
     ) -> Result<Option<Step>, FemError> {

@@ -199,9 +199,9 @@ impl ScalarDiscretization {
             for (l, &w) in rule.points.iter().zip(&rule.weights) {
                 eval_basis(order, l, &gl0, &mut phi, &mut grad);
                 let mut x = [0.0; 3];
-                for k in 0..3 {
-                    for (cc, xc) in x.iter_mut().enumerate() {
-                        *xc += l[k] * f.vertices[k][cc];
+                for (lk, v) in l.iter().zip(&f.vertices) {
+                    for (xc, vc) in x.iter_mut().zip(v) {
+                        *xc += lk * vc;
                     }
                 }
                 let d = [x[0] - c[0], x[1] - c[1], x[2] - c[2]];

@@ -212,9 +212,9 @@ impl ShellWeight3d {
             let geo = space.geometry(e);
             let d = space.element_dofs(e);
             let mut gg = [0.0; 3];
-            for k in 0..4 {
-                for c in 0..3 {
-                    gg[c] += self.g[d[k]] * geo.grad_lambda[k][c];
+            for (dk, gl) in d[..4].iter().zip(&geo.grad_lambda) {
+                for (ggc, glc) in gg.iter_mut().zip(gl) {
+                    *ggc += self.g[*dk] * glc;
                 }
             }
             for (l, &w) in rule.points.iter().zip(&rule.weights) {

@@ -104,10 +104,8 @@ pub fn eval_tet_basis(
     grad: &mut [[f64; 3]; 10],
 ) {
     if n_local == 4 {
-        for k in 0..4 {
-            phi[k] = l[k];
-            grad[k] = gl[k];
-        }
+        phi[..4].copy_from_slice(l);
+        grad[..4].copy_from_slice(gl);
         return;
     }
     for k in 0..4 {
@@ -177,8 +175,8 @@ mod tests {
         let (mut phi, mut grad) = ([0.0; 10], [[0.0; 3]; 10]);
         for (i, l) in nodes.iter().enumerate() {
             eval_tet_basis(10, l, &g.grad_lambda, &mut phi, &mut grad);
-            for j in 0..10 {
-                assert!((phi[j] - if i == j { 1.0 } else { 0.0 }).abs() < 1e-14);
+            for (j, p) in phi.iter().enumerate() {
+                assert!((p - if i == j { 1.0 } else { 0.0 }).abs() < 1e-14);
             }
         }
         let p = [0.3, 0.25, 0.35];
