@@ -55,11 +55,14 @@ import magpylib_compare as mc  # noqa: E402
 
 MU0 = 4e-7 * math.pi  # H/m, the defined value fluxmap uses (SPEC §1)
 A_WIRE = 0.01  # conductor radius a (m)
-R_OUT = 4 * A_WIRE  # Dirichlet circle (m)
+R_OUT = 3 * A_WIRE  # Dirichlet circle (m)
 J0 = 1.0e7  # current density (A/m²)
-H0 = A_WIRE / 4  # mesh size at refinement 1 (m)
+# Mesh size at refinement 1 (m): below the mesher's arc edge a·5°, so that every level is
+# uniform, conductor edge included (coarser sizes leave the wire's edge at a·5°).
+H0 = A_WIRE / 12
 EVAL_RADIUS = 2 * A_WIRE  # error disk (m)
-SAMPLE_SPACING = A_WIRE / 160  # sample grid (m)
+SAMPLE_SPACING = A_WIRE / 200  # sample grid (m)
+TIME_BUDGET_S = 20.0  # repeated timing runs of one code and level stop after this much
 
 MODEL = f"""# Round conductor in air, A = 0 on r = R (exact for this problem); written by
 # validation/skfem_compare.py.
@@ -144,14 +147,18 @@ def run_fluxmap(binary, model, mesh, order, out_dir, extra=(), threads=None):
     return wall, json.loads(p.stdout)
 
 
-def skfem_solve(mesh_path, order):
-    """Read the .msh, assemble and solve with scikit-fem; returns (basis, A, timings)."""
+def skfem_solve(mesh_path, order, permc_spec=None):
+    """Read the .msh, assemble and solve with scikit-fem; returns (basis, A, timings).
+    `permc_spec` is passed to scipy's SuperLU (None: its default, COLAMD)."""
+    import meshio
     import numpy as np
     import skfem
     from skfem.helpers import dot, grad
+    from skfem.io.meshio import from_meshio
 
     t0 = time.perf_counter()
-    mesh = skfem.MeshTri.load(str(mesh_path))
+    # The format named: from the .msh extension alone meshio tries ANSYS first.
+    mesh = from_meshio(meshio.read(mesh_path, file_format="gmsh"))
     t1 = time.perf_counter()
     elem = skfem.ElementTriP1() if order == 1 else skfem.ElementTriP2()
     basis = skfem.Basis(mesh, elem)
@@ -167,7 +174,8 @@ def skfem_solve(mesh_path, order):
     k = stiffness.assemble(basis)
     f = source.assemble(basis.with_elements(mesh.subdomains["conductor"]))
     t2 = time.perf_counter()
-    a = skfem.solve(*skfem.condense(k, f, D=basis.get_dofs("outer")))
+    kw = {} if permc_spec is None else {"permc_spec": permc_spec}
+    a = skfem.solve(*skfem.condense(k, f, D=basis.get_dofs("outer")), **kw)
     t3 = time.perf_counter()
     timings = {"read_mesh": t1 - t0, "assembly": t2 - t1, "solve": t3 - t2, "total": t3 - t0}
     assert np.all(np.isfinite(a))
@@ -315,16 +323,28 @@ def rel_l2(b, b_exact):
 
 def time_at_error(errors, times, target):
     """log(time) interpolated linearly in log(error) between the two levels that bracket
-    `target` (None outside the measured range)."""
+    `target` (None outside the measured range; the ends count within 1e-9 relative, as the
+    two codes' errors on one mesh differ by round-off)."""
     pairs = sorted(zip(errors, times), reverse=True)
     for (e0, t0), (e1, t1) in zip(pairs, pairs[1:]):
-        if e0 >= target >= e1 and e0 > e1:
+        if e0 * (1 + 1e-9) >= target >= e1 * (1 - 1e-9) and e0 > e1:
             s = (math.log(target) - math.log(e0)) / (math.log(e1) - math.log(e0))
+            s = min(max(s, 0.0), 1.0)
             return math.exp(math.log(t0) + s * (math.log(t1) - math.log(t0)))
     return None
 
 
-def measure_level(binary, model, mesh, order, level, rows, repeat, work):
+def best_of(run, repeat, seconds):
+    """The fastest of up to `repeat` runs; runs stop once they add up to TIME_BUDGET_S (at
+    least one run), the same rule for both codes."""
+    runs, spent = [], 0.0
+    while len(runs) < repeat and (not runs or spent < TIME_BUDGET_S):
+        runs.append(run())
+        spent += seconds(runs[-1])
+    return min(runs, key=seconds), len(runs)
+
+
+def measure_level(binary, model, mesh, order, refine, rows, repeat, work):
     """Both codes on one mesh and order: errors, agreement and best-of-`repeat` timings."""
     import numpy as np
 
@@ -336,21 +356,20 @@ def measure_level(binary, model, mesh, order, level, rows, repeat, work):
 
     best = {}
     for label, threads in (("fluxmap", None), ("fluxmap_1thread", 1)):
-        runs = [run_fluxmap(binary, model, mesh, order, work, threads=threads) for _ in range(repeat)]
-        wall, js = min(runs, key=lambda r: r[0])
+        (wall, js), n = best_of(lambda: run_fluxmap(binary, model, mesh, order, work, threads=threads), repeat, lambda r: r[0])
         ts = js["timings_s"]
-        best[label] = {"wall_s": wall, "compute_s": ts["mesh_and_build"] + ts["solve_total"], "timings_s": ts}
-    sk_runs = [skfem_solve(mesh, order) for _ in range(repeat)]
-    basis, a, _ = sk_runs[-1]
-    best["skfem"] = min((r[2] for r in sk_runs), key=lambda t: t["total"])
+        best[label] = {"wall_s": wall, "compute_s": ts["mesh_and_build"] + ts["solve_total"], "timings_s": ts, "runs": n}
+    for label, permc in (("skfem", None), ("skfem_mmd", "MMD_AT_PLUS_A")):
+        (basis, a, ts), n = best_of(lambda: skfem_solve(mesh, order, permc), repeat, lambda r: r[2]["total"])
+        best[label] = {**ts, "runs": n}
+    best["skfem_best"] = min((best["skfem"], best["skfem_mmd"]), key=lambda t: t["total"])
 
     b_skfem, in_cond = skfem_b_at(basis, a, pts)
     b_exact = exact_b(pts[:, 0], pts[:, 1], in_cond)
     scale = float(np.max(np.linalg.norm(b_exact, axis=1)))
     row = {
-        "level": level,
         "order": order,
-        "refine": level,
+        "refine": refine,
         "mesh": summary["mesh"],
         "dofs_fluxmap": summary["dofs"],
         "dofs_skfem": int(basis.N),
@@ -368,19 +387,72 @@ def measure_level(binary, model, mesh, order, level, rows, repeat, work):
     return row
 
 
-def equal_error_table(rows, order, key_flux, key_sk):
-    """At each fluxmap level's error (inside scikit-fem's range): both times and the ratio."""
-    rs = [r for r in rows if r["order"] == order]
-    ef = [r["error_sampled_fluxmap"] for r in rs]
-    es = [r["error_sampled_skfem"] for r in rs]
-    tf = [key_flux(r) for r in rs]
-    ts = [key_sk(r) for r in rs]
+# Which time of each code goes into an equal-error ratio.
+COMPARISONS = {
+    "fluxmap_wall_vs_skfem_default": (lambda r: r["time"]["fluxmap"]["wall_s"], lambda r: r["time"]["skfem"]["total"]),
+    "fluxmap_wall_vs_skfem_best": (lambda r: r["time"]["fluxmap"]["wall_s"], lambda r: r["time"]["skfem_best"]["total"]),
+    "fluxmap_compute_vs_skfem_best": (lambda r: r["time"]["fluxmap"]["compute_s"], lambda r: r["time"]["skfem_best"]["total"]),
+    "fluxmap_1thread_wall_vs_skfem_best": (lambda r: r["time"]["fluxmap_1thread"]["wall_s"],
+                                           lambda r: r["time"]["skfem_best"]["total"]),
+}
+
+
+def time_to_error(rows, orders, code, seconds, target):
+    """Fastest interpolated time of `code` ("fluxmap" or "skfem") to `target` over `orders`."""
+    ts = []
+    for o in orders:
+        rs = [r for r in rows if r["order"] == o]
+        t = time_at_error([r[f"error_sampled_{code}"] for r in rs], [seconds(r) for r in rs], target)
+        if t is not None:
+            ts.append((t, o))
+    return min(ts) if ts else None
+
+
+def equal_error_table(rows, orders, key_flux, key_sk):
+    """At each fluxmap level's error (where both codes' ranges reach): each code's time to that
+    error with the fastest of `orders`, and the ratio."""
     out = []
-    for e in ef:
-        t_f, t_s = time_at_error(ef, tf, e), time_at_error(es, ts, e)
-        if t_f is not None and t_s is not None:
-            out.append({"error": e, "fluxmap_s": t_f, "skfem_s": t_s, "skfem_over_fluxmap": t_s / t_f})
+    for e in sorted({r["error_sampled_fluxmap"] for r in rows if r["order"] in orders}, reverse=True):
+        f, s = time_to_error(rows, orders, "fluxmap", key_flux, e), time_to_error(rows, orders, "skfem", key_sk, e)
+        if f is not None and s is not None:
+            out.append({"error": e, "fluxmap_s": f[0], "fluxmap_order": f[1], "skfem_s": s[0], "skfem_order": s[1],
+                        "skfem_over_fluxmap": s[0] / f[0]})
     return out
+
+
+def refine_factor(i):
+    """Refinement of level i: mesh sizes H0 / 2^(i/2), so DOFs double from level to level."""
+    return 2.0 ** (i / 2)
+
+
+def observed_order(rows, order):
+    """Convergence order of the sampled error over the last two levels (in 1/h)."""
+    rs = [r for r in rows if r["order"] == order][-2:]
+    return math.log(rs[0]["error_sampled_fluxmap"] / rs[1]["error_sampled_fluxmap"]) / math.log(rs[1]["refine"] / rs[0]["refine"])
+
+
+def failed_checks(result):
+    """What disagrees: the two codes' solutions (same mesh, same spaces: round-off only), the
+    sampled error measure against element quadrature, and the convergence orders."""
+    bad = []
+    for r in result["levels"]:
+        tag = f"P{r['order']} refine {r['refine']:.3g}"
+        if r["max_abs_dB_fluxmap_vs_skfem_over_max_B"] > 1e-9 or r["max_abs_dA_vertices_over_max_A"] > 1e-10:
+            bad.append(f"{tag}: fluxmap and scikit-fem solutions differ ({r['max_abs_dB_fluxmap_vs_skfem_over_max_B']:.1e} in B, "
+                       f"{r['max_abs_dA_vertices_over_max_A']:.1e} in A)")
+        if r["dofs_fluxmap"] != r["dofs_skfem"]:
+            bad.append(f"{tag}: {r['dofs_fluxmap']} fluxmap DOFs vs {r['dofs_skfem']} scikit-fem DOFs")
+        q = r["error_quadrature_skfem"]
+        if abs(r["error_sampled_skfem"] / q - 1) > 0.05:
+            bad.append(f"{tag}: sampled error {r['error_sampled_skfem']:.4e} vs quadrature {q:.4e}")
+        h5 = r["error_quadrature_fluxmap_p1_h5"]
+        if h5 is not None and abs(h5 / q - 1) > 1e-6:
+            bad.append(f"{tag}: fluxmap P1 quadrature error {h5:.6e} vs scikit-fem's {q:.6e}")
+    for order, (lo, hi) in ((1, (0.85, 1.15)), (2, (1.75, 2.25))):
+        o = result["observed_order"][f"P{order}"]
+        if not lo <= o <= hi:
+            bad.append(f"P{order}: observed order {o:.3f} outside [{lo}, {hi}]")
+    return bad
 
 
 def main():
@@ -391,8 +463,8 @@ def main():
     import meshio
 
     ap = argparse.ArgumentParser()
-    ap.add_argument("--p1-levels", type=int, default=5, help="refinements 1, 2, 4, … (P1)")
-    ap.add_argument("--p2-levels", type=int, default=4, help="refinements 1, 2, 4, … (P2)")
+    ap.add_argument("--p1-levels", type=int, default=7, help="P1 levels (refinement 2^(i/2), i = 0, 1, …)")
+    ap.add_argument("--p2-levels", type=int, default=5, help="P2 levels")
     ap.add_argument("--repeat", type=int, default=3, help="timed runs per code and level (best kept)")
     args = ap.parse_args()
     binary = mc.fluxmap_binary()
@@ -401,6 +473,7 @@ def main():
         "problem": {"kind": "planar round conductor, A = 0 on r = R (exact)", "a_m": A_WIRE, "R_m": R_OUT,
                     "J_A_per_m2": J0, "mesh_size_at_refine_1_m": H0, "error_disk_radius_m": EVAL_RADIUS,
                     "sample_spacing_m": SAMPLE_SPACING, "sample_rows": len(rows_grid)},
+        "command": "python3 validation/skfem_compare.py " + " ".join(sys.argv[1:]),
         "versions": {"scikit-fem": skfem.__version__, "meshio": meshio.__version__, "scipy": scipy.__version__,
                      "numpy": np.__version__, "python": sys.version.split()[0]},
         "machine": {"cpus": os.cpu_count(), "loadavg_at_start": os.getloadavg()},
@@ -411,48 +484,52 @@ def main():
         model = work / "conductor.toml"
         model.write_text(MODEL)
         for i in range(max(args.p1_levels, args.p2_levels)):
-            level = 2**i
-            mesh = work / f"mesh-{level}.msh"
-            subprocess.run([binary, "fem2d", str(model), "--refine", str(level), "--order", "1",
+            refine = refine_factor(i)
+            mesh = work / f"mesh-{i}.msh"
+            subprocess.run([binary, "fem2d", str(model), "--refine", repr(refine), "--order", "1",
                             "--mesh-out", str(mesh), "--out", str(work / "r.h5"), "--json"],
                            check=True, capture_output=True)
             for order, n in ((1, args.p1_levels), (2, args.p2_levels)):
                 if i < n:
-                    row = measure_level(binary, model, mesh, order, level, rows_grid, args.repeat, work)
+                    row = measure_level(binary, model, mesh, order, refine, rows_grid, args.repeat, work)
                     result["levels"].append(row)
-                    print(f"P{order} refine {level}: {row['dofs_fluxmap']} DOFs, error {row['error_sampled_fluxmap']:.3e}, "
-                          f"fluxmap {row['time']['fluxmap']['wall_s']:.3f} s wall, skfem {row['time']['skfem']['total']:.3f} s",
-                          flush=True)
+                    print(f"P{order} refine {refine:.3f}: {row['dofs_fluxmap']} DOFs, error {row['error_sampled_fluxmap']:.3e}, "
+                          f"fluxmap {row['time']['fluxmap']['wall_s']:.3f} s wall, scikit-fem "
+                          f"{row['time']['skfem']['total']:.3f} s (MMD {row['time']['skfem_mmd']['total']:.3f} s)", flush=True)
     result["machine"]["loadavg_at_end"] = os.getloadavg()
     lv = result["levels"]
+    result["observed_order"] = {f"P{o}": observed_order(lv, o) for o in (1, 2)}
     result["equal_error"] = {
-        f"P{o}": {
-            "fluxmap_wall_vs_skfem": equal_error_table(lv, o, lambda r: r["time"]["fluxmap"]["wall_s"], lambda r: r["time"]["skfem"]["total"]),
-            "fluxmap_compute_vs_skfem": equal_error_table(lv, o, lambda r: r["time"]["fluxmap"]["compute_s"], lambda r: r["time"]["skfem"]["total"]),
-            "fluxmap_1thread_wall_vs_skfem": equal_error_table(lv, o, lambda r: r["time"]["fluxmap_1thread"]["wall_s"], lambda r: r["time"]["skfem"]["total"]),
-        }
-        for o in (1, 2)
+        label: {name: equal_error_table(lv, orders, kf, ks) for name, (kf, ks) in COMPARISONS.items()}
+        for label, orders in (("P1", (1,)), ("P2", (2,)), ("fastest_order", (1, 2)))
     }
+    result["failed_checks"] = failed_checks(result)
     mc.OUT.mkdir(parents=True, exist_ok=True)
     (mc.OUT / "skfem.json").write_text(json.dumps(result, indent=2))
     print_tables(result)
+    if result["failed_checks"]:
+        sys.exit("skfem comparison failed:\n  " + "\n  ".join(result["failed_checks"]))
 
 
 def print_tables(result):
+    """Markdown tables of the levels and the equal-error ratios."""
     print(f"\nscikit-fem {result['versions']['scikit-fem']}; relative L2 error of B over r < 2a "
-          f"({result['levels'][0]['sample_points']} sample points)\n")
-    print("| order | refine | DOFs (fluxmap / skfem) | error fluxmap | error skfem | skfem quadrature | max ΔB fluxmap−skfem | "
-          "fluxmap wall | fluxmap compute | fluxmap 1 thread wall | skfem (read+assembly+solve) |")
+          f"({result['levels'][0]['sample_points']} sample points); observed orders "
+          f"P1 {result['observed_order']['P1']:.3f}, P2 {result['observed_order']['P2']:.3f}\n")
+    print("| order | refine | DOFs | error (fluxmap = scikit-fem) | quadrature | max ΔB fluxmap−skfem | "
+          "fluxmap wall | fluxmap compute | fluxmap 1 thread | scikit-fem default | scikit-fem MMD |")
     print("| --- " * 11 + "|")
     for r in result["levels"]:
         t = r["time"]
-        print(f"| P{r['order']} | {r['refine']} | {r['dofs_fluxmap']} / {r['dofs_skfem']} | {r['error_sampled_fluxmap']:.3e} | "
-              f"{r['error_sampled_skfem']:.3e} | {r['error_quadrature_skfem']:.3e} | {r['max_abs_dB_fluxmap_vs_skfem_over_max_B']:.1e} | "
+        sk = lambda k: f"{t[k]['total']:.3f} s ({t[k]['read_mesh']:.2f} + {t[k]['assembly']:.2f} + {t[k]['solve']:.2f})"  # noqa: E731
+        print(f"| P{r['order']} | {r['refine']:.3f} | {r['dofs_fluxmap']} | {r['error_sampled_fluxmap']:.3e} = {r['error_sampled_skfem']:.3e} | "
+              f"{r['error_quadrature_skfem']:.3e} | {r['max_abs_dB_fluxmap_vs_skfem_over_max_B']:.1e} | "
               f"{t['fluxmap']['wall_s']:.3f} s | {t['fluxmap']['compute_s']:.3f} s | {t['fluxmap_1thread']['wall_s']:.3f} s | "
-              f"{t['skfem']['total']:.3f} s ({t['skfem']['read_mesh']:.2f} + {t['skfem']['assembly']:.2f} + {t['skfem']['solve']:.2f}) |")
-    for o, tables in result["equal_error"].items():
+              f"{sk('skfem')} | {sk('skfem_mmd')} |")
+    for label, tables in result["equal_error"].items():
         for name, tab in tables.items():
-            print(f"\n{o}, {name}: " + ", ".join(f"e = {x['error']:.2e}: {x['skfem_over_fluxmap']:.2f}×" for x in tab))
+            print(f"\n{label}, {name} (scikit-fem time / fluxmap time at equal error): "
+                  + ", ".join(f"{x['error']:.2e}: {x['skfem_over_fluxmap']:.2f}×" for x in tab))
 
 
 if __name__ == "__main__":
