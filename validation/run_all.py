@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Run every peer validation of issue 2 and store the numbers in validation/results/.
+"""Run every peer validation of issues 2 and 3 and store the numbers in validation/results/.
 
 Run from the repository root:  python3 validation/run_all.py [--bench]
 
@@ -7,7 +7,10 @@ Run from the repository root:  python3 validation/run_all.py [--bench]
 2. the default cavern map (`fluxmap fieldmap`) and a disturbance map of it opened and
    checked with h5py (check_h5py.py: SPEC §6 layout, |B| = Bmag, div B = 0, curl B = 0
    outside windings, curl B = μ0 J inside);
-3. with --bench, the side-by-side speed comparison (bench_vs_magpylib.py).
+3. with --bench, the side-by-side speed comparison (bench_vs_magpylib.py) and the 2-D FEM
+   comparison with scikit-fem (skfem_compare.py: the same round-conductor problem on the same
+   meshes, solutions equal to round-off, errors against the exact field and time to an equal
+   error; about 10 minutes).
 
 Creates validation/.venv on first use (pip, PyPI). Exits non-zero if any check fails.
 """
@@ -42,6 +45,7 @@ def main():
     (mc.OUT / "h5py_check.txt").write_text("\n".join(log).replace(str(work), "<tmp>"))
     if "--bench" in sys.argv:
         subprocess.check_call([py, str(here / "bench_vs_magpylib.py")])
+        subprocess.check_call([py, str(here / "skfem_compare.py")])
 
 
 if __name__ == "__main__":

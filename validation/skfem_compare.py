@@ -1,44 +1,50 @@
 #!/usr/bin/env python3
-"""fluxmap's 2-D FEM side by side with scikit-fem: the same linear problem, the same meshes,
-the same error measure, time to reach an equal error (issue 3).
+"""fluxmap's 2-D FEM side by side with scikit-fem: the same linear problem on the same meshes,
+the same error measure, and the time each code needs to reach an equal error (issue 3).
 
-Run from the repository root:  python3 validation/skfem_compare.py [--p1-levels N] [--p2-levels N]
+Run from the repository root:  python3 validation/skfem_compare.py [--p1-levels N] [--p2-levels N] [--repeat N]
 
 Problem (planar, exact solution): a round conductor of radius a = 10 mm carrying a uniform
-J = 1e7 A/m² along +z, in air, inside a circle of radius R = 4a on which A = 0. With the
-gauge A(R) = 0 the exact potential is A = μ0 J a²/2 · ln(R/r) outside and
-μ0 J (a² − r²)/4 + μ0 J a²/2 · ln(R/a) inside, and B_θ = μ0 J r/2 inside, μ0 J a²/(2r)
-outside. A is constant on every circle about the wire, so A = 0 on the outer circle is the
-exact boundary condition: neither code needs an open-boundary treatment and the only error
-left is the discretisation's (fluxmap's Kelvin exterior is not used; it needs zero net current).
+J = 1e7 A/m² along +z, in air, inside a circle of radius R = 3a on which A = 0. In the gauge
+A(R) = 0 the exact potential is μ0 J a²/2 · ln(R/r) outside the wire and
+μ0 J (a² − r²)/4 + μ0 J a²/2 · ln(R/a) inside; B_θ = μ0 J r/2 inside, μ0 J a²/(2r) outside.
+A is constant on every circle about the wire, so A = 0 on r = R is the exact boundary
+condition: both codes get it, neither needs an open boundary (fluxmap's Kelvin exterior is
+not used; it requires zero net current), and only the discretisation error is left.
 
-Meshes: fluxmap meshes the model at each refinement (`--refine F --mesh-out`, Gmsh 4.1);
-both codes then read that same .msh (fluxmap `--mesh`, scikit-fem through meshio), so both
-discretise exactly the same polygonal geometry with the same P1 / P2 Lagrange spaces, and
-their discrete solutions must agree to solver round-off (checked at the vertices and at
-every sample point). What the comparison measures is therefore the implementations' cost.
+Meshes: fluxmap meshes the model at refinement 2^(i/2) (`--refine F --mesh-out`, Gmsh 4.1,
+uniform size a/12 / F, conductor edge included); both codes then read that same .msh
+(fluxmap `--mesh`, scikit-fem through meshio), so both discretise the same polygonal geometry
+with the same P1 / P2 Lagrange spaces and their solutions must agree to solver round-off
+(checked at the vertices and at every sample point). The comparison then measures the
+implementations' cost, not their meshers.
 
 Error measure (the same for both, computed here from each code's point values): the
-relative L2 error of B over the disk r < 2a, by the midpoint rule on a fixed uniform grid of
-points (spacing a/160, ≈ 3.2·10⁵ points): sqrt(Σ|B_h − B|² / Σ|B|²). fluxmap evaluates its
-solution at the points (`--sample-line`, one line per grid row), scikit-fem at the same points
-(element finder + reference-element gradients). The exact B is taken with the branch of the
-mesh region that contains the point (the thin sliver between the polygonal conductor edge and
-the true circle belongs to air in both discrete problems). As a check on the sampled measure,
-scikit-fem's solution is also integrated element by element (Gauss rule of order 6 per
-triangle, same disk) and fluxmap's P1 field from its HDF5 element values.
+relative L2 error of B over the disk r < 2a by the midpoint rule on a fixed uniform grid of
+points (spacing a/200, ≈ 5·10⁵ points): sqrt(Σ|B_h − B|² / Σ|B|²). fluxmap evaluates its
+solution at the points (`--sample-line`, one line per grid row), scikit-fem at the same
+points with its element basis functions. The exact B is taken with the branch of the mesh
+region that holds the point (the sliver between the polygonal wire edge and the true circle
+is air in both discrete problems). As a check of the sampled measure, scikit-fem's solution
+is also integrated element by element (its order-6 triangle rule, same disk), and so is
+fluxmap's P1 field from the element values in its HDF5 result.
 
-Timing (best of --repeat runs, same machine, same invocation):
-  * fluxmap: wall time of the `fluxmap fem2d MODEL --mesh M.msh --order p --out r.h5 --json`
-    process (start-up, .msh read, assembly, Cholesky, HDF5 write), and its own `--json`
-    timings (mesh_and_build = .msh read and problem set-up, solve_total = assembly + solve);
-    also with RAYON_NUM_THREADS=1 (fluxmap uses both cores by default).
-  * scikit-fem: meshio .msh read + skfem mesh, Basis, assembly of K and f, Dirichlet dofs,
-    condense and `skfem.solve` (its default direct solver, scipy's SuperLU), timed in this
-    process with time.perf_counter; Python imports are excluded. Single-threaded.
+Timing (fastest of --repeat runs per code and level, fewer once the runs add up to 20 s;
+same machine, same invocation):
+  * fluxmap: wall time of the whole `fluxmap fem2d MODEL --mesh M.msh --order p --out r.h5
+    --json` process (start-up, .msh read, set-up, assembly, Cholesky, HDF5 write), and its
+    own `--json` timings (compute = mesh_and_build + solve_total, i.e. .msh read and set-up,
+    assembly and solve); both with the default thread pool (2 cores) and RAYON_NUM_THREADS=1.
+  * scikit-fem: meshio .msh read and skfem mesh, Basis, assembly of K and f, Dirichlet DOFs,
+    `condense` and `skfem.solve`, timed in this process with time.perf_counter; Python
+    imports are excluded. Two linear solvers, both scipy's SuperLU (single-threaded): skfem's
+    default (`spsolve`: COLAMD, partial pivoting) and SuperLU set up for a symmetric matrix
+    (`symmetric_superlu`); "best" takes the faster at each level.
 Time to an equal error: log(time) interpolated linearly in log(error) between levels.
 
-Writes validation/results/skfem.json and prints Markdown tables.
+Writes validation/results/skfem.json, prints Markdown tables, and exits non-zero if the two
+codes' solutions differ beyond round-off, if the sampled error is more than 5 % off the
+quadrature, or if the observed orders leave P1 [0.85, 1.15] / P2 [1.75, 2.25].
 """
 import argparse
 import json
@@ -147,9 +153,21 @@ def run_fluxmap(binary, model, mesh, order, out_dir, extra=(), threads=None):
     return wall, json.loads(p.stdout)
 
 
-def skfem_solve(mesh_path, order, permc_spec=None):
-    """Read the .msh, assemble and solve with scikit-fem; returns (basis, A, timings).
-    `permc_spec` is passed to scipy's SuperLU (None: its default, COLAMD)."""
+def symmetric_superlu(a, b):
+    """SuperLU set up for a symmetric positive definite matrix: minimum-degree ordering of
+    Aᵀ + A, symmetric mode, diagonal pivots (scipy's `spsolve` default, COLAMD with partial
+    pivoting, ignores the symmetry; MMD_AT_PLUS_A without symmetric mode was pathologically
+    slow on these P1 matrices)."""
+    import scipy.sparse.linalg as spl
+
+    lu = spl.splu(a.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+    return lu.solve(b)
+
+
+def skfem_solve(mesh_path, order, symmetric):
+    """Read the .msh, assemble and solve with scikit-fem; returns (basis, A, timings). The
+    linear solver is skfem's default (scipy `spsolve`) or, with `symmetric`,
+    `symmetric_superlu`."""
     import meshio
     import numpy as np
     import skfem
@@ -174,7 +192,7 @@ def skfem_solve(mesh_path, order, permc_spec=None):
     k = stiffness.assemble(basis)
     f = source.assemble(basis.with_elements(mesh.subdomains["conductor"]))
     t2 = time.perf_counter()
-    kw = {} if permc_spec is None else {"permc_spec": permc_spec}
+    kw = {"solver": symmetric_superlu} if symmetric else {}
     a = skfem.solve(*skfem.condense(k, f, D=basis.get_dofs("outer")), **kw)
     t3 = time.perf_counter()
     timings = {"read_mesh": t1 - t0, "assembly": t2 - t1, "solve": t3 - t2, "total": t3 - t0}
@@ -359,10 +377,11 @@ def measure_level(binary, model, mesh, order, refine, rows, repeat, work):
         (wall, js), n = best_of(lambda: run_fluxmap(binary, model, mesh, order, work, threads=threads), repeat, lambda r: r[0])
         ts = js["timings_s"]
         best[label] = {"wall_s": wall, "compute_s": ts["mesh_and_build"] + ts["solve_total"], "timings_s": ts, "runs": n}
-    for label, permc in (("skfem", None), ("skfem_mmd", "MMD_AT_PLUS_A")):
-        (basis, a, ts), n = best_of(lambda: skfem_solve(mesh, order, permc), repeat, lambda r: r[2]["total"])
+    for label, symmetric in (("skfem", False), ("skfem_symmetric", True)):
+        (basis, a, ts), n = best_of(lambda: skfem_solve(mesh, order, symmetric), repeat, lambda r: r[2]["total"])
         best[label] = {**ts, "runs": n}
-    best["skfem_best"] = min((best["skfem"], best["skfem_mmd"]), key=lambda t: t["total"])
+    best["skfem_best"] = dict(min((best["skfem"], best["skfem_symmetric"]), key=lambda t: t["total"]))
+    best["skfem_best"]["solver"] = "default" if best["skfem_best"] is best["skfem"] else "symmetric"
 
     b_skfem, in_cond = skfem_b_at(basis, a, pts)
     b_exact = exact_b(pts[:, 0], pts[:, 1], in_cond)
@@ -495,7 +514,7 @@ def main():
                     result["levels"].append(row)
                     print(f"P{order} refine {refine:.3f}: {row['dofs_fluxmap']} DOFs, error {row['error_sampled_fluxmap']:.3e}, "
                           f"fluxmap {row['time']['fluxmap']['wall_s']:.3f} s wall, scikit-fem "
-                          f"{row['time']['skfem']['total']:.3f} s (MMD {row['time']['skfem_mmd']['total']:.3f} s)", flush=True)
+                          f"{row['time']['skfem']['total']:.3f} s (symmetric SuperLU {row['time']['skfem_symmetric']['total']:.3f} s)", flush=True)
     result["machine"]["loadavg_at_end"] = os.getloadavg()
     lv = result["levels"]
     result["observed_order"] = {f"P{o}": observed_order(lv, o) for o in (1, 2)}
@@ -517,7 +536,7 @@ def print_tables(result):
           f"({result['levels'][0]['sample_points']} sample points); observed orders "
           f"P1 {result['observed_order']['P1']:.3f}, P2 {result['observed_order']['P2']:.3f}\n")
     print("| order | refine | DOFs | error (fluxmap = scikit-fem) | quadrature | max ΔB fluxmap−skfem | "
-          "fluxmap wall | fluxmap compute | fluxmap 1 thread | scikit-fem default | scikit-fem MMD |")
+          "fluxmap wall | fluxmap compute | fluxmap 1 thread | scikit-fem default | scikit-fem symmetric SuperLU |")
     print("| --- " * 11 + "|")
     for r in result["levels"]:
         t = r["time"]
@@ -525,7 +544,7 @@ def print_tables(result):
         print(f"| P{r['order']} | {r['refine']:.3f} | {r['dofs_fluxmap']} | {r['error_sampled_fluxmap']:.3e} = {r['error_sampled_skfem']:.3e} | "
               f"{r['error_quadrature_skfem']:.3e} | {r['max_abs_dB_fluxmap_vs_skfem_over_max_B']:.1e} | "
               f"{t['fluxmap']['wall_s']:.3f} s | {t['fluxmap']['compute_s']:.3f} s | {t['fluxmap_1thread']['wall_s']:.3f} s | "
-              f"{sk('skfem')} | {sk('skfem_mmd')} |")
+              f"{sk('skfem')} | {sk('skfem_symmetric')} |")
     for label, tables in result["equal_error"].items():
         for name, tab in tables.items():
             print(f"\n{label}, {name} (scikit-fem time / fluxmap time at equal error): "
