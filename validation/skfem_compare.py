@@ -39,7 +39,7 @@ same machine, same invocation):
     `condense` and `skfem.solve`, timed in this process with time.perf_counter; Python
     imports are excluded. Two linear solvers, both scipy's SuperLU (single-threaded): skfem's
     default (`spsolve`: COLAMD, partial pivoting) and SuperLU set up for a symmetric matrix
-    (`symmetric_superlu`); "best" takes the faster at each level.
+    (`symmetric_superlu`, P2 only: slower than the default on P1); "best" takes the faster.
 Time to an equal error: log(time) interpolated linearly in log(error) between levels.
 
 Writes validation/results/skfem.json, prints Markdown tables, and exits non-zero if the two
@@ -377,11 +377,12 @@ def measure_level(binary, model, mesh, order, refine, rows, repeat, work):
         (wall, js), n = best_of(lambda: run_fluxmap(binary, model, mesh, order, work, threads=threads), repeat, lambda r: r[0])
         ts = js["timings_s"]
         best[label] = {"wall_s": wall, "compute_s": ts["mesh_and_build"] + ts["solve_total"], "timings_s": ts, "runs": n}
-    for label, symmetric in (("skfem", False), ("skfem_symmetric", True)):
+    # The symmetric set-up only for P2: on these P1 matrices it was slower at every size
+    # tried (2.6× at 59 000 DOFs, 7.8× at 235 000), see validation/README.md §9.
+    for label, symmetric in (("skfem", False), ("skfem_symmetric", True))[: order]:
         (basis, a, ts), n = best_of(lambda: skfem_solve(mesh, order, symmetric), repeat, lambda r: r[2]["total"])
-        best[label] = {**ts, "runs": n}
-    best["skfem_best"] = dict(min((best["skfem"], best["skfem_symmetric"]), key=lambda t: t["total"]))
-    best["skfem_best"]["solver"] = "default" if best["skfem_best"] is best["skfem"] else "symmetric"
+        best[label] = {**ts, "runs": n, "solver": "symmetric" if symmetric else "default"}
+    best["skfem_best"] = min((best[k] for k in ("skfem", "skfem_symmetric") if k in best), key=lambda t: t["total"])
 
     b_skfem, in_cond = skfem_b_at(basis, a, pts)
     b_exact = exact_b(pts[:, 0], pts[:, 1], in_cond)
@@ -427,11 +428,21 @@ def time_to_error(rows, orders, code, seconds, target):
     return min(ts) if ts else None
 
 
-def equal_error_table(rows, orders, key_flux, key_sk):
-    """At each fluxmap level's error (where both codes' ranges reach): each code's time to that
-    error with the fastest of `orders`, and the ratio."""
+def round_targets(rows, orders):
+    """Errors 1, 2, 5 × 10^k that both codes' measured ranges (with `orders`) contain."""
+    lo = max(min(r[f"error_sampled_{c}"] for r in rows if r["order"] in orders) for c in ("fluxmap", "skfem"))
+    hi = min(max(r[f"error_sampled_{c}"] for r in rows if r["order"] in orders) for c in ("fluxmap", "skfem"))
     out = []
-    for e in sorted({r["error_sampled_fluxmap"] for r in rows if r["order"] in orders}, reverse=True):
+    for k in range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1):
+        out += [m * 10.0**k for m in (5, 2, 1) if lo <= m * 10.0**k <= hi]
+    return sorted(out, reverse=True)
+
+
+def equal_error_table(rows, orders, key_flux, key_sk):
+    """At round target errors inside both codes' ranges: each code's interpolated time to
+    that error with the fastest of `orders`, and the ratio."""
+    out = []
+    for e in round_targets(rows, orders):
         f, s = time_to_error(rows, orders, "fluxmap", key_flux, e), time_to_error(rows, orders, "skfem", key_sk, e)
         if f is not None and s is not None:
             out.append({"error": e, "fluxmap_s": f[0], "fluxmap_order": f[1], "skfem_s": s[0], "skfem_order": s[1],
@@ -486,6 +497,8 @@ def main():
     ap.add_argument("--p2-levels", type=int, default=5, help="P2 levels")
     ap.add_argument("--repeat", type=int, default=3, help="timed runs per code and level (best kept)")
     args = ap.parse_args()
+    if min(args.p1_levels, args.p2_levels) < 2 or args.repeat < 1:
+        ap.error("need at least 2 levels of each order (for the observed orders) and --repeat ≥ 1")
     binary = mc.fluxmap_binary()
     rows_grid = sample_rows()
     result = {
@@ -514,13 +527,13 @@ def main():
                     result["levels"].append(row)
                     print(f"P{order} refine {refine:.3f}: {row['dofs_fluxmap']} DOFs, error {row['error_sampled_fluxmap']:.3e}, "
                           f"fluxmap {row['time']['fluxmap']['wall_s']:.3f} s wall, scikit-fem "
-                          f"{row['time']['skfem']['total']:.3f} s (symmetric SuperLU {row['time']['skfem_symmetric']['total']:.3f} s)", flush=True)
+                          f"{row['time']['skfem']['total']:.3f} s, best {row['time']['skfem_best']['total']:.3f} s", flush=True)
     result["machine"]["loadavg_at_end"] = os.getloadavg()
     lv = result["levels"]
     result["observed_order"] = {f"P{o}": observed_order(lv, o) for o in (1, 2)}
     result["equal_error"] = {
         label: {name: equal_error_table(lv, orders, kf, ks) for name, (kf, ks) in COMPARISONS.items()}
-        for label, orders in (("P1", (1,)), ("P2", (2,)), ("fastest_order", (1, 2)))
+        for label, orders in (("P1", (1,)), ("P2", (2,)))
     }
     result["failed_checks"] = failed_checks(result)
     mc.OUT.mkdir(parents=True, exist_ok=True)
@@ -540,15 +553,23 @@ def print_tables(result):
     print("| --- " * 11 + "|")
     for r in result["levels"]:
         t = r["time"]
-        sk = lambda k: f"{t[k]['total']:.3f} s ({t[k]['read_mesh']:.2f} + {t[k]['assembly']:.2f} + {t[k]['solve']:.2f})"  # noqa: E731
+        sk = lambda k: f"{t[k]['total']:.3f} s ({t[k]['read_mesh']:.2f} + {t[k]['assembly']:.2f} + {t[k]['solve']:.2f})" if k in t else "—"  # noqa: E731
         print(f"| P{r['order']} | {r['refine']:.3f} | {r['dofs_fluxmap']} | {r['error_sampled_fluxmap']:.3e} = {r['error_sampled_skfem']:.3e} | "
               f"{r['error_quadrature_skfem']:.3e} | {r['max_abs_dB_fluxmap_vs_skfem_over_max_B']:.1e} | "
               f"{t['fluxmap']['wall_s']:.3f} s | {t['fluxmap']['compute_s']:.3f} s | {t['fluxmap_1thread']['wall_s']:.3f} s | "
               f"{sk('skfem')} | {sk('skfem_symmetric')} |")
-    for label, tables in result["equal_error"].items():
-        for name, tab in tables.items():
-            print(f"\n{label}, {name} (scikit-fem time / fluxmap time at equal error): "
-                  + ", ".join(f"{x['error']:.2e}: {x['skfem_over_fluxmap']:.2f}×" for x in tab))
+    print("\nTime to an equal error (interpolated) and scikit-fem time / fluxmap time:\n")
+    print("| order | error | fluxmap wall | fluxmap compute | fluxmap 1 thread | scikit-fem default | scikit-fem best | "
+          "best / wall | default / wall | best / compute | best / 1 thread |")
+    print("| --- " * 11 + "|")
+    for label, t in result["equal_error"].items():
+        for i, x in enumerate(t["fluxmap_wall_vs_skfem_best"]):
+            row = {k: t[k][i] for k in COMPARISONS}
+            print(f"| {label} | {x['error']:.0e} | {x['fluxmap_s']:.3f} s | {row['fluxmap_compute_vs_skfem_best']['fluxmap_s']:.3f} s | "
+                  f"{row['fluxmap_1thread_wall_vs_skfem_best']['fluxmap_s']:.3f} s | {row['fluxmap_wall_vs_skfem_default']['skfem_s']:.3f} s | "
+                  f"{x['skfem_s']:.3f} s | " + " | ".join(f"{row[k]['skfem_over_fluxmap']:.2f}×" for k in (
+                      "fluxmap_wall_vs_skfem_best", "fluxmap_wall_vs_skfem_default", "fluxmap_compute_vs_skfem_best",
+                      "fluxmap_1thread_wall_vs_skfem_best")) + " |")
 
 
 if __name__ == "__main__":
