@@ -115,7 +115,7 @@ def exact_b(x, y, in_conductor):
 
 
 def sample_rows():
-    """The grid rows inside the error disk: (y, x_first, count) with cell-centred points
+    """The grid rows inside the error disk: (y, x_first, x_last, count) with cell-centred points
     x_j = −ρ + (j + ½)δ strictly inside r < ρ (rows with fewer than 2 points dropped)."""
     rho, d = EVAL_RADIUS, SAMPLE_SPACING
     n = round(2 * rho / d)
@@ -135,6 +135,7 @@ def sample_rows():
 
 
 def sample_args(rows):
+    """One `--sample-line` per grid row (fluxmap spaces its points evenly from x_first to x_last)."""
     return [f"--sample-line={x0!r},{y!r}:{x1!r},{y!r}:{n}" for (y, x0, x1, n) in rows]
 
 
@@ -327,6 +328,7 @@ def vertex_agreement(h5_path, basis, a):
 
 
 def read_samples(csv_path):
+    """Points and B from fluxmap's samples CSV (its numbers round-trip exactly)."""
     import numpy as np
 
     d = np.loadtxt(csv_path, delimiter=",", skiprows=1, usecols=(3, 4, 5, 6))
@@ -334,6 +336,7 @@ def read_samples(csv_path):
 
 
 def rel_l2(b, b_exact):
+    """sqrt(Σ|b − b_exact|² / Σ|b_exact|²) over the sample points (equal weights: midpoint rule)."""
     import numpy as np
 
     return float(np.sqrt(np.sum((b - b_exact) ** 2) / np.sum(b_exact**2)))
