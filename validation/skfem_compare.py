@@ -39,7 +39,7 @@ same machine, same invocation):
     `condense` and `skfem.solve`, timed in this process with time.perf_counter; Python
     imports are excluded. Two linear solvers, both scipy's SuperLU (single-threaded): skfem's
     default (`spsolve`: COLAMD, partial pivoting) and SuperLU set up for a symmetric matrix
-    (`symmetric_superlu`, P2 only: slower than the default on P1); "best" takes the faster.
+    (`symmetric_superlu`, P2 only: slower than the default on larger P1 meshes); "best" takes the faster.
 Time to an equal error: log(time) interpolated linearly in log(error) between levels.
 
 Writes validation/results/skfem.json, prints Markdown tables, and exits non-zero if the two
@@ -380,8 +380,8 @@ def measure_level(binary, model, mesh, order, refine, rows, repeat, work):
         (wall, js), n = best_of(lambda: run_fluxmap(binary, model, mesh, order, work, threads=threads), repeat, lambda r: r[0])
         ts = js["timings_s"]
         best[label] = {"wall_s": wall, "compute_s": ts["mesh_and_build"] + ts["solve_total"], "timings_s": ts, "runs": n}
-    # The symmetric set-up only for P2: on these P1 matrices it was slower at every size
-    # tried (2.6× at 59 000 DOFs, 7.8× at 235 000), see validation/README.md §9.
+    # The symmetric set-up only for P2: on these P1 matrices it was slower from 30 000 DOFs
+    # up, increasingly so (2.6× at 59 000 DOFs, 7.8× at 235 000), see validation/README.md §9.
     for label, symmetric in (("skfem", False), ("skfem_symmetric", True))[: order]:
         (basis, a, ts), n = best_of(lambda: skfem_solve(mesh, order, symmetric), repeat, lambda r: r[2]["total"])
         best[label] = {**ts, "runs": n, "solver": "symmetric" if symmetric else "default"}
