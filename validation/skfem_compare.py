@@ -197,7 +197,8 @@ def skfem_solve(mesh_path, order, symmetric):
     a = skfem.solve(*skfem.condense(k, f, D=basis.get_dofs("outer")), **kw)
     t3 = time.perf_counter()
     timings = {"read_mesh": t1 - t0, "assembly": t2 - t1, "solve": t3 - t2, "total": t3 - t0}
-    assert np.all(np.isfinite(a))
+    if not np.all(np.isfinite(a)):
+        sys.exit(f"scikit-fem returned a non-finite solution on {mesh_path}")
     return basis, a, timings
 
 
@@ -508,7 +509,7 @@ def main():
         "problem": {"kind": "planar round conductor, A = 0 on r = R (exact)", "a_m": A_WIRE, "R_m": R_OUT,
                     "J_A_per_m2": J0, "mesh_size_at_refine_1_m": H0, "error_disk_radius_m": EVAL_RADIUS,
                     "sample_spacing_m": SAMPLE_SPACING, "sample_rows": len(rows_grid)},
-        "command": "python3 validation/skfem_compare.py " + " ".join(sys.argv[1:]),
+        "command": " ".join(["python3 validation/skfem_compare.py", *sys.argv[1:]]),
         "versions": {"scikit-fem": skfem.__version__, "meshio": meshio.__version__, "scipy": scipy.__version__,
                      "numpy": np.__version__, "python": sys.version.split()[0]},
         "machine": {"cpus": os.cpu_count(), "loadavg_at_start": os.getloadavg()},
