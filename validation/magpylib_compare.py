@@ -29,13 +29,19 @@ OUT = ROOT / "validation" / "results"
 
 
 def ensure_venv():
-    """Re-exec inside validation/.venv, creating it when missing."""
+    """Re-exec inside validation/.venv, creating it when missing and installing
+    requirements.txt again when it changed since the last install (a copy is kept in the
+    venv), so an existing venv picks up newly pinned peers."""
     py = VENV / "bin" / "python"
     if pathlib.Path(sys.prefix).resolve() == VENV.resolve():
         return
+    req = ROOT / "validation" / "requirements.txt"
+    stamp = VENV / "installed-requirements.txt"
     if not py.exists():
         subprocess.check_call([sys.executable, "-m", "venv", str(VENV)])
-        subprocess.check_call([str(py), "-m", "pip", "install", "-q", "-r", str(ROOT / "validation" / "requirements.txt")])
+    if not stamp.exists() or stamp.read_text() != req.read_text():
+        subprocess.check_call([str(py), "-m", "pip", "install", "-q", "-r", str(req)])
+        stamp.write_text(req.read_text())
     os.execv(str(py), [str(py)] + sys.argv)
 
 
