@@ -1,40 +1,16 @@
 //! End-to-end tests of the `fluxmap` binary: outputs, formats, and clean failures.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+#[path = "cli_common.rs"]
+mod common;
 
-fn fluxmap(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fluxmap"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run fluxmap")
-}
-
-fn repo(p: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join(p)
-        .display()
-        .to_string()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{fluxmap, only_files, repo, stderr};
+use std::path::Path;
+use std::process::Command;
 
 fn read(path: &Path, name: &str) -> (Vec<u64>, Vec<f64>) {
     let f = hdf5_pure::File::open(path).unwrap();
     let d = f.dataset(name).unwrap();
     (d.shape().unwrap(), d.read_f64().unwrap())
-}
-
-fn only_files(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 fn probe_rows(csv: &str) -> Vec<Vec<f64>> {
@@ -318,7 +294,7 @@ fn interrupted_fieldmap_leaves_nothing_behind() {
 }
 
 #[test]
-fn fem2d_writes_results_and_rejects_bad_models_cleanly() {
+fn fem2d_writes_results() {
     let dir = tempfile::tempdir().unwrap();
     let o = fluxmap(
         &[
@@ -364,37 +340,6 @@ fn fem2d_writes_results_and_rejects_bad_models_cleanly() {
     );
     let csv = std::fs::read_to_string(dir.path().join("r-samples.csv")).unwrap();
     assert_eq!(csv.lines().count(), 37);
-
-    // Copies outside meshes/ point at the B–H table by absolute path.
-    let model = std::fs::read_to_string(repo("meshes/bldc-ec32.toml"))
-        .unwrap()
-        .replace(
-            "\"data/steel_bh.csv\"",
-            &format!("\"{}\"", repo("meshes/data/steel_bh.csv")),
-        );
-    let bad = model.replace("material = \"steel\"", "material = \"stele\"");
-    std::fs::write(dir.path().join("bad.toml"), bad).unwrap();
-    let o = fluxmap(&["fem2d", "bad.toml", "--out", "b.h5"], dir.path());
-    assert!(!o.status.success());
-    assert!(
-        stderr(&o).contains("unknown material `stele`") && stderr(&o).contains("bad.toml:"),
-        "{}",
-        stderr(&o)
-    );
-    // A region without a label: drop the stator's [[region]] block.
-    let text = model;
-    let start = text.find("name = \"stator\"").unwrap();
-    let block_start = text[..start].rfind("[[region]]").unwrap();
-    let block_end = block_start + text[block_start..].find("\n\n").unwrap();
-    std::fs::write(
-        dir.path().join("nolabel.toml"),
-        format!("{}{}", &text[..block_start], &text[block_end..]),
-    )
-    .unwrap();
-    let o = fluxmap(&["fem2d", "nolabel.toml", "--out", "b.h5"], dir.path());
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("label"), "{}", stderr(&o));
-    assert!(!dir.path().join("b.h5").exists());
 }
 
 #[test]

@@ -1,8 +1,14 @@
-//! `.vti` writer: parse the file back (XML header + appended raw block) and check values.
+//! VTK writers, checked by parsing the files back: the `.vti` map writer (XML header +
+//! appended raw block) and the 2-D FEM `.vtu` (ASCII, points duplicated per region).
 
 use fluxmap::field::grid::{Axis, Grid3};
+use fluxmap::io::fem2d_build::{build_fem2d, solve_fem2d};
+use fluxmap::io::fem2d_output::write_fem2d_vtu;
+use fluxmap::io::fem2d_toml::parse_fem2d_model;
 use fluxmap::io::vtk::{VtiArray, VtiWriter, VtkError};
+use fluxmap::mesh::MeshOptions;
 use std::collections::HashMap;
+use std::path::Path;
 
 fn grid() -> Grid3 {
     Grid3::new(
@@ -208,4 +214,159 @@ fn vti_errors_and_cleanup() {
         assert!(w.temp_path().exists());
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+/// The data arrays of an ASCII `.vtu`, by name (the point coordinates as `Points`), and
+/// its string arrays (VTK's ASCII encoding: byte values, each string ended by a 0).
+struct Vtu {
+    arrays: HashMap<String, Vec<f64>>,
+    strings: HashMap<String, Vec<String>>,
+}
+
+fn parse_vtu(text: &str) -> Vtu {
+    let mut arrays = HashMap::new();
+    let mut strings = HashMap::new();
+    for chunk in text.split("<DataArray").skip(1) {
+        let open = chunk.find('>').unwrap();
+        let tag = &chunk[..open];
+        let body = &chunk[open + 1..chunk.find("</DataArray>").unwrap()];
+        assert_eq!(attr(tag, "format"), "ascii");
+        let name = if tag.contains(" Name=\"") {
+            attr(tag, "Name").to_string()
+        } else {
+            "Points".to_string()
+        };
+        if attr(tag, "type") == "String" {
+            let bytes: Vec<u8> = body
+                .split_whitespace()
+                .map(|t| t.parse().unwrap())
+                .collect();
+            let v: Vec<String> = bytes
+                .split(|&b| b == 0)
+                .filter(|s| !s.is_empty())
+                .map(|s| String::from_utf8(s.to_vec()).unwrap())
+                .collect();
+            assert_eq!(
+                v.len(),
+                attr(tag, "NumberOfTuples").parse::<usize>().unwrap()
+            );
+            strings.insert(name, v);
+        } else {
+            let v = body
+                .split_whitespace()
+                .map(|t| t.parse().unwrap())
+                .collect();
+            arrays.insert(name, v);
+        }
+    }
+    Vtu { arrays, strings }
+}
+
+/// Coaxial conductor: a wire (r < a, J) in an iron tube (a < r < b, μr = 10) in air, A = 0
+/// on r = c. Exact: H_θ = J r/2 inside the wire, J a²/(2r) outside, B_θ = μ0 μr H_θ, so
+/// the tangential B jumps by ×10 at r = a and by ÷10 at r = b. The VTU's per-region nodal
+/// B must follow each side of both jumps; the all-elements average mixes them.
+#[test]
+fn fem2d_vtu_nodal_field_keeps_interface_jumps() {
+    use std::f64::consts::PI;
+    let (a, b, j, mu_r) = (0.01, 0.02, 1e6, 10.0);
+    let model = format!(
+        "[problem]\nkind = \"planar\"\n\n[[material]]\nname = \"iron\"\nmu_r = {mu_r}\n\n\
+         [[circle]]\ncenter = [0.0, 0.0]\nradius = {a}\n\n[[circle]]\ncenter = [0.0, 0.0]\nradius = {b}\n\n\
+         [[circle]]\ncenter = [0.0, 0.0]\nradius = 0.05\nboundary = \"outer\"\n\n\
+         [[region]]\nname = \"wire\"\nlabel = [0.0, 0.0]\nmaterial = \"air\"\nmesh_size = 0.001\ncurrent_density = {j}\n\n\
+         [[region]]\nname = \"tube\"\nlabel = [0.015, 0.0]\nmaterial = \"iron\"\nmesh_size = 0.001\n\n\
+         [[region]]\nname = \"air\"\nlabel = [0.03, 0.0]\nmaterial = \"air\"\nmesh_size = 0.002\n\n\
+         [[boundary]]\nname = \"outer\"\ncondition = \"dirichlet\"\n"
+    );
+    let spec = parse_fem2d_model(&model, "coax.toml", Path::new(".")).unwrap();
+    let setup = build_fem2d(&spec, "coax.toml", &MeshOptions::default()).unwrap();
+    let sol = solve_fem2d(&spec, &setup).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("coax.vtu");
+    write_fem2d_vtu(&path, &setup, &sol).unwrap();
+    let vtu = parse_vtu(&std::fs::read_to_string(&path).unwrap());
+    let m = &setup.mesh;
+    let names = &vtu.strings["region_names"];
+    assert_eq!(names, &m.region_names);
+    let region_id = |n: &str| names.iter().position(|x| x == n).unwrap();
+    let (wire, tube) = (region_id("wire"), region_id("tube"));
+
+    // Each point takes the region of the cells using it; all of them must agree.
+    let pts = &vtu.arrays["Points"];
+    let conn = &vtu.arrays["connectivity"];
+    let cell_region = &vtu.arrays["region"];
+    let node = &vtu.arrays["node"];
+    let np = node.len();
+    assert_eq!(pts.len(), 3 * np);
+    assert_eq!(conn.len(), 3 * m.triangles.len());
+    let mut point_region = vec![None; np];
+    for (c, tri) in conn.chunks(3).enumerate() {
+        let r = cell_region[c] as usize;
+        assert_eq!(r, m.triangle_region[c] as usize);
+        for &p in tri {
+            let slot = &mut point_region[p as usize];
+            assert!(
+                slot.is_none_or(|q| q == r),
+                "point {p} is shared by two regions"
+            );
+            *slot = Some(r);
+        }
+    }
+    // One point per (node, region): interface nodes twice, every other node once.
+    let radius = |p: [f64; 2]| (p[0] * p[0] + p[1] * p[1]).sqrt();
+    let on = |r: f64, s: f64| (r - s).abs() < 1e-9 * s;
+    let interface_nodes = m
+        .nodes
+        .iter()
+        .filter(|&&p| on(radius(p), a) || on(radius(p), b))
+        .count();
+    assert!(interface_nodes > 100);
+    assert_eq!(np, m.nodes.len() + interface_nodes);
+
+    let smeared = fluxmap::fem::nodal_b(&sol);
+    let bn = &vtu.arrays["B_nodal"];
+    let a_pt = &vtu.arrays["A"];
+    let mut a_of_node = vec![None; m.nodes.len()];
+    let (mut worst_region, mut best_smeared, mut interior_diff) = (0.0f64, f64::INFINITY, 0.0f64);
+    // Smallest ratio (error of the all-element average) / (error of the one-sided value).
+    let mut min_gain = f64::INFINITY;
+    for k in 0..np {
+        let n = node[k] as usize;
+        let p = [pts[3 * k], pts[3 * k + 1]];
+        assert_eq!(p, m.nodes[n], "point {k} is not at its mesh node");
+        // A is continuous: every copy of a node has the same value.
+        assert!(a_of_node[n].is_none_or(|v| v == a_pt[k]));
+        a_of_node[n] = Some(a_pt[k]);
+        let (b_vtu, b_avg) = ([bn[3 * k], bn[3 * k + 1]], smeared[n]);
+        let r = radius(p);
+        if !(on(r, a) || on(r, b)) {
+            interior_diff =
+                interior_diff.max((b_vtu[0] - b_avg[0]).abs() + (b_vtu[1] - b_avg[1]).abs());
+            continue;
+        }
+        let reg = point_region[k].unwrap();
+        let mu = if reg == tube { mu_r } else { 1.0 };
+        let h = if reg == wire {
+            j * r / 2.0
+        } else {
+            j * a * a / (2.0 * r)
+        };
+        let bt = 4e-7 * PI * mu * h;
+        let exact = [-bt * p[1] / r, bt * p[0] / r];
+        let err = |v: [f64; 2]| ((v[0] - exact[0]).powi(2) + (v[1] - exact[1]).powi(2)).sqrt() / bt;
+        let (e_vtu, e_avg) = (err(b_vtu), err(b_avg));
+        worst_region = worst_region.max(e_vtu);
+        best_smeared = best_smeared.min(e_avg);
+        min_gain = min_gain.min(e_avg / e_vtu);
+    }
+    println!(
+        "interface nodes {interface_nodes}: one-sided nodal B max rel. error {worst_region:.3e}, \
+         all-element average min rel. error {best_smeared:.3e}, smallest error ratio {min_gain:.1}"
+    );
+    // Away from interfaces the per-region and the all-element averages are the same.
+    assert!(interior_diff < 1e-12, "{interior_diff}");
+    assert!(worst_region < 0.05, "{worst_region}");
+    assert!(best_smeared > 0.1, "{best_smeared}");
+    assert!(min_gain > 5.0, "{min_gain}");
 }

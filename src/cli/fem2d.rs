@@ -26,6 +26,7 @@ fn default_samples_path(out: &Path) -> PathBuf {
 pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     let t0 = Instant::now();
     let (mut spec, text) = load_fem2d_model(&a.model)?;
+    let t_load = t0.elapsed().as_secs_f64();
     anyhow::ensure!(
         a.refine.is_finite() && a.refine > 0.0,
         "--refine must be a positive number (got {})",
@@ -51,13 +52,15 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         }
         None => build_fem2d(&spec, &origin, &MeshOptions::default())?,
     };
-    let t_mesh = t0.elapsed().as_secs_f64();
+    let t_mesh = t0.elapsed().as_secs_f64() - t_load;
     let quality = MeshQuality::of(&setup.mesh);
     if !a.json {
         eprintln!("{quality}");
     }
+    let t1 = Instant::now();
     let sol = solve_fem2d(&spec, &setup).with_context(|| format!("solving {origin}"))?;
-    let t_solve = t0.elapsed().as_secs_f64() - t_mesh;
+    let t_solve = t1.elapsed().as_secs_f64();
+    let t2 = Instant::now();
 
     let probe = sol.probe()?;
     let formulation = sol.formulation();
@@ -78,7 +81,9 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
             ));
         }
         if spec.kind == ProblemKind::Planar {
-            let fit = fit_planar_multipole(&s, r, 4);
+            // Up to the 4th harmonic; the fit needs 2·order + 2 samples (--sample-circle
+            // accepts N ≥ 8, enough for order 3).
+            let fit = fit_planar_multipole(&s, r, 4.min((n - 2) / 2));
             let (theta_star, m3d) = thesis_3d_dipole_number(&s, r);
             fits.push(json!({
                 "radius_m": r, "samples": n, "planar_multipole": fit,
@@ -118,6 +123,9 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         }
     }
     let tm = &sol.timings;
+    // Wall-clock phases (s). The solver's parts (setup … triangular_solves) add up to
+    // less than solve_total: the rest is vector work and line-search bookkeeping.
+    // Writing the outputs comes after this summary (it is stored in the HDF5 file).
     let summary = json!({
         "command": "fem2d",
         "model": origin,
@@ -134,9 +142,11 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         "circuits": circuits,
         "circle_fits": fits,
         "forces": forces,
-        "timings_s": { "mesh_and_build": t_mesh, "solve_total": t_solve, "setup": tm.setup,
-                       "assembly": tm.assembly, "symbolic": tm.symbolic, "numeric": tm.numeric,
-                       "triangular_solves": tm.solve, "factorizations": tm.n_factorizations },
+        "timings_s": { "load_model": t_load, "mesh_and_build": t_mesh, "solve_total": t_solve,
+                       "setup": tm.setup, "assembly": tm.assembly, "assemblies": tm.n_assemblies,
+                       "symbolic": tm.symbolic, "numeric": tm.numeric,
+                       "factorizations": tm.n_factorizations, "triangular_solves": tm.solve,
+                       "post": t2.elapsed().as_secs_f64() },
     });
     let summary_text = serde_json::to_string_pretty(&summary)?;
 

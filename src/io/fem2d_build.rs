@@ -22,8 +22,8 @@ use crate::fem::{
 };
 use crate::io::fem2d_toml::{CurveSpec, Fem2dModelSpec, ProblemKind};
 use crate::mesh::{
-    BoundaryEdge, Geometry, Mesh2d, MeshError, MeshOptions, boundary_nodes_by_angle, mesh_geometry,
-    pair_by_angle,
+    BoundaryEdge, CurveShape, Geometry, Mesh2d, MeshError, MeshOptions, boundary_nodes_by_angle,
+    mesh_geometry, pair_by_angle,
 };
 
 /// Name of the image region of an open boundary.
@@ -40,13 +40,17 @@ const INTERFACE: &str = "interface";
 /// Why a model could not be turned into a mesh and problem.
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
-    /// The geometry could not be meshed (its message names the curve, label or point).
-    #[error("{origin}: {source}")]
+    /// The geometry could not be meshed. The mesher's message names the label, curve or
+    /// point (curves and points by their index in the meshed geometry); `context` gives
+    /// the model-file lines of those regions and curves.
+    #[error("{origin}: {source}{context}")]
     Mesh {
         /// Model file.
         origin: String,
         /// The mesher's error.
         source: MeshError,
+        /// `" [model file: region 'air' at line 23; …]"`, or empty.
+        context: String,
     },
     /// A model inconsistency found while building.
     #[error("{origin}: {message}")]
@@ -330,9 +334,10 @@ pub fn build_fem2d(
         origin: origin.to_string(),
         message,
     };
-    let mesh_err = |source| BuildError::Mesh {
+    let mesh_err = |source, context| BuildError::Mesh {
         origin: origin.to_string(),
         source,
+        context,
     };
     let mut extent = spec
         .open_boundary
@@ -356,7 +361,10 @@ pub fn build_fem2d(
     };
     let mut g = Geometry::new();
     g.add_boundary(INTERFACE);
+    // Model-file line of each geometry curve (`None`: the open-boundary rim).
+    let mut curve_line: Vec<Option<usize>> = Vec::new();
     for c in &spec.curves {
+        curve_line.push(Some(c.line));
         let tag = match &c.boundary {
             Some(n) => tag_for(&mut g, n),
             None => 0,
@@ -414,7 +422,11 @@ pub fn build_fem2d(
     for r in &spec.regions {
         g.add_label(&r.name, r.label, r.mesh_size);
     }
-    let mut mesh = mesh_geometry(&g, opts).map_err(mesh_err)?;
+    curve_line.resize(g.curves.len(), None);
+    let mut mesh = mesh_geometry(&g, opts).map_err(|e| {
+        let context = mesh_error_context(&e, spec, &g, &curve_line);
+        mesh_err(e, context)
+    })?;
     let mut problem = new_problem(spec);
 
     if let (Some(k), Some(o)) = (&kelvin, &spec.open_boundary) {
@@ -432,7 +444,8 @@ pub fn build_fem2d(
             ProblemKind::Axisymmetric => [0.5 * k.radius, k.image_center[1]],
         };
         gk.add_label(KELVIN_REGION, seed, o.mesh_size);
-        let img = mesh_geometry(&gk, opts).map_err(mesh_err)?;
+        let img = mesh_geometry(&gk, opts)
+            .map_err(|e| mesh_err(e, " [model file: the [open_boundary] image disk]".into()))?;
         let dev_tag = mesh
             .boundary_names
             .iter()
@@ -523,6 +536,91 @@ pub fn build_fem2d(
         problem,
         kelvin,
     })
+}
+
+/// Model-file places of what a mesh error of the model geometry `g` names (see
+/// [`BuildError::Mesh`]); `curve_line[c]` is the line of geometry curve `c`.
+fn mesh_error_context(
+    e: &MeshError,
+    spec: &Fem2dModelSpec,
+    g: &Geometry,
+    curve_line: &[Option<usize>],
+) -> String {
+    let lines = |mut ls: Vec<usize>| {
+        ls.sort_unstable();
+        ls.dedup();
+        let ls: Vec<String> = ls.iter().map(usize::to_string).collect();
+        ls.join(", ")
+    };
+    let region = |name: &str| {
+        let ls: Vec<usize> = spec
+            .regions
+            .iter()
+            .filter(|r| r.name == name)
+            .map(|r| r.line)
+            .collect();
+        (!ls.is_empty()).then(|| format!("region '{name}' at line {}", lines(ls)))
+    };
+    let curve = |c: usize| match curve_line.get(c) {
+        Some(Some(l)) => Some(format!("curve {c} at line {l}")),
+        Some(None) => Some(format!("curve {c} is part of the [open_boundary] rim")),
+        None => None,
+    };
+    // Curves that end at each point (circles have no end points).
+    let mut ends: Vec<Vec<usize>> = vec![Vec::new(); g.points.len()];
+    for (c, cv) in g.curves.iter().enumerate() {
+        if let CurveShape::Segment { start, end } | CurveShape::Arc { start, end, .. } = cv.shape {
+            for p in [start, end] {
+                if let Some(v) = ends.get_mut(p) {
+                    v.push(c);
+                }
+            }
+        }
+    }
+    let point = |p: usize| {
+        let ls: Vec<usize> = ends.get(p)?.iter().filter_map(|&c| curve_line[c]).collect();
+        (!ls.is_empty()).then(|| format!("point {p} ends the curves at line {}", lines(ls)))
+    };
+    // A free curve end is usually why a region is unclosed or two labels share one.
+    let free_ends = || {
+        let ls: Vec<usize> = ends
+            .iter()
+            .filter(|cs| cs.len() == 1)
+            .filter_map(|cs| curve_line[cs[0]])
+            .collect();
+        (!ls.is_empty()).then(|| format!("curves with a free end at line {}", lines(ls)))
+    };
+    let parts: Vec<Option<String>> = match e {
+        MeshError::UnclosedRegion { region: r, .. } => vec![region(r), free_ends()],
+        MeshError::OverlappingLabels { first, second, .. } => {
+            vec![region(first), region(second), free_ends()]
+        }
+        MeshError::BadMeshSize { region: r, .. } | MeshError::BadSeed { region: r, .. } => {
+            vec![region(r)]
+        }
+        MeshError::LabelOnCurve {
+            region: r,
+            curve: c,
+            ..
+        } => vec![region(r), curve(*c)],
+        MeshError::CurvesIntersect { first, second, .. }
+        | MeshError::CurvesOverlap { first, second, .. }
+        | MeshError::CurvesTooClose { first, second, .. } => vec![curve(*first), curve(*second)],
+        MeshError::PointOnCurve {
+            point: p, curve: c, ..
+        } => vec![point(*p), curve(*c)],
+        MeshError::CoincidentPoints { first, second, .. } => vec![point(*first), point(*second)],
+        MeshError::DegenerateCurve { curve: c, .. }
+        | MeshError::UnknownTag { curve: c, .. }
+        | MeshError::BadPointIndex { curve: c, .. } => vec![curve(*c)],
+        _ => Vec::new(),
+    };
+    let parts: Vec<String> = parts.into_iter().flatten().collect();
+    if parts.is_empty() {
+        String::new()
+    } else {
+        format!(" [model file: {}]", parts.join("; "))
+    }
 }
 
 fn tag_for_mesh(m: &mut Mesh2d, name: &str) -> u32 {

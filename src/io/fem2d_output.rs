@@ -149,10 +149,45 @@ pub fn write_fem2d_h5(
     w.finish()
 }
 
-/// Write a VTK XML unstructured grid (ASCII) with point data A and smoothed B, and cell
-/// data B, |B| and region, atomically.
+/// A string array for VTK XML `FieldData` in ASCII: each string as its byte values,
+/// terminated by a 0 (how VTK's own writer stores a `vtkStringArray`).
+fn vtk_ascii_strings(names: &[String]) -> String {
+    let mut out = String::new();
+    for n in names {
+        for b in n.bytes() {
+            out += &format!("{b} ");
+        }
+        out += "0\n";
+    }
+    out
+}
+
+/// Write the VTK XML unstructured grid (ASCII, `.vtu`) of the solution, atomically.
+///
+/// **Points are duplicated at material interfaces**: the grid has one point per
+/// (mesh node, region) pair ([`crate::fem::nodal_b_by_region`]), and each triangle uses the
+/// points of its own region. A node inside a region is one point; a node on the boundary
+/// between k regions is k coincident points. The smoothed point field `B_nodal` is
+/// therefore continuous inside every region and jumps exactly at interfaces, as the
+/// physical field does (the tangential B jumps by the permeability ratio, or by μ0 H_c at a
+/// magnet edge), instead of being smeared over the element layers next to them (an average
+/// over all elements at a node would mix, e.g., iron and air values at an iron surface).
+/// In ParaView, colour by `B_nodal` for the smoothed field or by the cell array `B` for the
+/// raw element values, and use `Threshold` on `region` to show one region. Regions share
+/// no points, so every connected piece of the grid (as `Connectivity` finds them) lies in
+/// one region.
+///
+/// Contents (coordinates: (x, y, 0) m planar, (r, z, 0) m axisymmetric):
+/// - point data `A` (Wb/m; A_z planar, A_φ axisymmetric; equal on the copies of a node),
+///   `B_nodal` (T; (B_x, B_y, 0) or (B_r, B_z, 0): area-weighted average over the node's
+///   elements *of that region*), `Bmag_nodal` (T) and `node` (the mesh node index, the
+///   row of `/mesh/nodes` in the HDF5 result);
+/// - cell data `B` (T, at the element centroid), `Bmag` (T) and `region` (index into the
+///   field-data string array `region_names`, as `/mesh/triangle_region` in the HDF5 file).
 pub fn write_fem2d_vtu(path: &Path, setup: &Fem2dSetup, sol: &Solution) -> std::io::Result<()> {
     let m = &setup.mesh;
+    let by_region = crate::fem::nodal_b_by_region(sol);
+    let a_node = vertex_potential(setup, sol);
     let mut f = AtomicFile::create(path)?;
     writeln!(f, r#"<?xml version="1.0"?>"#)?;
     writeln!(
@@ -161,15 +196,23 @@ pub fn write_fem2d_vtu(path: &Path, setup: &Fem2dSetup, sol: &Solution) -> std::
     )?;
     writeln!(
         f,
-        "<UnstructuredGrid><Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
-        m.nodes.len(),
+        "<UnstructuredGrid><FieldData><DataArray type=\"String\" Name=\"region_names\" NumberOfTuples=\"{}\" format=\"ascii\">",
+        m.region_names.len()
+    )?;
+    write!(f, "{}", vtk_ascii_strings(&m.region_names))?;
+    writeln!(f, "</DataArray></FieldData>")?;
+    writeln!(
+        f,
+        "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
+        by_region.len(),
         m.triangles.len()
     )?;
     writeln!(
         f,
         r#"<Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">"#
     )?;
-    for p in &m.nodes {
+    for &n in &by_region.node_of {
+        let p = m.nodes[n];
         writeln!(f, "{:e} {:e} 0", p[0], p[1])?;
     }
     writeln!(f, "</DataArray></Points>")?;
@@ -177,8 +220,8 @@ pub fn write_fem2d_vtu(path: &Path, setup: &Fem2dSetup, sol: &Solution) -> std::
         f,
         r#"<Cells><DataArray type="Int64" Name="connectivity" format="ascii">"#
     )?;
-    for t in &m.triangles {
-        writeln!(f, "{} {} {}", t[0], t[1], t[2])?;
+    for c in &by_region.corners {
+        writeln!(f, "{} {} {}", c[0], c[1], c[2])?;
     }
     writeln!(
         f,
@@ -197,24 +240,36 @@ pub fn write_fem2d_vtu(path: &Path, setup: &Fem2dSetup, sol: &Solution) -> std::
     writeln!(f, "</DataArray></Cells>")?;
     writeln!(
         f,
-        r#"<PointData Scalars="A"><DataArray type="Float64" Name="A" format="ascii">"#
+        r#"<PointData Scalars="A" Vectors="B_nodal"><DataArray type="Float64" Name="A" format="ascii">"#
     )?;
-    for v in vertex_potential(setup, sol) {
-        writeln!(f, "{v:e}")?;
+    for &n in &by_region.node_of {
+        writeln!(f, "{:e}", a_node[n])?;
     }
-    // Area-weighted average of the elements around each node (smears the jump of B at
-    // material interfaces; the cell data keep it).
     writeln!(
         f,
         r#"</DataArray><DataArray type="Float64" Name="B_nodal" NumberOfComponents="3" format="ascii">"#
     )?;
-    for v in crate::fem::nodal_b(sol) {
+    for v in &by_region.values {
         writeln!(f, "{:e} {:e} 0", v[0], v[1])?;
+    }
+    writeln!(
+        f,
+        r#"</DataArray><DataArray type="Float64" Name="Bmag_nodal" format="ascii">"#
+    )?;
+    for v in &by_region.values {
+        writeln!(f, "{:e}", (v[0] * v[0] + v[1] * v[1]).sqrt())?;
+    }
+    writeln!(
+        f,
+        r#"</DataArray><DataArray type="Int64" Name="node" format="ascii">"#
+    )?;
+    for n in &by_region.node_of {
+        writeln!(f, "{n}")?;
     }
     writeln!(f, "</DataArray></PointData>")?;
     writeln!(
         f,
-        r#"<CellData Vectors="B"><DataArray type="Float64" Name="B" NumberOfComponents="3" format="ascii">"#
+        r#"<CellData Scalars="region" Vectors="B"><DataArray type="Float64" Name="B" NumberOfComponents="3" format="ascii">"#
     )?;
     let b = sol.b_elements();
     for v in &b {

@@ -665,7 +665,7 @@ pub fn parse_fem2d_model(
 
     let mut regions = Vec::new();
     for (i, r) in raw.region.iter().enumerate() {
-        let (sp, r) = (r.span(), r.get_ref());
+        let r = r.get_ref();
         let k = |f: &str| format!("region[{i}].{f}");
         let mname = r.material.get_ref();
         let material = materials
@@ -717,7 +717,7 @@ pub fn parse_fem2d_model(
                 Some(a) => Some(c.finite(k("magnetization_angle_deg"), a)?.to_radians()),
                 None => None,
             },
-            line: c.line(sp),
+            line: c.line(r.label.span()),
         });
     }
     if regions.is_empty() {

@@ -11,7 +11,7 @@ pub enum MeshError {
     #[error("the geometry has no region labels (seed points); nothing to mesh")]
     NoLabels,
     /// A point coordinate is NaN or infinite.
-    #[error("point {index} has a non-finite coordinate ({x}, {y})")]
+    #[error("point {index} has a non-finite coordinate ({x}, {y}) m")]
     NonFinitePoint {
         /// Point index.
         index: usize,
@@ -21,7 +21,7 @@ pub enum MeshError {
         y: f64,
     },
     /// Two points of the model are (numerically) the same point.
-    #[error("points {first} and {second} coincide at ({x}, {y}); use one point")]
+    #[error("points {first} and {second} coincide at ({x}, {y}) m; use one point")]
     CoincidentPoints {
         /// First point index.
         first: usize,
@@ -62,7 +62,7 @@ pub enum MeshError {
     },
     /// A point lies on the interior of a curve that is not split there (a T-junction).
     #[error(
-        "point {point} at ({x}, {y}) lies on curve {curve}, which is not split there; \
+        "point {point} at ({x}, {y}) m lies on curve {curve}, which is not split there; \
          split the curve at that point (two curves sharing it)"
     )]
     PointOnCurve {
@@ -77,7 +77,7 @@ pub enum MeshError {
     },
     /// Two curves cross away from a shared point.
     #[error(
-        "curves {first} and {second} intersect at ({x}, {y}) where they share no point; \
+        "curves {first} and {second} intersect at ({x}, {y}) m where they share no point; \
          split both at a common point there"
     )]
     CurvesIntersect {
@@ -91,7 +91,7 @@ pub enum MeshError {
         y: f64,
     },
     /// Two curves overlap along a piece of positive length.
-    #[error("curves {first} and {second} overlap near ({x}, {y})")]
+    #[error("curves {first} and {second} overlap near ({x}, {y}) m")]
     CurvesOverlap {
         /// First curve index.
         first: usize,
@@ -104,7 +104,7 @@ pub enum MeshError {
     },
     /// Two curves are so close that their discretizations cross.
     #[error(
-        "curves {first} and {second} come too close near ({x}, {y}) for their \
+        "curves {first} and {second} come too close near ({x}, {y}) m for their \
          discretization (the polygonal arcs cross); lower max_arc_angle_deg or the mesh size \
          there, or move the curves apart"
     )]
@@ -127,7 +127,7 @@ pub enum MeshError {
         size: f64,
     },
     /// A label's seed point is not finite.
-    #[error("region '{region}': seed point ({x}, {y}) is not finite")]
+    #[error("region '{region}': seed point ({x}, {y}) m is not finite")]
     BadSeed {
         /// Region name.
         region: String,
@@ -137,7 +137,7 @@ pub enum MeshError {
         y: f64,
     },
     /// A label's seed point lies exactly on a curve.
-    #[error("label '{region}' at ({x}, {y}) lies on curve {curve}; move it inside its region")]
+    #[error("label '{region}' at ({x}, {y}) m lies on curve {curve}; move it inside its region")]
     LabelOnCurve {
         /// Region name.
         region: String,
@@ -150,7 +150,7 @@ pub enum MeshError {
     },
     /// A label's region is not closed: it is connected to the outside of the model.
     #[error(
-        "label '{region}' at ({x}, {y}) is not enclosed by closed curves: its region reaches \
+        "label '{region}' at ({x}, {y}) m is not enclosed by closed curves: its region reaches \
          the outside of the model{hint}"
     )]
     UnclosedRegion {
@@ -178,7 +178,7 @@ pub enum MeshError {
     },
     /// A closed region has no label.
     #[error(
-        "the closed region containing ({x}, {y}) has no label; add a region label (seed \
+        "the closed region containing ({x}, {y}) m has no label; add a region label (seed \
          point) inside it, or a hole label if it must not be meshed"
     )]
     UnlabelledRegion {
@@ -207,7 +207,7 @@ pub enum MeshError {
         limit: usize,
     },
     /// An internal consistency failure (a bug, or input beyond floating-point resolution).
-    #[error("internal meshing failure near ({x}, {y}): {what}")]
+    #[error("internal meshing failure near ({x}, {y}) m: {what}")]
     Internal {
         /// What failed.
         what: String,

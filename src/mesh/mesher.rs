@@ -303,7 +303,7 @@ fn retry_or_fail(
     Ok(())
 }
 
-/// "; curve ends connected to nothing: point i (x, y), …" for error messages.
+/// "; curve ends connected to nothing: point i (x, y) m, …" for error messages.
 fn dangling_hint(geom: &Geometry, res: &Resolved) -> String {
     let mut deg = vec![0u32; geom.points.len()];
     for e in res.ends.iter().flatten() {
@@ -315,7 +315,7 @@ fn dangling_hint(geom: &Geometry, res: &Resolved) -> String {
         .enumerate()
         .filter(|(_, d)| **d == 1)
         .take(6)
-        .map(|(i, _)| format!("point {i} ({}, {})", geom.points[i][0], geom.points[i][1]))
+        .map(|(i, _)| format!("point {i} ({}, {}) m", geom.points[i][0], geom.points[i][1]))
         .collect();
     if free.is_empty() {
         String::new()
