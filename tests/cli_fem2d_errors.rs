@@ -245,3 +245,21 @@ fn zero_mesh_size_names_the_region_key_and_line() {
     let e = run_bad(BASE, &["--refine", "0"]);
     assert_names(&e, &["--refine must be a positive number (got 0)"]);
 }
+
+#[test]
+fn crossing_curves_name_their_model_lines() {
+    // Not one of the six kinds, but the same path: the mesher numbers curves in geometry
+    // order (segments, arcs, circles, then polyline pieces; the coil circle is curve 0, the
+    // yoke box curves 4 to 7), and the message maps them back to the model's tables.
+    let model = edit(BASE, "center = [0.0, 20.0]", "center = [0.0, 8.0]");
+    let e = run_bad(&model, &[]);
+    let yoke = line_of(&model, "[[-20.0, -5.0]") - 1; // its `[[polyline]]` header
+    assert_names(
+        &e,
+        &[
+            "curves 0 and 7 intersect at (0.004, 0.005) m",
+            &format!("curve 0 at line {}", line_of(&model, "[[circle]]")),
+            &format!("curve 7 at line {yoke}"),
+        ],
+    );
+}
