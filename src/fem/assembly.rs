@@ -22,14 +22,13 @@
 
 use super::bh::BhCurve;
 use super::error::FemError;
-use super::pattern::element_pattern;
+use super::pattern::{assemble_elements, element_pattern};
 use super::problem::{BoundaryCondition, Formulation, Magnet, Material, PointFn, Problem};
 use super::quadrature::TriangleRule;
 use super::space::{FeSpace, Order, eval_basis};
 use super::sparse::CscPattern;
 use crate::math::MU0;
 use crate::mesh::Mesh2d;
-use rayon::prelude::*;
 use std::sync::Arc;
 
 /// Compiled per-region data.
@@ -48,11 +47,6 @@ pub(crate) struct CircuitData {
     pub name: String,
     pub current: f64,
     pub parts: Vec<(usize, f64)>,
-}
-
-/// Number of stored local Jacobian entries (upper triangle incl. diagonal) for `nl` DOFs.
-const fn n_upper(nl: usize) -> usize {
-    nl * (nl + 1) / 2
 }
 
 /// A problem discretized on a mesh (see the module docs).
@@ -77,11 +71,6 @@ pub struct Discretization {
     pub(crate) rule: TriangleRule,
     pub(crate) nonlinear: bool,
 }
-
-/// Elements per parallel work item.
-const CHUNK: usize = 1024;
-/// Work items per batch (bounds the temporary element-matrix buffer).
-const BATCH: usize = 64;
 
 impl Discretization {
     /// Validate `problem` against `mesh` and build the DOF map, Dirichlet data, sparsity
@@ -458,69 +447,24 @@ impl Discretization {
         &self,
         u: &[f64],
         residual: &mut [f64],
-        mut values: Option<&mut [f64]>,
+        values: Option<&mut [f64]>,
     ) -> Result<(), FemError> {
-        let nl = self.space.order().n_local();
-        let nu_ = n_upper(nl);
-        let ne = self.space.n_elements();
-        residual.iter_mut().for_each(|r| *r = 0.0);
-        if let Some(v) = values.as_deref_mut() {
-            v.iter_mut().for_each(|x| *x = 0.0);
-        }
-        let want_k = values.is_some();
-        let per_chunk = CHUNK * (nu_ + nl);
-        let mut buf = vec![0.0; BATCH * per_chunk];
-        let n_chunks = ne.div_ceil(CHUNK);
-        let mut c0 = 0;
-        while c0 < n_chunks {
-            let c1 = (c0 + BATCH).min(n_chunks);
-            let bad: Option<usize> = buf[..(c1 - c0) * per_chunk]
-                .par_chunks_mut(per_chunk)
-                .enumerate()
-                .map(|(k, out)| {
-                    let c = c0 + k;
-                    let (e0, e1) = (c * CHUNK, ((c + 1) * CHUNK).min(ne));
-                    for e in e0..e1 {
-                        let o = (e - e0) * (nu_ + nl);
-                        let (ke, re) = out[o..o + nu_ + nl].split_at_mut(nu_);
-                        if !self.element(e, u, want_k, ke, re) {
-                            return Some(e);
-                        }
-                    }
-                    None
-                })
-                .reduce(|| None, |a, b| a.or(b));
-            if let Some(e) = bad {
-                return Err(FemError::NonFinite(format!(
-                    "material response in element {e} (region '{}')",
-                    self.region_names[self.elem_region[e] as usize]
-                )));
-            }
-            for c in c0..c1 {
-                let out = &buf[(c - c0) * per_chunk..];
-                let (e0, e1) = (c * CHUNK, ((c + 1) * CHUNK).min(ne));
-                for e in e0..e1 {
-                    let o = (e - e0) * (nu_ + nl);
-                    let dofs = self.space.element_dofs(e);
-                    for a in 0..nl {
-                        let f = self.free_index[dofs[a]];
-                        if f != usize::MAX {
-                            residual[f] += out[o + nu_ + a];
-                        }
-                    }
-                    if let Some(v) = values.as_deref_mut() {
-                        let sc = &self.scatter[e * nu_..(e + 1) * nu_];
-                        for m in 0..nu_ {
-                            let p = sc[m];
-                            if p != u32::MAX {
-                                v[p as usize] += out[o + m];
-                            }
-                        }
-                    }
-                }
-            }
-            c0 = c1;
-        }
+        let space = &*self.space;
+        assemble_elements(
+            space.n_elements(),
+            space.order().n_local(),
+            (&self.free_index, &self.scatter),
+            |e| space.element_dofs(e),
+            |e, want_k, ke, re| self.element(e, u, want_k, ke, re),
+            residual,
+            values,
+        )
+        .map_err(|e| {
+            FemError::NonFinite(format!(
+                "material response in element {e} (region '{}')",
+                self.region_names[self.elem_region[e] as usize]
+            ))
+        })?;
         Ok(())
     }
 

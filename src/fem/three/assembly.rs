@@ -16,18 +16,14 @@ use super::quadrature::TetRule;
 use super::space::TetSpace;
 use crate::fem::error::FemError;
 use crate::fem::newton::NewtonSystem;
-use crate::fem::pattern::element_pattern;
+use crate::fem::pattern::{assemble_elements, element_pattern};
 use crate::fem::quadrature::TriangleRule;
 use crate::fem::space::{Order, eval_basis};
 use crate::fem::sparse::CscPattern;
 use crate::math::MU0;
 use crate::mesh::Mesh3d;
-use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::Arc;
-
-const CHUNK: usize = 512;
-const BATCH: usize = 64;
 
 /// A constant (field-independent) entry of the boundary matrix on the free DOFs.
 #[derive(Clone, Copy, Debug)]
@@ -61,11 +57,6 @@ pub struct ScalarDiscretization {
     boundary_load: Vec<(usize, [f64; 3])>,
     h_applied: [f64; 3],
     nonlinear: bool,
-}
-
-/// Entries stored per element: upper triangle of the local matrix.
-const fn n_upper(nl: usize) -> usize {
-    nl * (nl + 1) / 2
 }
 
 impl ScalarDiscretization {
@@ -518,67 +509,22 @@ impl NewtonSystem for ScalarDiscretization {
         residual: &mut [f64],
         mut values: Option<&mut [f64]>,
     ) -> Result<(), FemError> {
-        let nl = self.space.n_local();
-        let nu_ = n_upper(nl);
-        let ne = self.space.n_elements();
-        residual.iter_mut().for_each(|r| *r = 0.0);
-        if let Some(v) = values.as_deref_mut() {
-            v.iter_mut().for_each(|x| *x = 0.0);
-        }
-        let want_k = values.is_some();
-        let per_chunk = CHUNK * (nu_ + nl);
-        let mut buf = vec![0.0; BATCH * per_chunk];
-        let n_chunks = ne.div_ceil(CHUNK);
-        let mut c0 = 0;
-        while c0 < n_chunks {
-            let c1 = (c0 + BATCH).min(n_chunks);
-            let bad: Option<usize> = buf[..(c1 - c0) * per_chunk]
-                .par_chunks_mut(per_chunk)
-                .enumerate()
-                .map(|(k, out)| {
-                    let c = c0 + k;
-                    let (e0, e1) = (c * CHUNK, ((c + 1) * CHUNK).min(ne));
-                    for e in e0..e1 {
-                        let o = (e - e0) * (nu_ + nl);
-                        let (ke, re) = out[o..o + nu_ + nl].split_at_mut(nu_);
-                        if !self.element(e, u, want_k, ke, re) {
-                            return Some(e);
-                        }
-                    }
-                    None
-                })
-                .reduce(|| None, |a, b| a.or(b));
-            if let Some(e) = bad {
-                return Err(FemError::NonFinite(format!(
-                    "material response in element {e} (region '{}')",
-                    self.region_names[self.elem_region[e] as usize]
-                )));
-            }
-            for c in c0..c1 {
-                let out = &buf[(c - c0) * per_chunk..];
-                let (e0, e1) = (c * CHUNK, ((c + 1) * CHUNK).min(ne));
-                for e in e0..e1 {
-                    let o = (e - e0) * (nu_ + nl);
-                    let dofs = self.space.element_dofs(e);
-                    for a in 0..nl {
-                        let f = self.free_index[dofs[a]];
-                        if f != usize::MAX {
-                            residual[f] += out[o + nu_ + a];
-                        }
-                    }
-                    if let Some(v) = values.as_deref_mut() {
-                        let sc = &self.scatter[e * nu_..(e + 1) * nu_];
-                        for m in 0..nu_ {
-                            let p = sc[m];
-                            if p != u32::MAX {
-                                v[p as usize] += out[o + m];
-                            }
-                        }
-                    }
-                }
-            }
-            c0 = c1;
-        }
+        let space = &*self.space;
+        assemble_elements(
+            space.n_elements(),
+            space.n_local(),
+            (&self.free_index, &self.scatter),
+            |e| space.element_dofs(e),
+            |e, want_k, ke, re| self.element(e, u, want_k, ke, re),
+            residual,
+            values.as_deref_mut(),
+        )
+        .map_err(|e| {
+            FemError::NonFinite(format!(
+                "material response in element {e} (region '{}')",
+                self.region_names[self.elem_region[e] as usize]
+            ))
+        })?;
         for be in &self.boundary {
             residual[be.fa] += be.val * u[be.db];
             if be.fa != be.fb {
