@@ -47,8 +47,8 @@ pub enum BuildError {
     Mesh {
         /// Model file.
         origin: String,
-        /// The mesher's error.
-        source: MeshError,
+        /// The mesher's error (boxed: it is large and errors are rare).
+        source: Box<MeshError>,
         /// `" [model file: region 'air' at line 23; …]"`, or empty.
         context: String,
     },
@@ -336,7 +336,7 @@ pub fn build_fem2d(
     };
     let mesh_err = |source, context| BuildError::Mesh {
         origin: origin.to_string(),
-        source,
+        source: Box::new(source),
         context,
     };
     let mut extent = spec
