@@ -1,32 +1,12 @@
 //! End-to-end tests of `fluxmap dipole-fit`: JSON values from synthetic sweeps, the motor
 //! model file, and clean failures that write nothing.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
 use fluxmap::io::motor_model::{FitMethod, load_motor_model};
 use fluxmap::magnet::TorqueModel;
 
-fn fluxmap(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fluxmap"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run fluxmap")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn files(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
+#[path = "cli_common.rs"]
+mod cli_common;
+use cli_common::{fluxmap, only_files as files, stderr};
 
 const TRUTH: TorqueModel = TorqueModel {
     m1_am2: 1.7642,

@@ -4,30 +4,12 @@
 //! a coarse setting; bad inputs that fail cleanly and write nothing.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use fluxmap::io::sweep_io::read_sweep_file;
 
-fn fluxmap(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fluxmap"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run fluxmap")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn files(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
+#[path = "cli_common.rs"]
+mod cli_common;
+use cli_common::{fluxmap, only_files as files, stderr};
 
 /// Coarse motor: SPEC §4.2 dimensions, linear cover (one factorization for every solve).
 const COARSE: &str = "[magnet]\nradius_mm = 5.0\nlength_mm = 20.0\n\n[cover]\nmu_r = 1000.0\n\n\
