@@ -262,7 +262,7 @@ fn shipped_scenarios_report_the_detector_contact_and_the_thesis_moment_tumble() 
     let err = stderr(&o);
     assert!(err.contains("Euler-angle kinematics singular"), "{err}");
     let t: f64 = err
-        .split("at t = ")
+        .split("error: at t = ")
         .nth(1)
         .and_then(|s| s.split(' ').next())
         .and_then(|s| s.parse().ok())

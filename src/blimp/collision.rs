@@ -21,6 +21,12 @@
 //! Distances are signed: positive = gap, negative = penetration depth (parry's contact
 //! `dist`). Clearance is evaluated at the path's samples only; [`ClearanceReport`] states the
 //! largest step between samples, the resolution of the check.
+//!
+//! Only detector contact is an error ([`Scene::check_path`]); leaving the cavern is reported
+//! per wall ([`ClearanceReport::walls`]) and left to the caller to warn about. The detector
+//! envelope is the SPEC's hardware; the cavern box is partly assumed (width, ceiling) and its
+//! 66 m is the detector installation's length, while the thesis's own routes end at
+//! z = ±40 m, so refusing them on it would refuse the scenarios this tool is to reproduce.
 
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query;
@@ -79,7 +85,7 @@ impl Default for Cavern {
 }
 
 /// A wall of the cavern.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Wall {
     /// y = floor.
     Floor,
@@ -93,6 +99,31 @@ pub enum Wall {
     MinusZ,
     /// z = +half length.
     PlusZ,
+}
+
+impl Wall {
+    /// The six walls, in the order [`Scene::wall_clearances`] and
+    /// [`ClearanceReport::walls`] list them.
+    pub const ALL: [Wall; 6] = [
+        Wall::Floor,
+        Wall::Ceiling,
+        Wall::MinusX,
+        Wall::PlusX,
+        Wall::MinusZ,
+        Wall::PlusZ,
+    ];
+
+    /// Short name for reports: `floor`, `ceiling`, `-x`, `+x`, `-z`, `+z` (FCC axes).
+    pub fn name(self) -> &'static str {
+        match self {
+            Wall::Floor => "floor",
+            Wall::Ceiling => "ceiling",
+            Wall::MinusX => "-x",
+            Wall::PlusX => "+x",
+            Wall::MinusZ => "-z",
+            Wall::PlusZ => "+z",
+        }
+    }
 }
 
 /// The blimp's envelope dimensions (prolate spheroid semi-axes, m).
@@ -179,13 +210,25 @@ pub struct ClearanceReport {
     pub cavern: Clearance,
     /// The wall of that smallest clearance.
     pub cavern_wall: Wall,
+    /// Smallest clearance from each wall, in [`Wall::ALL`] order (negative: the hull is
+    /// beyond that wall at that sample).
+    pub walls: [(Wall, Clearance); 6],
     /// Largest distance between consecutive sample centres (m): the check's resolution.
     pub max_step_m: f64,
+}
+
+impl ClearanceReport {
+    /// Whether the hull leaves the cavern (touches or crosses a wall) at some sample.
+    pub fn leaves_cavern(&self) -> bool {
+        self.cavern.distance_m <= 0.0
+    }
 }
 
 /// Detector and cavern, ready for queries.
 #[derive(Debug, Clone)]
 pub struct Scene {
+    envelope: DetectorEnvelope,
+    cavern: Cavern,
     detector: Cylinder,
     walls: Vec<(Wall, Pose, HalfSpace)>,
     hull: BlimpHull,
@@ -264,10 +307,22 @@ impl Scene {
             wall(Wall::PlusZ, Vec3::new(0.0, 0.0, hl), -Vec3::z()),
         ];
         Ok(Scene {
+            envelope: detector,
+            cavern,
             detector: Cylinder::new(detector.half_length_m, detector.radius_m),
             walls,
             hull,
         })
+    }
+
+    /// The detector envelope of this scene.
+    pub fn detector_envelope(&self) -> DetectorEnvelope {
+        self.envelope
+    }
+
+    /// The cavern of this scene.
+    pub fn cavern(&self) -> Cavern {
+        self.cavern
     }
 
     /// Capsule segment ends (m, FCC) of the hull at `pose`.
@@ -291,13 +346,21 @@ impl Scene {
     /// Smallest signed clearance (m) of the hull at `pose` from the cavern walls, and the
     /// wall.
     pub fn cavern_clearance(&self, pose: &PathPose) -> (f64, Wall) {
-        let (a, b) = self.hull_ends(pose);
-        let capsule = Capsule::new(vector(&a), vector(&b), self.hull.semi_minor_m);
-        self.walls
-            .iter()
-            .map(|(wall, at, slab)| (signed_distance(&capsule, at, slab), *wall))
+        self.wall_clearances(pose)
+            .into_iter()
+            .map(|(wall, d)| (d, wall))
             .min_by(|x, y| x.0.total_cmp(&y.0))
             .expect("six walls")
+    }
+
+    /// Signed clearance (m) of the hull at `pose` from each wall, in [`Wall::ALL`] order.
+    pub fn wall_clearances(&self, pose: &PathPose) -> [(Wall, f64); 6] {
+        let (a, b) = self.hull_ends(pose);
+        let capsule = Capsule::new(vector(&a), vector(&b), self.hull.semi_minor_m);
+        std::array::from_fn(|k| {
+            let (wall, at, slab) = &self.walls[k];
+            (*wall, signed_distance(&capsule, at, slab))
+        })
     }
 
     /// Clearances of a whole path (no error for contact; see [`check_path`](Self::check_path)).
@@ -317,19 +380,22 @@ impl Scene {
             point_fcc: p.position_fcc,
         };
         let mut detector = at(&path[0], f64::INFINITY);
-        let mut cavern = detector;
-        let mut cavern_wall = Wall::Floor;
+        let mut walls = Wall::ALL.map(|w| (w, detector));
         for p in path {
             let d = self.detector_clearance(p);
             if d < detector.distance_m {
                 detector = at(p, d);
             }
-            let (c, wall) = self.cavern_clearance(p);
-            if c < cavern.distance_m {
-                cavern = at(p, c);
-                cavern_wall = wall;
+            for ((_, best), (_, c)) in walls.iter_mut().zip(self.wall_clearances(p)) {
+                if c < best.distance_m {
+                    *best = at(p, c);
+                }
             }
         }
+        let (cavern_wall, cavern) = *walls
+            .iter()
+            .min_by(|x, y| x.1.distance_m.total_cmp(&y.1.distance_m))
+            .expect("six walls");
         let max_step_m = path
             .windows(2)
             .map(|w| (w[1].position_fcc - w[0].position_fcc).norm())
@@ -338,6 +404,7 @@ impl Scene {
             detector,
             cavern,
             cavern_wall,
+            walls,
             max_step_m,
         })
     }

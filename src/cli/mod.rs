@@ -11,6 +11,9 @@ mod fem2d;
 pub mod plots;
 mod progress;
 mod simulate;
+mod simulate_output;
+mod simulate_plots;
+mod simulate_summary;
 mod torque_sweep;
 
 use std::path::PathBuf;

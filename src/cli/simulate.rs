@@ -1,35 +1,32 @@
 //! `fluxmap simulate SCENARIO.toml`: one closed-loop run of the blimp along an LSPB route,
 //! optionally in the field of a map (the work is in `blimp::sim`, `blimp::collision` and
-//! `blimp::magnetic`; this file wires them together and writes the time series).
+//! `blimp::magnetic`; this file wires them together, `simulate_output` writes the results).
 //!
 //! Everything that can fail on the input is checked before the run and before any output:
 //! the scenario and vehicle files, the route's clearance from the detector envelope (at the
 //! control instants, level attitude, nose along FCC z) and the map's coverage of the route.
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use serde_json::json;
 
+use super::simulate_output::{OutputArgs, RunContext, warn_clearance, write_outputs};
 use crate::blimp::Vec6;
 use crate::blimp::collision::{BlimpHull, Cavern, DetectorEnvelope, Scene};
 use crate::blimp::control::computed_torque::DesiredMotion;
 use crate::blimp::dynamics::euler_state;
 use crate::blimp::magnetic::{MagneticLoad, check_map_covers, magnetic_wrench, position_fcc};
 use crate::blimp::route::route_poses;
-use crate::blimp::sim::log::SimLog;
 use crate::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
 use crate::blimp::sim::runner::{Integrator, Runner, SimConfig};
 use crate::blimp::sim::{DisturbanceError, NoDisturbance};
 use crate::blimp::trajectory::Lspb3;
 use crate::field::disturbance::body_to_fcc;
 use crate::field::interp::FieldMap;
-use crate::io::atomic::AtomicFile;
 use crate::io::h5read::read_field_map;
 use crate::io::scenario_toml::{ControllerKind, load_scenario};
+use crate::math::Vec3;
 use crate::math::frames::ned_to_fcc;
-use crate::math::{FieldSource, Vec3};
 
 /// Arguments of `fluxmap simulate`.
 #[derive(clap::Args, Debug)]
@@ -39,12 +36,9 @@ pub(super) struct SimulateArgs {
     /// Field map (HDF5), overriding the scenario's `disturbance.map`.
     #[arg(long)]
     map: Option<PathBuf>,
-    /// Output time series (CSV, one row per control instant).
-    #[arg(long)]
-    out: PathBuf,
-    /// Print a JSON summary on stdout.
-    #[arg(long)]
-    json: bool,
+    /// Outputs: time series, figures, summary.
+    #[command(flatten)]
+    output: OutputArgs,
 }
 
 /// The reference: the FCC route rotated to NED, Euler angles held at zero (level, nose
@@ -60,53 +54,6 @@ fn reference(route: &Lspb3) -> impl Fn(f64) -> DesiredMotion + '_ {
             eta_ddot: six(s.acceleration),
         }
     }
-}
-
-/// The CSV header: state, reference, error, thrusts, magnetic wrench, B at the CV.
-fn header(thruster_names: &[String]) -> String {
-    const POSE: [&str; 6] = ["x_m", "y_m", "z_m", "phi_rad", "theta_rad", "psi_rad"];
-    let mut cols = vec!["t_s".to_string()];
-    cols.extend(POSE.iter().map(|s| s.to_string()));
-    cols.extend(
-        ["u_m_s", "v_m_s", "w_m_s", "p_rad_s", "q_rad_s", "r_rad_s"]
-            .iter()
-            .map(|s| s.to_string()),
-    );
-    cols.extend(POSE.iter().map(|s| format!("des_{s}")));
-    cols.extend(POSE.iter().map(|s| format!("err_{s}")));
-    cols.extend(thruster_names.iter().map(|n| format!("thrust_{n}_N")));
-    cols.extend(
-        [
-            "Fx_mag_body_N",
-            "Fy_mag_body_N",
-            "Fz_mag_body_N",
-            "Mx_mag_body_Nm",
-            "My_mag_body_Nm",
-            "Mz_mag_body_Nm",
-            "Bx_cv_fcc_T",
-            "By_cv_fcc_T",
-            "Bz_cv_fcc_T",
-        ]
-        .iter()
-        .map(|s| s.to_string()),
-    );
-    cols.join(",")
-}
-
-fn write_csv(w: &mut impl Write, log: &SimLog, names: &[String], b_cv: &[Vec3]) -> Result<()> {
-    writeln!(w, "{}", header(names))?;
-    for (k, b) in b_cv.iter().enumerate().take(log.len()) {
-        let mut row = vec![log.t[k]];
-        for v in [&log.eta[k], &log.nu[k], &log.eta_des[k], &log.error[k]] {
-            row.extend(v.iter());
-        }
-        row.extend(log.commands(k));
-        row.extend(log.disturbance[k].iter());
-        row.extend(b.iter());
-        let text: Vec<String> = row.iter().map(|x| format!("{x:e}")).collect();
-        writeln!(w, "{}", text.join(","))?;
-    }
-    Ok(())
 }
 
 pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
@@ -126,6 +73,7 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
     let clearance = scene
         .check_path(&poses)
         .with_context(|| format!("scenario {}", a.scenario.display()))?;
+    warn_clearance("the planned route", &clearance);
     let map: Option<FieldMap> = match &map_path {
         Some(path) => {
             let m = read_field_map(path)
@@ -167,9 +115,8 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
     let reference = reference(&sc.route);
     let d0 = reference(0.0);
     let x0 = euler_state(&d0.eta, &Vec6::zeros());
-    // Created before the run so that an unwritable path fails in milliseconds.
-    let mut out =
-        AtomicFile::create(&a.out).with_context(|| format!("writing {}", a.out.display()))?;
+    // Checked before the run so that an unwritable path fails in milliseconds.
+    a.output.check()?;
     let log = match (&load, &map) {
         (Some(load), Some(map)) => {
             let dist = |_t: f64, eta: &Vec6, _nu: &Vec6| -> Result<Vec6, DisturbanceError> {
@@ -187,58 +134,17 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
         }
         _ => runner.run(&x0, &reference, &mut pid, &NoDisturbance)?,
     };
-    let b_cv: Vec<Vec3> = match &map {
-        Some(m) => {
-            let pts: Vec<Vec3> = log.eta.iter().map(position_fcc).collect();
-            m.field_and_jacobian(&pts).iter().map(|s| s.b).collect()
-        }
-        None => vec![Vec3::zeros(); log.len()],
+    let context = RunContext {
+        scenario_path: &a.scenario,
+        vehicle_path: &sc.vehicle_path,
+        vehicle: v,
+        controller: sc.controller,
+        map: map_path.as_deref().zip(map.as_ref()),
+        body_moment_am2: sc.body_moment_am2,
+        route_duration_s: sc.route.duration(),
+        scene: &scene,
+        route_clearance: &clearance,
+        log: &log,
     };
-    let names: Vec<String> = v.thrusters().iter().map(|t| t.name.clone()).collect();
-    write_csv(&mut out, &log, &names, &b_cv)?;
-    out.commit()
-        .with_context(|| format!("writing {}", a.out.display()))?;
-    let summary = log.summary();
-    let mut peak = [0.0f64; 3];
-    for d in &log.disturbance {
-        for k in 0..3 {
-            if d[3 + k].abs() > peak[k].abs() {
-                peak[k] = d[3 + k];
-            }
-        }
-    }
-    if a.json {
-        let j = json!({
-            "scenario": a.scenario.display().to_string(),
-            "vehicle": sc.vehicle_path.display().to_string(),
-            "controller": sc.controller,
-            "heading": "fixed: Euler angles 0 (level, nose along FCC +z = NED north)",
-            "map": map_path.as_ref().map(|p| p.display().to_string()),
-            "body_moment_am2": sc.body_moment_am2.map(|m| [m.x, m.y, m.z]),
-            "route_duration_s": sc.route.duration(),
-            "control_period_s": sc.dt_s,
-            "summary": summary,
-            "peak_magnetic_torque_body_nm": peak,
-            "detector_clearance_m": clearance.detector.distance_m,
-            "detector_clearance_time_s": clearance.detector.time_s,
-            "out": a.out.display().to_string(),
-        });
-        println!("{}", serde_json::to_string_pretty(&j)?);
-    } else {
-        println!(
-            "{} samples over {} s: RMS position error {:.4} m, max {:.4} m, max thrust {:.4} N, \
-             saturated {:.1} s, peak magnetic torque body [{:.4e}, {:.4e}, {:.4e}] N·m -> {}",
-            summary.samples,
-            summary.duration_s,
-            summary.rms_position_error_m,
-            summary.max_position_error_m,
-            summary.max_thrust_n,
-            summary.saturation_time_s,
-            peak[0],
-            peak[1],
-            peak[2],
-            a.out.display()
-        );
-    }
-    Ok(())
+    write_outputs(&context, &a.output)
 }

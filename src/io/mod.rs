@@ -13,6 +13,8 @@ pub mod h5write;
 pub mod import_map;
 pub mod motor3d_toml;
 pub mod motor_model;
+pub mod run_csv;
+pub mod run_h5;
 pub mod scenario_toml;
 pub mod source_toml;
 pub mod svg_plot;

@@ -1,0 +1,349 @@
+//! What `fluxmap simulate` writes after a run: the time series (`--out RUN.h5` as HDF5,
+//! `io::run_h5`; `--out RUN.csv` as CSV, `io::run_csv`; `--csv RUN.csv` an extra CSV), the
+//! SVG figure set (`--plot DIR`, `simulate_plots`) and the summary (`--json`, or one line).
+//!
+//! Every file is first written under a temporary name; they are renamed onto their names
+//! only once all of them are complete, so a failing run or a failing figure leaves no
+//! output. The output names are checked before the run ([`OutputArgs::check`]) so that an
+//! unwritable path fails in milliseconds.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use serde_json::json;
+
+use super::simulate_plots::{PlotInput, run_figures};
+use super::simulate_summary::{
+    clearance_report_json, clearance_warnings, magnetic_json, thrust_json, tracking_json,
+};
+use crate::blimp::collision::{ClearanceReport, PathPose, Scene};
+use crate::blimp::magnetic::position_fcc;
+use crate::blimp::sim::log::SimLog;
+use crate::blimp::vehicle::Vehicle;
+use crate::field::interp::FieldMap;
+use crate::io::atomic::AtomicFile;
+use crate::io::run_csv::write_run_csv;
+use crate::io::run_h5::{RunAttributes, RunSeries, write_run_h5};
+use crate::io::scenario_toml::ControllerKind;
+use crate::math::{FieldSource, Vec3};
+
+/// Output options of `fluxmap simulate`.
+#[derive(clap::Args, Debug)]
+pub(super) struct OutputArgs {
+    /// Output time series: HDF5 when the name ends in .h5 or .hdf5, CSV when it ends in .csv.
+    #[arg(long)]
+    out: PathBuf,
+    /// An extra CSV of the same time series (e.g. next to an HDF5 --out).
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Directory for the SVG figure set (created if missing; files listed in --json).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Print a JSON summary on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Format of `--out`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Format {
+    Hdf5,
+    Csv,
+}
+
+fn format_of(path: &Path) -> Result<Format> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("h5" | "hdf5") => Ok(Format::Hdf5),
+        Some("csv") => Ok(Format::Csv),
+        _ => bail!(
+            "--out {}: unknown format; the name must end in .h5 or .hdf5 (HDF5) or .csv (CSV)",
+            path.display()
+        ),
+    }
+}
+
+/// Fails unless a file can be created at `path` (through a temporary, removed again).
+fn probe(path: &Path) -> Result<()> {
+    AtomicFile::create(path)
+        .map(drop)
+        .with_context(|| format!("writing {}", path.display()))
+}
+
+impl OutputArgs {
+    /// Checks the output names before the run: the `--out` format, distinct files, and
+    /// that every output can be created (nothing is left behind).
+    pub(super) fn check(&self) -> Result<()> {
+        format_of(&self.out)?;
+        probe(&self.out)?;
+        if let Some(csv) = &self.csv {
+            if csv == &self.out {
+                bail!("--csv {} is the --out file", csv.display());
+            }
+            probe(csv)?;
+        }
+        if let Some(dir) = &self.plot {
+            if dir.is_dir() {
+                probe(&dir.join("path.svg"))?;
+            } else if dir.exists() {
+                bail!("--plot {}: exists and is not a directory", dir.display());
+            } else {
+                // Creating the directory is left to the end; its parent must take it.
+                probe(dir).with_context(|| format!("--plot {}", dir.display()))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The run and what it was run with.
+pub(super) struct RunContext<'a> {
+    /// Scenario file.
+    pub scenario_path: &'a Path,
+    /// Vehicle file.
+    pub vehicle_path: &'a Path,
+    /// The vehicle.
+    pub vehicle: &'a Vehicle,
+    /// The autopilot.
+    pub controller: ControllerKind,
+    /// Field map file and map, if any.
+    pub map: Option<(&'a Path, &'a FieldMap)>,
+    /// Body-fixed total moment (A·m²), if any.
+    pub body_moment_am2: Option<Vec3>,
+    /// Route duration (s).
+    pub route_duration_s: f64,
+    /// Detector and cavern.
+    pub scene: &'a Scene,
+    /// Clearance of the planned route (from the check before the run).
+    pub route_clearance: &'a ClearanceReport,
+    /// The run.
+    pub log: &'a SimLog,
+}
+
+/// Prints the clearance warnings of `report` on stderr.
+pub(super) fn warn_clearance(what: &str, report: &ClearanceReport) {
+    for w in clearance_warnings(what, report) {
+        eprintln!("{w}");
+    }
+}
+
+fn controller_name(c: ControllerKind) -> String {
+    match serde_json::to_value(c) {
+        Ok(serde_json::Value::String(s)) => s,
+        Ok(v) => v.to_string(),
+        Err(_) => format!("{c:?}"),
+    }
+}
+
+/// One pending output: committed (renamed) only after all are written.
+enum Pending {
+    File(PathBuf, AtomicFile),
+    Hdf5(PathBuf, crate::io::h5write::H5Writer),
+}
+
+impl Pending {
+    fn commit(self) -> Result<()> {
+        match self {
+            Pending::File(p, f) => f
+                .commit()
+                .with_context(|| format!("writing {}", p.display())),
+            Pending::Hdf5(p, w) => w
+                .finish()
+                .with_context(|| format!("writing {}", p.display())),
+        }
+    }
+}
+
+fn csv_file(path: &Path, ctx: &RunContext, names: &[String], b: &[Vec3]) -> Result<Pending> {
+    let mut f = AtomicFile::create(path).with_context(|| format!("writing {}", path.display()))?;
+    write_run_csv(&mut f, ctx.log, names, b)
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(Pending::File(path.to_path_buf(), f))
+}
+
+/// The SVG texts written to their temporaries (not yet renamed).
+fn svg_files(svgs: Vec<(PathBuf, String)>) -> Result<Vec<(PathBuf, AtomicFile)>> {
+    svgs.into_iter()
+        .map(|(path, svg)| {
+            let mut f =
+                AtomicFile::create(&path).with_context(|| format!("writing {}", path.display()))?;
+            f.write_all(svg.as_bytes())
+                .with_context(|| format!("writing {}", path.display()))?;
+            Ok((path, f))
+        })
+        .collect()
+}
+
+fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))
+}
+
+/// Writes every requested output of the run and prints the summary.
+pub(super) fn write_outputs(ctx: &RunContext, args: &OutputArgs) -> Result<()> {
+    let log = ctx.log;
+    let thrusters = ctx.vehicle.thrusters();
+    let names: Vec<String> = thrusters.iter().map(|t| t.name.clone()).collect();
+    let b_cv: Vec<Vec3> = match ctx.map {
+        Some((_, m)) => {
+            let pts: Vec<Vec3> = log.eta.iter().map(position_fcc).collect();
+            m.field_and_jacobian(&pts).iter().map(|s| s.b).collect()
+        }
+        None => vec![Vec3::zeros(); log.len()],
+    };
+    let flown: Vec<PathPose> = (0..log.len())
+        .map(|k| PathPose::from_eta(log.t[k], &log.eta[k]))
+        .collect();
+    let flown_clearance = ctx.scene.clearance(&flown).context("the flown path")?;
+    warn_clearance("the flown path", &flown_clearance);
+
+    let mut pending = Vec::new();
+    match format_of(&args.out)? {
+        Format::Csv => pending.push(csv_file(&args.out, ctx, &names, &b_cv)?),
+        Format::Hdf5 => {
+            let attrs = RunAttributes {
+                scenario_toml: read_text(ctx.scenario_path)?,
+                vehicle_toml: read_text(ctx.vehicle_path)?,
+                controller: controller_name(ctx.controller),
+                map: ctx.map.map(|(p, _)| p.display().to_string()),
+                body_moment_am2: ctx.body_moment_am2,
+            };
+            let max: Vec<f64> = thrusters.iter().map(|t| t.max_thrust_n).collect();
+            let series = RunSeries {
+                log,
+                thruster_names: &names,
+                max_thrust_n: &max,
+                b_cv_fcc: &b_cv,
+            };
+            let w = write_run_h5(&args.out, &series, &attrs)
+                .with_context(|| format!("writing {}", args.out.display()))?;
+            pending.push(Pending::Hdf5(args.out.clone(), w));
+        }
+    }
+    if let Some(csv) = &args.csv {
+        pending.push(csv_file(csv, ctx, &names, &b_cv)?);
+    }
+    let mut plots = Vec::new();
+    if let Some(dir) = &args.plot {
+        let clearance: Vec<(f64, f64)> = flown
+            .iter()
+            .map(|p| {
+                (
+                    ctx.scene.detector_clearance(p),
+                    ctx.scene.cavern_clearance(p).0,
+                )
+            })
+            .collect();
+        let title = ctx
+            .scenario_path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let input = PlotInput {
+            title: &title,
+            log,
+            b_cv_fcc: &b_cv,
+            thrusters,
+            detector: ctx.scene.detector_envelope(),
+            cavern: ctx.scene.cavern(),
+            clearance_m: &clearance,
+        };
+        let mut svgs = Vec::new();
+        for (name, fig) in run_figures(&input) {
+            let svg = fig.to_svg().with_context(|| format!("figure {name}"))?;
+            svgs.push((dir.join(name), svg));
+        }
+        let created = !dir.is_dir();
+        if created {
+            std::fs::create_dir_all(dir).with_context(|| format!("--plot {}", dir.display()))?;
+        }
+        match svg_files(svgs) {
+            Ok(files) => {
+                plots.extend(files.iter().map(|(p, _)| p.display().to_string()));
+                pending.extend(files.into_iter().map(|(p, f)| Pending::File(p, f)));
+            }
+            Err(e) => {
+                if created {
+                    // The temporaries are gone (dropped); leave no empty directory either.
+                    let _ = std::fs::remove_dir(dir);
+                }
+                return Err(e);
+            }
+        }
+    }
+    for p in pending {
+        p.commit()?;
+    }
+    print_summary(ctx, args, &b_cv, &flown_clearance, &plots)
+}
+
+fn print_summary(
+    ctx: &RunContext,
+    args: &OutputArgs,
+    b_cv: &[Vec3],
+    flown: &ClearanceReport,
+    plots: &[String],
+) -> Result<()> {
+    let log = ctx.log;
+    let summary = log.summary();
+    let magnetic = magnetic_json(log, b_cv);
+    let peak: Vec<f64> = ["x", "y", "z"]
+        .iter()
+        .map(|a| {
+            magnetic["peak_torque_body"][a]["torque_nm"]
+                .as_f64()
+                .unwrap_or(0.0)
+        })
+        .collect();
+    if args.json {
+        let j = json!({
+            "scenario": ctx.scenario_path.display().to_string(),
+            "vehicle": ctx.vehicle_path.display().to_string(),
+            "controller": ctx.controller,
+            "heading": "fixed: Euler angles 0 (level, nose along FCC +z = NED north)",
+            "map": ctx.map.map(|(p, _)| p.display().to_string()),
+            "body_moment_am2": ctx.body_moment_am2.map(|m| [m.x, m.y, m.z]),
+            "route_duration_s": ctx.route_duration_s,
+            "control_period_s": log.control_period_s(),
+            "summary": summary,
+            "tracking": tracking_json(log),
+            "thrust": thrust_json(log, ctx.vehicle.thrusters()),
+            "magnetic": magnetic,
+            "peak_magnetic_torque_body_nm": peak,
+            "detector_clearance_m": ctx.route_clearance.detector.distance_m,
+            "detector_clearance_time_s": ctx.route_clearance.detector.time_s,
+            "route_clearance": clearance_report_json(ctx.route_clearance),
+            "flown_clearance": clearance_report_json(flown),
+            "out": args.out.display().to_string(),
+            "outputs": {
+                "out": args.out.display().to_string(),
+                "csv": args.csv.as_ref().map(|p| p.display().to_string()),
+                "plots": plots,
+            },
+        });
+        println!("{}", serde_json::to_string_pretty(&j)?);
+    } else {
+        println!(
+            "{} samples over {} s: RMS position error {:.4} m, max {:.4} m, max thrust {:.4} N, \
+             saturated {:.1} s, peak magnetic torque body [{:.4e}, {:.4e}, {:.4e}] N·m, flown \
+             clearance detector {:.3} m, cavern {:.3} m ({} wall) -> {}",
+            summary.samples,
+            summary.duration_s,
+            summary.rms_position_error_m,
+            summary.max_position_error_m,
+            summary.max_thrust_n,
+            summary.saturation_time_s,
+            peak[0],
+            peak[1],
+            peak[2],
+            flown.detector.distance_m,
+            flown.cavern.distance_m,
+            flown.cavern_wall.name(),
+            args.out.display()
+        );
+    }
+    Ok(())
+}
