@@ -395,6 +395,34 @@ fn clearances_match_the_analytic_distances() {
         (c - 0.5).abs() < 1e-6 && wall == Wall::Floor,
         "{c} {wall:?}"
     );
+    // Every wall at once, ball at (15, 20, 30) in the 35 × 35 × 66 m box: the plane
+    // distances minus the radius, in `Wall::ALL` order.
+    let each = s.wall_clearances(&pose(0.0, Vec3::new(15.0, 20.0, 30.0), i));
+    let exact = [29.5, 4.5, 32.0, 2.0, 62.5, 2.5];
+    for ((wall, got), (want_wall, want)) in each.iter().zip(Wall::ALL.iter().zip(exact)) {
+        assert_eq!(wall, want_wall);
+        assert!(
+            (got - want).abs() < 1e-6,
+            "{}: {got} vs {want}",
+            wall.name()
+        );
+    }
+    // A path's report keeps each wall's own minimum and time.
+    let path = [
+        pose(0.0, Vec3::new(15.0, 20.0, 30.0), i),
+        pose(1.0, Vec3::new(-3.0, -9.0, 0.0), i),
+        pose(2.0, Vec3::new(0.0, 0.0, 40.0), i),
+    ];
+    let r = s.clearance(&path).unwrap();
+    let by = |w: Wall| r.walls.iter().find(|(x, _)| *x == w).unwrap().1;
+    assert!((by(Wall::Floor).distance_m - 0.5).abs() < 1e-6);
+    assert_eq!(by(Wall::Floor).time_s, 1.0);
+    assert!((by(Wall::PlusX).distance_m - 2.0).abs() < 1e-6);
+    assert_eq!(by(Wall::PlusX).time_s, 0.0);
+    assert!((by(Wall::PlusZ).distance_m + 7.5).abs() < 1e-6);
+    assert_eq!(by(Wall::PlusZ).time_s, 2.0);
+    assert_eq!(r.cavern_wall, Wall::PlusZ);
+    assert!(r.leaves_cavern());
 }
 
 #[test]
