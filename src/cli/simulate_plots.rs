@@ -328,3 +328,26 @@ fn clearance_figure(p: &PlotInput) -> Figure {
         1,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Decimation keeps both ends, every bucket's extremes (so the global ones), in order,
+    /// within the point budget.
+    #[test]
+    fn decimation_keeps_the_extremes_in_order() {
+        let n = 4001;
+        let v = |k: usize| match k {
+            1234 => 5.0,
+            2999 => -4.0,
+            _ => (k as f64 * 0.01).sin(),
+        };
+        let kept = kept(n, v);
+        assert!(kept.len() <= MAX_POINTS, "{}", kept.len());
+        assert_eq!((kept[0], kept[kept.len() - 1]), (0, n - 1));
+        assert!(kept.windows(2).all(|w| w[0] < w[1]));
+        assert!(kept.contains(&1234) && kept.contains(&2999));
+        assert_eq!(super::kept(10, |k| k as f64), (0..10).collect::<Vec<_>>());
+    }
+}
