@@ -12,7 +12,7 @@ use fluxmap::blimp::linearize::hover_trim;
 use fluxmap::blimp::sim::ct_autopilot::ComputedTorqueAutopilot;
 use fluxmap::blimp::sim::log::SimLog;
 use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
-use fluxmap::blimp::sim::runner::{Integrator, Runner, SimConfig, run_batch};
+use fluxmap::blimp::sim::runner::{Attitude, Integrator, Runner, SimConfig, run_batch};
 use fluxmap::blimp::sim::{
     ConstantCommands, ConstantWrench, ControlInput, Controller, DisturbanceError, HoldPose,
     NoDisturbance, SimError,
@@ -495,4 +495,218 @@ fn unscaled_thesis_yaw_gains_do_not_hold_this_yaw_plant_at_10_hz() {
     );
     assert!(raw.saturation_time_s > 10.0 && scaled.saturation_time_s == 0.0);
     assert!(raw.max_attitude_error_rad > 10.0 * scaled.max_attitude_error_rad);
+}
+
+/// Same PID manoeuvre, Euler-angle and quaternion attitude: the two plants are the same ODE
+/// in different coordinates, so they agree to the integrator's accuracy (tight DP45: to
+/// ≈1e-9; RK4 × 4: within its own ≈1e-5 error against DP45).
+#[test]
+fn euler_and_quaternion_attitude_agree_on_a_benign_run() {
+    let v = balloon1();
+    let run = |integrator, attitude| {
+        let mut pid = PidAutopilot::new(&v, PidAutopilotConfig::thesis_for(&v).unwrap()).unwrap();
+        let config = SimConfig {
+            integrator,
+            ..SimConfig::ten_hz(60.0)
+        };
+        let target = Vec6::new(3.0, 0.0, -1.0, 0.0, 0.0, 0.3);
+        Runner::new(&v, config)
+            .unwrap()
+            .with_attitude(attitude)
+            .run(&rest(), &HoldPose(target), &mut pid, &NoDisturbance)
+            .unwrap()
+    };
+    let diff = |a: &SimLog, b: &SimLog| {
+        a.eta
+            .iter()
+            .zip(&b.eta)
+            .chain(a.nu.iter().zip(&b.nu))
+            .map(|(x, y)| (x - y).amax())
+            .fold(0.0, f64::max)
+    };
+    let tight = Integrator::Dopri5(Dopri5Options {
+        rtol: 1e-11,
+        atol: 1e-13,
+        ..Default::default()
+    });
+    let (de, dq) = (
+        run(tight, Attitude::Euler),
+        run(tight, Attitude::Quaternion),
+    );
+    let (re, rq) = (
+        run(Integrator::Rk4 { substeps: 4 }, Attitude::Euler),
+        run(Integrator::Rk4 { substeps: 4 }, Attitude::Quaternion),
+    );
+    let (d_tight, d_rk4, d_rk4_ref) = (diff(&de, &dq), diff(&re, &rq), diff(&re, &de));
+    let moved = de.eta.iter().map(|e| e.amax()).fold(0.0, f64::max);
+    println!(
+        "Euler vs quaternion, PID to (3, 0, −1 m, ψ 0.3), 60 s: DP45 rtol 1e-11 max |Δ(η, ν)| = \
+         {d_tight:e}; RK4 × 4: {d_rk4:e} (RK4 Euler vs DP45: {d_rk4_ref:e}); max |η| {moved}"
+    );
+    assert!(moved > 2.9, "the run must move");
+    assert!(d_tight < 1e-8, "{d_tight:e}");
+    assert!(
+        d_rk4 < 2.0 * d_rk4_ref.max(1e-9),
+        "{d_rk4:e} vs {d_rk4_ref:e}"
+    );
+}
+
+/// Mechanical energy E = ½νᵀMν + (B − W) z − W (down_b · r_G) of the undamped, unpowered
+/// vehicle (J): conserved because C(ν) is skew-symmetric and g(η) = Jᵀ∇U.
+fn energy(v: &Vehicle, eta: &Vec6, nu: &Vec6) -> f64 {
+    let down = fluxmap::blimp::vehicle::down_in_body(eta[3], eta[4]);
+    v.kinetic_energy(nu) + (v.buoyancy_n() - v.weight_n()) * eta[2]
+        - v.weight_n() * down.dot(&v.params().cg_m)
+}
+
+/// Pitched 80° and rotating at 4 rad/s, no damping, no thrust, B = W (no sinking): the
+/// pendulum swings through
+/// θ = 90° and back. The Euler plant stops with `Singular`; the quaternion plant runs, its
+/// recovered angles stay finite (the swing past vertical shows as φ ≈ ±180°), and the
+/// energy — computed from the logged, recovered η — is conserved to RK4 accuracy.
+#[test]
+fn quaternion_attitude_passes_through_the_vertical_where_euler_is_singular() {
+    let mut p: VehicleParams = balloon1().params().clone();
+    p.linear_damping = Vec6::zeros();
+    p.buoyancy_n = p.mass_kg * p.gravity_m_s2;
+    let v = Vehicle::new(p).unwrap();
+    let eta = Vec6::new(0.0, 0.0, 0.0, 0.0, 80f64.to_radians(), 0.0);
+    let nu = Vec6::new(0.0, 0.0, 0.0, 0.0, 4.0, 0.0);
+    let x0 = euler_state(&eta, &nu);
+    let config = SimConfig {
+        integrator: Integrator::Rk4 { substeps: 20 },
+        ..SimConfig::ten_hz(10.0)
+    };
+    let mut ctl = ConstantCommands(vec![0.0; 3]);
+    let euler = Runner::new(&v, config).unwrap().run(
+        &x0,
+        &HoldPose(Vec6::zeros()),
+        &mut ctl,
+        &NoDisturbance,
+    );
+    assert!(matches!(euler, Err(SimError::Singular { .. })), "{euler:?}");
+    let log = Runner::new(&v, config)
+        .unwrap()
+        .with_attitude(Attitude::Quaternion)
+        .run(&x0, &HoldPose(Vec6::zeros()), &mut ctl, &NoDisturbance)
+        .unwrap();
+    assert_eq!(log.len(), 101);
+    assert!(log.eta.iter().all(|e| e.iter().all(|c| c.is_finite())));
+    let over = log.eta.iter().filter(|e| e[3].cos() < -0.99).count();
+    let back = log
+        .eta
+        .iter()
+        .skip_while(|e| e[3].cos() > 0.0)
+        .any(|e| e[3].cos() > 0.99);
+    let e0 = energy(&v, &eta, &nu);
+    let drift = log
+        .eta
+        .iter()
+        .zip(&log.nu)
+        .map(|(e, n)| (energy(&v, e, n) - e0).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "quaternion through θ = 90°: {over} of 101 samples past the vertical (φ ≈ ±180°), \
+         swings back: {back}; E0 = {e0:.6} J, max |ΔE| = {drift:e} J; Euler: {}",
+        euler.unwrap_err()
+    );
+    assert!(over >= 3, "never passed the vertical");
+    assert!(back, "never swung back");
+    assert!(drift < 1e-6 * e0.abs().max(1e-3), "energy drift {drift:e}");
+}
+
+/// The lifted thesis route under the thesis moment m_b = [1, 0, 1] A·m² in a coarse FCC-hh
+/// map (validation §21): along the reference at level attitude the magnetic pitch torque
+/// exceeds twice the pendulum's whole restoring capacity z_G W, so no level pitch equilibrium
+/// exists; the Euler run stops at θ = −90° on the flight leg, and the quaternion run goes
+/// through the vertical (tilt > 90°) and loses the route by metres — it does not survive
+/// either. Pins the behaviour found, not a wish.
+#[test]
+fn thesis_moment_tumbles_the_lifted_route_in_both_attitude_representations() {
+    use fluxmap::blimp::control::computed_torque::DesiredMotion as Dm;
+    use fluxmap::blimp::magnetic::{MagneticLoad, magnetic_wrench, position_fcc};
+    use fluxmap::field::grid::{Axis, Grid3};
+    use fluxmap::field::interp::FieldMap;
+    use fluxmap::math::Vec3;
+    use fluxmap::math::frames::ned_to_fcc;
+    let root = env!("CARGO_MANIFEST_DIR");
+    let sc = fluxmap::io::scenario_toml::load_scenario(
+        format!("{root}/scenarios/pid-400s-lifted.toml").as_ref(),
+    )
+    .unwrap();
+    let (source, _) =
+        fluxmap::io::source_toml::load_source_model(format!("{root}/fields/fcc-hh.toml").as_ref())
+            .unwrap();
+    let grid = Grid3::new(
+        Axis::new(-30.0, 30.0, 13).unwrap(),
+        Axis::new(-20.0, 30.0, 11).unwrap(),
+        Axis::new(-45.0, 45.0, 31).unwrap(),
+    )
+    .unwrap();
+    let map = FieldMap::from_source(grid, &source);
+    let v = &sc.vehicle;
+    let restoring = v.params().cg_m.z * v.weight_n();
+    let fcc_to_ned = ned_to_fcc().transpose();
+    let route = &sc.route;
+    let reference = move |t: f64| {
+        let s = route.sample(t).rotated(&fcc_to_ned);
+        let six = |v: Vec3| Vec6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
+        Dm {
+            eta: six(s.position),
+            eta_dot: six(s.velocity),
+            eta_ddot: six(s.acceleration),
+        }
+    };
+    let load = MagneticLoad::BodyMoment(Vec3::new(1.0, 0.0, 1.0));
+    let level_peak = (0..=4000)
+        .map(|k| {
+            let eta = reference(k as f64 * 0.1).eta;
+            magnetic_wrench(&load, &eta, &[], &map)
+                .torque_body_nm
+                .y
+                .abs()
+        })
+        .fold(0.0, f64::max);
+    let dist = |_t: f64, eta: &Vec6, _nu: &Vec6| -> Result<Vec6, DisturbanceError> {
+        let c = position_fcc(eta);
+        if !map.contains(&c) {
+            return Err(format!("left the field map at FCC {c:?}").into());
+        }
+        Ok(magnetic_wrench(&load, eta, &[], &map).to_vec6())
+    };
+    let x0 = euler_state(&reference(0.0).eta, &Vec6::zeros());
+    let run = |attitude| {
+        let mut pid = PidAutopilot::new(v, PidAutopilotConfig::thesis_for(v).unwrap()).unwrap();
+        let mut log = SimLog::new();
+        let r = Runner::new(v, SimConfig::ten_hz(route.duration()))
+            .unwrap()
+            .with_attitude(attitude)
+            .run_into(&x0, &reference, &mut pid, &dist, &mut log);
+        (r, log)
+    };
+    let (euler, _) = run(Attitude::Euler);
+    let (quat, qlog) = run(Attitude::Quaternion);
+    let tilt = |e: &Vec6| (e[3].cos() * e[4].cos()).clamp(-1.0, 1.0).acos();
+    let max_tilt = qlog.eta.iter().map(tilt).fold(0.0, f64::max);
+    let max_err = qlog
+        .error
+        .iter()
+        .map(|e| e.fixed_rows::<3>(0).norm())
+        .fold(0.0, f64::max);
+    println!(
+        "thesis moment, coarse map: level-attitude peak |τ_y| = {level_peak:.4} N·m vs z_G W = \
+         {restoring:.4} N·m; Euler: {euler:?}; quaternion: {} after {:.1} s, max tilt {:.1}°, \
+         max |e_p| {max_err:.2} m",
+        quat.as_ref()
+            .map_or_else(|e| e.to_string(), |_| "completed".into()),
+        qlog.t.last().unwrap(),
+        max_tilt.to_degrees()
+    );
+    assert!(level_peak > 2.0 * restoring, "{level_peak} vs {restoring}");
+    match euler {
+        Err(SimError::Singular { t, .. }) => assert!((100.0..300.0).contains(&t), "t = {t}"),
+        other => panic!("expected the Euler run to stop at θ = ±90°, got {other:?}"),
+    }
+    assert!(max_tilt > 90f64.to_radians(), "max tilt {max_tilt}");
+    assert!(max_err > 5.0, "max position error {max_err}");
 }

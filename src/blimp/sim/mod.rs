@@ -1,5 +1,5 @@
 //! Closed-loop simulation of the blimp (SPEC §5, §5.2; issue 5): a sampled controller with
-//! zero-order hold drives the 6-DOF Euler-state model through a reference motion while a
+//! zero-order hold drives the 6-DOF model (Euler-angle or quaternion attitude) through a reference motion while a
 //! disturbance wrench acts on the body.
 //!
 //! The three plug-in points are traits so that trajectories, controllers and the magnetic
@@ -12,10 +12,12 @@
 //!   by the plant at every integrator stage and by the runner at the control instants.
 //!
 //! [`runner::Runner`] runs one simulation into a reusable [`log::SimLog`];
-//! [`runner::run_batch`] maps many runs serially or on the rayon pool.
+//! [`runner::run_batch`] maps many runs serially or on the rayon pool;
+//! [`monte_carlo::run_monte_carlo`] draws uncertain cases and reduces them to percentile bands.
 
 pub mod ct_autopilot;
 pub mod log;
+pub mod monte_carlo;
 pub mod pid_autopilot;
 pub mod runner;
 
@@ -181,4 +183,18 @@ pub enum SimError {
         /// First control instant with a non-finite state (s).
         t: f64,
     },
+}
+
+impl SimError {
+    /// The time the error carries (s), if any (`Config` errors have none).
+    pub fn time_s(&self) -> Option<f64> {
+        match self {
+            SimError::Config { .. } => None,
+            SimError::Singular { t, .. }
+            | SimError::Disturbance { t, .. }
+            | SimError::Controller { t, .. }
+            | SimError::Integrator { t, .. }
+            | SimError::Diverged { t } => Some(*t),
+        }
+    }
 }

@@ -8,9 +8,22 @@
 //! The disturbance is evaluated at every integrator stage, so a state-dependent disturbance
 //! (the magnetic wrench along the path) acts continuously, not sampled.
 //!
+//! The attitude is integrated as ZYX Euler angles ([`Attitude::Euler`], the default) or as a
+//! unit quaternion ([`Attitude::Quaternion`], set with [`Runner::with_attitude`]).
+//!
 //! Euler states stay within |θ| < 90°: an integrator stage with cos θ below
 //! [`COS_PITCH_MIN`] — inside the singular band or already past it, i.e. a step that jumped
 //! across ±90° — stops the run with [`SimError::Singular`] at that stage's time.
+//!
+//! Quaternion states [p; q; ν] have no singular attitude: the quaternion is renormalised
+//! after every RK4 substep or accepted DP45 step, and the controller, the disturbance and the
+//! log see η with the ZYX Euler angles recovered from q (θ ∈ [−90°, 90°], φ, ψ ∈ (−π, π]).
+//! At θ = ±90° the recovery stays finite (nalgebra's `euler_angles` puts the whole rotation
+//! about the vertical into one angle), but φ and ψ are not separately defined there and jump
+//! by π when the nose passes the vertical (θ_true = 100° is recovered as φ = π, θ = 80°,
+//! ψ = ψ + π). The rotation R(φ, θ, ψ) built from the recovered angles is still the body's;
+//! a controller that regulates the angles themselves (the PID heading loop) may react to
+//! the jump — that is the controller's behaviour at a tumble, not a failure of the run.
 //!
 //! A thruster counts as saturated in a sample when its held command is at ±T_max, whether the
 //! runner clipped it or the controller limited itself there.
@@ -22,7 +35,10 @@
 use rayon::prelude::*;
 
 use super::super::Vec6;
-use super::super::dynamics::{EulerState, eta_of, euler_rhs, nu_of};
+use super::super::dynamics::{
+    EulerState, QuatState, eta_of, euler_from_quat_state, euler_rhs, normalize_quaternion, nu_of,
+    quat_from_euler_state, quaternion_rhs,
+};
 use super::super::integrate::{Dopri5Options, IntegrateError, dopri5, rk4_step};
 use super::super::kinematics::{COS_PITCH_MIN, KinematicsError};
 use super::super::vehicle::Vehicle;
@@ -40,6 +56,18 @@ pub enum Integrator {
     /// Adaptive Dormand–Prince 5(4), restarted at each control instant (the held thrust is
     /// discontinuous there).
     Dopri5(Dopri5Options),
+}
+
+/// How the plant's attitude is represented while integrating.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Attitude {
+    /// ZYX Euler angles in the state (12 components); a run reaching θ = ±90° stops with
+    /// [`SimError::Singular`].
+    #[default]
+    Euler,
+    /// Unit quaternion body → NED in the state (13 components, renormalised after each step);
+    /// no singular attitude. Euler angles are recovered from q for the controller and the log.
+    Quaternion,
 }
 
 /// Run settings.
@@ -112,6 +140,7 @@ enum RhsError {
 pub struct Runner<'v> {
     vehicle: &'v Vehicle,
     config: SimConfig,
+    attitude: Attitude,
     steps: usize,
     columns: Vec<Vec6>,
     raw_n: Vec<f64>,
@@ -127,6 +156,7 @@ impl<'v> Runner<'v> {
         Ok(Self {
             vehicle,
             config,
+            attitude: Attitude::Euler,
             steps,
             columns: vehicle
                 .thrusters()
@@ -139,9 +169,20 @@ impl<'v> Runner<'v> {
         })
     }
 
+    /// The same runner integrating the attitude as `attitude` (default [`Attitude::Euler`]).
+    pub fn with_attitude(mut self, attitude: Attitude) -> Self {
+        self.attitude = attitude;
+        self
+    }
+
     /// The configuration.
     pub fn config(&self) -> &SimConfig {
         &self.config
+    }
+
+    /// The attitude representation of the plant.
+    pub fn attitude(&self) -> Attitude {
+        self.attitude
     }
 
     /// Number of control periods N (the log has N + 1 samples).
@@ -150,7 +191,8 @@ impl<'v> Runner<'v> {
     }
 
     /// Runs from the Euler state `x0` = [η; ν] at t = 0 into `log` (refilled) and returns its
-    /// summary. The controller is reset first, so runs are independent and repeatable.
+    /// summary. The controller is reset first, so runs are independent and repeatable. With
+    /// [`Attitude::Quaternion`] the initial attitude is converted to a quaternion once.
     pub fn run_into(
         &mut self,
         x0: &EulerState,
@@ -169,10 +211,13 @@ impl<'v> Runner<'v> {
         let thrusters = self.vehicle.thrusters();
         log.reset(thrusters.len(), self.steps + 1, dt);
         controller.reset();
-        let mut x = *x0;
+        let mut x = match self.attitude {
+            Attitude::Euler => Plant::Euler(*x0),
+            Attitude::Quaternion => Plant::Quaternion(quat_from_euler_state(x0)),
+        };
         for k in 0..=self.steps {
             let t = k as f64 * dt;
-            let (eta, nu) = (eta_of(&x), nu_of(&x));
+            let (eta, nu) = x.eta_nu();
             let desired = reference.desired(t);
             let dist = disturbance
                 .wrench(t, &eta, &nu)
@@ -214,8 +259,19 @@ impl<'v> Runner<'v> {
             if k == self.steps {
                 break;
             }
-            x = self.advance(&x, t, dt, &tau_thrust, disturbance)?;
-            if x.iter().any(|v| !v.is_finite()) {
+            x = match &x {
+                Plant::Euler(xe) => {
+                    Plant::Euler(self.advance(xe, t, dt, &tau_thrust, disturbance)?)
+                }
+                Plant::Quaternion(xq) => Plant::Quaternion(self.advance_quaternion(
+                    xq,
+                    t,
+                    dt,
+                    &tau_thrust,
+                    disturbance,
+                )?),
+            };
+            if !x.is_finite() {
                 return Err(SimError::Diverged { t: t + dt });
             }
         }
@@ -272,20 +328,91 @@ impl<'v> Runner<'v> {
                 dopri5(&mut rhs, t, x, t + dt, &opts, |_| {}).map(|(y, _stats)| y)
             }
         };
-        result.map_err(|e| match e {
-            IntegrateError::Rhs {
-                t,
-                source: RhsError::Kinematics(source),
-            } => SimError::Singular { t, source },
-            IntegrateError::Rhs {
-                t,
-                source: RhsError::Disturbance(source),
-            } => SimError::Disturbance { t, source },
-            other => SimError::Integrator {
-                t,
-                reason: other.to_string(),
-            },
-        })
+        result.map_err(|e| integrate_error(t, e))
+    }
+
+    /// The quaternion plant from t to t + dt under the held thrust wrench; the disturbance
+    /// sees η with the Euler angles of the stage's (unnormalised) quaternion.
+    fn advance_quaternion(
+        &self,
+        x: &QuatState,
+        t: f64,
+        dt: f64,
+        tau_thrust: &Vec6,
+        disturbance: &dyn Disturbance,
+    ) -> Result<QuatState, SimError> {
+        let vehicle = self.vehicle;
+        let mut rhs = |tt: f64, xx: &QuatState| -> Result<QuatState, RhsError> {
+            let xe = euler_from_quat_state(xx);
+            let d = disturbance
+                .wrench(tt, &eta_of(&xe), &nu_of(&xe))
+                .map_err(RhsError::Disturbance)?;
+            Ok(quaternion_rhs(vehicle, xx, &(tau_thrust + d)))
+        };
+        let result = match self.config.integrator {
+            Integrator::Rk4 { substeps } => {
+                let h = dt / substeps as f64;
+                let mut y = Ok(*x);
+                for i in 0..substeps {
+                    y = y
+                        .and_then(|y| rk4_step(&mut rhs, t + i as f64 * h, &y, h))
+                        .map(|mut y| {
+                            normalize_quaternion(&mut y);
+                            y
+                        });
+                }
+                y
+            }
+            Integrator::Dopri5(opts) => {
+                dopri5(&mut rhs, t, x, t + dt, &opts, normalize_quaternion).map(|(y, _stats)| y)
+            }
+        };
+        result.map_err(|e| integrate_error(t, e))
+    }
+}
+
+/// The plant state of a run in either attitude representation.
+#[derive(Debug, Clone, Copy)]
+enum Plant {
+    Euler(EulerState),
+    Quaternion(QuatState),
+}
+
+impl Plant {
+    /// η (Euler angles recovered from q for a quaternion state) and ν.
+    fn eta_nu(&self) -> (Vec6, Vec6) {
+        match self {
+            Plant::Euler(x) => (eta_of(x), nu_of(x)),
+            Plant::Quaternion(x) => {
+                let xe = euler_from_quat_state(x);
+                (eta_of(&xe), nu_of(&xe))
+            }
+        }
+    }
+
+    fn is_finite(&self) -> bool {
+        match self {
+            Plant::Euler(x) => x.iter().all(|v| v.is_finite()),
+            Plant::Quaternion(x) => x.iter().all(|v| v.is_finite()),
+        }
+    }
+}
+
+/// A [`SimError`] of an integrator failure in the control interval starting at `t`.
+fn integrate_error(t: f64, e: IntegrateError<RhsError>) -> SimError {
+    match e {
+        IntegrateError::Rhs {
+            t,
+            source: RhsError::Kinematics(source),
+        } => SimError::Singular { t, source },
+        IntegrateError::Rhs {
+            t,
+            source: RhsError::Disturbance(source),
+        } => SimError::Disturbance { t, source },
+        other => SimError::Integrator {
+            t,
+            reason: other.to_string(),
+        },
     }
 }
 
