@@ -86,6 +86,11 @@ impl Xoshiro256StarStar {
         }
     }
 
+    /// The generator with state `s` as given (must not be all zero).
+    pub fn from_state(s: [u64; 4]) -> Self {
+        Self { s }
+    }
+
     /// The next 64-bit output.
     pub fn next_u64(&mut self) -> u64 {
         let s = &mut self.s;
