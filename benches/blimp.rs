@@ -2,6 +2,10 @@
 //! control with 4 RK4 substeps, no field map. Real-time factor = 400 s / time per run
 //! (validation/README §18).
 //!
+//! The `monte_carlo` group times [`run_monte_carlo`] on a small study (16 drawn vehicles and
+//! moment orientations, 40 s PID holds, a uniform 0.002 T field torque; no map) serially and
+//! on the rayon pool (validation §22).
+//!
 //! `cargo bench --bench blimp`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -12,11 +16,16 @@ use fluxmap::blimp::control::computed_torque::{ComputedTorqueGains, DesiredMotio
 use fluxmap::blimp::dynamics::EulerState;
 use fluxmap::blimp::sim::ct_autopilot::ComputedTorqueAutopilot;
 use fluxmap::blimp::sim::log::SimLog;
+use fluxmap::blimp::sim::monte_carlo::{
+    MomentSpread, MonteCarloSpec, Spread, UncertainParams, run_monte_carlo,
+};
 use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
 use fluxmap::blimp::sim::runner::{Runner, SimConfig, run_batch};
-use fluxmap::blimp::sim::{HoldPose, NoDisturbance};
+use fluxmap::blimp::sim::{DisturbanceError, HoldPose, NoDisturbance};
 use fluxmap::blimp::thrusters::ideal_six_axis;
 use fluxmap::blimp::vehicle::Vehicle;
+use fluxmap::math::Vec3;
+use fluxmap::math::frames::body_to_ned;
 
 fn balloon1() -> Vehicle {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/vehicles/balloon1.toml");
@@ -107,5 +116,46 @@ fn bench_runs(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_runs);
+fn bench_monte_carlo(c: &mut Criterion) {
+    let v = balloon1();
+    let params = UncertainParams {
+        mass: Spread::Normal { rel_sigma: 0.01 },
+        buoyancy: Spread::Normal { rel_sigma: 0.01 },
+        damping: Spread::Uniform {
+            rel_half_width: 0.3,
+        },
+        cg_z: Spread::Normal { rel_sigma: 0.05 },
+        moment: MomentSpread::UniformSphere { magnitude_am2: 1.0 },
+        ..Default::default()
+    };
+    let spec = MonteCarloSpec::new(params, 16, 2026);
+    let config = SimConfig::ten_hz(40.0);
+    let pid_config = PidAutopilotConfig::thesis_for(&v).unwrap();
+    let one = |log: &mut SimLog, vehicle: &Vehicle, m: Vec3| {
+        let mut pid = PidAutopilot::new(&v, pid_config)?;
+        let dist = |_t: f64, eta: &Vec6, _nu: &Vec6| -> Result<Vec6, DisturbanceError> {
+            let b = body_to_ned(eta[3], eta[4], eta[5]).transpose() * Vec3::new(0.002, 0.0, 0.0);
+            let t = m.cross(&b);
+            Ok(Vec6::new(0.0, 0.0, 0.0, t.x, t.y, t.z))
+        };
+        let target = Vec6::new(1.0, 0.0, -0.5, 0.0, 0.0, 0.0);
+        Runner::new(vehicle, config)?.run_into(
+            &EulerState::zeros(),
+            &HoldPose(target),
+            &mut pid,
+            &dist,
+            log,
+        )
+    };
+    let mut g = c.benchmark_group("monte_carlo");
+    g.sample_size(10);
+    for (name, parallel) in [("mc16_40s_serial", false), ("mc16_40s_parallel", true)] {
+        g.bench_function(name, |b| {
+            b.iter(|| run_monte_carlo(black_box(&spec), &v, Vec3::zeros(), parallel, one).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_runs, bench_monte_carlo);
 criterion_main!(benches);
