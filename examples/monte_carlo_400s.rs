@@ -3,8 +3,8 @@
 //! the FCC-hh field map, each with a drawn vehicle and a body moment of fixed |m| and random
 //! orientation, on the rayon pool; prints the wall time, the failures and the bands.
 //!
-//! Run: `RAYON_NUM_THREADS=1 cargo run --release --example monte_carlo_400s -- [N] [MAP.h5] [|m|]`
-//! (defaults 1000, /work/cavern-field.h5, 1e-3 A·m²). Compare RAYON_NUM_THREADS=1 and 2 for
+//! Run: `RAYON_NUM_THREADS=1 cargo run --release --example monte_carlo_400s -- [N] [MAP.h5] [|m|]
+//! [euler|quaternion]` (defaults 1000, /work/cavern-field.h5, 1e-3 A·m², euler). Compare RAYON_NUM_THREADS=1 and 2 for
 //! the speed-up; the reported numbers are identical for any thread count.
 
 use std::time::Instant;
@@ -19,7 +19,7 @@ use fluxmap::blimp::sim::monte_carlo::{
     UncertainParams, draw_case, run_monte_carlo,
 };
 use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
-use fluxmap::blimp::sim::runner::{Runner, SimConfig};
+use fluxmap::blimp::sim::runner::{Attitude, Runner, SimConfig};
 use fluxmap::math::Vec3;
 use fluxmap::math::frames::ned_to_fcc;
 
@@ -31,6 +31,11 @@ fn main() {
         .cloned()
         .unwrap_or("/work/cavern-field.h5".into());
     let magnitude: f64 = args.get(2).map_or(1e-3, |s| s.parse().expect("|m|"));
+    let attitude = match args.get(3).map(String::as_str) {
+        None | Some("euler") => Attitude::Euler,
+        Some("quaternion") => Attitude::Quaternion,
+        Some(other) => panic!("attitude must be euler or quaternion, got {other}"),
+    };
     let root = env!("CARGO_MANIFEST_DIR");
     let sc = fluxmap::io::scenario_toml::load_scenario(
         format!("{root}/scenarios/pid-400s-lifted.toml").as_ref(),
@@ -74,7 +79,8 @@ fn main() {
     };
     let spec = MonteCarloSpec::new(params, cases, 2026);
     println!(
-        "{cases} cases × {} s, seed {}, rayon threads {}, |m| = {magnitude} A·m², map {map_path}",
+        "{cases} cases × {} s, seed {}, rayon threads {}, |m| = {magnitude} A·m², {attitude:?} \
+         attitude, map {map_path}",
         route.duration(),
         spec.seed,
         rayon::current_num_threads()
@@ -91,7 +97,9 @@ fn main() {
             }
             Ok(magnetic_wrench(&load, eta, &[], &map).to_vec6())
         };
-        Runner::new(vehicle, sim)?.run_into(&x0, &reference, &mut pid, &dist, log)
+        Runner::new(vehicle, sim)?
+            .with_attitude(attitude)
+            .run_into(&x0, &reference, &mut pid, &dist, log)
     })
     .expect("study");
     let wall = start.elapsed().as_secs_f64();

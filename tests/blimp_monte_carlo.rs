@@ -7,10 +7,11 @@ use fluxmap::blimp::dynamics::EulerState;
 use fluxmap::blimp::sim::log::SimLog;
 use fluxmap::blimp::sim::monte_carlo::{
     DISTURBANCE_TORQUE, MAX_COMMAND, MomentSpread, MonteCarloReport, MonteCarloSpec,
-    POSITION_ERROR, SplitMix64, Spread, UncertainParams, Xoshiro256StarStar, case_rng, draw_case,
-    percentile_sorted, percentiles, run_monte_carlo,
+    POSITION_ERROR, Spread, UncertainParams, case_rng, draw_case, percentile_sorted, percentiles,
+    run_monte_carlo,
 };
 use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
+use fluxmap::blimp::sim::rng::{SplitMix64, Xoshiro256StarStar};
 use fluxmap::blimp::sim::runner::{Runner, SimConfig};
 use fluxmap::blimp::sim::{DisturbanceError, HoldPose};
 use fluxmap::blimp::vehicle::Vehicle;

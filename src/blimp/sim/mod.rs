@@ -19,6 +19,7 @@ pub mod ct_autopilot;
 pub mod log;
 pub mod monte_carlo;
 pub mod pid_autopilot;
+pub mod rng;
 pub mod runner;
 
 use super::Vec6;
