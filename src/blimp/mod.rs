@@ -18,6 +18,7 @@ pub mod analysis;
 pub mod collision;
 pub mod control;
 pub mod dynamics;
+pub mod feasibility;
 pub mod integrate;
 pub mod kinematics;
 pub mod linearize;
