@@ -46,7 +46,9 @@
 //! (|sin|/sin tilt_max), `sway_drift` (|Y_r|/(D_v v_max)). A point is feasible when every
 //! demand/capacity ratio is ≤ 1 (and finite); the limiting channel is the largest ratio.
 //! All worst cases are exact over orientations for each channel on its own, so "feasible"
-//! means feasible for every orientation of the moment.
+//! means feasible for every orientation of the moment. Since each demand is
+//! `|a| + m0 ‖c‖`, the largest m0 that a point tolerates follows in closed form
+//! ([`FeasibilityModel::moment_limit`]).
 
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
@@ -138,6 +140,8 @@ pub struct FeasibilityBatch {
     pub feasible: Vec<bool>,
     /// Index of the largest ratio (the first non-finite one if any).
     pub limiting: Vec<u8>,
+    /// [`FeasibilityModel::moment_limit`] per point (A·m²; NaN for non-finite fields).
+    pub moment_limit_am2: Vec<f64>,
 }
 
 /// Largest `|F_i|` (N) over all orientations of a moment of magnitude `m0` (A·m²) in a field
@@ -293,9 +297,10 @@ impl FeasibilityModel {
         &self.trim
     }
 
-    /// Worst-case magnitude over orientations of every quantity (thrusts N, sin φ, sin θ,
-    /// Y_r N) at a point of flux density `b` (T) and Jacobian `g` (T/m), FCC frame.
-    pub fn worst_demands(&self, b: &Vec3, g: &Mat3) -> [f64; QUANTITIES] {
+    /// Per quantity (thrusts N, sin φ, sin θ, Y_r N) at a point of flux density `b` (T) and
+    /// Jacobian `g` (T/m), FCC frame: the offset `|a|` (trim and fixed moment) and the
+    /// slope `‖c‖` per A·m² of the free moment; the worst case is `|a| + m0 ‖c‖`.
+    fn offset_and_slope(&self, b: &Vec3, g: &Mat3) -> ([f64; QUANTITIES], [f64; QUANTITIES]) {
         let r = &self.body_to_fcc;
         let b_body = r.transpose() * b;
         let g_body = r.transpose() * g * r;
@@ -306,8 +311,40 @@ impl FeasibilityModel {
         w.fixed_view_mut::<3, 3>(3, 0).copy_from(&-skew(&b_body));
         let c = self.sensitivity * w;
         let fixed: SVector<f64, QUANTITIES> = c * self.params.fixed_moment_body_am2;
+        (
+            std::array::from_fn(|i| (self.trim[i] + fixed[i]).abs()),
+            std::array::from_fn(|i| c.row(i).norm()),
+        )
+    }
+
+    /// Worst-case magnitude over orientations of every quantity (thrusts N, sin φ, sin θ,
+    /// Y_r N) at a point of flux density `b` (T) and Jacobian `g` (T/m), FCC frame.
+    pub fn worst_demands(&self, b: &Vec3, g: &Mat3) -> [f64; QUANTITIES] {
+        let (a, c) = self.offset_and_slope(b, g);
         let m0 = self.params.moment_max_am2;
-        std::array::from_fn(|i| (self.trim[i] + fixed[i]).abs() + m0 * c.row(i).norm())
+        std::array::from_fn(|i| a[i] + m0 * c[i])
+    }
+
+    /// The largest free-moment magnitude (A·m²) for which every channel stays within its
+    /// capacity at the point: `min_i (cap_i − |a_i|)/‖c_i‖`, 0 where the trim and fixed
+    /// moment alone exceed a capacity, +∞ where no channel feels the moment.
+    pub fn moment_limit(&self, b: &Vec3, g: &Mat3) -> f64 {
+        let (a, c) = self.offset_and_slope(b, g);
+        if a.iter().chain(&c).any(|v| !v.is_finite()) {
+            return f64::NAN;
+        }
+        (0..QUANTITIES)
+            .map(|i| {
+                let room = self.capacity[i] - a[i];
+                if room <= 0.0 {
+                    0.0
+                } else if c[i] > 0.0 {
+                    room / c[i]
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Demand/capacity per channel at one point (FCC `b` in T, `g` in T/m) into `out`
@@ -328,6 +365,11 @@ impl FeasibilityModel {
             .par_chunks_mut(k)
             .zip(b.par_iter().zip(g.par_iter()))
             .for_each(|(out, (b, g))| self.ratios(b, g, out));
+        let moment_limit_am2 = b
+            .par_iter()
+            .zip(g.par_iter())
+            .map(|(b, g)| self.moment_limit(b, g))
+            .collect();
         let (feasible, limiting) = ratio
             .chunks(k)
             .map(|r| {
@@ -344,6 +386,7 @@ impl FeasibilityModel {
             ratio,
             feasible,
             limiting,
+            moment_limit_am2,
         }
     }
 }

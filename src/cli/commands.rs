@@ -25,7 +25,7 @@ fn axis(name: &str, r: (f64, f64, usize)) -> Result<Axis> {
 }
 
 /// Refuse to write an output onto one of the inputs.
-fn distinct(out: &Path, inputs: &[&Path]) -> Result<()> {
+pub(super) fn distinct(out: &Path, inputs: &[&Path]) -> Result<()> {
     let canon = |p: &Path| std::fs::canonicalize(p).ok();
     if let Some(o) = canon(out)
         && inputs.iter().any(|i| canon(i).as_ref() == Some(&o))

@@ -7,6 +7,7 @@ mod args;
 mod blimp;
 mod commands;
 mod dipole_fit;
+mod feasibility;
 mod fem2d;
 pub mod plots;
 mod progress;
@@ -116,6 +117,16 @@ enum Command {
         err_* (reference - state), thrust_<name>_N, magnetic force/torque (body) and B at the CV\n\
         (FCC).")]
     Simulate(simulate::SimulateArgs),
+    /// Where the vehicle's thrusters and pendulum can still hold station against the
+    /// worst-case force and torque on a moment of any orientation (HDF5, VTK, SVG slice).
+    #[command(after_help = "Examples:\n  \
+        fluxmap feasibility --map cavern-field.h5 --vehicle vehicles/balloon1.toml --moment-max 1.41 \
+        --out feas.h5 --plot feas-y0.svg --slice y=0 --json\n\n\
+        Channels: one per thruster (|thrust|/T_max, hover trim included), roll_tilt and pitch_tilt\n\
+        (|sin tilt|/sin tilt_max), sway_drift (|unbalanced Y|/(D_v drift_max)); worst case over all\n\
+        orientations of the moment, per channel, at level attitude and the given heading. Model:\n\
+        src/blimp/feasibility.rs.")]
+    Feasibility(feasibility::FeasibilityArgs),
 }
 
 /// Arguments of `fluxmap torque-sweep`.
@@ -359,6 +370,7 @@ pub fn main() -> ExitCode {
         Command::TorqueSweep(a) => torque_sweep::torque_sweep(a),
         Command::Blimp(c) => blimp::blimp(c),
         Command::Simulate(a) => simulate::simulate(a),
+        Command::Feasibility(a) => feasibility::feasibility(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,4 +1,4 @@
-//! Dependency-free SVG line plots: a figure of one or more panels, each with axes, ticks at
+//! Dependency-free SVG line plots and heat maps: a figure of one or more panels, each with axes, ticks at
 //! "nice" numbers (1, 2, 5 × 10ᵏ steps), a grid, named series drawn as lines and/or
 //! markers, a legend, a title and axis labels (which carry the units, e.g. "τ (N·m)").
 //!
@@ -16,6 +16,10 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::atomic::AtomicFile;
+
+mod heat_map;
+use heat_map::draw_heat_map;
+pub use heat_map::{HeatMap, Palette};
 
 /// Width of one panel cell, px.
 pub const PANEL_WIDTH: f64 = 840.0;
@@ -99,6 +103,14 @@ pub enum PlotError {
         lo: f64,
         /// Upper end of the range.
         hi: f64,
+    },
+    /// A heat map's cells, values, mask or palette are inconsistent.
+    #[error("heat map \"{panel}\": {reason}")]
+    BadHeatMap {
+        /// Panel title.
+        panel: String,
+        /// What is wrong.
+        reason: String,
     },
     /// The file could not be written.
     #[error("writing {}: {source}", path.display())]
@@ -190,8 +202,10 @@ pub struct Panel {
 pub struct Figure {
     /// Title at the top.
     pub title: String,
-    /// The panels, row by row.
+    /// The line panels, row by row.
     pub panels: Vec<Panel>,
+    /// Heat-map panels, placed after the line panels.
+    pub heat_maps: Vec<HeatMap>,
     /// Panels per row (at least 1).
     pub columns: usize,
 }
@@ -317,7 +331,7 @@ fn escape(s: &str) -> String {
 
 /// The checked (range, step) of one axis.
 fn axis_range(
-    panel: &Panel,
+    panel: &str,
     axis: &Axis,
     name: &'static str,
     data: (f64, f64),
@@ -326,7 +340,7 @@ fn axis_range(
         Some((lo, hi)) => {
             if !(lo.is_finite() && hi.is_finite() && hi > lo) {
                 return Err(PlotError::BadRange {
-                    panel: panel.title.clone(),
+                    panel: panel.to_string(),
                     axis: name,
                     lo,
                     hi,
@@ -339,7 +353,7 @@ fn axis_range(
     let step = axis.tick_step.unwrap_or(auto_step);
     if !(step.is_finite() && step > 0.0) || (hi - lo) / step > MAX_TICKS as f64 {
         return Err(PlotError::BadStep {
-            panel: panel.title.clone(),
+            panel: panel.to_string(),
             axis: name,
             step,
             lo,
@@ -355,54 +369,63 @@ impl Figure {
         Figure {
             title: title.into(),
             panels,
+            heat_maps: Vec::new(),
             columns,
         }
     }
 
+    /// This figure with heat-map panels added after its line panels.
+    pub fn with_heat_maps(mut self, heat_maps: Vec<HeatMap>) -> Figure {
+        self.heat_maps.extend(heat_maps);
+        self
+    }
+
+    fn cells(&self) -> usize {
+        self.panels.len() + self.heat_maps.len()
+    }
+
     fn columns(&self) -> usize {
-        self.columns.clamp(1, self.panels.len().max(1))
+        self.columns.clamp(1, self.cells().max(1))
     }
 
     /// Overall size (width, height), px.
     pub fn size_px(&self) -> (f64, f64) {
         let cols = self.columns();
-        let rows = self.panels.len().div_ceil(cols);
+        let rows = self.cells().div_ceil(cols);
         (
             cols as f64 * PANEL_WIDTH,
             TITLE_HEIGHT + rows as f64 * PANEL_HEIGHT,
         )
     }
 
-    /// Check the data and place every panel (one [`Frame`] per panel, in order).
+    /// Check the data and place every panel: one [`Frame`] per line panel, in order, then
+    /// one per heat map.
     pub fn layout(&self) -> Result<Vec<Frame>, PlotError> {
-        if self.panels.is_empty() {
+        if self.cells() == 0 {
             return Err(PlotError::NoPanels {
                 figure: self.title.clone(),
             });
         }
         let cols = self.columns();
-        let (ml, mt, mr, mb) = MARGIN;
-        self.panels
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                let (xs, ys) = panel_extent(p)?;
-                let (x0, x1, xstep) = axis_range(p, &p.x, "x", xs)?;
-                let (y0, y1, ystep) = axis_range(p, &p.y, "y", ys)?;
-                let (col, row) = (i % cols, i / cols);
-                Ok(Frame {
-                    left: col as f64 * PANEL_WIDTH + ml,
-                    top: TITLE_HEIGHT + row as f64 * PANEL_HEIGHT + mt,
-                    width: PANEL_WIDTH - ml - mr,
-                    height: PANEL_HEIGHT - mt - mb,
-                    x_range: (x0, x1),
-                    y_range: (y0, y1),
-                    x_ticks: ticks(x0, x1, xstep),
-                    y_ticks: ticks(y0, y1, ystep),
-                    decimals: (decimals(xstep), decimals(ystep)),
-                })
-            })
-            .collect()
+        let mut frames = Vec::with_capacity(self.cells());
+        for (i, p) in self.panels.iter().enumerate() {
+            let (xs, ys) = panel_extent(p)?;
+            let x = axis_range(&p.title, &p.x, "x", xs)?;
+            let y = axis_range(&p.title, &p.y, "y", ys)?;
+            frames.push(cell_frame(i, cols, x, y));
+        }
+        for (n, h) in self.heat_maps.iter().enumerate() {
+            let (xs, ys) = h.extent()?;
+            // Tight to the cells unless the caller fixed the range.
+            let tight = |a: &Axis, e: Extent| Axis {
+                range: a.range.or(Some(e)),
+                ..a.clone()
+            };
+            let x = axis_range(&h.title, &tight(&h.x, xs), "x", xs)?;
+            let y = axis_range(&h.title, &tight(&h.y, ys), "y", ys)?;
+            frames.push(cell_frame(self.panels.len() + n, cols, x, y));
+        }
+        Ok(frames)
     }
 
     /// The SVG document.
@@ -425,6 +448,10 @@ impl Figure {
         );
         for (i, (p, f)) in self.panels.iter().zip(&frames).enumerate() {
             draw_panel(&mut s, i, p, f);
+        }
+        let first = self.panels.len();
+        for (n, (h, f)) in self.heat_maps.iter().zip(&frames[first..]).enumerate() {
+            draw_heat_map(&mut s, first + n, h, f);
         }
         s.push_str("</svg>\n");
         Ok(s)
@@ -479,9 +506,25 @@ fn panel_extent(p: &Panel) -> Result<(Extent, Extent), PlotError> {
     Ok((xs, ys))
 }
 
-fn draw_panel(s: &mut String, index: usize, p: &Panel, f: &Frame) {
+fn cell_frame(i: usize, cols: usize, x: (f64, f64, f64), y: (f64, f64, f64)) -> Frame {
+    let (ml, mt, mr, mb) = MARGIN;
+    let (col, row) = (i % cols, i / cols);
+    Frame {
+        left: col as f64 * PANEL_WIDTH + ml,
+        top: TITLE_HEIGHT + row as f64 * PANEL_HEIGHT + mt,
+        width: PANEL_WIDTH - ml - mr,
+        height: PANEL_HEIGHT - mt - mb,
+        x_range: (x.0, x.1),
+        y_range: (y.0, y.1),
+        x_ticks: ticks(x.0, x.1, x.2),
+        y_ticks: ticks(y.0, y.1, y.2),
+        decimals: (decimals(x.2), decimals(y.2)),
+    }
+}
+
+/// Opens the panel group: clip path of the plot area and the panel title.
+fn open_panel(s: &mut String, index: usize, title: &str, f: &Frame) {
     let (l, t, w, h) = (f.left, f.top, f.width, f.height);
-    let (r, b) = (l + w, t + h);
     let _ = writeln!(s, "<g class=\"panel\" id=\"panel-{index}\">");
     let _ = writeln!(
         s,
@@ -489,35 +532,14 @@ fn draw_panel(s: &mut String, index: usize, p: &Panel, f: &Frame) {
          <text class=\"panel-title\" x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"14\">{}</text>",
         l + w / 2.0,
         t - 12.0,
-        escape(&p.title)
+        escape(title)
     );
-    let _ = writeln!(
-        s,
-        "<g class=\"grid\" stroke=\"#dddddd\" stroke-width=\"1\">"
-    );
-    for &x in &f.x_ticks {
-        let (px, _) = f.px(x, 0.0);
-        let _ = writeln!(
-            s,
-            "<line x1=\"{px:.2}\" y1=\"{t}\" x2=\"{px:.2}\" y2=\"{b}\"/>"
-        );
-    }
-    for &y in &f.y_ticks {
-        let (_, py) = f.px(0.0, y);
-        let _ = writeln!(
-            s,
-            "<line x1=\"{l}\" y1=\"{py:.2}\" x2=\"{r}\" y2=\"{py:.2}\"/>"
-        );
-    }
-    s.push_str("</g>\n");
-    if f.y_range.0 < 0.0 && f.y_range.1 > 0.0 {
-        // The zero line: torques change sign there, equilibria sit on it.
-        let (_, py) = f.px(0.0, 0.0);
-        let _ = writeln!(
-            s,
-            "<line class=\"zero\" x1=\"{l}\" y1=\"{py:.2}\" x2=\"{r}\" y2=\"{py:.2}\" stroke=\"#888888\" stroke-width=\"1\"/>"
-        );
-    }
+}
+
+/// The frame, ticks with labels and the axis labels.
+fn draw_axes(s: &mut String, f: &Frame, x_label: &str, y_label: &str) {
+    let (l, t, w, h) = (f.left, f.top, f.width, f.height);
+    let b = t + h;
     let _ = writeln!(
         s,
         "<rect class=\"frame\" x=\"{l}\" y=\"{t}\" width=\"{w}\" height=\"{h}\" fill=\"none\" stroke=\"black\"/>"
@@ -553,13 +575,47 @@ fn draw_panel(s: &mut String, index: usize, p: &Panel, f: &Frame) {
          <text class=\"y-label\" x=\"{}\" y=\"{}\" text-anchor=\"middle\" transform=\"rotate(-90 {} {})\">{}</text>",
         l + w / 2.0,
         b + 40.0,
-        escape(&p.x.label),
+        escape(x_label),
         l - 62.0,
         t + h / 2.0,
         l - 62.0,
         t + h / 2.0,
-        escape(&p.y.label)
+        escape(y_label)
     );
+}
+
+fn draw_panel(s: &mut String, index: usize, p: &Panel, f: &Frame) {
+    let (l, t, w, h) = (f.left, f.top, f.width, f.height);
+    let (r, b) = (l + w, t + h);
+    open_panel(s, index, &p.title, f);
+    let _ = writeln!(
+        s,
+        "<g class=\"grid\" stroke=\"#dddddd\" stroke-width=\"1\">"
+    );
+    for &x in &f.x_ticks {
+        let (px, _) = f.px(x, 0.0);
+        let _ = writeln!(
+            s,
+            "<line x1=\"{px:.2}\" y1=\"{t}\" x2=\"{px:.2}\" y2=\"{b}\"/>"
+        );
+    }
+    for &y in &f.y_ticks {
+        let (_, py) = f.px(0.0, y);
+        let _ = writeln!(
+            s,
+            "<line x1=\"{l}\" y1=\"{py:.2}\" x2=\"{r}\" y2=\"{py:.2}\"/>"
+        );
+    }
+    s.push_str("</g>\n");
+    if f.y_range.0 < 0.0 && f.y_range.1 > 0.0 {
+        // The zero line: torques change sign there, equilibria sit on it.
+        let (_, py) = f.px(0.0, 0.0);
+        let _ = writeln!(
+            s,
+            "<line class=\"zero\" x1=\"{l}\" y1=\"{py:.2}\" x2=\"{r}\" y2=\"{py:.2}\" stroke=\"#888888\" stroke-width=\"1\"/>"
+        );
+    }
+    draw_axes(s, f, &p.x.label, &p.y.label);
     for (k, series) in p.series.iter().enumerate() {
         draw_series(s, index, k, series, f);
     }
