@@ -255,3 +255,37 @@ fn bad_parameters_and_layouts_are_refused() {
         FeasibilityError::UnsupportedLayout { thrusters: 6 }
     );
 }
+
+#[test]
+fn moment_limit_is_where_the_largest_ratio_reaches_one() {
+    let v = balloon1();
+    let (b, g) = sample();
+    let b = b * 0.01;
+    let g = g * 0.01;
+    let fixed = Vec3::new(0.0, 0.01, -0.02);
+    let with = |m0: f64| FeasibilityParams {
+        fixed_moment_body_am2: fixed,
+        ..params(m0)
+    };
+    let limit = FeasibilityModel::new(&v, with(1.0))
+        .unwrap()
+        .moment_limit(&b, &g);
+    assert!(limit > 0.0 && limit.is_finite(), "{limit}");
+    for (s, feasible) in [(1.0 - 1e-9, true), (1.0 + 1e-9, false)] {
+        let batch = FeasibilityModel::new(&v, with(s * limit))
+            .unwrap()
+            .evaluate_batch(&[b], &[g]);
+        assert_eq!(batch.feasible, [feasible], "m0 = {s} × {limit}");
+        assert!((batch.moment_limit_am2[0] - limit).abs() < 1e-12 * limit);
+    }
+    // No field: nothing but the trim, which fits.
+    let m = FeasibilityModel::new(&v, params(1.0)).unwrap();
+    assert_eq!(
+        m.moment_limit(&Vec3::zeros(), &Mat3::zeros()),
+        f64::INFINITY
+    );
+    assert!(
+        m.moment_limit(&Vec3::new(f64::NAN, 0.0, 0.0), &Mat3::zeros())
+            .is_nan()
+    );
+}

@@ -13,8 +13,9 @@ use super::{Axis, Extent, Frame, PlotError, escape, label, nice_axis, ticks};
 
 /// Colour of a "no data" cell.
 const NO_DATA: &str = "#bdbdbd";
-/// Colour levels of a continuous scale (cells are quantized to them).
-const LEVELS: usize = 64;
+/// Colour levels of a continuous scale (cells are quantized to them); odd, so that the
+/// middle of a diverging scale is a level (white).
+const LEVELS: usize = 65;
 /// Width of the colour bar, px.
 const BAR_WIDTH: f64 = 16.0;
 /// Blue – white – red (ColorBrewer RdBu, reversed so that high is red).
