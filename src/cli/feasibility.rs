@@ -187,7 +187,7 @@ fn slice_figure(r: &FeasibilityMap, model: &FeasibilityModel, s: Slice) -> Figur
     let p = model.params();
     Figure::new(
         format!(
-            "Feasibility, {}= {} m: m0 = {} A·m², tilt ≤ {}°, drift ≤ {} m/s, heading {}°",
+            "Feasibility, {} = {} m: m0 = {} A·m², tilt ≤ {}°, drift ≤ {} m/s, heading {}°",
             names[s.axis],
             s.value_m,
             p.moment_max_am2,
