@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the closed-loop blimp runner (issue 5): 400 s runs at 10 Hz
 //! control with 4 RK4 substeps, no field map. Real-time factor = 400 s / time per run
-//! (validation/README §18).
+//! (validation/README §18). Also the feasibility model per point (validation/README §20).
 //!
 //! `cargo bench --bench blimp`.
 
@@ -107,5 +107,45 @@ fn bench_runs(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_runs);
+/// The feasibility model on 65 536 points of a synthetic field (single thread and the
+/// rayon batch): the per-point cost behind `fluxmap feasibility`.
+fn bench_feasibility(c: &mut Criterion) {
+    use fluxmap::blimp::feasibility::{FeasibilityModel, FeasibilityParams};
+    use fluxmap::math::{Mat3, Vec3};
+    let model = FeasibilityModel::new(
+        &balloon1(),
+        FeasibilityParams {
+            moment_max_am2: 1.414,
+            fixed_moment_body_am2: Vec3::zeros(),
+            tilt_max_rad: 10f64.to_radians(),
+            drift_max_m_s: 0.1,
+            yaw_rad: 0.0,
+        },
+    )
+    .unwrap();
+    let n = 65_536;
+    let b: Vec<Vec3> = (0..n)
+        .map(|i| Vec3::new(1e-3 * (i % 7) as f64, 0.02, -1e-3 * (i % 5) as f64))
+        .collect();
+    let g: Vec<Mat3> = (0..n)
+        .map(|i| Mat3::from_fn(|r, k| 1e-4 * ((i + 3 * r + k) % 11) as f64))
+        .collect();
+    let mut group = c.benchmark_group("feasibility_65536_points");
+    group.sample_size(20);
+    group.bench_function("serial_ratios", |bench| {
+        let mut out = [0.0; 6];
+        bench.iter(|| {
+            for (b, g) in b.iter().zip(&g) {
+                model.ratios(black_box(b), black_box(g), &mut out);
+            }
+            out[0]
+        })
+    });
+    group.bench_function("evaluate_batch", |bench| {
+        bench.iter(|| model.evaluate_batch(black_box(&b), black_box(&g)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_runs, bench_feasibility);
 criterion_main!(benches);

@@ -330,7 +330,11 @@ impl FeasibilityModel {
     /// moment alone exceed a capacity, +∞ where no channel feels the moment.
     pub fn moment_limit(&self, b: &Vec3, g: &Mat3) -> f64 {
         let (a, c) = self.offset_and_slope(b, g);
-        if a.iter().chain(&c).any(|v| !v.is_finite()) {
+        self.limit_of(&a, &c)
+    }
+
+    fn limit_of(&self, a: &[f64; QUANTITIES], c: &[f64; QUANTITIES]) -> f64 {
+        if a.iter().chain(c).any(|v| !v.is_finite()) {
             return f64::NAN;
         }
         (0..QUANTITIES)
@@ -347,6 +351,16 @@ impl FeasibilityModel {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// Ratios into `out` and the moment limit, from one evaluation of the point.
+    fn evaluate_point(&self, b: &Vec3, g: &Mat3, out: &mut [f64]) -> f64 {
+        let (a, c) = self.offset_and_slope(b, g);
+        let m0 = self.params.moment_max_am2;
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = (a[i] + m0 * c[i]) / self.capacity[i];
+        }
+        self.limit_of(&a, &c)
+    }
+
     /// Demand/capacity per channel at one point (FCC `b` in T, `g` in T/m) into `out`
     /// (length [`channels`](Self::channels)`.len()`).
     pub fn ratios(&self, b: &Vec3, g: &Mat3, out: &mut [f64]) {
@@ -361,15 +375,12 @@ impl FeasibilityModel {
         assert_eq!(b.len(), g.len(), "one Jacobian per flux density");
         let k = QUANTITIES;
         let mut ratio = vec![0.0; b.len() * k];
+        let mut moment_limit_am2 = vec![0.0; b.len()];
         ratio
             .par_chunks_mut(k)
+            .zip(moment_limit_am2.par_iter_mut())
             .zip(b.par_iter().zip(g.par_iter()))
-            .for_each(|(out, (b, g))| self.ratios(b, g, out));
-        let moment_limit_am2 = b
-            .par_iter()
-            .zip(g.par_iter())
-            .map(|(b, g)| self.moment_limit(b, g))
-            .collect();
+            .for_each(|((out, limit), (b, g))| *limit = self.evaluate_point(b, g, out));
         let (feasible, limiting) = ratio
             .chunks(k)
             .map(|r| {
