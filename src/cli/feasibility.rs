@@ -201,7 +201,7 @@ fn slice_figure(r: &FeasibilityMap, model: &FeasibilityModel, s: Slice) -> Figur
     .with_heat_maps(vec![ratio_map, channel_map, limit_map])
 }
 
-/// Fraction of the points (listed by `points`) where every channel but `skip` is ≤ 1.
+/// Fraction of the points where every channel but `skip` is finite and ≤ 1.
 fn fraction_without(r: &FeasibilityMap, k: usize, skip: usize) -> f64 {
     let ok = r
         .batch
