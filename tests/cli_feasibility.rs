@@ -10,6 +10,8 @@ use cli_common::{fluxmap, only_files, repo, stderr};
 use std::path::Path;
 
 use fluxmap::blimp::feasibility::{FeasibilityModel, FeasibilityParams};
+use fluxmap::io::h5read::read_attr;
+use fluxmap::io::h5write::AttrValue;
 use fluxmap::io::vehicle_toml::load_vehicle;
 use fluxmap::math::{Mat3, Vec3};
 
@@ -87,6 +89,15 @@ fn coarse_map_gives_the_library_ratios_in_the_spec_layout() {
     let (lshape, limit) = f64s(&f, "/moment_limit");
     assert_eq!(lshape, [3, 4, 5]);
     assert_eq!(f64s(&f, "/grid/y").1, [-12.0, -8.0, -4.0, 0.0]);
+    let attr = |name| read_attr(dir.path().join("feas.h5"), "/", name).unwrap();
+    let vehicle_text = std::fs::read_to_string(repo("vehicles/balloon1.toml")).unwrap();
+    assert_eq!(attr("vehicle_toml"), AttrValue::Str(vehicle_text));
+    assert_eq!(attr("moment_max_Am2"), AttrValue::F64(0.05));
+    assert_eq!(attr("tilt_max_deg"), AttrValue::F64(10.0));
+    assert_eq!(
+        attr("channels"),
+        AttrValue::Str("starboard,port,vertical,roll_tilt,pitch_tilt,sway_drift".into())
+    );
 
     // The library model on the map's own B and gradB.
     let m = hdf5_pure::File::open(dir.path().join("map.h5")).unwrap();
