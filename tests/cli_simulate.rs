@@ -271,3 +271,275 @@ fn shipped_scenarios_report_the_detector_contact_and_the_thesis_moment_tumble() 
     assert!((100.0..300.0).contains(&t), "{err}");
     assert_eq!(only_files(dir.path()), vec!["map.h5"]);
 }
+
+// ---------------------------------------------------------------------------------------
+// Controllers, per-motor load, thruster override and hold (scenario kinds of validation §23).
+
+/// The coarse whole-route map of the shipped-scenario test (3×14×29 points).
+fn whole_route_map(dir: &Path) {
+    let o = fluxmap(
+        &[
+            "fieldmap",
+            "--x",
+            "-2:2:3",
+            "--y=-12:14:14",
+            "--z=-42:42:29",
+            "--out",
+            "map.h5",
+        ],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// Runs a shipped scenario with `--map map.h5 --json`; the JSON on success, else stderr.
+fn run_shipped(dir: &Path, name: &str) -> Result<serde_json::Value, String> {
+    let o = fluxmap(
+        &[
+            "simulate",
+            &repo(&format!("scenarios/{name}")),
+            "--map",
+            "map.h5",
+            "--out",
+            "run.csv",
+            "--json",
+        ],
+        dir,
+    );
+    if o.status.success() {
+        Ok(serde_json::from_slice(&o.stdout).unwrap())
+    } else {
+        Err(stderr(&o))
+    }
+}
+
+fn summary_f64(j: &serde_json::Value, key: &str) -> f64 {
+    j["summary"][key].as_f64().unwrap()
+}
+
+/// The time in "at t = … s" of a runner error.
+fn error_time(err: &str) -> f64 {
+    err.split("at t = ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no time in {err}"))
+}
+
+fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+/// The 120 s computed-torque scenarios with m_b = [2, 2, 2] A·m²: the thesis route is refused
+/// at the detector; the real three-thruster blimp tumbles during the rise (computed torque's
+/// 7.75 rad/s loop against an unactuated pitch pendulum: it tumbles without a field too,
+/// validation §23); the fully actuated vehicle with feed-forward tracks to millimetres and
+/// its moment thrusters carry minus the logged magnetic torque (feed-forward).
+#[test]
+fn shipped_computed_torque_scenarios() {
+    let dir = tempfile::tempdir().unwrap();
+    whole_route_map(dir.path());
+    let err = run_shipped(dir.path(), "ct-120s.toml").unwrap_err();
+    assert!(
+        err.contains("hits the detector envelope at t = 41 s"),
+        "{err}"
+    );
+    let err = run_shipped(dir.path(), "ct-120s-lifted.toml").unwrap_err();
+    assert!(err.contains("Euler-angle kinematics singular"), "{err}");
+    let t = error_time(&err);
+    assert!(t < 30.0, "tumbles in the rise: {err}");
+    println!("ct-120s-lifted (3 thrusters): {err}");
+
+    let j = run_shipped(dir.path(), "ct-120s-lifted-ideal.toml").unwrap();
+    println!("ct-120s-lifted-ideal: {j}");
+    let (rms, max) = (
+        summary_f64(&j, "rms_position_error_m"),
+        summary_f64(&j, "max_position_error_m"),
+    );
+    assert_eq!(j["summary"]["samples"].as_u64(), Some(1201));
+    assert_eq!(summary_f64(&j, "saturation_time_s"), 0.0);
+    assert!(rms > 0.0 && rms < 2e-3, "rms {rms}");
+    assert!(max < 6e-3, "max {max}");
+    assert_eq!(j["thrusters_override"]["thrusters"], "ideal_six_axis");
+    let (header, rows) = csv_rows(&dir.path().join("run.csv"));
+    assert!(header.contains(&"thrust_yaw_N".to_string()), "{header:?}");
+    // Ideal six-axis thrusters: τ_K = −T_roll, τ_M = T_pitch, τ_N = T_yaw (unit arms, their
+    // forces cancelled by the x, y, z thrusters). With the magnetic torque fed forward and the
+    // attitude held at 0, the moment thrusters carry minus the magnetic torque plus the small
+    // feedback and model terms: their sum stays within 5 % of the peak torque.
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    let mut worst: f64 = 0.0;
+    let mut peak: f64 = 0.0;
+    for r in &rows {
+        let tau = [
+            -r[col("thrust_roll_N")],
+            r[col("thrust_pitch_N")],
+            r[col("thrust_yaw_N")],
+        ];
+        let mag = [
+            r[col("Mx_mag_body_Nm")],
+            r[col("My_mag_body_Nm")],
+            r[col("Mz_mag_body_Nm")],
+        ];
+        for k in 0..3 {
+            worst = worst.max((tau[k] + mag[k]).abs());
+            peak = peak.max(mag[k].abs());
+        }
+    }
+    println!("feed-forward: max |τ_thrust + τ_mag| = {worst:e} N·m, peak |τ_mag| = {peak:e}");
+    assert!(peak > 0.05, "the field acts: {peak}");
+    assert!(worst < 0.05 * peak, "{worst} vs {peak}");
+
+    // Per-motor load: the hard flip of the cover moments makes the wrench jump within a
+    // control period, which feed-forward at the instant cannot cancel. In the real map the run
+    // completes at the margin (max attitude error 0.62 rad, validation §23); in this coarse
+    // map it tumbles on the flight leg.
+    let err = run_shipped(dir.path(), "ct-120s-lifted-ideal-motors.toml").unwrap_err();
+    println!("ct-120s-lifted-ideal-motors (coarse map): {err}");
+    assert!(err.contains("Euler-angle kinematics singular"), "{err}");
+    assert!((30.0..90.0).contains(&error_time(&err)), "{err}");
+}
+
+/// LQR on the lifted 400 s route: under the thesis moment it tumbles on the flight leg like
+/// the PID autopilot (the shipped file), and it tracks the short route in a small moment.
+#[test]
+fn shipped_lqr_scenario_and_lqr_tracks_the_short_route() {
+    let dir = tempfile::tempdir().unwrap();
+    whole_route_map(dir.path());
+    let err = run_shipped(dir.path(), "lqr-400s-lifted.toml").unwrap_err();
+    assert!(err.contains("Euler-angle kinematics singular"), "{err}");
+    let t = error_time(&err);
+    assert!((100.0..300.0).contains(&t), "{err}");
+
+    let dir = setup(ROUTE, "[20, 40, 20]", "");
+    let text = std::fs::read_to_string(dir.path().join("s.toml"))
+        .unwrap()
+        .replace("kind = \"pid\"", "kind = \"lqr\"");
+    std::fs::write(dir.path().join("s.toml"), text).unwrap();
+    let o = fluxmap(
+        &["simulate", "s.toml", "--out", "run.csv", "--json"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    println!("lqr short route: {j}");
+    assert_eq!(j["controller"]["kind"], "lqr");
+    let (rms, max) = (
+        summary_f64(&j, "rms_position_error_m"),
+        summary_f64(&j, "max_position_error_m"),
+    );
+    assert!(rms > 0.0 && rms < 0.02, "rms {rms}");
+    assert!(max < 0.04, "max {max}");
+    // It ends on the last via point (NED: north −30 m, down 10 m).
+    let (header, rows) = csv_rows(&dir.path().join("run.csv"));
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    let last = rows.last().unwrap();
+    assert!(
+        (last[col("x_m")] + 30.0).abs() < 0.02,
+        "{}",
+        last[col("x_m")]
+    );
+    assert!(
+        (last[col("z_m")] - 10.0).abs() < 0.02,
+        "{}",
+        last[col("z_m")]
+    );
+}
+
+/// Station keeping holds the `[hold]` point; its PD has no integral, so the steady forward
+/// offset is what the surge PD must push against: K_p,x e_x = (W − B) sin θ − X_mag, the
+/// body-x part of the excess weight at the pitch the magnetic torque sets, minus the magnetic
+/// force (K_p,x = M₁₁ ω², ω = 0.5 rad/s).
+#[test]
+fn shipped_station_keeping_scenario_holds_with_the_pd_offset() {
+    let dir = tempfile::tempdir().unwrap();
+    whole_route_map(dir.path());
+    let j = run_shipped(dir.path(), "station-hold.toml").unwrap();
+    println!("station-hold: {j}");
+    assert_eq!(j["controller"]["kind"], "station_keeping");
+    assert_eq!(j["summary"]["samples"].as_u64(), Some(1201));
+    let (header, rows) = csv_rows(&dir.path().join("run.csv"));
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    let last = rows.last().unwrap();
+    // The hold point in NED: north −30 m, down 5 m; the reference never moves.
+    assert!(
+        rows.iter()
+            .all(|r| r[col("des_x_m")] == -30.0 && r[col("des_z_m")] == 5.0)
+    );
+    let v =
+        fluxmap::io::vehicle_toml::load_vehicle(repo("vehicles/balloon1.toml").as_ref()).unwrap();
+    let kp = v.mass_matrix()[(0, 0)] * 0.25;
+    let excess = v.weight_n() - v.buoyancy_n();
+    let push = excess * last[col("theta_rad")].sin() - last[col("Fx_mag_body_N")];
+    let offset = last[col("err_x_m")];
+    println!(
+        "station offset {offset} m, (W − B) sin θ − X_mag over K_p {} m",
+        push / kp
+    );
+    assert!(offset.abs() > 1e-3, "{offset}");
+    assert!(
+        (kp * offset - push).abs() < 0.02 * push.abs(),
+        "{offset} vs {}",
+        push / kp
+    );
+    assert!(last[col("err_z_m")].abs() < 0.1 * offset.abs());
+}
+
+/// Scenario-file errors of the new tables: each names the key and its line, no output.
+#[test]
+fn controller_and_disturbance_errors_name_the_key_and_line() {
+    let cases: [(&str, &str, &[&str]); 6] = [
+        (
+            "kind = \"pid\"",
+            "kind = \"mpc\"",
+            &["s.toml:10:", "controller.kind", "mpc"],
+        ),
+        (
+            "kind = \"pid\"",
+            "kind = \"pid\"\nkp_per_s2 = 3",
+            &["s.toml:11:", "controller.kp_per_s2", "\"pid\""],
+        ),
+        (
+            "kind = \"pid\"",
+            "kind = \"lqr\"\nfeed_forward = false",
+            &["s.toml:11:", "controller.feed_forward", "\"lqr\""],
+        ),
+        (
+            "map = \"map.h5\"",
+            "map = \"map.h5\"\nmotors = \"default\"",
+            &["s.toml:15:", "disturbance.motors", "not both"],
+        ),
+        (
+            "map = \"map.h5\"",
+            "map = \"map.h5\"\nrotor_rate_deg_s = 5",
+            &["s.toml:15:", "disturbance.rotor_rate_deg_s", "motors"],
+        ),
+        (
+            "kind = \"pid\"",
+            "kind = \"station_keeping\"\nmedian_window = 4",
+            &["s.toml:11:", "controller.median_window", "odd"],
+        ),
+    ];
+    for (from, to, needles) in cases {
+        let dir = setup(ROUTE, "[20, 40, 20]", "");
+        let path = dir.path().join("s.toml");
+        let text = std::fs::read_to_string(&path)
+            .unwrap()
+            .replacen(from, to, 1);
+        std::fs::write(&path, text).unwrap();
+        fails(dir.path(), needles);
+    }
+    // A [hold] next to the [route].
+    let dir = setup(
+        ROUTE,
+        "[20, 40, 20]",
+        "[hold]\nposition_fcc_m = [0, -6, -35]\nduration_s = 10\n",
+    );
+    fails(dir.path(), &["s.toml:10:", "hold", "not both"]);
+}

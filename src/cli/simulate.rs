@@ -14,20 +14,24 @@ use serde_json::json;
 
 use crate::blimp::Vec6;
 use crate::blimp::collision::{BlimpHull, Cavern, DetectorEnvelope, Scene};
-use crate::blimp::control::computed_torque::DesiredMotion;
+use crate::blimp::control::computed_torque::{ComputedTorqueGains, DesiredMotion};
 use crate::blimp::dynamics::euler_state;
 use crate::blimp::magnetic::{MagneticLoad, check_map_covers, magnetic_wrench, position_fcc};
 use crate::blimp::route::route_poses;
+use crate::blimp::sim::ct_autopilot::ComputedTorqueAutopilot;
 use crate::blimp::sim::log::SimLog;
+use crate::blimp::sim::lqr_autopilot::LqrAutopilot;
 use crate::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
-use crate::blimp::sim::runner::{Integrator, Runner, SimConfig};
-use crate::blimp::sim::{DisturbanceError, NoDisturbance};
+use crate::blimp::sim::runner::{Runner, SimConfig};
+use crate::blimp::sim::station_autopilot::StationAutopilot;
+use crate::blimp::sim::{Controller, DisturbanceError, NoDisturbance};
 use crate::blimp::trajectory::Lspb3;
+use crate::blimp::vehicle::Vehicle;
 use crate::field::disturbance::body_to_fcc;
 use crate::field::interp::FieldMap;
 use crate::io::atomic::AtomicFile;
 use crate::io::h5read::read_field_map;
-use crate::io::scenario_toml::{ControllerKind, load_scenario};
+use crate::io::scenario_toml::{ControllerSpec, Scenario, load_scenario};
 use crate::math::frames::ned_to_fcc;
 use crate::math::{FieldSource, Vec3};
 
@@ -109,6 +113,87 @@ fn write_csv(w: &mut impl Write, log: &SimLog, names: &[String], b_cv: &[Vec3]) 
     Ok(())
 }
 
+/// The scenario's autopilot for `vehicle` at the scenario's control period.
+fn controller(sc: &Scenario, vehicle: &Vehicle) -> Result<Box<dyn Controller>> {
+    Ok(match sc.controller {
+        ControllerSpec::Pid => {
+            let mut config = PidAutopilotConfig::thesis_for(vehicle)?;
+            config.sample_time_s = sc.dt_s;
+            Box::new(PidAutopilot::new(vehicle, config)?)
+        }
+        ControllerSpec::ComputedTorque {
+            kp_per_s2,
+            kd_per_s,
+            feed_forward,
+            allocation_weights,
+        } => Box::new(ComputedTorqueAutopilot::with_task_weights(
+            vehicle,
+            ComputedTorqueGains::new(kp_per_s2, kd_per_s)?,
+            feed_forward,
+            Vec6::from(allocation_weights),
+        )?),
+        ControllerSpec::Lqr(settings) => Box::new(LqrAutopilot::new(vehicle, &settings, sc.dt_s)?),
+        ControllerSpec::StationKeeping(settings) => {
+            Box::new(StationAutopilot::new(vehicle, &settings, sc.dt_s)?)
+        }
+    })
+}
+
+/// How far the load's dipoles sit from the CV (m): the map must cover the route this much
+/// beyond it on every axis.
+fn load_reach_m(load: &MagneticLoad) -> f64 {
+    match load {
+        MagneticLoad::BodyMoment(_) => 0.0,
+        MagneticLoad::Motors(motors) => motors
+            .iter()
+            .map(|m| m.position_body_m().norm())
+            .fold(0.0, f64::max),
+    }
+}
+
+/// One closed-loop run of the scenario's route and controller with `vehicle` (which may
+/// differ from `sc.vehicle`, e.g. perturbed), from rest on the route's start, under the
+/// magnetic `load` in `map` (both or neither; the map must cover the path, which this checks
+/// at every evaluation). The scenario's rotor angle and rate drive the motors of a per-motor
+/// load. With feed-forward, computed torque cancels the same wrench at the control instant.
+pub(super) fn fly(
+    sc: &Scenario,
+    vehicle: &Vehicle,
+    load: Option<&MagneticLoad>,
+    map: Option<&FieldMap>,
+) -> Result<SimLog> {
+    let mut autopilot = controller(sc, vehicle)?;
+    let mut config = SimConfig::ten_hz(sc.route.duration());
+    config.control_period_s = sc.dt_s;
+    let mut runner = Runner::new(vehicle, config)?;
+    let reference = reference(&sc.route);
+    let d0 = reference(0.0);
+    let x0 = euler_state(&d0.eta, &Vec6::zeros());
+    let log = match (load, map) {
+        (Some(load), Some(map)) => {
+            let n = load.motor_count();
+            let rotor_angle = |t: f64| sc.motors.map_or(0.0, |m| m.rotor_angle_at(t));
+            let dist = |t: f64, eta: &Vec6, _nu: &Vec6| -> Result<Vec6, DisturbanceError> {
+                let c = position_fcc(eta);
+                if !map.contains(&c) {
+                    return Err(format!(
+                        "the vehicle left the field map at FCC ({}, {}, {}) m",
+                        c.x, c.y, c.z
+                    )
+                    .into());
+                }
+                // At most a few motors: a small vector per evaluation.
+                let angles = vec![rotor_angle(t); n];
+                Ok(magnetic_wrench(load, eta, &angles, map).to_vec6())
+            };
+            runner.run(&x0, &reference, autopilot.as_mut(), &dist)?
+        }
+        (None, None) => runner.run(&x0, &reference, autopilot.as_mut(), &NoDisturbance)?,
+        _ => bail!("a magnetic load needs a field map and a field map needs a load"),
+    };
+    Ok(log)
+}
+
 pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
     let sc = load_scenario(&a.scenario)?;
     let map_path = a.map.clone().or(sc.map_path.clone());
@@ -126,6 +211,7 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
     let clearance = scene
         .check_path(&poses)
         .with_context(|| format!("scenario {}", a.scenario.display()))?;
+    let load = sc.magnetic_load();
     let map: Option<FieldMap> = match &map_path {
         Some(path) => {
             let m = read_field_map(path)
@@ -134,59 +220,29 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
                 .with_context(|| format!("field map {}", path.display()))?;
             let samples: Vec<(f64, Vec3)> =
                 poses.iter().map(|p| (p.time_s, p.position_fcc)).collect();
-            check_map_covers(&m, &samples, 0.0)
+            let margin = load.as_ref().map_or(0.0, load_reach_m);
+            check_map_covers(&m, &samples, margin)
                 .with_context(|| format!("field map {}", path.display()))?;
             Some(m)
         }
         None => None,
     };
-    let load = match (sc.body_moment_am2, &map) {
-        (Some(m), Some(_)) => Some(MagneticLoad::BodyMoment(m)),
-        (None, None) => None,
+    match (&load, &map) {
         (Some(_), None) => bail!(
-            "scenario {}: disturbance.body_moment_am2 needs a field map (disturbance.map or --map)",
+            "scenario {}: the disturbance (body_moment_am2 or motors) needs a field map \
+             (disturbance.map or --map)",
             a.scenario.display()
         ),
         (None, Some(_)) => bail!(
-            "scenario {}: a field map is given but no disturbance.body_moment_am2",
+            "scenario {}: a field map is given but no disturbance.body_moment_am2 or motors",
             a.scenario.display()
         ),
-    };
-    let ControllerKind::Pid = sc.controller;
-    let mut config = PidAutopilotConfig::thesis_for(v)?;
-    config.sample_time_s = sc.dt_s;
-    let mut pid = PidAutopilot::new(v, config)?;
-    let mut runner = Runner::new(
-        v,
-        SimConfig {
-            control_period_s: sc.dt_s,
-            duration_s: sc.route.duration(),
-            integrator: Integrator::Rk4 { substeps: 4 },
-        },
-    )?;
-    let reference = reference(&sc.route);
-    let d0 = reference(0.0);
-    let x0 = euler_state(&d0.eta, &Vec6::zeros());
+        _ => {}
+    }
     // Created before the run so that an unwritable path fails in milliseconds.
     let mut out =
         AtomicFile::create(&a.out).with_context(|| format!("writing {}", a.out.display()))?;
-    let log = match (&load, &map) {
-        (Some(load), Some(map)) => {
-            let dist = |_t: f64, eta: &Vec6, _nu: &Vec6| -> Result<Vec6, DisturbanceError> {
-                let c = position_fcc(eta);
-                if !map.contains(&c) {
-                    return Err(format!(
-                        "the vehicle left the field map at FCC ({}, {}, {}) m",
-                        c.x, c.y, c.z
-                    )
-                    .into());
-                }
-                Ok(magnetic_wrench(load, eta, &[], map).to_vec6())
-            };
-            runner.run(&x0, &reference, &mut pid, &dist)?
-        }
-        _ => runner.run(&x0, &reference, &mut pid, &NoDisturbance)?,
-    };
+    let log = fly(&sc, v, load.as_ref(), map.as_ref())?;
     let b_cv: Vec<Vec3> = match &map {
         Some(m) => {
             let pts: Vec<Vec3> = log.eta.iter().map(position_fcc).collect();
@@ -215,6 +271,9 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
             "heading": "fixed: Euler angles 0 (level, nose along FCC +z = NED north)",
             "map": map_path.as_ref().map(|p| p.display().to_string()),
             "body_moment_am2": sc.body_moment_am2.map(|m| [m.x, m.y, m.z]),
+            "motors": sc.motors,
+            "thrusters_override": sc.thrusters_override,
+            "hold_fcc_m": sc.hold_fcc_m.map(|p| [p.x, p.y, p.z]),
             "route_duration_s": sc.route.duration(),
             "control_period_s": sc.dt_s,
             "summary": summary,

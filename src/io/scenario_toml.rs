@@ -11,23 +11,63 @@
 //! blends_s = [5, 10, 10, 5]              # n blend durations
 //! dt_s = 0.1                             # optional: control period, default 0.1 s
 //!
+//! # ... or, instead of [route], hold one point (any controller; meant for station keeping):
+//! # [hold]
+//! # position_fcc_m = [0, -5, -30]        # the pose held: this point, level, nose along +z
+//! # duration_s = 120                     # simulated time, > 0
+//! # dt_s = 0.1                           # optional, as in [route]
+//!
 //! [controller]
 //! kind = "pid"                           # the cascade PID autopilot (thesis §5.5)
+//! # kind = "computed_torque"             # thesis appendix C.4.2, allocated to the thrusters
+//! # kp_per_s2 = 60                       #   optional, default 60 (thesis)
+//! # kd_per_s = 15.49                     #   optional, default 2√60 (thesis)
+//! # feed_forward = true                  #   optional, default true: cancel the magnetic
+//! #                                      #   wrench at the current state (same map and load)
+//! # allocation_weights = [1, 1, 1, 1, 1, 1]  # optional: thrust-allocation weights on
+//! #                                      #   [X, Y, Z, K, M, N], default all 1
+//! # kind = "lqr"                         # src/blimp/sim/lqr_autopilot.rs; Bryson's rule from
+//! # max_position_m = 0.1                 #   the largest deviations, all optional (defaults
+//! # max_velocity_m_s = 1                 #   shown; the thrust ones default to the thrusters'
+//! # max_pitch_rate_rad_s = 2             #   T_max); yaw by the PID autopilot's yaw loop
+//! # max_pitch_rad = 1
+//! # max_surge_thrust_n = 0.6
+//! # max_vertical_thrust_n = 0.3
+//! # kind = "station_keeping"             # src/blimp/sim/station_autopilot.rs: altitude PD
+//! # range_alpha = 0.5                    #   on the smoothed range, yaw PID, horizontal PD on
+//! # median_window = 5                    #   median-filtered tracking data; holds the
+//! # bandwidth_rad_s = 0.5                #   reference (the [hold] point, or the route)
 //!
 //! [disturbance]                          # optional table
-//! body_moment_am2 = [1, 0, 1]            # total moment fixed in body axes (A·m²)
+//! body_moment_am2 = [1, 0, 1]            # total moment fixed in body axes (A·m²), or:
+//! # motors = "default"                   # one dipole per motor (MagneticLoad::default_motors)
+//! # rotor_angle_deg = 0                  #   optional: rotor angle at t = 0 (all motors)
+//! # rotor_rate_deg_s = 0                 #   optional: rotor spin rate; 0 = fixed rotors
 //! map = "cavern-field.h5"                # field map (HDF5); `--map` overrides
+//!
+//! [vehicle_override]                     # optional table
+//! thrusters = "ideal_six_axis"           # blimp::thrusters::ideal_six_axis: fully actuated
+//! max_thrust_n = 0.3                     # optional, default the vehicle's largest T_max
 //! ```
 //!
-//! Unknown keys, wrong types and non-finite numbers are errors naming the key and its
-//! line; so are invalid routes (the trajectory's own message, at `route.durations_s`).
-//! Whether a moment has a map to act in is the caller's check (`--map` may supply it).
+//! `body_moment_am2` and `motors` are mutually exclusive. Spinning rotors are sampled by the
+//! integrator (4 RK4 stages per control period): a real rotor speed (thousands of rpm) is
+//! aliased, so use the rate only for slow rotation studies.
+//!
+//! Unknown keys, wrong types, non-finite numbers, keys of another controller kind and an
+//! unknown kind are errors naming the key and its line; so are invalid routes (the
+//! trajectory's own message, at `route.durations_s`). Whether a moment has a map to act in is
+//! the caller's check (`--map` may supply it).
 
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use toml::Spanned;
 
+use crate::blimp::magnetic::MagneticLoad;
+use crate::blimp::sim::lqr_autopilot::LqrSettings;
+use crate::blimp::sim::station_autopilot::StationSettings;
+use crate::blimp::thrusters::ideal_six_axis;
 use crate::blimp::trajectory::Lspb3;
 use crate::blimp::vehicle::Vehicle;
 use crate::io::toml_diag::{self, Diag, TomlError};
@@ -40,9 +80,11 @@ type S<T> = Spanned<T>;
 #[serde(deny_unknown_fields)]
 struct RawScenario {
     vehicle: String,
-    route: RawRoute,
+    route: Option<RawRoute>,
+    hold: Option<RawHold>,
     controller: RawController,
     disturbance: Option<RawDisturbance>,
+    vehicle_override: Option<RawOverride>,
 }
 
 #[derive(Deserialize)]
@@ -56,24 +98,98 @@ struct RawRoute {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
+struct RawHold {
+    position_fcc_m: [S<f64>; 3],
+    duration_s: S<f64>,
+    dt_s: Option<S<f64>>,
+}
+
+/// All keys of every kind; [`controller`] refuses those that do not belong to the kind.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct RawController {
-    kind: ControllerKind,
+    kind: S<String>,
+    kp_per_s2: Option<S<f64>>,
+    kd_per_s: Option<S<f64>>,
+    feed_forward: Option<S<bool>>,
+    allocation_weights: Option<[S<f64>; 6]>,
+    max_position_m: Option<S<f64>>,
+    max_velocity_m_s: Option<S<f64>>,
+    max_pitch_rate_rad_s: Option<S<f64>>,
+    max_pitch_rad: Option<S<f64>>,
+    max_surge_thrust_n: Option<S<f64>>,
+    max_vertical_thrust_n: Option<S<f64>>,
+    range_alpha: Option<S<f64>>,
+    median_window: Option<S<i64>>,
+    bandwidth_rad_s: Option<S<f64>>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawDisturbance {
     body_moment_am2: Option<[S<f64>; 3]>,
+    motors: Option<S<String>>,
+    rotor_angle_deg: Option<S<f64>>,
+    rotor_rate_deg_s: Option<S<f64>>,
     map: Option<String>,
 }
 
-/// Which autopilot flies the scenario.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ControllerKind {
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawOverride {
+    thrusters: S<String>,
+    max_thrust_n: Option<S<f64>>,
+}
+
+/// Which autopilot flies the scenario, with its settings.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ControllerSpec {
     /// [`crate::blimp::sim::pid_autopilot::PidAutopilot`] with the thesis gains
     /// (`PidAutopilotConfig::thesis_for` the vehicle).
     Pid,
+    /// [`crate::blimp::sim::ct_autopilot::ComputedTorqueAutopilot`].
+    ComputedTorque {
+        /// K_p (s⁻², > 0).
+        kp_per_s2: f64,
+        /// K_d (s⁻¹, > 0).
+        kd_per_s: f64,
+        /// Cancel the disturbance wrench at the current state.
+        feed_forward: bool,
+        /// Thrust-allocation weights on [X, Y, Z, K, M, N] (each ≥ 0).
+        allocation_weights: [f64; 6],
+    },
+    /// [`crate::blimp::sim::lqr_autopilot::LqrAutopilot`].
+    Lqr(LqrSettings),
+    /// [`crate::blimp::sim::station_autopilot::StationAutopilot`].
+    StationKeeping(StationSettings),
+}
+
+/// A per-motor magnetic load: the default motors with a common rotor angle α(t) = α₀ + ω t.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MotorsSpec {
+    /// α₀ (rad).
+    pub rotor_angle_rad: f64,
+    /// ω (rad/s; 0 = fixed rotors).
+    pub rotor_rate_rad_s: f64,
+}
+
+impl MotorsSpec {
+    /// The rotor angle of every motor at time `t_s` (rad).
+    pub fn rotor_angle_at(&self, t_s: f64) -> f64 {
+        self.rotor_angle_rad + self.rotor_rate_rad_s * t_s
+    }
+}
+
+/// A replacement of the vehicle file's thrusters.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(tag = "thrusters", rename_all = "snake_case")]
+pub enum ThrusterOverride {
+    /// [`ideal_six_axis`] with this T_max (N) on each of the six.
+    IdealSixAxis {
+        /// T_max of each thruster (N, > 0).
+        max_thrust_n: f64,
+    },
 }
 
 /// A validated scenario.
@@ -81,18 +197,364 @@ pub enum ControllerKind {
 pub struct Scenario {
     /// The vehicle file, resolved against the scenario's directory.
     pub vehicle_path: PathBuf,
-    /// The vehicle it describes.
+    /// The vehicle it describes, with `[vehicle_override]` applied.
     pub vehicle: Vehicle,
-    /// The reference route (FCC frame, m, s).
+    /// The reference route (FCC frame, m, s); for `[hold]` an LSPB between two equal points,
+    /// i.e. the point at rest for the hold's duration.
     pub route: Lspb3,
+    /// The held point (FCC, m) when the scenario has `[hold]` instead of `[route]`.
+    pub hold_fcc_m: Option<Vec3>,
     /// Control period Δt (s, > 0).
     pub dt_s: f64,
     /// The autopilot.
-    pub controller: ControllerKind,
+    pub controller: ControllerSpec,
     /// Total magnetic moment fixed in body axes (A·m²), if any.
     pub body_moment_am2: Option<Vec3>,
+    /// Per-motor load, if any (exclusive with `body_moment_am2`).
+    pub motors: Option<MotorsSpec>,
     /// Field map file, resolved against the scenario's directory, if any.
     pub map_path: Option<PathBuf>,
+    /// The thruster replacement, if any.
+    pub thrusters_override: Option<ThrusterOverride>,
+}
+
+impl Scenario {
+    /// The magnetic load the scenario describes, if any.
+    pub fn magnetic_load(&self) -> Option<MagneticLoad> {
+        match (self.body_moment_am2, self.motors) {
+            (Some(m), _) => Some(MagneticLoad::BodyMoment(m)),
+            (None, Some(_)) => Some(MagneticLoad::default_motors()),
+            (None, None) => None,
+        }
+    }
+}
+
+fn vec3(d: &Diag<'_>, key: &str, v: &[S<f64>; 3]) -> Result<Vec3, TomlError> {
+    let c = |k: usize| d.finite(format!("{key}[{k}]"), &v[k]);
+    Ok(Vec3::new(c(0)?, c(1)?, c(2)?))
+}
+
+/// The route of `[route]`, or the held point of `[hold]` as a route at rest; with Δt.
+fn reference(d: &Diag<'_>, raw: &RawScenario) -> Result<(Lspb3, Option<Vec3>, f64), TomlError> {
+    let dt = |v: &Option<S<f64>>, key: &str| match v {
+        Some(v) => d.positive(key.into(), v),
+        None => Ok(0.1),
+    };
+    match (&raw.route, &raw.hold) {
+        (Some(r), None) => {
+            let via = r
+                .via_fcc_m
+                .get_ref()
+                .iter()
+                .enumerate()
+                .map(|(i, p)| vec3(d, &format!("route.via_fcc_m[{i}]"), p))
+                .collect::<Result<Vec<_>, TomlError>>()?;
+            let list = |key: &str, v: &S<Vec<S<f64>>>| {
+                v.get_ref()
+                    .iter()
+                    .enumerate()
+                    .map(|(i, x)| d.finite(format!("route.{key}[{i}]"), x))
+                    .collect::<Result<Vec<_>, TomlError>>()
+            };
+            let durations = list("durations_s", &r.durations_s)?;
+            let blends = list("blends_s", &r.blends_s)?;
+            let route = Lspb3::new(&via, &durations, &blends)
+                .map_err(|e| d.invalid("route".into(), r.durations_s.span(), e.to_string()))?;
+            Ok((route, None, dt(&r.dt_s, "route.dt_s")?))
+        }
+        (None, Some(h)) => {
+            let p = vec3(d, "hold.position_fcc_m", &h.position_fcc_m)?;
+            let duration = d.positive("hold.duration_s".into(), &h.duration_s)?;
+            // Two equal via points: the LSPB is the point at rest (its blends do not matter).
+            let blend = 0.25 * duration;
+            let route = Lspb3::new(&[p, p], &[duration], &[blend, blend])
+                .map_err(|e| d.invalid("hold".into(), h.duration_s.span(), e.to_string()))?;
+            Ok((route, Some(p), dt(&h.dt_s, "hold.dt_s")?))
+        }
+        (Some(r), Some(h)) => Err(d.invalid(
+            "hold".into(),
+            h.duration_s.span(),
+            format!(
+                "a scenario has either [route] (line {}) or [hold], not both",
+                d.line(r.durations_s.span())
+            ),
+        )),
+        (None, None) => Err(d.invalid(
+            "route".into(),
+            0..0,
+            "missing: give a [route] or a [hold] table",
+        )),
+    }
+}
+
+fn controller(d: &Diag<'_>, c: &RawController) -> Result<ControllerSpec, TomlError> {
+    let kind = c.kind.get_ref().as_str();
+    // (key, present, line span) of every optional key, and the kinds it belongs to.
+    let keys: [(&str, Option<std::ops::Range<usize>>, &[&str]); 13] = [
+        (
+            "kp_per_s2",
+            c.kp_per_s2.as_ref().map(|v| v.span()),
+            &["computed_torque"],
+        ),
+        (
+            "kd_per_s",
+            c.kd_per_s.as_ref().map(|v| v.span()),
+            &["computed_torque"],
+        ),
+        (
+            "feed_forward",
+            c.feed_forward.as_ref().map(|v| v.span()),
+            &["computed_torque"],
+        ),
+        (
+            "allocation_weights",
+            c.allocation_weights.as_ref().map(|v| v[0].span()),
+            &["computed_torque"],
+        ),
+        (
+            "max_position_m",
+            c.max_position_m.as_ref().map(|v| v.span()),
+            &["lqr"],
+        ),
+        (
+            "max_velocity_m_s",
+            c.max_velocity_m_s.as_ref().map(|v| v.span()),
+            &["lqr"],
+        ),
+        (
+            "max_pitch_rate_rad_s",
+            c.max_pitch_rate_rad_s.as_ref().map(|v| v.span()),
+            &["lqr"],
+        ),
+        (
+            "max_pitch_rad",
+            c.max_pitch_rad.as_ref().map(|v| v.span()),
+            &["lqr"],
+        ),
+        (
+            "max_surge_thrust_n",
+            c.max_surge_thrust_n.as_ref().map(|v| v.span()),
+            &["lqr"],
+        ),
+        (
+            "max_vertical_thrust_n",
+            c.max_vertical_thrust_n.as_ref().map(|v| v.span()),
+            &["lqr"],
+        ),
+        (
+            "range_alpha",
+            c.range_alpha.as_ref().map(|v| v.span()),
+            &["station_keeping"],
+        ),
+        (
+            "median_window",
+            c.median_window.as_ref().map(|v| v.span()),
+            &["station_keeping"],
+        ),
+        (
+            "bandwidth_rad_s",
+            c.bandwidth_rad_s.as_ref().map(|v| v.span()),
+            &["station_keeping"],
+        ),
+    ];
+    const KINDS: [&str; 4] = ["pid", "computed_torque", "lqr", "station_keeping"];
+    if !KINDS.contains(&kind) {
+        return Err(d.invalid(
+            "controller.kind".into(),
+            c.kind.span(),
+            format!("unknown controller {kind:?}, expected one of {KINDS:?}"),
+        ));
+    }
+    for (key, span, kinds) in keys {
+        if let Some(span) = span {
+            if !kinds.contains(&kind) {
+                return Err(d.invalid(
+                    format!("controller.{key}"),
+                    span,
+                    format!("not a setting of kind {kind:?} (it belongs to {kinds:?})"),
+                ));
+            }
+        }
+    }
+    let positive = |key: &str, v: &Option<S<f64>>| -> Result<Option<f64>, TomlError> {
+        v.as_ref()
+            .map(|v| d.positive(format!("controller.{key}"), v))
+            .transpose()
+    };
+    Ok(match kind {
+        "pid" => ControllerSpec::Pid,
+        "computed_torque" => ControllerSpec::ComputedTorque {
+            kp_per_s2: positive("kp_per_s2", &c.kp_per_s2)?.unwrap_or(60.0),
+            kd_per_s: positive("kd_per_s", &c.kd_per_s)?.unwrap_or(2.0 * 60f64.sqrt()),
+            feed_forward: c.feed_forward.as_ref().is_none_or(|v| *v.get_ref()),
+            allocation_weights: match &c.allocation_weights {
+                Some(w) => {
+                    let mut out = [0.0; 6];
+                    for (k, v) in w.iter().enumerate() {
+                        let x = d.finite(format!("controller.allocation_weights[{k}]"), v)?;
+                        if x < 0.0 {
+                            return Err(d.invalid(
+                                format!("controller.allocation_weights[{k}]"),
+                                v.span(),
+                                format!("must be >= 0 (got {x})"),
+                            ));
+                        }
+                        out[k] = x;
+                    }
+                    out
+                }
+                None => [1.0; 6],
+            },
+        },
+        "lqr" => {
+            let def = LqrSettings::default();
+            ControllerSpec::Lqr(LqrSettings {
+                max_position_m: positive("max_position_m", &c.max_position_m)?
+                    .unwrap_or(def.max_position_m),
+                max_velocity_m_s: positive("max_velocity_m_s", &c.max_velocity_m_s)?
+                    .unwrap_or(def.max_velocity_m_s),
+                max_pitch_rate_rad_s: positive("max_pitch_rate_rad_s", &c.max_pitch_rate_rad_s)?
+                    .unwrap_or(def.max_pitch_rate_rad_s),
+                max_pitch_rad: positive("max_pitch_rad", &c.max_pitch_rad)?
+                    .unwrap_or(def.max_pitch_rad),
+                max_surge_thrust_n: positive("max_surge_thrust_n", &c.max_surge_thrust_n)?,
+                max_vertical_thrust_n: positive("max_vertical_thrust_n", &c.max_vertical_thrust_n)?,
+            })
+        }
+        _ => {
+            let def = StationSettings::default();
+            let alpha = match &c.range_alpha {
+                Some(v) => {
+                    let a = d.positive("controller.range_alpha".into(), v)?;
+                    if a > 1.0 {
+                        return Err(d.invalid(
+                            "controller.range_alpha".into(),
+                            v.span(),
+                            format!("must lie in (0, 1] (got {a})"),
+                        ));
+                    }
+                    a
+                }
+                None => def.range_alpha,
+            };
+            let window = match &c.median_window {
+                Some(v) => {
+                    let w = *v.get_ref();
+                    if w < 1 || w % 2 == 0 {
+                        return Err(d.invalid(
+                            "controller.median_window".into(),
+                            v.span(),
+                            format!("must be odd and >= 1 (got {w})"),
+                        ));
+                    }
+                    w as usize
+                }
+                None => def.median_window,
+            };
+            ControllerSpec::StationKeeping(StationSettings {
+                range_alpha: alpha,
+                median_window: window,
+                bandwidth_rad_s: positive("bandwidth_rad_s", &c.bandwidth_rad_s)?
+                    .unwrap_or(def.bandwidth_rad_s),
+                floor_down_m: def.floor_down_m,
+            })
+        }
+    })
+}
+
+/// Moment, motors and map of `[disturbance]`.
+type DisturbanceParts = (Option<Vec3>, Option<MotorsSpec>, Option<PathBuf>);
+
+fn disturbance(
+    d: &Diag<'_>,
+    dist: &RawDisturbance,
+    dir: &Path,
+) -> Result<DisturbanceParts, TomlError> {
+    let moment = dist
+        .body_moment_am2
+        .as_ref()
+        .map(|m| vec3(d, "disturbance.body_moment_am2", m))
+        .transpose()?;
+    let motors = match &dist.motors {
+        Some(m) => {
+            if m.get_ref() != "default" {
+                return Err(d.invalid(
+                    "disturbance.motors".into(),
+                    m.span(),
+                    format!("unknown motor set {:?}, expected \"default\"", m.get_ref()),
+                ));
+            }
+            if moment.is_some() {
+                return Err(d.invalid(
+                    "disturbance.motors".into(),
+                    m.span(),
+                    "give either body_moment_am2 or motors, not both",
+                ));
+            }
+            let deg = |key: &str, v: &Option<S<f64>>| -> Result<f64, TomlError> {
+                Ok(v.as_ref()
+                    .map(|v| d.finite(format!("disturbance.{key}"), v))
+                    .transpose()?
+                    .unwrap_or(0.0)
+                    .to_radians())
+            };
+            Some(MotorsSpec {
+                rotor_angle_rad: deg("rotor_angle_deg", &dist.rotor_angle_deg)?,
+                rotor_rate_rad_s: deg("rotor_rate_deg_s", &dist.rotor_rate_deg_s)?,
+            })
+        }
+        None => {
+            for (key, v) in [
+                ("rotor_angle_deg", &dist.rotor_angle_deg),
+                ("rotor_rate_deg_s", &dist.rotor_rate_deg_s),
+            ] {
+                if let Some(v) = v {
+                    return Err(d.invalid(
+                        format!("disturbance.{key}"),
+                        v.span(),
+                        "a rotor setting needs `motors`",
+                    ));
+                }
+            }
+            None
+        }
+    };
+    Ok((moment, motors, dist.map.as_ref().map(|m| dir.join(m))))
+}
+
+fn apply_override(
+    d: &Diag<'_>,
+    o: &RawOverride,
+    vehicle: Vehicle,
+) -> Result<(Vehicle, ThrusterOverride), TomlError> {
+    if o.thrusters.get_ref() != "ideal_six_axis" {
+        return Err(d.invalid(
+            "vehicle_override.thrusters".into(),
+            o.thrusters.span(),
+            format!(
+                "unknown thruster set {:?}, expected \"ideal_six_axis\"",
+                o.thrusters.get_ref()
+            ),
+        ));
+    }
+    let max_thrust_n = match &o.max_thrust_n {
+        Some(v) => d.positive("vehicle_override.max_thrust_n".into(), v)?,
+        None => vehicle
+            .thrusters()
+            .iter()
+            .map(|t| t.max_thrust_n)
+            .fold(0.0, f64::max),
+    };
+    let mut params = vehicle.params().clone();
+    params.thrusters = ideal_six_axis(max_thrust_n);
+    let vehicle = Vehicle::new(params).map_err(|e| {
+        d.invalid(
+            "vehicle_override.thrusters".into(),
+            o.thrusters.span(),
+            e.to_string(),
+        )
+    })?;
+    Ok((vehicle, ThrusterOverride::IdealSixAxis { max_thrust_n }))
 }
 
 /// Parse and validate a scenario from TOML text; `origin` names the file in messages and
@@ -100,55 +562,32 @@ pub struct Scenario {
 pub fn parse_scenario(text: &str, origin: &str, dir: &Path) -> Result<Scenario, TomlError> {
     let raw: RawScenario = toml_diag::from_str(text, origin)?;
     let d = Diag { text, origin };
-    let r = &raw.route;
-    let via = r
-        .via_fcc_m
-        .get_ref()
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let c = |k: usize| d.finite(format!("route.via_fcc_m[{i}][{k}]"), &p[k]);
-            Ok(Vec3::new(c(0)?, c(1)?, c(2)?))
-        })
-        .collect::<Result<Vec<_>, TomlError>>()?;
-    let list = |key: &str, v: &S<Vec<S<f64>>>| {
-        v.get_ref()
-            .iter()
-            .enumerate()
-            .map(|(i, x)| d.finite(format!("route.{key}[{i}]"), x))
-            .collect::<Result<Vec<_>, TomlError>>()
-    };
-    let durations = list("durations_s", &r.durations_s)?;
-    let blends = list("blends_s", &r.blends_s)?;
-    let route = Lspb3::new(&via, &durations, &blends)
-        .map_err(|e| d.invalid("route".into(), r.durations_s.span(), e.to_string()))?;
-    let dt_s = match &r.dt_s {
-        Some(v) => d.positive("route.dt_s".into(), v)?,
-        None => 0.1,
-    };
-    let (body_moment_am2, map_path) = match &raw.disturbance {
-        None => (None, None),
-        Some(dist) => {
-            let moment = match &dist.body_moment_am2 {
-                Some(m) => {
-                    let c = |k: usize| d.finite(format!("disturbance.body_moment_am2[{k}]"), &m[k]);
-                    Some(Vec3::new(c(0)?, c(1)?, c(2)?))
-                }
-                None => None,
-            };
-            (moment, dist.map.as_ref().map(|m| dir.join(m)))
-        }
+    let (route, hold_fcc_m, dt_s) = reference(&d, &raw)?;
+    let controller = controller(&d, &raw.controller)?;
+    let (body_moment_am2, motors, map_path) = match &raw.disturbance {
+        None => (None, None, None),
+        Some(dist) => disturbance(&d, dist, dir)?,
     };
     let vehicle_path = dir.join(&raw.vehicle);
     let vehicle = load_vehicle(&vehicle_path)?;
+    let (vehicle, thrusters_override) = match &raw.vehicle_override {
+        Some(o) => {
+            let (v, o) = apply_override(&d, o, vehicle)?;
+            (v, Some(o))
+        }
+        None => (vehicle, None),
+    };
     Ok(Scenario {
         vehicle_path,
         vehicle,
         route,
+        hold_fcc_m,
         dt_s,
-        controller: raw.controller.kind,
+        controller,
         body_moment_am2,
+        motors,
         map_path,
+        thrusters_override,
     })
 }
 

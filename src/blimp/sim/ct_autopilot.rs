@@ -71,19 +71,27 @@ impl ComputedTorqueAutopilot {
         gains: ComputedTorqueGains,
         feed_forward: bool,
     ) -> Result<Self, ControlError> {
+        Self::with_task_weights(vehicle, gains, feed_forward, Vec6::repeat(1.0))
+    }
+
+    /// [`Self::new`] with the allocator's weights on the six τ components (each ≥ 0). With
+    /// the three Blimpduino thrusters, weights [1, 1, 1, 0, 0, 1] give up roll and pitch (left
+    /// to the pendulum restoring moment) for an exact X, Z and N; the equal weights of
+    /// [`Self::new`] trade the surge force against the pitch moment the same thrusters make.
+    pub fn with_task_weights(
+        vehicle: &Vehicle,
+        gains: ComputedTorqueGains,
+        feed_forward: bool,
+        task_weights: Vec6,
+    ) -> Result<Self, ControlError> {
         let lower: Vec<f64> = vehicle
             .thrusters()
             .iter()
             .map(|t| -t.max_thrust_n)
             .collect();
         let upper: Vec<f64> = lower.iter().map(|l| -l).collect();
-        let allocator = ThrustAllocator::new(
-            thruster_matrix(vehicle),
-            &lower,
-            &upper,
-            Vec6::repeat(1.0),
-            0.0,
-        )?;
+        let allocator =
+            ThrustAllocator::new(thruster_matrix(vehicle), &lower, &upper, task_weights, 0.0)?;
         Ok(Self {
             vehicle: vehicle.clone(),
             gains,

@@ -16,8 +16,10 @@
 
 pub mod ct_autopilot;
 pub mod log;
+pub mod lqr_autopilot;
 pub mod pid_autopilot;
 pub mod runner;
+pub mod station_autopilot;
 
 use super::Vec6;
 use super::control::ControlError;
