@@ -496,3 +496,71 @@ fn unscaled_thesis_yaw_gains_do_not_hold_this_yaw_plant_at_10_hz() {
     assert!(raw.saturation_time_s > 10.0 && scaled.saturation_time_s == 0.0);
     assert!(raw.max_attitude_error_rad > 10.0 * scaled.max_attitude_error_rad);
 }
+
+/// The LQR autopilot (longitudinal LQR + the PID yaw loop) tracks the PID test's slow route
+/// and settles on its end (no integral, but the trim is exact without disturbance); a design
+/// too fast for 10 Hz sampling is refused with its sampled spectral radius.
+#[test]
+fn lqr_tracks_a_slow_route_and_refuses_a_design_too_fast_for_the_sampling() {
+    use fluxmap::blimp::sim::lqr_autopilot::{LqrAutopilot, LqrSettings};
+    let v = balloon1();
+    let mut lqr = LqrAutopilot::new(&v, &LqrSettings::default(), 0.1).unwrap();
+    let eig = lqr.design().closed_loop_eigenvalues.clone();
+    assert!(eig.iter().all(|z| z.re < 0.0), "{eig:?}");
+    let delta = Vec6::new(20.0, 0.0, -5.0, 0.0, 0.0, 0.0);
+    let log = Runner::new(&v, SimConfig::ten_hz(300.0))
+        .unwrap()
+        .run(&rest(), &quintic(delta, 200.0), &mut lqr, &NoDisturbance)
+        .unwrap();
+    let s = log.summary();
+    let e_end = *log.error.last().unwrap();
+    println!(
+        "LQR quintic in 200 s, 20 m forward, 5 m up: rms {:.3e} m, max {:.3e} m, \
+         saturated {:.1} s, |e|(300 s) = {:e}; closed-loop eigenvalues {eig:?}",
+        s.rms_position_error_m,
+        s.max_position_error_m,
+        s.saturation_time_s,
+        e_end.amax()
+    );
+    assert!(s.max_position_error_m < 0.05, "{s:?}");
+    assert_eq!(s.saturation_time_s, 0.0);
+    assert!(e_end.amax() < 1e-4, "{e_end:?}");
+    let tight = LqrSettings {
+        max_velocity_m_s: 0.1,
+        max_pitch_rate_rad_s: 0.5,
+        max_pitch_rad: 0.2,
+        ..LqrSettings::default()
+    };
+    let err = LqrAutopilot::new(&v, &tight, 0.1).unwrap_err().to_string();
+    println!("{err}");
+    assert!(err.contains("spectral radius"), "{err}");
+}
+
+/// Station keeping pulls the vehicle back to the held pose from 0.5 m forward and 0.3 m low
+/// with a 0.2 rad heading error, and settles in north, down and yaw (no disturbance: a PD
+/// without offset). Moving along the still-turned heading leaves an east offset that sway,
+/// having no actuator, never removes (the module's stated limitation).
+#[test]
+fn station_keeping_returns_to_the_held_pose() {
+    use fluxmap::blimp::sim::station_autopilot::{StationAutopilot, StationSettings};
+    let v = balloon1();
+    let mut keeper = StationAutopilot::new(&v, &StationSettings::default(), 0.1).unwrap();
+    let x0 = euler_state(&Vec6::new(0.5, 0.0, 0.3, 0.0, 0.0, 0.2), &Vec6::zeros());
+    let log = Runner::new(&v, SimConfig::ten_hz(120.0))
+        .unwrap()
+        .run(&x0, &HoldPose(Vec6::zeros()), &mut keeper, &NoDisturbance)
+        .unwrap();
+    let e_end = *log.error.last().unwrap();
+    let s = log.summary();
+    println!(
+        "station keeping from (0.5, 0, 0.3 m, ψ 0.2): |e|(120 s) = {:e}, max thrust {:.4} N, \
+         saturated {:.1} s",
+        e_end.amax(),
+        s.max_thrust_n,
+        s.saturation_time_s
+    );
+    for k in [0, 2, 5] {
+        assert!(e_end[k].abs() < 1e-3, "{e_end:?}");
+    }
+    assert!(e_end[1].abs() > 1e-3, "{e_end:?}");
+}

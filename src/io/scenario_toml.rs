@@ -287,10 +287,13 @@ fn reference(d: &Diag<'_>, raw: &RawScenario) -> Result<(Lspb3, Option<Vec3>, f6
     }
 }
 
+/// An optional controller key: name, span of its value if given, the kinds that accept it.
+type KindKey<'a> = (&'a str, Option<std::ops::Range<usize>>, &'a [&'a str]);
+
 fn controller(d: &Diag<'_>, c: &RawController) -> Result<ControllerSpec, TomlError> {
     let kind = c.kind.get_ref().as_str();
-    // (key, present, line span) of every optional key, and the kinds it belongs to.
-    let keys: [(&str, Option<std::ops::Range<usize>>, &[&str]); 13] = [
+    // (key, line span if present) of every optional key, and the kinds it belongs to.
+    let keys: [KindKey<'_>; 13] = [
         (
             "kp_per_s2",
             c.kp_per_s2.as_ref().map(|v| v.span()),
@@ -366,14 +369,14 @@ fn controller(d: &Diag<'_>, c: &RawController) -> Result<ControllerSpec, TomlErr
         ));
     }
     for (key, span, kinds) in keys {
-        if let Some(span) = span {
-            if !kinds.contains(&kind) {
-                return Err(d.invalid(
-                    format!("controller.{key}"),
-                    span,
-                    format!("not a setting of kind {kind:?} (it belongs to {kinds:?})"),
-                ));
-            }
+        if let Some(span) = span
+            && !kinds.contains(&kind)
+        {
+            return Err(d.invalid(
+                format!("controller.{key}"),
+                span,
+                format!("not a setting of kind {kind:?} (it belongs to {kinds:?})"),
+            ));
         }
     }
     let positive = |key: &str, v: &Option<S<f64>>| -> Result<Option<f64>, TomlError> {

@@ -165,7 +165,8 @@ impl LqrAutopilot {
             .map_err(|e| config_error("LQR Bryson weights", e))?;
         let lqr = Lqr::new(&a, &b, &q, &r).map_err(|e| config_error("LQR design", e))?;
         let rho = sampled_spectral_radius(&a, &b, &lqr.k, sample_time_s);
-        if !(rho < 1.0) {
+        // NaN (a non-finite design) is refused too.
+        if rho.is_nan() || rho >= 1.0 {
             return Err(SimError::Config {
                 what: "LQR design",
                 reason: format!(
