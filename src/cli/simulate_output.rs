@@ -20,12 +20,11 @@ use super::simulate_summary::{
 use crate::blimp::collision::{ClearanceReport, PathPose, Scene};
 use crate::blimp::magnetic::position_fcc;
 use crate::blimp::sim::log::SimLog;
-use crate::blimp::vehicle::Vehicle;
 use crate::field::interp::FieldMap;
 use crate::io::atomic::AtomicFile;
 use crate::io::run_csv::write_run_csv;
 use crate::io::run_h5::{RunAttributes, RunSeries, write_run_h5};
-use crate::io::scenario_toml::ControllerKind;
+use crate::io::scenario_toml::{ControllerSpec, Scenario};
 use crate::math::{FieldSource, Vec3};
 
 /// Output options of `fluxmap simulate`.
@@ -104,18 +103,10 @@ impl OutputArgs {
 pub(super) struct RunContext<'a> {
     /// Scenario file.
     pub scenario_path: &'a Path,
-    /// Vehicle file.
-    pub vehicle_path: &'a Path,
-    /// The vehicle.
-    pub vehicle: &'a Vehicle,
-    /// The autopilot.
-    pub controller: ControllerKind,
+    /// The scenario (vehicle, controller, load, route).
+    pub scenario: &'a Scenario,
     /// Field map file and map, if any.
     pub map: Option<(&'a Path, &'a FieldMap)>,
-    /// Body-fixed total moment (A·m²), if any.
-    pub body_moment_am2: Option<Vec3>,
-    /// Route duration (s).
-    pub route_duration_s: f64,
     /// Detector and cavern.
     pub scene: &'a Scene,
     /// Clearance of the planned route (from the check before the run).
@@ -131,10 +122,13 @@ pub(super) fn warn_clearance(what: &str, report: &ClearanceReport) {
     }
 }
 
-fn controller_name(c: ControllerKind) -> String {
+/// The controller's `kind` as written in the scenario file.
+fn controller_name(c: &ControllerSpec) -> String {
     match serde_json::to_value(c) {
-        Ok(serde_json::Value::String(s)) => s,
-        Ok(v) => v.to_string(),
+        Ok(v) => match &v["kind"] {
+            serde_json::Value::String(s) => s.clone(),
+            _ => v.to_string(),
+        },
         Err(_) => format!("{c:?}"),
     }
 }
@@ -185,7 +179,7 @@ fn read_text(path: &Path) -> Result<String> {
 /// Writes every requested output of the run and prints the summary.
 pub(super) fn write_outputs(ctx: &RunContext, args: &OutputArgs) -> Result<()> {
     let log = ctx.log;
-    let thrusters = ctx.vehicle.thrusters();
+    let thrusters = ctx.scenario.vehicle.thrusters();
     let names: Vec<String> = thrusters.iter().map(|t| t.name.clone()).collect();
     let b_cv: Vec<Vec3> = match ctx.map {
         Some((_, m)) => {
@@ -206,10 +200,10 @@ pub(super) fn write_outputs(ctx: &RunContext, args: &OutputArgs) -> Result<()> {
         Format::Hdf5 => {
             let attrs = RunAttributes {
                 scenario_toml: read_text(ctx.scenario_path)?,
-                vehicle_toml: read_text(ctx.vehicle_path)?,
-                controller: controller_name(ctx.controller),
+                vehicle_toml: read_text(&ctx.scenario.vehicle_path)?,
+                controller: controller_name(&ctx.scenario.controller),
                 map: ctx.map.map(|(p, _)| p.display().to_string()),
-                body_moment_am2: ctx.body_moment_am2,
+                body_moment_am2: ctx.scenario.body_moment_am2,
             };
             let max: Vec<f64> = thrusters.iter().map(|t| t.max_thrust_n).collect();
             let series = RunSeries {
@@ -301,16 +295,19 @@ fn print_summary(
     if args.json {
         let j = json!({
             "scenario": ctx.scenario_path.display().to_string(),
-            "vehicle": ctx.vehicle_path.display().to_string(),
-            "controller": ctx.controller,
+            "vehicle": ctx.scenario.vehicle_path.display().to_string(),
+            "controller": ctx.scenario.controller,
             "heading": "fixed: Euler angles 0 (level, nose along FCC +z = NED north)",
             "map": ctx.map.map(|(p, _)| p.display().to_string()),
-            "body_moment_am2": ctx.body_moment_am2.map(|m| [m.x, m.y, m.z]),
-            "route_duration_s": ctx.route_duration_s,
+            "body_moment_am2": ctx.scenario.body_moment_am2.map(|m| [m.x, m.y, m.z]),
+            "motors": ctx.scenario.motors,
+            "thrusters_override": ctx.scenario.thrusters_override,
+            "hold_fcc_m": ctx.scenario.hold_fcc_m.map(|p| [p.x, p.y, p.z]),
+            "route_duration_s": ctx.scenario.route.duration(),
             "control_period_s": log.control_period_s(),
             "summary": summary,
             "tracking": tracking_json(log),
-            "thrust": thrust_json(log, ctx.vehicle.thrusters()),
+            "thrust": thrust_json(log, ctx.scenario.vehicle.thrusters()),
             "magnetic": magnetic,
             "peak_magnetic_torque_body_nm": peak,
             "detector_clearance_m": ctx.route_clearance.detector.distance_m,

@@ -17,10 +17,12 @@
 
 pub mod ct_autopilot;
 pub mod log;
+pub mod lqr_autopilot;
 pub mod monte_carlo;
 pub mod pid_autopilot;
 pub mod rng;
 pub mod runner;
+pub mod station_autopilot;
 
 use super::Vec6;
 use super::control::ControlError;
