@@ -12,6 +12,7 @@ mod fem2d;
 pub mod plots;
 mod progress;
 mod simulate;
+mod simulate_mc;
 mod simulate_output;
 mod simulate_plots;
 mod simulate_summary;

@@ -10,6 +10,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 
+use super::simulate_mc::monte_carlo;
 use super::simulate_output::{OutputArgs, RunContext, warn_clearance, write_outputs};
 use crate::blimp::Vec6;
 use crate::blimp::collision::{BlimpHull, Cavern, DetectorEnvelope, Scene};
@@ -18,12 +19,12 @@ use crate::blimp::dynamics::euler_state;
 use crate::blimp::magnetic::{MagneticLoad, check_map_covers, magnetic_wrench, position_fcc};
 use crate::blimp::route::route_poses;
 use crate::blimp::sim::ct_autopilot::ComputedTorqueAutopilot;
-use crate::blimp::sim::log::SimLog;
+use crate::blimp::sim::log::{SimLog, Summary};
 use crate::blimp::sim::lqr_autopilot::LqrAutopilot;
 use crate::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
 use crate::blimp::sim::runner::{Runner, SimConfig};
 use crate::blimp::sim::station_autopilot::StationAutopilot;
-use crate::blimp::sim::{Controller, DisturbanceError, NoDisturbance};
+use crate::blimp::sim::{Controller, DisturbanceError, NoDisturbance, SimError};
 use crate::blimp::trajectory::Lspb3;
 use crate::blimp::vehicle::Vehicle;
 use crate::field::disturbance::body_to_fcc;
@@ -41,7 +42,11 @@ pub(super) struct SimulateArgs {
     /// Field map (HDF5), overriding the scenario's `disturbance.map`.
     #[arg(long)]
     map: Option<PathBuf>,
-    /// Outputs: time series, figures, summary.
+    /// Run N Monte-Carlo cases drawn per the scenario's `[monte_carlo]` table (in parallel)
+    /// and write percentile bands instead of one time series.
+    #[arg(long, value_name = "N")]
+    monte_carlo: Option<usize>,
+    /// Outputs: time series (or bands), figures, summary.
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -99,25 +104,30 @@ fn load_reach_m(load: &MagneticLoad) -> f64 {
     }
 }
 
-/// One closed-loop run of the scenario's route and controller with `vehicle` (which may
-/// differ from `sc.vehicle`, e.g. perturbed), from rest on the route's start, under the
-/// magnetic `load` in `map` (both or neither; the map must cover the path, which this checks
-/// at every evaluation). The scenario's rotor angle and rate drive the motors of a per-motor
-/// load. With feed-forward, computed torque cancels the same wrench at the control instant.
-pub(super) fn fly(
+/// One closed-loop run of the scenario's route into `log`: the scenario's controller, built
+/// for the nominal `sc.vehicle`, flies the `plant` (which may differ, e.g. drawn by Monte
+/// Carlo) from rest on the route's start, under the magnetic `load` in `map` (both or
+/// neither; the map must cover the path, which this checks at every evaluation). The
+/// scenario's rotor angle and rate drive the motors of a per-motor load. With feed-forward,
+/// computed torque cancels the same wrench at the control instant.
+pub(super) fn fly_into(
     sc: &Scenario,
-    vehicle: &Vehicle,
+    plant: &Vehicle,
     load: Option<&MagneticLoad>,
     map: Option<&FieldMap>,
-) -> Result<SimLog> {
-    let mut autopilot = controller(sc, vehicle)?;
+    log: &mut SimLog,
+) -> Result<Summary, SimError> {
+    let mut autopilot = controller(sc, &sc.vehicle).map_err(|e| SimError::Config {
+        what: "controller",
+        reason: format!("{e:#}"),
+    })?;
     let mut config = SimConfig::ten_hz(sc.route.duration());
     config.control_period_s = sc.dt_s;
-    let mut runner = Runner::new(vehicle, config)?;
+    let mut runner = Runner::new(plant, config)?.with_attitude(sc.attitude);
     let reference = reference(&sc.route);
     let d0 = reference(0.0);
     let x0 = euler_state(&d0.eta, &Vec6::zeros());
-    let log = match (load, map) {
+    match (load, map) {
         (Some(load), Some(map)) => {
             let n = load.motor_count();
             let rotor_angle = |t: f64| sc.motors.map_or(0.0, |m| m.rotor_angle_at(t));
@@ -134,12 +144,10 @@ pub(super) fn fly(
                 let angles = vec![rotor_angle(t); n];
                 Ok(magnetic_wrench(load, eta, &angles, map).to_vec6())
             };
-            runner.run(&x0, &reference, autopilot.as_mut(), &dist)?
+            runner.run_into(&x0, &reference, autopilot.as_mut(), &dist, log)
         }
-        (None, None) => runner.run(&x0, &reference, autopilot.as_mut(), &NoDisturbance)?,
-        _ => bail!("a magnetic load needs a field map and a field map needs a load"),
-    };
-    Ok(log)
+        _ => runner.run_into(&x0, &reference, autopilot.as_mut(), &NoDisturbance, log),
+    }
 }
 
 pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
@@ -190,7 +198,14 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
     }
     // Checked before the run so that an unwritable path fails in milliseconds.
     a.output.check()?;
-    let log = fly(&sc, v, load.as_ref(), map.as_ref())?;
+    if let Some(n) = a.monte_carlo {
+        if n == 0 {
+            bail!("--monte-carlo: the number of runs must be >= 1");
+        }
+        return monte_carlo(&a.scenario, &sc, load.as_ref(), map.as_ref(), n, &a.output);
+    }
+    let mut log = SimLog::new();
+    fly_into(&sc, v, load.as_ref(), map.as_ref(), &mut log)?;
     let context = RunContext {
         scenario_path: &a.scenario,
         scenario: &sc,

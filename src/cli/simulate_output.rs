@@ -32,16 +32,16 @@ use crate::math::{FieldSource, Vec3};
 pub(super) struct OutputArgs {
     /// Output time series: HDF5 when the name ends in .h5 or .hdf5, CSV when it ends in .csv.
     #[arg(long)]
-    out: PathBuf,
+    pub(super) out: PathBuf,
     /// An extra CSV of the same time series (e.g. next to an HDF5 --out).
     #[arg(long)]
-    csv: Option<PathBuf>,
+    pub(super) csv: Option<PathBuf>,
     /// Directory for the SVG figure set (created if missing; files listed in --json).
     #[arg(long)]
-    plot: Option<PathBuf>,
+    pub(super) plot: Option<PathBuf>,
     /// Print a JSON summary on stdout.
     #[arg(long)]
-    json: bool,
+    pub(super) json: bool,
 }
 
 /// Format of `--out`.

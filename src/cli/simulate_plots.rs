@@ -60,7 +60,7 @@ pub fn run_figures(p: &PlotInput) -> Vec<(&'static str, Figure)> {
 
 /// Indices of the samples kept when `n` values `v(k)` are drawn: all of them up to
 /// [`MAX_POINTS`], otherwise first, last and each bucket's minimum and maximum in order.
-fn kept(n: usize, v: impl Fn(usize) -> f64) -> Vec<usize> {
+pub(super) fn kept(n: usize, v: impl Fn(usize) -> f64) -> Vec<usize> {
     if n <= MAX_POINTS {
         return (0..n).collect();
     }

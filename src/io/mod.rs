@@ -12,6 +12,7 @@ pub mod fieldmap;
 pub mod h5read;
 pub mod h5write;
 pub mod import_map;
+pub mod monte_carlo_toml;
 pub mod motor3d_toml;
 pub mod motor_model;
 pub mod run_csv;

@@ -4,6 +4,8 @@
 //!
 //! ```toml
 //! vehicle = "../vehicles/balloon1.toml"  # vehicle file (src/io/vehicle_toml.rs)
+//! attitude = "euler"                     # optional: "euler" (default; a run reaching
+//!                                        #   θ = ±90° stops with an error) or "quaternion"
 //!
 //! [route]                                # LSPB through via points (thesis §4.4.3)
 //! via_fcc_m = [[0, -10, -40], [0, 12, -40], [0, 12, 40], [0, -10, 40]]
@@ -50,6 +52,9 @@
 //! max_thrust_n = 0.3                     # optional, default the vehicle's largest T_max
 //! ```
 //!
+//! An optional `[monte_carlo]` table sets what `--monte-carlo N` draws
+//! (src/io/monte_carlo_toml.rs).
+//!
 //! `body_moment_am2` and `motors` are mutually exclusive. Spinning rotors are sampled by the
 //! integrator (4 RK4 stages per control period): a real rotor speed (thousands of rpm) is
 //! aliased, so use the rate only for slow rotation studies.
@@ -66,10 +71,12 @@ use toml::Spanned;
 
 use crate::blimp::magnetic::MagneticLoad;
 use crate::blimp::sim::lqr_autopilot::LqrSettings;
+use crate::blimp::sim::runner::Attitude;
 use crate::blimp::sim::station_autopilot::StationSettings;
 use crate::blimp::thrusters::ideal_six_axis;
 use crate::blimp::trajectory::Lspb3;
 use crate::blimp::vehicle::Vehicle;
+use crate::io::monte_carlo_toml::{MonteCarloSettings, RawMonteCarlo, monte_carlo_settings};
 use crate::io::toml_diag::{self, Diag, TomlError};
 use crate::io::vehicle_toml::load_vehicle;
 use crate::math::Vec3;
@@ -85,6 +92,8 @@ struct RawScenario {
     controller: RawController,
     disturbance: Option<RawDisturbance>,
     vehicle_override: Option<RawOverride>,
+    attitude: Option<S<String>>,
+    monte_carlo: Option<RawMonteCarlo>,
 }
 
 #[derive(Deserialize)]
@@ -216,6 +225,10 @@ pub struct Scenario {
     pub map_path: Option<PathBuf>,
     /// The thruster replacement, if any.
     pub thrusters_override: Option<ThrusterOverride>,
+    /// The plant's attitude representation (top-level `attitude`, default Euler).
+    pub attitude: Attitude,
+    /// What `--monte-carlo` draws (`[monte_carlo]`, or its defaults).
+    pub monte_carlo: MonteCarloSettings,
 }
 
 impl Scenario {
@@ -580,6 +593,21 @@ pub fn parse_scenario(text: &str, origin: &str, dir: &Path) -> Result<Scenario, 
         }
         None => (vehicle, None),
     };
+    let attitude = match &raw.attitude {
+        None => Attitude::Euler,
+        Some(a) => match a.get_ref().as_str() {
+            "euler" => Attitude::Euler,
+            "quaternion" => Attitude::Quaternion,
+            other => {
+                return Err(d.invalid(
+                    "attitude".into(),
+                    a.span(),
+                    format!("unknown attitude {other:?}, expected \"euler\" or \"quaternion\""),
+                ));
+            }
+        },
+    };
+    let monte_carlo = monte_carlo_settings(&d, raw.monte_carlo.as_ref(), body_moment_am2)?;
     Ok(Scenario {
         vehicle_path,
         vehicle,
@@ -591,6 +619,8 @@ pub fn parse_scenario(text: &str, origin: &str, dir: &Path) -> Result<Scenario, 
         motors,
         map_path,
         thrusters_override,
+        attitude,
+        monte_carlo,
     })
 }
 
