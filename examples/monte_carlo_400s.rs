@@ -10,9 +10,9 @@
 use std::time::Instant;
 
 use fluxmap::blimp::Vec6;
-use fluxmap::blimp::control::computed_torque::DesiredMotion;
 use fluxmap::blimp::dynamics::euler_state;
 use fluxmap::blimp::magnetic::{MagneticLoad, magnetic_wrench, position_fcc};
+use fluxmap::blimp::route::level_reference;
 use fluxmap::blimp::sim::DisturbanceError;
 use fluxmap::blimp::sim::monte_carlo::{
     DISTURBANCE_TORQUE, MAX_COMMAND, MomentSpread, MonteCarloSpec, POSITION_ERROR, Spread,
@@ -21,7 +21,6 @@ use fluxmap::blimp::sim::monte_carlo::{
 use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
 use fluxmap::blimp::sim::runner::{Attitude, Runner, SimConfig};
 use fluxmap::math::Vec3;
-use fluxmap::math::frames::ned_to_fcc;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -47,16 +46,7 @@ fn main() {
         .expect("valid map");
     let nominal = &sc.vehicle;
     let route = &sc.route;
-    let fcc_to_ned = ned_to_fcc().transpose();
-    let reference = |t: f64| {
-        let s = route.sample(t).rotated(&fcc_to_ned);
-        let six = |v: Vec3| Vec6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
-        DesiredMotion {
-            eta: six(s.position),
-            eta_dot: six(s.velocity),
-            eta_ddot: six(s.acceleration),
-        }
-    };
+    let reference = level_reference(route);
     let x0 = euler_state(&reference(0.0).eta, &Vec6::zeros());
     let pid_config = PidAutopilotConfig::thesis_for(nominal).expect("PID");
     let sim = SimConfig::ten_hz(route.duration());

@@ -14,9 +14,9 @@
 //! model difference alone explains the thesis's survival; it is not a shipped vehicle.
 
 use fluxmap::blimp::Vec6;
-use fluxmap::blimp::control::computed_torque::DesiredMotion;
 use fluxmap::blimp::dynamics::euler_state;
 use fluxmap::blimp::magnetic::{MagneticLoad, magnetic_wrench, position_fcc};
+use fluxmap::blimp::route::level_reference;
 use fluxmap::blimp::sim::DisturbanceError;
 use fluxmap::blimp::sim::log::SimLog;
 use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
@@ -24,21 +24,7 @@ use fluxmap::blimp::sim::runner::{Attitude, Runner, SimConfig};
 use fluxmap::blimp::trajectory::Lspb3;
 use fluxmap::blimp::vehicle::Vehicle;
 use fluxmap::field::interp::FieldMap;
-use fluxmap::math::frames::ned_to_fcc;
 use fluxmap::math::{FieldSource, Vec3};
-
-fn reference(route: &Lspb3) -> impl Fn(f64) -> DesiredMotion + '_ {
-    let fcc_to_ned = ned_to_fcc().transpose();
-    move |t| {
-        let s = route.sample(t).rotated(&fcc_to_ned);
-        let six = |v: Vec3| Vec6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
-        DesiredMotion {
-            eta: six(s.position),
-            eta_dot: six(s.velocity),
-            eta_ddot: six(s.acceleration),
-        }
-    }
-}
 
 /// Tilt of body z from the vertical (rad): acos(cos φ cos θ).
 fn tilt(eta: &Vec6) -> f64 {
@@ -58,7 +44,7 @@ fn run(v: &Vehicle, route: &Lspb3, map: &FieldMap, moment: Vec3, attitude: Attit
         }
         Ok(magnetic_wrench(&load, eta, &[], map).to_vec6())
     };
-    let reference = reference(route);
+    let reference = level_reference(route);
     let x0 = euler_state(&reference(0.0).eta, &Vec6::zeros());
     let mut pid = PidAutopilot::new(v, PidAutopilotConfig::thesis_for(v).unwrap()).unwrap();
     let mut runner = Runner::new(v, SimConfig::ten_hz(route.duration()))
@@ -187,7 +173,7 @@ fn main() {
         (z_g * w / v.mass_matrix()[(4, 4)]).sqrt()
     );
     // Magnetic torque along the reference at level attitude.
-    let reference = reference(&sc.route);
+    let reference = level_reference(&sc.route);
     let load = MagneticLoad::BodyMoment(moment);
     let (mut peak, mut t_peak, mut b_at) = (0.0f64, 0.0, Vec3::zeros());
     let mut above = 0usize;

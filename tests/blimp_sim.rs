@@ -9,6 +9,7 @@ use fluxmap::blimp::dynamics::{EulerState, euler_state};
 use fluxmap::blimp::integrate::Dopri5Options;
 use fluxmap::blimp::kinematics::jacobian;
 use fluxmap::blimp::linearize::hover_trim;
+use fluxmap::blimp::route::level_reference;
 use fluxmap::blimp::sim::ct_autopilot::ComputedTorqueAutopilot;
 use fluxmap::blimp::sim::log::SimLog;
 use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
@@ -623,12 +624,10 @@ fn quaternion_attitude_passes_through_the_vertical_where_euler_is_singular() {
 /// either. Pins the behaviour found, not a wish.
 #[test]
 fn thesis_moment_tumbles_the_lifted_route_in_both_attitude_representations() {
-    use fluxmap::blimp::control::computed_torque::DesiredMotion as Dm;
     use fluxmap::blimp::magnetic::{MagneticLoad, magnetic_wrench, position_fcc};
     use fluxmap::field::grid::{Axis, Grid3};
     use fluxmap::field::interp::FieldMap;
     use fluxmap::math::Vec3;
-    use fluxmap::math::frames::ned_to_fcc;
     let root = env!("CARGO_MANIFEST_DIR");
     let sc = fluxmap::io::scenario_toml::load_scenario(
         format!("{root}/scenarios/pid-400s-lifted.toml").as_ref(),
@@ -646,17 +645,8 @@ fn thesis_moment_tumbles_the_lifted_route_in_both_attitude_representations() {
     let map = FieldMap::from_source(grid, &source);
     let v = &sc.vehicle;
     let restoring = v.params().cg_m.z * v.weight_n();
-    let fcc_to_ned = ned_to_fcc().transpose();
     let route = &sc.route;
-    let reference = move |t: f64| {
-        let s = route.sample(t).rotated(&fcc_to_ned);
-        let six = |v: Vec3| Vec6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
-        Dm {
-            eta: six(s.position),
-            eta_dot: six(s.velocity),
-            eta_ddot: six(s.acceleration),
-        }
-    };
+    let reference = level_reference(route);
     let load = MagneticLoad::BodyMoment(Vec3::new(1.0, 0.0, 1.0));
     let level_peak = (0..=4000)
         .map(|k| {

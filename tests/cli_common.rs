@@ -36,3 +36,22 @@ pub fn only_files(dir: &Path) -> Vec<String> {
     v.sort();
     v
 }
+
+/// A numeric CSV file: its header and its rows.
+pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+/// `fluxmap fieldmap` of the built-in FCC-hh magnet on the grid `x`, `y`, `z`
+/// (`START:STOP:N`) into `dir/map.h5`.
+pub fn fcc_map(dir: &Path, x: &str, y: &str, z: &str) {
+    let (x, y, z) = (format!("--x={x}"), format!("--y={y}"), format!("--z={z}"));
+    let o = fluxmap(&["fieldmap", &x, &y, &z, "--out", "map.h5"], dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

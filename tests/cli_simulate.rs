@@ -4,7 +4,7 @@
 
 #[path = "cli_common.rs"]
 mod cli_common;
-use cli_common::{fluxmap, only_files, repo, stderr};
+use cli_common::{fcc_map, fluxmap, only_files, read_csv, repo, stderr};
 
 use std::path::Path;
 
@@ -25,20 +25,7 @@ fn scenario(dir: &Path, vehicle: &str, route: &str, durations: &str, extra: &str
 
 /// A coarse map of the built-in FCC-hh magnet around the short route.
 fn map(dir: &Path, z: &str) {
-    let o = fluxmap(
-        &[
-            "fieldmap",
-            "--x",
-            "-2:2:5",
-            "--y=-12:0:13",
-            "--z",
-            z,
-            "--out",
-            "map.h5",
-        ],
-        dir,
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    fcc_map(dir, "-2:2:5", "-12:0:13", z);
 }
 
 fn setup(route: &str, durations: &str, extra: &str) -> tempfile::TempDir {
@@ -224,19 +211,7 @@ fn map_not_covering_the_route_is_refused() {
 #[test]
 fn shipped_scenarios_report_the_detector_contact_and_the_thesis_moment_tumble() {
     let dir = tempfile::tempdir().unwrap();
-    let o = fluxmap(
-        &[
-            "fieldmap",
-            "--x",
-            "-2:2:3",
-            "--y=-12:14:14",
-            "--z=-42:42:29",
-            "--out",
-            "map.h5",
-        ],
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    fcc_map(dir.path(), "-2:2:3", "-12:14:14", "-42:42:29");
     let run = |name: &str| {
         fluxmap(
             &[
@@ -277,19 +252,7 @@ fn shipped_scenarios_report_the_detector_contact_and_the_thesis_moment_tumble() 
 
 /// The coarse whole-route map of the shipped-scenario test (3×14×29 points).
 fn whole_route_map(dir: &Path) {
-    let o = fluxmap(
-        &[
-            "fieldmap",
-            "--x",
-            "-2:2:3",
-            "--y=-12:14:14",
-            "--z=-42:42:29",
-            "--out",
-            "map.h5",
-        ],
-        dir,
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    fcc_map(dir, "-2:2:3", "-12:14:14", "-42:42:29");
 }
 
 /// Runs a shipped scenario with `--map map.h5 --json`; the JSON on success, else stderr.
@@ -327,16 +290,6 @@ fn error_time(err: &str) -> f64 {
         .unwrap_or_else(|| panic!("no time in {err}"))
 }
 
-fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
-
 /// The 120 s computed-torque scenarios with m_b = [2, 2, 2] A·m²: the thesis route is refused
 /// at the detector; the real three-thruster blimp tumbles during the rise (computed torque's
 /// 7.75 rad/s loop against an unactuated pitch pendulum: it tumbles without a field too,
@@ -368,7 +321,7 @@ fn shipped_computed_torque_scenarios() {
     assert!(rms > 0.0 && rms < 2e-3, "rms {rms}");
     assert!(max < 6e-3, "max {max}");
     assert_eq!(j["thrusters_override"]["thrusters"], "ideal_six_axis");
-    let (header, rows) = csv_rows(&dir.path().join("run.csv"));
+    let (header, rows) = read_csv(&dir.path().join("run.csv"));
     assert!(header.contains(&"thrust_yaw_N".to_string()), "{header:?}");
     // Ideal six-axis thrusters: τ_K = −T_roll, τ_M = T_pitch, τ_N = T_yaw (unit arms, their
     // forces cancelled by the x, y, z thrusters). With the magnetic torque fed forward and the
@@ -438,7 +391,7 @@ fn shipped_lqr_scenario_and_lqr_tracks_the_short_route() {
     assert!(rms > 0.0 && rms < 0.02, "rms {rms}");
     assert!(max < 0.04, "max {max}");
     // It ends on the last via point (NED: north −30 m, down 10 m).
-    let (header, rows) = csv_rows(&dir.path().join("run.csv"));
+    let (header, rows) = read_csv(&dir.path().join("run.csv"));
     let col = |n: &str| header.iter().position(|h| h == n).unwrap();
     let last = rows.last().unwrap();
     assert!(
@@ -465,7 +418,7 @@ fn shipped_station_keeping_scenario_holds_with_the_pd_offset() {
     println!("station-hold: {j}");
     assert_eq!(j["controller"]["kind"], "station_keeping");
     assert_eq!(j["summary"]["samples"].as_u64(), Some(1201));
-    let (header, rows) = csv_rows(&dir.path().join("run.csv"));
+    let (header, rows) = read_csv(&dir.path().join("run.csv"));
     let col = |n: &str| header.iter().position(|h| h == n).unwrap();
     let last = rows.last().unwrap();
     // The hold point in NED: north −30 m, down 5 m; the reference never moves.

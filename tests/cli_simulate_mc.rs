@@ -4,7 +4,7 @@
 
 #[path = "cli_common.rs"]
 mod cli_common;
-use cli_common::{fluxmap, only_files, repo, stderr};
+use cli_common::{fcc_map, fluxmap, only_files, read_csv, repo, stderr};
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -25,19 +25,7 @@ fn scenario(dir: &Path, top: &str, moment: &str, extra: &str) {
 
 fn setup(top: &str, moment: &str, extra: &str) -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
-    let o = fluxmap(
-        &[
-            "fieldmap",
-            "--x",
-            "-2:2:5",
-            "--y=-12:0:13",
-            "--z=-42:-28:15",
-            "--out",
-            "map.h5",
-        ],
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    fcc_map(dir.path(), "-2:2:5", "-12:0:13", "-42:-28:15");
     scenario(dir.path(), top, moment, extra);
     dir
 }
@@ -51,16 +39,6 @@ fn with_threads(threads: &str, args: &[&str], dir: &Path) -> Output {
         .expect("run fluxmap")
 }
 
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
-
 const MC: &str = "\n[monte_carlo]\nseed = 11\nmoment = \"sphere\"\nmoment_magnitude_am2 = 1e-3\n";
 
 /// 24 drawn runs: the bands CSV has t_s and three bands × (p5, p50, p95), ordered per
@@ -71,7 +49,15 @@ fn bands_are_ordered_reproducible_and_equal_in_csv_and_hdf5() {
     let dir = setup("", "[1e-3, 0, 0]", MC);
     let d = dir.path();
     let run = |threads, out: &str, plot: bool| {
-        let mut args = vec!["simulate", "s.toml", "--monte-carlo", "24", "--out", out, "--json"];
+        let mut args = vec![
+            "simulate",
+            "s.toml",
+            "--monte-carlo",
+            "24",
+            "--out",
+            out,
+            "--json",
+        ];
         if plot {
             args.extend(["--plot", "plots"]);
         }
@@ -110,7 +96,10 @@ fn bands_are_ordered_reproducible_and_equal_in_csv_and_hdf5() {
     // Starting on the route at rest: no error at t = 0; the moment is felt (|τ| ≤ |m||B|).
     assert_eq!(rows[0][1..4], [0.0, 0.0, 0.0]);
     let peak_torque = rows.iter().map(|r| r[9]).fold(0.0, f64::max);
-    assert!(peak_torque > 0.0 && peak_torque < 1e-3 * 0.5, "{peak_torque}");
+    assert!(
+        peak_torque > 0.0 && peak_torque < 1e-3 * 0.5,
+        "{peak_torque}"
+    );
     // Tracking stays within a metre on this short route.
     let worst = rows.iter().map(|r| r[3]).fold(0.0, f64::max);
     assert!(worst > 1e-4 && worst < 1.0, "{worst}");
@@ -142,7 +131,10 @@ fn the_seed_selects_the_draws() {
     let dir = setup("", "[1e-3, 0, 0]", MC);
     let d = dir.path();
     let run = |out: &str| {
-        let o = fluxmap(&["simulate", "s.toml", "--monte-carlo", "6", "--out", out], d);
+        let o = fluxmap(
+            &["simulate", "s.toml", "--monte-carlo", "6", "--out", out],
+            d,
+        );
         assert!(o.status.success(), "{}", stderr(&o));
         std::fs::read(d.join(out)).unwrap()
     };
@@ -208,7 +200,16 @@ fn bad_monte_carlo_settings_are_refused_without_output() {
     let d = dir.path();
     let before = only_files(d);
     let o = fluxmap(
-        &["simulate", "s.toml", "--monte-carlo", "2", "--out", "b.csv", "--csv", "c.csv"],
+        &[
+            "simulate",
+            "s.toml",
+            "--monte-carlo",
+            "2",
+            "--out",
+            "b.csv",
+            "--csv",
+            "c.csv",
+        ],
         d,
     );
     assert!(!o.status.success());
@@ -239,7 +240,10 @@ fn quaternion_attitude_matches_euler_on_a_benign_run() {
     }
     println!("max |η_euler − η_quat| = {worst:e}");
     assert!(worst < 1e-6, "{worst}");
-    assert!(e.iter().zip(&q).any(|(a, b)| a[1..7] != b[1..7]), "two integrations");
+    assert!(
+        e.iter().zip(&q).any(|(a, b)| a[1..7] != b[1..7]),
+        "two integrations"
+    );
 }
 
 /// The shipped Monte-Carlo scenario in a coarse map of the whole route: 8 drawn runs of the
@@ -248,19 +252,7 @@ fn quaternion_attitude_matches_euler_on_a_benign_run() {
 fn shipped_monte_carlo_scenario_runs() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let o = fluxmap(
-        &[
-            "fieldmap",
-            "--x",
-            "-2:2:3",
-            "--y=-12:14:14",
-            "--z=-42:42:29",
-            "--out",
-            "map.h5",
-        ],
-        d,
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    fcc_map(d, "-2:2:3", "-12:14:14", "-42:42:29");
     let o = fluxmap(
         &[
             "simulate",

@@ -4,7 +4,7 @@
 
 #[path = "cli_common.rs"]
 mod cli_common;
-use cli_common::{fluxmap, only_files, repo, stderr};
+use cli_common::{fcc_map, fluxmap, only_files, read_csv, repo, stderr};
 
 use std::path::Path;
 
@@ -26,20 +26,7 @@ const B_M: f64 = 0.150;
 
 fn setup() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
-    let o = fluxmap(
-        &[
-            "fieldmap",
-            "--x",
-            "-2:2:5",
-            "--y=-12:0:13",
-            "--z",
-            "-42:-28:15",
-            "--out",
-            "map.h5",
-        ],
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    fcc_map(dir.path(), "-2:2:5", "-12:0:13", "-42:-28:15");
     let text = SCENARIO.replace("VEHICLE", &repo("vehicles/balloon1.toml"));
     std::fs::write(dir.path().join("s.toml"), text).unwrap();
     dir
@@ -47,16 +34,6 @@ fn setup() -> tempfile::TempDir {
 
 fn as_refs(v: &[String]) -> Vec<&str> {
     v.iter().map(String::as_str).collect()
-}
-
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
 }
 
 #[test]
@@ -341,19 +318,7 @@ fn csv_out_and_unknown_extensions() {
 fn refused_and_failing_runs_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let o = fluxmap(
-        &[
-            "fieldmap",
-            "--x",
-            "-2:2:3",
-            "--y=-12:14:14",
-            "--z=-42:42:29",
-            "--out",
-            "map.h5",
-        ],
-        d,
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    fcc_map(d, "-2:2:3", "-12:14:14", "-42:42:29");
     for (scenario, needle) in [
         ("pid-400s.toml", "hits the detector envelope"),
         ("pid-400s-lifted.toml", "Euler-angle kinematics singular"),

@@ -1,9 +1,12 @@
 //! Sampling a route in time for the collision and map-coverage checks: uniform steps
 //! (e.g. the thesis's 10 Hz), the last sample exactly at the route's end.
 
+use super::Vec6;
 use super::collision::PathPose;
+use super::control::computed_torque::DesiredMotion;
 use super::trajectory::{Lspb3, TrajectoryError};
-use crate::math::Mat3;
+use crate::math::frames::ned_to_fcc;
+use crate::math::{Mat3, Vec3};
 
 /// Times 0, dt, 2dt, … up to `duration_s`, with `duration_s` itself as the last sample
 /// (s). `dt_s` must be positive and finite, `duration_s` finite and ≥ 0.
@@ -39,4 +42,20 @@ pub fn route_poses(
             body_to_fcc,
         })
         .collect())
+}
+
+/// The reference of the thesis runs along `route` (FCC frame): position, velocity and
+/// acceleration rotated to NED (m, m/s, m/s²), Euler angles and their rates held at zero —
+/// level, nose along NED north = FCC +z.
+pub fn level_reference(route: &Lspb3) -> impl Fn(f64) -> DesiredMotion + '_ {
+    let fcc_to_ned = ned_to_fcc().transpose();
+    move |t| {
+        let s = route.sample(t).rotated(&fcc_to_ned);
+        let six = |v: Vec3| Vec6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
+        DesiredMotion {
+            eta: six(s.position),
+            eta_dot: six(s.velocity),
+            eta_ddot: six(s.acceleration),
+        }
+    }
 }

@@ -14,10 +14,10 @@ use super::simulate_mc::monte_carlo;
 use super::simulate_output::{OutputArgs, RunContext, warn_clearance, write_outputs};
 use crate::blimp::Vec6;
 use crate::blimp::collision::{BlimpHull, Cavern, DetectorEnvelope, Scene};
-use crate::blimp::control::computed_torque::{ComputedTorqueGains, DesiredMotion};
+use crate::blimp::control::computed_torque::ComputedTorqueGains;
 use crate::blimp::dynamics::euler_state;
 use crate::blimp::magnetic::{MagneticLoad, check_map_covers, magnetic_wrench, position_fcc};
-use crate::blimp::route::route_poses;
+use crate::blimp::route::{level_reference, route_poses};
 use crate::blimp::sim::ct_autopilot::ComputedTorqueAutopilot;
 use crate::blimp::sim::log::{SimLog, Summary};
 use crate::blimp::sim::lqr_autopilot::LqrAutopilot;
@@ -25,14 +25,12 @@ use crate::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
 use crate::blimp::sim::runner::{Runner, SimConfig};
 use crate::blimp::sim::station_autopilot::StationAutopilot;
 use crate::blimp::sim::{Controller, DisturbanceError, NoDisturbance, SimError};
-use crate::blimp::trajectory::Lspb3;
 use crate::blimp::vehicle::Vehicle;
 use crate::field::disturbance::body_to_fcc;
 use crate::field::interp::FieldMap;
 use crate::io::h5read::read_field_map;
 use crate::io::scenario_toml::{ControllerSpec, Scenario, load_scenario};
 use crate::math::Vec3;
-use crate::math::frames::ned_to_fcc;
 
 /// Arguments of `fluxmap simulate`.
 #[derive(clap::Args, Debug)]
@@ -49,21 +47,6 @@ pub(super) struct SimulateArgs {
     /// Outputs: time series (or bands), figures, summary.
     #[command(flatten)]
     output: OutputArgs,
-}
-
-/// The reference: the FCC route rotated to NED, Euler angles held at zero (level, nose
-/// along NED north = FCC +z, as in the thesis runs).
-fn reference(route: &Lspb3) -> impl Fn(f64) -> DesiredMotion + '_ {
-    let fcc_to_ned = ned_to_fcc().transpose();
-    move |t| {
-        let s = route.sample(t).rotated(&fcc_to_ned);
-        let six = |v: Vec3| Vec6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
-        DesiredMotion {
-            eta: six(s.position),
-            eta_dot: six(s.velocity),
-            eta_ddot: six(s.acceleration),
-        }
-    }
 }
 
 /// The scenario's autopilot for `vehicle` at the scenario's control period.
@@ -124,7 +107,7 @@ pub(super) fn fly_into(
     let mut config = SimConfig::ten_hz(sc.route.duration());
     config.control_period_s = sc.dt_s;
     let mut runner = Runner::new(plant, config)?.with_attitude(sc.attitude);
-    let reference = reference(&sc.route);
+    let reference = level_reference(&sc.route);
     let d0 = reference(0.0);
     let x0 = euler_state(&d0.eta, &Vec6::zeros());
     match (load, map) {
