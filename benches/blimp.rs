@@ -197,5 +197,61 @@ fn bench_feasibility(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_runs, bench_monte_carlo, bench_feasibility);
+/// The target case: the shipped lifted 400 s thesis route (balloon 1, PID autopilot
+/// at 10 Hz, 4 RK4 substeps) in a tricubic FCC-hh map on the default `fluxmap fieldmap` grid
+/// (81 × 73 × 181, built here from fields/fcc-hh.toml), the body-moment wrench looked up at
+/// every integrator stage (m = 1e-3 A·m², the run survives). Real-time factor = 400 s / time.
+fn bench_route_in_map(c: &mut Criterion) {
+    use fluxmap::blimp::magnetic::{MagneticLoad, magnetic_wrench, position_fcc};
+    use fluxmap::blimp::route::level_reference;
+    use fluxmap::field::grid::{Axis, Grid3};
+    use fluxmap::field::interp::FieldMap;
+    let root = env!("CARGO_MANIFEST_DIR");
+    let sc = fluxmap::io::scenario_toml::load_scenario(
+        format!("{root}/scenarios/pid-400s-lifted-m1e-3.toml").as_ref(),
+    )
+    .unwrap();
+    let (source, _) =
+        fluxmap::io::source_toml::load_source_model(format!("{root}/fields/fcc-hh.toml").as_ref())
+            .unwrap();
+    let grid = Grid3::new(
+        Axis::new(-20.0, 20.0, 81).unwrap(),
+        Axis::new(-16.0, 20.0, 73).unwrap(),
+        Axis::new(-45.0, 45.0, 181).unwrap(),
+    )
+    .unwrap();
+    let map = FieldMap::from_source(grid, &source);
+    let v = &sc.vehicle;
+    let reference = level_reference(&sc.route);
+    let x0 = fluxmap::blimp::dynamics::euler_state(&reference(0.0).eta, &Vec6::zeros());
+    let load = MagneticLoad::BodyMoment(sc.body_moment_am2.unwrap());
+    let dist = |_t: f64, eta: &Vec6, _nu: &Vec6| -> Result<Vec6, DisturbanceError> {
+        if !map.contains(&position_fcc(eta)) {
+            return Err("left the map".into());
+        }
+        Ok(magnetic_wrench(&load, eta, &[], &map).to_vec6())
+    };
+    let mut runner = Runner::new(v, SimConfig::ten_hz(sc.route.duration())).unwrap();
+    let config = PidAutopilotConfig::thesis_for(v).unwrap();
+    let mut pid = PidAutopilot::new(v, config).unwrap();
+    let mut log = SimLog::new();
+    let mut g = c.benchmark_group("blimp_400s_10Hz_map");
+    g.sample_size(20);
+    g.bench_function("pid_lifted_route_fcc_map", |b| {
+        b.iter(|| {
+            runner
+                .run_into(black_box(&x0), &reference, &mut pid, &dist, &mut log)
+                .unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_runs,
+    bench_route_in_map,
+    bench_monte_carlo,
+    bench_feasibility
+);
 criterion_main!(benches);

@@ -338,7 +338,10 @@ pub fn magnetic_wrench(
     let centre = position_fcc(eta);
     let (force, torque) = match load {
         MagneticLoad::BodyMoment(m_body) => {
-            let s = &field.field_and_jacobian(&[centre])[0];
+            // One point on the stack: this runs at every integrator stage.
+            let mut s = [FieldSample::ZERO];
+            field.accumulate_field(&[centre], &mut s);
+            let s = &s[0];
             let m = r * m_body;
             (dipole_force(&s.g, &m), dipole_torque(&s.b, &m))
         }
