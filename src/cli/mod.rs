@@ -111,15 +111,22 @@ enum Command {
     /// Blimp vehicle model tools (`fluxmap blimp analyze VEHICLE.toml`).
     #[command(subcommand)]
     Blimp(blimp::BlimpCommand),
-    /// Fly a blimp scenario (vehicle, LSPB route, PID autopilot, optional field map) in
-    /// closed loop and write the time series.
+    /// Fly a blimp scenario (vehicle, route or held point, PID / computed-torque / LQR /
+    /// station-keeping autopilot, optional field map) in closed loop and write the time
+    /// series, or percentile bands of a Monte-Carlo study.
     #[command(after_help = "Examples:\n  \
-        fluxmap simulate scenarios/pid-400s-lifted.toml --map cavern-field.h5 --out run.csv --json\n\n\
-        Schema in src/io/scenario_toml.rs. Before the run the route is checked against the\n\
-        detector envelope and the map's coverage; the reference is the route (FCC) in NED with\n\
-        the Euler angles held at zero. CSV columns: t_s, pose, body velocity, des_* (reference),\n\
-        err_* (reference - state), thrust_<name>_N, magnetic force/torque (body) and B at the CV\n\
-        (FCC).")]
+        fluxmap simulate scenarios/pid-400s-lifted-m1e-3.toml --map cavern-field.h5 --out run.h5 --plot figs --json\n  \
+        fluxmap simulate scenarios/ct-120s-lifted-ideal.toml --map cavern-field.h5 --out run.csv\n  \
+        fluxmap simulate scenarios/pid-400s-lifted-mc.toml --map cavern-field.h5 --monte-carlo 1000 --out bands.csv --json\n\n\
+        Schema in src/io/scenario_toml.rs ([monte_carlo]: src/io/monte_carlo_toml.rs). Before the\n\
+        run the route is checked against the detector envelope (error), the cavern walls\n\
+        (warning) and the map's coverage; the reference is the route (FCC) in NED with the Euler\n\
+        angles held at zero. --out RUN.h5 or RUN.csv: t_s, pose, body velocity, des_*\n\
+        (reference), err_* (reference - state), thrust_<name>_N, magnetic force/torque (body)\n\
+        and B at the CV (FCC); layout in README.md. With --monte-carlo N, --out holds t_s and\n\
+        the p-th percentile bands of the position error, largest thrust command and\n\
+        disturbance torque (columns <band>_p<p>); failed cases are counted and listed in\n\
+        --json. Nothing is written when a single run fails.")]
     Simulate(simulate::SimulateArgs),
     /// Where the vehicle's thrusters and pendulum can still hold station against the
     /// worst-case force and torque on a moment of any orientation (HDF5, VTK, SVG slice).
