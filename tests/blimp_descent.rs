@@ -112,7 +112,14 @@ fn open_loop_eigs(vehicle: &Vehicle, w_m_s: f64) -> Vec<(f64, f64)> {
 /// Eigenvalues (1/s) of the continuous-time closed loop of `vehicle` under the cascade PID
 /// tuned for `nominal` (P outer, PI inner; the small K_d and the 10 Hz sampling neglected),
 /// linearized about steady vertical motion at `v_down_m_s` (NED, + = descending), θ = ψ = 0.
-fn closed_loop_eigs(nominal: &Vehicle, vehicle: &Vehicle, v_down_m_s: f64) -> Vec<(f64, f64)> {
+/// With `pitch_in_transform` false, the outer loop's NED → body rotation is taken without
+/// the pitch (the ablation of the −V δθ term of u_d).
+fn closed_loop_eigs(
+    nominal: &Vehicle,
+    vehicle: &Vehicle,
+    v_down_m_s: f64,
+    pitch_in_transform: bool,
+) -> Vec<(f64, f64)> {
     use fluxmap::blimp::linearize::jacobians;
     use nalgebra::DMatrix;
     let cfg = PidAutopilotConfig::thesis_for(nominal).unwrap();
@@ -125,7 +132,9 @@ fn closed_loop_eigs(nominal: &Vehicle, vehicle: &Vehicle, v_down_m_s: f64) -> Ve
     // Errors e = C x: e_u = −k δx − V δθ − δu, e_w = −k δz − δw, e_r = −k_ψ δψ − δr.
     let mut c = DMatrix::<f64>::zeros(3, 12);
     c[(0, 0)] = -k;
-    c[(0, 4)] = -v_down_m_s;
+    if pitch_in_transform {
+        c[(0, 4)] = -v_down_m_s;
+    }
     c[(0, 6)] = -1.0;
     c[(1, 2)] = -k;
     c[(1, 8)] = -1.0;
@@ -198,8 +207,8 @@ fn nominal_tuned_loop_is_unstable_on_the_descent_exactly_for_the_failed_draws() 
         ("case 29", case(29), true),
         ("case 36", case(36), true),
     ] {
-        let up = growth_rate(&closed_loop_eigs(&nominal, &v, -0.22));
-        let down = growth_rate(&closed_loop_eigs(&nominal, &v, 0.22));
+        let up = growth_rate(&closed_loop_eigs(&nominal, &v, -0.22, true));
+        let down = growth_rate(&closed_loop_eigs(&nominal, &v, 0.22, true));
         println!("{label}: closed loop slowest mode ascent {up:?}, descent {down:?}");
         assert!(up.0 < 0.0, "{label} ascent {up:?}");
         if fails {
@@ -240,4 +249,49 @@ fn case_12_flips_on_the_descent_without_any_disturbance() {
         (d2 / d1).ln() / 15.0
     );
     assert!(ascent < 2.0 && d2 > 2.0 * d1, "{ascent} {d1} {d2}");
+    // The oscillation grows unsaturated: no thruster reaches its limit before the last
+    // swings, so neither saturation nor anti-windup starts it.
+    let first_saturated = (0..log.len())
+        .find(|&k| log.saturated_at(k).iter().any(|&s| s))
+        .map(|k| log.t[k]);
+    println!("first saturated command at t = {first_saturated:?} s");
+    assert!(
+        first_saturated.is_none_or(|t| t > 350.0),
+        "{first_saturated:?}"
+    );
+}
+
+#[test]
+fn descent_speed_margin_and_the_pitch_term_of_the_body_transform() {
+    let nominal = scenario().vehicle;
+    let rate = |v: &Vehicle, speed: f64, pitch: bool| {
+        growth_rate(&closed_loop_eigs(&nominal, v, speed, pitch)).0
+    };
+    let c12 = case(12);
+    for speed in [0.1, 0.15, 0.2, 0.3, 0.4] {
+        println!(
+            "v_down {speed}: nominal {:+.4} (no pitch term {:+.4}), case 12 {:+.4} (no pitch term {:+.4})",
+            rate(&nominal, speed, true),
+            rate(&nominal, speed, false),
+            rate(&c12, speed, true),
+            rate(&c12, speed, false)
+        );
+    }
+    // The nominal loop holds the descent up to 0.3 m/s, case 12 only up to 0.15 m/s.
+    assert!(rate(&nominal, 0.3, true) < 0.0 && rate(&nominal, 0.4, true) > 0.0);
+    assert!(rate(&c12, 0.15, true) < 0.0 && rate(&c12, 0.2, true) > 0.0);
+    // The pitch term of Rᵀ (u_d = −V sin θ on a pitched descent) is what stabilizes:
+    // without it the nominal vehicle is unstable already at the route's 0.22 m/s.
+    assert!(rate(&nominal, 0.22, false) > 0.1);
+    assert!(rate(&c12, 0.22, false) > rate(&c12, 0.22, true));
+}
+
+#[test]
+fn linear_growth_rate_picks_the_runs_that_flip_among_the_first_100() {
+    let nominal = scenario().vehicle;
+    let flagged: Vec<usize> = (0..100)
+        .filter(|&i| growth_rate(&closed_loop_eigs(&nominal, &case(i), 0.22, true)).0 > 0.04)
+        .collect();
+    // The 100-run study (validation §25) fails exactly cases 12, 29 and 36.
+    assert_eq!(flagged, vec![12, 29, 36]);
 }
