@@ -267,24 +267,40 @@ impl FieldMap {
         let sx = stencil(&self.grid.x, p.x, method);
         let sy = stencil(&self.grid.y, p.y, method);
         let sz = stencil(&self.grid.z, p.z, method);
-        let mut b = Vec3::zeros();
-        let mut g = Mat3::zeros();
-        let mut on = false;
+        // Sum along z first (contiguous nodes), then weight each column by w_x w_y: B and the
+        // nine ∂B_i/∂x_j as one 12-vector. This is the inner loop of every map lookup (the
+        // blimp runner calls it at each integrator stage).
+        let mut acc = [0.0f64; 12];
         for a in 0..sx.len {
             for c in 0..sy.len {
-                let wxy = sx.w[a] * sy.w[c];
                 let row = self.grid.index(sx.start + a, sy.start + c, sz.start);
-                for d in 0..sz.len {
-                    let w = wxy * sz.w[d];
-                    let idx = row + d;
-                    b += self.b[idx] * w;
-                    g += self.g[idx] * w;
-                    if let Some(m) = &self.on_source {
-                        on |= m[idx] && w != 0.0;
+                let mut col = [0.0f64; 12];
+                for (d, &w) in sz.w[..sz.len].iter().enumerate() {
+                    let (bn, gn) = (&self.b[row + d], &self.g[row + d]);
+                    for k in 0..3 {
+                        col[k] += w * bn[k];
                     }
+                    for (k, gk) in gn.iter().enumerate() {
+                        col[3 + k] += w * gk;
+                    }
+                }
+                let wxy = sx.w[a] * sy.w[c];
+                for k in 0..12 {
+                    acc[k] += wxy * col[k];
                 }
             }
         }
+        let on = self.on_source.as_ref().is_some_and(|m| {
+            (0..sx.len).any(|a| {
+                (0..sy.len).any(|c| {
+                    let row = self.grid.index(sx.start + a, sy.start + c, sz.start);
+                    (0..sz.len).any(|d| m[row + d] && sx.w[a] * sy.w[c] * sz.w[d] != 0.0)
+                })
+            })
+        });
+        let b = Vec3::new(acc[0], acc[1], acc[2]);
+        // nalgebra iterates column-major: acc[3 + k] is element k in column-major order.
+        let g = Mat3::from_column_slice(&acc[3..12]);
         FieldSample {
             b,
             g,
