@@ -15,8 +15,8 @@ use fluxmap::blimp::magnetic::{MagneticLoad, magnetic_wrench, position_fcc};
 use fluxmap::blimp::route::level_reference;
 use fluxmap::blimp::sim::DisturbanceError;
 use fluxmap::blimp::sim::monte_carlo::{
-    DISTURBANCE_TORQUE, MAX_COMMAND, MomentSpread, MonteCarloSpec, POSITION_ERROR, Spread,
-    UncertainParams, draw_case, run_monte_carlo,
+    DISTURBANCE_TORQUE, MAX_COMMAND, MomentSpread, MonteCarloSpec, POSITION_ERROR, UncertainParams,
+    draw_case, run_monte_carlo,
 };
 use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
 use fluxmap::blimp::sim::runner::{Attitude, Runner, SimConfig};
@@ -50,23 +50,9 @@ fn main() {
     let x0 = euler_state(&reference(0.0).eta, &Vec6::zeros());
     let pid_config = PidAutopilotConfig::thesis_for(nominal).expect("PID");
     let sim = SimConfig::ten_hz(route.duration());
-    let params = UncertainParams {
-        mass: Spread::Normal { rel_sigma: 0.02 },
-        buoyancy: Spread::Normal { rel_sigma: 0.02 },
-        damping: Spread::Uniform {
-            rel_half_width: 0.3,
-        },
-        added_mass: Spread::Uniform {
-            rel_half_width: 0.2,
-        },
-        cg_z: Spread::Normal { rel_sigma: 0.05 },
-        max_thrust: Spread::Uniform {
-            rel_half_width: 0.1,
-        },
-        moment: MomentSpread::UniformSphere {
-            magnitude_am2: magnitude,
-        },
-    };
+    let params = UncertainParams::typical(MomentSpread::UniformSphere {
+        magnitude_am2: magnitude,
+    });
     let spec = MonteCarloSpec::new(params, cases, 2026);
     println!(
         "{cases} cases × {} s, seed {}, rayon threads {}, |m| = {magnitude} A·m², {attitude:?} \

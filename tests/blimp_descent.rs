@@ -12,9 +12,7 @@ use fluxmap::blimp::control::computed_torque::DesiredMotion;
 use fluxmap::blimp::dynamics::euler_state;
 use fluxmap::blimp::sim::NoDisturbance;
 use fluxmap::blimp::sim::log::SimLog;
-use fluxmap::blimp::sim::monte_carlo::{
-    MomentSpread, MonteCarloSpec, Spread, UncertainParams, draw_case,
-};
+use fluxmap::blimp::sim::monte_carlo::{MomentSpread, MonteCarloSpec, UncertainParams, draw_case};
 use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
 use fluxmap::blimp::sim::runner::{Runner, SimConfig};
 use fluxmap::blimp::vehicle::Vehicle;
@@ -31,21 +29,7 @@ fn scenario() -> fluxmap::io::scenario_toml::Scenario {
 
 /// The src/io/monte_carlo_toml.rs defaults, seed 2026, no moment.
 fn spec() -> MonteCarloSpec {
-    let params = UncertainParams {
-        mass: Spread::Normal { rel_sigma: 0.02 },
-        buoyancy: Spread::Normal { rel_sigma: 0.02 },
-        damping: Spread::Uniform {
-            rel_half_width: 0.3,
-        },
-        added_mass: Spread::Uniform {
-            rel_half_width: 0.2,
-        },
-        cg_z: Spread::Normal { rel_sigma: 0.05 },
-        max_thrust: Spread::Uniform {
-            rel_half_width: 0.1,
-        },
-        moment: MomentSpread::Nominal,
-    };
+    let params = UncertainParams::typical(MomentSpread::Nominal);
     MonteCarloSpec::new(params, 100, 2026)
 }
 

@@ -46,23 +46,9 @@ fn generators_match_their_reference_outputs() {
 #[test]
 fn same_seed_same_draws_different_seed_different_draws() {
     let v = balloon1();
-    let params = UncertainParams {
-        mass: Spread::Normal { rel_sigma: 0.02 },
-        buoyancy: Spread::Normal { rel_sigma: 0.02 },
-        damping: Spread::Uniform {
-            rel_half_width: 0.3,
-        },
-        added_mass: Spread::Uniform {
-            rel_half_width: 0.2,
-        },
-        cg_z: Spread::Normal { rel_sigma: 0.05 },
-        max_thrust: Spread::Uniform {
-            rel_half_width: 0.1,
-        },
-        moment: MomentSpread::UniformSphere {
-            magnitude_am2: 1e-3,
-        },
-    };
+    let params = UncertainParams::typical(MomentSpread::UniformSphere {
+        magnitude_am2: 1e-3,
+    });
     let nominal_m = Vec3::new(1e-3, 0.0, 1e-3);
     let a = MonteCarloSpec::new(params, 10, 42);
     let b = MonteCarloSpec::new(params, 10, 43);

@@ -1,6 +1,7 @@
 //! The optional `[monte_carlo]` table of a scenario file: what `fluxmap simulate
 //! --monte-carlo N` draws (src/blimp/sim/monte_carlo.rs). Every key is optional; the
-//! defaults below apply key by key, and 0 makes a quantity nominal.
+//! defaults below (`UncertainParams::typical`) apply key by key, and 0 makes a quantity
+//! nominal.
 //!
 //! ```toml
 //! [monte_carlo]
@@ -62,36 +63,34 @@ pub(super) fn monte_carlo_settings(
     raw: Option<&RawMonteCarlo>,
     nominal_moment: Option<Vec3>,
 ) -> Result<MonteCarloSettings, TomlError> {
+    let def = UncertainParams::typical(MomentSpread::Nominal);
     let empty = RawMonteCarlo::default();
     let r = raw.unwrap_or(&empty);
-    // A relative spread below `limit`; `def` when absent; 0 → nominal.
-    let rel = |key: &str, v: &Option<S<f64>>, def: f64, limit: f64| -> Result<f64, TomlError> {
-        match v {
-            None => Ok(def),
-            Some(v) => {
-                let x = d.finite(format!("monte_carlo.{key}"), v)?;
-                if !(0.0..limit).contains(&x) {
-                    return Err(d.invalid(
-                        format!("monte_carlo.{key}"),
-                        v.span(),
-                        format!("must lie in [0, {limit}) (got {x})"),
-                    ));
-                }
-                Ok(x)
-            }
+    // A relative spread below `limit`: `def` when absent, 0 → nominal.
+    let rel = |key: &str, v: &S<f64>, limit: f64| -> Result<f64, TomlError> {
+        let x = d.finite(format!("monte_carlo.{key}"), v)?;
+        if !(0.0..limit).contains(&x) {
+            return Err(d.invalid(
+                format!("monte_carlo.{key}"),
+                v.span(),
+                format!("must lie in [0, {limit}) (got {x})"),
+            ));
         }
+        Ok(x)
     };
-    let normal = |key, v, def| {
-        rel(key, v, def, 0.25).map(|s| match s {
+    let normal = |key, v: &Option<S<f64>>, def: Spread| match v {
+        None => Ok(def),
+        Some(v) => rel(key, v, 0.25).map(|s| match s {
             0.0 => Spread::Nominal,
             rel_sigma => Spread::Normal { rel_sigma },
-        })
+        }),
     };
-    let uniform = |key, v, def| {
-        rel(key, v, def, 1.0).map(|h| match h {
+    let uniform = |key, v: &Option<S<f64>>, def: Spread| match v {
+        None => Ok(def),
+        Some(v) => rel(key, v, 1.0).map(|h| match h {
             0.0 => Spread::Nominal,
             rel_half_width => Spread::Uniform { rel_half_width },
-        })
+        }),
     };
     let nominal = nominal_moment.unwrap_or_else(Vec3::zeros);
     let kind = r.moment.as_ref().map_or("sphere", |m| m.get_ref().as_str());
@@ -202,19 +201,23 @@ pub(super) fn monte_carlo_settings(
     Ok(MonteCarloSettings {
         seed,
         params: UncertainParams {
-            mass: normal("mass_rel_sigma", &r.mass_rel_sigma, 0.02)?,
-            buoyancy: normal("buoyancy_rel_sigma", &r.buoyancy_rel_sigma, 0.02)?,
-            damping: uniform("damping_rel_half_width", &r.damping_rel_half_width, 0.3)?,
+            mass: normal("mass_rel_sigma", &r.mass_rel_sigma, def.mass)?,
+            buoyancy: normal("buoyancy_rel_sigma", &r.buoyancy_rel_sigma, def.buoyancy)?,
+            damping: uniform(
+                "damping_rel_half_width",
+                &r.damping_rel_half_width,
+                def.damping,
+            )?,
             added_mass: uniform(
                 "added_mass_rel_half_width",
                 &r.added_mass_rel_half_width,
-                0.2,
+                def.added_mass,
             )?,
-            cg_z: normal("cg_z_rel_sigma", &r.cg_z_rel_sigma, 0.05)?,
+            cg_z: normal("cg_z_rel_sigma", &r.cg_z_rel_sigma, def.cg_z)?,
             max_thrust: uniform(
                 "max_thrust_rel_half_width",
                 &r.max_thrust_rel_half_width,
-                0.1,
+                def.max_thrust,
             )?,
             moment,
         },

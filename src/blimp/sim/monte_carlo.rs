@@ -199,6 +199,30 @@ pub struct UncertainParams {
     pub moment: MomentSpread,
 }
 
+impl UncertainParams {
+    /// The default study of `fluxmap simulate --monte-carlo` (the `[monte_carlo]` defaults):
+    /// mass and buoyancy normal with σ = 2 %, z_G σ = 5 %, damping uniform ±30 %, added mass
+    /// ±20 %, T_max ±10 % — build tolerances of a hand-made blimp, not measured spreads —
+    /// and `moment` as given.
+    pub fn typical(moment: MomentSpread) -> Self {
+        Self {
+            mass: Spread::Normal { rel_sigma: 0.02 },
+            buoyancy: Spread::Normal { rel_sigma: 0.02 },
+            damping: Spread::Uniform {
+                rel_half_width: 0.3,
+            },
+            added_mass: Spread::Uniform {
+                rel_half_width: 0.2,
+            },
+            cg_z: Spread::Normal { rel_sigma: 0.05 },
+            max_thrust: Spread::Uniform {
+                rel_half_width: 0.1,
+            },
+            moment,
+        }
+    }
+}
+
 /// A Monte-Carlo study: what is uncertain, how many cases, which seed, which percentiles.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct MonteCarloSpec {
