@@ -8,8 +8,8 @@
 //! a sign or frame bug in the autopilot.
 
 use fluxmap::blimp::Vec6;
-use fluxmap::blimp::control::computed_torque::DesiredMotion;
 use fluxmap::blimp::dynamics::euler_state;
+use fluxmap::blimp::route::level_reference;
 use fluxmap::blimp::sim::NoDisturbance;
 use fluxmap::blimp::sim::log::SimLog;
 use fluxmap::blimp::sim::monte_carlo::{MomentSpread, MonteCarloSpec, UncertainParams, draw_case};
@@ -17,7 +17,6 @@ use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
 use fluxmap::blimp::sim::runner::{Runner, SimConfig};
 use fluxmap::blimp::vehicle::Vehicle;
 use fluxmap::math::Vec3;
-use fluxmap::math::frames::ned_to_fcc;
 
 fn scenario() -> fluxmap::io::scenario_toml::Scenario {
     let root = env!("CARGO_MANIFEST_DIR");
@@ -36,16 +35,7 @@ fn spec() -> MonteCarloSpec {
 fn fly(nominal: &Vehicle, plant: &Vehicle, config: PidAutopilotConfig) -> (SimLog, Option<String>) {
     let sc = scenario();
     let route = &sc.route;
-    let fcc_to_ned = ned_to_fcc().transpose();
-    let reference = |t: f64| {
-        let s = route.sample(t).rotated(&fcc_to_ned);
-        let six = |v: Vec3| Vec6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
-        DesiredMotion {
-            eta: six(s.position),
-            eta_dot: six(s.velocity),
-            eta_ddot: six(s.acceleration),
-        }
-    };
+    let reference = level_reference(route);
     let x0 = euler_state(&reference(0.0).eta, &Vec6::zeros());
     let mut pid = PidAutopilot::new(nominal, config).unwrap();
     let mut log = SimLog::new();
