@@ -23,7 +23,7 @@ use anyhow::{Context, Result, bail};
 use serde_json::json;
 
 use super::simulate::fly_into;
-use super::simulate_output::OutputArgs;
+use super::simulate_output::{Format, OutputArgs, Pending, format_of, plot_files};
 use super::simulate_plots::kept;
 use crate::blimp::magnetic::MagneticLoad;
 use crate::blimp::sim::monte_carlo::{MonteCarloReport, MonteCarloSpec, run_monte_carlo};
@@ -153,47 +153,32 @@ pub(super) fn monte_carlo(
         let first = report.failures.first().map_or("", |f| f.message.as_str());
         bail!("all {cases} Monte-Carlo runs failed (first: {first}); nothing written");
     }
-    let text = std::fs::read_to_string(scenario_path)
-        .with_context(|| format!("reading {}", scenario_path.display()))?;
-    let ext = out
-        .out
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    let mut csv_file = None;
-    let mut h5 = None;
-    match ext.as_deref() {
-        Some("csv") => {
+    let mut pending = Vec::new();
+    match format_of(&out.out)? {
+        Format::Csv => {
             let mut f = AtomicFile::create(&out.out)
                 .with_context(|| format!("writing {}", out.out.display()))?;
             write_csv(&mut f, &report).with_context(|| format!("writing {}", out.out.display()))?;
-            csv_file = Some(f);
+            pending.push(Pending::File(out.out.clone(), f));
         }
-        _ => h5 = Some(write_h5(&out.out, &report, text)?),
+        Format::Hdf5 => {
+            let text = std::fs::read_to_string(scenario_path)
+                .with_context(|| format!("reading {}", scenario_path.display()))?;
+            pending.push(Pending::Hdf5(
+                out.out.clone(),
+                write_h5(&out.out, &report, text)?,
+            ));
+        }
     }
-    let mut plot = None;
-    if let Some(dir) = &out.plot {
-        std::fs::create_dir_all(dir).with_context(|| format!("--plot {}", dir.display()))?;
-        let path = dir.join("monte_carlo_bands.svg");
-        let svg = bands_figure(&scenario_path.display().to_string(), &report).to_svg()?;
-        let mut f =
-            AtomicFile::create(&path).with_context(|| format!("writing {}", path.display()))?;
-        f.write_all(svg.as_bytes())
-            .with_context(|| format!("writing {}", path.display()))?;
-        plot = Some((path, f));
-    }
-    let plot_path = plot.as_ref().map(|(p, _)| p.display().to_string());
-    if let Some((path, f)) = plot {
-        f.commit()
-            .with_context(|| format!("writing {}", path.display()))?;
-    }
-    if let Some(f) = csv_file {
-        f.commit()
-            .with_context(|| format!("writing {}", out.out.display()))?;
-    }
-    if let Some(w) = h5 {
-        w.finish()
-            .with_context(|| format!("writing {}", out.out.display()))?;
+    let plot_path = match &out.plot {
+        Some(dir) => {
+            let fig = bands_figure(&scenario_path.display().to_string(), &report);
+            plot_files(dir, &[("monte_carlo_bands.svg", fig)], &mut pending)?.pop()
+        }
+        None => None,
+    };
+    for p in pending {
+        p.commit()?;
     }
     if out.json {
         let j = json!({

@@ -25,6 +25,7 @@ use crate::io::atomic::AtomicFile;
 use crate::io::run_csv::write_run_csv;
 use crate::io::run_h5::{RunAttributes, RunSeries, write_run_h5};
 use crate::io::scenario_toml::{ControllerSpec, Scenario};
+use crate::io::svg_plot::Figure;
 use crate::math::{FieldSource, Vec3};
 
 /// Output options of `fluxmap simulate`.
@@ -46,12 +47,13 @@ pub(super) struct OutputArgs {
 
 /// Format of `--out`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Format {
+pub(super) enum Format {
     Hdf5,
     Csv,
 }
 
-fn format_of(path: &Path) -> Result<Format> {
+/// The format `--out` names by its extension (.h5/.hdf5 or .csv), or the error.
+pub(super) fn format_of(path: &Path) -> Result<Format> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -134,13 +136,14 @@ fn controller_name(c: &ControllerSpec) -> String {
 }
 
 /// One pending output: committed (renamed) only after all are written.
-enum Pending {
+pub(super) enum Pending {
     File(PathBuf, AtomicFile),
     Hdf5(PathBuf, crate::io::h5write::H5Writer),
 }
 
 impl Pending {
-    fn commit(self) -> Result<()> {
+    /// Renames the temporary to its final name.
+    pub(super) fn commit(self) -> Result<()> {
         match self {
             Pending::File(p, f) => f
                 .commit()
@@ -157,6 +160,38 @@ fn csv_file(path: &Path, ctx: &RunContext, names: &[String], b: &[Vec3]) -> Resu
     write_run_csv(&mut f, ctx.log, names, b)
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(Pending::File(path.to_path_buf(), f))
+}
+
+/// Writes `figures` into `dir` (created if missing) as pending outputs and returns their
+/// paths; on failure nothing is left, not even a directory this call created.
+pub(super) fn plot_files(
+    dir: &Path,
+    figures: &[(&str, Figure)],
+    pending: &mut Vec<Pending>,
+) -> Result<Vec<String>> {
+    let mut svgs = Vec::new();
+    for (name, fig) in figures {
+        let svg = fig.to_svg().with_context(|| format!("figure {name}"))?;
+        svgs.push((dir.join(name), svg));
+    }
+    let created = !dir.is_dir();
+    if created {
+        std::fs::create_dir_all(dir).with_context(|| format!("--plot {}", dir.display()))?;
+    }
+    match svg_files(svgs) {
+        Ok(files) => {
+            let paths = files.iter().map(|(p, _)| p.display().to_string()).collect();
+            pending.extend(files.into_iter().map(|(p, f)| Pending::File(p, f)));
+            Ok(paths)
+        }
+        Err(e) => {
+            if created {
+                // The temporaries are gone (dropped); leave no empty directory either.
+                let _ = std::fs::remove_dir(dir);
+            }
+            Err(e)
+        }
+    }
 }
 
 /// The SVG texts written to their temporaries (not yet renamed).
@@ -245,28 +280,8 @@ pub(super) fn write_outputs(ctx: &RunContext, args: &OutputArgs) -> Result<()> {
             cavern: ctx.scene.cavern(),
             clearance_m: &clearance,
         };
-        let mut svgs = Vec::new();
-        for (name, fig) in run_figures(&input) {
-            let svg = fig.to_svg().with_context(|| format!("figure {name}"))?;
-            svgs.push((dir.join(name), svg));
-        }
-        let created = !dir.is_dir();
-        if created {
-            std::fs::create_dir_all(dir).with_context(|| format!("--plot {}", dir.display()))?;
-        }
-        match svg_files(svgs) {
-            Ok(files) => {
-                plots.extend(files.iter().map(|(p, _)| p.display().to_string()));
-                pending.extend(files.into_iter().map(|(p, f)| Pending::File(p, f)));
-            }
-            Err(e) => {
-                if created {
-                    // The temporaries are gone (dropped); leave no empty directory either.
-                    let _ = std::fs::remove_dir(dir);
-                }
-                return Err(e);
-            }
-        }
+        let figures = run_figures(&input);
+        plots = plot_files(dir, &figures, &mut pending)?;
     }
     for p in pending {
         p.commit()?;
