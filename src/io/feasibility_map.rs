@@ -16,7 +16,9 @@ use crate::blimp::feasibility::{FeasibilityBatch, FeasibilityModel};
 use crate::field::grid::Grid3;
 use crate::io::fieldmap::planes_per_slab;
 use crate::io::h5read::{FieldMapReader, H5ReadError};
-use crate::io::h5write::{AttrValue, H5Dtype, H5Plan, H5WriteError, H5Writer};
+use crate::io::h5write::{
+    AttrValue, FLUXMAP_VERSION, GridAxes, H5Dtype, H5Plan, H5WriteError, H5Writer,
+};
 use crate::io::vtk::{VtiArray, VtiWriter, VtkError};
 
 /// Why a feasibility map failed; nothing is written.
@@ -89,18 +91,12 @@ pub fn write_feasibility_h5(
     let names = AttrValue::Str(model.channels().join(","));
     let p = model.params();
     let mut plan = H5Plan::new();
-    plan.add_group("/grid")?;
-    let ax = plan.add_dataset("/grid/x", &[nx], H5Dtype::F64)?;
-    let ay = plan.add_dataset("/grid/y", &[ny], H5Dtype::F64)?;
-    let az = plan.add_dataset("/grid/z", &[nz], H5Dtype::F64)?;
+    let axes = GridAxes::plan(&mut plan, grid)?;
     let ratio = plan.add_dataset("/ratio", &[nx, ny, nz, k], H5Dtype::F64)?;
     let feasible = plan.add_dataset("/feasible", &[nx, ny, nz], H5Dtype::U8)?;
     let limiting = plan.add_dataset("/limiting_channel", &[nx, ny, nz], H5Dtype::U8)?;
     let limit = plan.add_dataset("/moment_limit", &[nx, ny, nz], H5Dtype::F64)?;
     plan.set_dataset_attr(limit, "units", AttrValue::Str("A m^2".into()))?;
-    for id in [ax, ay, az] {
-        plan.set_dataset_attr(id, "units", AttrValue::Str("m".into()))?;
-    }
     plan.set_dataset_attr(ratio, "units", AttrValue::Str("1".into()))?;
     plan.set_dataset_attr(ratio, "channels", names.clone())?;
     plan.set_dataset_attr(limiting, "channels", names.clone())?;
@@ -122,18 +118,13 @@ pub fn write_feasibility_h5(
             AttrValue::F64Array(model.capacities().to_vec()),
         ),
         ("trim", AttrValue::F64Array(model.trim().to_vec())),
-        (
-            "fluxmap_version",
-            AttrValue::Str(env!("CARGO_PKG_VERSION").into()),
-        ),
+        ("fluxmap_version", AttrValue::Str(FLUXMAP_VERSION.into())),
     ];
     for (name, value) in root {
         plan.set_attr("/", name, value)?;
     }
     let w = H5Writer::create(out, &plan)?;
-    w.write_all(ax, &grid.x.coordinates())?;
-    w.write_all(ay, &grid.y.coordinates())?;
-    w.write_all(az, &grid.z.coordinates())?;
+    axes.write(&w, grid)?;
     let b = &result.batch;
     w.write_all(ratio, &b.ratio)?;
     let flags: Vec<u8> = b.feasible.iter().map(|&f| u8::from(f)).collect();

@@ -1327,6 +1327,35 @@ pub const FLUXMAP_VERSION: &str = env!("CARGO_PKG_VERSION");
 pub const FIELD_MAP_UNITS: &str =
     "SI: grid m, B T, gradB T/m, Bmag T, force N, torque N m, moment A m^2";
 
+/// The planned `/grid/x|y|z` axes (m) of a regular-grid file (SPEC §6).
+#[derive(Debug, Clone, Copy)]
+pub struct GridAxes([DatasetId; 3]);
+
+impl GridAxes {
+    /// Adds the `/grid` group and its three 1-D axes (`units = "m"`) of `grid` to `plan`.
+    pub fn plan(plan: &mut H5Plan, grid: &Grid3) -> Result<GridAxes> {
+        let [nx, ny, nz] = grid.shape();
+        plan.add_group("/grid")?;
+        let ids = [
+            plan.add_dataset("/grid/x", &[nx], H5Dtype::F64)?,
+            plan.add_dataset("/grid/y", &[ny], H5Dtype::F64)?,
+            plan.add_dataset("/grid/z", &[nz], H5Dtype::F64)?,
+        ];
+        for id in ids {
+            plan.set_dataset_attr(id, "units", AttrValue::Str("m".into()))?;
+        }
+        Ok(GridAxes(ids))
+    }
+
+    /// Writes the node coordinates of `grid` (the grid the axes were planned for).
+    pub fn write(&self, w: &H5Writer, grid: &Grid3) -> Result<()> {
+        let [ax, ay, az] = self.0;
+        w.write_all(ax, &grid.x.coordinates())?;
+        w.write_all(ay, &grid.y.coordinates())?;
+        w.write_all(az, &grid.z.coordinates())
+    }
+}
+
 /// What goes into a SPEC §6 field map besides `/grid/*`, `/B`, `/gradB` and `/Bmag`.
 #[derive(Debug, Clone)]
 pub struct FieldMapSpec {
@@ -1392,10 +1421,7 @@ impl FieldMapWriter {
         let grid = spec.grid;
         let [nx, ny, nz] = grid.shape();
         let mut p = H5Plan::new();
-        p.add_group("/grid")?;
-        let ax = p.add_dataset("/grid/x", &[nx], H5Dtype::F64)?;
-        let ay = p.add_dataset("/grid/y", &[ny], H5Dtype::F64)?;
-        let az = p.add_dataset("/grid/z", &[nz], H5Dtype::F64)?;
+        let axes = GridAxes::plan(&mut p, &grid)?;
         let b = p.add_dataset("/B", &[nx, ny, nz, 3], H5Dtype::F64)?;
         let g = p.add_dataset("/gradB", &[nx, ny, nz, 3, 3], H5Dtype::F64)?;
         let bmag = p.add_dataset("/Bmag", &[nx, ny, nz], H5Dtype::F64)?;
@@ -1425,14 +1451,7 @@ impl FieldMapWriter {
         for (name, value) in &spec.extra_root_attrs {
             p.set_attr("/", name, value.clone())?;
         }
-        for (id, unit) in [
-            (ax, "m"),
-            (ay, "m"),
-            (az, "m"),
-            (b, "T"),
-            (g, "T/m"),
-            (bmag, "T"),
-        ] {
+        for (id, unit) in [(b, "T"), (g, "T/m"), (bmag, "T")] {
             p.set_dataset_attr(id, "units", AttrValue::Str(unit.into()))?;
         }
         if let Some(d) = &dist {
@@ -1446,9 +1465,7 @@ impl FieldMapWriter {
             }
         }
         let w = H5Writer::create(path, &p)?;
-        w.write_all(ax, &grid.x.coordinates())?;
-        w.write_all(ay, &grid.y.coordinates())?;
-        w.write_all(az, &grid.z.coordinates())?;
+        axes.write(&w, &grid)?;
         Ok(FieldMapWriter {
             w,
             grid,
