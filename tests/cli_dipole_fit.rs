@@ -249,12 +249,18 @@ fn bad_sweeps_fail_with_a_clear_message_and_write_nothing() {
     );
     // A plot that cannot be written: an error naming it, and no model file either.
     for (plot, needle) in [
-        ("no/such/dir/fit.svg", "writing no/such/dir/fit.svg"),
+        (
+            "no/such/dir/fit.svg",
+            "--plot no/such/dir/fit.svg: directory no/such/dir does not exist",
+        ),
         (
             "no-field.csv",
-            "--plot no-field.csv would overwrite the sweep",
+            "--plot no-field.csv would overwrite an input of the run, sweep = no-field.csv",
         ),
-        ("motor.toml", "--plot and --model-out are the same file"),
+        (
+            "motor.toml",
+            "--plot motor.toml and --model-out motor.toml are the same file",
+        ),
     ] {
         let o = fluxmap(
             &[

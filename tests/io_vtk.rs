@@ -284,7 +284,10 @@ fn fem2d_vtu_nodal_field_keeps_interface_jumps() {
     let sol = solve_fem2d(&spec, &setup).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("coax.vtu");
-    write_fem2d_vtu(&path, &setup, &sol).unwrap();
+    write_fem2d_vtu(&path, &setup, &sol)
+        .unwrap()
+        .commit()
+        .unwrap();
     let vtu = parse_vtu(&std::fs::read_to_string(&path).unwrap());
     let m = &setup.mesh;
     let names = &vtu.strings["region_names"];

@@ -312,7 +312,7 @@ fn motor_model_round_trips_exactly() {
     assert_eq!(parse_motor_model(&text, "m.toml").unwrap(), minimal);
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("motor.toml");
-    write_motor_model(&p, &minimal).unwrap();
+    write_motor_model(&p, &minimal).unwrap().commit().unwrap();
     assert_eq!(load_motor_model(&p).unwrap(), minimal);
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }

@@ -3,14 +3,14 @@
 use std::io::Write;
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use serde_json::json;
 
 use super::progress::points_bar;
 use super::{DisturbanceArgs, FieldmapArgs, ImportArgs, ProbeArgs, Units};
 use crate::field::batch::evaluate_parallel;
 use crate::field::grid::{Axis, Grid3};
-use crate::io::atomic::AtomicFile;
+use crate::io::atomic::{AtomicFile, RunFiles};
 use crate::io::{csv, disturbance_map, fieldmap, import_map, source_toml};
 use crate::math::FieldSample;
 
@@ -24,14 +24,29 @@ fn axis(name: &str, r: (f64, f64, usize)) -> Result<Axis> {
     Axis::new(r.0, r.1, r.2).with_context(|| format!("--{name}"))
 }
 
-/// Refuse to write an output onto one of the inputs.
-pub(super) fn distinct(out: &Path, inputs: &[&Path]) -> Result<()> {
-    let canon = |p: &Path| std::fs::canonicalize(p).ok();
-    if let Some(o) = canon(out)
-        && inputs.iter().any(|i| canon(i).as_ref() == Some(&o))
-    {
-        bail!("output {} would overwrite an input file", out.display());
+/// Bytes per grid point of a field map: B, gradB and |B| as f64, `on_source` as u8.
+const MAP_BYTES_PER_POINT: u64 = 8 * (3 + 9 + 1) + 1;
+/// Bytes per grid point of a disturbance map: the field map plus force, torque and
+/// their worst cases.
+const DISTURBANCE_BYTES_PER_POINT: u64 = MAP_BYTES_PER_POINT + 8 * (3 + 3 + 1 + 1);
+/// Bytes per grid point of a field map's `.vti`: B, |B| and gradB.
+const VTI_MAP_BYTES_PER_POINT: u64 = 8 * (3 + 1 + 9);
+
+/// The outputs `--out` and `--vtk` of a map of `points` grid points, checked against the
+/// inputs already in `files`.
+fn map_outputs(
+    files: &mut RunFiles,
+    out: &Path,
+    vtk: Option<&Path>,
+    points: u64,
+    h5_per_point: u64,
+    vti_per_point: u64,
+) -> Result<()> {
+    files.output("--out", out, points.saturating_mul(h5_per_point))?;
+    if let Some(v) = vtk {
+        files.output("--vtk", v, points.saturating_mul(vti_per_point))?;
     }
+    files.check()?;
     Ok(())
 }
 
@@ -60,9 +75,18 @@ pub(super) fn fieldmap(a: FieldmapArgs) -> Result<()> {
         axis("y", a.y.unwrap_or(DEFAULT_Y))?,
         axis("z", a.z.unwrap_or(DEFAULT_Z))?,
     )?;
+    let mut files = RunFiles::new();
     if let Some(src) = &a.source {
-        distinct(&a.out, &[src])?;
+        files.input("source", src)?;
     }
+    map_outputs(
+        &mut files,
+        &a.out,
+        a.vtk.as_deref(),
+        grid.len() as u64,
+        MAP_BYTES_PER_POINT,
+        VTI_MAP_BYTES_PER_POINT,
+    )?;
     let bar = points_bar(grid.len() as u64, "fieldmap");
     let summary = fieldmap::write_field_map(&model, &grid, &text, &a.out, a.vtk.as_deref(), &|d| {
         bar.set_position(d)
@@ -96,6 +120,11 @@ pub(super) fn fieldmap(a: FieldmapArgs) -> Result<()> {
 }
 
 pub(super) fn probe(a: ProbeArgs) -> Result<()> {
+    let mut files = RunFiles::new();
+    files.input("source", &a.source)?;
+    if let Some(p) = &a.points {
+        files.input("--points", p)?;
+    }
     let (model, _) = source_toml::load_source_model(&a.source)?;
     let points = match (&a.points, &a.line) {
         (Some(p), None) => {
@@ -106,16 +135,20 @@ pub(super) fn probe(a: ProbeArgs) -> Result<()> {
         (None, Some(l)) => l.0.clone(),
         _ => unreachable!("clap enforces exactly one of --points/--line"),
     };
+    if let Some(out) = &a.out {
+        // A row: 15 numbers of up to 24 characters and the flag.
+        files.output(
+            "--out",
+            out,
+            (points.len() as u64).saturating_mul(15 * 24 + 3),
+        )?;
+        files.check()?;
+    }
     let mut samples = vec![FieldSample::ZERO; points.len()];
     evaluate_parallel(&model, &points, &mut samples);
     let on_source = samples.iter().filter(|s| s.on_source).count();
     match &a.out {
         Some(out) => {
-            let mut inputs = vec![a.source.as_path()];
-            if let Some(p) = &a.points {
-                inputs.push(p);
-            }
-            distinct(out, &inputs)?;
             let mut f = AtomicFile::create(out)
                 .with_context(|| format!("cannot create {}", out.display()))?;
             csv::write_probe_csv(&mut f, &points, &samples)?;
@@ -147,7 +180,10 @@ pub(super) fn import(a: ImportArgs) -> Result<()> {
         Units::Mm => 1e-3,
         Units::M => 1.0,
     };
-    distinct(&a.out, &[&a.table])?;
+    let mut files = RunFiles::new();
+    files.input("table", &a.table)?;
+    // The grid is known after parsing; a table row is at least 12 characters per point.
+    map_outputs(&mut files, &a.out, a.vtk.as_deref(), 0, 0, 0)?;
     let text = std::fs::read_to_string(&a.table)
         .with_context(|| format!("cannot read table {}", a.table.display()))?;
     let summary = import_map::import_table(
@@ -175,7 +211,19 @@ pub(super) fn import(a: ImportArgs) -> Result<()> {
 }
 
 pub(super) fn disturbance(a: DisturbanceArgs) -> Result<()> {
-    distinct(&a.out, &[&a.map])?;
+    let mut files = RunFiles::new();
+    files.input("--map", &a.map)?;
+    let points = crate::io::h5read::FieldMapReader::open(&a.map)
+        .map(|m| m.grid().len() as u64)
+        .unwrap_or(0);
+    map_outputs(
+        &mut files,
+        &a.out,
+        a.vtk.as_deref(),
+        points,
+        DISTURBANCE_BYTES_PER_POINT,
+        8 * (3 + 3 + 1 + 1),
+    )?;
     let attitude_rad = a.attitude.map(|v| v.map(f64::to_radians));
     let bar = points_bar(0, "disturbance");
     let summary = disturbance_map::write_disturbance_map(

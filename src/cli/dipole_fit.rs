@@ -2,12 +2,13 @@
 
 use std::io::Write;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use serde_json::{Value, json};
 
+use super::SVG_ESTIMATE_BYTES;
 use super::plots::{FitCurves, dipole_fit_figure};
 use super::{DipoleFitArgs, FitChoice};
-use crate::io::atomic::AtomicFile;
+use crate::io::atomic::{AtomicFile, RunFiles, Staged, commit_all};
 use crate::io::motor_model::{FitMethod, MotorModel, write_motor_model};
 use crate::io::sweep_io::load_sweep;
 use crate::magnet::{
@@ -24,6 +25,15 @@ struct Fits {
 }
 
 pub(super) fn dipole_fit(a: DipoleFitArgs) -> Result<()> {
+    let mut files = RunFiles::new();
+    files.input("sweep", &a.sweep)?;
+    if let Some(p) = &a.model_out {
+        files.output("--model-out", p, 1 << 16)?;
+    }
+    if let Some(p) = &a.plot {
+        files.output("--plot", p, SVG_ESTIMATE_BYTES)?;
+    }
+    files.check()?;
     let options = SweepOptions {
         field_t: a.field,
         geometry_mm: a.r_m.zip(a.l_m),
@@ -50,30 +60,17 @@ pub(super) fn dipole_fit(a: DipoleFitArgs) -> Result<()> {
             .then(|| fit_components(&sweep, &lsq_options))
             .flatten(),
     };
-    let canon = |p: &std::path::Path| std::fs::canonicalize(p).ok();
-    let plot = match &a.plot {
-        Some(p) => {
-            if canon(p).is_some() && canon(p) == canon(&a.sweep) {
-                bail!("--plot {} would overwrite the sweep", p.display());
-            }
-            if a.model_out.as_ref() == Some(p) {
-                bail!("--plot and --model-out are the same file {}", p.display());
-            }
-            Some((plot_file(&sweep, &fits, p)?, p))
-        }
-        None => None,
-    };
+    let mut staged = Vec::new();
+    if let Some(p) = &a.plot {
+        staged.push(plot_file(&sweep, &fits, p)?);
+    }
     if let Some(out) = &a.model_out {
-        if canon(out).is_some() && canon(out) == canon(&a.sweep) {
-            bail!("--model-out {} would overwrite the sweep", out.display());
-        }
         let model = motor_model(&sweep, &fits);
-        write_motor_model(out, &model).with_context(|| format!("writing {}", out.display()))?;
+        staged.push(
+            write_motor_model(out, &model).with_context(|| format!("writing {}", out.display()))?,
+        );
     }
-    if let Some((f, p)) = plot {
-        f.commit()
-            .with_context(|| format!("writing {}", p.display()))?;
-    }
+    commit_all(staged)?;
     if a.json {
         println!(
             "{}",
@@ -86,7 +83,7 @@ pub(super) fn dipole_fit(a: DipoleFitArgs) -> Result<()> {
 }
 
 /// The figure written to `path`'s temporary, committed once every other output is done.
-fn plot_file(sweep: &TorqueSweep, fits: &Fits, path: &std::path::Path) -> Result<AtomicFile> {
+fn plot_file(sweep: &TorqueSweep, fits: &Fits, path: &std::path::Path) -> Result<Staged> {
     let curves = FitCurves {
         thesis: fits.thesis.as_ref().map(|(t, _)| t.as_slice()),
         thesis_components: &fits.thesis_components,
@@ -97,7 +94,7 @@ fn plot_file(sweep: &TorqueSweep, fits: &Fits, path: &std::path::Path) -> Result
     let ctx = || format!("writing {}", path.display());
     let mut f = AtomicFile::create(path).with_context(ctx)?;
     f.write_all(svg.as_bytes()).with_context(ctx)?;
-    Ok(f)
+    f.stage().with_context(ctx)
 }
 
 /// The least-squares model when it was fitted, else the thesis one.

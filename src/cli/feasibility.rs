@@ -11,9 +11,11 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use serde_json::json;
 
+use super::SVG_ESTIMATE_BYTES;
 use super::progress::points_bar;
 use crate::blimp::feasibility::{FeasibilityModel, FeasibilityParams};
 use crate::field::grid::{Axis as GridAxis, Grid3};
+use crate::io::atomic::{AtomicFile, RunFiles, commit_all};
 use crate::io::feasibility_map::{
     FeasibilityMap, evaluate_map, write_feasibility_h5, write_feasibility_vti,
 };
@@ -294,6 +296,9 @@ fn summary(r: &FeasibilityMap, model: &FeasibilityModel, s: Option<Slice>) -> se
 }
 
 pub(super) fn feasibility(a: FeasibilityArgs) -> Result<()> {
+    let mut files = RunFiles::new();
+    files.input("--map", &a.map)?;
+    files.input("--vehicle", &a.vehicle)?;
     let vehicle_text = std::fs::read_to_string(&a.vehicle)
         .with_context(|| format!("cannot read vehicle file {}", a.vehicle.display()))?;
     let vehicle = parse_vehicle(&vehicle_text, &a.vehicle.display().to_string())?;
@@ -308,11 +313,6 @@ pub(super) fn feasibility(a: FeasibilityArgs) -> Result<()> {
         },
     )
     .with_context(|| format!("feasibility model of {}", a.vehicle.display()))?;
-    let mut outputs = vec![&a.out];
-    outputs.extend(a.vtk.iter().chain(&a.plot));
-    for o in &outputs {
-        super::commands::distinct(o, &[&a.map, &a.vehicle])?;
-    }
     let map =
         FieldMapReader::open(&a.map).with_context(|| format!("field map {}", a.map.display()))?;
     let plane = a
@@ -320,6 +320,17 @@ pub(super) fn feasibility(a: FeasibilityArgs) -> Result<()> {
         .as_deref()
         .map(|t| slice(t, map.grid()))
         .transpose()?;
+    // Per point: one ratio per channel, the flag, the limiting channel and the limit.
+    let per_point = 8 * (model.channels().len() as u64 + 4);
+    let points = map.grid().len() as u64;
+    files.output("--out", &a.out, points.saturating_mul(per_point))?;
+    if let Some(v) = &a.vtk {
+        files.output("--vtk", v, points.saturating_mul(per_point))?;
+    }
+    if let Some(p) = &a.plot {
+        files.output("--plot", p, SVG_ESTIMATE_BYTES)?;
+    }
+    files.check()?;
     let bar = points_bar(map.grid().len() as u64, "feasibility");
     let result = evaluate_map(&map, &model, &|done, _| bar.set_position(done))
         .with_context(|| format!("field map {}", a.map.display()))?;
@@ -327,25 +338,32 @@ pub(super) fn feasibility(a: FeasibilityArgs) -> Result<()> {
     let svg = plane
         .map(|s| slice_figure(&result, &model, s).to_svg())
         .transpose()?;
-    write_feasibility_h5(
-        &a.out,
-        &result,
-        &model,
-        &vehicle_text,
-        &a.map.display().to_string(),
-    )
-    .with_context(|| format!("writing {}", a.out.display()))?;
+    let mut staged = vec![
+        write_feasibility_h5(
+            &a.out,
+            &result,
+            &model,
+            &vehicle_text,
+            &a.map.display().to_string(),
+        )
+        .with_context(|| format!("writing {}", a.out.display()))?,
+    ];
     if let Some(v) = &a.vtk {
-        write_feasibility_vti(v, &result, &model)
-            .with_context(|| format!("writing {}", v.display()))?;
+        staged.push(
+            write_feasibility_vti(v, &result, &model)
+                .with_context(|| format!("writing {}", v.display()))?,
+        );
     }
     if let (Some(p), Some(svg)) = (&a.plot, svg) {
-        let mut f = crate::io::atomic::AtomicFile::create(p)
-            .with_context(|| format!("cannot create {}", p.display()))?;
+        let mut f =
+            AtomicFile::create(p).with_context(|| format!("cannot create {}", p.display()))?;
         std::io::Write::write_all(&mut f, svg.as_bytes())?;
-        f.commit()
-            .with_context(|| format!("writing {}", p.display()))?;
+        staged.push(
+            f.stage()
+                .with_context(|| format!("writing {}", p.display()))?,
+        );
     }
+    commit_all(staged)?;
     let s = summary(&result, &model, plane);
     if a.json {
         println!(

@@ -9,7 +9,7 @@ use serde_json::json;
 
 use super::Fem2dArgs;
 use crate::field::multipole2d::{fit_planar_multipole, thesis_3d_dipole_number};
-use crate::io::atomic::AtomicFile;
+use crate::io::atomic::{AtomicFile, RunFiles, commit_all};
 use crate::io::fem2d_build::{build_fem2d, setup_from_mesh, solve_fem2d};
 use crate::io::fem2d_output::{field_at, sample_circle, write_fem2d_h5, write_fem2d_vtu};
 use crate::io::fem2d_toml::{ProblemKind, load_fem2d_model};
@@ -25,7 +25,32 @@ fn default_samples_path(out: &Path) -> PathBuf {
 
 pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     let t0 = Instant::now();
+    let mut files = RunFiles::new();
+    files.input("model", &a.model)?;
+    if let Some(m) = &a.mesh {
+        files.input("--mesh", m)?;
+    }
     let (mut spec, text) = load_fem2d_model(&a.model)?;
+    for (key, path) in &spec.referenced_files {
+        files.input(&format!("`{key}` in {}", a.model.display()), path)?;
+    }
+    let samples_path = (!a.sample_circle.is_empty() || !a.sample_line.is_empty()).then(|| {
+        a.samples
+            .clone()
+            .unwrap_or_else(|| default_samples_path(&a.out))
+    });
+    // The sizes are known only after meshing; the mesh-size estimate bounds them.
+    files.output("--out", &a.out, 0)?;
+    if let Some(p) = &a.vtk {
+        files.output("--vtk", p, 0)?;
+    }
+    if let Some(p) = &a.mesh_out {
+        files.output("--mesh-out", p, 0)?;
+    }
+    if let Some(p) = &samples_path {
+        files.output("--samples", p, 0)?;
+    }
+    files.check()?;
     let t_load = t0.elapsed().as_secs_f64();
     anyhow::ensure!(
         a.refine.is_finite() && a.refine > 0.0,
@@ -150,20 +175,19 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     });
     let summary_text = serde_json::to_string_pretty(&summary)?;
 
-    let samples_path = (!rows.is_empty()).then(|| {
-        a.samples
-            .clone()
-            .unwrap_or_else(|| default_samples_path(&a.out))
-    });
-    write_fem2d_h5(&a.out, &setup, &sol, &text, &summary_text)
-        .with_context(|| format!("writing {}", a.out.display()))?;
+    let mut staged = vec![
+        write_fem2d_h5(&a.out, &setup, &sol, &text, &summary_text)
+            .with_context(|| format!("writing {}", a.out.display()))?,
+    ];
     if let Some(p) = &a.vtk {
-        write_fem2d_vtu(p, &setup, &sol).with_context(|| format!("writing {}", p.display()))?;
+        staged.push(
+            write_fem2d_vtu(p, &setup, &sol).with_context(|| format!("writing {}", p.display()))?,
+        );
     }
     if let Some(p) = &a.mesh_out {
         let mut f = AtomicFile::create(p).with_context(|| format!("creating {}", p.display()))?;
         write_msh(&setup.mesh, &mut f).with_context(|| format!("writing {}", p.display()))?;
-        f.commit()?;
+        staged.push(f.stage()?);
     }
     if let Some(p) = &samples_path {
         let mut f = AtomicFile::create(p).with_context(|| format!("creating {}", p.display()))?;
@@ -181,8 +205,9 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         for r in &rows {
             writeln!(f, "{r}")?;
         }
-        f.commit()?;
+        staged.push(f.stage()?);
     }
+    commit_all(staged)?;
     if a.json {
         println!("{summary_text}");
     } else {

@@ -21,6 +21,10 @@ mod torque_sweep;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Disk estimate for one SVG figure (bytes): the plots thin their series, so a figure
+/// stays well under this.
+const SVG_ESTIMATE_BYTES: u64 = 8 << 20;
+
 use clap::{Parser, Subcommand};
 
 /// Exact magnetic fields of coil systems, field maps and dipole disturbance maps.
@@ -365,12 +369,7 @@ struct DisturbanceArgs {
 /// Entry point of the `fluxmap` binary.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
-    // Ctrl-C: delete temporaries so an interrupted map leaves nothing behind, exit 130.
-    let _ = ctrlc::set_handler(|| {
-        crate::io::atomic::remove_temporaries();
-        eprintln!("interrupted: no output written");
-        std::process::exit(130);
-    });
+    install_signal_handlers();
     let result = match cli.command {
         Command::Fieldmap(a) => commands::fieldmap(a),
         Command::Probe(a) => commands::probe(a),
@@ -390,6 +389,36 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// SIGINT, SIGTERM and SIGHUP: remove every temporary output (a commit in progress is
+/// finished first, so either no output or all of them exist), say so, exit 128 + signal.
+fn install_signal_handlers() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        eprintln!(
+            "warning: cannot install signal handlers; an interrupted run may leave temporaries"
+        );
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            let name = match sig {
+                SIGINT => "SIGINT",
+                SIGTERM => "SIGTERM",
+                _ => "SIGHUP",
+            };
+            match crate::io::atomic::interrupt() {
+                crate::io::atomic::Interrupted::NothingWritten => {
+                    eprintln!("interrupted ({name}): no output written")
+                }
+                crate::io::atomic::Interrupted::Committed(n) => {
+                    eprintln!("interrupted ({name}) after the run's {n} output(s) were written")
+                }
+            }
+            std::process::exit(128 + sig);
+        }
+    });
 }
 
 /// The error and its causes joined by `: `, skipping a cause whose text the message

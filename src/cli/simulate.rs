@@ -10,8 +10,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 
-use super::simulate_mc::monte_carlo;
+use super::simulate_mc::{MONTE_CARLO_FIGURE, monte_carlo};
 use super::simulate_output::{OutputArgs, RunContext, warn_clearance, write_outputs};
+use super::simulate_plots::RUN_FIGURE_NAMES;
 use crate::blimp::Vec6;
 use crate::blimp::collision::{BlimpHull, Cavern, DetectorEnvelope, Scene};
 use crate::blimp::control::computed_torque::ComputedTorqueGains;
@@ -28,6 +29,7 @@ use crate::blimp::sim::{Controller, DisturbanceError, NoDisturbance, SimError};
 use crate::blimp::vehicle::Vehicle;
 use crate::field::disturbance::body_to_fcc;
 use crate::field::interp::FieldMap;
+use crate::io::atomic::RunFiles;
 use crate::io::h5read::read_field_map;
 use crate::io::scenario_toml::{ControllerSpec, Scenario, load_scenario};
 use crate::math::Vec3;
@@ -134,8 +136,21 @@ pub(super) fn fly_into(
 }
 
 pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
+    let mut files = RunFiles::new();
+    files.input("scenario", &a.scenario)?;
     let sc = load_scenario(&a.scenario)?;
+    files.input(
+        &format!("`vehicle` in {}", a.scenario.display()),
+        &sc.vehicle_path,
+    )?;
     let map_path = a.map.clone().or(sc.map_path.clone());
+    if let Some(m) = &map_path {
+        let label = match &a.map {
+            Some(_) => "--map".to_string(),
+            None => format!("`disturbance.map` in {}", a.scenario.display()),
+        };
+        files.input(&label, m)?;
+    }
     let v = &sc.vehicle;
     let p = v.params();
     let scene = Scene::new(
@@ -179,8 +194,16 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
         ),
         _ => {}
     }
-    // Checked before the run so that an unwritable path fails in milliseconds.
-    a.output.check()?;
+    // Checked before the run so that an unwritable path fails in milliseconds. A row of
+    // the time series: about 60 numbers of up to 24 characters.
+    let rows = (sc.route.duration() / sc.dt_s).ceil().max(0.0) as u64 + 1;
+    let figures: &[&str] = if a.monte_carlo.is_some() {
+        &[MONTE_CARLO_FIGURE]
+    } else {
+        &RUN_FIGURE_NAMES
+    };
+    a.output
+        .plan(&mut files, figures, rows.saturating_mul(60 * 24))?;
     if let Some(n) = a.monte_carlo {
         if n == 0 {
             bail!("--monte-carlo: the number of runs must be >= 1");

@@ -23,15 +23,18 @@ use anyhow::{Context, Result, bail};
 use serde_json::json;
 
 use super::simulate::fly_into;
-use super::simulate_output::{Format, OutputArgs, Pending, format_of, plot_files};
+use super::simulate_output::{Format, OutputArgs, format_of, plot_files};
 use super::simulate_plots::kept;
 use crate::blimp::magnetic::MagneticLoad;
 use crate::blimp::sim::monte_carlo::{MonteCarloReport, MonteCarloSpec, run_monte_carlo};
 use crate::field::interp::FieldMap;
-use crate::io::atomic::AtomicFile;
+use crate::io::atomic::{AtomicFile, commit_all};
 use crate::io::h5write::{AttrValue, FLUXMAP_VERSION, H5Dtype, H5Plan, H5Writer};
 use crate::io::scenario_toml::Scenario;
 use crate::io::svg_plot::{Axis, Figure, Panel, Series, Style};
+
+/// The file name of the bands figure in the `--plot` directory.
+pub(super) const MONTE_CARLO_FIGURE: &str = "monte_carlo_bands.svg";
 
 /// Column name of band `name` at percentile `p`.
 fn column(name: &str, p: f64) -> String {
@@ -153,33 +156,32 @@ pub(super) fn monte_carlo(
         let first = report.failures.first().map_or("", |f| f.message.as_str());
         bail!("all {cases} Monte-Carlo runs failed (first: {first}); nothing written");
     }
-    let mut pending = Vec::new();
+    let mut staged = Vec::new();
+    let ctx = || format!("writing {}", out.out.display());
     match format_of(&out.out)? {
         Format::Csv => {
-            let mut f = AtomicFile::create(&out.out)
-                .with_context(|| format!("writing {}", out.out.display()))?;
-            write_csv(&mut f, &report).with_context(|| format!("writing {}", out.out.display()))?;
-            pending.push(Pending::File(out.out.clone(), f));
+            let mut f = AtomicFile::create(&out.out).with_context(ctx)?;
+            write_csv(&mut f, &report).with_context(ctx)?;
+            staged.push(f.stage().with_context(ctx)?);
         }
         Format::Hdf5 => {
             let text = std::fs::read_to_string(scenario_path)
                 .with_context(|| format!("reading {}", scenario_path.display()))?;
-            pending.push(Pending::Hdf5(
-                out.out.clone(),
-                write_h5(&out.out, &report, text)?,
-            ));
+            staged.push(
+                write_h5(&out.out, &report, text)?
+                    .stage()
+                    .with_context(ctx)?,
+            );
         }
     }
     let plot_path = match &out.plot {
         Some(dir) => {
             let fig = bands_figure(&scenario_path.display().to_string(), &report);
-            plot_files(dir, &[("monte_carlo_bands.svg", fig)], &mut pending)?.pop()
+            plot_files(dir, &[(MONTE_CARLO_FIGURE, fig)], &mut staged)?.pop()
         }
         None => None,
     };
-    for p in pending {
-        p.commit()?;
-    }
+    commit_all(staged)?;
     if out.json {
         let j = json!({
             "scenario": scenario_path.display().to_string(),

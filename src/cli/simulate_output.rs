@@ -4,8 +4,8 @@
 //!
 //! Every file is first written under a temporary name; they are renamed onto their names
 //! only once all of them are complete, so a failing run or a failing figure leaves no
-//! output. The output names are checked before the run ([`OutputArgs::check`]) so that an
-//! unwritable path fails in milliseconds.
+//! output. The output names are checked before the run ([`OutputArgs::plan`]) so that an
+//! unwritable path or an output over an input fails in milliseconds.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use serde_json::json;
 
+use super::SVG_ESTIMATE_BYTES;
 use super::simulate_plots::{PlotInput, run_figures};
 use super::simulate_summary::{
     clearance_report_json, clearance_warnings, magnetic_json, thrust_json, tracking_json,
@@ -21,7 +22,7 @@ use crate::blimp::collision::{ClearanceReport, PathPose, Scene};
 use crate::blimp::magnetic::position_fcc;
 use crate::blimp::sim::log::SimLog;
 use crate::field::interp::FieldMap;
-use crate::io::atomic::AtomicFile;
+use crate::io::atomic::{AtomicFile, RunFiles, Staged, TempDir, commit_all};
 use crate::io::run_csv::write_run_csv;
 use crate::io::run_h5::{RunAttributes, RunSeries, write_run_h5};
 use crate::io::scenario_toml::{ControllerSpec, Scenario};
@@ -68,35 +69,25 @@ pub(super) fn format_of(path: &Path) -> Result<Format> {
     }
 }
 
-/// Fails unless a file can be created at `path` (through a temporary, removed again).
-fn probe(path: &Path) -> Result<()> {
-    AtomicFile::create(path)
-        .map(drop)
-        .with_context(|| format!("writing {}", path.display()))
-}
-
 impl OutputArgs {
-    /// Checks the output names before the run: the `--out` format, distinct files, and
-    /// that every output can be created (nothing is left behind).
-    pub(super) fn check(&self) -> Result<()> {
+    /// Registers the outputs in `files` before the run: the `--out` format, files distinct
+    /// from each other and from the inputs, the `--plot` directory holding `figures`, each
+    /// output about `estimated_bytes`; then checks that every one can be created.
+    pub(super) fn plan(
+        &self,
+        files: &mut RunFiles,
+        figures: &[&str],
+        estimated_bytes: u64,
+    ) -> Result<()> {
         format_of(&self.out)?;
-        probe(&self.out)?;
+        files.output("--out", &self.out, estimated_bytes)?;
         if let Some(csv) = &self.csv {
-            if csv == &self.out {
-                bail!("--csv {} is the --out file", csv.display());
-            }
-            probe(csv)?;
+            files.output("--csv", csv, estimated_bytes)?;
         }
         if let Some(dir) = &self.plot {
-            if dir.is_dir() {
-                probe(&dir.join("path.svg"))?;
-            } else if dir.exists() {
-                bail!("--plot {}: exists and is not a directory", dir.display());
-            } else {
-                // Creating the directory is left to the end; its parent must take it.
-                probe(dir).with_context(|| format!("--plot {}", dir.display()))?;
-            }
+            files.output_dir("--plot", dir, figures, SVG_ESTIMATE_BYTES)?;
         }
+        files.check()?;
         Ok(())
     }
 }
@@ -135,76 +126,52 @@ fn controller_name(c: &ControllerSpec) -> String {
     }
 }
 
-/// One pending output: committed (renamed) only after all are written.
-pub(super) enum Pending {
-    File(PathBuf, AtomicFile),
-    Hdf5(PathBuf, crate::io::h5write::H5Writer),
-}
-
-impl Pending {
-    /// Renames the temporary to its final name.
-    pub(super) fn commit(self) -> Result<()> {
-        match self {
-            Pending::File(p, f) => f
-                .commit()
-                .with_context(|| format!("writing {}", p.display())),
-            Pending::Hdf5(p, w) => w
-                .finish()
-                .with_context(|| format!("writing {}", p.display())),
-        }
-    }
-}
-
-fn csv_file(path: &Path, ctx: &RunContext, names: &[String], b: &[Vec3]) -> Result<Pending> {
+fn csv_file(path: &Path, ctx: &RunContext, names: &[String], b: &[Vec3]) -> Result<Staged> {
     let mut f = AtomicFile::create(path).with_context(|| format!("writing {}", path.display()))?;
     write_run_csv(&mut f, ctx.log, names, b)
         .with_context(|| format!("writing {}", path.display()))?;
-    Ok(Pending::File(path.to_path_buf(), f))
+    f.stage()
+        .with_context(|| format!("writing {}", path.display()))
 }
 
-/// Writes `figures` into `dir` (created if missing) as pending outputs and returns their
-/// paths; on failure nothing is left, not even a directory this call created.
+/// Writes `figures` into `dir` as staged outputs and returns their paths. A missing `dir`
+/// is written as a temporary directory renamed into place at the commit, so a failed run
+/// leaves neither the figures nor the directory.
 pub(super) fn plot_files(
     dir: &Path,
     figures: &[(&str, Figure)],
-    pending: &mut Vec<Pending>,
+    staged: &mut Vec<Staged>,
 ) -> Result<Vec<String>> {
     let mut svgs = Vec::new();
     for (name, fig) in figures {
         let svg = fig.to_svg().with_context(|| format!("figure {name}"))?;
-        svgs.push((dir.join(name), svg));
+        svgs.push((*name, svg));
     }
-    let created = !dir.is_dir();
-    if created {
-        std::fs::create_dir_all(dir).with_context(|| format!("--plot {}", dir.display()))?;
-    }
-    match svg_files(svgs) {
-        Ok(files) => {
-            let paths = files.iter().map(|(p, _)| p.display().to_string()).collect();
-            pending.extend(files.into_iter().map(|(p, f)| Pending::File(p, f)));
-            Ok(paths)
-        }
-        Err(e) => {
-            if created {
-                // The temporaries are gone (dropped); leave no empty directory either.
-                let _ = std::fs::remove_dir(dir);
-            }
-            Err(e)
-        }
-    }
-}
-
-/// The SVG texts written to their temporaries (not yet renamed).
-fn svg_files(svgs: Vec<(PathBuf, String)>) -> Result<Vec<(PathBuf, AtomicFile)>> {
-    svgs.into_iter()
-        .map(|(path, svg)| {
+    let paths = svgs
+        .iter()
+        .map(|(n, _)| dir.join(n).display().to_string())
+        .collect();
+    let ctx = || format!("--plot {}", dir.display());
+    if dir.is_dir() {
+        for (name, svg) in svgs {
+            let path = dir.join(name);
             let mut f =
                 AtomicFile::create(&path).with_context(|| format!("writing {}", path.display()))?;
             f.write_all(svg.as_bytes())
                 .with_context(|| format!("writing {}", path.display()))?;
-            Ok((path, f))
-        })
-        .collect()
+            staged.push(
+                f.stage()
+                    .with_context(|| format!("writing {}", path.display()))?,
+            );
+        }
+    } else {
+        let d = TempDir::create(dir).with_context(ctx)?;
+        for (name, svg) in svgs {
+            d.write_file(name, svg.as_bytes()).with_context(ctx)?;
+        }
+        staged.push(d.stage().with_context(ctx)?);
+    }
+    Ok(paths)
 }
 
 fn read_text(path: &Path) -> Result<String> {
@@ -229,9 +196,9 @@ pub(super) fn write_outputs(ctx: &RunContext, args: &OutputArgs) -> Result<()> {
     let flown_clearance = ctx.scene.clearance(&flown).context("the flown path")?;
     warn_clearance("the flown path", &flown_clearance);
 
-    let mut pending = Vec::new();
+    let mut staged = Vec::new();
     match format_of(&args.out)? {
-        Format::Csv => pending.push(csv_file(&args.out, ctx, &names, &b_cv)?),
+        Format::Csv => staged.push(csv_file(&args.out, ctx, &names, &b_cv)?),
         Format::Hdf5 => {
             let attrs = RunAttributes {
                 scenario_toml: read_text(ctx.scenario_path)?,
@@ -249,11 +216,14 @@ pub(super) fn write_outputs(ctx: &RunContext, args: &OutputArgs) -> Result<()> {
             };
             let w = write_run_h5(&args.out, &series, &attrs)
                 .with_context(|| format!("writing {}", args.out.display()))?;
-            pending.push(Pending::Hdf5(args.out.clone(), w));
+            staged.push(
+                w.stage()
+                    .with_context(|| format!("writing {}", args.out.display()))?,
+            );
         }
     }
     if let Some(csv) = &args.csv {
-        pending.push(csv_file(csv, ctx, &names, &b_cv)?);
+        staged.push(csv_file(csv, ctx, &names, &b_cv)?);
     }
     let mut plots = Vec::new();
     if let Some(dir) = &args.plot {
@@ -281,11 +251,9 @@ pub(super) fn write_outputs(ctx: &RunContext, args: &OutputArgs) -> Result<()> {
             clearance_m: &clearance,
         };
         let figures = run_figures(&input);
-        plots = plot_files(dir, &figures, &mut pending)?;
+        plots = plot_files(dir, &figures, &mut staged)?;
     }
-    for p in pending {
-        p.commit()?;
-    }
+    commit_all(staged)?;
     print_summary(ctx, args, &b_cv, &flown_clearance, &plots)
 }
 

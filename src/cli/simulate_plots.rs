@@ -44,18 +44,31 @@ pub struct PlotInput<'a> {
     pub clearance_m: &'a [(f64, f64)],
 }
 
+/// The file names of [`run_figures`], in order.
+pub const RUN_FIGURE_NAMES: [&str; 8] = [
+    "path.svg",
+    "position_velocity.svg",
+    "attitude.svg",
+    "tracking_error.svg",
+    "thrust.svg",
+    "magnetic_wrench.svg",
+    "field.svg",
+    "clearance.svg",
+];
+
 /// The figures, with their file names (see the module docs).
 pub fn run_figures(p: &PlotInput) -> Vec<(&'static str, Figure)> {
-    vec![
-        ("path.svg", path_figure(p)),
-        ("position_velocity.svg", position_velocity_figure(p)),
-        ("attitude.svg", attitude_figure(p)),
-        ("tracking_error.svg", tracking_error_figure(p)),
-        ("thrust.svg", thrust_figure(p)),
-        ("magnetic_wrench.svg", magnetic_figure(p)),
-        ("field.svg", field_figure(p)),
-        ("clearance.svg", clearance_figure(p)),
-    ]
+    let figures = [
+        path_figure(p),
+        position_velocity_figure(p),
+        attitude_figure(p),
+        tracking_error_figure(p),
+        thrust_figure(p),
+        magnetic_figure(p),
+        field_figure(p),
+        clearance_figure(p),
+    ];
+    RUN_FIGURE_NAMES.into_iter().zip(figures).collect()
 }
 
 /// Indices of the samples kept when `n` values `v(k)` are drawn: all of them up to

@@ -9,11 +9,11 @@ use anyhow::{Context, Result, bail};
 use rayon::prelude::*;
 use serde_json::{Value, json};
 
-use super::TorqueSweepArgs;
 use super::plots::{SweepSample, torque_sweep_figure};
 use super::progress::points_bar;
+use super::{SVG_ESTIMATE_BYTES, TorqueSweepArgs};
 use crate::fem::{SolveOptions, Timings};
-use crate::io::atomic::AtomicFile;
+use crate::io::atomic::{AtomicFile, RunFiles, Staged, commit_all};
 use crate::io::h5write::{AttrValue, H5Dtype, H5Plan, H5Writer};
 use crate::io::motor3d_toml::{MotorSweepSpec, SweepOverrides, load_motor3d};
 use crate::magnet::{MotorError, MotorSweepSolver, TorquePoint};
@@ -61,20 +61,14 @@ impl GeometryRun {
 }
 
 pub(super) fn torque_sweep(a: TorqueSweepArgs) -> Result<()> {
-    if a.csv.as_ref().is_some_and(|c| c == &a.out) {
-        bail!("--csv and --out are the same file {}", a.out.display());
-    }
     if !(a.tolerance > 0.0 && a.tolerance < 0.1) {
         bail!(
             "--tolerance must be a relative residual in (0, 0.1), got {}",
             a.tolerance
         );
     }
-    if let Some(p) = &a.plot
-        && (p == &a.out || a.csv.as_ref() == Some(p))
-    {
-        bail!("--plot {} is also the --out or --csv file", p.display());
-    }
+    let mut files = RunFiles::new();
+    files.input("motor", &a.motor)?;
     let overrides = SweepOverrides {
         fields_t: a.field.clone(),
         angles: a.angles.clone(),
@@ -84,11 +78,23 @@ pub(super) fn torque_sweep(a: TorqueSweepArgs) -> Result<()> {
         mesh_size_mm: a.mesh_size,
     };
     let spec = load_motor3d(&a.motor, &overrides)?;
-    // Opened before the solves, so that an unwritable plot path fails in seconds.
-    let mut plot = match &a.plot {
-        Some(p) => Some(AtomicFile::create(p).with_context(|| format!("writing {}", p.display()))?),
-        None => None,
-    };
+    for (key, path) in &spec.referenced_files {
+        files.input(&format!("`{key}` in {}", a.motor.display()), path)?;
+    }
+    let rows = (spec.geometries.len() * spec.fields_t.len() * spec.angles_deg.len()) as u64;
+    files.output(
+        "--out",
+        &a.out,
+        rows.saturating_mul(8 * COLUMNS.len() as u64) + (1 << 16),
+    )?;
+    if let Some(p) = &a.csv {
+        files.output("--csv", p, rows.saturating_mul(24 * COLUMNS.len() as u64))?;
+    }
+    if let Some(p) = &a.plot {
+        files.output("--plot", p, SVG_ESTIMATE_BYTES)?;
+    }
+    // Checked before the solves, so that an unwritable output fails in seconds.
+    files.check()?;
     let per_geometry = spec.fields_t.len() * spec.angles_deg.len();
     let bar = points_bar(
         (per_geometry * spec.geometries.len()) as u64,
@@ -130,25 +136,26 @@ pub(super) fn torque_sweep(a: TorqueSweepArgs) -> Result<()> {
         .iter()
         .flat_map(|r| r.points.iter().map(|p| r.row(p)))
         .collect();
-    let h5 = h5_writer(&a.out, &spec, &rows)?;
-    let csv = match &a.csv {
-        Some(p) => Some(csv_file(p, &rows).with_context(|| format!("writing {}", p.display()))?),
-        None => None,
-    };
-    if let (Some(f), Some(p)) = (plot.as_mut(), &a.plot) {
+    let mut staged = vec![
+        h5_writer(&a.out, &spec, &rows)?
+            .stage()
+            .with_context(|| format!("writing {}", a.out.display()))?,
+    ];
+    if let Some(p) = &a.csv {
+        staged.push(csv_file(p, &rows).with_context(|| format!("writing {}", p.display()))?);
+    }
+    if let Some(p) = &a.plot {
         let title = format!("torque-sweep {}", a.motor.display());
         let svg = torque_sweep_figure(&title, &samples(&runs)).to_svg()?;
+        let mut f = AtomicFile::create(p).with_context(|| format!("writing {}", p.display()))?;
         f.write_all(svg.as_bytes())
             .with_context(|| format!("writing {}", p.display()))?;
+        staged.push(
+            f.stage()
+                .with_context(|| format!("writing {}", p.display()))?,
+        );
     }
-    h5.finish()
-        .with_context(|| format!("writing {}", a.out.display()))?;
-    for (f, p) in [(csv, &a.csv), (plot, &a.plot)] {
-        if let (Some(f), Some(p)) = (f, p) {
-            f.commit()
-                .with_context(|| format!("writing {}", p.display()))?;
-        }
-    }
+    commit_all(staged)?;
     let summary = summary(&a, &spec, &runs);
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
@@ -205,14 +212,14 @@ fn h5_writer(path: &std::path::Path, spec: &MotorSweepSpec, rows: &[[f64; 9]]) -
 }
 
 /// The CSV sweep, written but not yet committed.
-fn csv_file(path: &std::path::Path, rows: &[[f64; 9]]) -> std::io::Result<AtomicFile> {
+fn csv_file(path: &std::path::Path, rows: &[[f64; 9]]) -> std::io::Result<Staged> {
     let mut f = AtomicFile::create(path)?;
     writeln!(f, "{}", COLUMNS.join(","))?;
     for r in rows {
         let cells: Vec<String> = r.iter().map(|v| v.to_string()).collect();
         writeln!(f, "{}", cells.join(","))?;
     }
-    Ok(f)
+    f.stage()
 }
 
 /// The `--json` summary (also the source of the text line's M × B check).

@@ -10,6 +10,7 @@ use std::path::Path;
 use crate::field::disturbance::{
     body_to_fcc, dipole_force, dipole_torque, worst_case_force, worst_case_torque,
 };
+use crate::io::atomic::commit_all;
 use crate::io::fieldmap::{MapError, planes_per_slab};
 use crate::io::h5read::{FieldMapReader, H5ReadError};
 use crate::io::h5write::{AttrValue, FieldMapSpec, FieldMapWriter};
@@ -151,9 +152,10 @@ pub fn write_disturbance_map(
         }
         progress(((i0 + rows).min(nx) * grid.plane_len()) as u64, total);
     }
+    let mut staged = vec![h5.stage().map_err(MapError::from)?];
     if let Some(v) = vti {
-        v.finish().map_err(MapError::from)?;
+        staged.push(v.stage().map_err(MapError::from)?);
     }
-    h5.finish().map_err(MapError::from)?;
+    commit_all(staged).map_err(|e| MapError::from(Box::new(e)))?;
     Ok(s)
 }

@@ -14,6 +14,7 @@ use std::path::Path;
 
 use crate::blimp::feasibility::{FeasibilityBatch, FeasibilityModel};
 use crate::field::grid::Grid3;
+use crate::io::atomic::Staged;
 use crate::io::fieldmap::planes_per_slab;
 use crate::io::h5read::{FieldMapReader, H5ReadError};
 use crate::io::h5write::{
@@ -78,13 +79,14 @@ pub fn evaluate_map(
 
 /// Write the HDF5 feasibility map (layout in the module docs); `vehicle_toml` is the
 /// vehicle file's text and `map_path` the input map's name, both stored as attributes.
+/// Returns the complete file for [`commit_all`](crate::io::atomic::commit_all).
 pub fn write_feasibility_h5(
     out: &Path,
     result: &FeasibilityMap,
     model: &FeasibilityModel,
     vehicle_toml: &str,
     map_path: &str,
-) -> Result<(), FeasibilityMapError> {
+) -> Result<Staged, FeasibilityMapError> {
     let grid = &result.grid;
     let [nx, ny, nz] = grid.shape();
     let k = model.channels().len();
@@ -131,17 +133,17 @@ pub fn write_feasibility_h5(
     w.write_all(feasible, &flags)?;
     w.write_all(limiting, &b.limiting)?;
     w.write_all(limit, &b.moment_limit_am2)?;
-    w.finish()?;
-    Ok(())
+    Ok(w.stage()?)
 }
 
 /// Write a VTK ImageData file: `ratio_<channel>` per channel, `max_ratio`, `feasible`
-/// (0/1), `limiting_channel` (index) and `moment_limit` (A·m²) as scalars.
+/// (0/1), `limiting_channel` (index) and `moment_limit` (A·m²) as scalars. Returns the
+/// complete file for [`commit_all`](crate::io::atomic::commit_all).
 pub fn write_feasibility_vti(
     out: &Path,
     result: &FeasibilityMap,
     model: &FeasibilityModel,
-) -> Result<(), FeasibilityMapError> {
+) -> Result<Staged, FeasibilityMapError> {
     let names = model.channels();
     let k = names.len();
     let mut arrays: Vec<VtiArray> = names
@@ -169,6 +171,5 @@ pub fn write_feasibility_vti(
     let lim: Vec<f64> = b.limiting.iter().map(|&l| f64::from(l)).collect();
     v.write_slab(k + 2, 0, &lim)?;
     v.write_slab(k + 3, 0, &b.moment_limit_am2)?;
-    v.finish()?;
-    Ok(())
+    Ok(v.stage()?)
 }

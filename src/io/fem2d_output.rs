@@ -12,7 +12,7 @@ use std::path::Path;
 
 use crate::fem::{FieldProbe, Formulation, Solution};
 use crate::field::multipole2d::CircleSample;
-use crate::io::atomic::AtomicFile;
+use crate::io::atomic::{AtomicFile, Staged};
 use crate::io::fem2d_build::Fem2dSetup;
 use crate::io::h5write::{AttrValue, H5Dtype, H5Plan, H5WriteError, H5Writer};
 
@@ -86,14 +86,15 @@ pub fn vertex_potential(setup: &Fem2dSetup, sol: &Solution) -> Vec<f64> {
     a
 }
 
-/// Write the HDF5 result (see the module docs) atomically.
+/// Write the HDF5 result (see the module docs); returns the complete file for
+/// [`commit_all`](crate::io::atomic::commit_all).
 pub fn write_fem2d_h5(
     path: &Path,
     setup: &Fem2dSetup,
     sol: &Solution,
     model_toml: &str,
     summary_json: &str,
-) -> Result<(), H5WriteError> {
+) -> Result<Staged, H5WriteError> {
     let m = &setup.mesh;
     let (n, t) = (m.nodes.len(), m.triangles.len());
     let mut p = H5Plan::new();
@@ -146,7 +147,7 @@ pub fn write_fem2d_h5(
         b,
         &sol.b_elements().into_iter().flatten().collect::<Vec<f64>>(),
     )?;
-    w.finish()
+    w.stage()
 }
 
 /// A string array for VTK XML `FieldData` in ASCII: each string as its byte values,
@@ -162,7 +163,8 @@ fn vtk_ascii_strings(names: &[String]) -> String {
     out
 }
 
-/// Write the VTK XML unstructured grid (ASCII, `.vtu`) of the solution, atomically.
+/// Write the VTK XML unstructured grid (ASCII, `.vtu`) of the solution; returns the
+/// complete file for [`commit_all`](crate::io::atomic::commit_all).
 ///
 /// **Points are duplicated at material interfaces**: the grid has one point per
 /// (mesh node, region) pair ([`crate::fem::nodal_b_by_region`]), and each triangle uses the
@@ -184,7 +186,7 @@ fn vtk_ascii_strings(names: &[String]) -> String {
 ///   row of `/mesh/nodes` in the HDF5 result);
 /// - cell data `B` (T, at the element centroid), `Bmag` (T) and `region` (index into the
 ///   field-data string array `region_names`, as `/mesh/triangle_region` in the HDF5 file).
-pub fn write_fem2d_vtu(path: &Path, setup: &Fem2dSetup, sol: &Solution) -> std::io::Result<()> {
+pub fn write_fem2d_vtu(path: &Path, setup: &Fem2dSetup, sol: &Solution) -> std::io::Result<Staged> {
     let m = &setup.mesh;
     let by_region = crate::fem::nodal_b_by_region(sol);
     let a_node = vertex_potential(setup, sol);
@@ -293,5 +295,5 @@ pub fn write_fem2d_vtu(path: &Path, setup: &Fem2dSetup, sol: &Solution) -> std::
         f,
         "</DataArray></CellData></Piece></UnstructuredGrid></VTKFile>"
     )?;
-    f.commit()
+    f.stage()
 }

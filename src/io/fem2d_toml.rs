@@ -225,6 +225,8 @@ pub struct Fem2dModelSpec {
     pub boundaries: Vec<(String, BoundaryCondition)>,
     /// Open boundary, if any.
     pub open_boundary: Option<OpenBoundarySpec>,
+    /// Files the model names (`material[i].bh_table` key, resolved path): inputs of a run.
+    pub referenced_files: Vec<(String, PathBuf)>,
 }
 
 type S<T> = Spanned<T>;
@@ -465,6 +467,7 @@ pub fn parse_fem2d_model(
         bh_curve: None,
     };
     let mut materials = vec![air];
+    let mut referenced_files = Vec::new();
     for (i, m) in raw.material.iter().enumerate() {
         let m = m.get_ref();
         let k = |f: &str| format!("material[{i}].{f}");
@@ -490,6 +493,7 @@ pub fn parse_fem2d_model(
                     ));
                 }
                 let path: PathBuf = base_dir.join(t.get_ref());
+                referenced_files.push((k("bh_table"), path.clone()));
                 let text = std::fs::read_to_string(&path).map_err(|e| {
                     c.err(
                         k("bh_table"),
@@ -794,6 +798,7 @@ pub fn parse_fem2d_model(
         regions,
         boundaries,
         open_boundary,
+        referenced_files,
     })
 }
 

@@ -2,10 +2,10 @@
 //! the result to HDF5 (and optionally VTK) in bounded memory.
 //!
 //! The grid is walked in C order (x slowest) in runs of at most [`CHUNK_POINTS`] points;
-//! each run is evaluated in parallel and written at its offset in preallocated contiguous
-//! datasets, so peak memory is a few run buffers whatever the grid size. With `--vtk` the
+//! each run is evaluated in parallel and written at its offset in contiguous datasets, so peak memory is a few run buffers whatever the grid size. With `--vtk` the
 //! runs are whole x-planes (VTK stores x fastest), so memory is then ≈ 250 B × ny·nz at
-//! least. Both files are written under temporary names and renamed only when complete.
+//! least. Both files are written under temporary names and renamed together, only when
+//! both are complete (`io::atomic`).
 
 use std::path::Path;
 use std::time::Instant;
@@ -13,6 +13,7 @@ use std::time::Instant;
 use crate::field::FieldSource;
 use crate::field::batch::evaluate_parallel;
 use crate::field::grid::Grid3;
+use crate::io::atomic::{CommitError, commit_all};
 use crate::io::h5write::{FieldMapSpec, FieldMapWriter, H5WriteError};
 use crate::io::vtk::{VtiArray, VtiWriter, VtkError};
 use crate::math::{FieldSample, Vec3};
@@ -29,6 +30,9 @@ pub enum MapError {
     /// VTK output failed.
     #[error(transparent)]
     Vtk(#[from] VtkError),
+    /// The finished outputs could not be renamed into place.
+    #[error(transparent)]
+    Commit(#[from] Box<CommitError>),
 }
 
 /// What a map run produced, for reports and `--json`.
@@ -159,10 +163,11 @@ pub fn write_field_map(
         }
         progress(end as u64);
     }
+    let mut staged = vec![h5.stage()?];
     if let Some(v) = vti {
-        v.finish()?;
+        staged.push(v.stage()?);
     }
-    h5.finish()?;
+    commit_all(staged).map_err(Box::new)?;
     let seconds = t0.elapsed().as_secs_f64();
     Ok(MapSummary {
         shape: grid.shape(),

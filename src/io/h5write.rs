@@ -49,10 +49,10 @@
 //! ```
 
 use crate::field::grid::Grid3;
-use crate::io::atomic::{sync_parent_dir, temp_sibling};
+use crate::io::atomic::{Staged, TempFile};
 use crate::math::{FieldSample, Vec3};
 use std::collections::HashMap;
-use std::fs::{File, OpenOptions};
+use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -988,15 +988,25 @@ fn plan_layout(plan: &H5Plan) -> Result<Planned> {
         cursor = pad8(cursor + h.len() as u64);
         Some(h)
     };
-    for (i, obj) in plan.objects.iter().enumerate() {
-        if let Kind::Dataset { shape, dtype } = &obj.kind {
-            let size = shape.iter().product::<u64>() * dtype.size();
-            if size >= PAGE_ALIGN_THRESHOLD {
-                cursor = cursor.div_ceil(4096) * 4096;
-            }
-            lay.data_addr[i] = cursor;
-            cursor = pad8(cursor + size);
+    // Data regions: the largest dataset first (it is written in place as it streams, so
+    // the file grows from the front), then the others in plan order (copied in from
+    // their spools by `H5Writer::stage`, see `Sink`).
+    let size_of = |i: usize| match &plan.objects[i].kind {
+        Kind::Dataset { shape, dtype } => shape.iter().product::<u64>() * dtype.size(),
+        _ => 0,
+    };
+    let mut order = plan.datasets.clone();
+    if let Some(k) = (0..order.len()).max_by_key(|&k| (size_of(order[k]), std::cmp::Reverse(k))) {
+        let first = order.remove(k);
+        order.insert(0, first);
+    }
+    for i in order {
+        let size = size_of(i);
+        if size >= PAGE_ALIGN_THRESHOLD {
+            cursor = cursor.div_ceil(4096) * 4096;
         }
+        lay.data_addr[i] = cursor;
+        cursor = pad8(cursor + size);
     }
     lay.eof = cursor;
     // Pass 2: real encodings.
@@ -1033,7 +1043,25 @@ struct DsInfo {
     offset: u64,
     n_rows: u64,
     row_len: u64,
+    sink: Sink,
 }
+
+/// Where a dataset's elements go until [`H5Writer::stage`]. Only the first data region of
+/// the file is written in place; the others are held aside and copied in at the end, so
+/// the temporary never has holes (a stopped run leaves a file no larger than what it
+/// computed, not a sparse file of the full planned size).
+#[derive(Debug)]
+enum Sink {
+    /// Written at its place in the file.
+    Direct,
+    /// A small dataset held in memory (its encoded bytes).
+    Memory(Mutex<Vec<u8>>),
+    /// A larger one in its own temporary file, at offset = position within the dataset.
+    Spool(TempFile),
+}
+
+/// Datasets up to this size (bytes) wait in memory rather than in a spool file.
+const MEMORY_SINK_BYTES: u64 = 4 << 20;
 
 /// An open, preallocated HDF5 file being filled; see the [module docs](self).
 ///
@@ -1041,10 +1069,10 @@ struct DsInfo {
 /// (positioned writes; the writer is `Sync`).
 #[derive(Debug)]
 pub struct H5Writer {
-    file: Option<File>,
-    tmp_path: PathBuf,
-    final_path: PathBuf,
+    temp: TempFile,
     plan_id: u64,
+    /// Planned file length (the end of the last data region).
+    eof: u64,
     datasets: Vec<DsInfo>,
     written: Mutex<Vec<Vec<(u64, u64)>>>,
 }
@@ -1080,6 +1108,40 @@ fn write_at(file: &File, mut buf: &[u8], mut offset: u64) -> std::io::Result<()>
     Ok(())
 }
 
+/// Copies the whole spool `t` into `file` at `offset`, in blocks.
+fn copy_spool(t: &TempFile, file: &File, offset: u64, tmp: &Path) -> Result<()> {
+    let len = t.file().metadata().map_err(io_err("read", t.path()))?.len();
+    let mut buf = vec![0u8; (WRITE_CHUNK_BYTES as u64).min(len.max(1)) as usize];
+    let mut pos = 0u64;
+    while pos < len {
+        let n = buf.len().min((len - pos) as usize);
+        read_at(t.file(), &mut buf[..n], pos).map_err(io_err("read", t.path()))?;
+        pwrite(file, &buf[..n], offset + pos).map_err(io_err("write", tmp))?;
+        pos += n as u64;
+    }
+    Ok(())
+}
+
+#[cfg(unix)]
+fn read_at(file: &File, buf: &mut [u8], offset: u64) -> std::io::Result<()> {
+    use std::os::unix::fs::FileExt;
+    file.read_exact_at(buf, offset)
+}
+
+#[cfg(windows)]
+fn read_at(file: &File, mut buf: &mut [u8], mut offset: u64) -> std::io::Result<()> {
+    use std::os::windows::fs::FileExt;
+    while !buf.is_empty() {
+        let n = file.seek_read(buf, offset)?;
+        if n == 0 {
+            return Err(std::io::ErrorKind::UnexpectedEof.into());
+        }
+        buf = &mut buf[n..];
+        offset += n as u64;
+    }
+    Ok(())
+}
+
 /// Positioned write shared with the VTK writer.
 pub(crate) fn pwrite(file: &File, buf: &[u8], offset: u64) -> std::io::Result<()> {
     write_at(file, buf, offset)
@@ -1089,45 +1151,48 @@ impl H5Writer {
     /// Create the temporary file next to `final_path`, write all metadata of `plan` and
     /// preallocate the data regions (sparse where the filesystem supports it).
     pub fn create(final_path: impl AsRef<Path>, plan: &H5Plan) -> Result<H5Writer> {
-        let final_path = final_path.as_ref().to_path_buf();
-        let tmp_path =
-            temp_sibling(&final_path).map_err(|path| H5WriteError::NoFileName { path })?;
+        let final_path = final_path.as_ref();
+        if final_path.file_name().is_none() {
+            return Err(H5WriteError::NoFileName {
+                path: final_path.to_path_buf(),
+            });
+        }
         let (lay, headers, heap) = plan_layout(plan)?;
-        let file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create_new(true)
-            .open(&tmp_path)
-            .map_err(io_err("create", &tmp_path))?;
         // From here on, the writer owns the temporary file and removes it on drop.
-        let writer = H5Writer {
-            file: Some(file),
-            tmp_path,
-            final_path,
+        let temp = TempFile::create(final_path).map_err(io_err("create", final_path))?;
+        let first_data = plan.datasets.iter().map(|&i| lay.data_addr[i]).min();
+        let mut datasets = Vec::with_capacity(plan.datasets.len());
+        for &i in &plan.datasets {
+            let obj = &plan.objects[i];
+            let Kind::Dataset { shape, dtype } = &obj.kind else {
+                unreachable!("dataset list holds datasets")
+            };
+            let bytes = shape.iter().product::<u64>() * dtype.size();
+            let sink = if Some(lay.data_addr[i]) == first_data {
+                Sink::Direct
+            } else if bytes <= MEMORY_SINK_BYTES {
+                Sink::Memory(Mutex::new(vec![0; bytes as usize]))
+            } else {
+                Sink::Spool(TempFile::create(final_path).map_err(io_err("create", final_path))?)
+            };
+            datasets.push(DsInfo {
+                path: obj.path.clone(),
+                dtype: *dtype,
+                offset: lay.data_addr[i],
+                n_rows: shape[0],
+                row_len: shape[1..].iter().product(),
+                sink,
+            });
+        }
+        let mut writer = H5Writer {
+            temp,
             plan_id: plan.id,
-            datasets: plan
-                .datasets
-                .iter()
-                .map(|&i| {
-                    let obj = &plan.objects[i];
-                    let Kind::Dataset { shape, dtype } = &obj.kind else {
-                        unreachable!("dataset list holds datasets")
-                    };
-                    DsInfo {
-                        path: obj.path.clone(),
-                        dtype: *dtype,
-                        offset: lay.data_addr[i],
-                        n_rows: shape[0],
-                        row_len: shape[1..].iter().product(),
-                    }
-                })
-                .collect(),
+            eof: 0,
+            datasets,
             written: Mutex::new(vec![Vec::new(); plan.datasets.len()]),
         };
-        let f = writer.file();
-        let tmp = &writer.tmp_path;
-        f.set_len(lay.eof).map_err(io_err("preallocate", tmp))?;
-        // Metadata: superblock, object headers, heap — one contiguous buffer.
+        // Metadata: superblock, object headers, heap — one contiguous buffer. The data
+        // regions are not pre-sized: the file grows as rows are written.
         let mut meta = superblock(lay.eof, lay.header_addr[0]);
         for (i, h) in headers.iter().enumerate() {
             meta.resize(lay.header_addr[i] as usize, 0);
@@ -1137,24 +1202,23 @@ impl H5Writer {
             meta.resize(lay.heap_addr as usize, 0);
             meta.extend_from_slice(&h);
         }
-        pwrite(f, &meta, 0).map_err(io_err("write metadata to", tmp))?;
+        pwrite(writer.file(), &meta, 0).map_err(io_err("write metadata to", writer.temp_path()))?;
+        writer.eof = lay.eof;
         Ok(writer)
     }
 
     fn file(&self) -> &File {
-        self.file
-            .as_ref()
-            .expect("file is open until finish or drop")
+        self.temp.file()
     }
 
     /// Path of the temporary file being written.
     pub fn temp_path(&self) -> &Path {
-        &self.tmp_path
+        self.temp.path()
     }
 
     /// The destination the file is renamed to by [`finish`](Self::finish).
     pub fn final_path(&self) -> &Path {
-        &self.final_path
+        self.temp.target()
     }
 
     fn info(&self, ds: DatasetId) -> Result<&DsInfo> {
@@ -1229,7 +1293,7 @@ impl H5Writer {
             return Ok(());
         }
         let esize = info.dtype.size();
-        let mut offset = info.offset + first * esize;
+        let mut offset = first * esize;
         let per_chunk = (WRITE_CHUNK_BYTES / esize as usize).max(1);
         let mut buf = Vec::with_capacity(per_chunk.min(data.len()) * esize as usize);
         for chunk in data.chunks(per_chunk) {
@@ -1237,7 +1301,17 @@ impl H5Writer {
             for &v in chunk {
                 v.put_le(&mut buf);
             }
-            pwrite(self.file(), &buf, offset).map_err(io_err("write", &self.tmp_path))?;
+            match &info.sink {
+                Sink::Direct => pwrite(self.file(), &buf, info.offset + offset)
+                    .map_err(io_err("write", self.temp.path()))?,
+                Sink::Memory(m) => {
+                    let mut m = m.lock().unwrap_or_else(|e| e.into_inner());
+                    m[offset as usize..offset as usize + buf.len()].copy_from_slice(&buf);
+                }
+                Sink::Spool(t) => {
+                    pwrite(t.file(), &buf, offset).map_err(io_err("write", t.path()))?
+                }
+            }
             offset += buf.len() as u64;
         }
         let mut w = self.written.lock().unwrap_or_else(|e| e.into_inner());
@@ -1277,10 +1351,11 @@ impl H5Writer {
         (covered < n).then(|| rows((covered, n)))
     }
 
-    /// Check that every row of every dataset was written, fsync, and atomically rename the
-    /// temporary file to the final path (replacing an existing file there). On error the
-    /// temporary file is removed and nothing appears under the final name.
-    pub fn finish(mut self) -> Result<()> {
+    /// Check that every row of every dataset was written and fsync: the complete file,
+    /// ready to be committed with the run's other outputs
+    /// ([`commit_all`](crate::io::atomic::commit_all)). On error the temporary file is
+    /// removed.
+    pub fn stage(self) -> Result<Staged> {
         let mut written =
             std::mem::take(&mut *self.written.lock().unwrap_or_else(|e| e.into_inner()));
         for (i, ranges) in written.iter_mut().enumerate() {
@@ -1293,27 +1368,43 @@ impl H5Writer {
                 });
             }
         }
-        let file = self.file.take().expect("file open until finish");
-        file.sync_all().map_err(io_err("fsync", &self.tmp_path))?;
-        drop(file);
-        std::fs::rename(&self.tmp_path, &self.final_path).map_err(|source| H5WriteError::Io {
-            op: "rename temporary file to",
-            path: self.final_path.clone(),
-            source,
-        })?;
-        sync_parent_dir(&self.final_path);
-        // Mark as done: Drop must not remove anything now.
-        self.tmp_path = PathBuf::new();
-        Ok(())
-    }
-}
-
-impl Drop for H5Writer {
-    fn drop(&mut self) {
-        self.file.take();
-        if !self.tmp_path.as_os_str().is_empty() {
-            let _ = std::fs::remove_file(&self.tmp_path);
+        let tmp = self.temp.path().to_path_buf();
+        // The datasets held aside, into their places in address order (the file grows at
+        // its end).
+        let mut aside: Vec<&DsInfo> = self
+            .datasets
+            .iter()
+            .filter(|d| !matches!(d.sink, Sink::Direct))
+            .collect();
+        aside.sort_by_key(|d| d.offset);
+        for d in aside {
+            match &d.sink {
+                Sink::Direct => {}
+                Sink::Memory(m) => {
+                    let m = m.lock().unwrap_or_else(|e| e.into_inner());
+                    pwrite(self.file(), &m, d.offset).map_err(io_err("write", &tmp))?;
+                }
+                Sink::Spool(t) => copy_spool(t, self.file(), d.offset, &tmp)?,
+            }
         }
+        // Every row is written, so only alignment padding after the last region may be
+        // missing; the superblock's end-of-file address must match the length.
+        self.temp
+            .file()
+            .set_len(self.eof)
+            .map_err(io_err("extend", &tmp))?;
+        self.temp.stage().map_err(io_err("fsync", &tmp))
+    }
+
+    /// [`stage`](Self::stage) and rename onto the final path (an output written alone;
+    /// replaces an existing file there). On error nothing appears under the final name.
+    pub fn finish(self) -> Result<()> {
+        let target = self.final_path().to_path_buf();
+        self.stage()?.commit().map_err(|e| H5WriteError::Io {
+            op: "rename temporary file to",
+            path: target,
+            source: std::io::Error::other(e),
+        })
     }
 }
 
@@ -1579,6 +1670,11 @@ impl FieldMapWriter {
         self.w.write_rows(d.force_max, i0, force_max)?;
         self.w.write_rows(d.torque_max, i0, torque_max)?;
         Ok(())
+    }
+
+    /// Check completeness and fsync (see [`H5Writer::stage`]).
+    pub fn stage(self) -> Result<Staged> {
+        self.w.stage()
     }
 
     /// Check completeness, fsync and rename into place (see [`H5Writer::finish`]).

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use crate::field::gradient::{GradientError, grid_jacobian};
 use crate::field::grid::{Axis, Grid3, GridError};
+use crate::io::atomic::commit_all;
 use crate::io::fieldmap::{MapError, field_vti_arrays, write_vti_field_slab};
 use crate::io::h5write::{AttrValue, FieldMapSpec, FieldMapWriter};
 use crate::io::table_import::{TableError, parse_field_table};
@@ -100,12 +101,14 @@ pub fn import_table(
     ));
     let h5 = FieldMapWriter::create(out, &spec).map_err(MapError::from)?;
     h5.write_slab(0, &samples).map_err(MapError::from)?;
+    let mut staged = Vec::new();
     if let Some(p) = vtk {
         let v = VtiWriter::create(p, &grid, &field_vti_arrays()).map_err(MapError::from)?;
         write_vti_field_slab(&v, 0, &samples).map_err(MapError::from)?;
-        v.finish().map_err(MapError::from)?;
+        staged.push(v.stage().map_err(MapError::from)?);
     }
-    h5.finish().map_err(MapError::from)?;
+    staged.push(h5.stage().map_err(MapError::from)?);
+    commit_all(staged).map_err(|e| MapError::from(Box::new(e)))?;
     Ok(ImportSummary {
         shape: grid.shape(),
         spacing_m: spacing,

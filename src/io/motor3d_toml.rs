@@ -39,7 +39,7 @@
 //! least [`crate::magnet::sweep::MIN_ANGLES`] distinct angles per field, so a sweep meant
 //! for a fit should have ≥ 8.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use serde::Deserialize;
@@ -121,6 +121,8 @@ pub struct MotorSweepSpec {
     pub fields_t: Vec<f64>,
     /// Motor angles θ (degrees from +y towards +x), increasing.
     pub angles_deg: Vec<f64>,
+    /// Files the motor file names (`cover.bh_curve` key, resolved path): inputs of a run.
+    pub referenced_files: Vec<(String, PathBuf)>,
 }
 
 type S<T> = Spanned<T>;
@@ -244,6 +246,7 @@ pub fn parse_motor3d(
     };
 
     let c = &raw.cover;
+    let mut referenced_files = Vec::new();
     let cover = match (&c.bh_curve, &c.mu_r) {
         (Some(_), Some(mu)) => {
             return Err(d
@@ -257,6 +260,7 @@ pub fn parse_motor3d(
         (None, Some(mu)) => CoverMaterial::Linear(d.positive("cover.mu_r".into(), mu)?),
         (Some(t), None) => {
             let table = base_dir.join(t.get_ref());
+            referenced_files.push(("cover.bh_curve".to_string(), table.clone()));
             let bh_text = std::fs::read_to_string(&table).map_err(|e| {
                 d.invalid(
                     "cover.bh_curve".into(),
@@ -417,6 +421,7 @@ pub fn parse_motor3d(
         },
         fields_t,
         angles_deg,
+        referenced_files,
     })
 }
 

@@ -36,7 +36,7 @@ use std::path::Path;
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::io::atomic::AtomicFile;
+use crate::io::atomic::{AtomicFile, Staged};
 use crate::io::toml_diag::{self, Diag, TomlError};
 use crate::magnet::{M2Law, TorqueModel};
 
@@ -261,9 +261,10 @@ pub fn format_motor_model(m: &MotorModel) -> String {
     t
 }
 
-/// Write the model to `path` atomically (temporary file + rename).
-pub fn write_motor_model(path: &Path, m: &MotorModel) -> std::io::Result<()> {
+/// Write the model to `path`'s temporary; returns the complete file for
+/// [`commit_all`](crate::io::atomic::commit_all) (or [`Staged::commit`] alone).
+pub fn write_motor_model(path: &Path, m: &MotorModel) -> std::io::Result<Staged> {
     let mut f = AtomicFile::create(path)?;
     f.write_all(format_motor_model(m).as_bytes())?;
-    f.commit()
+    f.stage()
 }

@@ -20,10 +20,10 @@
 //! Like the HDF5 writer, data go to a temporary sibling `.NAME.tmp-PID-N` that
 //! [`VtiWriter::finish`] fsyncs and renames; a writer dropped before `finish` removes it.
 
-use super::atomic::{sync_parent_dir, temp_sibling};
+use super::atomic::{Staged, TempFile};
 use super::h5write::pwrite;
 use crate::field::grid::Grid3;
-use std::fs::{File, OpenOptions};
+use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -187,10 +187,12 @@ struct State {
 /// locked), so slabs may be handed in from several threads.
 #[derive(Debug)]
 pub struct VtiWriter {
-    file: Option<File>,
-    tmp_path: PathBuf,
-    final_path: PathBuf,
+    temp: TempFile,
     shape: [usize; 3],
+    /// The size headers `(offset, bytes)` and the closing tags `(offset, text)`, written
+    /// by [`finish`](Self::finish) so the temporary is never pre-sized.
+    size_headers: Vec<(u64, u64)>,
+    footer_at: u64,
     state: Mutex<State>,
 }
 
@@ -282,7 +284,9 @@ impl VtiWriter {
                 });
             }
         }
-        let tmp_path = temp_sibling(&final_path).map_err(|path| VtkError::NoFileName { path })?;
+        if final_path.file_name().is_none() {
+            return Err(VtkError::NoFileName { path: final_path });
+        }
         let [nx, ny, nz] = grid.shape();
         let n = grid.len() as u64;
         // XML header with offsets relative to the byte after '_'.
@@ -341,20 +345,16 @@ impl VtiWriter {
         xml.push_str("      </PointData>\n      <CellData>\n      </CellData>\n    </Piece>\n");
         xml.push_str("  </ImageData>\n  <AppendedData encoding=\"raw\">\n   _");
         let base = xml.len() as u64;
-        let footer = b"\n  </AppendedData>\n</VTKFile>\n";
-        let total = base + rel + footer.len() as u64;
-
-        let file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create_new(true)
-            .open(&tmp_path)
-            .map_err(io_err("create", &tmp_path))?;
+        let temp = TempFile::create(&final_path).map_err(io_err("create", &final_path))?;
         let w = VtiWriter {
-            file: Some(file),
-            tmp_path,
-            final_path,
+            temp,
             shape: grid.shape(),
+            size_headers: arrays
+                .iter()
+                .zip(&rel_offsets)
+                .map(|(a, &off)| (base + off, n * a.kind.components() as u64 * 8))
+                .collect(),
+            footer_at: base + rel,
             state: Mutex::new(State {
                 arrays: arrays
                     .iter()
@@ -371,15 +371,7 @@ impl VtiWriter {
                 budget: DEFAULT_BUFFER_BYTES,
             }),
         };
-        let f = w.file();
-        f.set_len(total)
-            .map_err(io_err("preallocate", &w.tmp_path))?;
-        pwrite(f, xml.as_bytes(), 0).map_err(io_err("write", &w.tmp_path))?;
-        for (a, &off) in arrays.iter().zip(&rel_offsets) {
-            let nbytes = n * a.kind.components() as u64 * 8;
-            pwrite(f, &nbytes.to_le_bytes(), base + off).map_err(io_err("write", &w.tmp_path))?;
-        }
-        pwrite(f, footer, base + rel).map_err(io_err("write", &w.tmp_path))?;
+        pwrite(w.file(), xml.as_bytes(), 0).map_err(io_err("write", w.temp.path()))?;
         Ok(w)
     }
 
@@ -394,12 +386,12 @@ impl VtiWriter {
     }
 
     fn file(&self) -> &File {
-        self.file.as_ref().expect("file open until finish or drop")
+        self.temp.file()
     }
 
     /// Path of the temporary file being written.
     pub fn temp_path(&self) -> &Path {
-        &self.tmp_path
+        self.temp.path()
     }
 
     /// Hand in x-planes `i0..i0 + planes` of array `array` (index into the `arrays` given
@@ -454,7 +446,7 @@ impl VtiWriter {
 
     fn flush_locked(&self, st: &mut State) -> Result<()> {
         let [nx, ny, nz] = self.shape;
-        let mut out = Coalescer::new(self.file(), &self.tmp_path);
+        let mut out = Coalescer::new(self.file(), self.temp.path());
         for a in &mut st.arrays {
             let mut pending = std::mem::take(&mut a.pending);
             pending.sort_by_key(|p| p.i0);
@@ -493,9 +485,11 @@ impl VtiWriter {
         Ok(())
     }
 
-    /// Flush buffered slabs, check that every x-plane of every array was written, fsync
-    /// and rename the file into place. On error the temporary file is removed.
-    pub fn finish(mut self) -> Result<()> {
+    /// Flush buffered slabs, check that every x-plane of every array was written, write
+    /// the size headers and closing tags and fsync: the complete file, ready to be
+    /// committed with the run's other outputs
+    /// ([`commit_all`](crate::io::atomic::commit_all)). On error the temporary is removed.
+    pub fn stage(self) -> Result<Staged> {
         {
             let mut st = self.lock();
             self.flush_locked(&mut st)?;
@@ -524,22 +518,24 @@ impl VtiWriter {
                 }
             }
         }
-        let file = self.file.take().expect("file open until finish");
-        file.sync_all().map_err(io_err("fsync", &self.tmp_path))?;
-        drop(file);
-        std::fs::rename(&self.tmp_path, &self.final_path)
-            .map_err(io_err("rename temporary file to", &self.final_path))?;
-        sync_parent_dir(&self.final_path);
-        self.tmp_path = PathBuf::new();
-        Ok(())
+        let tmp = self.temp.path().to_path_buf();
+        for &(off, nbytes) in &self.size_headers {
+            pwrite(self.file(), &nbytes.to_le_bytes(), off).map_err(io_err("write", &tmp))?;
+        }
+        pwrite(self.file(), FOOTER, self.footer_at).map_err(io_err("write", &tmp))?;
+        self.temp.stage().map_err(io_err("fsync", &tmp))
+    }
+
+    /// [`stage`](Self::stage) and rename into place (an output written alone).
+    pub fn finish(self) -> Result<()> {
+        let target = self.temp.target().to_path_buf();
+        self.stage()?.commit().map_err(|e| VtkError::Io {
+            op: "rename temporary file to",
+            path: target,
+            source: std::io::Error::other(e),
+        })
     }
 }
 
-impl Drop for VtiWriter {
-    fn drop(&mut self) {
-        self.file.take();
-        if !self.tmp_path.as_os_str().is_empty() {
-            let _ = std::fs::remove_file(&self.tmp_path);
-        }
-    }
-}
+/// Closing tags after the appended data.
+const FOOTER: &[u8] = b"\n  </AppendedData>\n</VTKFile>\n";
