@@ -143,32 +143,39 @@ pub(super) fn probe(a: ProbeArgs) -> Result<()> {
 }
 
 pub(super) fn import(a: ImportArgs) -> Result<()> {
-    let scale = match a.units {
-        Units::Mm => 1e-3,
-        Units::M => 1.0,
-    };
+    use crate::io::table_import::LengthUnit;
+    let length = a.units.map(|u| match u {
+        Units::Mm => LengthUnit::Mm,
+        Units::Cm => LengthUnit::Cm,
+        Units::M => LengthUnit::M,
+        Units::In => LengthUnit::In,
+    });
     distinct(&a.out, &[&a.table])?;
     let text = std::fs::read_to_string(&a.table)
         .with_context(|| format!("cannot read table {}", a.table.display()))?;
     let summary = import_map::import_table(
         &text,
         &a.table.display().to_string(),
-        scale,
+        length,
         &a.out,
         a.vtk.as_deref(),
     )?;
+    for w in &summary.warnings {
+        eprintln!("warning: {w}");
+    }
     if a.json {
         print_json(
             json!({ "command": "import", "table": a.table, "out": a.out, "summary": summary }),
         )?;
     } else {
         eprintln!(
-            "wrote {} ({}×{}×{} grid from {})",
+            "wrote {} ({}×{}×{} grid from {}; {})",
             a.out.display(),
             summary.shape[0],
             summary.shape[1],
             summary.shape[2],
-            a.table.display()
+            a.table.display(),
+            summary.source_units.describe()
         );
     }
     Ok(())

@@ -49,9 +49,19 @@ enum Command {
     Probe(ProbeArgs),
     /// Convert a CST/COMSOL/Opera regular-grid field table to a fluxmap HDF5 map.
     #[command(after_help = "Examples:\n  \
-        fluxmap import cst-export.txt --units mm --out cst-map.h5\n\n\
-        Columns x y z Bx By Bz (whitespace or commas, any row order, header lines and %/# comments\n\
-        skipped). The gradient is computed from the grid by second-order finite differences\n\
+        fluxmap import cst-export.txt --out cst-map.h5\n  \
+        fluxmap import headerless.txt --units mm --out map.h5 --json\n\n\
+        Tables: CST ASCII export (x [mm] ... BxRe [Vs/m^2] or HxRe [A/m] ...), COMSOL spreadsheet\n\
+        (% Length unit: mm, % x y z mf.Bx (T) ...), Opera-3d table (count line, 1 X [MM] ...\n\
+        4 BX [GAUSS] ..., 0), or headerless x y z Bx By Bz. Named columns are taken by name in any\n\
+        order (others ignored); whitespace, commas or semicolons; any row order; %/# comments.\n\
+        Units read from the header: mm, cm, m, in; T, Vs/m^2, mT, G, kG; A/m, kA/m, Oe (H becomes\n\
+        B = mu0 H). Re/Im pairs: the real part, a non-zero imaginary part is an error. --units\n\
+        (mm|cm|m|in) is for a table that states no length unit; contradicting the header is an\n\
+        error. Units stated nowhere are read as metres / tesla with a warning. The source units and\n\
+        factors are written as root attributes (source_units, source_length_unit, source_length_to_m,\n\
+        source_field_quantity, source_field_unit, source_field_to_T, field_conversion) and in --json.\n\
+        The gradient is computed from the grid by second-order finite differences\n\
         (central inside, one-sided at the faces); for a planar table the normal derivatives\n\
         follow from div B = 0 and curl B = 0.")]
     Import(ImportArgs),
@@ -316,8 +326,12 @@ struct ProbeArgs {
 enum Units {
     /// Millimetres.
     Mm,
+    /// Centimetres.
+    Cm,
     /// Metres.
     M,
+    /// Inches.
+    In,
 }
 
 /// Arguments of `fluxmap import`.
@@ -325,9 +339,10 @@ enum Units {
 struct ImportArgs {
     /// ASCII table exported by CST, COMSOL or Opera.
     table: PathBuf,
-    /// Units of the coordinate columns.
-    #[arg(long, value_enum, default_value = "m")]
-    units: Units,
+    /// Units of the coordinate columns, for a table that does not state them (one that
+    /// does must agree). Without both, metres (with a warning).
+    #[arg(long, value_enum)]
+    units: Option<Units>,
     /// Output HDF5 map.
     #[arg(long)]
     out: PathBuf,

@@ -1,5 +1,7 @@
 //! `fluxmap import`: a CST/COMSOL/Opera field table to a SPEC §6 map, with the gradient
-//! from the grid ([`crate::field::gradient`], second order).
+//! from the grid ([`crate::field::gradient`], second order) and the table's units recorded
+//! in the root attributes (`source_units`, `source_length_unit`, `source_length_to_m`,
+//! `source_field_quantity`, `source_field_unit`, `source_field_to_T`, `field_conversion`).
 
 use std::path::Path;
 
@@ -7,7 +9,7 @@ use crate::field::gradient::{GradientError, grid_jacobian};
 use crate::field::grid::{Axis, Grid3, GridError};
 use crate::io::fieldmap::{MapError, field_vti_arrays, write_vti_field_slab};
 use crate::io::h5write::{AttrValue, FieldMapSpec, FieldMapWriter};
-use crate::io::table_import::{TableError, parse_field_table};
+use crate::io::table_import::{LengthUnit, SourceUnits, TableError, parse_field_table};
 use crate::io::vtk::VtiWriter;
 use crate::math::FieldSample;
 
@@ -49,20 +51,26 @@ pub struct ImportSummary {
     pub max_bmag_t: f64,
     /// How the gradient was computed.
     pub gradient: &'static str,
+    /// The units the table was read in.
+    pub source_units: SourceUnits,
+    /// Assumptions made for units the table does not state.
+    pub warnings: Vec<String>,
 }
 
 const GRADIENT_METHOD: &str = "second-order finite differences on the grid (central inside, one-sided 3-point at faces; \
     normal derivatives of a planar table from div B = 0 and curl B = 0)";
 
-/// Parse `text` (table file `origin`, coordinates × `scale` → m) and write the map.
+/// Parse `text` (table file `origin`; `length` = the caller's coordinate unit, checked
+/// against the one the table states) and write the map. On error nothing is written.
 pub fn import_table(
     text: &str,
     origin: &str,
-    scale: f64,
+    length: Option<LengthUnit>,
     out: &Path,
     vtk: Option<&Path>,
 ) -> Result<ImportSummary, ImportError> {
-    let table = parse_field_table(text, origin, scale)?;
+    let table = parse_field_table(text, origin, length)?;
+    let units = table.units;
     let grid_err = |source| ImportError::Grid {
         origin: origin.to_string(),
         source,
@@ -98,6 +106,28 @@ pub fn import_table(
         "gradient_method".into(),
         AttrValue::Str(GRADIENT_METHOD.into()),
     ));
+    let str_attr = |s: &str| AttrValue::Str(s.into());
+    spec.extra_root_attrs.extend([
+        ("source_units".into(), str_attr(&units.describe())),
+        (
+            "source_length_unit".into(),
+            str_attr(units.length_unit.symbol()),
+        ),
+        (
+            "source_length_to_m".into(),
+            AttrValue::F64(units.length_to_m),
+        ),
+        (
+            "source_field_quantity".into(),
+            str_attr(&format!("{:?}", units.field_quantity)),
+        ),
+        (
+            "source_field_unit".into(),
+            str_attr(units.field_unit.symbol()),
+        ),
+        ("source_field_to_T".into(), AttrValue::F64(units.field_to_t)),
+        ("field_conversion".into(), str_attr(&units.conversion())),
+    ]);
     let h5 = FieldMapWriter::create(out, &spec).map_err(MapError::from)?;
     h5.write_slab(0, &samples).map_err(MapError::from)?;
     if let Some(p) = vtk {
@@ -111,5 +141,7 @@ pub fn import_table(
         spacing_m: spacing,
         max_bmag_t: table.b.iter().map(|b| b.norm()).fold(0.0, f64::max),
         gradient: GRADIENT_METHOD,
+        source_units: units,
+        warnings: table.warnings,
     })
 }
