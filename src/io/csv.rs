@@ -34,13 +34,15 @@ pub fn probe_header() -> String {
 }
 
 /// Read points from CSV text with a header naming `x_m`, `y_m`, `z_m` (any order; other
-/// columns ignored). Blank lines are skipped.
+/// columns ignored; each name once). Every row has exactly the header's number of cells.
+/// A UTF-8 byte-order mark and blank lines are skipped.
 pub fn parse_points_csv(text: &str, origin: &str) -> Result<Vec<Vec3>, CsvError> {
     let err = |line: usize, message: String| CsvError {
         origin: origin.to_string(),
         line,
         message,
     };
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text
         .lines()
         .enumerate()
@@ -49,6 +51,14 @@ pub fn parse_points_csv(text: &str, origin: &str) -> Result<Vec<Vec3>, CsvError>
         .next()
         .ok_or_else(|| err(1, "empty file: expected a header x_m,y_m,z_m".into()))?;
     let names: Vec<&str> = header.split(',').map(|s| s.trim()).collect();
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            return Err(err(
+                h_line + 1,
+                format!("column `{n}` appears twice in the header"),
+            ));
+        }
+    }
     let col = |name: &str| {
         names.iter().position(|n| *n == name).ok_or_else(|| {
             err(
@@ -61,18 +71,19 @@ pub fn parse_points_csv(text: &str, origin: &str) -> Result<Vec<Vec3>, CsvError>
     let mut points = Vec::new();
     for (n, l) in lines {
         let fields: Vec<&str> = l.split(',').map(|s| s.trim()).collect();
+        if fields.len() != names.len() {
+            return Err(err(
+                n + 1,
+                format!(
+                    "row has {} columns, the header has {}",
+                    fields.len(),
+                    names.len()
+                ),
+            ));
+        }
         let mut p = [0.0; 3];
         for (k, &c) in idx.iter().enumerate() {
-            let s = fields.get(c).ok_or_else(|| {
-                err(
-                    n + 1,
-                    format!(
-                        "row has {} columns, header has {}",
-                        fields.len(),
-                        names.len()
-                    ),
-                )
-            })?;
+            let s = fields[c];
             let v: f64 = s.parse().map_err(|_| {
                 err(
                     n + 1,
@@ -150,6 +161,33 @@ mod tests {
             .to_string();
         assert!(e.contains("finite"), "{e}");
         assert!(parse_points_csv("x_m,y_m,z_m\n", "p.csv").is_err());
+    }
+
+    #[test]
+    fn exact_shapes_and_byte_order_mark() {
+        let p = parse_points_csv("\u{feff}x_m,y_m,z_m\n1,2,3\n", "p.csv").unwrap();
+        assert_eq!(p, vec![Vec3::new(1.0, 2.0, 3.0)]);
+        // A cell beyond the header, even an unused or empty one, is refused.
+        for row in ["1,2,3,4", "1,2,3,"] {
+            let e = parse_points_csv(&format!("x_m,y_m,z_m\n0,0,0\n{row}\n"), "p.csv")
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("p.csv:3") && e.contains("4 columns") && e.contains("has 3"),
+                "{e}"
+            );
+        }
+        let e = parse_points_csv("id,x_m,y_m\n1,2\n", "p.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("p.csv:1"), "{e}");
+        let e = parse_points_csv("x_m,y_m,z_m,y_m\n1,2,3,4\n", "p.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("p.csv:1") && e.contains("`y_m` appears twice"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -232,11 +232,20 @@ pub fn parse_sweep_csv(text: &str, origin: &str) -> Result<SweepFile, SweepIoErr
         .enumerate()
         .map(|(i, l)| (i + 1, l.trim()))
         .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let (_, header) = lines.next().ok_or_else(|| SweepIoError::Columns {
+    let (header_line, header) = lines.next().ok_or_else(|| SweepIoError::Columns {
         origin: origin.into(),
         message: "empty file: expected a header such as theta_deg,torque_Nm,B_T".into(),
     })?;
     let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+    // Checked here as well as in ColumnMap::new, so that a CSV's message names the line.
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            return Err(csv_err(
+                header_line,
+                format!("column `{n}` appears twice in the header"),
+            ));
+        }
+    }
     let map = ColumnMap::new(&names, origin)?;
     let mut rows = Vec::new();
     for (line, l) in lines {
@@ -395,7 +404,17 @@ mod tests {
         let m = e("theta_deg,torque_Nm,r_m_mm\n0,1,5\n");
         assert!(m.contains("`l_m_mm`"), "{m}");
         let m = e("theta_deg,torque_Nm,torque_Nm\n0,1,1\n");
-        assert!(m.contains("twice"), "{m}");
+        assert!(
+            m.contains("s.csv:1") && m.contains("`torque_Nm` appears twice"),
+            "{m}"
+        );
+        let m = e("# c\ntheta_deg,torque_Nm\n0,1\n5\n");
+        assert!(
+            m.contains("s.csv:4") && m.contains("1 cells") && m.contains("2 columns"),
+            "{m}"
+        );
+        let f = parse_sweep_csv("\u{feff}theta_deg,torque_Nm\n0,1\n", "s.csv").unwrap();
+        assert_eq!(f.rows[0].tau_total_nm, 1.0);
         let m = e("theta_deg,torque_Nm\n0,1\n5,x\n");
         assert!(
             m.contains("s.csv:3") && m.contains("`x`") && m.contains("torque_Nm"),
