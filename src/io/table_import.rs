@@ -312,6 +312,16 @@ pub enum TableProblem {
         /// The name.
         column: String,
     },
+    /// Two columns hold the same coordinate or component (a sweep or time series).
+    #[error(
+        "columns `{first}` and `{second}` hold the same quantity: a table must hold one static solution (export a single time step or parameter value)"
+    )]
+    SameComponentTwice {
+        /// The first column.
+        first: String,
+        /// The second one.
+        second: String,
+    },
     /// A needed column is not in the header.
     #[error("the header has no column `{column}` (it needs x, y, z and Bx, By, Bz or Hx, Hy, Hz)")]
     MissingColumn {
@@ -429,8 +439,9 @@ pub struct TableError {
     pub origin: String,
     /// 1-based line (0 for whole-file problems).
     pub line: usize,
-    /// What is wrong.
-    pub problem: TableProblem,
+    /// What is wrong (boxed: the variants carry column names and units, and the error
+    /// travels through every `Result` of the reader).
+    pub problem: Box<TableProblem>,
 }
 
 /// What a header column holds.
@@ -520,6 +531,14 @@ fn header_columns(line: &str) -> Vec<Column> {
                     role: Role::Other,
                 }),
             }
+            continue;
+        }
+        // COMSOL qualifies the columns of a sweep or a time series: `mf.Bx (T) @ t=0.1`.
+        if let (Some(q), Some(col)) = (rest.strip_prefix('@'), cols.last_mut()) {
+            let q = q.trim_start();
+            let end = q.find(is_separator).unwrap_or(q.len());
+            col.name = format!("{} @ {}", col.name, &q[..end]);
+            rest = &q[end..];
             continue;
         }
         let end = rest
@@ -679,6 +698,17 @@ fn index_columns(cols: &[Column]) -> Result<ColumnIndex, TableProblem> {
             });
         }
     }
+    for (i, c) in cols.iter().enumerate() {
+        if let Some(p) = cols[..i]
+            .iter()
+            .find(|p| p.role != Role::Other && p.role == c.role)
+        {
+            return Err(TableProblem::SameComponentTwice {
+                first: p.name.clone(),
+                second: c.name.clone(),
+            });
+        }
+    }
     let find = |role: Role| cols.iter().position(|c| c.role == role);
     let mut idx = [0usize; 6];
     for (a, name) in ["x", "y", "z"].iter().enumerate() {
@@ -771,7 +801,7 @@ pub fn parse_field_table(
     let err = |line: usize, problem: TableProblem| TableError {
         origin: origin.to_string(),
         line,
-        problem,
+        problem: Box::new(problem),
     };
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let lines: Vec<&str> = text.lines().collect();
@@ -1108,7 +1138,7 @@ mod tests {
 
     fn problem(text: &str, length: Option<LengthUnit>) -> (usize, TableProblem) {
         let e = parse_field_table(text, "t", length).unwrap_err();
-        (e.line, e.problem)
+        (e.line, *e.problem)
     }
 
     /// A 2×2×2 grid at `0`/`step` with B (or H) = `(i, j, k)` + `offset`, rows as `fmt` writes
@@ -1253,6 +1283,17 @@ mod tests {
             p,
             TableProblem::DuplicateColumn {
                 column: "Bx".into()
+            }
+        );
+        let (_, p) = problem(
+            &h("% X Y Z mf.Bx (T) @ t=0 mf.By (T) @ t=0 mf.Bz (T) @ t=0 mf.Bx (T) @ t=1"),
+            None,
+        );
+        assert_eq!(
+            p,
+            TableProblem::SameComponentTwice {
+                first: "mf.Bx @ t=0".into(),
+                second: "mf.Bx @ t=1".into()
             }
         );
         let (_, p) = problem(&h("x y z Bx By"), None);
