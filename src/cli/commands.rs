@@ -176,35 +176,44 @@ pub(super) fn probe(a: ProbeArgs) -> Result<()> {
 }
 
 pub(super) fn import(a: ImportArgs) -> Result<()> {
-    let scale = match a.units {
-        Units::Mm => 1e-3,
-        Units::M => 1.0,
-    };
+    use crate::io::table_import::LengthUnit;
+    let length = a.units.map(|u| match u {
+        Units::Mm => LengthUnit::Mm,
+        Units::Cm => LengthUnit::Cm,
+        Units::M => LengthUnit::M,
+        Units::In => LengthUnit::In,
+    });
     let mut files = RunFiles::new();
     files.input("table", &a.table)?;
-    // The grid is known after parsing; a table row is at least 12 characters per point.
-    map_outputs(&mut files, &a.out, a.vtk.as_deref(), 0, 0, 0)?;
+    // The grid is known only after parsing: a row of text (six numbers, at least 12
+    // bytes) becomes at most 105 bytes of map, so 9 bytes of map per byte of table.
+    let table_bytes = std::fs::metadata(&a.table).map_or(0, |m| m.len());
+    map_outputs(&mut files, &a.out, a.vtk.as_deref(), table_bytes, 9, 9)?;
     let text = std::fs::read_to_string(&a.table)
         .with_context(|| format!("cannot read table {}", a.table.display()))?;
     let summary = import_map::import_table(
         &text,
         &a.table.display().to_string(),
-        scale,
+        length,
         &a.out,
         a.vtk.as_deref(),
     )?;
+    for w in &summary.warnings {
+        eprintln!("warning: {w}");
+    }
     if a.json {
         print_json(
             json!({ "command": "import", "table": a.table, "out": a.out, "summary": summary }),
         )?;
     } else {
         eprintln!(
-            "wrote {} ({}×{}×{} grid from {})",
+            "wrote {} ({}×{}×{} grid from {}; {})",
             a.out.display(),
             summary.shape[0],
             summary.shape[1],
             summary.shape[2],
-            a.table.display()
+            a.table.display(),
+            summary.source_units.describe()
         );
     }
     Ok(())
