@@ -309,6 +309,18 @@ fn a_temporary_left_by_sigkill_is_removed_by_the_next_run_of_the_same_target() {
         "SIGKILL left {left:?}"
     );
     assert!(!left.contains(&"big.h5".to_string()));
+    // Never pre-sized: each temporary is no larger than the data in it (no sparse holes;
+    // the full map would be about 1.2 GB).
+    for f in &left {
+        use std::os::unix::fs::MetadataExt;
+        let m = std::fs::metadata(dir.path().join(f)).unwrap();
+        assert!(
+            m.len() <= m.blocks() * 512 + (1 << 20),
+            "{f}: {} bytes long but {} bytes on disk",
+            m.len(),
+            m.blocks() * 512
+        );
+    }
     let o = fluxmap(
         &[
             "fieldmap",

@@ -9,28 +9,27 @@
 //!
 //! VTK orders points **x fastest** (`(k·ny + j)·nx + i`), the reverse of the grid / HDF5
 //! order (x slowest). The writer accepts x-slabs in grid order (as produced by
-//! [`Grid3::slab_points`]), in any order, and scatters them to their positions in a
-//! preallocated file: within a slab `i0..i1` each `(j, k)` pair is one contiguous run of
-//! `(i1 − i0)·components` values. Slabs are buffered (default budget
-//! [`DEFAULT_BUFFER_BYTES`]) and flushed together, adjacent slabs merged into longer runs,
-//! and runs that are adjacent in the file coalesced into one positioned write, so the cost
-//! is about `nx·ny·nz / planes_buffered` writes per array (a single write per array when
-//! the whole map fits the buffer) — never one system call per value.
+//! [`Grid3::slab_points`]), in any order. Slabs are held in memory up to a budget (default
+//! [`DEFAULT_BUFFER_BYTES`]); past it they are appended, as they came, to a spool file
+//! beside the output. [`VtiWriter::stage`] then writes the appended data block front to
+//! back, a block of z-planes at a time, gathering each block from the held and spooled
+//! slabs. Neither file is ever pre-sized or written with holes: a stopped run leaves
+//! temporaries no larger than what it computed.
 //!
-//! Like the HDF5 writer, data go to a temporary sibling `.NAME.tmp-PID-N` that
-//! [`VtiWriter::finish`] fsyncs and renames; a writer dropped before `finish` removes it.
+//! Like the HDF5 writer, data go to temporaries `.NAME.tmp-PID-N` beside the output
+//! (`io::atomic`); [`VtiWriter::stage`] fsyncs, a writer dropped before it removes them.
 
 use super::atomic::{Staged, TempFile};
-use super::h5write::pwrite;
+use super::h5write::{pwrite, read_at};
 use crate::field::grid::Grid3;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-/// Default memory budget of buffered slabs (bytes).
+/// Default memory budget of slabs held before they go to the spool (bytes).
 pub const DEFAULT_BUFFER_BYTES: usize = 256 << 20;
-/// Largest single coalesced write (bytes).
-const MAX_WRITE: usize = 8 << 20;
+/// Memory for one block of z-planes of one array while the data block is written (bytes).
+const BLOCK_BYTES: usize = 64 << 20;
 
 /// Errors of the VTK writer, naming the file or array concerned.
 #[derive(Debug, thiserror::Error)]
@@ -159,11 +158,20 @@ impl VtiArray {
     }
 }
 
+/// Where a slab's values are.
 #[derive(Debug)]
-struct Pending {
+enum SlabData {
+    /// Held in memory.
+    Memory(Vec<f64>),
+    /// In the spool file, little-endian f64 from this byte offset.
+    Spool(u64),
+}
+
+#[derive(Debug)]
+struct Slab {
     i0: usize,
     planes: usize,
-    data: Vec<f64>,
+    data: SlabData,
 }
 
 #[derive(Debug)]
@@ -172,15 +180,18 @@ struct ArrayState {
     comps: usize,
     /// Absolute file offset of the first value (after the UInt64 size header).
     data_offset: u64,
-    pending: Vec<Pending>,
+    slabs: Vec<Slab>,
     written: Vec<(usize, usize)>,
 }
 
 #[derive(Debug)]
 struct State {
     arrays: Vec<ArrayState>,
-    pending_bytes: usize,
+    /// Bytes of slabs held in memory.
+    held_bytes: usize,
     budget: usize,
+    /// The spool (created when the budget is first exceeded) and its length.
+    spool: Option<(TempFile, u64)>,
 }
 
 /// Streaming `.vti` writer; see the [module docs](self). Methods take `&self` (internally
@@ -214,45 +225,6 @@ fn xml_escape(s: &str) -> String {
 fn io_err(op: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> VtkError {
     let path = path.to_path_buf();
     move |source| VtkError::Io { op, path, source }
-}
-
-/// Accumulates positioned writes, merging those that continue the previous one.
-struct Coalescer<'a> {
-    file: &'a File,
-    path: &'a Path,
-    buf: Vec<u8>,
-    start: u64,
-}
-
-impl<'a> Coalescer<'a> {
-    fn new(file: &'a File, path: &'a Path) -> Self {
-        Coalescer {
-            file,
-            path,
-            buf: Vec::with_capacity(MAX_WRITE),
-            start: 0,
-        }
-    }
-
-    /// Buffer to append the `n_bytes` that go at `offset` to (merged with the previous
-    /// write when contiguous).
-    fn at(&mut self, offset: u64, n_bytes: usize) -> Result<&mut Vec<u8>> {
-        let contiguous = offset == self.start + self.buf.len() as u64;
-        if !contiguous || self.buf.len() + n_bytes > MAX_WRITE {
-            self.flush()?;
-            self.start = offset;
-        }
-        Ok(&mut self.buf)
-    }
-
-    fn flush(&mut self) -> Result<()> {
-        if !self.buf.is_empty() {
-            pwrite(self.file, &self.buf, self.start).map_err(io_err("write", self.path))?;
-            self.start += self.buf.len() as u64;
-            self.buf.clear();
-        }
-        Ok(())
-    }
 }
 
 impl VtiWriter {
@@ -363,20 +335,21 @@ impl VtiWriter {
                         name: a.name.clone(),
                         comps: a.kind.components(),
                         data_offset: base + off + 8,
-                        pending: Vec::new(),
+                        slabs: Vec::new(),
                         written: Vec::new(),
                     })
                     .collect(),
-                pending_bytes: 0,
+                held_bytes: 0,
                 budget: DEFAULT_BUFFER_BYTES,
+                spool: None,
             }),
         };
         pwrite(w.file(), xml.as_bytes(), 0).map_err(io_err("write", w.temp.path()))?;
         Ok(w)
     }
 
-    /// Set the memory budget for buffered slabs (bytes; default [`DEFAULT_BUFFER_BYTES`]).
-    /// Larger budgets mean longer contiguous runs and fewer writes.
+    /// Set the memory budget for slabs held before they go to the spool (bytes; default
+    /// [`DEFAULT_BUFFER_BYTES`]).
     pub fn set_buffer_bytes(&self, bytes: usize) {
         self.lock().budget = bytes;
     }
@@ -396,8 +369,8 @@ impl VtiWriter {
 
     /// Hand in x-planes `i0..i0 + planes` of array `array` (index into the `arrays` given
     /// to [`create`](Self::create)); `data` is in grid order (x slowest, z fastest), each
-    /// node's components consecutive. The data are copied (buffered) and written at the
-    /// latest by [`finish`](Self::finish). Writing a plane twice is allowed, but which
+    /// node's components consecutive. The data are copied (held, or appended to the spool)
+    /// and written by [`stage`](Self::stage). Writing a plane twice is allowed, but which
     /// copy ends up in the file is unspecified.
     pub fn write_slab(&self, array: usize, i0: usize, data: &[f64]) -> Result<()> {
         let [nx, ny, nz] = self.shape;
@@ -428,60 +401,90 @@ impl VtiWriter {
             return Ok(());
         }
         let bytes = data.len() * 8;
-        if st.pending_bytes > 0 && st.pending_bytes + bytes > st.budget {
-            self.flush_locked(&mut st)?;
+        if st.held_bytes > 0 && st.held_bytes + bytes > st.budget {
+            self.spool_held(&mut st)?;
         }
-        st.arrays[array].pending.push(Pending {
+        st.arrays[array].slabs.push(Slab {
             i0,
             planes,
-            data: data.to_vec(),
+            data: SlabData::Memory(data.to_vec()),
         });
         st.arrays[array].written.push((i0, i0 + planes));
-        st.pending_bytes += bytes;
-        if st.pending_bytes >= st.budget {
-            self.flush_locked(&mut st)?;
+        st.held_bytes += bytes;
+        if st.held_bytes >= st.budget {
+            self.spool_held(&mut st)?;
         }
         Ok(())
     }
 
-    fn flush_locked(&self, st: &mut State) -> Result<()> {
-        let [nx, ny, nz] = self.shape;
-        let mut out = Coalescer::new(self.file(), self.temp.path());
+    /// Appends every slab held in memory to the spool (created on first use).
+    fn spool_held(&self, st: &mut State) -> Result<()> {
+        if st.spool.is_none() {
+            let t = TempFile::create(self.temp.target())
+                .map_err(io_err("create", self.temp.target()))?;
+            st.spool = Some((t, 0));
+        }
+        let (spool, len) = st.spool.as_mut().expect("spool created above");
+        let mut buf = Vec::new();
         for a in &mut st.arrays {
-            let mut pending = std::mem::take(&mut a.pending);
-            pending.sort_by_key(|p| p.i0);
-            let c = a.comps;
-            // Groups of slabs that are adjacent in x.
-            let mut g0 = 0;
-            while g0 < pending.len() {
-                let mut g1 = g0 + 1;
-                while g1 < pending.len()
-                    && pending[g1].i0 == pending[g1 - 1].i0 + pending[g1 - 1].planes
-                {
-                    g1 += 1;
+            for slab in &mut a.slabs {
+                if let SlabData::Memory(v) = &slab.data {
+                    buf.clear();
+                    buf.extend(v.iter().flat_map(|x| x.to_le_bytes()));
+                    pwrite(spool.file(), &buf, *len).map_err(io_err("write", spool.path()))?;
+                    slab.data = SlabData::Spool(*len);
+                    *len += buf.len() as u64;
                 }
-                let group = &pending[g0..g1];
-                let ga = group[0].i0;
-                let run_vals: usize = group.iter().map(|p| p.planes).sum::<usize>() * c;
-                for k in 0..nz {
+            }
+        }
+        st.held_bytes = 0;
+        Ok(())
+    }
+
+    /// Writes array `a`'s values x-fastest into the data block, front to back, one block
+    /// of z-planes at a time gathered from the held and spooled slabs.
+    fn write_array(&self, a: &ArrayState, spool: Option<&TempFile>) -> Result<()> {
+        let [nx, ny, nz] = self.shape;
+        let c = a.comps;
+        let kb = (BLOCK_BYTES / (nx * ny * c * 8).max(1)).clamp(1, nz);
+        let tmp = self.temp.path();
+        let mut out = vec![0.0f64; nx * ny * kb * c];
+        let mut raw = vec![0u8; kb * c * 8];
+        let mut scratch = vec![0.0f64; kb * c];
+        let mut bytes = Vec::with_capacity(out.len() * 8);
+        for k0 in (0..nz).step_by(kb) {
+            let n = (k0 + kb).min(nz) - k0;
+            for slab in &a.slabs {
+                for di in 0..slab.planes {
+                    let i = slab.i0 + di;
                     for j in 0..ny {
-                        let off = a.data_offset + ((((k * ny + j) * nx + ga) * c) as u64) * 8;
-                        let buf = out.at(off, run_vals * 8)?;
-                        for p in group {
-                            for di in 0..p.planes {
-                                let base = ((di * ny + j) * nz + k) * c;
-                                for v in &p.data[base..base + c] {
-                                    buf.extend_from_slice(&v.to_le_bytes());
+                        // The run of z values k0..k0 + n at (i, j): contiguous in a slab.
+                        let base = ((di * ny + j) * nz + k0) * c;
+                        let vals: &[f64] = match &slab.data {
+                            SlabData::Memory(v) => &v[base..base + n * c],
+                            SlabData::Spool(off) => {
+                                let t = spool.expect("a spooled slab has a spool");
+                                let r = &mut raw[..n * c * 8];
+                                read_at(t.file(), r, off + base as u64 * 8)
+                                    .map_err(io_err("read", t.path()))?;
+                                for (x, b) in scratch.iter_mut().zip(r.chunks_exact(8)) {
+                                    *x = f64::from_le_bytes(b.try_into().expect("8 bytes"));
                                 }
+                                &scratch[..n * c]
                             }
+                        };
+                        for kk in 0..n {
+                            let dst = ((kk * ny + j) * nx + i) * c;
+                            out[dst..dst + c].copy_from_slice(&vals[kk * c..kk * c + c]);
                         }
                     }
                 }
-                g0 = g1;
             }
+            bytes.clear();
+            bytes.extend(out[..nx * ny * n * c].iter().flat_map(|x| x.to_le_bytes()));
+            let at = a.data_offset + ((k0 * ny * nx * c) as u64) * 8;
+            pwrite(self.file(), &bytes, at).map_err(io_err("write", tmp))?;
         }
-        out.flush()?;
-        st.pending_bytes = 0;
         Ok(())
     }
 
@@ -492,7 +495,6 @@ impl VtiWriter {
     pub fn stage(self) -> Result<Staged> {
         {
             let mut st = self.lock();
-            self.flush_locked(&mut st)?;
             let nx = self.shape[0];
             for a in &mut st.arrays {
                 a.written.sort_unstable();
@@ -517,6 +519,11 @@ impl VtiWriter {
                     });
                 }
             }
+            let spool = st.spool.as_ref().map(|(t, _)| t);
+            for a in &st.arrays {
+                self.write_array(a, spool)?;
+            }
+            // The spool is removed with the state when the writer is dropped.
         }
         let tmp = self.temp.path().to_path_buf();
         for &(off, nbytes) in &self.size_headers {
