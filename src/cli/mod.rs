@@ -29,6 +29,10 @@ use clap::{Parser, Subcommand};
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Refuse a run whose estimated working memory exceeds SIZE (bytes, or with a K, M, G,
+    /// T suffix in powers of 1024, e.g. 512M, 4G; 1M to 16E). Default: the physical memory.
+    #[arg(long, global = true, value_name = "SIZE", value_parser = crate::math::budget::MemoryBudget::parse)]
+    max_memory: Option<crate::math::budget::MemoryBudget>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -365,6 +369,9 @@ struct DisturbanceArgs {
 /// Entry point of the `fluxmap` binary.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(budget) = cli.max_memory {
+        crate::math::budget::MemoryBudget::set_global(budget);
+    }
     // Ctrl-C: delete temporaries so an interrupted map leaves nothing behind, exit 130.
     let _ = ctrlc::set_handler(|| {
         crate::io::atomic::remove_temporaries();

@@ -17,12 +17,13 @@ use crate::blimp::collision::{BlimpHull, Cavern, DetectorEnvelope, Scene};
 use crate::blimp::control::computed_torque::ComputedTorqueGains;
 use crate::blimp::dynamics::euler_state;
 use crate::blimp::magnetic::{MagneticLoad, check_map_covers, magnetic_wrench, position_fcc};
-use crate::blimp::route::{level_reference, route_poses};
+use crate::blimp::route::{level_reference, route_poses, route_poses_estimate_bytes};
 use crate::blimp::sim::ct_autopilot::ComputedTorqueAutopilot;
 use crate::blimp::sim::log::{SimLog, Summary};
 use crate::blimp::sim::lqr_autopilot::LqrAutopilot;
+use crate::blimp::sim::monte_carlo::MonteCarloSpec;
 use crate::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
-use crate::blimp::sim::runner::{Runner, SimConfig};
+use crate::blimp::sim::runner::{Runner, SimConfig, control_steps};
 use crate::blimp::sim::station_autopilot::StationAutopilot;
 use crate::blimp::sim::{Controller, DisturbanceError, NoDisturbance, SimError};
 use crate::blimp::vehicle::Vehicle;
@@ -31,6 +32,7 @@ use crate::field::interp::FieldMap;
 use crate::io::h5read::read_field_map;
 use crate::io::scenario_toml::{ControllerSpec, Scenario, load_scenario};
 use crate::math::Vec3;
+use crate::math::budget::MemoryBudget;
 
 /// Arguments of `fluxmap simulate`.
 #[derive(clap::Args, Debug)]
@@ -133,6 +135,36 @@ pub(super) fn fly_into(
     }
 }
 
+/// Refuses a run whose route poses and log (or Monte-Carlo results) exceed the memory
+/// budget, before anything is sampled.
+fn check_memory(sc: &Scenario, monte_carlo: Option<usize>) -> Result<()> {
+    let samples = control_steps(sc.route.duration(), sc.dt_s)? + 1;
+    let thrusters = sc.vehicle.thrusters().len();
+    let budget = MemoryBudget::global();
+    let route = route_poses_estimate_bytes(samples);
+    match monte_carlo {
+        Some(cases) => {
+            let spec = MonteCarloSpec {
+                cases,
+                percentiles: sc.monte_carlo.percentiles.clone(),
+                ..MonteCarloSpec::new(sc.monte_carlo.params, cases, sc.monte_carlo.seed)
+            };
+            let bytes = spec.estimate_bytes(samples, thrusters, rayon::current_num_threads());
+            budget.check(
+                &format!("{cases} Monte-Carlo runs of {samples} samples"),
+                bytes.saturating_add(route),
+                "`--monte-carlo` (or the route's `duration_s` / `dt_s`)",
+            )?
+        }
+        None => budget.check(
+            &format!("the run's time series ({samples} samples)"),
+            SimLog::estimate_bytes(samples, thrusters).saturating_add(route),
+            "the route's `duration_s` or increase `dt_s`",
+        )?,
+    }
+    Ok(())
+}
+
 pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
     let sc = load_scenario(&a.scenario)?;
     let map_path = a.map.clone().or(sc.map_path.clone());
@@ -146,6 +178,7 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
             semi_minor_m: p.hull_semi_minor_m,
         },
     )?;
+    check_memory(&sc, a.monte_carlo)?;
     let poses = route_poses(&sc.route, sc.dt_s, body_to_fcc(0.0, 0.0, 0.0))?;
     let clearance = scene
         .check_path(&poses)

@@ -1,5 +1,6 @@
 //! Aliases, physical constants, frames and rotations shared by every layer.
 
+pub mod budget;
 mod field_source;
 pub mod frames;
 pub mod range;

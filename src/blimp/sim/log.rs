@@ -59,6 +59,14 @@ impl SimLog {
         Self::default()
     }
 
+    /// Estimated bytes of a log of `samples` samples with `thrusters` thrusters: per
+    /// sample the time (8 B), five 6-vectors (η, ν, η_d, e, disturbance: 5 × 48 B) and per
+    /// thruster a command (8 B) and a flag (1 B). Saturates at `u64::MAX`.
+    pub fn estimate_bytes(samples: u64, thrusters: usize) -> u64 {
+        let per_sample = 8 + 5 * std::mem::size_of::<Vec6>() as u64 + 9 * thrusters as u64;
+        samples.saturating_mul(per_sample)
+    }
+
     /// Empties the columns for a run of `samples` samples with `thrusters` thrusters, keeping
     /// (and growing) their capacity.
     pub(crate) fn reset(&mut self, thrusters: usize, samples: usize, control_period_s: f64) {

@@ -247,6 +247,30 @@ impl MonteCarloSpec {
         }
     }
 
+    /// Estimated peak bytes of [`run_monte_carlo`] with runs of `samples` samples of a
+    /// vehicle with `thrusters` thrusters on `threads` workers: one reused [`SimLog`] per
+    /// worker; per case an index, a result and the kept series (t and three bands:
+    /// 4 × 8 B per sample); then per band and instant the column over the cases being
+    /// sorted (one at a time per worker) and the percentile values (8 B each, twice while
+    /// transposed). Saturates at `u64::MAX`.
+    pub fn estimate_bytes(&self, samples: u64, thrusters: usize, threads: usize) -> u64 {
+        let cases = self.cases as u64;
+        let percentiles = self.percentiles.len() as u64;
+        let per_case = 8
+            + std::mem::size_of::<Result<Reduced, SimError>>() as u64
+            + samples.saturating_mul(4 * 8);
+        let logs = SimLog::estimate_bytes(samples, thrusters).saturating_mul(threads as u64);
+        let columns = cases.saturating_mul(8).saturating_mul(threads as u64);
+        let bands = samples
+            .saturating_mul(3 * 2 * 8)
+            .saturating_mul(percentiles);
+        cases
+            .saturating_mul(per_case)
+            .saturating_add(logs)
+            .saturating_add(columns)
+            .saturating_add(bands)
+    }
+
     fn check(&self, nominal_moment: &Vec3) -> Result<(), MonteCarloError> {
         if self.cases == 0 {
             return Err(MonteCarloError::Spec {
@@ -597,4 +621,20 @@ where
         summary_distributions,
         failures,
     })
+}
+
+#[cfg(test)]
+mod estimate_tests {
+    use super::*;
+
+    #[test]
+    fn estimate_grows_with_cases_and_saturates() {
+        let params = UncertainParams::typical(MomentSpread::default());
+        let small = MonteCarloSpec::new(params, 10, 1).estimate_bytes(4001, 4, 2);
+        let large = MonteCarloSpec::new(params, 1000, 1).estimate_bytes(4001, 4, 2);
+        assert!(large > 90 * small / 10, "{small} {large}");
+        // 10¹² cases of a 400 s run: far beyond any machine, not wrapped around.
+        let huge = MonteCarloSpec::new(params, 1_000_000_000_000, 1).estimate_bytes(4001, 4, 2);
+        assert!(huge > 1u64 << 50, "{huge}");
+    }
 }

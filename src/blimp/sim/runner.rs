@@ -106,15 +106,7 @@ impl SimConfig {
                 reason: format!("must be finite and > 0 s (got {d})"),
             });
         }
-        let steps = (d / dt).round();
-        if !(1.0..=1e9).contains(&steps) {
-            return Err(SimError::Config {
-                what: "duration_s",
-                reason: format!(
-                    "must be between one and 1e9 control periods (got {d} s at {dt} s)"
-                ),
-            });
-        }
+        let steps = control_steps(d, dt)?;
         if let Integrator::Rk4 { substeps: 0 } = self.integrator {
             return Err(SimError::Config {
                 what: "integrator.substeps",
@@ -123,6 +115,29 @@ impl SimConfig {
         }
         Ok(steps as usize)
     }
+}
+
+/// Most control periods of one run: a bound on the work of the loop, independent of the
+/// memory budget (10⁹ samples of a log are ≈ 250 GB anyway).
+pub const MAX_CONTROL_STEPS: u64 = 1_000_000_000;
+
+/// The number of control periods N = round(duration / Δt) of a run (the log has N + 1
+/// samples), refused with [`SimError::Config`] naming `duration_s` and `dt_s` when the
+/// ratio is not finite, below one or above [`MAX_CONTROL_STEPS`]. Both inputs must already
+/// be finite and positive.
+pub fn control_steps(duration_s: f64, control_period_s: f64) -> Result<u64, SimError> {
+    let steps = (duration_s / control_period_s).round();
+    // The negated range also catches NaN and ±inf (1e308 s / 1e-9 s).
+    if !(1.0..=MAX_CONTROL_STEPS as f64).contains(&steps) {
+        return Err(SimError::Config {
+            what: "duration_s / dt_s",
+            reason: format!(
+                "must give between one and {MAX_CONTROL_STEPS} control periods (got \
+                 {duration_s:e} s at {control_period_s:e} s = {steps:e} periods)"
+            ),
+        });
+    }
+    Ok(steps as u64)
 }
 
 /// Right-hand-side failures inside one control interval.
@@ -433,5 +448,26 @@ where
     } else {
         let mut log = SimLog::new();
         cases.iter().map(|case| run_one(&mut log, case)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn control_steps_are_bounded_and_finite() {
+        assert_eq!(control_steps(400.0, 0.1).unwrap(), 4000);
+        for (d, dt) in [(1e308, 1e-9), (1e308, 0.1), (120.0, 1e-9), (1e-3, 0.1)] {
+            let e = control_steps(d, dt).unwrap_err().to_string();
+            assert!(e.contains("duration_s / dt_s"), "{e}");
+        }
+    }
+
+    #[test]
+    fn log_estimate_counts_columns_and_saturates() {
+        // 8 + 5·48 + 9·4 bytes per sample.
+        assert_eq!(SimLog::estimate_bytes(10, 4), 10 * (8 + 240 + 36));
+        assert_eq!(SimLog::estimate_bytes(u64::MAX, 4), u64::MAX);
     }
 }

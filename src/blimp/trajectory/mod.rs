@@ -92,6 +92,22 @@ pub enum TrajectoryError {
         /// The step (s).
         value: f64,
     },
+    /// A sampling that would give more samples than a run may have (or a count that is
+    /// not finite, e.g. 1e308 s at 0.1 s).
+    #[error(
+        "sampling {duration_s} s every {dt_s} s gives {samples:e} samples, more than {max} \
+         (reduce `duration_s` or increase `dt_s`)"
+    )]
+    TooManySamples {
+        /// The duration (s).
+        duration_s: f64,
+        /// The step (s).
+        dt_s: f64,
+        /// duration / step (may be infinite).
+        samples: f64,
+        /// The bound.
+        max: u64,
+    },
     /// Absolute via-point times that do not strictly increase.
     #[error("via-point time {index} ({value} s) is not after the previous one ({previous} s)")]
     NonMonotoneTimes {
