@@ -8,11 +8,14 @@ use anyhow::{Context, Result};
 use serde_json::json;
 
 use super::Fem2dArgs;
+use crate::fem::Order;
+use crate::fem::estimate::{fem2d_bytes, max_fem2d_nodes};
 use crate::field::multipole2d::{fit_planar_multipole, thesis_3d_dipole_number};
 use crate::io::atomic::AtomicFile;
 use crate::io::fem2d_build::{build_fem2d, setup_from_mesh, solve_fem2d};
 use crate::io::fem2d_output::{field_at, sample_circle, write_fem2d_h5, write_fem2d_vtu};
 use crate::io::fem2d_toml::{ProblemKind, load_fem2d_model};
+use crate::math::budget::MemoryBudget;
 use crate::mesh::{MeshOptions, MeshQuality, read_msh, write_msh};
 
 fn default_samples_path(out: &Path) -> PathBuf {
@@ -42,6 +45,12 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         o.mesh_size /= a.refine;
     }
     let origin = a.model.display().to_string();
+    let budget = MemoryBudget::global();
+    let order = if spec.order == 1 {
+        Order::P1
+    } else {
+        Order::P2
+    };
     let setup = match &a.mesh {
         Some(p) => {
             let file = std::fs::File::open(p)
@@ -50,8 +59,21 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
                 .with_context(|| format!("reading mesh {}", p.display()))?;
             setup_from_mesh(&spec, &origin, mesh)?
         }
-        None => build_fem2d(&spec, &origin, &MeshOptions::default())?,
+        None => {
+            // The mesher refuses, before refining, sizes whose nodes cannot be solved in
+            // the memory budget.
+            let opts = MeshOptions {
+                max_nodes: max_fem2d_nodes(budget.limit_bytes(), order),
+                ..MeshOptions::default()
+            };
+            build_fem2d(&spec, &origin, &opts)?
+        }
     };
+    budget.check(
+        &format!("the FEM solve of {} nodes", setup.mesh.nodes.len()),
+        fem2d_bytes(setup.mesh.nodes.len() as f64, order),
+        "the regions' `mesh_size` (and --refine, or the --mesh file)",
+    )?;
     let t_mesh = t0.elapsed().as_secs_f64() - t_load;
     let quality = MeshQuality::of(&setup.mesh);
     if !a.json {

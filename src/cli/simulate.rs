@@ -159,7 +159,7 @@ fn check_memory(sc: &Scenario, monte_carlo: Option<usize>) -> Result<()> {
         None => budget.check(
             &format!("the run's time series ({samples} samples)"),
             SimLog::estimate_bytes(samples, thrusters).saturating_add(route),
-            "the route's `duration_s` or increase `dt_s`",
+            "the route's `duration_s` and `dt_s`",
         )?,
     }
     Ok(())

@@ -16,7 +16,10 @@ use crate::fem::{SolveOptions, Timings};
 use crate::io::atomic::AtomicFile;
 use crate::io::h5write::{AttrValue, H5Dtype, H5Plan, H5Writer};
 use crate::io::motor3d_toml::{MotorSweepSpec, SweepOverrides, load_motor3d};
+use crate::magnet::torque_sweep::sweep_result_bytes;
 use crate::magnet::{MotorError, MotorSweepSolver, TorquePoint};
+use crate::math::budget::MemoryBudget;
+use crate::math::range::parse_range;
 
 /// Output columns, in order: the `sweep_io` FEM columns, then the M × B check and the
 /// Newton iteration count (accepted and ignored by the sweep reader).
@@ -60,6 +63,40 @@ impl GeometryRun {
     }
 }
 
+fn check_rows(budget: &MemoryBudget, rows: u64) -> Result<()> {
+    budget.check(
+        &format!("{rows} sweep points"),
+        sweep_result_bytes(rows),
+        "`--angles` (or [sweep] angles, fields_T, r_m_mm, l_m_mm)",
+    )?;
+    Ok(())
+}
+
+/// Refuses a sweep whose result rows or concurrent FEM solves exceed the memory budget,
+/// before meshing.
+fn check_memory(spec: &MotorSweepSpec) -> Result<()> {
+    let budget = MemoryBudget::global();
+    let rows = [
+        spec.geometries.len(),
+        spec.fields_t.len(),
+        spec.angles_deg.len(),
+    ]
+    .iter()
+    .fold(1u64, |n, &k| n.saturating_mul(k as u64));
+    check_rows(&budget, rows)?;
+    let concurrent = spec.geometries.len().min(rayon::current_num_threads()) as u64;
+    let mut per_geometry = 0u64;
+    for g in &spec.geometries {
+        per_geometry = per_geometry.max(g.estimate_bytes(spec.magnetics.order)?);
+    }
+    budget.check(
+        &format!("{concurrent} concurrent 3-D FEM solves"),
+        per_geometry.saturating_mul(concurrent),
+        "`--mesh-size` (or [mesh] size_mm) and the number of geometries",
+    )?;
+    Ok(())
+}
+
 pub(super) fn torque_sweep(a: TorqueSweepArgs) -> Result<()> {
     if a.csv.as_ref().is_some_and(|c| c == &a.out) {
         bail!("--csv and --out are the same file {}", a.out.display());
@@ -83,7 +120,13 @@ pub(super) fn torque_sweep(a: TorqueSweepArgs) -> Result<()> {
         order: a.order,
         mesh_size_mm: a.mesh_size,
     };
+    // The loader expands the angle list: an over-budget --angles count is refused first
+    // (its syntax is the loader's to report).
+    if let Some(Ok((_, _, n))) = a.angles.as_deref().map(|s| parse_range(s, "angles", 2)) {
+        check_rows(&MemoryBudget::global(), n as u64)?;
+    }
     let spec = load_motor3d(&a.motor, &overrides)?;
+    check_memory(&spec)?;
     // Opened before the solves, so that an unwritable plot path fails in seconds.
     let mut plot = match &a.plot {
         Some(p) => Some(AtomicFile::create(p).with_context(|| format!("writing {}", p.display()))?),

@@ -29,6 +29,7 @@
 pub mod assembly;
 pub mod bh;
 pub mod error;
+pub mod estimate;
 pub mod locate;
 pub mod newton;
 pub mod nodal;

@@ -16,6 +16,7 @@
 
 use crate::fem::bh::BhCurve;
 use crate::fem::error::FemError;
+use crate::fem::estimate::fem3d_bytes;
 use crate::fem::newton::SolveOptions;
 use crate::fem::space::Order;
 use crate::fem::three::{Material3d, ScalarPotentialSolver, ScalarProblem, ShellWeight3d};
@@ -173,6 +174,13 @@ impl MotorGeometry {
         Ok(m)
     }
 
+    /// Estimated bytes of meshing and solving this geometry at `order`: the coaxial
+    /// model's tetrahedra ([`CoaxialModel::estimate_tets`], volume / h³ in effect) through
+    /// [`crate::fem::estimate::fem3d_bytes`]. Saturates at `u64::MAX`.
+    pub fn estimate_bytes(&self, order: Order) -> Result<u64, MotorError> {
+        Ok(fem3d_bytes(self.coaxial_model()?.estimate_tets(), order))
+    }
+
     /// The tetrahedral mesh.
     pub fn mesh(&self) -> Result<Mesh3d, MotorError> {
         Ok(self.coaxial_model()?.mesh()?)
@@ -231,6 +239,13 @@ pub struct MotorSweepSolver {
     cover: Vec<&'static str>,
     weights: Option<[ShellWeight3d; 3]>,
     n_tets: usize,
+}
+
+/// Estimated bytes of the results of a sweep of `rows` (geometry, field, angle) points:
+/// one [`TorquePoint`] per point, plus the flat row of the output columns (9 × 8 B) and
+/// one copy of it while a writer builds its columns. Saturates at `u64::MAX`.
+pub fn sweep_result_bytes(rows: u64) -> u64 {
+    rows.saturating_mul(std::mem::size_of::<TorquePoint>() as u64 + 2 * 9 * 8)
 }
 
 impl MotorSweepSolver {

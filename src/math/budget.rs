@@ -19,7 +19,7 @@ pub enum BudgetError {
     /// The estimate is over the limit.
     #[error(
         "{what} needs an estimated {} of memory, more than the limit of {} (the physical \
-         memory, or --max-memory); reduce {knob}",
+         memory, or --max-memory); the size is set by {knob}",
         human_bytes(*estimate_bytes),
         human_bytes(*limit_bytes)
     )]
@@ -117,8 +117,8 @@ impl MemoryBudget {
         self.limit_bytes
     }
 
-    /// Refuses `estimate_bytes` of `what` when it exceeds the limit; `knob` names the key
-    /// or flag that sets the size (quoted as given, e.g. "`--angles`").
+    /// Refuses `estimate_bytes` of `what` when it exceeds the limit; `knob` names the keys
+    /// or flags that set the size (quoted as given, e.g. "`--angles`").
     pub fn check(&self, what: &str, estimate_bytes: u64, knob: &str) -> Result<(), BudgetError> {
         if estimate_bytes > self.limit_bytes {
             return Err(BudgetError::OverBudget {

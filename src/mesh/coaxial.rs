@@ -267,6 +267,22 @@ impl CoaxialModel {
         Ok(m)
     }
 
+    /// Estimated tetrahedra of [`CoaxialModel::mesh`], from the parts alone (a lower bound:
+    /// the air is left out): each part's meridian rectangle of area A at size h gets
+    /// A / (√3/4 · h²) triangles, each revolved into 3 tetrahedra per sector. Infinite or
+    /// NaN for degenerate sizes.
+    pub fn estimate_tets(&self) -> f64 {
+        let triangles: f64 = self
+            .parts
+            .iter()
+            .map(|p| {
+                (p.r_outer - p.r_inner) * (p.z_max - p.z_min)
+                    / (0.25 * 3f64.sqrt() * p.mesh_size * p.mesh_size)
+            })
+            .sum();
+        3.0 * self.n_phi() as f64 * triangles
+    }
+
     /// The tetrahedral mesh: [`CoaxialModel::meridian`] revolved into
     /// [`CoaxialModel::n_phi`] sectors.
     pub fn mesh(&self) -> Result<Mesh3d, MeshError> {

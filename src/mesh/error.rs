@@ -206,6 +206,25 @@ pub enum MeshError {
         /// The limit.
         limit: usize,
     },
+    /// The sizes of a model call for more nodes than the limit (estimated before meshing).
+    #[error(
+        "region '{region}' (mesh_size = {mesh_size:e} m over {area_m2:e} m²) makes the mesh \
+         need ≈ {estimated_nodes:.3e} nodes, more than the limit of {limit} \
+         (MeshOptions::max_nodes; fluxmap sets it from the memory limit, --max-memory); \
+         increase the regions' `mesh_size`"
+    )]
+    TooFine {
+        /// The region contributing most nodes.
+        region: String,
+        /// Its mesh size (m).
+        mesh_size: f64,
+        /// Its area (m²).
+        area_m2: f64,
+        /// Estimated nodes of the whole mesh.
+        estimated_nodes: f64,
+        /// The limit.
+        limit: usize,
+    },
     /// A meridian mesh to revolve is not a valid (r, z) half-plane mesh.
     #[error("meridian mesh: {what}")]
     BadMeridian {

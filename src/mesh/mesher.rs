@@ -158,8 +158,9 @@ pub fn mesh_geometry_report(
             }
         }
     }
-    // ---- Coarse pass: faces and curve ↔ region adjacency.
+    // ---- Coarse pass: faces and curve ↔ region adjacency, face areas.
     let mut curve_size = vec![f64::INFINITY; ncurves];
+    let mut label_area = vec![0.0f64; geom.labels.len()];
     {
         let mut b = loop {
             let cfield = SizeField::new(&close, alpha);
@@ -184,6 +185,9 @@ pub fn mesh_geometry_report(
         b.flood(geom, &hints, false)?;
         for t in &b.cdt.tris {
             if t.region < UNSET {
+                let [p, q, r] = t.v.map(|v| b.cdt.pts[v as usize]);
+                label_area[t.region as usize] +=
+                    0.5 * ((q[0] - p[0]) * (r[1] - p[1]) - (r[0] - p[0]) * (q[1] - p[1])).abs();
                 for e in 0..3 {
                     if t.c[e] != 0 {
                         let c = (t.c[e] - 1) as usize;
@@ -206,6 +210,15 @@ pub fn mesh_geometry_report(
             *s = res.curves[c].length() / n as f64;
         }
     }
+
+    check_node_estimate(
+        geom,
+        &res,
+        &label_size,
+        &label_area,
+        &curve_size,
+        opts.max_nodes,
+    )?;
 
     // ---- Point sources for curve discretization: input points sized by their curves.
     let alpha = opts.grading - 1.0;
@@ -278,6 +291,68 @@ pub fn mesh_geometry_report(
             frozen_rejected: r.frozen_rejected,
         },
     ))
+}
+
+/// Refuses, before the fine discretization and the refinement allocate anything, a model
+/// whose sizes call for more than `max_nodes` nodes. The estimate is a lower bound (the
+/// graded size field is at most the region size): each meshed face of area A and size h
+/// gets A / (√3/4 · h²) triangles, half as many nodes (Euler: T ≈ 2N for a triangulation),
+/// and each curve of length L and size h_c gets L / h_c nodes.
+fn check_node_estimate(
+    geom: &Geometry,
+    res: &Resolved,
+    label_size: &[f64],
+    label_area: &[f64],
+    curve_size: &[f64],
+    max_nodes: usize,
+) -> Result<(), MeshError> {
+    let per_label: Vec<f64> = label_area
+        .iter()
+        .zip(label_size)
+        .zip(&geom.labels)
+        .map(|((&a, &h), l)| {
+            if l.hole {
+                0.0
+            } else {
+                0.5 * a / (0.25 * 3f64.sqrt() * h * h)
+            }
+        })
+        .collect();
+    let curves: f64 = res
+        .curves
+        .iter()
+        .zip(curve_size)
+        .map(|(c, &h)| c.length() / h)
+        .sum();
+    let total = per_label.iter().sum::<f64>() + curves;
+    // `!(<=)` also refuses a NaN estimate (a zero size over a zero area).
+    if !(total <= max_nodes as f64) {
+        let worst = (0..per_label.len()).max_by(|&i, &j| per_label[i].total_cmp(&per_label[j]));
+        let (region, mesh_size, area_m2) = match worst {
+            Some(i) if per_label[i] >= curves => {
+                (geom.labels[i].name.clone(), label_size[i], label_area[i])
+            }
+            // The curves dominate: name the finest one's region size.
+            _ => {
+                let i = (0..label_size.len())
+                    .min_by(|&i, &j| label_size[i].total_cmp(&label_size[j]))
+                    .unwrap_or(0);
+                (
+                    geom.labels.get(i).map_or(String::new(), |l| l.name.clone()),
+                    label_size.get(i).copied().unwrap_or(f64::NAN),
+                    label_area.get(i).copied().unwrap_or(0.0),
+                )
+            }
+        };
+        return Err(MeshError::TooFine {
+            region,
+            mesh_size,
+            area_m2,
+            estimated_nodes: total,
+            limit: max_nodes,
+        });
+    }
+    Ok(())
 }
 
 /// Interior parameters of a frozen discretization with `n` edges: k/n, k = 1 … n − 1
