@@ -35,6 +35,9 @@ pub enum LinearizeError {
         /// ‖B_T u − g‖ of the least-squares thrust.
         residual: f64,
     },
+    /// The vehicle has no thruster: nothing can trim or control it.
+    #[error("the vehicle has no thrusters: add at least one [[thruster]] to trim or control it")]
+    NoThrusters,
     /// The split into longitudinal/lateral needs named thrusters.
     #[error("the longitudinal/lateral split needs a thruster named {0:?}")]
     MissingThruster(&'static str),
@@ -61,6 +64,10 @@ pub fn thruster_matrix(vehicle: &Vehicle) -> DMatrix<f64> {
 /// Hover trim at rest with level attitude (position and yaw 0): least-squares thrust for
 /// B_T u = g(0), checked for exactness; commands beyond T_max are listed, not clipped.
 pub fn hover_trim(vehicle: &Vehicle) -> Result<Trim, LinearizeError> {
+    // nalgebra's SVD asserts on a 6 × 0 matrix.
+    if vehicle.thrusters().is_empty() {
+        return Err(LinearizeError::NoThrusters);
+    }
     let g = vehicle.restoring(0.0, 0.0);
     let bt = thruster_matrix(vehicle);
     let rhs = DMatrix::from_column_slice(6, 1, g.as_slice());

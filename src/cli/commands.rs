@@ -8,11 +8,12 @@ use serde_json::json;
 
 use super::progress::points_bar;
 use super::{DisturbanceArgs, FieldmapArgs, ImportArgs, ProbeArgs, Units};
-use crate::field::batch::evaluate_parallel;
+use crate::field::batch::{evaluate_bytes, evaluate_parallel};
 use crate::field::grid::{Axis, Grid3};
 use crate::io::atomic::AtomicFile;
 use crate::io::{csv, disturbance_map, fieldmap, import_map, source_toml};
 use crate::math::FieldSample;
+use crate::math::budget::MemoryBudget;
 
 /// Default cavern grid (m, 0.5 m spacing): covers the detector cavern (≈66 m long) and the
 /// thesis routes (y ∈ [−10, 10] m, z ∈ [−40, 40] m) with margin.
@@ -106,6 +107,11 @@ pub(super) fn probe(a: ProbeArgs) -> Result<()> {
         (None, Some(l)) => l.0.clone(),
         _ => unreachable!("clap enforces exactly one of --points/--line"),
     };
+    MemoryBudget::global().check(
+        &format!("{} probe points", points.len()),
+        evaluate_bytes(points.len() as u64),
+        "the N of `--line` (or the rows of `--points`)",
+    )?;
     let mut samples = vec![FieldSample::ZERO; points.len()];
     evaluate_parallel(&model, &points, &mut samples);
     let on_source = samples.iter().filter(|s| s.on_source).count();

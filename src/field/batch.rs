@@ -8,6 +8,13 @@ use crate::math::{FieldSample, FieldSource, Vec3};
 /// the uneven cost of points near and far from windings.
 const CHUNK: usize = 512;
 
+/// Estimated bytes of evaluating `points` points held in memory (the probe command): the
+/// points (one [`Vec3`] each) and their [`FieldSample`]s (B, Jacobian, on-source flag).
+/// Saturates at `u64::MAX`.
+pub fn evaluate_bytes(points: u64) -> u64 {
+    points.saturating_mul((std::mem::size_of::<Vec3>() + std::mem::size_of::<FieldSample>()) as u64)
+}
+
 /// Field and Jacobian of `source` at `points`, overwriting `out`, split over the rayon
 /// thread pool. Bit-for-bit equal to the serial [`FieldSource::field_and_jacobian`]: each
 /// point is evaluated by the same code, only the scheduling differs.
@@ -32,6 +39,13 @@ pub fn evaluate_parallel<S: FieldSource + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn evaluate_bytes_counts_points_and_samples() {
+        let each = (std::mem::size_of::<Vec3>() + std::mem::size_of::<FieldSample>()) as u64;
+        assert_eq!(evaluate_bytes(1000), 1000 * each);
+        assert_eq!(evaluate_bytes(u64::MAX), u64::MAX);
+    }
     use crate::math::Mat3;
 
     /// A linear test field B = B0 + A x (A symmetric, traceless).

@@ -199,6 +199,13 @@ impl Grid3 {
         self.x.n * self.y.n * self.z.n
     }
 
+    /// Estimated payload bytes of a field map on this grid, for a free-space check before
+    /// writing: per node B (3 × 8 B), its Jacobian (9 × 8 B) and the on-source flag (1 B);
+    /// headers and the axes are negligible. Saturates at `u64::MAX`.
+    pub fn estimated_map_bytes(&self) -> u64 {
+        (self.len() as u64).saturating_mul(12 * 8 + 1)
+    }
+
     /// Always false: every axis has at least one node.
     pub fn is_empty(&self) -> bool {
         false

@@ -186,6 +186,22 @@ pub enum SweepError {
         /// The field, T.
         field_t: f64,
     },
+    /// A torque and field whose moment τ/B (or its square over the sweep) overflows.
+    #[error(
+        "{place}: column `{column}`: τ = {torque_nm:e} N·m at B = {field_t:e} T gives a moment \
+         τ/B whose square overflows (the torque is too large or the field, B_T or --field, \
+         too small)"
+    )]
+    MomentOverflow {
+        /// `FILE:LINE` or `FILE row N`.
+        place: String,
+        /// Column name.
+        column: &'static str,
+        /// The torque, N·m.
+        torque_nm: f64,
+        /// The field, T.
+        field_t: f64,
+    },
     /// Too few distinct angles at one field.
     #[error(
         "{origin}: B = {field_t} T has {count} distinct angles; a fit needs at least {}",
@@ -471,6 +487,42 @@ fn distinct_sorted(values: impl Iterator<Item = f64>) -> Vec<f64> {
 
 /// Sort one field's rows by angle, drop periodic closing samples (described in
 /// `closing`), reject repeats.
+/// Refuses torques whose moments τ/B, or the sums of their squares over the `kept`
+/// samples that the fits form (m_tot, residuals, J^T J), are not finite at `field_t`:
+/// 1e308 N·m, or a field of 1e-308 T, would otherwise be reported as `inf` moments (or
+/// break the peak search). A zero field derives no moment and is not checked.
+fn check_moment_scale(
+    field_t: f64,
+    kept: &[&Checked],
+    place: &impl Fn(&SweepRow) -> String,
+) -> Result<(), SweepError> {
+    if field_t == 0.0 {
+        return Ok(());
+    }
+    let n = kept.len() as f64;
+    for c in kept {
+        let r = &c.row;
+        for (column, value) in [
+            ("torque_Nm", Some(r.tau_total_nm)),
+            ("tau_magnet_Nm", r.tau_magnet_nm),
+            ("tau_cover_Nm", r.tau_cover_nm),
+        ] {
+            let Some(torque_nm) = value else { continue };
+            let m = torque_nm / field_t;
+            // 4 n m²: the squares of a moment pair summed over the samples, with margin.
+            if !(4.0 * n * m * m).is_finite() {
+                return Err(SweepError::MomentOverflow {
+                    place: place(r),
+                    column,
+                    torque_nm,
+                    field_t,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 fn field_sweep(
     origin: &str,
     field_t: f64,
@@ -511,6 +563,7 @@ fn field_sweep(
             count: kept.len(),
         });
     }
+    check_moment_scale(field_t, &kept, place)?;
     let column = |get: fn(&SweepRow) -> Option<f64>| -> Option<Vec<f64>> {
         kept.iter().map(|c| get(&c.row)).collect()
     };

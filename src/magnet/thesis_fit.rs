@@ -150,10 +150,12 @@ pub fn thesis_components(sweep: &FieldSweep) -> Option<ThesisComponents> {
 /// relative count as ties, so a symmetric curve reports its peak in (0°, 90°)).
 fn first_peak(theta: &[f64], values: &[f64]) -> (f64, f64) {
     let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // The exact maximum is always found, so an infinite peak (where the tie tolerance is
+    // NaN) still gives an angle; FieldSweep refuses such torques, this keeps the search total.
     let i = values
         .iter()
-        .position(|&v| v >= max - 1e-12 * max.abs())
-        .expect("a sweep has samples");
+        .position(|&v| v >= max - 1e-12 * max.abs() || v == max)
+        .unwrap_or(0);
     (theta[i], max)
 }
 

@@ -63,7 +63,10 @@ impl ThrustAllocator {
     ) -> Result<Self, ControlError> {
         let n = b.ncols();
         check_shape("allocation matrix B", &b, 6, n)?;
-        if n == 0 || lower.len() != n || upper.len() != n {
+        if n == 0 {
+            return Err(ControlError::NoThrusters);
+        }
+        if lower.len() != n || upper.len() != n {
             return Err(ControlError::Dimension {
                 what: "thruster limits",
                 rows: lower.len(),

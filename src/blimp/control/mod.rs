@@ -120,6 +120,9 @@ pub enum ControlError {
         /// Largest real part of the closed-loop eigenvalues.
         max_real_part: f64,
     },
+    /// The vehicle has no thrusters to allocate to.
+    #[error("the vehicle has no thrusters: add at least one [[thruster]] to control it")]
+    NoThrusters,
     /// A scalar parameter is out of its range.
     #[error("{name} = {value} is invalid: {requirement}")]
     InvalidParameter {
