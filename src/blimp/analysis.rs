@@ -118,6 +118,12 @@ fn rows6(m: &super::Mat6) -> Vec<Vec<f64>> {
 pub fn analyze(vehicle: &Vehicle) -> Result<Analysis, LinearizeError> {
     let trim = hover_trim(vehicle)?;
     let jac = jacobians(vehicle, &trim.state)?;
+    // The eigen and singular value iterations below do not terminate on inf/NaN entries.
+    if !jac.a.iter().chain(jac.b.iter()).all(|v| v.is_finite()) {
+        return Err(LinearizeError::NonFinite {
+            what: "the Jacobians A = ∂f/∂x, B = ∂f/∂u at trim",
+        });
+    }
     let (long, lat) = split(vehicle, &jac)?;
     let p = vehicle.params();
     let tfs = vec![
@@ -147,68 +153,91 @@ pub fn analyze(vehicle: &Vehicle) -> Result<Analysis, LinearizeError> {
         longitudinal: analyze_model(
             long,
             &["surge", "heave", "pitch pendulum", "pitch pendulum"],
-        ),
-        lateral: analyze_model(lat, &["sway", "roll pendulum", "yaw", "roll pendulum"]),
+        )?,
+        lateral: analyze_model(lat, &["sway", "roll pendulum", "yaw", "roll pendulum"])?,
         transfer_functions: tfs,
     })
 }
 
+/// Most QR sweeps of the Schur and SVD iterations (nalgebra's default is unbounded; a
+/// well-scaled 4×4 or 12×12 model converges in tens).
+const MAX_DECOMPOSITION_ITERATIONS: usize = 10_000;
+
 /// Eigenvalues (with names from `mode_of_state`, indexed like the states) and
-/// controllability of `model`.
-pub fn analyze_model(model: LinearModel, mode_of_state: &[&str]) -> ModelAnalysis {
+/// controllability of `model`. Errors: non-finite entries, or a decomposition that does not
+/// converge within [`MAX_DECOMPOSITION_ITERATIONS`].
+pub fn analyze_model(
+    model: LinearModel,
+    mode_of_state: &[&str],
+) -> Result<ModelAnalysis, LinearizeError> {
     let n = model.a.nrows();
-    let mut lambdas: Vec<Complex<f64>> = model
-        .a
-        .clone()
-        .complex_eigenvalues()
-        .iter()
-        .copied()
-        .collect();
+    if !model.a.iter().chain(model.b.iter()).all(|v| v.is_finite()) {
+        return Err(LinearizeError::NonFinite {
+            what: "the linear model (A, B)",
+        });
+    }
+    let schur = nalgebra::linalg::Schur::try_new(
+        model.a.clone(),
+        f64::EPSILON,
+        MAX_DECOMPOSITION_ITERATIONS,
+    )
+    .ok_or(LinearizeError::NoConvergence {
+        what: "the Schur decomposition of A",
+        iterations: MAX_DECOMPOSITION_ITERATIONS,
+    })?;
+    let mut lambdas: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
     lambdas.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
     let modes = lambdas
         .iter()
         .map(|&l| {
-            let v = eigenvector(&model.a, l);
+            let v = eigenvector(&model.a, l)?;
             let dom = (0..n)
                 .max_by(|&i, &j| v[i].norm().total_cmp(&v[j].norm()))
                 .unwrap_or(0);
             let mag = l.norm();
-            Mode {
+            Ok(Mode {
                 name: mode_of_state[dom].to_string(),
                 dominant_state: model.states[dom].clone(),
                 re: l.re,
                 im: l.im,
                 natural_frequency_rad_s: mag,
                 damping_ratio: if mag > 0.0 { -l.re / mag } else { 0.0 },
-            }
+            })
         })
-        .collect();
-    let (controllability_rank, controllability_sv_ratio) = controllability(&model.a, &model.b);
-    ModelAnalysis {
+        .collect::<Result<Vec<Mode>, LinearizeError>>()?;
+    let (controllability_rank, controllability_sv_ratio) = controllability(&model.a, &model.b)?;
+    Ok(ModelAnalysis {
         model,
         modes,
         controllability_rank,
         controllability_sv_ratio,
-    }
+    })
 }
 
 /// Unit eigenvector of the real matrix `a` for eigenvalue `l`: the right singular vector of
 /// A − λI with the smallest singular value.
-fn eigenvector(a: &DMatrix<f64>, l: Complex<f64>) -> Vec<Complex<f64>> {
+fn eigenvector(a: &DMatrix<f64>, l: Complex<f64>) -> Result<Vec<Complex<f64>>, LinearizeError> {
     let n = a.nrows();
     let m = DMatrix::from_fn(n, n, |i, j| {
         Complex::new(a[(i, j)], 0.0) - if i == j { l } else { Complex::new(0.0, 0.0) }
     });
-    let svd = m.svd(false, true);
+    let svd =
+        nalgebra::linalg::SVD::try_new(m, false, true, f64::EPSILON, MAX_DECOMPOSITION_ITERATIONS)
+            .ok_or(LinearizeError::NoConvergence {
+                what: "the SVD of A − λI",
+                iterations: MAX_DECOMPOSITION_ITERATIONS,
+            })?;
     let vt = svd.v_t.expect("v_t requested");
     let k = (0..n)
         .min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]))
         .unwrap_or(0);
-    (0..n).map(|j| vt[(k, j)].conj()).collect()
+    Ok((0..n).map(|j| vt[(k, j)].conj()).collect())
 }
 
-/// Rank and σ_min/σ_max of the Kalman matrix [B, AB, …, Aⁿ⁻¹B].
-pub fn controllability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> (usize, f64) {
+/// Rank and σ_min/σ_max of the Kalman matrix [B, AB, …, Aⁿ⁻¹B]; errors when the SVD does
+/// not converge within [`MAX_DECOMPOSITION_ITERATIONS`] (e.g. on overflowed entries) or
+/// there is no input.
+pub fn controllability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<(usize, f64), LinearizeError> {
     let n = a.nrows();
     let m = b.ncols();
     let mut k = DMatrix::zeros(n, n * m);
@@ -217,11 +246,20 @@ pub fn controllability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> (usize, f64) {
         k.view_mut((0, i * m), (n, m)).copy_from(&blk);
         blk = a * &blk;
     }
-    let sv = k.singular_values();
+    if m == 0 {
+        return Err(LinearizeError::NoThrusters);
+    }
+    let sv =
+        nalgebra::linalg::SVD::try_new(k, false, false, f64::EPSILON, MAX_DECOMPOSITION_ITERATIONS)
+            .ok_or(LinearizeError::NoConvergence {
+                what: "the SVD of the controllability matrix",
+                iterations: MAX_DECOMPOSITION_ITERATIONS,
+            })?
+            .singular_values;
     let max = sv.max();
     let min = sv.min();
     let rank = sv.iter().filter(|&&s| s > RANK_TOL * max).count();
-    (rank, if max > 0.0 { min / max } else { 0.0 })
+    Ok((rank, if max > 0.0 { min / max } else { 0.0 }))
 }
 
 /// det(sI − A) as coefficients in descending powers (monic), by Faddeev–LeVerrier.

@@ -265,6 +265,19 @@ impl FeasibilityModel {
             sin_tilt,
             sway_damping * p.drift_max_m_s,
         ];
+        // The demand/capacity of a channel is a + m0 c with c linear in (B, G): per tesla
+        // (and tesla per metre) of field it is m0 ‖sensitivity row‖ / capacity. Where that
+        // overflows, every ratio on a map would be written as inf.
+        let per_tesla = (0..QUANTITIES)
+            .map(|i| p.moment_max_am2 * sensitivity.row(i).norm() / capacity[i])
+            .fold(0.0f64, f64::max);
+        check(
+            "moment magnitude m0 (A·m²)",
+            p.moment_max_am2,
+            per_tesla.is_finite(),
+            "small enough that the worst-case demand per tesla of field, \
+             m0 ‖∂demand/∂τ‖ / capacity, is finite",
+        )?;
         let mut channels: Vec<String> = thrusters.iter().map(|t| t.name.clone()).collect();
         channels.extend(["roll_tilt", "pitch_tilt", "sway_drift"].map(String::from));
         Ok(FeasibilityModel {

@@ -35,6 +35,23 @@ pub enum LinearizeError {
         /// ‖B_T u − g‖ of the least-squares thrust.
         residual: f64,
     },
+    /// A model quantity overflowed (e.g. buoyancy, gravity, air density or damping of
+    /// 1e308): nothing derived from it is meaningful.
+    #[error(
+        "{what} is not finite; check the vehicle's mass, buoyancy, gravity, air density and damping"
+    )]
+    NonFinite {
+        /// The quantity.
+        what: &'static str,
+    },
+    /// An eigen- or singular-value iteration did not converge within its bound.
+    #[error("{what} did not converge in {iterations} iterations")]
+    NoConvergence {
+        /// Which decomposition.
+        what: &'static str,
+        /// The bound.
+        iterations: usize,
+    },
     /// The vehicle has no thruster: nothing can trim or control it.
     #[error("the vehicle has no thrusters: add at least one [[thruster]] to trim or control it")]
     NoThrusters,
@@ -69,6 +86,11 @@ pub fn hover_trim(vehicle: &Vehicle) -> Result<Trim, LinearizeError> {
         return Err(LinearizeError::NoThrusters);
     }
     let g = vehicle.restoring(0.0, 0.0);
+    if !g.iter().all(|v| v.is_finite()) {
+        return Err(LinearizeError::NonFinite {
+            what: "the restoring wrench g(0) at trim",
+        });
+    }
     let bt = thruster_matrix(vehicle);
     let rhs = DMatrix::from_column_slice(6, 1, g.as_slice());
     let u = bt
@@ -77,7 +99,8 @@ pub fn hover_trim(vehicle: &Vehicle) -> Result<Trim, LinearizeError> {
         .solve(&rhs, 1e-12)
         .expect("SVD with both factors computed");
     let residual = (&bt * &u - &rhs).norm();
-    if residual > 1e-9 * g.norm().max(1e-12) {
+    // `!(≤)`: a NaN residual (overflowed thrust) is not a trim either.
+    if !(residual <= 1e-9 * g.norm().max(1e-12)) {
         return Err(LinearizeError::NotTrimmable { residual });
     }
     let saturated = vehicle

@@ -182,6 +182,7 @@ pub(super) fn import(a: ImportArgs) -> Result<()> {
 
 pub(super) fn disturbance(a: DisturbanceArgs) -> Result<()> {
     distinct(&a.out, &[&a.map])?;
+    crate::field::disturbance::moment_magnitude(&a.moment).context("--moment")?;
     let attitude_rad = a.attitude.map(|v| v.map(f64::to_radians));
     let bar = points_bar(0, "disturbance");
     let summary = disturbance_map::write_disturbance_map(

@@ -8,6 +8,61 @@
 
 use crate::math::{Mat3, Vec3, frames};
 
+/// A derived disturbance quantity that is not finite.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DisturbanceError {
+    /// The moment's magnitude overflows (e.g. 1e308, 0, 1e308 A·m²).
+    #[error(
+        "moment ({:e}, {:e}, {:e}) A·m²: its magnitude |m| is not finite",
+        moment_am2[0], moment_am2[1], moment_am2[2]
+    )]
+    MomentNotFinite {
+        /// The moment (A·m²).
+        moment_am2: [f64; 3],
+    },
+    /// A force or torque overflows for a finite moment and field.
+    #[error("the {what} on a moment of {moment_am2:e} A·m² in this field is not finite")]
+    WrenchNotFinite {
+        /// "force" or "torque".
+        what: &'static str,
+        /// |m| (A·m²).
+        moment_am2: f64,
+    },
+}
+
+/// |m| (A·m²), refused when it overflows (finite components can have an infinite norm).
+pub fn moment_magnitude(m: &Vec3) -> Result<f64, DisturbanceError> {
+    let n = m.norm();
+    if n.is_finite() {
+        Ok(n)
+    } else {
+        Err(DisturbanceError::MomentNotFinite {
+            moment_am2: [m.x, m.y, m.z],
+        })
+    }
+}
+
+/// [`worst_case_force`] and [`worst_case_torque`] (N, N·m) of a moment of magnitude `m0`,
+/// refused when either is not finite for a finite field (`b`, `g` finite): the overflow
+/// is then the moment's, and writing `inf` would hide it.
+pub fn checked_worst_case(b: &Vec3, g: &Mat3, m0: f64) -> Result<(f64, f64), DisturbanceError> {
+    let (force, torque) = (worst_case_force(g, m0), worst_case_torque(b, m0));
+    let field_finite = b.iter().chain(g.iter()).all(|v| v.is_finite());
+    if field_finite && !force.is_finite() {
+        return Err(DisturbanceError::WrenchNotFinite {
+            what: "force",
+            moment_am2: m0,
+        });
+    }
+    if field_finite && !torque.is_finite() {
+        return Err(DisturbanceError::WrenchNotFinite {
+            what: "torque",
+            moment_am2: m0,
+        });
+    }
+    Ok((force, torque))
+}
+
 /// Force `F = Gᵀ m` (N) on dipole `m` (A·m²) in a field of Jacobian `g` (T/m).
 #[inline]
 pub fn dipole_force(g: &Mat3, m: &Vec3) -> Vec3 {
@@ -50,6 +105,17 @@ pub fn body_to_fcc(roll: f64, pitch: f64, yaw: f64) -> Mat3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn overflowing_moments_and_wrenches_are_errors() {
+        assert!(moment_magnitude(&Vec3::new(1e308, 0.0, 1e308)).is_err());
+        assert_eq!(moment_magnitude(&Vec3::new(3.0, 0.0, 4.0)), Ok(5.0));
+        let b = Vec3::new(0.0, 4.0, 0.0);
+        let g = Mat3::identity() * 0.1;
+        assert!(checked_worst_case(&b, &g, 1e308).is_err());
+        let (f, t) = checked_worst_case(&b, &g, 2.0).unwrap();
+        assert!((f - 0.2).abs() < 1e-15 && (t - 8.0).abs() < 1e-15);
+    }
 
     #[test]
     fn force_is_gradient_of_energy() {
