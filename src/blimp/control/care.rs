@@ -119,7 +119,14 @@ pub fn solve_care_with(
         .clone()
         .cholesky()
         .ok_or(ControlError::RNotPositiveDefinite)?;
-    let q_min = q.clone().symmetric_eigenvalues().min();
+    let q_min =
+        nalgebra::linalg::SymmetricEigen::try_new(q.clone(), f64::EPSILON, MAX_SCHUR_ITERATIONS)
+            .ok_or(ControlError::NoConvergence {
+                what: "eigenvalues of Q",
+                iterations: MAX_SCHUR_ITERATIONS,
+            })?
+            .eigenvalues
+            .min();
     if q_min < -1e-12 * q.norm() {
         return Err(ControlError::QNotPositiveSemidefinite {
             min_eigenvalue: q_min,
@@ -173,9 +180,25 @@ pub fn solve_care_with(
     })
 }
 
+/// Most QR sweeps of every Schur and SVD iteration here (nalgebra's plain `svd`,
+/// `singular_values` and `symmetric_eigenvalues` are unbounded and spin on inf/NaN).
+const MAX_SCHUR_ITERATIONS: usize = 100_000;
+
+/// Singular values of `m` within [`MAX_SCHUR_ITERATIONS`].
+fn singular_values_bounded<T: nalgebra::ComplexField<RealField = f64>>(
+    m: DMatrix<T>,
+    what: &'static str,
+) -> Result<nalgebra::DVector<f64>, ControlError> {
+    nalgebra::linalg::SVD::try_new(m, false, false, f64::EPSILON, MAX_SCHUR_ITERATIONS)
+        .map(|s| s.singular_values)
+        .ok_or(ControlError::NoConvergence {
+            what,
+            iterations: MAX_SCHUR_ITERATIONS,
+        })
+}
+
 /// Eigenvalues of a real square matrix (nalgebra real Schur form), 1/s for a system matrix.
 pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, ControlError> {
-    const MAX_SCHUR_ITERATIONS: usize = 100_000;
     let schur = Schur::try_new(m.clone(), f64::EPSILON, MAX_SCHUR_ITERATIONS).ok_or(
         ControlError::NoConvergence {
             what: "real Schur decomposition",
@@ -223,7 +246,8 @@ fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<(),
         ctrl.view_mut((0, 0), (n, n)).copy_from(&shifted);
         ctrl.view_mut((0, n), (n, b.ncols()))
             .copy_from(&b.map(|x| Complex::new(x * b_scale, 0.0)));
-        let sigma_min = ctrl.singular_values().min();
+        let sigma_min =
+            singular_values_bounded(ctrl.clone(), "SVD of the PBH controllability test")?.min();
         if sigma_min <= RANK_TOLERANCE * ctrl.norm() {
             return Err(ControlError::NotStabilizable {
                 re: lambda.re,
@@ -241,7 +265,8 @@ fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<(),
         obs.view_mut((0, 0), (n, n)).copy_from(&shifted);
         obs.view_mut((n, 0), (n, n))
             .copy_from(&q.map(|x| Complex::new(x * q_scale, 0.0)));
-        let sigma_min = obs.singular_values().min();
+        let sigma_min =
+            singular_values_bounded(obs.clone(), "SVD of the PBH detectability test")?.min();
         if sigma_min <= RANK_TOLERANCE * obs.norm() {
             return Err(ControlError::NotDetectable {
                 re: lambda.re,
@@ -316,7 +341,11 @@ fn stable_subspace_solution(w: &DMatrix<f64>, n: usize) -> Result<DMatrix<f64>, 
         .copy_from(&(-(w.view((0, 0), (n, n)) + &eye)));
     rhs.view_mut((n, 0), (n, n))
         .copy_from(&(-w.view((n, 0), (n, n))));
-    let svd = lhs.svd(true, true);
+    let svd = nalgebra::linalg::SVD::try_new(lhs, true, true, f64::EPSILON, MAX_SCHUR_ITERATIONS)
+        .ok_or(ControlError::NoConvergence {
+        what: "SVD of the stable invariant subspace",
+        iterations: MAX_SCHUR_ITERATIONS,
+    })?;
     let s_max = svd.singular_values.max();
     if svd.singular_values.min() <= 1e-13 * s_max {
         return Err(ControlError::Singular {
