@@ -297,10 +297,16 @@ fn malformed_items() {
     };
     let mut fine = base.clone();
     fine.labels[0].mesh_size = 0.01;
-    assert!(matches!(
-        mesh_geometry(&fine, &small),
-        Err(MeshError::TooManyNodes { limit: 50 })
-    ));
+    // Refused from the size estimate before refinement, naming the region and its size.
+    match mesh_geometry(&fine, &small) {
+        Err(MeshError::TooFine {
+            limit: 50,
+            mesh_size,
+            estimated_nodes,
+            ..
+        }) => assert!(mesh_size == 0.01 && estimated_nodes > 50.0),
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]
