@@ -301,3 +301,22 @@ fn on_side(q: [f64; 2], s: [f64; 2], e: [f64; 2]) -> bool {
         q[0] == s[0] && q[1] > s[1].min(e[1]) && q[1] < s[1].max(e[1])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tet_estimate_scales_as_the_inverse_cube_of_the_size() {
+        let model = |h: f64| {
+            CoaxialModel::new(
+                vec![CoaxialPart::new("magnet", 0.0, 5e-3, -1e-2, 1e-2, h)],
+                0.1,
+            )
+        };
+        let (coarse, fine) = (model(1e-3).estimate_tets(), model(0.5e-3).estimate_tets());
+        // 1/h² meridian triangles × n_φ ∝ 1/h sectors (n_φ rounded up to a multiple of 4).
+        assert!((6.0..10.0).contains(&(fine / coarse)), "{coarse} {fine}");
+        assert!(model(1e-12).estimate_tets() > 1e25);
+    }
+}
