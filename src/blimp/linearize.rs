@@ -99,8 +99,8 @@ pub fn hover_trim(vehicle: &Vehicle) -> Result<Trim, LinearizeError> {
         .solve(&rhs, 1e-12)
         .expect("SVD with both factors computed");
     let residual = (&bt * &u - &rhs).norm();
-    // `!(≤)`: a NaN residual (overflowed thrust) is not a trim either.
-    if !(residual <= 1e-9 * g.norm().max(1e-12)) {
+    // A NaN residual (overflowed thrust) is not a trim either.
+    if residual.is_nan() || residual > 1e-9 * g.norm().max(1e-12) {
         return Err(LinearizeError::NotTrimmable { residual });
     }
     let saturated = vehicle

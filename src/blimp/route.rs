@@ -25,7 +25,7 @@ pub fn sample_times(duration_s: f64, dt_s: f64) -> Result<Vec<f64>, TrajectoryEr
     let n = (duration_s / dt_s - 1e-9).ceil().max(0.0);
     // Checked before the allocation: `as usize` would saturate and `collect` panic with
     // "capacity overflow" (or abort) for 1e308 s or 1e-9 s steps.
-    if !(n <= MAX_CONTROL_STEPS as f64) {
+    if n.is_nan() || n > MAX_CONTROL_STEPS as f64 {
         return Err(TrajectoryError::TooManySamples {
             duration_s,
             dt_s,

@@ -325,8 +325,8 @@ fn check_node_estimate(
         .map(|(c, &h)| c.length() / h)
         .sum();
     let total = per_label.iter().sum::<f64>() + curves;
-    // `!(<=)` also refuses a NaN estimate (a zero size over a zero area).
-    if !(total <= max_nodes as f64) {
+    // A NaN estimate (a zero size over a zero area) is refused too.
+    if total.is_nan() || total > max_nodes as f64 {
         let worst = (0..per_label.len()).max_by(|&i, &j| per_label[i].total_cmp(&per_label[j]));
         let (region, mesh_size, area_m2) = match worst {
             Some(i) if per_label[i] >= curves => {
