@@ -192,6 +192,22 @@ fn fem2d_refuses_mesh_sizes_before_meshing() {
         d,
         &["region 'magnet'", "mesh_size = 1e-5 m", "nodes"],
     );
+    // A billion circle samples located one by one ran for hours.
+    fem2d_model(d, "0.002");
+    refused(
+        &[
+            "fem2d",
+            "model.toml",
+            "--out",
+            "r.h5",
+            "--sample-circle",
+            "0.01,1000000000",
+            "--max-memory",
+            "8G",
+        ],
+        d,
+        &["1000000000 sample points", "GiB", "--sample-circle"],
+    );
 }
 
 #[test]

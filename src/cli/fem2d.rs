@@ -10,6 +10,7 @@ use serde_json::json;
 use super::Fem2dArgs;
 use crate::fem::Order;
 use crate::fem::estimate::{fem2d_bytes, max_fem2d_nodes};
+use crate::fem::sample::sample_bytes;
 use crate::field::multipole2d::{fit_planar_multipole, thesis_3d_dipole_number};
 use crate::io::atomic::AtomicFile;
 use crate::io::fem2d_build::{build_fem2d, setup_from_mesh, solve_fem2d};
@@ -46,6 +47,13 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     }
     let origin = a.model.display().to_string();
     let budget = MemoryBudget::global();
+    let samples = a.sample_circle.iter().map(|&(_, n)| n as u64).sum::<u64>()
+        + a.sample_line.iter().map(|l| l.0.len() as u64).sum::<u64>();
+    budget.check(
+        &format!("{samples} sample points"),
+        sample_bytes(samples),
+        "the N of `--sample-circle` and `--sample-line`",
+    )?;
     let order = if spec.order == 1 {
         Order::P1
     } else {

@@ -71,6 +71,13 @@ fn finite2(p: [f64; 2]) -> bool {
     p[0].is_finite() && p[1].is_finite()
 }
 
+/// Estimated bytes of sampling `points` points and keeping them as output rows: one
+/// [`CircleSample`] (the larger of the sample types) and a CSV row of ≈ 9 numbers in
+/// `{:e}` form (≈ 200 B) per point. Saturates at `u64::MAX`.
+pub fn sample_bytes(points: u64) -> u64 {
+    points.saturating_mul(std::mem::size_of::<CircleSample>() as u64 + 200)
+}
+
 /// B on the circle of `radius` about `center` at `n` equally spaced angles (see the
 /// module docs).
 pub fn sample_circle(
