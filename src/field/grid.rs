@@ -288,6 +288,13 @@ mod tests {
     use super::*;
 
     #[test]
+    fn map_bytes_are_97_per_node() {
+        let a = |n| Axis::new(0.0, 1.0, n).unwrap();
+        let g = Grid3::new(a(3), a(4), a(5)).unwrap();
+        assert_eq!(g.estimated_map_bytes(), 60 * 97);
+    }
+
+    #[test]
     fn axis_validation() {
         assert!(Axis::new(0.0, 1.0, 11).is_ok());
         assert_eq!(Axis::new(0.0, 1.0, 0), Err(GridError::NoPoints));

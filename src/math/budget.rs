@@ -79,7 +79,7 @@ impl MemoryBudget {
 
     /// Parses a size: a non-negative number of bytes, optionally fractional, with an
     /// optional suffix K, M, G, T, P or E (powers of 1024; `KiB`, `KB` and `k` are read
-    /// the same), in [`MIN_BUDGET_BYTES`], 16 EiB).
+    /// the same), from [`MIN_BUDGET_BYTES`] (1 MiB) to 16 EiB inclusive.
     pub fn parse(text: &str) -> Result<Self, BudgetError> {
         let invalid = |reason: &str| BudgetError::InvalidSize {
             text: text.to_string(),
