@@ -8,11 +8,12 @@ use serde_json::json;
 
 use super::progress::points_bar;
 use super::{DisturbanceArgs, FieldmapArgs, ImportArgs, ProbeArgs, Units};
-use crate::field::batch::evaluate_parallel;
+use crate::field::batch::{evaluate_bytes, evaluate_parallel};
 use crate::field::grid::{Axis, Grid3};
 use crate::io::atomic::{AtomicFile, RunFiles};
 use crate::io::{csv, disturbance_map, fieldmap, import_map, source_toml};
 use crate::math::FieldSample;
+use crate::math::budget::MemoryBudget;
 
 /// Default cavern grid (m, 0.5 m spacing): covers the detector cavern (≈66 m long) and the
 /// thesis routes (y ∈ [−10, 10] m, z ∈ [−40, 40] m) with margin.
@@ -135,6 +136,11 @@ pub(super) fn probe(a: ProbeArgs) -> Result<()> {
         (None, Some(l)) => l.0.clone(),
         _ => unreachable!("clap enforces exactly one of --points/--line"),
     };
+    MemoryBudget::global().check(
+        &format!("{} probe points", points.len()),
+        evaluate_bytes(points.len() as u64),
+        "the N of `--line` (or the rows of `--points`)",
+    )?;
     if let Some(out) = &a.out {
         // A row: 15 numbers of up to 24 characters and the flag.
         files.output(
@@ -233,6 +239,7 @@ pub(super) fn disturbance(a: DisturbanceArgs) -> Result<()> {
         DISTURBANCE_BYTES_PER_POINT,
         8 * (3 + 3 + 1 + 1),
     )?;
+    crate::field::disturbance::moment_magnitude(&a.moment).context("--moment")?;
     let attitude_rad = a.attitude.map(|v| v.map(f64::to_radians));
     let bar = points_bar(0, "disturbance");
     let summary = disturbance_map::write_disturbance_map(

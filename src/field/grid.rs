@@ -199,6 +199,13 @@ impl Grid3 {
         self.x.n * self.y.n * self.z.n
     }
 
+    /// Estimated payload bytes of a field map on this grid, for a free-space check before
+    /// writing: per node B (3 × 8 B), its Jacobian (9 × 8 B) and the on-source flag (1 B);
+    /// headers and the axes are negligible. Saturates at `u64::MAX`.
+    pub fn estimated_map_bytes(&self) -> u64 {
+        (self.len() as u64).saturating_mul(12 * 8 + 1)
+    }
+
     /// Always false: every axis has at least one node.
     pub fn is_empty(&self) -> bool {
         false
@@ -279,6 +286,13 @@ impl Grid3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn map_bytes_are_97_per_node() {
+        let a = |n| Axis::new(0.0, 1.0, n).unwrap();
+        let g = Grid3::new(a(3), a(4), a(5)).unwrap();
+        assert_eq!(g.estimated_map_bytes(), 60 * 97);
+    }
 
     #[test]
     fn axis_validation() {

@@ -267,6 +267,22 @@ impl CoaxialModel {
         Ok(m)
     }
 
+    /// Estimated tetrahedra of [`CoaxialModel::mesh`], from the parts alone (a lower bound:
+    /// the air is left out): each part's meridian rectangle of area A at size h gets
+    /// A / (√3/4 · h²) triangles, each revolved into 3 tetrahedra per sector. Infinite or
+    /// NaN for degenerate sizes.
+    pub fn estimate_tets(&self) -> f64 {
+        let triangles: f64 = self
+            .parts
+            .iter()
+            .map(|p| {
+                (p.r_outer - p.r_inner) * (p.z_max - p.z_min)
+                    / (0.25 * 3f64.sqrt() * p.mesh_size * p.mesh_size)
+            })
+            .sum();
+        3.0 * self.n_phi() as f64 * triangles
+    }
+
     /// The tetrahedral mesh: [`CoaxialModel::meridian`] revolved into
     /// [`CoaxialModel::n_phi`] sectors.
     pub fn mesh(&self) -> Result<Mesh3d, MeshError> {
@@ -283,5 +299,24 @@ fn on_side(q: [f64; 2], s: [f64; 2], e: [f64; 2]) -> bool {
         q[1] == s[1] && q[0] > s[0].min(e[0]) && q[0] < s[0].max(e[0])
     } else {
         q[0] == s[0] && q[1] > s[1].min(e[1]) && q[1] < s[1].max(e[1])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tet_estimate_scales_as_the_inverse_cube_of_the_size() {
+        let model = |h: f64| {
+            CoaxialModel::new(
+                vec![CoaxialPart::new("magnet", 0.0, 5e-3, -1e-2, 1e-2, h)],
+                0.1,
+            )
+        };
+        let (coarse, fine) = (model(1e-3).estimate_tets(), model(0.5e-3).estimate_tets());
+        // 1/h² meridian triangles × n_φ ∝ 1/h sectors (n_φ rounded up to a multiple of 4).
+        assert!((6.0..10.0).contains(&(fine / coarse)), "{coarse} {fine}");
+        assert!(model(1e-12).estimate_tets() > 1e25);
     }
 }
