@@ -9,7 +9,7 @@ use serde_json::json;
 use super::progress::points_bar;
 use super::{DisturbanceArgs, FieldmapArgs, ImportArgs, ProbeArgs, Units};
 use crate::field::batch::{evaluate_bytes, evaluate_parallel};
-use crate::field::grid::{Axis, Grid3};
+use crate::field::grid::{Axis, Grid3, MAP_BYTES_PER_NODE};
 use crate::io::atomic::{AtomicFile, RunFiles};
 use crate::io::{csv, disturbance_map, fieldmap, import_map, source_toml};
 use crate::math::FieldSample;
@@ -25,11 +25,9 @@ fn axis(name: &str, r: (f64, f64, usize)) -> Result<Axis> {
     Axis::new(r.0, r.1, r.2).with_context(|| format!("--{name}"))
 }
 
-/// Bytes per grid point of a field map: B, gradB and |B| as f64, `on_source` as u8.
-const MAP_BYTES_PER_POINT: u64 = 8 * (3 + 9 + 1) + 1;
 /// Bytes per grid point of a disturbance map: the field map plus force, torque and
 /// their worst cases.
-const DISTURBANCE_BYTES_PER_POINT: u64 = MAP_BYTES_PER_POINT + 8 * (3 + 3 + 1 + 1);
+const DISTURBANCE_BYTES_PER_POINT: u64 = MAP_BYTES_PER_NODE + 8 * (3 + 3 + 1 + 1);
 /// Bytes per grid point of a field map's `.vti`: B, |B| and gradB.
 const VTI_MAP_BYTES_PER_POINT: u64 = 8 * (3 + 1 + 9);
 
@@ -85,7 +83,7 @@ pub(super) fn fieldmap(a: FieldmapArgs) -> Result<()> {
         &a.out,
         a.vtk.as_deref(),
         grid.len() as u64,
-        MAP_BYTES_PER_POINT,
+        MAP_BYTES_PER_NODE,
         VTI_MAP_BYTES_PER_POINT,
     )?;
     let bar = points_bar(grid.len() as u64, "fieldmap");

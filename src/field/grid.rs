@@ -167,6 +167,9 @@ impl Axis {
     }
 }
 
+/// Bytes per node of a field map (SPEC §6): B, gradB and |B| as f64, `on_source` as u8.
+pub const MAP_BYTES_PER_NODE: u64 = 8 * (3 + 9 + 1) + 1;
+
 /// A regular 3-D grid, the tensor product of three axes (FCC frame, m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Grid3 {
@@ -197,13 +200,6 @@ impl Grid3 {
     /// Number of nodes `nx·ny·nz`.
     pub fn len(&self) -> usize {
         self.x.n * self.y.n * self.z.n
-    }
-
-    /// Estimated payload bytes of a field map on this grid, for a free-space check before
-    /// writing: per node B (3 × 8 B), its Jacobian (9 × 8 B) and the on-source flag (1 B);
-    /// headers and the axes are negligible. Saturates at `u64::MAX`.
-    pub fn estimated_map_bytes(&self) -> u64 {
-        (self.len() as u64).saturating_mul(12 * 8 + 1)
     }
 
     /// Always false: every axis has at least one node.
@@ -286,13 +282,6 @@ impl Grid3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn map_bytes_are_97_per_node() {
-        let a = |n| Axis::new(0.0, 1.0, n).unwrap();
-        let g = Grid3::new(a(3), a(4), a(5)).unwrap();
-        assert_eq!(g.estimated_map_bytes(), 60 * 97);
-    }
 
     #[test]
     fn axis_validation() {

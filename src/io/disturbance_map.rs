@@ -8,7 +8,7 @@
 use std::path::Path;
 
 use crate::field::disturbance::{
-    body_to_fcc, dipole_force, dipole_torque, worst_case_force, worst_case_torque,
+    self, body_to_fcc, checked_worst_case, dipole_force, dipole_torque,
 };
 use crate::io::atomic::commit_all;
 use crate::io::fieldmap::{MapError, planes_per_slab};
@@ -26,6 +26,9 @@ pub enum DisturbanceError {
     /// Writing failed.
     #[error(transparent)]
     Write(#[from] MapError),
+    /// The moment makes a force or torque overflow in this field.
+    #[error(transparent)]
+    Wrench(#[from] disturbance::DisturbanceError),
 }
 
 /// Summary of a disturbance map.
@@ -117,7 +120,7 @@ pub fn write_disturbance_map(
         );
         for (bi, gi) in slab.b.iter().zip(&slab.g) {
             let (fi, ti) = (dipole_force(gi, &m_fcc), dipole_torque(bi, &m_fcc));
-            let (fw, tw) = (worst_case_force(gi, m0), worst_case_torque(bi, m0));
+            let (fw, tw) = checked_worst_case(bi, gi, m0)?;
             s.max_force_n = s.max_force_n.max(fi.norm());
             s.max_torque_nm = s.max_torque_nm.max(ti.norm());
             s.max_force_worst_n = s.max_force_worst_n.max(fw);
