@@ -169,8 +169,37 @@ pub fn sync_parent_dir(path: &Path) {
     }
 }
 
-fn refused() -> io::Error {
-    io::Error::new(io::ErrorKind::Interrupted, "interrupted: no new output")
+/// A new temporary of `target`, made by `make` (create the file or directory) under the
+/// registry lock, so that [`interrupt`] either sees it and removes it, or runs first and
+/// no temporary is made.
+fn new_temp<T>(
+    target: &Path,
+    make: impl FnOnce(&Path) -> io::Result<T>,
+) -> io::Result<(PathBuf, T)> {
+    let temp = temp_sibling(target).map_err(|p| {
+        io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("{} has no file name", p.display()),
+        )
+    })?;
+    let made = {
+        let r = registry();
+        if r.interrupted {
+            Err(io::Error::new(
+                io::ErrorKind::Interrupted,
+                "interrupted: no new output",
+            ))
+        } else {
+            make(&temp)
+        }
+    };
+    match made {
+        Ok(v) => Ok((temp, v)),
+        Err(e) => {
+            forget(&temp);
+            Err(e)
+        }
+    }
 }
 
 /// A temporary file beside its target; removed on drop unless staged.
@@ -184,35 +213,18 @@ pub struct TempFile {
 impl TempFile {
     /// Creates the temporary of `target` (read-write, new).
     pub fn create(target: &Path) -> io::Result<TempFile> {
-        let temp = temp_sibling(target).map_err(|p| {
-            io::Error::new(
-                io::ErrorKind::InvalidInput,
-                format!("{} has no file name", p.display()),
-            )
+        let (temp, file) = new_temp(target, |t| {
+            OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create_new(true)
+                .open(t)
         })?;
-        let opened = {
-            let r = registry();
-            if r.interrupted {
-                Err(refused())
-            } else {
-                OpenOptions::new()
-                    .read(true)
-                    .write(true)
-                    .create_new(true)
-                    .open(&temp)
-            }
-        };
-        match opened {
-            Ok(file) => Ok(TempFile {
-                file: Some(file),
-                temp,
-                target: target.to_path_buf(),
-            }),
-            Err(e) => {
-                forget(&temp);
-                Err(e)
-            }
-        }
+        Ok(TempFile {
+            file: Some(file),
+            temp,
+            target: target.to_path_buf(),
+        })
     }
 
     /// The open temporary.
@@ -264,27 +276,11 @@ pub struct TempDir {
 impl TempDir {
     /// Creates the temporary directory of `target`.
     pub fn create(target: &Path) -> io::Result<TempDir> {
-        let temp = temp_sibling(target).map_err(|p| {
-            io::Error::new(
-                io::ErrorKind::InvalidInput,
-                format!("{} has no directory name", p.display()),
-            )
-        })?;
-        let made = if registry().interrupted {
-            Err(refused())
-        } else {
-            std::fs::create_dir(&temp)
-        };
-        match made {
-            Ok(()) => Ok(TempDir {
-                temp,
-                target: target.to_path_buf(),
-            }),
-            Err(e) => {
-                forget(&temp);
-                Err(e)
-            }
-        }
+        let (temp, ()) = new_temp(target, |t| std::fs::create_dir(t))?;
+        Ok(TempDir {
+            temp,
+            target: target.to_path_buf(),
+        })
     }
 
     /// The temporary directory.
