@@ -1,15 +1,41 @@
-//! Parsers for command-line values: ranges `A:B:N`, vectors `x,y,z`, lines.
+//! Parsers for command-line values: ranges `A:B:N`, vectors `x,y,z`, lines, circles.
+//!
+//! Documented bounds (a value outside is refused, naming it):
+//!
+//! * coordinates of grid ranges, lines and circle radii: |x| ≤ [`MAX_COORD_M`] = 1e6 m
+//!   (far beyond any magnet or cavern; keeps every distance and squared distance finite);
+//! * points per grid axis, `--line`, `--sample-line` and `--sample-circle`:
+//!   ≤ [`MAX_POINTS`] = 10⁷ (the memory of a full grid is estimated by the command);
+//! * components of a vector `x,y,z` (moments, attitudes): |x| ≤ [`MAX_VEC_COMPONENT`] = 1e12,
+//!   so products with fields and squared norms stay finite.
 
 use crate::math::Vec3;
+use crate::math::range::RangeLimits;
 
-/// Parse `A:B:N` (N points from A to B inclusive). `N = 1` needs `A = B`
-/// (see [`crate::math::range::parse_range`]).
+/// Largest coordinate magnitude (m) of a point given on the command line.
+pub const MAX_COORD_M: f64 = 1e6;
+/// Most points of one range axis, line or circle.
+pub const MAX_POINTS: usize = 10_000_000;
+/// Largest magnitude of a component of a `x,y,z` vector that is not a position.
+pub const MAX_VEC_COMPONENT: f64 = 1e12;
+
+/// Parse `A:B:N` (N points from A to B inclusive, m). `N = 1` needs `A = B`; |A|, |B| ≤
+/// [`MAX_COORD_M`], N ≤ [`MAX_POINTS`] (see [`crate::math::range::parse_range`]).
 pub fn parse_range(s: &str) -> Result<(f64, f64, usize), String> {
-    crate::math::range::parse_range(s, "points", 1)
+    crate::math::range::parse_range(
+        s,
+        &RangeLimits {
+            count_unit: "points",
+            min_n: 1,
+            max_n: MAX_POINTS,
+            max_abs: MAX_COORD_M,
+            value_unit: "m",
+        },
+    )
 }
 
-/// Parse `x,y,z` into a vector of finite numbers.
-pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
+/// Finite numbers `x,y,z`, each of magnitude ≤ `max_abs` (`what` names them in messages).
+fn vec3_within(s: &str, max_abs: f64, what: &str) -> Result<Vec3, String> {
     let v: Vec<f64> = s
         .split(',')
         .map(|t| t.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
@@ -21,29 +47,41 @@ pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
             v.len()
         ));
     }
+    if let Some(x) = v.iter().find(|x| x.abs() > max_abs) {
+        return Err(format!("`{s}`: component {x} exceeds ±{max_abs:e}{what}"));
+    }
     Ok(Vec3::new(v[0], v[1], v[2]))
 }
 
-/// The `N` of a line argument `whole`: a whole number ≥ 2.
+/// Parse `x,y,z` into a vector of finite numbers, each |x| ≤ [`MAX_VEC_COMPONENT`].
+pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    vec3_within(s, MAX_VEC_COMPONENT, "")
+}
+
+/// The `N` of a line argument `whole`: a whole number, 2 ≤ N ≤ [`MAX_POINTS`].
 fn line_point_count(t: &str, whole: &str) -> Result<usize, String> {
     t.trim()
         .parse()
         .ok()
-        .filter(|&n| n >= 2)
-        .ok_or_else(|| format!("`{t}` in `{whole}`: need a whole number of points ≥ 2"))
+        .filter(|&n| (2..=MAX_POINTS).contains(&n))
+        .ok_or_else(|| {
+            format!("`{t}` in `{whole}`: need a whole number of points, 2 ≤ N ≤ {MAX_POINTS}")
+        })
 }
 
 /// The points of a `--line` argument (a newtype so clap takes it as one value).
 #[derive(Clone, Debug)]
 pub struct PointLine(pub Vec<Vec3>);
 
-/// A straight line of `n` equally spaced points, `x0,y0,z0:x1,y1,z1:N`.
+/// A straight line of `n` equally spaced points, `x0,y0,z0:x1,y1,z1:N` (m; coordinates
+/// within ±[`MAX_COORD_M`], 2 ≤ N ≤ [`MAX_POINTS`]).
 pub fn parse_line(s: &str) -> Result<PointLine, String> {
     let parts: Vec<&str> = s.split(':').collect();
     if parts.len() != 3 {
         return Err(format!("`{s}` is not a line x0,y0,z0:x1,y1,z1:N"));
     }
-    let (a, b) = (parse_vec3(parts[0])?, parse_vec3(parts[1])?);
+    let point = |t| vec3_within(t, MAX_COORD_M, " m");
+    let (a, b) = (point(parts[0])?, point(parts[1])?);
     let n = line_point_count(parts[2], s)?;
     Ok(PointLine(
         (0..n)
@@ -52,21 +90,24 @@ pub fn parse_line(s: &str) -> Result<PointLine, String> {
     ))
 }
 
-/// Parse `R[,N]`: a circle radius (m, > 0) and a number of samples (default 360, ≥ 8).
+/// Parse `R[,N]`: a circle radius (m, 0 < R ≤ [`MAX_COORD_M`]) and a number of samples
+/// (default 360, 8 ≤ N ≤ [`MAX_POINTS`]).
 pub fn parse_circle(s: &str) -> Result<(f64, usize), String> {
     let mut it = s.split(',');
     let r: f64 = it
         .next()
         .and_then(|t| t.trim().parse().ok())
-        .filter(|r: &f64| r.is_finite() && *r > 0.0)
-        .ok_or_else(|| format!("`{s}`: expected R[,N] with a radius R > 0 (m)"))?;
+        .filter(|r: &f64| r.is_finite() && *r > 0.0 && *r <= MAX_COORD_M)
+        .ok_or_else(|| {
+            format!("`{s}`: expected R[,N] with a radius 0 < R ≤ {MAX_COORD_M:e} (m)")
+        })?;
     let n = match it.next() {
         Some(t) => t
             .trim()
             .parse::<usize>()
             .ok()
-            .filter(|&n| n >= 8)
-            .ok_or_else(|| format!("`{s}`: N must be a whole number ≥ 8"))?,
+            .filter(|n| (8..=MAX_POINTS).contains(n))
+            .ok_or_else(|| format!("`{s}`: N must be a whole number, 8 ≤ N ≤ {MAX_POINTS}"))?,
         None => 360,
     };
     if it.next().is_some() {
@@ -79,7 +120,7 @@ pub fn parse_circle(s: &str) -> Result<(f64, usize), String> {
 #[derive(Clone, Debug)]
 pub struct PointLine2(pub Vec<[f64; 2]>);
 
-/// Parse `x0,y0:x1,y1:N` (m), N ≥ 2.
+/// Parse `x0,y0:x1,y1:N` (m; coordinates within ±[`MAX_COORD_M`], 2 ≤ N ≤ [`MAX_POINTS`]).
 pub fn parse_line2(s: &str) -> Result<PointLine2, String> {
     let parts: Vec<&str> = s.split(':').collect();
     let pt = |t: &str| -> Result<[f64; 2], String> {
@@ -88,11 +129,15 @@ pub fn parse_line2(s: &str) -> Result<PointLine2, String> {
             .map(|x| x.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
             .collect::<Option<Vec<f64>>>()
             .ok_or_else(|| format!("`{t}` in `{s}` is not two finite numbers"))?;
-        if v.len() == 2 {
-            Ok([v[0], v[1]])
-        } else {
-            Err(format!("`{t}` in `{s}`: expected x,y"))
+        if v.len() != 2 {
+            return Err(format!("`{t}` in `{s}`: expected x,y"));
         }
+        if let Some(x) = v.iter().find(|x| x.abs() > MAX_COORD_M) {
+            return Err(format!(
+                "`{t}` in `{s}`: coordinate {x} exceeds ±{MAX_COORD_M:e} m"
+            ));
+        }
+        Ok([v[0], v[1]])
     };
     if parts.len() != 3 {
         return Err(format!("`{s}` is not a line x0,y0:x1,y1:N"));
@@ -136,5 +181,25 @@ mod tests {
         assert_eq!(parse_circle("0.5,72"), Ok((0.5, 72)));
         assert!(parse_circle("-1").is_err() && parse_circle("1,4").is_err());
         assert_eq!(parse_line2("0,-1:0,1:3").unwrap().0[1], [0.0, 0.0]);
+    }
+
+    #[test]
+    fn counts_and_magnitudes_are_bounded() {
+        let e = parse_line("0,0,0:1,0,0:1000000000").unwrap_err();
+        assert!(e.contains("1000000000") && e.contains("10000000"), "{e}");
+        let e = parse_line("1e308,0,0:-1e308,0,0:3").unwrap_err();
+        assert!(e.contains("1e308") && e.contains("1e6 m"), "{e}");
+        let e = parse_circle("10,1000000000").unwrap_err();
+        assert!(e.contains("10,1000000000") && e.contains("N"), "{e}");
+        assert!(parse_circle("1e308").unwrap_err().contains("1e6"));
+        let e = parse_line2("0,0:1e9,0:3").unwrap_err();
+        assert!(e.contains("1000000000") && e.contains("1e6 m"), "{e}");
+        let e = parse_range("-1e308:1e308:3").unwrap_err();
+        assert!(e.contains("-1e308") && e.contains("1e6 m"), "{e}");
+        let e = parse_range("0:1:20000000").unwrap_err();
+        assert!(e.contains("at most 10000000 points"), "{e}");
+        let e = parse_vec3("1e308,0,1e308").unwrap_err();
+        assert!(e.contains("1e308") && e.contains("1e12"), "{e}");
+        assert!(parse_line("-1e6,0,0:1e6,0,0:10000000").is_ok());
     }
 }

@@ -173,10 +173,23 @@ struct RawSweep {
     l_m_mm: Option<S<Vec<f64>>>,
 }
 
-/// Parse `START:STOP:N` into N equally spaced angles (degrees), STOP included, N ≥ 2
+/// Most angles of a sweep (each one is a 3-D FEM solve per geometry and field).
+pub const MAX_ANGLES: usize = 100_000;
+/// Largest magnitude of an angle endpoint (degrees; 100 turns).
+pub const MAX_ANGLE_DEG: f64 = 36_000.0;
+
+/// Parse `START:STOP:N` into N equally spaced angles (degrees), STOP included,
+/// 2 ≤ N ≤ [`MAX_ANGLES`], |START|, |STOP| ≤ [`MAX_ANGLE_DEG`]
 /// ([`crate::math::range::parse_range`]).
 pub fn parse_angles(s: &str) -> Result<Vec<f64>, String> {
-    let (a, b, n) = crate::math::range::parse_range(s, "angles", 2)
+    let lim = crate::math::range::RangeLimits {
+        count_unit: "angles",
+        min_n: 2,
+        max_n: MAX_ANGLES,
+        max_abs: MAX_ANGLE_DEG,
+        value_unit: "°",
+    };
+    let (a, b, n) = crate::math::range::parse_range(s, &lim)
         .map_err(|e| format!("{e} (a sweep: START:STOP:N degrees, e.g. 0:360:73)"))?;
     Ok(crate::math::range::linspace(a, b, n))
 }

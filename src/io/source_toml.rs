@@ -16,14 +16,29 @@
 //! ```
 //!
 //! Every problem is reported with the key and the 1-based line it is on: unknown or missing
-//! keys, non-finite numbers, zero-length axes, `inner_radius ≥ outer_radius`, `length ≤ 0`,
-//! both or neither of `current_density` / `central_field`, polylines with fewer than two
-//! points or zero-length segments.
+//! keys, arrays of the wrong length (short or long), values outside the ranges below,
+//! zero-length axes, `inner_radius ≥ outer_radius`, both or neither of `current_density` /
+//! `central_field`, polylines with fewer than two points or zero-length segments, and a file
+//! that defines no source at all.
+//!
+//! Valid ranges (inclusive; chosen so that every field and gradient the kernels compute from
+//! the file stays finite — B ≲ μ0·I/length ≈ 1e15 T at the extremes — not to match any
+//! shipped file):
+//!
+//! | key | range |
+//! |---|---|
+//! | `center`, `position`, `points[i]` components | \|x\| ≤ 1e6 m |
+//! | `inner_radius`, `outer_radius`, `length`, `radius` | 1e-9 m ≤ value ≤ 1e6 m |
+//! | `axis` components | finite, not all zero (normalised without overflow) |
+//! | `current_density` (given or derived from `central_field`) | \|J\| ≤ 1e15 A/m² |
+//! | `central_field`, `uniform.field` components | \|B\| ≤ 1e4 T |
+//! | `current` | \|I\| ≤ 1e12 A |
+//! | `moment` components | \|m\| ≤ 1e12 A·m² |
 
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::io::toml_diag::{self, Diag, TomlError};
+use crate::io::toml_diag::{self, Diag, Exact, Limits, TomlError};
 use crate::math::Vec3;
 use crate::sources::{CircularLoop, PointDipole, Polyline, SourceModel, ThickSolenoid};
 
@@ -33,6 +48,19 @@ pub const FCC_HH_TOML: &str = include_str!("../../fields/fcc-hh.toml");
 
 /// An error in a source file: [`TomlError`] names the file, line and key.
 pub type SourceTomlError = TomlError;
+
+/// Positions and vertex coordinates (m).
+const POSITION_M: Limits = Limits::magnitude(1e6, "m");
+/// Radii and lengths (m).
+const SIZE_M: Limits = Limits::closed(1e-9, 1e6, "m");
+/// Azimuthal current density (A/m²).
+const CURRENT_DENSITY: Limits = Limits::magnitude(1e15, "A/m²");
+/// Central and uniform fields (T).
+const FIELD_T: Limits = Limits::magnitude(1e4, "T");
+/// Filament currents (A).
+const CURRENT_A: Limits = Limits::magnitude(1e12, "A");
+/// Dipole moment components (A·m²).
+const MOMENT: Limits = Limits::magnitude(1e12, "A·m²");
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -49,13 +77,15 @@ struct RawFile {
 }
 
 type S<T> = Spanned<T>;
+/// A spanned `[x, y, z]` of exactly three numbers.
+type V3 = S<Exact<f64, 3>>;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSolenoid {
     name: Option<String>,
-    center: S<[f64; 3]>,
-    axis: S<[f64; 3]>,
+    center: V3,
+    axis: V3,
     inner_radius: S<f64>,
     outer_radius: S<f64>,
     length: S<f64>,
@@ -67,8 +97,8 @@ struct RawSolenoid {
 #[serde(deny_unknown_fields)]
 struct RawLoop {
     name: Option<String>,
-    center: S<[f64; 3]>,
-    axis: S<[f64; 3]>,
+    center: V3,
+    axis: V3,
     radius: S<f64>,
     current: S<f64>,
 }
@@ -77,7 +107,7 @@ struct RawLoop {
 #[serde(deny_unknown_fields)]
 struct RawPolyline {
     name: Option<String>,
-    points: S<Vec<[f64; 3]>>,
+    points: S<Vec<Exact<f64, 3>>>,
     current: S<f64>,
     #[serde(default)]
     closed: bool,
@@ -87,14 +117,14 @@ struct RawPolyline {
 #[serde(deny_unknown_fields)]
 struct RawDipole {
     name: Option<String>,
-    position: S<[f64; 3]>,
-    moment: S<[f64; 3]>,
+    position: V3,
+    moment: V3,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawUniform {
-    field: S<[f64; 3]>,
+    field: V3,
 }
 
 /// [`Diag`] plus the vector checks of source files.
@@ -108,23 +138,39 @@ impl<'a> std::ops::Deref for Checker<'a> {
 }
 
 impl Checker<'_> {
-    fn vec3(&self, key: String, v: &S<[f64; 3]>) -> Result<Vec3, SourceTomlError> {
-        let a = v.get_ref();
-        if a.iter().all(|x| x.is_finite()) {
-            Ok(Vec3::new(a[0], a[1], a[2]))
-        } else {
-            Err(self.invalid(key, v.span(), format!("{a:?} has a non-finite component")))
-        }
+    /// A vector whose every component lies in `lim` (the message names the component).
+    fn vec3(&self, key: String, v: &V3, lim: Limits) -> Result<Vec3, SourceTomlError> {
+        self.vec3_at(key, v.span(), v.get_ref(), lim)
     }
 
-    fn unit_axis(&self, key: String, v: &S<[f64; 3]>) -> Result<Vec3, SourceTomlError> {
-        let a = self.vec3(key.clone(), v)?;
-        let n = a.norm();
-        if n > 0.0 && n.is_finite() {
-            Ok(a / n)
-        } else {
-            Err(self.invalid(key, v.span(), "axis has zero length"))
+    fn vec3_at(
+        &self,
+        key: String,
+        span: std::ops::Range<usize>,
+        a: &[f64; 3],
+        lim: Limits,
+    ) -> Result<Vec3, SourceTomlError> {
+        let c = |i: usize| self.within_at(format!("{key}[{i}]"), span.clone(), a[i], lim);
+        Ok(Vec3::new(c(0)?, c(1)?, c(2)?))
+    }
+
+    /// The unit vector along `v`: any finite, non-zero components. Scaled by the largest
+    /// component first, so that huge components (1e308) normalise instead of overflowing.
+    fn unit_axis(&self, key: String, v: &V3) -> Result<Vec3, SourceTomlError> {
+        let a = v.get_ref();
+        if let Some(i) = a.iter().position(|x| !x.is_finite()) {
+            return Err(self.invalid(
+                format!("{key}[{i}]"),
+                v.span(),
+                format!("{} is not a finite number", a[i]),
+            ));
         }
+        let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if scale == 0.0 {
+            return Err(self.invalid(key, v.span(), "axis has zero length"));
+        }
+        let s = Vec3::new(a[0] / scale, a[1] / scale, a[2] / scale);
+        Ok(s / s.norm())
     }
 }
 
@@ -136,10 +182,10 @@ pub fn parse_source_model(text: &str, origin: &str) -> Result<SourceModel, Sourc
 
     for (i, s) in raw.solenoid.iter().enumerate() {
         let k = |f: &str| format!("solenoid[{i}].{f}");
-        let center = c.vec3(k("center"), &s.center)?;
+        let center = c.vec3(k("center"), &s.center, POSITION_M)?;
         let axis = c.unit_axis(k("axis"), &s.axis)?;
-        let r_in = c.positive(k("inner_radius"), &s.inner_radius)?;
-        let r_out = c.positive(k("outer_radius"), &s.outer_radius)?;
+        let r_in = c.within(k("inner_radius"), &s.inner_radius, SIZE_M)?;
+        let r_out = c.within(k("outer_radius"), &s.outer_radius, SIZE_M)?;
         if r_in >= r_out {
             return Err(c.invalid(
                 k("inner_radius"),
@@ -147,12 +193,19 @@ pub fn parse_source_model(text: &str, origin: &str) -> Result<SourceModel, Sourc
                 format!("inner_radius {r_in} must be < outer_radius {r_out}"),
             ));
         }
-        let length = c.positive(k("length"), &s.length)?;
+        let length = c.within(k("length"), &s.length, SIZE_M)?;
         let current_density = match (&s.current_density, &s.central_field) {
-            (Some(j), None) => c.finite(k("current_density"), j)?,
+            (Some(j), None) => c.within(k("current_density"), j, CURRENT_DENSITY)?,
             (None, Some(b)) => {
-                let b0 = c.finite(k("central_field"), b)?;
-                ThickSolenoid::current_density_for_central_field(r_in, r_out, length, b0)
+                let b0 = c.within(k("central_field"), b, FIELD_T)?;
+                let j = ThickSolenoid::current_density_for_central_field(r_in, r_out, length, b0);
+                CURRENT_DENSITY.check(j).map_err(|m| {
+                    c.invalid(
+                        k("central_field"),
+                        b.span(),
+                        format!("needs a current density that {m}"),
+                    )
+                })?
             }
             (Some(j), Some(_)) => {
                 return Err(c.invalid(
@@ -184,10 +237,10 @@ pub fn parse_source_model(text: &str, origin: &str) -> Result<SourceModel, Sourc
         let k = |f: &str| format!("loop[{i}].{f}");
         model.loops.push(CircularLoop {
             name: l.name.clone().unwrap_or_else(|| format!("loop[{i}]")),
-            center: c.vec3(k("center"), &l.center)?,
+            center: c.vec3(k("center"), &l.center, POSITION_M)?,
             axis: c.unit_axis(k("axis"), &l.axis)?,
-            radius: c.positive(k("radius"), &l.radius)?,
-            current: c.finite(k("current"), &l.current)?,
+            radius: c.within(k("radius"), &l.radius, SIZE_M)?,
+            current: c.within(k("current"), &l.current, CURRENT_A)?,
         });
     }
 
@@ -201,17 +254,18 @@ pub fn parse_source_model(text: &str, origin: &str) -> Result<SourceModel, Sourc
                 "a polyline needs at least two points",
             ));
         }
-        let mut points = Vec::with_capacity(pts.len());
-        for (j, a) in pts.iter().enumerate() {
-            if !a.iter().all(|x| x.is_finite()) {
-                return Err(c.invalid(
+        let points = pts
+            .iter()
+            .enumerate()
+            .map(|(j, a)| {
+                c.vec3_at(
                     format!("polyline[{i}].points[{j}]"),
                     p.points.span(),
-                    "non-finite coordinate",
-                ));
-            }
-            points.push(Vec3::new(a[0], a[1], a[2]));
-        }
+                    a,
+                    POSITION_M,
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let n = points.len();
         let segments = if p.closed { n } else { n - 1 };
         for j in 0..segments {
@@ -226,7 +280,7 @@ pub fn parse_source_model(text: &str, origin: &str) -> Result<SourceModel, Sourc
         model.polylines.push(Polyline {
             name: p.name.clone().unwrap_or_else(|| format!("polyline[{i}]")),
             points,
-            current: c.finite(k("current"), &p.current)?,
+            current: c.within(k("current"), &p.current, CURRENT_A)?,
             closed: p.closed,
         });
     }
@@ -235,13 +289,27 @@ pub fn parse_source_model(text: &str, origin: &str) -> Result<SourceModel, Sourc
         let k = |f: &str| format!("dipole[{i}].{f}");
         model.dipoles.push(PointDipole {
             name: d.name.clone().unwrap_or_else(|| format!("dipole[{i}]")),
-            position: c.vec3(k("position"), &d.position)?,
-            moment: c.vec3(k("moment"), &d.moment)?,
+            position: c.vec3(k("position"), &d.position, POSITION_M)?,
+            moment: c.vec3(k("moment"), &d.moment, MOMENT)?,
         });
     }
 
     if let Some(u) = &raw.uniform {
-        model.uniform = c.vec3("uniform.field".into(), &u.field)?;
+        model.uniform = c.vec3("uniform.field".into(), &u.field, FIELD_T)?;
+    }
+    let no_sources = model.solenoids.is_empty()
+        && model.loops.is_empty()
+        && model.polylines.is_empty()
+        && model.dipoles.is_empty()
+        && raw.uniform.is_none();
+    if no_sources {
+        // A model with nothing in it would give an all-zero map: surely not what was meant.
+        return Err(c.invalid(
+            "(file)".into(),
+            0..0,
+            "defines no source: give at least one [[solenoid]], [[loop]], [[polyline]], \
+             [[dipole]] or a [uniform] field",
+        ));
     }
     Ok(model)
 }
@@ -300,13 +368,16 @@ mod tests {
         );
         let e = err(&GOOD.replace("length = 19.0", "length = 0.0"));
         assert!(
-            e.contains("t.toml:7") && e.contains("length") && e.contains("> 0"),
+            e.contains("t.toml:7") && e.contains("length") && e.contains("[1e-9, 1e6] m"),
             "{e}"
         );
         let e = err(&GOOD.replace("[0.0, 0.0, 2.0]", "[0.0, 0.0, 0.0]"));
         assert!(e.contains("t.toml:4") && e.contains("zero length"), "{e}");
         let e = err(&GOOD.replace("length = 19.0", "length = inf"));
-        assert!(e.contains("finite"), "{e}");
+        assert!(
+            e.contains("finite") && e.contains("solenoid[0].length"),
+            "{e}"
+        );
         let e = err(&GOOD.replace("current_density = 6.757259e6", "central_field = nan"));
         assert!(e.contains("central_field") && e.contains("finite"), "{e}");
     }
@@ -334,5 +405,126 @@ mod tests {
         assert!(m.polylines[0].closed);
         assert_eq!(m.uniform, Vec3::new(0.0, 0.1, 0.0));
         assert_eq!(m.dipoles[0].name, "dipole[0]");
+    }
+
+    #[test]
+    fn arrays_of_the_wrong_length_name_key_and_line() {
+        for (from, to, line, key) in [
+            (
+                "center = [0.0, 0.0, 0.0]",
+                "center = [0, 0, 1, 9]",
+                3,
+                "center",
+            ),
+            ("center = [0.0, 0.0, 0.0]", "center = [0, 0]", 3, "center"),
+            ("axis = [0.0, 0.0, 2.0]", "axis = [0, 0, 2, 0]", 4, "axis"),
+        ] {
+            let e = err(&GOOD.replace(from, to));
+            assert!(
+                e.contains(&format!("t.toml:{line}")) && e.contains(key) && e.contains("length"),
+                "{to}: {e}"
+            );
+        }
+        let e = err("[[polyline]]\npoints = [[0,0,0],[1,0,0,5]]\ncurrent = 1.0\n");
+        assert!(
+            e.contains("t.toml:2") && e.contains("points") && e.contains("4"),
+            "{e}"
+        );
+        let e = err("[[dipole]]\nposition = [0,0,0]\nmoment = [0,0,1,0]\n");
+        assert!(e.contains("t.toml:3") && e.contains("moment"), "{e}");
+    }
+
+    #[test]
+    fn values_out_of_range_name_key_and_line() {
+        for (from, to, line, key) in [
+            (
+                "outer_radius = 6.0",
+                "outer_radius = 1e308",
+                6,
+                "solenoid[0].outer_radius",
+            ),
+            ("length = 19.0", "length = 1e308", 7, "solenoid[0].length"),
+            (
+                "center = [0.0, 0.0, 0.0]",
+                "center = [0, 0, 1e308]",
+                3,
+                "solenoid[0].center[2]",
+            ),
+            (
+                "current_density = 6.757259e6",
+                "current_density = 1e308",
+                8,
+                "current_density",
+            ),
+            (
+                "current_density = 6.757259e6",
+                "central_field = 1e308",
+                8,
+                "central_field",
+            ),
+            (
+                "inner_radius = 5.45",
+                "inner_radius = 1e-300",
+                5,
+                "inner_radius",
+            ),
+        ] {
+            let e = err(&GOOD.replace(from, to));
+            assert!(
+                e.contains(&format!("t.toml:{line}"))
+                    && e.contains(key)
+                    && e.contains("must lie in"),
+                "{to}: {e}"
+            );
+        }
+        // a central field within its range whose current density would not be
+        let e = err(&GOOD
+            .replace("inner_radius = 5.45", "inner_radius = 1e-9")
+            .replace("outer_radius = 6.0", "outer_radius = 2e-9")
+            .replace("length = 19.0", "length = 1e-9")
+            .replace("current_density = 6.757259e6", "central_field = 1e4"));
+        assert!(
+            e.contains("central_field") && e.contains("current density"),
+            "{e}"
+        );
+        let e = err("[[loop]]\ncenter=[0,0,0]\naxis=[0,0,1]\nradius=1.0\ncurrent=1e308\n");
+        assert!(
+            e.contains("t.toml:5") && e.contains("loop[0].current"),
+            "{e}"
+        );
+        let e = err("[[dipole]]\nposition=[0,0,0]\nmoment=[0,0,1e308]\n");
+        assert!(
+            e.contains("t.toml:3") && e.contains("dipole[0].moment[2]"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn huge_axis_components_normalise() {
+        let m = parse_source_model(
+            &GOOD.replace("[0.0, 0.0, 2.0]", "[1e308, 1e308, 1e308]"),
+            "t.toml",
+        )
+        .unwrap();
+        let a = m.solenoids[0].axis;
+        assert!(
+            (a - Vec3::new(1.0, 1.0, 1.0) / 3f64.sqrt()).norm() < 1e-15,
+            "{a:?}"
+        );
+        let e = err(&GOOD.replace("[0.0, 0.0, 2.0]", "[0.0, nan, 1.0]"));
+        assert!(e.contains("axis[1]") && e.contains("finite"), "{e}");
+    }
+
+    #[test]
+    fn a_file_without_sources_is_refused() {
+        for text in ["", "# nothing\n", "solenoid = []\n"] {
+            let e = err(text);
+            assert!(
+                e.contains("t.toml") && e.contains("no source"),
+                "{text:?}: {e}"
+            );
+        }
+        let m = parse_source_model("[uniform]\nfield = [0, 0, 1]\n", "t.toml").unwrap();
+        assert_eq!(m.uniform, Vec3::z());
     }
 }

@@ -214,6 +214,22 @@ mod tests {
     }
 
     #[test]
+    fn overflowing_points_give_nan_promptly() {
+        for (rho, z) in [
+            (1e308, 0.0),
+            (0.0, 1e308),
+            (f64::NAN, 1.0),
+            (1.0, f64::INFINITY),
+        ] {
+            let f = loop_field_cylindrical(2.0, 1.0, rho, z).unwrap();
+            assert!(
+                f.b_z.is_nan() && f.db_rho_dz.is_nan(),
+                "({rho}, {z}): {f:?}"
+            );
+        }
+    }
+
+    #[test]
     fn on_wire_is_flagged_and_finite() {
         let l = lp(2.0, 1.0);
         let f = loop_field_and_jacobian(&l, &Vec3::new(2.0, 0.0, 0.0));

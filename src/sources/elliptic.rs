@@ -13,12 +13,22 @@
 //! All functions are dimensionless. `kc = √(1 − m)` is the complementary modulus; callers
 //! pass `kc²` computed from geometry (never as `1 − m`), which keeps full relative accuracy
 //! near `kc → 0` (close to a wire) and `m → 0` (far away, near the axis).
+//!
+//! Work bound. Every Bulirsch/AGM iteration stops after at most [`MAX_AGM_STEPS`] steps. A
+//! finite `kc > 0` converges in far fewer (the AGM doubles the number of correct digits per
+//! step: `kc = 1e-300` needs about 12); an argument that cannot converge — `kc` NaN or
+//! infinite (a field point or geometry so large that `kc² = d²/g²` overflowed), or `kc = 0`
+//! (on the wire, divergent) — makes the function return NaN promptly instead of looping.
 
 use std::f64::consts::FRAC_PI_2;
 
 /// Relative AGM agreement after which one final Bulirsch step is taken (quadratic
 /// convergence: the error after that step is below 1e-16).
 pub(crate) const ERRTOL: f64 = 1e-8;
+
+/// Most Bulirsch/AGM steps of one evaluation (see the module docs: about 12 suffice for any
+/// representable `kc > 0`); reaching it means the argument was NaN, infinite or zero.
+pub(crate) const MAX_AGM_STEPS: usize = 40;
 
 /// Bulirsch's generalized complete elliptic integral
 /// `cel(kc, p, a, b) = ∫₀^{π/2} (a cos²φ + b sin²φ) / ((cos²φ + p sin²φ) √(cos²φ + kc² sin²φ)) dφ`.
@@ -50,7 +60,10 @@ pub fn cel(kc: f64, p: f64, a: f64, b: f64) -> f64 {
     g = em;
     em += k;
     let mut kk = k;
-    loop {
+    for step in 0.. {
+        if step == MAX_AGM_STEPS {
+            return f64::NAN; // kc NaN, infinite or 0: no convergence (module docs)
+        }
         // One more step after the AGM has met ERRTOL: the result's error is first order in
         // |g − k|, and the quadratic convergence makes that last step land below 1e-16.
         let done = (g - k).abs() <= g * ERRTOL;
@@ -96,7 +109,10 @@ fn bdh_core(kc: f64, p: f64, a: f64, b: f64, with_p: bool) -> ([f64; 3], f64) {
     let mut g = em;
     em += k;
     let mut kk = k;
-    loop {
+    for step in 0.. {
+        if step == MAX_AGM_STEPS {
+            return ([f64::NAN; 3], f64::NAN); // no convergence (module docs)
+        }
         let done = (g - k).abs() <= g * ERRTOL; // see `cel`: one extra step
         k = 2.0 * kk.sqrt();
         kk = k * em;
@@ -278,6 +294,19 @@ mod tests {
                 assert!((e - cel(kc, 1.0, 1.0, kc * kc)).abs() < 1e-15 * e);
             }
         }
+    }
+
+    #[test]
+    fn arguments_that_cannot_converge_give_nan_promptly() {
+        for kc in [f64::NAN, f64::INFINITY, 0.0] {
+            assert!(cel(kc, 1.0, 1.0, 1.0).is_nan(), "{kc}");
+            let (b, d, h3) = cel_bdh(kc);
+            assert!(b.is_nan() && d.is_nan() && h3.is_nan(), "{kc}");
+            assert!(cel_bdh_and(kc, 0.5, 1.0, 0.5).3.is_nan(), "{kc}");
+        }
+        // the smallest normal kc still converges within the bound
+        let (k, _) = cel_ke(f64::MIN_POSITIVE, 0.0);
+        assert!(k.is_finite() && k > 700.0, "{k}");
     }
 
     #[test]

@@ -3,6 +3,15 @@
 //! Kernels are pure and batched; every one documents SI units, its frame, its literature
 //! source and its singular behaviour. The [`SourceModel`] sums them and implements
 //! [`FieldSource`](crate::math::FieldSource).
+//!
+//! Extreme arguments. Every iterative loop here is bounded (elliptic iterations:
+//! [`elliptic::MAX_AGM_STEPS`](elliptic); the solenoid's adaptive quadrature: a fixed budget
+//! of sub-intervals; Gauss–Legendre node computation: 100 Newton steps). A field point the
+//! kernels cannot evaluate — non-finite coordinates, or coordinates so large (beyond about
+//! 1e154 m) that the squared distances overflow — gets NaN components of B and its Jacobian,
+//! returned promptly; callers that accept arbitrary points check the result for finiteness.
+//! Source files bound every size, position and current (src/io/source_toml.rs), so a model
+//! read from a file never overflows on its own.
 
 pub mod axisym;
 pub mod circular_loop;

@@ -37,10 +37,19 @@
 //!
 //! Singular behaviour: B is finite everywhere; the Jacobian diverges logarithmically at the
 //! four edges of the cross-section (finite values are returned arbitrarily close).
+//!
+//! Work bound and non-finite arguments. The adaptive quadrature evaluates at most
+//! [`MAX_INTERVALS`] sub-intervals per point and every elliptic iteration at most
+//! [`MAX_AGM_STEPS`] steps (`super::elliptic`). A point or coil whose geometry overflows
+//! (coordinates or sizes near 1e154 m and beyond, where `g² = (r+ρ)² + ζ²` is infinite), a
+//! non-finite point, or a point the quadrature cannot resolve within the bound gets a
+//! field and Jacobian of NaN, promptly — never a wrong finite number and never a hang. The
+//! source files bound every size and position (src/io/source_toml.rs), so only a caller's
+//! extreme field point can meet this.
 
 use super::axisym::{AxisFrame, CylindricalField};
 use super::circular_loop::{LOOP_WIRE_TOL, loop_field_cylindrical};
-use super::elliptic::{ERRTOL, cel_bdh, cel_bdh_and, loop_integrals};
+use super::elliptic::{ERRTOL, MAX_AGM_STEPS, cel_bdh, cel_bdh_and, loop_integrals};
 use super::gauss::rule;
 use super::model::ThickSolenoid;
 use crate::math::{FieldSample, FieldSource, MU0, Vec3};
@@ -54,6 +63,10 @@ const NMIN: usize = 3;
 const TOL_EXP: f64 = 34.0;
 /// Bisection depth limit (reached only below `hmin`-sized intervals in practice).
 const MAX_DEPTH: u32 = 64;
+/// Work bound of one point's adaptive quadrature: most sub-intervals evaluated. The
+/// geometric refinement towards a singularity needs ≲ 4 × 2 × 48 ≈ 400; a point needing
+/// more is reported as not converged (NaN, module docs).
+const MAX_INTERVALS: usize = 4096;
 
 /// Cancellation factor of the sheet formulas above which [`loops_2d`] is used.
 const KAPPA_LOOPS: f64 = 300.0;
@@ -247,7 +260,11 @@ fn interval_lanes<const L: usize>(mid: f64, half: f64, rho: f64, z1: f64, z2: f6
         sg[i] = 2.0 * (s0 + kci / sp);
         ppg[i] = sp + kci / sp;
     }
-    loop {
+    for step in 0.. {
+        if step == MAX_AGM_STEPS {
+            // a lane with a NaN/infinite argument (overflowing geometry): see the module docs
+            return [f64::NAN; 4];
+        }
         let mut done = true;
         for i in 0..nl {
             done &= (g[i] - k[i]).abs() <= g[i] * ERRTOL;
@@ -351,6 +368,8 @@ struct Quad {
     y1: f64,
     y2: f64,
     hmin: f64,
+    /// Sub-intervals left of the [`MAX_INTERVALS`] budget.
+    budget: std::cell::Cell<usize>,
 }
 
 impl Quad {
@@ -358,6 +377,12 @@ impl Quad {
     /// Bernstein estimate allows ≤ NMAX nodes (or the interval is below `hmin`, or the
     /// depth limit is hit), else bisect (recursion depth ≤ log2(width/hmin) + 1 ≈ 48).
     fn integrate(&self, lo: f64, hi: f64, depth: u32, acc: &mut [f64; 4]) {
+        let left = self.budget.get();
+        if left == 0 {
+            *acc = [f64::NAN; 4]; // not converged within the work bound (module docs)
+            return;
+        }
+        self.budget.set(left - 1);
         let len = hi - lo;
         let rb = bernstein(lo, hi, 0.0, self.y1)
             .min(bernstein(lo, hi, 0.0, self.y2))
@@ -429,6 +454,7 @@ pub fn thick_solenoid_field_cylindrical(
         y1: z1.abs(),
         y2: z2.abs(),
         hmin,
+        budget: std::cell::Cell::new(MAX_INTERVALS),
     };
     let mut acc = [0.0f64; 4];
     let inside_r = rho > r_in && rho < r_out;
@@ -596,6 +622,23 @@ mod tests {
                 f.b_z
             );
         }
+    }
+
+    #[test]
+    fn overflowing_geometry_gives_nan_promptly() {
+        let far = |rho: f64, z: f64| thick_solenoid_field_cylindrical(5.45, 6.0, 19.0, 1e6, rho, z);
+        for (rho, z) in [(1e308, 0.0), (0.0, -1e308), (1e200, 1e200), (f64::NAN, 0.0)] {
+            let f = far(rho, z);
+            assert!(f.b_z.is_nan() && f.db_z_dz.is_nan(), "({rho}, {z}): {f:?}");
+        }
+        // a coil whose size overflows the geometry, at an ordinary point
+        let f = thick_solenoid_field_cylindrical(5.45, 1e308, 19.0, 1e6, 1.0, 0.0);
+        assert!(f.b_z.is_nan(), "{f:?}");
+        let f = thick_solenoid_field_cylindrical(5.45, 6.0, 1e308, 1e6, 1.0, 0.0);
+        assert!(f.b_z.is_nan(), "{f:?}");
+        // still finite (and tiny) at 1e6 m, the largest coordinate the inputs allow
+        let f = far(1e6, 1e6);
+        assert!(f.b_z.is_finite() && f.b_z.abs() < 1e-9, "{f:?}");
     }
 
     #[test]
