@@ -29,11 +29,23 @@
 //! ```
 //!
 //! Lengths are in mm in the file and in metres in [`MotorSweepSpec`]. Unknown keys, wrong
-//! types, non-finite or non-positive values and duplicate grid values are errors naming the
+//! types, values outside the ranges below and duplicate grid values are errors naming the
 //! key and its line; every grid geometry is checked by [`MotorGeometry::validate`] (magnet
 //! inside the cover, no overlaps) before anything is solved. Command-line values
 //! ([`SweepOverrides`]) replace the file's `[sweep]` and `[mesh]` entries and are checked the
-//! same way, named by their option.
+//! same way, named by their option; the file's own entries are validated whether or not an
+//! option replaces them (a file is either valid or not, whatever the command line says).
+//!
+//! Valid ranges (inclusive; generous, not tuned to the shipped files):
+//!
+//! | key | range |
+//! |---|---|
+//! | every `*_mm` length, `mesh.size_mm`, `r_m_mm` / `l_m_mm` entries | (0, 1e6] mm |
+//! | `magnet.mu_r`, `cover.mu_r` | (0, 1e6] |
+//! | `magnet.hc_A_per_m` | \|H_c\| ≤ 1e8 A/m |
+//! | `sweep.fields_T` entries | [0, 1e4] T |
+//! | `mesh.order` | 1 or 2 |
+//! | `sweep.angles` | 2 ≤ N ≤ [`MAX_ANGLES`], \|START\|, \|STOP\| ≤ [`MAX_ANGLE_DEG`] ° |
 //!
 //! The angle count: `torque-sweep` needs only 2 points, but `fluxmap dipole-fit` needs at
 //! least [`crate::magnet::sweep::MIN_ANGLES`] distinct angles per field, so a sweep meant
@@ -46,7 +58,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::fem::{BhCurve, Order};
-use crate::io::toml_diag::{self, Diag, TomlError};
+use crate::io::toml_diag::{self, Diag, Limits, TomlError};
 use crate::magnet::{CoverMaterial, MotorError, MotorGeometry, MotorMagnetics};
 
 /// An error in a motor sweep file or in a command-line override.
@@ -194,22 +206,23 @@ pub fn parse_angles(s: &str) -> Result<Vec<f64>, String> {
     Ok(crate::math::range::linspace(a, b, n))
 }
 
-/// Check a list of values: non-empty, each finite and (if `positive`) > 0 else ≥ 0, and
-/// no value twice (a sweep with duplicate rows cannot be fitted).
-fn check_list(values: &[f64], positive: bool) -> Result<(), String> {
+/// Lengths (mm).
+const LENGTH_MM: Limits = Limits::positive(1e6, "mm");
+/// Relative permeabilities.
+const MU_R: Limits = Limits::positive(1e6, "");
+/// Coercivity (A/m).
+const HC_A_PER_M: Limits = Limits::magnitude(1e8, "A/m");
+/// Field magnitudes (T).
+const FIELD_T: Limits = Limits::closed(0.0, 1e4, "T");
+
+/// Check a list of values: non-empty, each within `lim`, and no value twice (a sweep with
+/// duplicate rows cannot be fitted).
+fn check_list(values: &[f64], lim: Limits) -> Result<(), String> {
     if values.is_empty() {
         return Err("the list is empty".into());
     }
     for (i, &v) in values.iter().enumerate() {
-        if !v.is_finite() {
-            return Err(format!("{v} is not a finite number"));
-        }
-        if positive && v <= 0.0 {
-            return Err(format!("must be > 0 (got {v})"));
-        }
-        if !positive && v < 0.0 {
-            return Err(format!("must be ≥ 0 (got {v})"));
-        }
+        lim.check(v)?;
         if values[..i].contains(&v) {
             return Err(format!("{v} appears twice"));
         }
@@ -238,7 +251,7 @@ pub fn parse_motor3d(
     let raw: RawFile = toml_diag::from_str(text, origin)?;
     let d = Diag { text, origin };
     let mm = |key: &str, v: &S<f64>| -> Result<f64, Motor3dError> {
-        Ok(d.positive(key.into(), v)? / 1e3)
+        Ok(d.within(key.into(), v, LENGTH_MM)? / 1e3)
     };
     let opt_mm = |key: &str, v: &Option<S<f64>>, default_mm: f64| match v {
         Some(v) => mm(key, v),
@@ -248,11 +261,11 @@ pub fn parse_motor3d(
 
     let m = &raw.magnet;
     let magnet_mu_r = match &m.mu_r {
-        Some(v) => d.positive("magnet.mu_r".into(), v)?,
+        Some(v) => d.within("magnet.mu_r".into(), v, MU_R)?,
         None => 1.05,
     };
     let magnet_hc = match &m.hc_a_per_m {
-        Some(v) => d.finite("magnet.hc_A_per_m".into(), v)?,
+        Some(v) => d.within("magnet.hc_A_per_m".into(), v, HC_A_PER_M)?,
         None => 994_529.0,
     };
 
@@ -267,7 +280,7 @@ pub fn parse_motor3d(
                 )
                 .into());
         }
-        (None, Some(mu)) => CoverMaterial::Linear(d.positive("cover.mu_r".into(), mu)?),
+        (None, Some(mu)) => CoverMaterial::Linear(d.within("cover.mu_r".into(), mu, MU_R)?),
         (Some(t), None) => {
             let table = base_dir.join(t.get_ref());
             let bh_text = std::fs::read_to_string(&table).map_err(|e| {
@@ -297,17 +310,18 @@ pub fn parse_motor3d(
         }
     };
 
+    // The file's values first, all validated; then the options that replace them.
     let mesh = raw.mesh.as_ref();
-    let mesh_size = match (
-        overrides.mesh_size_mm,
-        mesh.and_then(|m| m.size_mm.as_ref()),
-    ) {
-        (Some(h), _) => {
-            check_list(&[h], true).map_err(|e| over("--mesh-size", e))?;
+    let file_mesh_size = match mesh.and_then(|m| m.size_mm.as_ref()) {
+        Some(v) => mm("mesh.size_mm", v)?,
+        None => 1e-3,
+    };
+    let mesh_size = match overrides.mesh_size_mm {
+        Some(h) => {
+            check_list(&[h], LENGTH_MM).map_err(|e| over("--mesh-size", e))?;
             h / 1e3
         }
-        (None, Some(v)) => mm("mesh.size_mm", v)?,
-        (None, None) => 1e-3,
+        None => file_mesh_size,
     };
     let outer_radius = opt_mm(
         "mesh.outer_radius_mm",
@@ -319,57 +333,63 @@ pub fn parse_motor3d(
         2 => Some(Order::P2),
         _ => None,
     };
-    let order = match (overrides.order, mesh.and_then(|m| m.order.as_ref())) {
-        (Some(o), _) => {
-            order_of(o.into()).ok_or_else(|| over("--order", format!("{o}: expected 1 or 2")))?
-        }
-        (None, Some(o)) => order_of(*o.get_ref()).ok_or_else(|| {
+    let file_order = match mesh.and_then(|m| m.order.as_ref()) {
+        Some(o) => order_of(*o.get_ref()).ok_or_else(|| {
             d.invalid(
                 "mesh.order".into(),
                 o.span(),
                 format!("{}: expected 1 or 2", o.get_ref()),
             )
         })?,
-        (None, None) => Order::P2,
+        None => Order::P2,
+    };
+    let order = match overrides.order {
+        Some(o) => {
+            order_of(o.into()).ok_or_else(|| over("--order", format!("{o}: expected 1 or 2")))?
+        }
+        None => file_order,
     };
 
     let s = &raw.sweep;
+    check_list(s.fields_t.get_ref(), FIELD_T)
+        .map_err(|e| d.invalid("sweep.fields_T".into(), s.fields_t.span(), e))?;
     let fields_t = match &overrides.fields_t {
         Some(f) => {
-            check_list(f, false).map_err(|e| over("--field", e))?;
+            check_list(f, FIELD_T).map_err(|e| over("--field", e))?;
             f.clone()
         }
-        None => {
-            check_list(s.fields_t.get_ref(), false)
-                .map_err(|e| d.invalid("sweep.fields_T".into(), s.fields_t.span(), e))?;
-            s.fields_t.get_ref().clone()
-        }
+        None => s.fields_t.get_ref().clone(),
     };
-    let angles_deg = match (&overrides.angles, &s.angles) {
-        (Some(a), _) => parse_angles(a).map_err(|e| over("--angles", e))?,
-        (None, Some(a)) => {
+    let file_angles = match &s.angles {
+        Some(a) => {
             parse_angles(a.get_ref()).map_err(|e| d.invalid("sweep.angles".into(), a.span(), e))?
         }
-        (None, None) => parse_angles("0:360:73").expect("valid default"),
+        None => parse_angles("0:360:73").expect("valid default"),
     };
-    let magnet_r_mm = d.positive("magnet.radius_mm".into(), &m.radius_mm)?;
-    let magnet_l_mm = d.positive("magnet.length_mm".into(), &m.length_mm)?;
-    // A grid: the override, else [sweep]'s list, else the single [magnet] value (mm).
+    let angles_deg = match &overrides.angles {
+        Some(a) => parse_angles(a).map_err(|e| over("--angles", e))?,
+        None => file_angles,
+    };
+    let magnet_r_mm = d.within("magnet.radius_mm".into(), &m.radius_mm, LENGTH_MM)?;
+    let magnet_l_mm = d.within("magnet.length_mm".into(), &m.length_mm, LENGTH_MM)?;
+    // A grid: the override, else [sweep]'s list, else the single [magnet] value (mm); the
+    // file's list is checked either way.
     let grid = |option: &'static str,
                 cli: &Option<Vec<f64>>,
                 key: &str,
                 list: &Option<S<Vec<f64>>>,
                 single_mm: f64|
      -> Result<Vec<f64>, Motor3dError> {
+        if let Some(l) = list {
+            check_list(l.get_ref(), LENGTH_MM).map_err(|e| d.invalid(key.into(), l.span(), e))?;
+        }
         if let Some(v) = cli {
-            check_list(v, true).map_err(|e| over(option, e))?;
+            check_list(v, LENGTH_MM).map_err(|e| over(option, e))?;
             return Ok(v.clone());
         }
-        if let Some(l) = list {
-            check_list(l.get_ref(), true).map_err(|e| d.invalid(key.into(), l.span(), e))?;
-            return Ok(l.get_ref().clone());
-        }
-        Ok(vec![single_mm])
+        Ok(list
+            .as_ref()
+            .map_or_else(|| vec![single_mm], |l| l.get_ref().clone()))
     };
     let r_grid = grid(
         "--r-m",
@@ -529,6 +549,88 @@ mod tests {
         );
         let m = err(&GOOD.replace("mu_r = 1000.0", ""));
         assert!(m.contains("needs a material"), "{m}");
+    }
+
+    #[test]
+    fn the_file_is_validated_even_where_options_replace_it() {
+        let all = SweepOverrides {
+            fields_t: Some(vec![0.2]),
+            angles: Some("0:90:3".into()),
+            r_m_mm: Some(vec![6.0]),
+            l_m_mm: Some(vec![10.0]),
+            order: Some(2),
+            mesh_size_mm: Some(3.0),
+        };
+        parse(GOOD, &all).unwrap();
+        for (from, to, line, key) in [
+            ("size_mm = 2.0", "size_mm = nan", 9, "mesh.size_mm"),
+            ("order = 1", "order = 0", 10, "mesh.order"),
+            ("\"0:90:4\"", "\"zz\"", 14, "sweep.angles"),
+            ("[0.1, 0.3]", "[0.1, -0.3]", 13, "sweep.fields_T"),
+            (
+                "r_m_mm = [5.0, 8.0]",
+                "r_m_mm = [5.0, 1e308]",
+                15,
+                "sweep.r_m_mm",
+            ),
+        ] {
+            let m = parse(&GOOD.replace(from, to), &all)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                m.contains(&format!("m.toml:{line}")) && m.contains(key),
+                "{to}: {m}"
+            );
+        }
+        // and the options themselves are checked
+        let m = parse(
+            GOOD,
+            &SweepOverrides {
+                angles: Some("0:90:1000000000".into()),
+                ..Default::default()
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            m.contains("--angles") && m.contains("at most 100000"),
+            "{m}"
+        );
+        let m = parse(
+            GOOD,
+            &SweepOverrides {
+                mesh_size_mm: Some(f64::NAN),
+                ..Default::default()
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            m.contains("--mesh-size") && m.contains("must lie in"),
+            "{m}"
+        );
+    }
+
+    #[test]
+    fn out_of_range_values_name_key_and_line() {
+        for (from, to, line, key) in [
+            (
+                "radius_mm = 5.0",
+                "radius_mm = 1e308",
+                2,
+                "magnet.radius_mm",
+            ),
+            ("mu_r = 1000.0", "mu_r = 1e308", 6, "cover.mu_r"),
+            ("[0.1, 0.3]", "[0.1, 1e308]", 13, "sweep.fields_T"),
+        ] {
+            let m = err(&GOOD.replace(from, to));
+            assert!(
+                m.contains(&format!("m.toml:{line}"))
+                    && m.contains(key)
+                    && m.contains("must lie in"),
+                "{to}: {m}"
+            );
+        }
     }
 
     #[test]
