@@ -59,8 +59,31 @@
 //! ```
 //!
 //! Everything is converted to metres on load. Problems are reported with key and line:
-//! unknown keys, unknown materials or circuits, duplicate names, non-finite numbers,
-//! sizes ≤ 0, negative r in an axisymmetric model, a missing or non-monotone B–H table.
+//! unknown keys, unknown materials or circuits, duplicate names, arrays of the wrong length
+//! (short or long), values outside the ranges below, negative r in an axisymmetric model, a
+//! missing or non-monotone B–H table.
+//!
+//! Valid ranges (inclusive; lengths in the file's `length_unit`, bounds stated in metres;
+//! generous, not tuned to the shipped models):
+//!
+//! | key | range |
+//! |---|---|
+//! | coordinates (`center`, `from`, `to`, `points`, `label` components) | \|x\| ≤ 1e6 m |
+//! | `radius`, `depth` | (0, 1e6] m |
+//! | `mesh_size` (regions, `open_boundary`) | (0, 1e6] m and ≥ extent × 1e-4 (below) |
+//! | `start_deg`, `end_deg`, `magnetization_angle_deg` | \|θ\| ≤ 1e6 ° |
+//! | `mu_r` | (0, 1e6] |
+//! | `coercivity` | \|H_c\| ≤ 1e8 A/m |
+//! | `current` | \|I\| ≤ 1e12 A |
+//! | `turns` | \|N\| ≤ 1e9 |
+//! | `current_density` | \|J\| ≤ 1e15 A/m² |
+//! | `boundary.value` | \|A\| ≤ 1e6 Wb/m |
+//! | `newton_tolerance` | [1e-15, 1] |
+//! | `max_newton_iterations` | [1, 10000] |
+//!
+//! Mesh-size rule: the extent is the larger side of the bounding box of every curve and the
+//! open boundary; a mesh size below `1e-4 ×` extent (over 10⁸ triangles across the model) is
+//! refused at its key before anything is meshed.
 
 use std::path::{Path, PathBuf};
 
@@ -70,7 +93,7 @@ use toml::Spanned;
 use std::sync::Arc;
 
 use crate::fem::{BhCurve, BoundaryCondition, MagnetDirection};
-use crate::io::toml_diag::{self, Diag, TomlError};
+use crate::io::toml_diag::{self, Diag, Exact, Limits, TomlError};
 
 /// An error in a 2-D model file, with the place it was found.
 #[derive(Debug, thiserror::Error)]
@@ -266,7 +289,7 @@ struct RawProblem {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawOpen {
-    center: S<[f64; 2]>,
+    center: S<Exact<f64, 2>>,
     radius: S<f64>,
     mesh_size: S<f64>,
 }
@@ -292,15 +315,15 @@ struct RawCircuit {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSegment {
-    from: S<[f64; 2]>,
-    to: S<[f64; 2]>,
+    from: S<Exact<f64, 2>>,
+    to: S<Exact<f64, 2>>,
     boundary: Option<String>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawArc {
-    center: S<[f64; 2]>,
+    center: S<Exact<f64, 2>>,
     radius: S<f64>,
     start_deg: S<f64>,
     end_deg: S<f64>,
@@ -310,7 +333,7 @@ struct RawArc {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawCircle {
-    center: S<[f64; 2]>,
+    center: S<Exact<f64, 2>>,
     radius: S<f64>,
     boundary: Option<String>,
 }
@@ -318,7 +341,7 @@ struct RawCircle {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawPolyline {
-    points: S<Vec<[f64; 2]>>,
+    points: S<Vec<Exact<f64, 2>>>,
     #[serde(default)]
     closed: bool,
     boundary: Option<String>,
@@ -328,7 +351,7 @@ struct RawPolyline {
 #[serde(deny_unknown_fields)]
 struct RawRegion {
     name: Option<String>,
-    label: S<[f64; 2]>,
+    label: S<Exact<f64, 2>>,
     material: S<String>,
     mesh_size: S<f64>,
     current_density: Option<S<f64>>,
@@ -345,10 +368,27 @@ struct RawBoundary {
     value: Option<S<f64>>,
 }
 
+/// Largest coordinate, radius, depth or mesh size (m).
+const MAX_LENGTH_M: f64 = 1e6;
+/// Smallest mesh size relative to the model's extent (module docs).
+const MIN_MESH_SIZE_RATIO: f64 = 1e-4;
+const ANGLE_DEG: Limits = Limits::magnitude(1e6, "°");
+const MU_R: Limits = Limits::positive(1e6, "");
+const COERCIVITY: Limits = Limits::magnitude(1e8, "A/m");
+const CURRENT_A: Limits = Limits::magnitude(1e12, "A");
+const TURNS: Limits = Limits::magnitude(1e9, "");
+const CURRENT_DENSITY: Limits = Limits::magnitude(1e15, "A/m²");
+const POTENTIAL: Limits = Limits::magnitude(1e6, "Wb/m");
+const NEWTON_TOLERANCE: Limits = Limits::closed(1e-15, 1.0, "");
+const MAX_NEWTON_ITERATIONS: i64 = 10_000;
+
 /// [`Diag`] plus the unit conversion of a model.
 struct Ctx<'a> {
     d: Diag<'a>,
+    /// Metres per file length unit.
     unit: f64,
+    /// The file's length unit, in messages.
+    unit_name: &'static str,
 }
 
 impl<'a> std::ops::Deref for Ctx<'a> {
@@ -367,17 +407,24 @@ impl Ctx<'_> {
     ) -> ModelTomlError {
         self.invalid(key, span, message).into()
     }
-    /// A length in model units, converted to m.
+    /// A positive length in model units (≤ [`MAX_LENGTH_M`]), converted to m.
     fn length(&self, key: String, v: &S<f64>) -> Result<f64, ModelTomlError> {
-        Ok(self.positive(key, v)? * self.unit)
+        let lim = Limits::positive(MAX_LENGTH_M / self.unit, self.unit_name);
+        Ok(self.within(key, v, lim)? * self.unit)
     }
-    fn point(&self, key: String, v: &S<[f64; 2]>) -> Result<[f64; 2], ModelTomlError> {
-        let p = *v.get_ref();
-        if p.iter().all(|c| c.is_finite()) {
-            Ok([p[0] * self.unit, p[1] * self.unit])
-        } else {
-            Err(self.err(key, v.span(), format!("{p:?} has a non-finite coordinate")))
-        }
+    /// A point in model units (|x| ≤ [`MAX_LENGTH_M`]), converted to m.
+    fn point(&self, key: String, v: &S<Exact<f64, 2>>) -> Result<[f64; 2], ModelTomlError> {
+        self.point_at(key, v.span(), v.get_ref())
+    }
+    fn point_at(
+        &self,
+        key: String,
+        span: std::ops::Range<usize>,
+        p: &[f64; 2],
+    ) -> Result<[f64; 2], ModelTomlError> {
+        let lim = Limits::magnitude(MAX_LENGTH_M / self.unit, self.unit_name);
+        let c = |i: usize| self.within_at(format!("{key}[{i}]"), span.clone(), p[i], lim);
+        Ok([c(0)? * self.unit, c(1)? * self.unit])
     }
 }
 
@@ -393,6 +440,7 @@ pub fn parse_fem2d_model(
     let mut c = Ctx {
         d: Diag { text, origin },
         unit: 1.0,
+        unit_name: "m",
     };
     let kind = match p.kind.get_ref().as_str() {
         "planar" => ProblemKind::Planar,
@@ -406,10 +454,10 @@ pub fn parse_fem2d_model(
         }
     };
     if let Some(u) = &p.length_unit {
-        c.unit = match u.get_ref().as_str() {
-            "m" => 1.0,
-            "mm" => 1e-3,
-            "cm" => 1e-2,
+        (c.unit, c.unit_name) = match u.get_ref().as_str() {
+            "m" => (1.0, "m"),
+            "mm" => (1e-3, "mm"),
+            "cm" => (1e-2, "cm"),
             other => {
                 return Err(c.err(
                     "problem.length_unit".into(),
@@ -442,16 +490,19 @@ pub fn parse_fem2d_model(
         }
     };
     let newton_tolerance = match &p.newton_tolerance {
-        Some(t) => c.positive("problem.newton_tolerance".into(), t)?,
+        Some(t) => c.within("problem.newton_tolerance".into(), t, NEWTON_TOLERANCE)?,
         None => 1e-10,
     };
     let max_newton_iterations = match &p.max_newton_iterations {
-        Some(m) if *m.get_ref() >= 1 => *m.get_ref() as usize,
+        Some(m) if (1..=MAX_NEWTON_ITERATIONS).contains(m.get_ref()) => *m.get_ref() as usize,
         Some(m) => {
             return Err(c.err(
                 "problem.max_newton_iterations".into(),
                 m.span(),
-                "must be ≥ 1",
+                format!(
+                    "must lie in [1, {MAX_NEWTON_ITERATIONS}] (got {})",
+                    m.get_ref()
+                ),
             ));
         }
         None => 50,
@@ -477,7 +528,7 @@ pub fn parse_fem2d_model(
             ));
         }
         let mu_r = match &m.mu_r {
-            Some(v) => c.positive(k("mu_r"), v)?,
+            Some(v) => c.within(k("mu_r"), v, MU_R)?,
             None => 1.0,
         };
         let bh_curve = match &m.bh_table {
@@ -510,11 +561,13 @@ pub fn parse_fem2d_model(
             None => None,
         };
         let coercivity = match &m.coercivity {
-            Some(h) => Some(c.finite(k("coercivity"), h)?),
+            Some(h) => Some(c.within(k("coercivity"), h, COERCIVITY)?),
             None => None,
         };
         let angle = match &m.magnetization_angle_deg {
-            Some(a) => c.finite(k("magnetization_angle_deg"), a)?.to_radians(),
+            Some(a) => c
+                .within(k("magnetization_angle_deg"), a, ANGLE_DEG)?
+                .to_radians(),
             None => 0.0,
         };
         let magnetization = match m
@@ -555,7 +608,7 @@ pub fn parse_fem2d_model(
         }
         circuits.push(CircuitSpec {
             name,
-            current: c.finite(format!("circuit[{i}].current"), &ci.current)?,
+            current: c.within(format!("circuit[{i}].current"), &ci.current, CURRENT_A)?,
         });
     }
 
@@ -587,8 +640,8 @@ pub fn parse_fem2d_model(
         let center = c.point(k("center"), &a.center)?;
         let radius = c.length(k("radius"), &a.radius)?;
         let (s0, s1) = (
-            c.finite(k("start_deg"), &a.start_deg)?,
-            c.finite(k("end_deg"), &a.end_deg)?,
+            c.within(k("start_deg"), &a.start_deg, ANGLE_DEG)?,
+            c.within(k("end_deg"), &a.end_deg, ANGLE_DEG)?,
         );
         if !(s1 > s0 && s1 - s0 < 360.0) {
             return Err(c.err(k("end_deg"), a.end_deg.span(), "need start_deg < end_deg < start_deg + 360 (counter-clockwise; use [[circle]] for a full circle)"));
@@ -630,18 +683,15 @@ pub fn parse_fem2d_model(
     for (i, pl) in raw.polyline.iter().enumerate() {
         let (sp, pl) = (pl.span(), pl.get_ref());
         let k = |f: &str| format!("polyline[{i}].{f}");
-        let pts: Vec<[f64; 2]> = pl
+        let pts = pl
             .points
             .get_ref()
             .iter()
-            .map(|p| [p[0] * c.unit, p[1] * c.unit])
-            .collect();
-        if pts.len() < 2 || pts.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(c.err(
-                k("points"),
-                pl.points.span(),
-                "need at least two finite points",
-            ));
+            .enumerate()
+            .map(|(j, p)| c.point_at(format!("polyline[{i}].points[{j}]"), pl.points.span(), p))
+            .collect::<Result<Vec<_>, _>>()?;
+        if pts.len() < 2 {
+            return Err(c.err(k("points"), pl.points.span(), "need at least two points"));
         }
         check_r(&c, k("points"), pl.points.span(), &pts)?;
         let n = pts.len();
@@ -691,7 +741,7 @@ pub fn parse_fem2d_model(
                         )
                     })?;
                 let t = match turns {
-                    Some(t) => c.finite(k("turns"), t)?,
+                    Some(t) => c.within(k("turns"), t, TURNS)?,
                     None => 1.0,
                 };
                 Some((idx, t))
@@ -709,12 +759,15 @@ pub fn parse_fem2d_model(
             material,
             mesh_size: c.length(k("mesh_size"), &r.mesh_size)?,
             current_density: match &r.current_density {
-                Some(j) => c.finite(k("current_density"), j)?,
+                Some(j) => c.within(k("current_density"), j, CURRENT_DENSITY)?,
                 None => 0.0,
             },
             circuit,
             magnetization_angle: match &r.magnetization_angle_deg {
-                Some(a) => Some(c.finite(k("magnetization_angle_deg"), a)?.to_radians()),
+                Some(a) => Some(
+                    c.within(k("magnetization_angle_deg"), a, ANGLE_DEG)?
+                        .to_radians(),
+                ),
                 None => None,
             },
             line: c.line(r.label.span()),
@@ -747,7 +800,7 @@ pub fn parse_fem2d_model(
         }
         let cond = match b.condition.get_ref().as_str() {
             "dirichlet" => BoundaryCondition::Dirichlet(match &b.value {
-                Some(v) => c.finite(k("value"), v)?,
+                Some(v) => c.within(k("value"), v, POTENTIAL)?,
                 None => 0.0,
             }),
             "neumann" => BoundaryCondition::Neumann,
@@ -782,6 +835,43 @@ pub fn parse_fem2d_model(
         None => None,
     };
 
+    // The mesh-size rule (module docs): refuse at the key what would be far too fine.
+    let extent = model_extent(&curves, open_boundary.as_ref());
+    let min_h = MIN_MESH_SIZE_RATIO * extent;
+    let too_fine = |key: String, span, h: f64| -> Result<(), ModelTomlError> {
+        if h < min_h {
+            return Err(c.err(
+                key,
+                span,
+                format!(
+                    "{} {} is below 1e-4 × the model's extent ({} {}): at least {} {}",
+                    h / c.unit,
+                    c.unit_name,
+                    extent / c.unit,
+                    c.unit_name,
+                    min_h / c.unit,
+                    c.unit_name
+                ),
+            ));
+        }
+        Ok(())
+    };
+    for (i, (r, spec)) in raw.region.iter().zip(&regions).enumerate() {
+        let r = r.get_ref();
+        too_fine(
+            format!("region[{i}].mesh_size"),
+            r.mesh_size.span(),
+            spec.mesh_size,
+        )?;
+    }
+    if let (Some(o), Some(spec)) = (&raw.open_boundary, &open_boundary) {
+        too_fine(
+            "open_boundary.mesh_size".into(),
+            o.get_ref().mesh_size.span(),
+            spec.mesh_size,
+        )?;
+    }
+
     Ok(Fem2dModelSpec {
         kind,
         depth,
@@ -795,6 +885,34 @@ pub fn parse_fem2d_model(
         boundaries,
         open_boundary,
     })
+}
+
+/// The larger side (m) of the bounding box of `curves` and the open boundary (arcs counted
+/// as their full circle: an upper bound is all the mesh-size rule needs); 0 without curves.
+fn model_extent(curves: &[TaggedCurve], open: Option<&OpenBoundarySpec>) -> f64 {
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    let mut add = |p: [f64; 2], r: f64| {
+        for i in 0..2 {
+            lo[i] = lo[i].min(p[i] - r);
+            hi[i] = hi[i].max(p[i] + r);
+        }
+    };
+    for cv in curves {
+        match &cv.curve {
+            CurveSpec::Segment { from, to } => {
+                add(*from, 0.0);
+                add(*to, 0.0);
+            }
+            CurveSpec::Arc { center, radius, .. } | CurveSpec::Circle { center, radius } => {
+                add(*center, *radius)
+            }
+        }
+    }
+    if let Some(o) = open {
+        add(o.center, o.radius);
+    }
+    (hi[0] - lo[0]).max(hi[1] - lo[1]).max(0.0)
 }
 
 /// Read and parse a model file.
@@ -884,7 +1002,7 @@ turns = -100
             .unwrap_err()
             .to_string();
         assert!(
-            e.contains("region[0].mesh_size") && e.contains("> 0"),
+            e.contains("region[0].mesh_size") && e.contains("(0, 1e9] mm"),
             "{e}"
         );
         let e = parse(&GOOD.replace("circuit = \"A\"", "circuit = \"B\""))
@@ -903,6 +1021,86 @@ turns = -100
             .unwrap_err()
             .to_string();
         assert!(e.contains("defined twice"), "{e}");
+    }
+
+    #[test]
+    fn arrays_of_the_wrong_length_name_key_and_line() {
+        for (from, to, line, key) in [
+            ("label = [0.0, 0.0]", "label = [0.0, 0.0, 1.0]", 26, "label"),
+            (
+                "center = [0.0, 0.0]\nradius = 8.0",
+                "center = [0.0]\nradius = 8.0",
+                22,
+                "center",
+            ),
+            (
+                "[[circle]]",
+                "[[polyline]]\npoints = [[0, 0], [1, 0, 2]]\n[[circle]]",
+                22,
+                "points",
+            ),
+        ] {
+            let e = parse(&GOOD.replace(from, to)).unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("m.toml:{line}:")) && e.contains(key) && e.contains("length"),
+                "{to}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn out_of_range_values_name_key_and_line() {
+        for (from, to, line, key) in [
+            ("radius = 8.0", "radius = 1e308", 23, "circle[0].radius"),
+            (
+                "radius = 100.0",
+                "radius = 1e308",
+                8,
+                "open_boundary.radius",
+            ),
+            ("current = 3.0", "current = 1e308", 19, "circuit[0].current"),
+            ("mu_r = 1.05", "mu_r = 1e308", 13, "material[0].mu_r"),
+            (
+                "label = [50.0, 0.0]",
+                "label = [1e308, 0.0]",
+                32,
+                "region[1].label[0]",
+            ),
+            (
+                "mesh_size = 2.0",
+                "mesh_size = inf",
+                34,
+                "region[1].mesh_size",
+            ),
+        ] {
+            let e = parse(&GOOD.replace(from, to)).unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("m.toml:{line}:"))
+                    && e.contains(key)
+                    && e.contains("must lie in"),
+                "{to}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn mesh_sizes_far_below_the_extent_are_refused_at_the_key() {
+        // extent: the open boundary's 200 mm; the rule's floor is 0.02 mm
+        let e = parse(&GOOD.replace("mesh_size = 0.5", "mesh_size = 1e-5"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("m.toml:28:") && e.contains("region[0].mesh_size") && e.contains("extent"),
+            "{e}"
+        );
+        let e = parse(&GOOD.replace("mesh_size = 5.0", "mesh_size = 1e-9"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("m.toml:9:") && e.contains("open_boundary.mesh_size"),
+            "{e}"
+        );
+        parse(&GOOD.replace("mesh_size = 0.5", "mesh_size = 0.02")).unwrap();
     }
 
     #[test]

@@ -19,11 +19,16 @@
 //! ```
 //!
 //! With a per-motor load the moment draw is ignored (the motors' dipoles are the model's).
+//!
+//! Valid ranges (errors name the key and line): `seed` ≥ 0 (integer); the `*_rel_sigma`
+//! keys [0, 0.25); the `*_rel_half_width` keys [0, 1); `moment_magnitude_am2` [0, 1e6] A·m²
+//! (as `disturbance.body_moment_am2`); `moment_cone_deg` [0, 180] °; each of `percentiles`
+//! [0, 100], at least one.
 
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::toml_diag::{Diag, TomlError};
+use super::toml_diag::{Diag, Limits, TomlError};
 use crate::blimp::sim::monte_carlo::{MomentSpread, Spread, UncertainParams};
 use crate::math::Vec3;
 
@@ -108,17 +113,11 @@ pub(super) fn monte_carlo_settings(
         "nominal" => MomentSpread::Nominal,
         "sphere" => {
             let magnitude_am2 = match &r.moment_magnitude_am2 {
-                Some(v) => {
-                    let m = d.finite("monte_carlo.moment_magnitude_am2".into(), v)?;
-                    if m < 0.0 {
-                        return Err(d.invalid(
-                            "monte_carlo.moment_magnitude_am2".into(),
-                            v.span(),
-                            format!("must be >= 0 (got {m})"),
-                        ));
-                    }
-                    m
-                }
+                Some(v) => d.within(
+                    "monte_carlo.moment_magnitude_am2".into(),
+                    v,
+                    Limits::closed(0.0, 1e6, "A·m²"),
+                )?,
                 None => nominal.norm(),
             };
             MomentSpread::UniformSphere { magnitude_am2 }

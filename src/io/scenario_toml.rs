@@ -59,10 +59,30 @@
 //! integrator (4 RK4 stages per control period): a real rotor speed (thousands of rpm) is
 //! aliased, so use the rate only for slow rotation studies.
 //!
-//! Unknown keys, wrong types, non-finite numbers, keys of another controller kind and an
-//! unknown kind are errors naming the key and its line; so are invalid routes (the
-//! trajectory's own message, at `route.durations_s`). Whether a moment has a map to act in is
-//! the caller's check (`--map` may supply it).
+//! Unknown keys, wrong types, arrays of the wrong length (short or long), values outside the
+//! ranges below, keys of another controller kind and an unknown kind are errors naming the
+//! key and its line; so are invalid routes (the trajectory's own message, at
+//! `route.durations_s`). Whether a moment has a map to act in is the caller's check (`--map`
+//! may supply it); how many samples a run needs (duration / dt) is checked against memory by
+//! the command.
+//!
+//! Valid ranges (inclusive; generous, not tuned to the shipped files):
+//!
+//! | key | range |
+//! |---|---|
+//! | `via_fcc_m`, `position_fcc_m` components | \|x\| ≤ 1e6 m |
+//! | `durations_s`, `duration_s` | (0, 1e7] s |
+//! | `blends_s` | [0, 1e7] s |
+//! | `dt_s` | [1e-6, 1e3] s |
+//! | `kp_per_s2`, `kd_per_s`, `bandwidth_rad_s` | (0, 1e6] (s⁻², s⁻¹, rad/s) |
+//! | `allocation_weights` entries | [0, 1e6] |
+//! | `max_position_m`, `max_velocity_m_s`, `max_pitch_rate_rad_s`, `max_pitch_rad`, `max_*_thrust_n` | (0, 1e6] (SI) |
+//! | `range_alpha` | (0, 1] |
+//! | `median_window` | odd, 1 ≤ w ≤ 1001 |
+//! | `body_moment_am2` components | \|m\| ≤ 1e6 A·m² |
+//! | `rotor_angle_deg` | \|α₀\| ≤ 1e6 ° |
+//! | `rotor_rate_deg_s` | \|ω\| ≤ 1e7 °/s |
+//! | `vehicle_override.max_thrust_n` | (0, 1e6] N |
 
 use std::path::{Path, PathBuf};
 
@@ -77,11 +97,25 @@ use crate::blimp::thrusters::ideal_six_axis;
 use crate::blimp::trajectory::Lspb3;
 use crate::blimp::vehicle::Vehicle;
 use crate::io::monte_carlo_toml::{MonteCarloSettings, RawMonteCarlo, monte_carlo_settings};
-use crate::io::toml_diag::{self, Diag, TomlError};
+use crate::io::toml_diag::{self, Diag, Exact, Limits, TomlError};
 use crate::io::vehicle_toml::load_vehicle;
 use crate::math::Vec3;
 
 type S<T> = Spanned<T>;
+
+const POSITION_M: Limits = Limits::magnitude(1e6, "m");
+const DURATION_S: Limits = Limits::positive(1e7, "s");
+const BLEND_S: Limits = Limits::closed(0.0, 1e7, "s");
+const DT_S: Limits = Limits::closed(1e-6, 1e3, "s");
+/// Gains, bandwidths and the LQR's largest deviations (SI units of each key).
+const SETTING: Limits = Limits::positive(1e6, "");
+const WEIGHT: Limits = Limits::closed(0.0, 1e6, "");
+const ALPHA: Limits = Limits::positive(1.0, "");
+const MAX_MEDIAN_WINDOW: i64 = 1001;
+const MOMENT_AM2: Limits = Limits::magnitude(1e6, "A·m²");
+const ROTOR_ANGLE_DEG: Limits = Limits::magnitude(1e6, "°");
+const ROTOR_RATE_DEG_S: Limits = Limits::magnitude(1e7, "°/s");
+const THRUST_N: Limits = Limits::positive(1e6, "N");
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -99,7 +133,7 @@ struct RawScenario {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawRoute {
-    via_fcc_m: S<Vec<[S<f64>; 3]>>,
+    via_fcc_m: S<Vec<Exact<S<f64>, 3>>>,
     durations_s: S<Vec<S<f64>>>,
     blends_s: S<Vec<S<f64>>>,
     dt_s: Option<S<f64>>,
@@ -108,7 +142,7 @@ struct RawRoute {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawHold {
-    position_fcc_m: [S<f64>; 3],
+    position_fcc_m: Exact<S<f64>, 3>,
     duration_s: S<f64>,
     dt_s: Option<S<f64>>,
 }
@@ -121,7 +155,7 @@ struct RawController {
     kp_per_s2: Option<S<f64>>,
     kd_per_s: Option<S<f64>>,
     feed_forward: Option<S<bool>>,
-    allocation_weights: Option<[S<f64>; 6]>,
+    allocation_weights: Option<Exact<S<f64>, 6>>,
     max_position_m: Option<S<f64>>,
     max_velocity_m_s: Option<S<f64>>,
     max_pitch_rate_rad_s: Option<S<f64>>,
@@ -136,7 +170,7 @@ struct RawController {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawDisturbance {
-    body_moment_am2: Option<[S<f64>; 3]>,
+    body_moment_am2: Option<Exact<S<f64>, 3>>,
     motors: Option<S<String>>,
     rotor_angle_deg: Option<S<f64>>,
     rotor_rate_deg_s: Option<S<f64>>,
@@ -242,15 +276,15 @@ impl Scenario {
     }
 }
 
-fn vec3(d: &Diag<'_>, key: &str, v: &[S<f64>; 3]) -> Result<Vec3, TomlError> {
-    let c = |k: usize| d.finite(format!("{key}[{k}]"), &v[k]);
+fn vec3(d: &Diag<'_>, key: &str, v: &[S<f64>; 3], lim: Limits) -> Result<Vec3, TomlError> {
+    let c = |k: usize| d.within(format!("{key}[{k}]"), &v[k], lim);
     Ok(Vec3::new(c(0)?, c(1)?, c(2)?))
 }
 
 /// The route of `[route]`, or the held point of `[hold]` as a route at rest; with Δt.
 fn reference(d: &Diag<'_>, raw: &RawScenario) -> Result<(Lspb3, Option<Vec3>, f64), TomlError> {
     let dt = |v: &Option<S<f64>>, key: &str| match v {
-        Some(v) => d.positive(key.into(), v),
+        Some(v) => d.within(key.into(), v, DT_S),
         None => Ok(0.1),
     };
     match (&raw.route, &raw.hold) {
@@ -260,24 +294,24 @@ fn reference(d: &Diag<'_>, raw: &RawScenario) -> Result<(Lspb3, Option<Vec3>, f6
                 .get_ref()
                 .iter()
                 .enumerate()
-                .map(|(i, p)| vec3(d, &format!("route.via_fcc_m[{i}]"), p))
+                .map(|(i, p)| vec3(d, &format!("route.via_fcc_m[{i}]"), p, POSITION_M))
                 .collect::<Result<Vec<_>, TomlError>>()?;
-            let list = |key: &str, v: &S<Vec<S<f64>>>| {
+            let list = |key: &str, v: &S<Vec<S<f64>>>, lim: Limits| {
                 v.get_ref()
                     .iter()
                     .enumerate()
-                    .map(|(i, x)| d.finite(format!("route.{key}[{i}]"), x))
+                    .map(|(i, x)| d.within(format!("route.{key}[{i}]"), x, lim))
                     .collect::<Result<Vec<_>, TomlError>>()
             };
-            let durations = list("durations_s", &r.durations_s)?;
-            let blends = list("blends_s", &r.blends_s)?;
+            let durations = list("durations_s", &r.durations_s, DURATION_S)?;
+            let blends = list("blends_s", &r.blends_s, BLEND_S)?;
             let route = Lspb3::new(&via, &durations, &blends)
                 .map_err(|e| d.invalid("route".into(), r.durations_s.span(), e.to_string()))?;
             Ok((route, None, dt(&r.dt_s, "route.dt_s")?))
         }
         (None, Some(h)) => {
-            let p = vec3(d, "hold.position_fcc_m", &h.position_fcc_m)?;
-            let duration = d.positive("hold.duration_s".into(), &h.duration_s)?;
+            let p = vec3(d, "hold.position_fcc_m", &h.position_fcc_m, POSITION_M)?;
+            let duration = d.within("hold.duration_s".into(), &h.duration_s, DURATION_S)?;
             // Two equal via points: the LSPB is the point at rest (its blends do not matter).
             let blend = 0.25 * duration;
             let route = Lspb3::new(&[p, p], &[duration], &[blend, blend])
@@ -394,7 +428,7 @@ fn controller(d: &Diag<'_>, c: &RawController) -> Result<ControllerSpec, TomlErr
     }
     let positive = |key: &str, v: &Option<S<f64>>| -> Result<Option<f64>, TomlError> {
         v.as_ref()
-            .map(|v| d.positive(format!("controller.{key}"), v))
+            .map(|v| d.within(format!("controller.{key}"), v, SETTING))
             .transpose()
     };
     Ok(match kind {
@@ -407,15 +441,8 @@ fn controller(d: &Diag<'_>, c: &RawController) -> Result<ControllerSpec, TomlErr
                 Some(w) => {
                     let mut out = [0.0; 6];
                     for (k, v) in w.iter().enumerate() {
-                        let x = d.finite(format!("controller.allocation_weights[{k}]"), v)?;
-                        if x < 0.0 {
-                            return Err(d.invalid(
-                                format!("controller.allocation_weights[{k}]"),
-                                v.span(),
-                                format!("must be >= 0 (got {x})"),
-                            ));
-                        }
-                        out[k] = x;
+                        out[k] =
+                            d.within(format!("controller.allocation_weights[{k}]"), v, WEIGHT)?;
                     }
                     out
                 }
@@ -440,27 +467,17 @@ fn controller(d: &Diag<'_>, c: &RawController) -> Result<ControllerSpec, TomlErr
         _ => {
             let def = StationSettings::default();
             let alpha = match &c.range_alpha {
-                Some(v) => {
-                    let a = d.positive("controller.range_alpha".into(), v)?;
-                    if a > 1.0 {
-                        return Err(d.invalid(
-                            "controller.range_alpha".into(),
-                            v.span(),
-                            format!("must lie in (0, 1] (got {a})"),
-                        ));
-                    }
-                    a
-                }
+                Some(v) => d.within("controller.range_alpha".into(), v, ALPHA)?,
                 None => def.range_alpha,
             };
             let window = match &c.median_window {
                 Some(v) => {
                     let w = *v.get_ref();
-                    if w < 1 || w % 2 == 0 {
+                    if !(1..=MAX_MEDIAN_WINDOW).contains(&w) || w % 2 == 0 {
                         return Err(d.invalid(
                             "controller.median_window".into(),
                             v.span(),
-                            format!("must be odd and >= 1 (got {w})"),
+                            format!("must be odd and in [1, {MAX_MEDIAN_WINDOW}] (got {w})"),
                         ));
                     }
                     w as usize
@@ -489,7 +506,7 @@ fn disturbance(
     let moment = dist
         .body_moment_am2
         .as_ref()
-        .map(|m| vec3(d, "disturbance.body_moment_am2", m))
+        .map(|m| vec3(d, "disturbance.body_moment_am2", m, MOMENT_AM2))
         .transpose()?;
     let motors = match &dist.motors {
         Some(m) => {
@@ -507,16 +524,20 @@ fn disturbance(
                     "give either body_moment_am2 or motors, not both",
                 ));
             }
-            let deg = |key: &str, v: &Option<S<f64>>| -> Result<f64, TomlError> {
+            let deg = |key: &str, v: &Option<S<f64>>, lim| -> Result<f64, TomlError> {
                 Ok(v.as_ref()
-                    .map(|v| d.finite(format!("disturbance.{key}"), v))
+                    .map(|v| d.within(format!("disturbance.{key}"), v, lim))
                     .transpose()?
                     .unwrap_or(0.0)
                     .to_radians())
             };
             Some(MotorsSpec {
-                rotor_angle_rad: deg("rotor_angle_deg", &dist.rotor_angle_deg)?,
-                rotor_rate_rad_s: deg("rotor_rate_deg_s", &dist.rotor_rate_deg_s)?,
+                rotor_angle_rad: deg("rotor_angle_deg", &dist.rotor_angle_deg, ROTOR_ANGLE_DEG)?,
+                rotor_rate_rad_s: deg(
+                    "rotor_rate_deg_s",
+                    &dist.rotor_rate_deg_s,
+                    ROTOR_RATE_DEG_S,
+                )?,
             })
         }
         None => {
@@ -554,7 +575,7 @@ fn apply_override(
         ));
     }
     let max_thrust_n = match &o.max_thrust_n {
-        Some(v) => d.positive("vehicle_override.max_thrust_n".into(), v)?,
+        Some(v) => d.within("vehicle_override.max_thrust_n".into(), v, THRUST_N)?,
         None => vehicle
             .thrusters()
             .iter()
@@ -629,4 +650,110 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, TomlError> {
     let text = toml_diag::read_text(path)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     parse_scenario(&text, &path.display().to_string(), dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = "vehicle = \"../vehicles/balloon1.toml\"\n\
+        [route]\n\
+        via_fcc_m = [[0, -10, -40], [0, 12, -40], [0, 12, 40]]\n\
+        durations_s = [100, 200]\n\
+        blends_s = [5, 10, 5]\n\
+        dt_s = 0.1\n\
+        [controller]\n\
+        kind = \"computed_torque\"\n\
+        allocation_weights = [1, 1, 1, 1, 1, 1]\n\
+        [disturbance]\n\
+        body_moment_am2 = [1e-3, 0, 0]\n\
+        [monte_carlo]\n\
+        moment_magnitude_am2 = 1e-3\n";
+
+    fn parse(text: &str) -> Result<Scenario, TomlError> {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        parse_scenario(text, "s.toml", &dir)
+    }
+
+    fn err(text: &str) -> String {
+        parse(text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn good_scenario_parses() {
+        let s = parse(GOOD).unwrap();
+        assert_eq!(s.dt_s, 0.1);
+    }
+
+    #[test]
+    fn arrays_of_the_wrong_length_name_key_and_line() {
+        for (from, to, line, key) in [
+            ("[0, 12, 40]]", "[0, 12, 40, 1]]", 3, "via_fcc_m"),
+            (
+                "[1, 1, 1, 1, 1, 1]",
+                "[1, 1, 1, 1, 1, 1, 1]",
+                9,
+                "allocation_weights",
+            ),
+            ("[1e-3, 0, 0]", "[1e-3, 0, 0, 0]", 11, "body_moment_am2"),
+        ] {
+            let e = err(&GOOD.replace(from, to));
+            assert!(
+                e.contains(&format!("s.toml:{line}:")) && e.contains(key) && e.contains("length"),
+                "{to}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn out_of_range_values_name_key_and_line() {
+        for (from, to, line, key) in [
+            (
+                "durations_s = [100, 200]",
+                "durations_s = [100, 1e308]",
+                4,
+                "route.durations_s[1]",
+            ),
+            (
+                "blends_s = [5, 10, 5]",
+                "blends_s = [5, -1, 5]",
+                5,
+                "route.blends_s[1]",
+            ),
+            ("dt_s = 0.1", "dt_s = 1e-9", 6, "route.dt_s"),
+            (
+                "[0, 12, -40]",
+                "[0, 1e308, -40]",
+                3,
+                "route.via_fcc_m[1][1]",
+            ),
+            (
+                "[1, 1, 1, 1, 1, 1]",
+                "[1, 1, 1e308, 1, 1, 1]",
+                9,
+                "allocation_weights[2]",
+            ),
+            ("[1e-3, 0, 0]", "[1e308, 0, 0]", 11, "body_moment_am2[0]"),
+            (
+                "moment_magnitude_am2 = 1e-3",
+                "moment_magnitude_am2 = 1e308",
+                13,
+                "monte_carlo.moment_magnitude_am2",
+            ),
+            (
+                "kind = \"computed_torque\"",
+                "kind = \"computed_torque\"\nkp_per_s2 = 1e308",
+                9,
+                "kp_per_s2",
+            ),
+        ] {
+            let e = err(&GOOD.replace(from, to));
+            assert!(
+                e.contains(&format!("s.toml:{line}:"))
+                    && e.contains(key)
+                    && e.contains("must lie in"),
+                "{to}: {e}"
+            );
+        }
+    }
 }
