@@ -27,8 +27,10 @@
 //! torque in a uniform field in the sweep plane is τ = B m1 sin(θ − 90° + δ) +
 //! B m2 s(θ) sin θ. [`MotorModel::m2_at`] gives m2 at any field.
 //!
-//! Unknown keys, non-finite numbers, field_T ≤ 0, flip_width < 0, |offset_deg| > 180 and
-//! a non-increasing table are errors naming the key and line.
+//! Unknown keys, values outside the ranges below and a non-increasing table are errors
+//! naming the key and line. Valid ranges (inclusive): moments `m1_Am2`, `m2_Am2`,
+//! `m2_sat_Am2` and the table's `m2_Am2` |m| ≤ 1e6 A·m²; fields `field_T`, `b_sat_T` and the
+//! table's `field_T` (0, 1e4] T; `offset_deg` [-180, 180] °; `flip_width` [0, 1e6].
 
 use std::io::Write;
 use std::path::Path;
@@ -37,7 +39,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::io::atomic::AtomicFile;
-use crate::io::toml_diag::{self, Diag, TomlError};
+use crate::io::toml_diag::{self, Diag, Limits, TomlError};
 use crate::magnet::{M2Law, TorqueModel};
 
 /// How the model was obtained.
@@ -167,32 +169,23 @@ struct RawLaw {
     b_sat: S<f64>,
 }
 
+const MOMENT_AM2: Limits = Limits::magnitude(1e6, "A·m²");
+const FIELD_T: Limits = Limits::positive(1e4, "T");
+const OFFSET_DEG: Limits = Limits::magnitude(180.0, "°");
+const FLIP_WIDTH: Limits = Limits::closed(0.0, 1e6, "");
+
 /// Parse a motor model from TOML text; `origin` names the file in messages.
 pub fn parse_motor_model(text: &str, origin: &str) -> Result<MotorModel, TomlError> {
     let raw: RawFile = toml_diag::from_str(text, origin)?;
     let d = Diag { text, origin };
     let m = raw.motor;
     let k = |f: &str| format!("motor.{f}");
-    let offset_deg = d.finite(k("offset_deg"), &m.offset_deg)?;
-    if offset_deg.abs() > 180.0 {
-        return Err(d.invalid(
-            k("offset_deg"),
-            m.offset_deg.span(),
-            format!("must be within [-180, 180] degrees (got {offset_deg})"),
-        ));
-    }
-    let flip_width = d.finite(k("flip_width"), &m.flip_width)?;
-    if flip_width < 0.0 {
-        return Err(d.invalid(
-            k("flip_width"),
-            m.flip_width.span(),
-            format!("must be >= 0 (got {flip_width})"),
-        ));
-    }
+    let offset_deg = d.within(k("offset_deg"), &m.offset_deg, OFFSET_DEG)?;
+    let flip_width = d.within(k("flip_width"), &m.flip_width, FLIP_WIDTH)?;
     let mut m2_vs_field: Vec<(f64, f64)> = Vec::with_capacity(m.m2_vs_field.len());
     for (i, p) in m.m2_vs_field.iter().enumerate() {
         let kp = |f: &str| format!("motor.m2_vs_field[{i}].{f}");
-        let b = d.positive(kp("field_T"), &p.field)?;
+        let b = d.within(kp("field_T"), &p.field, FIELD_T)?;
         if let Some(&(prev, _)) = m2_vs_field.last()
             && b <= prev
         {
@@ -202,22 +195,22 @@ pub fn parse_motor_model(text: &str, origin: &str) -> Result<MotorModel, TomlErr
                 format!("fields must increase (got {b} after {prev})"),
             ));
         }
-        m2_vs_field.push((b, d.finite(kp("m2_Am2"), &p.m2)?));
+        m2_vs_field.push((b, d.within(kp("m2_Am2"), &p.m2, MOMENT_AM2)?));
     }
     let m2_law = match &m.m2_law {
         None => None,
         Some(l) => Some(M2Law {
-            m2_sat_am2: d.finite(k("m2_law.m2_sat_Am2"), &l.m2_sat)?,
-            b_sat_t: d.positive(k("m2_law.b_sat_T"), &l.b_sat)?,
+            m2_sat_am2: d.within(k("m2_law.m2_sat_Am2"), &l.m2_sat, MOMENT_AM2)?,
+            b_sat_t: d.within(k("m2_law.b_sat_T"), &l.b_sat, FIELD_T)?,
         }),
     };
     Ok(MotorModel {
         method: m.method,
         source: m.source,
-        m1_am2: d.finite(k("m1_Am2"), &m.m1)?,
-        m2_am2: d.finite(k("m2_Am2"), &m.m2)?,
+        m1_am2: d.within(k("m1_Am2"), &m.m1, MOMENT_AM2)?,
+        m2_am2: d.within(k("m2_Am2"), &m.m2, MOMENT_AM2)?,
         offset_deg,
-        field_t: d.positive(k("field_T"), &m.field)?,
+        field_t: d.within(k("field_T"), &m.field, FIELD_T)?,
         flip_width,
         m2_vs_field,
         m2_law,

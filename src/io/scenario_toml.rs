@@ -716,7 +716,7 @@ mod tests {
             ),
             (
                 "blends_s = [5, 10, 5]",
-                "blends_s = [5, -1, 5]",
+                "blends_s = [5, 1e9, 5]",
                 5,
                 "route.blends_s[1]",
             ),

@@ -129,15 +129,6 @@ impl Diag<'_> {
         }
     }
 
-    /// The value, if finite and > 0.
-    pub fn positive(&self, key: String, v: &Spanned<f64>) -> Result<f64, TomlError> {
-        let x = self.finite(key.clone(), v)?;
-        if x > 0.0 {
-            Ok(x)
-        } else {
-            Err(self.invalid(key, v.span(), format!("must be > 0 (got {x})")))
-        }
-    }
 }
 
 impl Diag<'_> {
@@ -204,12 +195,15 @@ impl Limits {
         if above_lo && x <= self.hi {
             return Ok(x);
         }
-        let what = if x.is_finite() {
-            format!("{x}")
-        } else {
-            format!("{x} (not a finite number)")
-        };
-        Err(format!("must lie in {self} (got {what})"))
+        if !x.is_finite() {
+            return Err(format!("must lie in {self} (got {x}, not a finite number)"));
+        }
+        // The common lower bounds read better as a plain comparison.
+        match (self.lo == 0.0, self.lo_open, x > self.hi) {
+            (true, true, false) => Err(format!("must be > 0 (got {x}); valid range {self}")),
+            (true, false, false) => Err(format!("must be >= 0 (got {x}); valid range {self}")),
+            _ => Err(format!("must lie in {self} (got {x})")),
+        }
     }
 }
 
