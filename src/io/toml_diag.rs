@@ -72,8 +72,9 @@ pub(crate) fn from_str<T: serde::de::DeserializeOwned>(
 }
 
 /// The parser's message, prefixed with the dotted key it was deserializing when it knows
-/// one (e.g. "`vehicle.cg_m`: invalid length 4, …"). toml keeps the key path private and
-/// prints it (`in `a.b``) only when it has no input to quote, so print it that way.
+/// one and the message names no key itself (e.g. "`vehicle.cg_m`: invalid length 4, …";
+/// "unknown field `colour`" stays as it is). toml keeps the key path private and prints it
+/// (`in `a.b``) only when it has no input to quote, so print it that way.
 fn with_key(e: &toml::de::Error) -> String {
     let message = e.message().trim();
     let mut bare = e.clone();
@@ -85,7 +86,7 @@ fn with_key(e: &toml::de::Error) -> String {
         .and_then(|l| l.strip_prefix("in `"))
         .and_then(|l| l.strip_suffix('`'))
     {
-        Some(key) if !message.contains(&format!("`{key}`")) => format!("`{key}`: {message}"),
+        Some(key) if !message.contains('`') => format!("`{key}`: {message}"),
         _ => message.to_string(),
     }
 }
