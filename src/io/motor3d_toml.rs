@@ -634,6 +634,15 @@ mod tests {
     }
 
     #[test]
+    fn shipped_motor_files_are_within_the_ranges() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes");
+        for f in ["motor-cst.toml", "motor-cst-grid.toml"] {
+            load_motor3d(&dir.join(f), &SweepOverrides::default())
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+
+    #[test]
     fn angle_spec_is_inclusive() {
         let a = parse_angles("0:360:73").unwrap();
         assert_eq!((a.len(), a[1], a[72]), (73, 5.0, 360.0));

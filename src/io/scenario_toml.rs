@@ -686,6 +686,17 @@ mod tests {
     }
 
     #[test]
+    fn shipped_scenarios_are_within_the_ranges() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let path = e.unwrap().path();
+            if path.extension().is_some_and(|x| x == "toml") {
+                load_scenario(&path).unwrap_or_else(|e| panic!("{e}"));
+            }
+        }
+    }
+
+    #[test]
     fn arrays_of_the_wrong_length_name_key_and_line() {
         for (from, to, line, key) in [
             ("[0, 12, 40]]", "[0, 12, 40, 1]]", 3, "via_fcc_m"),

@@ -129,7 +129,6 @@ impl Diag<'_> {
             Err(self.invalid(key, v.span(), format!("{x} is not a finite number")))
         }
     }
-
 }
 
 impl Diag<'_> {
