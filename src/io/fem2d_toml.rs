@@ -69,7 +69,7 @@
 //! | key | range |
 //! |---|---|
 //! | coordinates (`center`, `from`, `to`, `points`, `label` components) | \|x\| ≤ 1e6 m |
-//! | `radius`, `depth` | (0, 1e6] m |
+//! | `radius`, `depth` | [1e-9, 1e6] m |
 //! | `mesh_size` (regions, `open_boundary`) | (0, 1e6] m and ≥ extent × 1e-4 (below) |
 //! | `start_deg`, `end_deg`, `magnetization_angle_deg` | \|θ\| ≤ 1e6 ° |
 //! | `mu_r` | (0, 1e6] |
@@ -370,6 +370,8 @@ struct RawBoundary {
 
 /// Largest coordinate, radius, depth or mesh size (m).
 const MAX_LENGTH_M: f64 = 1e6;
+/// Smallest radius or depth (m): a nanometre, far below any machine's features.
+const MIN_SIZE_M: f64 = 1e-9;
 /// Smallest mesh size relative to the model's extent (module docs).
 const MIN_MESH_SIZE_RATIO: f64 = 1e-4;
 const ANGLE_DEG: Limits = Limits::magnitude(1e6, "°");
@@ -410,6 +412,15 @@ impl Ctx<'_> {
     /// A positive length in model units (≤ [`MAX_LENGTH_M`]), converted to m.
     fn length(&self, key: String, v: &S<f64>) -> Result<f64, ModelTomlError> {
         let lim = Limits::positive(MAX_LENGTH_M / self.unit, self.unit_name);
+        Ok(self.within(key, v, lim)? * self.unit)
+    }
+    /// A radius or depth in model units ([`MIN_SIZE_M`] to [`MAX_LENGTH_M`]), converted to m.
+    fn size(&self, key: String, v: &S<f64>) -> Result<f64, ModelTomlError> {
+        let lim = Limits::closed(
+            MIN_SIZE_M / self.unit,
+            MAX_LENGTH_M / self.unit,
+            self.unit_name,
+        );
         Ok(self.within(key, v, lim)? * self.unit)
     }
     /// A point in model units (|x| ≤ [`MAX_LENGTH_M`]), converted to m.
@@ -468,7 +479,7 @@ pub fn parse_fem2d_model(
         };
     }
     let depth = match (&p.depth, kind) {
-        (Some(d), ProblemKind::Planar) => c.length("problem.depth".into(), d)?,
+        (Some(d), ProblemKind::Planar) => c.size("problem.depth".into(), d)?,
         (Some(d), ProblemKind::Axisymmetric) => {
             return Err(c.err(
                 "problem.depth".into(),
@@ -638,7 +649,7 @@ pub fn parse_fem2d_model(
         let (sp, a) = (a.span(), a.get_ref());
         let k = |f: &str| format!("arc[{i}].{f}");
         let center = c.point(k("center"), &a.center)?;
-        let radius = c.length(k("radius"), &a.radius)?;
+        let radius = c.size(k("radius"), &a.radius)?;
         let (s0, s1) = (
             c.within(k("start_deg"), &a.start_deg, ANGLE_DEG)?,
             c.within(k("end_deg"), &a.end_deg, ANGLE_DEG)?,
@@ -670,7 +681,7 @@ pub fn parse_fem2d_model(
         let (sp, ci) = (ci.span(), ci.get_ref());
         let k = |f: &str| format!("circle[{i}].{f}");
         let center = c.point(k("center"), &ci.center)?;
-        let radius = c.length(k("radius"), &ci.radius)?;
+        let radius = c.size(k("radius"), &ci.radius)?;
         if kind == ProblemKind::Axisymmetric && center[0] - radius < 0.0 {
             return Err(c.err(k("radius"), ci.radius.span(), "the circle reaches r < 0"));
         }
@@ -828,7 +839,7 @@ pub fn parse_fem2d_model(
             }
             Some(OpenBoundarySpec {
                 center,
-                radius: c.length("open_boundary.radius".into(), &o.radius)?,
+                radius: c.size("open_boundary.radius".into(), &o.radius)?,
                 mesh_size: c.length("open_boundary.mesh_size".into(), &o.mesh_size)?,
             })
         }

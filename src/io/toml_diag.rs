@@ -129,9 +129,7 @@ impl Diag<'_> {
             Err(self.invalid(key, v.span(), format!("{x} is not a finite number")))
         }
     }
-}
 
-impl Diag<'_> {
     /// The value, if it lies in `lim` (non-finite values never do).
     pub fn within(&self, key: String, v: &Spanned<f64>, lim: Limits) -> Result<f64, TomlError> {
         self.within_at(key, v.span(), *v.get_ref(), lim)
@@ -198,11 +196,15 @@ impl Limits {
         if !x.is_finite() {
             return Err(format!("must lie in {self} (got {x}, not a finite number)"));
         }
-        // The common lower bounds read better as a plain comparison.
-        match (self.lo == 0.0, self.lo_open, x > self.hi) {
-            (true, true, false) => Err(format!("must be > 0 (got {x}); valid range {self}")),
-            (true, false, false) => Err(format!("must be >= 0 (got {x}); valid range {self}")),
-            _ => Err(format!("must lie in {self} (got {x})")),
+        // A sign error reads better as a plain comparison.
+        if x > self.hi {
+            Err(format!("must lie in {self} (got {x})"))
+        } else if self.lo > 0.0 && x <= 0.0 || self.lo == 0.0 && self.lo_open {
+            Err(format!("must be > 0 (got {x}); valid range {self}"))
+        } else if self.lo == 0.0 {
+            Err(format!("must be >= 0 (got {x}); valid range {self}"))
+        } else {
+            Err(format!("must lie in {self} (got {x})"))
         }
     }
 }

@@ -37,12 +37,12 @@
 //!
 //! | key | range |
 //! |---|---|
-//! | `mass_kg` | (0, 1e6] kg |
+//! | `mass_kg` | [1e-6, 1e6] kg (a lighter body would overflow M⁻¹ times a force) |
 //! | `inertia_kgm2` entries | \|I\| ≤ 1e9 kg m² |
 //! | `cg_m`, `position_m` components | \|x\| ≤ 1e3 m |
 //! | `buoyancy_N` | [0, 1e8] N |
 //! | `gravity_m_s2` | [1e-3, 1e3] m/s² (0 is refused: no weight, no pendulum) |
-//! | `semi_major_m`, `semi_minor_m` | (0, 1e3] m |
+//! | `semi_major_m`, `semi_minor_m` | [1e-6, 1e3] m |
 //! | `air_density_kg_m3` | [0, 1e4] kg/m³ |
 //! | `damping.linear`, `damping.quadratic` entries | [0, 1e6] (kg/s, kg m²/s; kg/m, kg m²) |
 //! | `direction` components | \|x\| ≤ 1e6, not all zero |
@@ -111,12 +111,12 @@ struct RawThruster {
     max_thrust: S<f64>,
 }
 
-const MASS_KG: Limits = Limits::positive(1e6, "kg");
+const MASS_KG: Limits = Limits::closed(1e-6, 1e6, "kg");
 const INERTIA_KGM2: Limits = Limits::magnitude(1e9, "kg m²");
 const OFFSET_M: Limits = Limits::magnitude(1e3, "m");
 const BUOYANCY_N: Limits = Limits::closed(0.0, 1e8, "N");
 const GRAVITY_M_S2: Limits = Limits::closed(1e-3, 1e3, "m/s²");
-const HULL_M: Limits = Limits::positive(1e3, "m");
+const HULL_M: Limits = Limits::closed(1e-6, 1e3, "m");
 const AIR_DENSITY: Limits = Limits::closed(0.0, 1e4, "kg/m³");
 const DAMPING: Limits = Limits::closed(0.0, 1e6, "");
 const DIRECTION: Limits = Limits::magnitude(1e6, "");
