@@ -19,6 +19,11 @@ pub fn dipole_field_and_jacobian(position: &Vec3, moment: &Vec3, x: &Vec3) -> Op
     if r2 <= DIPOLE_TOL * DIPOLE_TOL {
         return None;
     }
+    if !r2.is_finite() {
+        // A distance that overflows (or a NaN point): NaN, as every kernel (sources/mod.rs),
+        // rather than a B of 0 beside a Jacobian of NaN (∞·0 terms).
+        return Some((Vec3::repeat(f64::NAN), Mat3::repeat(f64::NAN)));
+    }
     let k = MU0 / (4.0 * std::f64::consts::PI);
     let ir2 = 1.0 / r2;
     let ir3 = ir2 * ir2.sqrt();
@@ -59,5 +64,17 @@ mod tests {
         }
         assert!(g.trace().abs() < 1e-15 * g.norm());
         assert!(dipole_field_and_jacobian(&p, &m, &p).is_none());
+    }
+
+    #[test]
+    fn overflowing_distances_give_nan() {
+        let m = Vec3::new(0.0, 0.0, 1.0);
+        for x in [Vec3::new(1e308, 0.0, 0.0), Vec3::new(1e200, 1e200, 0.0)] {
+            let (b, g) = dipole_field_and_jacobian(&Vec3::zeros(), &m, &x).unwrap();
+            assert!(
+                b.iter().chain(g.iter()).all(|v| v.is_nan()),
+                "{x:?}: {b:?} {g:?}"
+            );
+        }
     }
 }

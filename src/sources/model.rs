@@ -117,3 +117,59 @@ impl FieldSource for SourceModel {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One source of each kind (source-file ranges), evaluated at points where every
+    /// kernel's squared distances overflow: NaN everywhere, promptly (sources/mod.rs).
+    #[test]
+    fn extreme_points_give_nan_from_every_kernel() {
+        let model = SourceModel {
+            solenoids: vec![ThickSolenoid {
+                name: "s".into(),
+                center: Vec3::zeros(),
+                axis: Vec3::z(),
+                inner_radius: 1.0,
+                outer_radius: 2.0,
+                length: 3.0,
+                current_density: 1e6,
+            }],
+            loops: vec![CircularLoop {
+                name: "l".into(),
+                center: Vec3::zeros(),
+                axis: Vec3::x(),
+                radius: 1.0,
+                current: 1.0,
+            }],
+            polylines: vec![Polyline {
+                name: "p".into(),
+                points: vec![Vec3::zeros(), Vec3::x()],
+                current: 1.0,
+                closed: false,
+            }],
+            dipoles: vec![PointDipole {
+                name: "d".into(),
+                position: Vec3::zeros(),
+                moment: Vec3::z(),
+            }],
+            uniform: Vec3::zeros(),
+        };
+        let points = [
+            Vec3::new(1e308, 0.0, 0.0),
+            Vec3::new(0.0, -1e308, 1e308),
+            Vec3::new(f64::NAN, 0.0, 0.0),
+        ];
+        let mut out = [FieldSample::ZERO; 3];
+        model.accumulate_field(&points, &mut out);
+        for (p, o) in points.iter().zip(&out) {
+            assert!(o.b.iter().all(|v| v.is_nan()), "{p:?}: {:?}", o.b);
+            assert!(!o.on_source, "{p:?}");
+        }
+        // and a far but representable point stays finite
+        let mut out = [FieldSample::ZERO];
+        model.accumulate_field(&[Vec3::new(1e6, -1e6, 1e6)], &mut out);
+        assert!(out[0].b.iter().all(|v| v.is_finite()), "{:?}", out[0].b);
+    }
+}
