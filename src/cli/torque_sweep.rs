@@ -19,7 +19,6 @@ use crate::io::motor3d_toml::{MotorSweepSpec, SweepOverrides, load_motor3d};
 use crate::magnet::torque_sweep::sweep_result_bytes;
 use crate::magnet::{MotorError, MotorSweepSolver, TorquePoint};
 use crate::math::budget::MemoryBudget;
-use crate::math::range::parse_range;
 
 /// Output columns, in order: the `sweep_io` FEM columns, then the M × B check and the
 /// Newton iteration count (accepted and ignored by the sweep reader).
@@ -114,11 +113,6 @@ pub(super) fn torque_sweep(a: TorqueSweepArgs) -> Result<()> {
         order: a.order,
         mesh_size_mm: a.mesh_size,
     };
-    // The loader expands the angle list: an over-budget --angles count is refused first
-    // (its syntax is the loader's to report).
-    if let Some(Ok((_, _, n))) = a.angles.as_deref().map(|s| parse_range(s, "angles", 2)) {
-        check_rows(&MemoryBudget::global(), n as u64)?;
-    }
     let spec = load_motor3d(&a.motor, &overrides)?;
     for (key, path) in &spec.referenced_files {
         files.input(&format!("`{key}` in {}", a.motor.display()), path)?;
