@@ -9,11 +9,9 @@
 //! * components of a vector `x,y,z` (moments, attitudes): |x| ≤ [`MAX_VEC_COMPONENT`] = 1e12,
 //!   so products with fields and squared norms stay finite.
 
-use crate::math::Vec3;
 use crate::math::range::RangeLimits;
+use crate::math::{MAX_COORD_M, Vec3};
 
-/// Largest coordinate magnitude (m) of a point given on the command line.
-pub const MAX_COORD_M: f64 = 1e6;
 /// Most points of one range axis, line or circle.
 pub const MAX_POINTS: usize = 10_000_000;
 /// Largest magnitude of a component of a `x,y,z` vector that is not a position.

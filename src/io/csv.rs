@@ -2,7 +2,7 @@
 
 use std::io::{self, Write};
 
-use crate::math::{FieldSample, Vec3};
+use crate::math::{FieldSample, MAX_COORD_M, Vec3};
 
 /// A malformed point list.
 #[derive(Debug, thiserror::Error)]
@@ -94,6 +94,15 @@ pub fn parse_points_csv(text: &str, origin: &str) -> Result<Vec<Vec3>, CsvError>
                 return Err(err(
                     n + 1,
                     format!("`{s}` in column `{}` is not finite", names[c]),
+                ));
+            }
+            if v.abs() > MAX_COORD_M {
+                return Err(err(
+                    n + 1,
+                    format!(
+                        "`{s}` in column `{}` is beyond ±{MAX_COORD_M:e} m",
+                        names[c]
+                    ),
                 ));
             }
             p[k] = v;
@@ -188,6 +197,15 @@ mod tests {
             e.contains("p.csv:1") && e.contains("`y_m` appears twice"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn coordinates_beyond_the_input_range_are_refused() {
+        let e = parse_points_csv("x_m,y_m,z_m\n0,0,0\n1e308,0,0\n", "p.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("p.csv:3:") && e.contains("x_m"), "{e}");
+        assert!(parse_points_csv("x_m,y_m,z_m\n0,-1e6,1e6\n", "p.csv").is_ok());
     }
 
     #[test]

@@ -17,3 +17,8 @@ pub type Mat3 = nalgebra::Matrix3<f64>;
 /// CODATA 2018 gives the measured μ0 = 1.256 637 062 12(19)·10⁻⁶ H/m, which differs by
 /// 5.5·10⁻¹⁰ relative; SPEC §1 fixes the defined value so results are reproducible.
 pub const MU0: f64 = 4.0e-7 * std::f64::consts::PI;
+
+/// Largest coordinate magnitude (m) of a point given as input (command line, point lists):
+/// far beyond any magnet or cavern, and small enough that every distance and squared
+/// distance stays finite.
+pub const MAX_COORD_M: f64 = 1e6;
