@@ -3,7 +3,8 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 /// Run `fluxmap` with `args` in `dir`.
 pub fn fluxmap(args: &[&str], dir: &Path) -> Output {
@@ -12,6 +13,51 @@ pub fn fluxmap(args: &[&str], dir: &Path) -> Output {
         .current_dir(dir)
         .output()
         .expect("run fluxmap")
+}
+
+/// Longest a run that should answer promptly may take before it counts as a hang
+/// (generous: a debug build on a loaded machine; the point is that a hang fails the test
+/// instead of blocking CI).
+pub const HANG_GUARD: Duration = Duration::from_secs(20);
+
+/// Run `fluxmap` with `args` in `dir` like [`fluxmap`], killing it (and failing the test)
+/// when it runs past `limit`. Its output is read while it runs, so a chatty run cannot
+/// block on a full pipe.
+pub fn fluxmap_within(args: &[&str], dir: &Path, limit: Duration) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fluxmap"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run fluxmap");
+    let drain = |mut r: Box<dyn std::io::Read + Send>| {
+        std::thread::spawn(move || {
+            let mut v = Vec::new();
+            let _ = r.read_to_end(&mut v);
+            v
+        })
+    };
+    let out = drain(Box::new(child.stdout.take().expect("piped stdout")));
+    let err = drain(Box::new(child.stderr.take().expect("piped stderr")));
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("wait for fluxmap") {
+            break s;
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("fluxmap {args:?} still running after {limit:?}: a hang");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    Output {
+        status,
+        stdout: out.join().expect("stdout reader"),
+        stderr: err.join().expect("stderr reader"),
+    }
 }
 
 /// Absolute path of a file of the repository.

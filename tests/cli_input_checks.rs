@@ -8,37 +8,13 @@
 mod cli_common;
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Output;
 
 use cli_common::{only_files, repo};
 
-/// Longest a refused run may take before it counts as a hang (generous: a debug build on a
-/// loaded machine; the point is that a hang fails the test instead of blocking CI).
-const HANG_GUARD: Duration = Duration::from_secs(20);
-
-/// Run `fluxmap` with `args` in `dir`, killing it (and failing) if it runs past
-/// [`HANG_GUARD`].
+/// Run `fluxmap` with `args` in `dir`, failing on a hang ([`cli_common::HANG_GUARD`]).
 fn fluxmap_guarded(args: &[&str], dir: &Path) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fluxmap"))
-        .args(args)
-        .current_dir(dir)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("run fluxmap");
-    let start = Instant::now();
-    loop {
-        if child.try_wait().expect("wait for fluxmap").is_some() {
-            return child.wait_with_output().expect("collect output");
-        }
-        if start.elapsed() > HANG_GUARD {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("fluxmap {args:?} still running after {HANG_GUARD:?}: a hang");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    cli_common::fluxmap_within(args, dir, cli_common::HANG_GUARD)
 }
 
 /// Run a command that must be refused: exit 1, stderr containing every one of `want`, and

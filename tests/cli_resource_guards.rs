@@ -10,44 +10,15 @@ mod cli_common;
 use cli_common::{fcc_map, only_files, repo};
 
 use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
-/// Longest a refused run may take before it counts as a hang (generous: debug build, shared
-/// machine; the guards answer in milliseconds).
-const LIMIT: Duration = Duration::from_secs(20);
-
-/// Runs `fluxmap args` in `dir`, killing it after [`LIMIT`]; returns (exit code, stderr).
+/// Runs `fluxmap args` in `dir`, failing on a hang ([`cli_common::HANG_GUARD`]); returns
+/// (exit code, stderr).
 fn run_bounded(args: &[&str], dir: &Path) -> (Option<i32>, String) {
-    let err_path = dir.join("..").join(format!(
-        "stderr-{}-{}.txt",
-        std::process::id(),
-        dir.file_name().unwrap().to_string_lossy()
-    ));
-    let err_file = std::fs::File::create(&err_path).unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fluxmap"))
-        .args(args)
-        .current_dir(dir)
-        .stdout(Stdio::null())
-        .stderr(err_file)
-        .spawn()
-        .expect("spawn fluxmap");
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if start.elapsed() > LIMIT {
-            child.kill().unwrap();
-            child.wait().unwrap();
-            let _ = std::fs::remove_file(&err_path);
-            panic!("fluxmap {args:?} still running after {LIMIT:?}: killed");
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    let err = std::fs::read_to_string(&err_path).unwrap();
-    let _ = std::fs::remove_file(&err_path);
-    (status.code(), err)
+    let o = cli_common::fluxmap_within(args, dir, cli_common::HANG_GUARD);
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 /// Asserts a prompt clean refusal naming every one of `needles`, with no new file in `dir`.
@@ -79,10 +50,28 @@ fn scenario(dir: &Path, name: &str, from: &str, to: &str) {
 fn simulate_refuses_sample_counts_that_cannot_be_allocated() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
+    // Out of the keys' ranges: refused at the key by the loader.
     scenario(d, "long.toml", "duration_s = 120", "duration_s = 1e308");
     scenario(d, "fine.toml", "dt_s = 0.1", "dt_s = 1e-9");
     scenario(d, "big.toml", "duration_s = 120", "duration_s = 1e9");
-    for s in ["long.toml", "fine.toml", "big.toml"] {
+    for (s, key) in [
+        ("long.toml", "duration_s"),
+        ("fine.toml", "dt_s"),
+        ("big.toml", "duration_s"),
+    ] {
+        refused(&["simulate", s, "--out", "run.csv"], d, &[s, key]);
+    }
+    // Each in range, together 1e13 control periods: past the step bound.
+    let text = std::fs::read_to_string(repo("scenarios/station-hold.toml")).unwrap();
+    assert!(text.contains("duration_s = 120") && text.contains("dt_s = 0.1"));
+    scenario(d, "many.toml", "duration_s = 120", "duration_s = 1e7");
+    let many = std::fs::read_to_string(d.join("many.toml")).unwrap();
+    std::fs::write(
+        d.join("many.toml"),
+        many.replace("dt_s = 0.1", "dt_s = 1e-6"),
+    )
+    .unwrap();
+    for s in ["many.toml"] {
         refused(
             &["simulate", s, "--out", "run.csv"],
             d,
@@ -95,8 +84,8 @@ fn simulate_refuses_sample_counts_that_cannot_be_allocated() {
 fn simulate_refuses_a_log_over_the_memory_limit() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    // 4e7 s at 0.1 s: 4e8 samples of ≈ 280 B, far over 1 GiB, under the step bound.
-    scenario(d, "long.toml", "duration_s = 120", "duration_s = 4e7");
+    // 1e7 s at 0.1 s: 1e8 samples of ≈ 280 B, far over 1 GiB, under the step bound.
+    scenario(d, "long.toml", "duration_s = 120", "duration_s = 1e7");
     refused(
         &[
             "simulate",
@@ -172,14 +161,16 @@ mesh_size = 0.002
 fn fem2d_refuses_mesh_sizes_before_meshing() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    // 1e-9 m aborted in the curve discretization; 1e-5 m meshed for minutes.
+    // 1e-9 m aborted in the curve discretization: now below the model's size rule, refused
+    // at the key. 3e-5 m (1e-5 m meshed for minutes) is allowed by the rule but needs
+    // ≈ 2.7e5 nodes: refused by the node estimate before meshing.
     fem2d_model(d, "1e-9");
     refused(
         &["fem2d", "model.toml", "--out", "r.h5"],
         d,
-        &["region 'magnet'", "mesh_size", "nodes", "--max-memory"],
+        &["model.toml:", "region[0].mesh_size", "extent"],
     );
-    fem2d_model(d, "1e-5");
+    fem2d_model(d, "3e-5");
     refused(
         &[
             "fem2d",
@@ -190,9 +181,15 @@ fn fem2d_refuses_mesh_sizes_before_meshing() {
             "256M",
         ],
         d,
-        &["region 'magnet'", "mesh_size = 1e-5 m", "nodes"],
+        &[
+            "region 'magnet'",
+            "mesh_size = 3e-5 m",
+            "nodes",
+            "--max-memory",
+        ],
     );
-    // A billion circle samples located one by one ran for hours.
+    // A billion circle samples located one by one ran for hours: more than 10⁷ are a
+    // usage error of the flag; 10⁷ do not fit 1 GiB.
     fem2d_model(d, "0.002");
     refused(
         &[
@@ -201,12 +198,12 @@ fn fem2d_refuses_mesh_sizes_before_meshing() {
             "--out",
             "r.h5",
             "--sample-circle",
-            "0.01,1000000000",
+            "0.01,10000000",
             "--max-memory",
-            "8G",
+            "1G",
         ],
         d,
-        &["1000000000 sample points", "GiB", "--sample-circle"],
+        &["10000000 sample points", "GiB", "--sample-circle"],
     );
 }
 
@@ -227,7 +224,7 @@ fn torque_sweep_refuses_angle_counts_and_mesh_sizes_over_the_limit() {
             "8G",
         ],
         d,
-        &["1000000000 sweep points", "GiB", "--angles"],
+        &["--angles", "at most 100000 angles"],
     );
     // 0.05 mm aborted allocating 32 GB of tetrahedra; 1e-6 mm in the meridian mesher.
     for size in ["0.05", "1e-6"] {
@@ -294,14 +291,28 @@ fn degenerate_vehicles_are_errors_not_panics_or_hangs() {
     )
     .unwrap();
     refused(&["blimp", "analyze", "none.toml"], d, &["no thrusters"]);
-    for (from, to) in [
-        ("buoyancy_N = 0.3532", "buoyancy_N = 1e308"),
-        ("gravity_m_s2 = 9.81", "gravity_m_s2 = 1e308"),
-        ("air_density_kg_m3 = 1.2", "air_density_kg_m3 = 1e308"),
+    // Out of range: refused at the key (the analysis itself refuses non-finite trims,
+    // tested in the library).
+    for (from, to, key) in [
+        ("buoyancy_N = 0.3532", "buoyancy_N = 1e308", "buoyancy_N"),
+        (
+            "gravity_m_s2 = 9.81",
+            "gravity_m_s2 = 1e308",
+            "gravity_m_s2",
+        ),
+        (
+            "air_density_kg_m3 = 1.2",
+            "air_density_kg_m3 = 1e308",
+            "air_density_kg_m3",
+        ),
     ] {
         assert!(text.contains(from));
         std::fs::write(d.join("v.toml"), text.replace(from, to)).unwrap();
-        refused(&["blimp", "analyze", "v.toml"], d, &["not finite"]);
+        refused(
+            &["blimp", "analyze", "v.toml"],
+            d,
+            &["v.toml:", key, "1e308"],
+        );
     }
 }
 
@@ -345,7 +356,8 @@ fn overflowing_moments_are_refused() {
         &["--field", "overflows"],
     );
     fcc_map(d, "-2:2:3", "-12:0:4", "-44:-34:5");
-    refused(
+    // Components beyond ±1e12 A·m² are a usage error of the flag (exit 2).
+    let o = cli_common::fluxmap_within(
         &[
             "disturbance",
             "--map",
@@ -356,8 +368,12 @@ fn overflowing_moments_are_refused() {
             "dist.h5",
         ],
         d,
-        &["--moment", "not finite"],
+        cli_common::HANG_GUARD,
     );
+    let e = cli_common::stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("--moment") && e.contains("1e308"), "{e}");
+    assert!(!d.join("dist.h5").exists());
     refused(
         &[
             "feasibility",

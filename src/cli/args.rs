@@ -46,7 +46,10 @@ fn vec3_within(s: &str, max_abs: f64, what: &str) -> Result<Vec3, String> {
         ));
     }
     if let Some(x) = v.iter().find(|x| x.abs() > max_abs) {
-        return Err(format!("`{s}`: component {x} exceeds ±{max_abs:e}{what}"));
+        return Err(format!(
+            "`{s}`: component {} exceeds ±{max_abs:e}{what}",
+            crate::io::toml_diag::num(*x)
+        ));
     }
     Ok(Vec3::new(v[0], v[1], v[2]))
 }

@@ -860,11 +860,11 @@ pub fn parse_fem2d_model(
                 span,
                 format!(
                     "{} {} is below 1e-4 × the model's extent ({} {}): at least {} {}",
-                    h / c.unit,
+                    toml_diag::num(h / c.unit),
                     c.unit_name,
-                    extent / c.unit,
+                    toml_diag::num(extent / c.unit),
                     c.unit_name,
-                    min_h / c.unit,
+                    toml_diag::num(min_h / c.unit),
                     c.unit_name
                 ),
             ));

@@ -43,6 +43,16 @@ pub enum TomlError {
     },
 }
 
+/// A number for messages: plain when of moderate size, in exponent form otherwise (so
+/// `1e308` is not printed as 309 digits).
+pub fn num(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-3..1e5).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// 1-based line of byte offset `pos` in `text`.
 pub(crate) fn line_of(text: &str, pos: usize) -> usize {
     1 + text.as_bytes()[..pos.min(text.len())]
@@ -185,6 +195,7 @@ impl Limits {
 
     /// `x` if it lies in the range, else the message naming the range and `x`.
     pub fn check(&self, x: f64) -> Result<f64, String> {
+        let x_text = num(x);
         let above_lo = if self.lo_open {
             x > self.lo
         } else {
@@ -194,34 +205,27 @@ impl Limits {
             return Ok(x);
         }
         if !x.is_finite() {
-            return Err(format!("must lie in {self} (got {x}, not a finite number)"));
+            return Err(format!(
+                "must lie in {self} (got {x_text}, not a finite number)"
+            ));
         }
         // A sign error reads better as a plain comparison.
         if x > self.hi {
-            Err(format!("must lie in {self} (got {x})"))
+            Err(format!("must lie in {self} (got {x_text})"))
         } else if self.lo > 0.0 && x <= 0.0 || self.lo == 0.0 && self.lo_open {
-            Err(format!("must be > 0 (got {x}); valid range {self}"))
+            Err(format!("must be > 0 (got {x_text}); valid range {self}"))
         } else if self.lo == 0.0 {
-            Err(format!("must be >= 0 (got {x}); valid range {self}"))
+            Err(format!("must be >= 0 (got {x_text}); valid range {self}"))
         } else {
-            Err(format!("must lie in {self} (got {x})"))
+            Err(format!("must lie in {self} (got {x_text})"))
         }
-    }
-}
-
-/// A bound as written in messages: plain for moderate magnitudes, else exponent form.
-fn bound(x: f64) -> String {
-    if x == 0.0 || (1e-3..1e5).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
     }
 }
 
 impl fmt::Display for Limits {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let open = if self.lo_open { '(' } else { '[' };
-        write!(f, "{open}{}, {}]", bound(self.lo), bound(self.hi))?;
+        write!(f, "{open}{}, {}]", num(self.lo), num(self.hi))?;
         if !self.unit.is_empty() {
             write!(f, " {}", self.unit)?;
         }
