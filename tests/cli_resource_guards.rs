@@ -71,13 +71,11 @@ fn simulate_refuses_sample_counts_that_cannot_be_allocated() {
         many.replace("dt_s = 0.1", "dt_s = 1e-6"),
     )
     .unwrap();
-    for s in ["many.toml"] {
-        refused(
-            &["simulate", s, "--out", "run.csv"],
-            d,
-            &["duration_s", "dt_s"],
-        );
-    }
+    refused(
+        &["simulate", "many.toml", "--out", "run.csv"],
+        d,
+        &["duration_s", "dt_s"],
+    );
 }
 
 #[test]
