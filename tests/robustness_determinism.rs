@@ -102,6 +102,15 @@ fn fixture() -> tempfile::TempDir {
             }
         }
     }
+    // A linear cover for a quick torque sweep (the B-H curve takes ~8 s).
+    let motor = fs::read_to_string(d.join("meshes/motor-cst.toml")).unwrap();
+    let bh = "bh_curve = \"data/steel_bh.csv\"";
+    assert!(motor.contains(bh));
+    fs::write(
+        d.join("meshes/motor-linear.toml"),
+        motor.replace(bh, "mu_r = 1000.0"),
+    )
+    .unwrap();
     cli_common::fcc_map(d, "-20:20:11", "-16:20:10", "-45:45:31");
     fs::copy(d.join("map.h5"), d.join("cavern-field.h5")).unwrap();
     fs::write(
@@ -233,10 +242,10 @@ fn torque_sweep_is_deterministic() {
     let dir = fixture();
     let a = [
         "torque-sweep",
-        "meshes/motor-cst.toml",
+        "meshes/motor-linear.toml",
         "--order=1",
         "--mesh-size=4",
-        "--angles=0:90:3",
+        "--angles=0:90:2",
         "--field=0.3",
         "--out=o.h5",
         "--csv=o.csv",

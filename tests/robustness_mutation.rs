@@ -265,18 +265,16 @@ fn bases() -> Vec<Base> {
             "torque-sweep",
             &[
                 "torque-sweep",
-                "meshes/motor-cst.toml",
+                "meshes/motor-linear.toml",
                 "--order=1",
                 "--mesh-size=4",
-                "--angles=0:90:3",
+                "--angles=0:90:2",
+                "--tolerance=1e-6",
                 "--field=0.3",
                 "--out=o.h5",
                 "--csv=o.csv",
             ],
-            &[
-                ("meshes/motor-cst.toml", Toml),
-                ("meshes/data/steel_bh.csv", Csv),
-            ],
+            &[("meshes/motor-linear.toml", Toml)],
             &[
                 ("--order", Number),
                 ("--mesh-size", Number),
@@ -290,7 +288,7 @@ fn bases() -> Vec<Base> {
             "torque-sweep-grid",
             &[
                 "torque-sweep",
-                "meshes/motor-cst-grid.toml",
+                "meshes/motor-grid-linear.toml",
                 "--order=1",
                 "--mesh-size=4",
                 "--angles=0:90:2",
@@ -299,7 +297,7 @@ fn bases() -> Vec<Base> {
                 "--l-m=20",
                 "--out=o.h5",
             ],
-            &[("meshes/motor-cst-grid.toml", Toml)],
+            &[("meshes/motor-grid-linear.toml", Toml)],
             &[("--r-m", List), ("--l-m", List)],
             &["--out"],
         ),
@@ -399,6 +397,22 @@ fn build_fixture(dir: &Path) {
                 fs::copy(&p, dir.join(sub).join(p.file_name().unwrap())).unwrap();
             }
         }
+    }
+    // The motor files with a linear cover (mu_r = 1000 instead of the B-H curve): the
+    // nonlinear sweep takes ~8 s even on the coarsest mesh. The B-H CSV is mutated through
+    // fem2d-bldc, which reads the same file.
+    for (from, to) in [
+        ("motor-cst.toml", "motor-linear.toml"),
+        ("motor-cst-grid.toml", "motor-grid-linear.toml"),
+    ] {
+        let text = fs::read_to_string(dir.join("meshes").join(from)).unwrap();
+        let bh = "bh_curve = \"data/steel_bh.csv\"";
+        assert!(text.contains(bh), "{from} has no {bh}");
+        fs::write(
+            dir.join("meshes").join(to),
+            text.replace(bh, "mu_r = 1000.0"),
+        )
+        .unwrap();
     }
     let o = cli_common::fluxmap(
         &[
