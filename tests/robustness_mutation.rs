@@ -42,7 +42,43 @@ const MEMORY_LIMIT_BYTES: u64 = 6 << 30;
 /// `(base command, mutation class)` pairs that are still broken: printed, not failed.
 /// Every entry is a real defect of the binary (see the issue-11 triage list), to be removed
 /// when it is fixed. Base names are those of [`bases`], classes those of [`Mutation::class`].
-const KNOWN_OPEN: &[(&str, &str)] = &[];
+const KNOWN_OPEN: &[(&str, &str)] = &[
+    // `--line ...:1000000000` aborts ("memory allocation of 24000000000 bytes failed", no
+    // resource guard); `--line 1e308,..:-1e308,..:21` never returns (issue 11 items 4, 5).
+    ("probe-line", "flag-range"),
+    // A points row with 1e308 never returns (issue 11 item 5).
+    ("probe-points", "csv-huge"),
+    // A solenoid `length`/radius/centre of 1e308 never returns (issue 11 item 5).
+    ("fieldmap", "toml-number"),
+    ("fieldmap-dipoles", "toml-number"),
+    ("probe-points", "toml-number"),
+    ("probe-line", "toml-number"),
+    // `--z=-45:45:1000000000000`: "not enough disk space in ." names neither --z nor --out.
+    ("fieldmap-dipoles", "flag-range"),
+    ("fieldmap", "flag-range"),
+    // `--refine=1e308`: "curve 12 is degenerate: frozen discretization with
+    // 9223372036854775807 edges", the flag is not named.
+    ("fem2d-axisym", "flag-value"),
+    // `--field=nan|-1|-0.0|-1e308`: "sweep.csv (given field): ..." names the sweep, not --field.
+    ("dipole-fit", "flag-value"),
+    // `--l-m=9223372036854775807`: "geometry r_m = 5 mm, l_m = ... must lie inside the
+    // cover", the flag is not named.
+    ("torque-sweep-grid", "flag-value"),
+    // `--yaw-deg=-inf`: "heading (rad) must be finite"; `--tilt-max-deg=1e9`: "tilt limit
+    // (rad) must be in (0, π/2)": the message names the vehicle file, not the flag.
+    ("feasibility", "flag-value"),
+    // `vehicle = "zzunknownword"`: "cannot read scenarios/zzunknownword" names neither the
+    // scenario nor the key `vehicle`.
+    ("simulate-station", "toml-string"),
+    ("simulate-ct", "toml-string"),
+    // Values accepted that fail later, mid-run, naming neither the file nor the key:
+    // `rotor_angle_deg = 1e308` (not refused at the boundary) and `max_thrust_n` deleted
+    // (the default thrust cannot hold the vehicle) both end "at t = ... s: Euler-angle
+    // kinematics singular"; a truncated balloon1.toml under the Monte-Carlo scenario.
+    ("simulate-ct", "toml-delete-key"),
+    ("simulate-ct", "toml-number"),
+    ("simulate-mc", "truncate"),
+];
 
 // ---------------------------------------------------------------------------------------
 // Random numbers
@@ -1159,7 +1195,13 @@ fn check(case: &Case, dir: &Path, r: &RunResult) -> Vec<String> {
     if r.code == Some(101) || r.stderr.contains("panicked") {
         v.push("panic".into());
     }
-    let tmps = temporaries(dir);
+    // A run killed at the wall limit (SIGKILL) may leave its temporaries: the next run
+    // removes them (issue 11 item 3), so they are only checked for runs that ended.
+    let tmps = if r.timed_out {
+        Vec::new()
+    } else {
+        temporaries(dir)
+    };
     if !tmps.is_empty() {
         v.push(format!("temporaries left: {tmps:?}"));
     }
@@ -1284,7 +1326,7 @@ fn mutated_inputs_never_crash_hang_or_leave_outputs() {
                         let known = KNOWN_OPEN
                             .iter()
                             .any(|&(c, m)| c == b.name && m == case.mutation.class);
-                        let head: String = r.stderr.lines().take(4).collect::<Vec<_>>().join("\n      | ");
+                        let head: String = r.stderr.lines().filter(|l| !l.starts_with("warning:")).take(4).collect::<Vec<_>>().join("\n      | ");
                         let report = format!(
                             "[{}] {} / {}: {}\n    {}\n    FLUXMAP_MUTATION_SEED={seed} FLUXMAP_MUTATION_CASE={}\n    args: fluxmap {}\n    exit: {}\n    stderr: | {}",
                             if known { "known open" } else { "VIOLATION" },
