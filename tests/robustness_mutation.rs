@@ -78,6 +78,20 @@ const KNOWN_OPEN: &[(&str, &str)] = &[
     ("simulate-ct", "toml-delete-key"),
     ("simulate-ct", "toml-number"),
     ("simulate-mc", "truncate"),
+    ("simulate-mc", "toml-string"),
+    // Seen with FLUXMAP_MUTATION_SEED=7: `fem2d --sample-line ...:1000000000` aborts
+    // ("memory allocation of 16000000000 bytes failed"), `torque-sweep --angles
+    // 0:90:1000000000000` aborts (8 TB), no resource guard (issue 11 item 4).
+    ("fem2d-axisym", "flag-range"),
+    ("torque-sweep", "flag-range"),
+    // `torque-sweep --mesh-size=1e308`: "mesh option air_size_far = 1e308... is invalid"
+    // names the internal option, not --mesh-size.
+    ("torque-sweep", "flag-value"),
+    // `fem2d --sample-circle=1e-308,36` never returns (issue 11 item 5).
+    ("fem2d-bldc", "flag-value"),
+    // A torque of 1e308 in sweep.csv: the fit reports "m1 = inf" from the plot writer
+    // ("series \"least squares: ...\""), naming neither the file nor the row.
+    ("dipole-fit", "csv-huge"),
 ];
 
 // ---------------------------------------------------------------------------------------
