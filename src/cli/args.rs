@@ -54,6 +54,67 @@ fn vec3_within(s: &str, max_abs: f64, what: &str) -> Result<Vec3, String> {
     Ok(Vec3::new(v[0], v[1], v[2]))
 }
 
+/// A number `lo < x ≤ hi` (`lo ≤ x ≤ hi` when `lo_closed`), for flags with a documented
+/// range; the message names the range and the unit.
+fn number_in(s: &str, lo: f64, lo_closed: bool, hi: f64, unit: &str) -> Result<f64, String> {
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    let above = if lo_closed { x >= lo } else { x > lo };
+    if x.is_finite() && above && x <= hi {
+        Ok(x)
+    } else {
+        let open = if lo_closed { '[' } else { '(' };
+        let num = crate::io::toml_diag::num;
+        Err(format!(
+            "`{s}` is outside {open}{}, {}] {unit}",
+            num(lo),
+            num(hi)
+        ))
+    }
+}
+
+/// A magnetic flux density B (T) in (0, 1e4].
+pub fn parse_field_t(s: &str) -> Result<f64, String> {
+    number_in(s, 0.0, false, 1e4, "T")
+}
+
+/// A field magnitude of a sweep (T) in [0, 1e4].
+pub fn parse_sweep_field_t(s: &str) -> Result<f64, String> {
+    number_in(s, 0.0, true, 1e4, "T")
+}
+
+/// A length in mm in (0, 1e6] (magnet sizes, element sizes).
+pub fn parse_length_mm(s: &str) -> Result<f64, String> {
+    number_in(s, 0.0, false, 1e6, "mm")
+}
+
+/// A moment magnitude (A·m²) in (0, 1e12].
+pub fn parse_moment_am2(s: &str) -> Result<f64, String> {
+    number_in(s, 0.0, false, MAX_VEC_COMPONENT, "A·m²")
+}
+
+/// A tilt angle (degrees) in (0, 90).
+pub fn parse_tilt_deg(s: &str) -> Result<f64, String> {
+    number_in(s, 0.0, false, 89.999, "°")
+}
+
+/// A heading (degrees) in [−3600, 3600].
+pub fn parse_heading_deg(s: &str) -> Result<f64, String> {
+    number_in(s, -3600.0, true, 3600.0, "°")
+}
+
+/// A speed (m/s) in (0, 1e3].
+pub fn parse_speed_m_s(s: &str) -> Result<f64, String> {
+    number_in(s, 0.0, false, 1e3, "m/s")
+}
+
+/// A mesh refinement factor in [1e-3, 1e3].
+pub fn parse_refine(s: &str) -> Result<f64, String> {
+    number_in(s, 1e-3, true, 1e3, "")
+}
+
 /// Parse `x,y,z` into a vector of finite numbers, each |x| ≤ [`MAX_VEC_COMPONENT`].
 pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
     vec3_within(s, MAX_VEC_COMPONENT, "")

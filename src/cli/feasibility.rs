@@ -33,20 +33,22 @@ pub(super) struct FeasibilityArgs {
     /// Vehicle file (TOML, see vehicles/balloon1.toml).
     #[arg(long)]
     vehicle: PathBuf,
-    /// Magnitude m0 of the moment of arbitrary orientation (A·m², > 0).
-    #[arg(long, allow_hyphen_values = true)]
+    /// Magnitude m0 of the moment of arbitrary orientation (A·m², in (0, 1e12]).
+    #[arg(long, allow_hyphen_values = true, value_parser = super::args::parse_moment_am2)]
     moment_max: f64,
     /// Fixed moment mx,my,mz in body axes at level attitude, added to the free one (A·m²).
     #[arg(long, allow_hyphen_values = true, value_parser = super::args::parse_vec3)]
     moment_body: Option<Vec3>,
-    /// Largest roll/pitch tilt the pendulum may take to resist a torque (degrees).
-    #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
+    /// Largest roll/pitch tilt the pendulum may take to resist a torque (degrees, in
+    /// (0, 90)).
+    #[arg(long, default_value_t = 10.0, allow_hyphen_values = true, value_parser = super::args::parse_tilt_deg)]
     tilt_max_deg: f64,
-    /// Largest tolerated sideways drift (m/s); sway capacity = D_v times this.
-    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
+    /// Largest tolerated sideways drift (m/s, in (0, 1e3]); sway capacity = D_v times this.
+    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true, value_parser = super::args::parse_speed_m_s)]
     drift_max: f64,
-    /// Heading of the level vehicle (degrees; 0 = nose along FCC +z, the beam axis).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    /// Heading of the level vehicle (degrees in [−3600, 3600]; 0 = nose along FCC +z, the
+    /// beam axis).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = super::args::parse_heading_deg)]
     yaw_deg: f64,
     /// Output HDF5 feasibility map.
     #[arg(long)]

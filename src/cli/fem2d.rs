@@ -56,11 +56,6 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     }
     files.check()?;
     let t_load = t0.elapsed().as_secs_f64();
-    anyhow::ensure!(
-        a.refine.is_finite() && a.refine > 0.0,
-        "--refine must be a positive number (got {})",
-        a.refine
-    );
     if let Some(o) = a.order {
         spec.order = o;
     }

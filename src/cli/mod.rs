@@ -163,23 +163,23 @@ enum Command {
 struct TorqueSweepArgs {
     /// Motor sweep file (TOML, see meshes/motor-cst.toml).
     motor: PathBuf,
-    /// Field magnitudes B along +y (T, ≥ 0), comma separated; replaces [sweep] fields_T.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    /// Field magnitudes B along +y (T, in [0, 1e4]), comma separated; replaces [sweep] fields_T.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = args::parse_sweep_field_t)]
     field: Option<Vec<f64>>,
     /// Angles START:STOP:N in degrees (STOP included, N ≥ 2); replaces [sweep] angles.
     #[arg(long, allow_hyphen_values = true)]
     angles: Option<String>,
-    /// Magnet radii r_m (mm), comma separated; replaces [sweep] r_m_mm.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    /// Magnet radii r_m (mm, in (0, 1e6]), comma separated; replaces [sweep] r_m_mm.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = args::parse_length_mm)]
     r_m: Option<Vec<f64>>,
-    /// Magnet lengths l_m (mm), comma separated; replaces [sweep] l_m_mm.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    /// Magnet lengths l_m (mm, in (0, 1e6]), comma separated; replaces [sweep] l_m_mm.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = args::parse_length_mm)]
     l_m: Option<Vec<f64>>,
     /// Element order (1 or 2); replaces [mesh] order.
     #[arg(long)]
     order: Option<u8>,
-    /// Element size in magnet and cover (mm); replaces [mesh] size_mm.
-    #[arg(long, allow_hyphen_values = true)]
+    /// Element size in magnet and cover (mm, in (0, 1e6]); replaces [mesh] size_mm.
+    #[arg(long, allow_hyphen_values = true, value_parser = args::parse_length_mm)]
     mesh_size: Option<f64>,
     /// Relative Newton residual to reach per angle, in (0, 0.1). 1e-6 moves the motor
     /// torques by ~1e-6 N·m against 1e-10 (validation §12) and saves Newton steps.
@@ -216,8 +216,8 @@ struct DipoleFitArgs {
     /// Torque sweep: CSV (theta_deg,torque_Nm[,B_T] or the FEM sweep columns) or HDF5.
     sweep: PathBuf,
     /// Field B along +y (T): for a sweep without a B_T column, or selecting one field of
-    /// a sweep with several.
-    #[arg(long, allow_hyphen_values = true)]
+    /// a sweep with several; in (0, 1e4].
+    #[arg(long, allow_hyphen_values = true, value_parser = args::parse_field_t)]
     field: Option<f64>,
     /// Which fits to run.
     #[arg(long, value_enum, default_value = "both")]
@@ -273,8 +273,9 @@ struct Fem2dArgs {
     /// Element order, overriding the model's `problem.order` (1 or 2).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=2))]
     order: Option<u8>,
-    /// Divide every mesh size of the model by F (> 0; e.g. 2 for ≈ 4× the elements).
-    #[arg(long, default_value_t = 1.0)]
+    /// Divide every mesh size of the model by F (in [1e-3, 1e3]; e.g. 2 for ≈ 4× the
+    /// elements).
+    #[arg(long, default_value_t = 1.0, value_parser = args::parse_refine)]
     refine: f64,
     /// CSV file for the samples (default: the --out name with -samples.csv).
     #[arg(long)]

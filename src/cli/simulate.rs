@@ -244,7 +244,8 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
         return monte_carlo(&a.scenario, &sc, load.as_ref(), map.as_ref(), n, &a.output);
     }
     let mut log = SimLog::new();
-    fly_into(&sc, v, load.as_ref(), map.as_ref(), &mut log)?;
+    fly_into(&sc, v, load.as_ref(), map.as_ref(), &mut log)
+        .with_context(|| format!("flying scenario {}", a.scenario.display()))?;
     let context = RunContext {
         scenario_path: &a.scenario,
         scenario: &sc,

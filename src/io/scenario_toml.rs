@@ -120,7 +120,7 @@ const THRUST_N: Limits = Limits::positive(1e6, "N");
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawScenario {
-    vehicle: String,
+    vehicle: S<String>,
     route: Option<RawRoute>,
     hold: Option<RawHold>,
     controller: RawController,
@@ -605,8 +605,17 @@ pub fn parse_scenario(text: &str, origin: &str, dir: &Path) -> Result<Scenario, 
         None => (None, None, None),
         Some(dist) => disturbance(&d, dist, dir)?,
     };
-    let vehicle_path = dir.join(&raw.vehicle);
-    let vehicle = load_vehicle(&vehicle_path)?;
+    let vehicle_path = dir.join(raw.vehicle.get_ref());
+    // A file that cannot be read is the scenario's `vehicle` key's problem; errors inside
+    // the vehicle file name that file.
+    let vehicle = load_vehicle(&vehicle_path).map_err(|e| match e {
+        TomlError::Io { origin, source } => d.invalid(
+            "vehicle".into(),
+            raw.vehicle.span(),
+            format!("cannot read {origin}: {source}"),
+        ),
+        other => other,
+    })?;
     let (vehicle, thrusters_override) = match &raw.vehicle_override {
         Some(o) => {
             let (v, o) = apply_override(&d, o, vehicle)?;

@@ -2,7 +2,8 @@
 //!
 //! Readers (`io::sweep_io`) turn a file into [`SweepRow`]s; [`TorqueSweep::from_rows`]
 //! checks them and groups them by field value. Rules:
-//! - every value finite; fields B ≥ 0 T (along +y, SPEC §4.2); B = 0 rows carry no moment
+//! - every value finite, |θ| ≤ [`MAX_ANGLE_DEG`], |τ| ≤ [`MAX_TORQUE_NM`]; fields B ≥ 0 T
+//!   (along +y, SPEC §4.2); B = 0 rows carry no moment
 //!   information and are dropped with a note;
 //! - B given per row or once for the whole file ([`SweepOptions::field_t`]); with a
 //!   per-row B, `field_t` selects one field of the file;
@@ -88,6 +89,12 @@ pub struct TorqueSweep {
     pub notes: Vec<String>,
 }
 
+/// Largest torque magnitude accepted in a sweep (N·m): motors in a detector field carry
+/// about 1 N·m; the bound keeps every product the fits form (τ², τ/B) finite.
+pub const MAX_TORQUE_NM: f64 = 1e9;
+/// Largest angle magnitude accepted in a sweep (degrees: a hundred turns).
+pub const MAX_ANGLE_DEG: f64 = 36_000.0;
+
 /// A sweep that cannot be fitted; each names the file and, where there is one, the row.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SweepError {
@@ -106,6 +113,18 @@ pub enum SweepError {
         column: &'static str,
         /// The value.
         value: f64,
+    },
+    /// A value beyond the documented magnitude of its column.
+    #[error("{place}: column `{column}`: {value:e} is beyond ±{max:e}")]
+    OutOfRange {
+        /// `FILE:LINE` or `FILE row N`.
+        place: String,
+        /// Column name.
+        column: &'static str,
+        /// The value.
+        value: f64,
+        /// The largest magnitude accepted.
+        max: f64,
     },
     /// A row lacks a value its column has on other rows.
     #[error("{place}: missing value in column `{column}`")]
@@ -299,15 +318,23 @@ fn check_values(rows: &[SweepRow], place: &impl Fn(&SweepRow) -> String) -> Resu
         ("l_m_mm", |r| r.l_m_mm),
     ];
     for r in rows {
-        for (column, value) in [
-            ("theta_deg", r.theta_deg),
-            ("torque_Nm/tau_total_Nm", r.tau_total_nm),
+        for (column, value, max) in [
+            ("theta_deg", r.theta_deg, MAX_ANGLE_DEG),
+            ("torque_Nm/tau_total_Nm", r.tau_total_nm, MAX_TORQUE_NM),
         ] {
             if !value.is_finite() {
                 return Err(SweepError::NonFinite {
                     place: place(r),
                     column,
                     value,
+                });
+            }
+            if value.abs() > max {
+                return Err(SweepError::OutOfRange {
+                    place: place(r),
+                    column,
+                    value,
+                    max,
                 });
             }
         }
