@@ -34,7 +34,7 @@ use std::time::{Duration, Instant};
 
 use cli_common::repo;
 
-const DEFAULT_SEED: u64 = 0x11_2026_F1;
+const DEFAULT_SEED: u64 = 0x1120_26F1;
 const DEFAULT_CASES: usize = 300;
 const WALL_LIMIT: Duration = Duration::from_secs(10);
 const MEMORY_LIMIT_BYTES: u64 = 6 << 30;
@@ -1219,10 +1219,10 @@ fn check(case: &Case, dir: &Path, r: &RunResult) -> Vec<String> {
     if !tmps.is_empty() {
         v.push(format!("temporaries left: {tmps:?}"));
     }
-    if let Some((rel, bytes)) = &case.mutation.guarded_input {
-        if fs::read(dir.join(rel)).ok().as_ref() != Some(bytes) {
-            v.push(format!("input {rel} was overwritten"));
-        }
+    if let Some((rel, bytes)) = &case.mutation.guarded_input
+        && fs::read(dir.join(rel)).ok().as_ref() != Some(bytes)
+    {
+        v.push(format!("input {rel} was overwritten"));
     }
     if !r.timed_out && r.signal.is_none() {
         if r.code == Some(0) {

@@ -264,10 +264,15 @@ proptest! {
         min_n in 0usize..4,
     ) {
         let s = format!("{a}:{b}:{n}{extra}");
-        let r = std::panic::catch_unwind(|| fluxmap::math::range::parse_range(&s, "points", min_n));
+        let lim = limits(min_n);
+        let r = std::panic::catch_unwind(|| fluxmap::math::range::parse_range(&s, &lim));
         prop_assert!(r.is_ok(), "parse_range panicked on {s:?}");
         if let Ok(Ok((x0, x1, count))) = r {
-            prop_assert!(x0.is_finite() && x1.is_finite() && count >= min_n.max(1), "{s:?} gave {x0}, {x1}, {count}");
+            prop_assert!(
+                x0.abs() <= lim.max_abs && x1.abs() <= lim.max_abs
+                    && count >= min_n.max(1) && count <= lim.max_n,
+                "{s:?} gave {x0}, {x1}, {count}"
+            );
             prop_assert!(extra.is_empty(), "{s:?} accepted with extra parts");
         }
         let r = std::panic::catch_unwind(|| fluxmap::io::motor3d_toml::parse_angles(&s));
@@ -279,8 +284,19 @@ proptest! {
 
     #[test]
     fn arbitrary_ranges_never_panic(s in "\\PC{0,40}") {
-        let r = std::panic::catch_unwind(|| fluxmap::math::range::parse_range(&s, "points", 1));
+        let r = std::panic::catch_unwind(|| fluxmap::math::range::parse_range(&s, &limits(1)));
         prop_assert!(r.is_ok(), "parse_range panicked on {s:?}");
+    }
+}
+
+/// Range bounds of a grid axis: at least `min_n` points, at most 10⁷, |x| ≤ 1e6 m.
+fn limits(min_n: usize) -> fluxmap::math::range::RangeLimits<'static> {
+    fluxmap::math::range::RangeLimits {
+        count_unit: "points",
+        min_n,
+        max_n: 10_000_000,
+        max_abs: 1e6,
+        value_unit: "m",
     }
 }
 
