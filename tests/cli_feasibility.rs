@@ -183,12 +183,12 @@ fn bad_inputs_are_refused_without_output() {
     let dir = tempfile::tempdir().unwrap();
     map(dir.path());
     let plot = ["--plot", "p.svg"];
-    fails(dir.path(), &["--moment-max", "0"], "m0");
-    fails(dir.path(), &["--moment-max", "-1"], "m0");
+    fails(dir.path(), &["--moment-max", "0"], "--moment-max");
+    fails(dir.path(), &["--moment-max", "-1"], "--moment-max");
     fails(
         dir.path(),
         &["--moment-max", "1", "--tilt-max-deg", "95"],
-        "tilt",
+        "--tilt-max-deg",
     );
     fails(
         dir.path(),

@@ -241,9 +241,12 @@ fn zero_mesh_size_names_the_region_key_and_line() {
             "must be > 0 (got 0)",
         ],
     );
-    // A zero refinement factor (it divides every mesh size) is refused the same way.
-    let e = run_bad(BASE, &["--refine", "0"]);
-    assert_names(&e, &["--refine must be a positive number (got 0)"]);
+    // A zero refinement factor (it divides every mesh size) is a usage error of the flag.
+    let (dir, o) = run(BASE, &["--refine", "0"]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert_names(&e, &["--refine", "`0` is outside [0.001, 1000]"]);
+    assert_eq!(only_files(dir.path()), INPUTS, "{e}");
 }
 
 #[test]

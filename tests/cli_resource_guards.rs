@@ -339,7 +339,7 @@ fn overflowing_moments_are_refused() {
             "m.toml",
         ],
         d,
-        &["huge.csv:2", "torque_Nm", "overflows"],
+        &["huge.csv:2", "torque_Nm", "beyond"],
     );
     refused(
         &[
@@ -372,7 +372,8 @@ fn overflowing_moments_are_refused() {
     assert_eq!(o.status.code(), Some(2), "{e}");
     assert!(e.contains("--moment") && e.contains("1e308"), "{e}");
     assert!(!d.join("dist.h5").exists());
-    refused(
+    // --moment-max beyond 1e12 A·m² is a usage error of the flag (exit 2).
+    let o = cli_common::fluxmap_within(
         &[
             "feasibility",
             "--map",
@@ -385,6 +386,10 @@ fn overflowing_moments_are_refused() {
             "feas.h5",
         ],
         d,
-        &["m0", "per tesla"],
+        cli_common::HANG_GUARD,
     );
+    let e = cli_common::stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("--moment-max") && e.contains("1e308"), "{e}");
+    assert!(!d.join("feas.h5").exists());
 }

@@ -236,12 +236,7 @@ fn shipped_scenarios_report_the_detector_contact_and_the_thesis_moment_tumble() 
     assert!(!o.status.success());
     let err = stderr(&o);
     assert!(err.contains("Euler-angle kinematics singular"), "{err}");
-    let t: f64 = err
-        .split("error: at t = ")
-        .nth(1)
-        .and_then(|s| s.split(' ').next())
-        .and_then(|s| s.parse().ok())
-        .unwrap_or_else(|| panic!("no time in {err}"));
+    let t = error_time(&err);
     // The tumble starts on the flight leg (t = 100–300 s), where the field is strong.
     assert!((100.0..300.0).contains(&t), "{err}");
     assert_eq!(only_files(dir.path()), vec!["map.h5"]);
@@ -280,11 +275,12 @@ fn summary_f64(j: &serde_json::Value, key: &str) -> f64 {
     j["summary"][key].as_f64().unwrap()
 }
 
-/// The time in "error: at t = … s" of a runner error (stderr also carries clearance
+/// The time "at t = … s" of a runner error on the `error:` line (stderr also carries clearance
 /// warnings with "at t = ").
 fn error_time(err: &str) -> f64 {
-    err.split("error: at t = ")
+    err.split("error: ")
         .nth(1)
+        .and_then(|s| s.split("at t = ").nth(1))
         .and_then(|s| s.split(' ').next())
         .and_then(|s| s.parse().ok())
         .unwrap_or_else(|| panic!("no time in {err}"))

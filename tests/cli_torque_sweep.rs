@@ -300,7 +300,7 @@ fn bad_inputs_fail_cleanly_and_write_nothing() {
             "zero mesh size",
             COARSE.to_string(),
             &["--mesh-size", "0"],
-            &["--mesh-size", "> 0"],
+            &["--mesh-size", "outside [1e-6, 1e6] mm"],
         ),
         (
             "zero Newton tolerance",
@@ -327,8 +327,11 @@ fn bad_inputs_fail_cleanly_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("m.toml"), COARSE).unwrap();
     for (plot, needle) in [
-        ("no/such/dir/s.svg", "writing no/such/dir/s.svg"),
-        ("s.h5", "--plot s.h5 is also the --out or --csv file"),
+        (
+            "no/such/dir/s.svg",
+            "--plot no/such/dir/s.svg: directory no/such/dir does not exist",
+        ),
+        ("s.h5", "--plot s.h5 and --out s.h5 are the same file"),
     ] {
         let o = fluxmap(
             &[

@@ -22,10 +22,6 @@ const WALL_TIME_KEYS: &[&str] = &[
     "wall_time_s",
 ];
 
-/// KNOWN OPEN (issue 11 item 10): outputs that embed wall time and so differ between runs.
-/// fem2d's HDF5 root attribute `summary_json` holds `timings_s`.
-const KNOWN_NONDETERMINISTIC: &[(&str, &str)] = &[("fem2d", "o.h5"), ("fem2d", "a.h5")];
-
 fn strip_wall_time(v: &mut serde_json::Value) {
     match v {
         serde_json::Value::Object(m) => {
@@ -82,9 +78,6 @@ fn twice(dir: &Path, args: &[&str], outs: &[&str], json: bool) {
         "fluxmap {args:?}: different output files"
     );
     for (fa, fb) in a.0.iter().zip(&b.0) {
-        if KNOWN_NONDETERMINISTIC.contains(&(args[0], fa.0.as_str())) {
-            continue;
-        }
         let first = fa.1.iter().zip(&fb.1).position(|(x, y)| x != y);
         assert!(
             fa.1 == fb.1,

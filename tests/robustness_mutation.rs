@@ -43,55 +43,9 @@ const MEMORY_LIMIT_BYTES: u64 = 6 << 30;
 /// Every entry is a real defect of the binary (see the issue-11 triage list), to be removed
 /// when it is fixed. Base names are those of [`bases`], classes those of [`Mutation::class`].
 const KNOWN_OPEN: &[(&str, &str)] = &[
-    // `--line ...:1000000000` aborts ("memory allocation of 24000000000 bytes failed", no
-    // resource guard); `--line 1e308,..:-1e308,..:21` never returns (issue 11 items 4, 5).
-    ("probe-line", "flag-range"),
-    // A points row with 1e308 never returns (issue 11 item 5).
-    ("probe-points", "csv-huge"),
-    // A solenoid `length`/radius/centre of 1e308 never returns (issue 11 item 5).
-    ("fieldmap", "toml-number"),
-    ("fieldmap-dipoles", "toml-number"),
-    ("probe-points", "toml-number"),
-    ("probe-line", "toml-number"),
-    // `--z=-45:45:1000000000000`: "not enough disk space in ." names neither --z nor --out.
-    ("fieldmap-dipoles", "flag-range"),
-    ("fieldmap", "flag-range"),
-    // `--refine=1e308`: "curve 12 is degenerate: frozen discretization with
-    // 9223372036854775807 edges", the flag is not named.
-    ("fem2d-axisym", "flag-value"),
-    // `--field=nan|-1|-0.0|-1e308`: "sweep.csv (given field): ..." names the sweep, not --field.
-    ("dipole-fit", "flag-value"),
-    // `--l-m=9223372036854775807`: "geometry r_m = 5 mm, l_m = ... must lie inside the
-    // cover", the flag is not named.
-    ("torque-sweep-grid", "flag-value"),
-    // `--yaw-deg=-inf`: "heading (rad) must be finite"; `--tilt-max-deg=1e9`: "tilt limit
-    // (rad) must be in (0, π/2)": the message names the vehicle file, not the flag.
-    ("feasibility", "flag-value"),
-    // `vehicle = "zzunknownword"`: "cannot read scenarios/zzunknownword" names neither the
-    // scenario nor the key `vehicle`.
-    ("simulate-station", "toml-string"),
-    ("simulate-ct", "toml-string"),
-    // Values accepted that fail later, mid-run, naming neither the file nor the key:
-    // `rotor_angle_deg = 1e308` (not refused at the boundary) and `max_thrust_n` deleted
-    // (the default thrust cannot hold the vehicle) both end "at t = ... s: Euler-angle
-    // kinematics singular"; a truncated balloon1.toml under the Monte-Carlo scenario.
-    ("simulate-ct", "toml-delete-key"),
-    ("simulate-ct", "toml-number"),
-    ("simulate-mc", "truncate"),
-    ("simulate-mc", "toml-string"),
-    // Seen with FLUXMAP_MUTATION_SEED=7: `fem2d --sample-line ...:1000000000` aborts
-    // ("memory allocation of 16000000000 bytes failed"), `torque-sweep --angles
-    // 0:90:1000000000000` aborts (8 TB), no resource guard (issue 11 item 4).
-    ("fem2d-axisym", "flag-range"),
-    ("torque-sweep", "flag-range"),
-    // `torque-sweep --mesh-size=1e308`: "mesh option air_size_far = 1e308... is invalid"
-    // names the internal option, not --mesh-size.
-    ("torque-sweep", "flag-value"),
-    // `fem2d --sample-circle=1e-308,36` never returns (issue 11 item 5).
-    ("fem2d-bldc", "flag-value"),
-    // A torque of 1e308 in sweep.csv: the fit reports "m1 = inf" from the plot writer
-    // ("series \"least squares: ...\""), naming neither the file nor the row.
-    ("dipole-fit", "csv-huge"),
+    // None open for the default seed and seed 7. The triage of the first run (27 defects:
+    // aborts on huge counts, hangs on 1e308 sizes and points, messages that named neither
+    // the file nor the key nor the flag) is fixed; validation/README.md §27.6 lists it.
 ];
 
 // ---------------------------------------------------------------------------------------

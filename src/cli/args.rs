@@ -4,6 +4,7 @@
 //!
 //! * coordinates of grid ranges, lines and circle radii: |x| ≤ [`MAX_COORD_M`] = 1e6 m
 //!   (far beyond any magnet or cavern; keeps every distance and squared distance finite);
+//!   circle radii ≥ [`MIN_RADIUS_M`] = 1e-9 m;
 //! * points per grid axis, `--line`, `--sample-line` and `--sample-circle`:
 //!   ≤ [`MAX_POINTS`] = 10⁷ (the memory of a full grid is estimated by the command);
 //! * components of a vector `x,y,z` (moments, attitudes): |x| ≤ [`MAX_VEC_COMPONENT`] = 1e12,
@@ -12,6 +13,8 @@
 use crate::math::range::RangeLimits;
 use crate::math::{MAX_COORD_M, Vec3};
 
+/// Smallest sample-circle radius (m): a nanometre, far below any mesh element.
+pub const MIN_RADIUS_M: f64 = 1e-9;
 /// Most points of one range axis, line or circle.
 pub const MAX_POINTS: usize = 10_000_000;
 /// Largest magnitude of a component of a `x,y,z` vector that is not a position.
@@ -85,9 +88,9 @@ pub fn parse_sweep_field_t(s: &str) -> Result<f64, String> {
     number_in(s, 0.0, true, 1e4, "T")
 }
 
-/// A length in mm in (0, 1e6] (magnet sizes, element sizes).
+/// A length in mm in [1e-6, 1e6] (magnet sizes, element sizes: a nanometre to a km).
 pub fn parse_length_mm(s: &str) -> Result<f64, String> {
-    number_in(s, 0.0, false, 1e6, "mm")
+    number_in(s, 1e-6, true, 1e6, "mm")
 }
 
 /// A moment magnitude (A·m²) in (0, 1e12].
@@ -152,16 +155,18 @@ pub fn parse_line(s: &str) -> Result<PointLine, String> {
     ))
 }
 
-/// Parse `R[,N]`: a circle radius (m, 0 < R ≤ [`MAX_COORD_M`]) and a number of samples
+/// Parse `R[,N]`: a circle radius (m, [`MIN_RADIUS_M`] ≤ R ≤ [`MAX_COORD_M`]) and a number of samples
 /// (default 360, 8 ≤ N ≤ [`MAX_POINTS`]).
 pub fn parse_circle(s: &str) -> Result<(f64, usize), String> {
     let mut it = s.split(',');
     let r: f64 = it
         .next()
         .and_then(|t| t.trim().parse().ok())
-        .filter(|r: &f64| r.is_finite() && *r > 0.0 && *r <= MAX_COORD_M)
+        .filter(|r: &f64| r.is_finite() && *r >= MIN_RADIUS_M && *r <= MAX_COORD_M)
         .ok_or_else(|| {
-            format!("`{s}`: expected R[,N] with a radius 0 < R ≤ {MAX_COORD_M:e} (m)")
+            format!(
+                "`{s}`: expected R[,N] with a radius {MIN_RADIUS_M:e} ≤ R ≤ {MAX_COORD_M:e} (m)"
+            )
         })?;
     let n = match it.next() {
         Some(t) => t

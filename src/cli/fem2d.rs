@@ -173,10 +173,9 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         }
     }
     let tm = &sol.timings;
-    // Wall-clock phases (s). The solver's parts (setup … triangular_solves) add up to
-    // less than solve_total: the rest is vector work and line-search bookkeeping.
-    // Writing the outputs comes after this summary (it is stored in the HDF5 file).
-    let summary = json!({
+    // The summary stored in the HDF5 file holds no wall-clock times, so the same inputs
+    // give the same output bytes; `--json` adds them (`timings_s`).
+    let mut summary = json!({
         "command": "fem2d",
         "model": origin,
         "kind": if spec.kind == ProblemKind::Planar { "planar" } else { "axisymmetric" },
@@ -192,16 +191,20 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         "circuits": circuits,
         "circle_fits": fits,
         "forces": forces,
-        "timings_s": { "load_model": t_load, "mesh_and_build": t_mesh, "solve_total": t_solve,
-                       "setup": tm.setup, "assembly": tm.assembly, "assemblies": tm.n_assemblies,
-                       "symbolic": tm.symbolic, "numeric": tm.numeric,
-                       "factorizations": tm.n_factorizations, "triangular_solves": tm.solve,
-                       "post": t2.elapsed().as_secs_f64() },
     });
+    let stored_summary = serde_json::to_string_pretty(&summary)?;
+    // Wall-clock phases (s). The solver's parts (setup … triangular_solves) add up to
+    // less than solve_total: the rest is vector work and line-search bookkeeping.
+    // Writing the outputs comes after this summary.
+    summary["timings_s"] = json!({ "load_model": t_load, "mesh_and_build": t_mesh, "solve_total": t_solve,
+                   "setup": tm.setup, "assembly": tm.assembly, "assemblies": tm.n_assemblies,
+                   "symbolic": tm.symbolic, "numeric": tm.numeric,
+                   "factorizations": tm.n_factorizations, "triangular_solves": tm.solve,
+                   "post": t2.elapsed().as_secs_f64() });
     let summary_text = serde_json::to_string_pretty(&summary)?;
 
     let mut staged = vec![
-        write_fem2d_h5(&a.out, &setup, &sol, &text, &summary_text)
+        write_fem2d_h5(&a.out, &setup, &sol, &text, &stored_summary)
             .with_context(|| format!("writing {}", a.out.display()))?,
     ];
     if let Some(p) = &a.vtk {

@@ -169,16 +169,16 @@ struct TorqueSweepArgs {
     /// Angles START:STOP:N in degrees (STOP included, N ≥ 2); replaces [sweep] angles.
     #[arg(long, allow_hyphen_values = true)]
     angles: Option<String>,
-    /// Magnet radii r_m (mm, in (0, 1e6]), comma separated; replaces [sweep] r_m_mm.
+    /// Magnet radii r_m (mm, in [1e-6, 1e6]), comma separated; replaces [sweep] r_m_mm.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = args::parse_length_mm)]
     r_m: Option<Vec<f64>>,
-    /// Magnet lengths l_m (mm, in (0, 1e6]), comma separated; replaces [sweep] l_m_mm.
+    /// Magnet lengths l_m (mm, in [1e-6, 1e6]), comma separated; replaces [sweep] l_m_mm.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = args::parse_length_mm)]
     l_m: Option<Vec<f64>>,
     /// Element order (1 or 2); replaces [mesh] order.
     #[arg(long)]
     order: Option<u8>,
-    /// Element size in magnet and cover (mm, in (0, 1e6]); replaces [mesh] size_mm.
+    /// Element size in magnet and cover (mm, in [1e-6, 1e6]); replaces [mesh] size_mm.
     #[arg(long, allow_hyphen_values = true, value_parser = args::parse_length_mm)]
     mesh_size: Option<f64>,
     /// Relative Newton residual to reach per angle, in (0, 0.1). 1e-6 moves the motor

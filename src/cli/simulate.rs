@@ -11,7 +11,9 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 
 use super::simulate_mc::{MONTE_CARLO_FIGURE, monte_carlo};
-use super::simulate_output::{OutputArgs, RunContext, warn_clearance, write_outputs};
+use super::simulate_output::{
+    OutputArgs, RunContext, controller_name, warn_clearance, write_outputs,
+};
 use super::simulate_plots::RUN_FIGURE_NAMES;
 use crate::blimp::Vec6;
 use crate::blimp::collision::{BlimpHull, Cavern, DetectorEnvelope, Scene};
@@ -227,6 +229,17 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
         ),
         _ => {}
     }
+    // The autopilot for the nominal vehicle, built once here so that a vehicle it cannot
+    // fly (a thruster the controller needs is missing) is refused naming both files,
+    // before any run.
+    controller(&sc, v).with_context(|| {
+        format!(
+            "scenario {}: the {} controller for vehicle {}",
+            a.scenario.display(),
+            controller_name(&sc.controller),
+            sc.vehicle_path.display()
+        )
+    })?;
     // Checked before the run so that an unwritable path fails in milliseconds. A row of
     // the time series: about 60 numbers of up to 24 characters.
     let rows = (sc.route.duration() / sc.dt_s).ceil().max(0.0) as u64 + 1;

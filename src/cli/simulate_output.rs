@@ -116,7 +116,7 @@ pub(super) fn warn_clearance(what: &str, report: &ClearanceReport) {
 }
 
 /// The controller's `kind` as written in the scenario file.
-fn controller_name(c: &ControllerSpec) -> String {
+pub(super) fn controller_name(c: &ControllerSpec) -> String {
     match serde_json::to_value(c) {
         Ok(v) => match &v["kind"] {
             serde_json::Value::String(s) => s.clone(),
