@@ -161,7 +161,7 @@ pub fn analyze(vehicle: &Vehicle) -> Result<Analysis, LinearizeError> {
 
 /// Most QR sweeps of the Schur and SVD iterations (nalgebra's default is unbounded; a
 /// well-scaled 4×4 or 12×12 model converges in tens).
-const MAX_DECOMPOSITION_ITERATIONS: usize = 10_000;
+pub const MAX_DECOMPOSITION_ITERATIONS: usize = 10_000;
 
 /// Eigenvalues (with names from `mode_of_state`, indexed like the states) and
 /// controllability of `model`. Errors: non-finite entries, or a decomposition that does not

@@ -3,9 +3,9 @@
 //! `hdf5-pure` (used for reading, see [`h5read`](super::h5read)) needs every dataset in
 //! memory to create a file, and a 300×300×400 map holds 2.6 GB of `gradB` alone. This
 //! writer instead plans the whole file up front from the list of groups, datasets (shape +
-//! element type) and attributes, writes all metadata, preallocates the raw data regions and
-//! then lets the caller fill the datasets **row range by row range** (leading dimension), in
-//! any order and from any thread, at computed offsets. Peak memory is the caller's slab.
+//! element type) and attributes, writes all metadata and then lets the caller fill the
+//! datasets **row range by row range** (leading dimension), in any order and from any
+//! thread. Peak memory is the caller's slab (plus datasets of at most 4 MiB held aside).
 //!
 //! # What is written (HDF5 file format specification 3.0 / 4.0)
 //!
@@ -23,13 +23,16 @@
 //!
 //! # Crash safety
 //!
-//! Data goes to a temporary file `.NAME.tmp-PID-N` in the destination directory.
-//! [`H5Writer::finish`] checks that every row of every dataset was written, fsyncs and
-//! renames it to the requested name. A writer dropped without `finish` (error, panic,
-//! interruption unwinding) deletes the temporary file, so a failed run never leaves a
-//! half-written file under the requested name. A signal that ends the process without
-//! unwinding (`SIGKILL`, or `SIGINT` when the program installs no handler) can leave the
-//! hidden temporary file behind, but never a truncated file under the final name.
+//! Data goes to a temporary `.NAME.tmp-PID-N` beside the target (the commit protocol of
+//! [`atomic`](super::atomic)). The file is never pre-sized: the largest dataset's region
+//! comes first and is written in place as rows arrive; the other datasets wait in memory
+//! (small ones) or in append-only spool temporaries and are copied in at the end, so a
+//! stopped run leaves a temporary no larger than the data computed. [`H5Writer::stage`]
+//! checks that every row of every dataset was written and fsyncs; the run's outputs are
+//! then renamed together ([`finish`](H5Writer::finish) does both for a file written
+//! alone). A writer dropped before (error, panic) removes its temporaries; a signal handler
+//! removes them through [`atomic::interrupt`](super::atomic::interrupt); after a SIGKILL
+//! the next run writing the same target removes them.
 //!
 //! # Example
 //!

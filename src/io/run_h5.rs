@@ -1,5 +1,5 @@
 //! The HDF5 time series of a `fluxmap simulate` run (`--out RUN.h5`), written with our
-//! streaming [`H5Writer`](super::h5write::H5Writer) (temporary file, renamed on finish).
+//! streaming `H5Writer` (`io::h5write`) (temporary file, renamed on finish).
 //!
 //! Layout (n samples at the control instants t_k = kΔt, both ends; k thrusters; row-major,
 //! row = sample; every dataset carries `units` and `frame` string attributes):

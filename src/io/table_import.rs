@@ -16,7 +16,7 @@
 //! A header that names `x`, `y`, `z` and three field components (B or H, any order, other
 //! columns ignored) selects them by name. Units: lengths mm, cm, m, in; flux density T,
 //! Vs/m², mT, G, kG; field strength A/m, kA/m, Oe, turned into B = μ0 H with μ0 =
-//! [`MU0`](crate::math::MU0). Real/imaginary pairs (`BxRe`/`BxIm`): the real part is the
+//! [`MU0`]. Real/imaginary pairs (`BxRe`/`BxIm`): the real part is the
 //! static field, a non-zero imaginary part is refused. Coordinates stated in the header must
 //! agree with the caller's length unit; what neither states is taken as metres / tesla and
 //! reported in [`FieldTable::warnings`]. The points must form a complete regular grid,

@@ -1,6 +1,6 @@
 //! Diagnostics shared by the TOML input files (source models, 2-D models): errors that name
 //! the file, the 1-based line and the key, checks of spanned values against documented
-//! ranges ([`Limits`]), and fixed-length arrays that refuse extra elements ([`Exact`]).
+//! ranges (`Limits`), and fixed-length arrays that refuse extra elements (`Exact`).
 
 use std::fmt;
 use std::marker::PhantomData;

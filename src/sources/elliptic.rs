@@ -14,7 +14,7 @@
 //! pass `kc²` computed from geometry (never as `1 − m`), which keeps full relative accuracy
 //! near `kc → 0` (close to a wire) and `m → 0` (far away, near the axis).
 //!
-//! Work bound. Every Bulirsch/AGM iteration stops after at most [`MAX_AGM_STEPS`] steps. A
+//! Work bound. Every Bulirsch/AGM iteration stops after at most `MAX_AGM_STEPS` (40) steps. A
 //! finite `kc > 0` converges in far fewer (the AGM doubles the number of correct digits per
 //! step: `kc = 1e-300` needs about 12); an argument that cannot converge — `kc` NaN or
 //! infinite (a field point or geometry so large that `kc² = d²/g²` overflowed), or `kc = 0`

@@ -5,7 +5,7 @@
 //! [`FieldSource`](crate::math::FieldSource).
 //!
 //! Extreme arguments. Every iterative loop here is bounded (elliptic iterations:
-//! [`elliptic::MAX_AGM_STEPS`](elliptic); the solenoid's adaptive quadrature: a fixed budget
+//! `elliptic::MAX_AGM_STEPS` (40); the solenoid's adaptive quadrature: a fixed budget
 //! of sub-intervals; Gauss–Legendre node computation: 100 Newton steps). A field point the
 //! kernels cannot evaluate — non-finite coordinates, or coordinates so large (beyond about
 //! 1e154 m) that the squared distances overflow — gets NaN components of B and its Jacobian,

@@ -39,8 +39,8 @@
 //! four edges of the cross-section (finite values are returned arbitrarily close).
 //!
 //! Work bound and non-finite arguments. The adaptive quadrature evaluates at most
-//! [`MAX_INTERVALS`] sub-intervals per point and every elliptic iteration at most
-//! [`MAX_AGM_STEPS`] steps (`super::elliptic`). A point or coil whose geometry overflows
+//! `MAX_INTERVALS` (4096) sub-intervals per point and every elliptic iteration at most
+//! `MAX_AGM_STEPS` (40) steps (`super::elliptic`). A point or coil whose geometry overflows
 //! (coordinates or sizes near 1e154 m and beyond, where `g² = (r+ρ)² + ζ²` is infinite), a
 //! non-finite point, or a point the quadrature cannot resolve within the bound gets a
 //! field and Jacobian of NaN, promptly — never a wrong finite number and never a hang. The
