@@ -60,6 +60,23 @@ pub fn fluxmap_within(args: &[&str], dir: &Path, limit: Duration) -> Output {
     }
 }
 
+/// Numbers that break inputs: not finite, at the ends of the f64 range, zero and signs,
+/// tiny and huge magnitudes, the largest i64 (shared by the mutation and parser tests).
+pub const EXTREME_NUMBERS: &[&str] = &[
+    "nan",
+    "inf",
+    "-inf",
+    "1e308",
+    "-1e308",
+    "0",
+    "-0.0",
+    "-1",
+    "1e-308",
+    "1e-9",
+    "1e9",
+    "9223372036854775807",
+];
+
 /// Absolute path of a file of the repository.
 pub fn repo(p: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

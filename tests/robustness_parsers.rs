@@ -3,6 +3,9 @@
 //! doubled, truncation, a BOM) never panic, and every error names the origin given to the
 //! parser (the file name the CLI passes), so a message can be traced to its input.
 
+#[path = "cli_common.rs"]
+mod cli_common;
+
 use std::path::{Path, PathBuf};
 
 use fluxmap::io::motor3d_toml::SweepOverrides;
@@ -151,19 +154,7 @@ fn check(name: &str, parse: Parser, text: &str) -> Result<(), TestCaseError> {
     }
 }
 
-const EDITS: &[&str] = &[
-    "nan",
-    "inf",
-    "-inf",
-    "1e308",
-    "-1e308",
-    "0",
-    "-0.0",
-    "-1",
-    "1e-308",
-    "1e-9",
-    "1e9",
-    "9223372036854775807",
+const OTHER_EDITS: &[&str] = &[
     "\u{feff}",
     "\u{0}",
     "\"",
@@ -178,6 +169,17 @@ const EDITS: &[&str] = &[
     ", 0",
 ];
 
+/// The `k`-th edit (cyclic): an extreme number or a piece of syntax.
+fn edit_text(k: usize) -> &'static str {
+    let n = cli_common::EXTREME_NUMBERS.len();
+    let k = k % (n + OTHER_EDITS.len());
+    if k < n {
+        cli_common::EXTREME_NUMBERS[k]
+    } else {
+        OTHER_EDITS[k - n]
+    }
+}
+
 /// A near-valid input: `base` with one edit.
 fn edit(base: &str, kind: u8, at: f64, what: usize) -> String {
     let lines: Vec<&str> = base.split('\n').collect();
@@ -189,12 +191,7 @@ fn edit(base: &str, kind: u8, at: f64, what: usize) -> String {
     }
     match kind % 6 {
         // Insert an edit string.
-        0 => format!(
-            "{}{}{}",
-            &base[..pos],
-            EDITS[what % EDITS.len()],
-            &base[pos..]
-        ),
+        0 => format!("{}{}{}", &base[..pos], edit_text(what), &base[pos..]),
         // Replace the number (or word) at the position by an edit string.
         1 => {
             let b = base.as_bytes();
@@ -206,7 +203,7 @@ fn edit(base: &str, kind: u8, at: f64, what: usize) -> String {
             while e < b.len() && tok(b[e]) {
                 e += 1;
             }
-            format!("{}{}{}", &base[..s], EDITS[what % EDITS.len()], &base[e..])
+            format!("{}{}{}", &base[..s], edit_text(what), &base[e..])
         }
         2 => {
             let mut l = lines.clone();
