@@ -2,7 +2,7 @@
 //!
 //! `motor3d_probe H ORDER R_OUT STEP_DEG MAX_DEG` (H, R_OUT in m); environment: `ANGLES=0,30`
 //! (instead of the steps), `TOL` (Newton tolerance), `LIN=direct` (no stale-factor PCG),
-//! `COVER_MU=1000` (linear cover instead of the steel curve), `HIST` (Newton histories),
+//! `LIN=mg` (multigrid-preconditioned CG), `COVER_MU=1000` (linear cover instead of the steel curve), `HIST` (Newton histories),
 //! `LS=none|bt` (line search).
 use fluxmap::fem::bh::BhCurve;
 use fluxmap::fem::three::{Material3d, ScalarPotentialSolver, ScalarProblem, ShellWeight3d};
@@ -79,6 +79,7 @@ fn main() {
         if let Ok(v) = std::env::var("LIN") {
             opts.linear_solver = match v.as_str() {
                 "direct" => fluxmap::fem::LinearSolver::Direct,
+                "mg" => fluxmap::fem::LinearSolver::MULTIGRID_DEFAULT,
                 _ => fluxmap::fem::LinearSolver::Auto,
             };
         }
@@ -110,6 +111,14 @@ fn main() {
             sol.newton.factorizations,
             sol.newton.pcg_iterations,
             sol.space().n_dofs()
+        );
+    }
+    if let Some(m) = s.multigrid() {
+        println!(
+            "multigrid levels {:?}, complexity {:.2}, {} MB",
+            m.level_orders(),
+            m.operator_complexity(),
+            m.bytes() >> 20
         );
     }
     println!("{:?}", s.timings());

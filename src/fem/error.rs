@@ -190,6 +190,27 @@ pub enum FemError {
         /// Relative residual after each iteration (entry 0 = initial guess).
         history: Vec<f64>,
     },
+    /// A preconditioned conjugate-gradient solve of a linear (or Newton) system did not
+    /// reach its tolerance within its iteration limit, or broke down.
+    #[error(
+        "conjugate gradients ({preconditioner}) did not converge in Newton step {newton_step}: \
+         {iterations} iterations, relative residual {residual:.3e} > target {target:.1e}{}",
+        if *breakdown { " (breakdown: the matrix or the preconditioner is not positive definite)" } else { "" }
+    )]
+    IterativeNotConverged {
+        /// The preconditioner ("multigrid").
+        preconditioner: &'static str,
+        /// Newton step (1-based) whose system failed.
+        newton_step: usize,
+        /// CG iterations done.
+        iterations: usize,
+        /// Final `‖J δ + R‖ / ‖R‖`.
+        residual: f64,
+        /// Requested relative residual.
+        target: f64,
+        /// Whether CG stopped on a non-positive curvature.
+        breakdown: bool,
+    },
 }
 
 fn fmt_hist(h: &[f64]) -> String {

@@ -26,10 +26,13 @@
 //! [`sparse`] (CSC pattern, Cholesky), [`solver`] (Newton), [`post`] (post-processing),
 //! [`testmesh`] (structured meshes for tests and benchmarks).
 
+pub mod amg;
 pub mod assembly;
 pub mod bh;
+pub mod csr;
 pub mod error;
 pub mod estimate;
+pub mod krylov;
 pub mod locate;
 pub mod newton;
 pub mod nodal;

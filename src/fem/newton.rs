@@ -12,7 +12,10 @@
 //! factor. Not reaching the tolerance within `max_iterations` (or stagnating) is an error
 //! ([`FemError::NotConverged`]) carrying the residual history.
 
+use super::amg::{Amg, AmgOptions};
+use super::csr::CsrMatrix;
 use super::error::FemError;
+use super::krylov::{dot, norm, pcg};
 use super::sparse::{CscPattern, SparseCholesky};
 use std::time::Instant;
 
@@ -30,6 +33,18 @@ pub trait NewtonSystem {
     /// fill-in). Default false.
     fn prefers_stale_factor(&self) -> bool {
         false
+    }
+    /// Free DOFs above which [`LinearSolver::Auto`] solves by multigrid-preconditioned CG
+    /// ([`LinearSolver::Multigrid`]) instead of a sparse Cholesky factorization. Default:
+    /// never.
+    fn iterative_above(&self) -> usize {
+        usize::MAX
+    }
+    /// The first multigrid prolongator of this space on the free DOFs — for P2, the
+    /// interpolation of P1 on the same mesh ([`super::amg::p1_in_p2_prolongation`]); `None`
+    /// lets algebraic aggregation start on the system itself (P1). Default `None`.
+    fn coarse_prolongation(&self) -> Result<Option<CsrMatrix>, FemError> {
+        Ok(None)
     }
     /// Full DOF vector from the free values (Dirichlet values filled in).
     fn expand(&self, free: &[f64]) -> Vec<f64>;
@@ -80,6 +95,17 @@ pub enum LinearSolver {
         /// PCG iterations above which the factor is renewed at the next Newton step.
         refactor_above: usize,
     },
+    /// Conjugate gradients preconditioned by one multigrid V-cycle per iteration
+    /// ([`super::amg`]: smoothed aggregation, with a P1 level first for P2), for linear
+    /// problems and every Newton system; memory grows linearly with the unknowns. The
+    /// hierarchy is built once and its coarse operators recomputed for each new Jacobian.
+    /// Linear systems are solved to half the Newton tolerance, Newton systems to the forcing
+    /// term of [`StalePcg`](Self::StalePcg). Not converging within `max_iterations` is an
+    /// error ([`FemError::IterativeNotConverged`]).
+    Multigrid {
+        /// CG iterations per system (≥ 1).
+        max_iterations: usize,
+    },
 }
 
 impl LinearSolver {
@@ -89,6 +115,40 @@ impl LinearSolver {
         max_iterations: 40,
         refactor_above: 12,
     };
+
+    /// [`Multigrid`](Self::Multigrid) with 500 iterations per system.
+    pub const MULTIGRID_DEFAULT: LinearSolver = LinearSolver::Multigrid {
+        max_iterations: 500,
+    };
+
+    /// Short name for reports: `auto`, `direct`, `stale-factor-pcg`, `multigrid-pcg`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            LinearSolver::Auto => "auto",
+            LinearSolver::Direct => "direct",
+            LinearSolver::StalePcg { .. } => "stale-factor-pcg",
+            LinearSolver::Multigrid { .. } => "multigrid-pcg",
+        }
+    }
+
+    /// The solver [`Auto`](Self::Auto) (or a forced choice) resolves to for `sys`:
+    /// multigrid above [`NewtonSystem::iterative_above`] free DOFs, the stale factor for
+    /// nonlinear systems that prefer it, a direct factorization otherwise. A stale factor
+    /// asked for a linear problem is the direct solve (there is only one matrix).
+    pub fn resolve<S: NewtonSystem>(self, sys: &S) -> LinearSolver {
+        let linear = !sys.is_nonlinear();
+        match self {
+            LinearSolver::Auto if sys.n_free() > sys.iterative_above() => {
+                LinearSolver::MULTIGRID_DEFAULT
+            }
+            LinearSolver::Auto if !linear && sys.prefers_stale_factor() => {
+                LinearSolver::STALE_PCG_DEFAULT
+            }
+            LinearSolver::Auto => LinearSolver::Direct,
+            LinearSolver::StalePcg { .. } if linear => LinearSolver::Direct,
+            other => other,
+        }
+    }
 }
 
 /// Options of the nonlinear/linear solve.
@@ -135,6 +195,10 @@ pub struct NewtonReport {
     pub factorizations: usize,
     /// PCG iterations of this solve (0 with direct solves).
     pub pcg_iterations: usize,
+    /// The linear solver that ran ([`LinearSolver::resolve`] of the requested one).
+    pub linear_solver: Option<LinearSolver>,
+    /// `‖J δ + R‖ / ‖R‖` reached by each iterative (PCG) system solve, in order.
+    pub linear_residuals: Vec<f64>,
 }
 
 /// Wall-clock timings (s), accumulated over the solver's life.
@@ -156,6 +220,10 @@ pub struct Timings {
     pub n_factorizations: usize,
     /// Number of PCG iterations (one preconditioner solve and one matrix product each).
     pub n_pcg_iterations: usize,
+    /// Multigrid hierarchy set-up and refreshes (all).
+    pub preconditioner: f64,
+    /// Number of multigrid set-ups and refreshes.
+    pub n_preconditioner_setups: usize,
 }
 
 /// Newton state kept between solves on one discretization: the symbolic (and for linear
@@ -164,6 +232,7 @@ pub struct Timings {
 #[derive(Debug)]
 pub struct NewtonState {
     chol: Option<SparseCholesky>,
+    amg: Option<Amg>,
     values: Vec<f64>,
     /// Whether `chol` holds the factor of the (constant) matrix of a linear problem.
     linear_factor_valid: bool,
@@ -179,6 +248,7 @@ impl NewtonState {
     pub fn new<S: NewtonSystem>(sys: &S, setup_seconds: f64) -> NewtonState {
         NewtonState {
             chol: None,
+            amg: None,
             values: vec![0.0; sys.pattern().map_or(0, |p| p.nnz())],
             linear_factor_valid: false,
             refactor_next: false,
@@ -229,6 +299,72 @@ impl NewtonState {
         Ok(())
     }
 
+    /// Build the multigrid hierarchy of the current Jacobian values, or refresh it.
+    fn setup_multigrid<S: NewtonSystem>(
+        &mut self,
+        sys: &S,
+        threads: usize,
+    ) -> Result<(), FemError> {
+        let t = Instant::now();
+        match &mut self.amg {
+            Some(amg) => amg.refresh(&self.values)?,
+            None => {
+                let pattern = sys.pattern().ok_or(FemError::NoFreeDofs)?;
+                let opts = AmgOptions {
+                    threads,
+                    ..AmgOptions::default()
+                };
+                self.amg = Some(Amg::new(
+                    pattern,
+                    &self.values,
+                    sys.coarse_prolongation()?,
+                    opts,
+                )?);
+            }
+        }
+        self.timings.preconditioner += t.elapsed().as_secs_f64();
+        self.timings.n_preconditioner_setups += 1;
+        Ok(())
+    }
+
+    /// The multigrid hierarchy, once a multigrid solve has set it up.
+    pub fn multigrid(&self) -> Option<&Amg> {
+        self.amg.as_ref()
+    }
+
+    /// Multigrid-PCG solve of `J δ = −r` to `‖J δ + r‖ ≤ η ‖r‖` (hierarchy ready).
+    fn multigrid_step(
+        &mut self,
+        r: &[f64],
+        delta: &mut [f64],
+        eta: f64,
+        max_iterations: usize,
+        report: &mut NewtonReport,
+    ) -> Result<(), FemError> {
+        let amg = self.amg.as_mut().ok_or(FemError::NoFreeDofs)?;
+        let b: Vec<f64> = r.iter().map(|v| -v).collect();
+        let r_norm = norm(r);
+        delta.iter_mut().for_each(|v| *v = 0.0);
+        let t = Instant::now();
+        let o = amg.pcg(&b, delta, eta * r_norm, max_iterations)?;
+        self.timings.solve += t.elapsed().as_secs_f64();
+        self.timings.n_pcg_iterations += o.iterations;
+        report.pcg_iterations += o.iterations;
+        let reached = o.residual_norm / r_norm;
+        report.linear_residuals.push(reached);
+        if !o.converged {
+            return Err(FemError::IterativeNotConverged {
+                preconditioner: "multigrid",
+                newton_step: report.iterations + 1,
+                iterations: o.iterations,
+                residual: reached,
+                target: eta,
+                breakdown: o.breakdown,
+            });
+        }
+        Ok(())
+    }
+
     /// Run the Newton iteration on `sys` from the last solution (warm start) or from the
     /// Dirichlet lift; returns the full DOF vector and the convergence record.
     pub fn run<S: NewtonSystem>(
@@ -243,7 +379,21 @@ impl NewtonState {
             )));
         }
         let nf = sys.n_free();
-        let mut report = NewtonReport::default();
+        let method = opts.linear_solver.resolve(sys);
+        if let LinearSolver::Multigrid { max_iterations: 0 }
+        | LinearSolver::StalePcg {
+            max_iterations: 0, ..
+        } = method
+        {
+            return Err(FemError::InvalidOption(format!(
+                "{}: max_iterations must be ≥ 1",
+                method.name()
+            )));
+        }
+        let mut report = NewtonReport {
+            linear_solver: Some(method),
+            ..NewtonReport::default()
+        };
         if nf == 0 {
             report.converged = true;
             return Ok((sys.expand(&[]), report));
@@ -281,19 +431,25 @@ impl NewtonState {
             if report.iterations >= opts.max_iterations {
                 return Err(self.not_converged(report, opts));
             }
-            let pcg = match (linear, opts.linear_solver) {
-                (true, _) | (false, LinearSolver::Direct) => None,
-                (false, LinearSolver::StalePcg { .. }) => Some(opts.linear_solver),
-                (false, LinearSolver::Auto) => sys
-                    .prefers_stale_factor()
-                    .then_some(LinearSolver::STALE_PCG_DEFAULT),
+            // Eisenstat–Walker forcing term for Newton systems; linear systems to ½ tol.
+            let eta = if linear {
+                (0.5 * opts.tolerance / rel).min(0.5)
+            } else {
+                rel.sqrt().max(0.5 * opts.tolerance / rel).min(0.1)
             };
-            let solved = match pcg {
-                Some(LinearSolver::StalePcg {
+            let solved = match method {
+                LinearSolver::Multigrid { max_iterations } => {
+                    if !(linear && self.linear_factor_valid) {
+                        self.setup_multigrid(sys, opts.threads)?;
+                        self.linear_factor_valid = linear;
+                    }
+                    self.multigrid_step(&r, &mut delta, eta, max_iterations, &mut report)?;
+                    true
+                }
+                LinearSolver::StalePcg {
                     max_iterations,
                     refactor_above,
-                }) if self.chol.is_some() && !self.refactor_next => {
-                    let eta = rel.sqrt().max(0.5 * opts.tolerance / rel).min(0.1);
+                } if self.chol.is_some() && !self.refactor_next => {
                     let t = Instant::now();
                     let its = self.pcg(sys, &r, &mut delta, eta, max_iterations)?;
                     self.timings.solve += t.elapsed().as_secs_f64();
@@ -412,40 +568,22 @@ impl NewtonState {
     ) -> Result<Option<usize>, FemError> {
         let pattern = sys.pattern().ok_or(FemError::NoFreeDofs)?;
         let chol = self.chol.as_mut().ok_or(FemError::NoFreeDofs)?;
-        let n = r.len();
-        let mut res: Vec<f64> = r.iter().map(|v| -v).collect();
-        let target = eta * norm(&res);
+        let values = &self.values;
+        let b: Vec<f64> = r.iter().map(|v| -v).collect();
         delta.iter_mut().for_each(|v| *v = 0.0);
-        let mut z = res.clone();
-        chol.solve_in_place(&mut z)?;
-        let mut p = z.clone();
-        let mut rz = dot(&res, &z);
-        let mut q = vec![0.0; n];
-        for k in 1..=max_it {
-            self.timings.n_pcg_iterations += 1;
-            pattern.sym_matvec(&self.values, &p, &mut q);
-            let pq = dot(&p, &q);
-            if !(pq > 0.0 && rz > 0.0) {
-                return Ok(None);
-            }
-            let a = rz / pq;
-            for i in 0..n {
-                delta[i] += a * p[i];
-                res[i] -= a * q[i];
-            }
-            if norm(&res) <= target {
-                return Ok(Some(k));
-            }
-            z.copy_from_slice(&res);
-            chol.solve_in_place(&mut z)?;
-            let rz_new = dot(&res, &z);
-            let beta = rz_new / rz;
-            rz = rz_new;
-            for i in 0..n {
-                p[i] = z[i] + beta * p[i];
-            }
-        }
-        Ok(None)
+        let o = pcg(
+            |u: &[f64], out: &mut [f64]| pattern.sym_matvec(values, u, out),
+            |res: &[f64], z: &mut [f64]| {
+                z.copy_from_slice(res);
+                chol.solve_in_place(z)
+            },
+            &b,
+            delta,
+            eta * norm(&b),
+            max_it,
+        )?;
+        self.timings.n_pcg_iterations += o.iterations;
+        Ok(o.converged.then_some(o.iterations))
     }
 
     /// Step length minimising the (convex) magnetic energy functional `Π(u + αδ)` along
@@ -582,12 +720,4 @@ struct Step {
 
 fn axpy(x: &[f64], a: f64, y: &[f64]) -> Vec<f64> {
     x.iter().zip(y).map(|(p, q)| p + a * q).collect()
-}
-
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    x.iter().zip(y).map(|(p, q)| p * q).sum()
-}
-
-fn norm(v: &[f64]) -> f64 {
-    v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }

@@ -3,11 +3,15 @@
 //! Newton step, warm starts across solves with changed circuit currents). The Newton loop is
 //! [`super::newton`].
 
+use super::amg::Amg;
+use super::amg::p1_in_p2_prolongation;
 use super::assembly::Discretization;
+use super::csr::CsrMatrix;
 use super::error::FemError;
 use super::newton::{NewtonState, NewtonSystem, SolveOptions};
 use super::post::Solution;
 use super::problem::Problem;
+use super::space::Order;
 use super::sparse::CscPattern;
 use crate::mesh::Mesh2d;
 use std::time::Instant;
@@ -40,6 +44,11 @@ impl MagnetostaticSolver {
         self.state.timings()
     }
 
+    /// The multigrid hierarchy, once a multigrid-preconditioned solve has built it.
+    pub fn multigrid(&self) -> Option<&Amg> {
+        self.state.multigrid()
+    }
+
     /// Change the current of circuit `name` (A); the next [`solve`](Self::solve) starts
     /// from the previous solution and, for linear problems, reuses the factorization.
     pub fn set_circuit_current(&mut self, name: &str, current: f64) -> Result<(), FemError> {
@@ -59,6 +68,13 @@ impl MagnetostaticSolver {
     }
 }
 
+/// Free DOFs above which [`LinearSolver::Auto`](super::LinearSolver::Auto) picks multigrid
+/// in 2-D.
+pub const ITERATIVE_ABOVE_2D: usize = 1_000_000;
+
+/// Local vertex pairs of the P2 triangle's midpoint DOFs (see [`super::space`]).
+const TRIANGLE_EDGES: [[usize; 2]; 3] = [[0, 1], [1, 2], [2, 0]];
+
 impl NewtonSystem for Discretization {
     fn n_free(&self) -> usize {
         Discretization::n_free(self)
@@ -68,6 +84,19 @@ impl NewtonSystem for Discretization {
     }
     fn pattern(&self) -> Option<&CscPattern> {
         Discretization::pattern(self)
+    }
+    /// 2-D factors fill in mildly (nested-dissection-like growth n log n), so the direct
+    /// solve stays the default up to large meshes (validation §12.8).
+    fn iterative_above(&self) -> usize {
+        ITERATIVE_ABOVE_2D
+    }
+    fn coarse_prolongation(&self) -> Result<Option<CsrMatrix>, FemError> {
+        let s = &**self.space();
+        if s.order() != Order::P2 {
+            return Ok(None);
+        }
+        let elements = (0..s.n_elements()).map(|e| s.element_dofs(e));
+        p1_in_p2_prolongation(&self.free_index, elements, &TRIANGLE_EDGES).map(Some)
     }
     fn expand(&self, free: &[f64]) -> Vec<f64> {
         Discretization::expand(self, free)

@@ -14,6 +14,9 @@ use super::law::Law;
 use super::problem::{FarField, ScalarProblem};
 use super::quadrature::TetRule;
 use super::space::TetSpace;
+use super::tet::TET_EDGES;
+use crate::fem::amg::p1_in_p2_prolongation;
+use crate::fem::csr::CsrMatrix;
 use crate::fem::error::FemError;
 use crate::fem::newton::NewtonSystem;
 use crate::fem::pattern::{assemble_elements, element_pattern};
@@ -476,6 +479,9 @@ fn outer_faces(mesh: &Mesh3d, tag: u32) -> Result<Vec<OuterFace>, FemError> {
     Ok(out)
 }
 
+/// Free DOFs above which [`crate::fem::LinearSolver::Auto`] picks multigrid in 3-D.
+pub const ITERATIVE_ABOVE_3D: usize = 150_000;
+
 impl NewtonSystem for ScalarDiscretization {
     fn n_free(&self) -> usize {
         self.n_free
@@ -493,6 +499,21 @@ impl NewtonSystem for ScalarDiscretization {
     /// solves), so nonlinear Newton steps reuse a stale factor as a PCG preconditioner.
     fn prefers_stale_factor(&self) -> bool {
         true
+    }
+
+    /// Above this many unknowns a 3-D factor's fill-in costs more time and memory than
+    /// multigrid-preconditioned CG (validation §12.8).
+    fn iterative_above(&self) -> usize {
+        ITERATIVE_ABOVE_3D
+    }
+
+    fn coarse_prolongation(&self) -> Result<Option<CsrMatrix>, FemError> {
+        let s = &*self.space;
+        if s.order() != Order::P2 {
+            return Ok(None);
+        }
+        let elements = (0..s.n_elements()).map(|e| s.element_dofs(e));
+        p1_in_p2_prolongation(&self.free_index, elements, &TET_EDGES).map(Some)
     }
 
     fn expand(&self, free: &[f64]) -> Vec<f64> {

@@ -5,6 +5,7 @@
 use super::assembly::ScalarDiscretization;
 use super::problem::ScalarProblem;
 use super::solution::ScalarSolution;
+use crate::fem::amg::Amg;
 use crate::fem::error::FemError;
 use crate::fem::newton::{NewtonState, SolveOptions, Timings};
 use crate::mesh::Mesh3d;
@@ -34,6 +35,11 @@ impl ScalarPotentialSolver {
     /// Accumulated timings.
     pub fn timings(&self) -> &Timings {
         self.state.timings()
+    }
+
+    /// The multigrid hierarchy, once a multigrid-preconditioned solve has built it.
+    pub fn multigrid(&self) -> Option<&Amg> {
+        self.state.multigrid()
     }
 
     /// Change the uniform applied field (T); the next solve warm-starts from the last
