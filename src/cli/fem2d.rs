@@ -185,7 +185,10 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         "mesh": { "nodes": quality.nodes, "triangles": quality.triangles,
                   "min_angle_deg": quality.min_angle_deg, "mean_min_angle_deg": quality.mean_min_angle_deg },
         "dofs": sol.potential().len(),
-        "newton": { "iterations": sol.newton.iterations, "residual_history": sol.newton.residual_history },
+        "newton": { "iterations": sol.newton.iterations, "residual_history": sol.newton.residual_history,
+                    "linear_solver": sol.newton.linear_solver.map(|l| l.name()),
+                    "pcg_iterations": sol.newton.pcg_iterations,
+                    "linear_residuals": sol.newton.linear_residuals },
         "energy_j": sol.energy(),
         "coenergy_j": sol.coenergy(),
         "circuits": circuits,
@@ -193,13 +196,15 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         "forces": forces,
     });
     let stored_summary = serde_json::to_string_pretty(&summary)?;
-    // Wall-clock phases (s). The solver's parts (setup … triangular_solves) add up to
+    // Wall-clock phases (s). The solver's parts (setup … preconditioner; `triangular_solves`
+    // is the Krylov iterations' time with multigrid) add up to
     // less than solve_total: the rest is vector work and line-search bookkeeping.
     // Writing the outputs comes after this summary.
     summary["timings_s"] = json!({ "load_model": t_load, "mesh_and_build": t_mesh, "solve_total": t_solve,
                    "setup": tm.setup, "assembly": tm.assembly, "assemblies": tm.n_assemblies,
                    "symbolic": tm.symbolic, "numeric": tm.numeric,
                    "factorizations": tm.n_factorizations, "triangular_solves": tm.solve,
+                   "preconditioner": tm.preconditioner, "preconditioner_setups": tm.n_preconditioner_setups,
                    "post": t2.elapsed().as_secs_f64() });
     let summary_text = serde_json::to_string_pretty(&summary)?;
 

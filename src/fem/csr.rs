@@ -553,9 +553,9 @@ mod tests {
         let v: Vec<f64> = (1..=9).map(|k| k as f64).collect();
         let mut s = SymmetricCsr::new(&p, &v).unwrap();
         let d = dense(s.matrix());
-        for r in 0..5 {
-            for c in 0..5 {
-                assert_eq!(d[r][c], d[c][r]);
+        for (r, row) in d.iter().enumerate() {
+            for (c, x) in row.iter().enumerate() {
+                assert_eq!(*x, d[c][r]);
             }
         }
         let x: Vec<f64> = (0..5).map(|i| 1.0 + i as f64).collect();

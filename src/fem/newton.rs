@@ -131,6 +131,19 @@ impl LinearSolver {
         }
     }
 
+    /// Parse a user's choice: `auto`, `direct` or `multigrid` (defaults of each). Errors
+    /// name the valid values.
+    pub fn from_name(name: &str) -> Result<LinearSolver, FemError> {
+        match name {
+            "auto" => Ok(LinearSolver::Auto),
+            "direct" => Ok(LinearSolver::Direct),
+            "multigrid" => Ok(LinearSolver::MULTIGRID_DEFAULT),
+            other => Err(FemError::InvalidOption(format!(
+                "linear solver '{other}': expected auto, direct or multigrid"
+            ))),
+        }
+    }
+
     /// The solver [`Auto`](Self::Auto) (or a forced choice) resolves to for `sys`:
     /// multigrid above [`NewtonSystem::iterative_above`] free DOFs, the stale factor for
     /// nonlinear systems that prefer it, a direct factorization otherwise. A stale factor
@@ -332,15 +345,22 @@ impl NewtonState {
         self.amg.as_ref()
     }
 
-    /// Multigrid-PCG solve of `J δ = −r` to `‖J δ + r‖ ≤ η ‖r‖` (hierarchy ready).
-    fn multigrid_step(
+    /// Multigrid-PCG solve of `J δ = −r` to `‖J δ + r‖ ≤ η ‖r‖`. Linear problems set the
+    /// hierarchy up once; every Newton system refreshes it for the current Jacobian (a stale
+    /// hierarchy as preconditioner of later Jacobians needed more CG iterations than the
+    /// refresh saves on the saturating motors, validation §12.8).
+    fn multigrid_solve<S: NewtonSystem>(
         &mut self,
-        r: &[f64],
-        delta: &mut [f64],
-        eta: f64,
-        max_iterations: usize,
+        sys: &S,
+        (r, delta): (&[f64], &mut [f64]),
+        (eta, max_iterations, threads): (f64, usize, usize),
         report: &mut NewtonReport,
     ) -> Result<(), FemError> {
+        let linear = !sys.is_nonlinear();
+        if !(linear && self.linear_factor_valid) {
+            self.setup_multigrid(sys, threads)?;
+            self.linear_factor_valid = linear;
+        }
         let amg = self.amg.as_mut().ok_or(FemError::NoFreeDofs)?;
         let b: Vec<f64> = r.iter().map(|v| -v).collect();
         let r_norm = norm(r);
@@ -439,11 +459,12 @@ impl NewtonState {
             };
             let solved = match method {
                 LinearSolver::Multigrid { max_iterations } => {
-                    if !(linear && self.linear_factor_valid) {
-                        self.setup_multigrid(sys, opts.threads)?;
-                        self.linear_factor_valid = linear;
-                    }
-                    self.multigrid_step(&r, &mut delta, eta, max_iterations, &mut report)?;
+                    self.multigrid_solve(
+                        sys,
+                        (&r, &mut delta),
+                        (eta, max_iterations, opts.threads),
+                        &mut report,
+                    )?;
                     true
                 }
                 LinearSolver::StalePcg {

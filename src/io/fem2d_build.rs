@@ -670,6 +670,7 @@ pub fn solve_fem2d(
     let opts = fem::SolveOptions {
         tolerance: spec.newton_tolerance,
         max_iterations: spec.max_newton_iterations,
+        linear_solver: spec.linear_solver,
         ..Default::default()
     };
     fem::solve(&setup.mesh, &setup.problem, &opts)

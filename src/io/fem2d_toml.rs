@@ -8,6 +8,8 @@
 //! order = 2                # element order, 1 or 2 (default 2)
 //! newton_tolerance = 1e-10 # relative residual of the nonlinear solve (default 1e-10)
 //! max_newton_iterations = 50
+//! linear_solver = "auto"   # "direct" (Cholesky), "multigrid" (AMG-preconditioned CG) or
+//!                          # "auto" (multigrid above 10⁶ unknowns; default)
 //!
 //! [open_boundary]          # optional: the outside of this circle is open space
 //! center = [0.0, 0.0]      # planar: exact Kelvin transformation of the exterior;
@@ -236,6 +238,8 @@ pub struct Fem2dModelSpec {
     pub newton_tolerance: f64,
     /// Newton iteration limit.
     pub max_newton_iterations: usize,
+    /// Linear solver of the Newton systems (`problem.linear_solver`).
+    pub linear_solver: crate::fem::LinearSolver,
     /// Materials (index 0 is the built-in air).
     pub materials: Vec<MaterialSpec>,
     /// Circuits.
@@ -286,6 +290,7 @@ struct RawProblem {
     order: Option<S<i64>>,
     newton_tolerance: Option<S<f64>>,
     max_newton_iterations: Option<S<i64>>,
+    linear_solver: Option<S<String>>,
 }
 
 #[derive(Deserialize)]
@@ -505,6 +510,11 @@ pub fn parse_fem2d_model(
     let newton_tolerance = match &p.newton_tolerance {
         Some(t) => c.within("problem.newton_tolerance".into(), t, NEWTON_TOLERANCE)?,
         None => 1e-10,
+    };
+    let linear_solver = match &p.linear_solver {
+        None => crate::fem::LinearSolver::Auto,
+        Some(n) => crate::fem::LinearSolver::from_name(n.get_ref())
+            .map_err(|e| c.err("problem.linear_solver".into(), n.span(), e.to_string()))?,
     };
     let max_newton_iterations = match &p.max_newton_iterations {
         Some(m) if (1..=MAX_NEWTON_ITERATIONS).contains(m.get_ref()) => *m.get_ref() as usize,
@@ -892,6 +902,7 @@ pub fn parse_fem2d_model(
         depth,
         order,
         newton_tolerance,
+        linear_solver,
         max_newton_iterations,
         materials,
         circuits,
