@@ -68,7 +68,7 @@ fn bldc_dipole(name: &str) -> (f64, f64, f64, usize) {
     let sol = solve_fem2d(&spec, &setup).unwrap();
     let probe = sol.probe().unwrap();
     let s = sample_circle(&setup, &probe, sol.formulation(), [0.0, 0.0], 1.0, 180).unwrap();
-    let f = fit_planar_multipole(&s, 1.0, 4);
+    let f = fit_planar_multipole(&s, 1.0, 4).unwrap();
     (
         f.dipole_magnitude_am,
         f.dipole_offset_from_y_deg,

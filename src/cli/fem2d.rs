@@ -133,7 +133,8 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         if spec.kind == ProblemKind::Planar {
             // Up to the 4th harmonic; the fit needs 2·order + 2 samples (--sample-circle
             // accepts N ≥ 8, enough for order 3).
-            let fit = fit_planar_multipole(&s, r, 4.min((n - 2) / 2));
+            let fit = fit_planar_multipole(&s, r, 4.min((n - 2) / 2))
+                .with_context(|| format!("--sample-circle {r:e},{n}"))?;
             let (theta_star, m3d) = thesis_3d_dipole_number(&s, r);
             fits.push(json!({
                 "radius_m": r, "samples": n, "planar_multipole": fit,
