@@ -323,3 +323,58 @@ fn nodal_b_reproduces_uniform_and_linear_fields() {
         "P2 linear B not reproduced at nodes ({worst:e})"
     );
 }
+
+/// The `fem2d --sample-circle 1e-308,36` path without the command line (which now refuses
+/// radii below 1e-9 m): location and sampling of a 1e-308 m circle about a mesh vertex
+/// return at once, and the multipole fit of those samples is an error naming the radius
+/// instead of the SVD that never returned.
+#[test]
+fn degenerate_sample_circles_and_points_return() {
+    use fluxmap::field::multipole2d::{CircleSample, MultipoleFitError, fit_planar_multipole};
+    let sol = magnet_solution(Order::P1, 0.25);
+    let probe = sol.probe().expect("probe");
+    let loc = probe.locator();
+    // All 36 samples fall in the element(s) at the origin, on top of each other.
+    for r in [1e-308, 5e-324, 1e-300, 1e-200] {
+        let s = fem::sample_circle(&probe, [0.0, 0.0], r, 36).expect("circle");
+        assert_eq!(s.len(), 36);
+        assert!(s.iter().all(|c| c.b[0].is_finite() && c.b[1].is_finite()));
+        let samples: Vec<CircleSample> = s
+            .iter()
+            .map(|c| CircleSample {
+                theta: c.theta,
+                b_r: c.br,
+                b_theta: c.btheta,
+            })
+            .collect();
+        match fit_planar_multipole(&samples, r, 4) {
+            Err(e @ MultipoleFitError::NonFinite { .. }) => {
+                assert!(e.to_string().contains(&format!("{r:e}")), "{e}")
+            }
+            other => panic!("radius {r}: {other:?}"),
+        }
+    }
+    // Non-finite and far points are outside; a circle through NaN is refused.
+    for p in [
+        [f64::NAN, 0.0],
+        [0.0, f64::NEG_INFINITY],
+        [f64::MAX, f64::MAX],
+        [-f64::MAX, 0.0],
+        [2.0 + 1e-6, 0.0],
+    ] {
+        assert!(loc.locate(p).is_none(), "{p:?}");
+        assert!(probe.b_at(p).is_none(), "{p:?}");
+    }
+    assert!(matches!(
+        fem::sample_circle(&probe, [f64::NAN, 0.0], 1.0, 8),
+        Err(SampleError::Invalid { .. })
+    ));
+    assert!(matches!(
+        fem::sample_circle(&probe, [0.0, 0.0], 0.0, 8),
+        Err(SampleError::Invalid { .. })
+    ));
+    // Subnormal offsets from the origin, and a 1e-308 offset inward from the outer
+    // boundary, are inside.
+    assert!(loc.locate([2.0 - 1e-308, 0.0]).is_some());
+    assert!(loc.locate([5e-324, -5e-324]).is_some());
+}

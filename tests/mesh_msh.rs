@@ -1004,3 +1004,23 @@ fn other_versions_and_malformed_files() {
         Err(MshError::NoTriangles)
     ));
 }
+
+#[test]
+fn hostile_counts_are_format_errors_not_aborts() {
+    // A node count of 10^18 in the $Nodes header was handed to an allocation, which
+    // aborted the process before any node was read; the file itself is fine otherwise.
+    let text = GMSH_SQUARE_DISC.replacen("\n12 95 1 95\n", "\n12 1000000000000000000 1 95\n", 1);
+    assert_ne!(text, GMSH_SQUARE_DISC);
+    let m = read_msh_str(&text).expect("the count is only a hint");
+    assert_eq!(m, read_msh_str(GMSH_SQUARE_DISC).unwrap());
+    // A physical-tag count of 1e300 on an entity line overflowed the index arithmetic.
+    let text = GMSH_SQUARE_DISC.replacen("\n1 0 0 0 0 \n", "\n1 0 0 0 1e300 \n", 1);
+    assert_ne!(text, GMSH_SQUARE_DISC);
+    match read_msh_str(&text) {
+        Err(MshError::Format { line, message }) => {
+            assert_eq!(line, 12, "{message}");
+            assert!(message.contains("entity physical tags"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+}

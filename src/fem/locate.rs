@@ -173,10 +173,17 @@ impl PointLocator {
         if self.tree.is_empty() || !(p[0].is_finite() && p[1].is_finite()) {
             return None;
         }
+        // Depth-first descent. Each node of the tree is pushed at most once (it has one
+        // parent), so the tree size bounds the iterations; the median split keeps the
+        // depth ≤ log2(n) + 1, far below the stack size, whose overflow would drop
+        // subtrees and misreport a point as outside (hence an invariant, not skipped).
         let mut stack = [0u32; 64];
         let mut sp = 1usize;
         let mut best: Option<(usize, [f64; 3], f64)> = None;
-        while sp > 0 {
+        for _ in 0..self.tree.len() {
+            if sp == 0 {
+                break;
+            }
             sp -= 1;
             let node = &self.tree[stack[sp] as usize];
             let b = &node.bbox;
@@ -195,12 +202,17 @@ impl PointLocator {
                         best = Some((slot, l, m));
                     }
                 }
-            } else if sp + 2 <= stack.len() {
+            } else {
+                assert!(
+                    sp + 2 <= stack.len(),
+                    "point-locator tree deeper than its stack"
+                );
                 stack[sp] = node.right;
                 stack[sp + 1] = node.start;
                 sp += 2;
             }
         }
+        debug_assert_eq!(sp, 0, "a tree node was visited twice");
         best.map(|(slot, l, _)| (self.order[slot] as usize, clamp_bary(l)))
     }
 

@@ -64,9 +64,12 @@ pub(crate) enum Walk {
 pub(crate) enum SegError {
     /// A vertex lies on the open segment.
     VertexOnSegment(u32),
-    /// The segment crosses a constrained edge with this mark (0: internal failure);
+    /// The segment crosses a constrained edge with this mark (curve index + 1);
     /// approximate crossing point; the longer of the two edges' lengths.
     Crossing(u32, [f64; 2], f64),
+    /// The triangulation is inconsistent or a walk exceeded its work bound (a bug, or
+    /// input beyond floating-point resolution): what failed, near which point.
+    Internal(&'static str, [f64; 2]),
 }
 
 /// The triangulation.
@@ -160,13 +163,18 @@ impl Cdt {
     }
 
     /// Stochastic visibility walk from `t` to the triangle containing `p` (closed).
-    /// Returns NONE if `p` is outside the bounding triangle.
+    /// Returns NONE if `p` is outside the bounding triangle or not finite. The walk is
+    /// bounded by ten steps per triangle; past that (a walk that keeps circling, which
+    /// randomisation makes unlikely but does not exclude) every triangle is tested.
     pub fn locate(&mut self, p: [f64; 2], mut t: u32) -> u32 {
+        if !(p[0].is_finite() && p[1].is_finite()) {
+            return NONE;
+        }
         let mut steps = 0usize;
         'walk: loop {
             steps += 1;
             if steps > 10 * self.tris.len() + 100 {
-                return NONE;
+                return self.locate_brute_force(p);
             }
             let r = (self.rand() % 3) as usize;
             let tri = self.tris[t as usize];
@@ -186,6 +194,16 @@ impl Cdt {
             }
             return t;
         }
+    }
+
+    /// The first triangle containing `p` (closed), testing all of them; NONE if none does.
+    fn locate_brute_force(&self, p: [f64; 2]) -> u32 {
+        (0..self.tris.len() as u32)
+            .find(|&t| {
+                let v = self.tris[t as usize].v;
+                (0..3).all(|e| orient2d(self.p(v[nx(e)]), self.p(v[pv(e)]), p) >= 0.0)
+            })
+            .unwrap_or(NONE)
     }
 
     /// Straight-line walk from the centroid of `t0` towards `p`, stopping at the first
@@ -387,9 +405,11 @@ impl Cdt {
         if t0 == NONE {
             return None;
         }
-        // Rotate counter-clockwise around u.
+        // Rotate counter-clockwise around u. A rotation meets each triangle at most once, so
+        // the triangle count bounds it even on a corrupted neighbour structure.
+        let bound = self.tris.len() + 1;
         let mut t = t0;
-        for _ in 0..10000 {
+        for _ in 0..bound {
             let tri = &self.tris[t as usize];
             let i = tri.v.iter().position(|&x| x == u)?;
             if tri.v[nx(i)] == v {
@@ -406,7 +426,7 @@ impl Cdt {
         }
         // Hit the hull: rotate clockwise from t0.
         let mut t = t0;
-        for _ in 0..10000 {
+        for _ in 0..bound {
             let tri = &self.tris[t as usize];
             let i = tri.v.iter().position(|&x| x == u)?;
             if tri.v[nx(i)] == v {
@@ -502,7 +522,7 @@ impl Cdt {
         let t0 = self.vtri[a as usize];
         let mut t = t0;
         let mut start = None;
-        for _ in 0..100000 {
+        for _ in 0..self.tris.len() + 1 {
             let tri = self.tris[t as usize];
             let i = tri.v.iter().position(|&x| x == a).expect("vtri consistent");
             let u = tri.v[nx(i)];
@@ -529,11 +549,23 @@ impl Cdt {
             }
         }
         let Some((mut t, mut e)) = start else {
-            return Err(SegError::Crossing(0, pa, 0.0));
+            return Err(SegError::Internal(
+                "no triangle around the segment's first end faces the segment",
+                pa,
+            ));
         };
-        // Walk, collecting crossing edges as (right, left) vertex pairs.
+        // Walk, collecting crossing edges as (right, left) vertex pairs. Each step enters a
+        // new triangle along the segment, so the triangle count bounds the walk.
         let mut crossing: std::collections::VecDeque<(u32, u32)> = Default::default();
+        let mut steps = 0usize;
         loop {
+            steps += 1;
+            if steps > self.tris.len() + 1 {
+                return Err(SegError::Internal(
+                    "the walk along the segment visited more triangles than exist",
+                    pa,
+                ));
+            }
             let tri = self.tris[t as usize];
             let r = tri.v[nx(e)];
             let l = tri.v[pv(e)];
@@ -546,6 +578,12 @@ impl Cdt {
                 return Err(SegError::Crossing(tri.c[e], x, l));
             }
             crossing.push_back((r, l));
+            if tri.n[e] == NONE {
+                return Err(SegError::Internal(
+                    "the walk along the segment left the triangulation",
+                    pa,
+                ));
+            }
             let (t2, e2) = dec(tri.n[e]);
             let x = self.tris[t2 as usize].v[e2];
             if x == b {
@@ -566,12 +604,18 @@ impl Cdt {
                     && orient2d(pa, pb, self.p(tt.v[pv(e)])) > 0.0
             });
         }
+        // Sloan's flipping removes k crossing edges in O(k²) queue visits.
         let mut new_edges: Vec<(u32, u32)> = Vec::new();
+        let k = crossing.len();
+        let bound = k.saturating_mul(k).saturating_mul(8).max(1_000_000);
         let mut guard = 0usize;
         while let Some((r, l)) = crossing.pop_front() {
             guard += 1;
-            if guard > 1_000_000 {
-                return Err(SegError::Crossing(0, pa, 0.0));
+            if guard > bound {
+                return Err(SegError::Internal(
+                    "flipping away the edges crossing the segment did not finish",
+                    pa,
+                ));
             }
             let Some((t, e)) = self.find_edge(r, l) else {
                 continue;
@@ -600,15 +644,26 @@ impl Cdt {
                 crossing.push_back((r, l));
             }
         }
-        let (t, e) = self.find_edge(a, b).ok_or(SegError::Crossing(0, pa, 0.0))?;
+        let (t, e) = self.find_edge(a, b).ok_or(SegError::Internal(
+            "the segment is not an edge after flipping away the crossing edges",
+            pa,
+        ))?;
         self.set_constraint(t, e, cons);
         // Lawson restoration on the new edges (and their neighbours, as flips cascade).
+        // Lawson flips terminate on a valid triangulation (exact predicates); the bound only
+        // turns a broken invariant into an error instead of a spin or a silently
+        // non-Delaunay mesh.
         let mut stack = new_edges;
+        let bound = self.tris.len().saturating_mul(64).max(10_000_000);
         let mut guard = 0usize;
         while let Some((u, v)) = stack.pop() {
             guard += 1;
-            if guard > 10_000_000 {
-                break;
+            if guard > bound {
+                return Err(SegError::Internal(
+                    "restoring the Delaunay property after inserting the segment did not \
+                     finish",
+                    pa,
+                ));
             }
             let Some((t, e)) = self.find_edge(u, v) else {
                 continue;
@@ -686,4 +741,118 @@ pub(crate) fn hilbert_index(x: f64, y: f64) -> u64 {
         s /= 2;
     }
     d
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Insert `p` by walking from the previous vertex's triangle; returns the vertex.
+    fn insert(cdt: &mut Cdt, p: [f64; 2]) -> u32 {
+        let v = cdt.push_vertex(p);
+        let start = cdt.vtri[v as usize - 1];
+        let t = cdt.locate(p, start);
+        assert_ne!(t, NONE, "{p:?} not located");
+        cdt.insert_existing(v, t).expect("inserted");
+        v
+    }
+
+    fn contains(cdt: &Cdt, t: u32, p: [f64; 2]) -> bool {
+        let v = cdt.tris[t as usize].v;
+        (0..3).all(|e| orient2d(cdt.p(v[nx(e)]), cdt.p(v[pv(e)]), p) >= 0.0)
+    }
+
+    /// A jittered 8 × 8 grid in the unit square.
+    fn grid() -> (Cdt, Vec<u32>) {
+        let mut cdt = Cdt::new([0.0, 0.0, 1.0, 1.0], 64);
+        let mut vs = Vec::new();
+        for j in 0..8 {
+            for i in 0..8 {
+                let jit = 0.01 * (((i * 7 + j * 13) % 5) as f64 - 2.0);
+                vs.push(insert(
+                    &mut cdt,
+                    [i as f64 / 7.0 + jit, j as f64 / 7.0 - jit],
+                ));
+            }
+        }
+        (cdt, vs)
+    }
+
+    #[test]
+    fn locate_refuses_non_finite_and_outside_points_and_agrees_with_brute_force() {
+        let (mut cdt, vs) = grid();
+        // Non-finite points made every orientation test false, so the walk "found" its
+        // start triangle.
+        for p in [
+            [f64::NAN, 0.5],
+            [0.5, f64::NAN],
+            [f64::INFINITY, 0.5],
+            [0.5, f64::NEG_INFINITY],
+        ] {
+            assert_eq!(cdt.locate(p, 0), NONE, "{p:?}");
+        }
+        assert_eq!(cdt.locate([1e6, 1e6], 0), NONE);
+        // Vertices, edge midpoints, points a hair off them, a 1e-308 neighbourhood.
+        let mut pts = Vec::new();
+        for &v in &vs {
+            let q = cdt.p(v);
+            pts.extend([q, [q[0] + 1e-308, q[1]], [q[0], q[1] - 1e-300]]);
+        }
+        for t in &cdt.tris {
+            let [a, b, _] = t.v.map(|v| cdt.p(v));
+            pts.push([0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]);
+        }
+        for p in pts {
+            let t = cdt.locate(p, 0);
+            assert!(t != NONE && contains(&cdt, t, p), "{p:?} in {t}");
+            let tb = cdt.locate_brute_force(p);
+            assert!(
+                tb != NONE && contains(&cdt, tb, p),
+                "{p:?} brute force {tb}"
+            );
+        }
+    }
+
+    #[test]
+    fn find_edge_sees_every_edge_of_a_vertex_of_high_degree() {
+        // A centre joined to 25 000 points on a circle: its rotation is longer than the
+        // 2 × 10 000 steps the search used to stop after (the edge was then "missing").
+        let n = 25_000;
+        let mut cdt = Cdt::new([-1.0, -1.0, 1.0, 1.0], n + 1);
+        let c = insert(&mut cdt, [0.0, 0.0]);
+        let ring: Vec<u32> = (0..n)
+            .map(|k| {
+                let th = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+                insert(&mut cdt, [th.cos(), th.sin()])
+            })
+            .collect();
+        let missing: Vec<u32> = ring
+            .iter()
+            .copied()
+            .step_by(97)
+            .filter(|&v| cdt.find_edge(c, v).is_none() || cdt.find_edge(v, c).is_none())
+            .collect();
+        assert!(missing.is_empty(), "edges to {missing:?} not found");
+        assert!(cdt.find_edge(ring[0], ring[n / 2]).is_none());
+    }
+
+    #[test]
+    fn a_broken_neighbour_link_is_an_internal_error_not_a_panic() {
+        let (mut cdt, vs) = grid();
+        let (a, b) = (vs[0], vs[63]);
+        // Cut every link between triangles not incident to a: the walk along a–b leaves
+        // the triangulation after its first step.
+        for t in cdt.tris.iter_mut() {
+            if !t.v.contains(&a) {
+                t.n = [NONE; 3];
+            }
+        }
+        match cdt.insert_segment(a, b, 1) {
+            Err(SegError::Internal(what, p)) => {
+                assert!(what.contains("segment"), "{what}");
+                assert_eq!(p, cdt.p(a));
+            }
+            other => panic!("expected an internal error, got {other:?}"),
+        }
+    }
 }

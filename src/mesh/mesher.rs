@@ -500,6 +500,7 @@ impl Builder {
                     let spacing = match e {
                         SegError::Crossing(_, _, l) => l,
                         SegError::VertexOnSegment(_) => dist(cdt.p(a), cdt.p(b)),
+                        SegError::Internal(..) => 0.0,
                     };
                     let err = seg_error(&cdt, &vcurve, &vinput, &point_vertex, c, e);
                     match err {
@@ -754,7 +755,7 @@ fn seg_error(
                 },
             }
         }
-        SegError::Crossing(0, p, _) => internal("constraint insertion failed", p),
+        SegError::Internal(what, p) => internal(&format!("curve {c}: {what}"), p),
         SegError::Crossing(m, p, _) => {
             let other = (m - 1) as usize;
             MeshError::CurvesTooClose {

@@ -230,7 +230,9 @@ pub(crate) fn parse(
                         // point: tag x y z nphys phys...; others: tag 6 bbox nphys phys...
                         let np_at = if dim == 0 { 4 } else { 7 };
                         need(&v, np_at + 1, &ls, "entity")?;
-                        let np = v[np_at] as usize;
+                        // A count beyond the line's length (1e300, say) is a short line,
+                        // not an overflowing index.
+                        let np = (v[np_at] as usize).min(v.len());
                         need(&v, np_at + 1 + np, &ls, "entity physical tags")?;
                         let phys: Vec<i64> = v[np_at + 1..np_at + 1 + np]
                             .iter()
@@ -244,7 +246,9 @@ pub(crate) fn parse(
             "Nodes" => {
                 let h: Vec<u64> = ls.numbers("node header")?;
                 need(&h, 4, &ls, "node header")?;
-                raw.coords.reserve(h[1] as usize);
+                // Only a hint: the header's count is not trusted with an allocation
+                // (a count of 1e18 aborted on the allocation before any node was read).
+                raw.coords.reserve((h[1] as usize).min(1 << 20));
                 for _ in 0..h[0] {
                     let b: Vec<i64> = ls.numbers("node block header")?;
                     need(&b, 4, &ls, "node block header")?;
