@@ -87,8 +87,8 @@ fn thesis(path: &Path) -> Result<Figure> {
     let (Some(magnet), Some(cover)) = (&f.tau_magnet_nm, &f.tau_cover_nm) else {
         bail!("{}: no tau_magnet_Nm/tau_cover_Nm columns", path.display());
     };
-    let lsq = fit_total(&sweep, &LsqOptions::default());
-    let comp = fit_components(&sweep, &LsqOptions::default())
+    let lsq = fit_total(&sweep, &LsqOptions::default())?;
+    let comp = fit_components(&sweep, &LsqOptions::default())?
         .context("component fits need magnet and cover torques")?;
     let b = FIELD_T;
     let data = |name: &str, tau: &[f64]| {

@@ -280,3 +280,54 @@ fn bad_sweeps_fail_with_a_clear_message_and_write_nothing() {
         assert_eq!(files(dir.path()), want, "--plot {plot}: wrote files");
     }
 }
+
+/// A sweep the least-squares model cannot fit: τ = B · 0.5 N·m/T · sin 2θ, the torque of
+/// a cover with a linear (unsaturated) response and no rotor moment, is the w → ∞ limit of
+/// the model's flip, so the search slides w outwards until its iteration limit. That used
+/// to be reported as a fit (`"converged": false` in the JSON, the model file written);
+/// now the run fails naming the search and writes nothing.
+#[test]
+fn a_sweep_the_search_cannot_fit_is_an_error_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("theta_deg,torque_Nm,B_T\n");
+    for b in [0.1, 0.2, 0.3] {
+        for i in 0..36 {
+            let th = 10.0 * i as f64;
+            let tau = b * 0.5 * (2.0 * th.to_radians()).sin();
+            text += &format!("{th:?},{tau:?},{b:?}\n");
+        }
+    }
+    std::fs::write(dir.path().join("linear.csv"), &text).unwrap();
+    for method in [&[][..], &["--method", "lsq"][..]] {
+        let mut args = vec![
+            "dipole-fit",
+            "linear.csv",
+            "--model-out",
+            "motor.toml",
+            "--plot",
+            "fit.svg",
+            "--json",
+        ];
+        args.extend_from_slice(method);
+        let o = fluxmap(&args, dir.path());
+        assert!(!o.status.success(), "{method:?}: the fit succeeded");
+        let e = stderr(&o);
+        for w in [
+            "least-squares fit of the total torque of linear.csv",
+            "did not converge (the iteration limit was reached) after 500 iterations",
+            "final cost",
+            "gradient norm",
+            "last accepted step norm",
+        ] {
+            assert!(e.contains(w), "{method:?}: {e:?} lacks {w:?}");
+        }
+        assert!(o.stdout.is_empty(), "{method:?}: printed {:?}", o.stdout);
+        assert_eq!(files(dir.path()), ["linear.csv"], "{method:?}: wrote files");
+    }
+    // The thesis procedure has no search: the same sweep gives its numbers.
+    let o = fluxmap(
+        &["dipole-fit", "linear.csv", "--method", "thesis", "--json"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}

@@ -182,7 +182,7 @@ fn equilibria_are_where_the_total_moment_points_along_the_field() {
         &grid(0.0, 5.0, 72),
         None,
     ));
-    let fit = fit_total(&sw, &LsqOptions::default());
+    let fit = fit_total(&sw, &LsqOptions::default()).unwrap();
     let eq = fit.reference().equilibrium_deg.unwrap().value;
     let (mx, my) = moment(&fit.model(), fit.reference().m2_am2.value, eq);
     assert!(mx.abs() < 1e-9 && my > 0.0);
@@ -205,7 +205,7 @@ fn least_squares_recovers_exact_parameters_without_noise() {
         &grid(0.0, 5.0, 72),
         None,
     ));
-    let fit = fit_total(&sw, &LsqOptions::default());
+    let fit = fit_total(&sw, &LsqOptions::default()).unwrap();
     assert!(fit.converged);
     assert!((fit.m1_am2.value - THESIS_M1).abs() < 1e-8, "{fit:?}");
     assert!((fit.offset_deg.value - 1.5).abs() < 1e-8, "{fit:?}");
@@ -227,7 +227,7 @@ fn least_squares_recovers_m2_per_field_and_the_saturation_law() {
         .map(|&b| (b, law(b)))
         .collect();
     let sw = sweep(&rows(&truth(), &fields, &grid(0.0, 10.0, 36), None));
-    let fit = fit_total(&sw, &LsqOptions::default());
+    let fit = fit_total(&sw, &LsqOptions::default()).unwrap();
     assert!((fit.m1_am2.value - THESIS_M1).abs() < 1e-8);
     assert!((fit.flip_width.value - 0.12).abs() < 1e-8);
     for (f, &(b, m2)) in fit.fields.iter().zip(&fields) {
@@ -248,7 +248,7 @@ fn least_squares_handles_the_hard_flip_and_the_linear_limit() {
         &grid(0.0, 5.0, 72),
         None,
     ));
-    let fit = fit_total(&sw, &LsqOptions::default());
+    let fit = fit_total(&sw, &LsqOptions::default()).unwrap();
     assert!((fit.m1_am2.value - THESIS_M1).abs() < 1e-8);
     assert!((fit.reference().m2_am2.value - THESIS_M2).abs() < 1e-8);
     assert!(
@@ -261,7 +261,7 @@ fn least_squares_handles_the_hard_flip_and_the_linear_limit() {
         ..truth()
     };
     let sw = sweep(&rows(&wide, &[(0.2, 4.0)], &grid(0.0, 7.5, 48), None));
-    let fit = fit_total(&sw, &LsqOptions::default());
+    let fit = fit_total(&sw, &LsqOptions::default()).unwrap();
     assert!((fit.flip_width.value - 3.0).abs() < 1e-6, "{fit:?}");
     assert!((fit.reference().m2_am2.value - 4.0).abs() < 1e-6, "{fit:?}");
 }
@@ -278,7 +278,14 @@ fn without_offset_the_offset_is_held_at_zero() {
         &grid(0.0, 5.0, 72),
         None,
     ));
-    let fit = fit_total(&sw, &LsqOptions { fit_offset: false });
+    let fit = fit_total(
+        &sw,
+        &LsqOptions {
+            fit_offset: false,
+            ..LsqOptions::default()
+        },
+    )
+    .unwrap();
     assert_eq!(fit.offset_deg.value, 0.0);
     assert_eq!(fit.offset_deg.std_err, None);
     assert_eq!(fit.parameters, 3);
@@ -295,7 +302,7 @@ fn noisy_fit_is_within_three_standard_errors() {
         &grid(0.0, 5.0, 72),
         Some((&mut rng, sigma)),
     ));
-    let fit = fit_total(&sw, &LsqOptions::default());
+    let fit = fit_total(&sw, &LsqOptions::default()).unwrap();
     let r = fit.reference();
     for (name, est, want) in [
         ("m1", fit.m1_am2, THESIS_M1),
@@ -336,7 +343,7 @@ fn standard_errors_are_calibrated_over_seeds() {
             &grid(0.0, 5.0, 72),
             Some((&mut rng, sigma)),
         ));
-        let fit = fit_total(&sw, &LsqOptions::default());
+        let fit = fit_total(&sw, &LsqOptions::default()).unwrap();
         let r = fit.reference();
         let eq = r.equilibrium_deg.unwrap();
         let params = [
@@ -369,7 +376,9 @@ fn standard_errors_are_calibrated_over_seeds() {
 fn component_fits_recover_magnet_and_cover_separately() {
     let fields = [(0.2, 1.8), (THESIS_B, THESIS_M2)];
     let sw = sweep(&rows(&truth(), &fields, &grid(0.0, 5.0, 72), None));
-    let c = fit_components(&sw, &LsqOptions::default()).unwrap();
+    let c = fit_components(&sw, &LsqOptions::default())
+        .unwrap()
+        .unwrap();
     assert!((c.m1_am2.value - THESIS_M1).abs() < 1e-8, "{c:?}");
     assert!((c.offset_deg.value - 1.5).abs() < 1e-8, "{c:?}");
     assert!((c.flip_width.value - 0.12).abs() < 1e-8, "{c:?}");
@@ -392,6 +401,59 @@ fn component_fits_recover_magnet_and_cover_separately() {
             })
             .collect::<Vec<_>>(),
     );
-    assert!(fit_components(&sw_total_only, &LsqOptions::default()).is_none());
+    assert_eq!(
+        fit_components(&sw_total_only, &LsqOptions::default()),
+        Ok(None)
+    );
     assert!(thesis_components(&sw_total_only.fields[0]).is_none());
+}
+
+/// τ = B · 0.5 · sin 2θ (a linear cover, no rotor moment) is the w → ∞ limit of the
+/// model: the search never converges. By default that is an error naming the sweep and
+/// the reason; `best_iterate` returns the last iterate marked unconverged.
+#[test]
+fn a_search_that_does_not_converge_is_an_error_unless_the_best_iterate_is_asked_for() {
+    use fluxmap::magnet::{FitError, LmStop};
+    let mut rs = Vec::new();
+    for b in [0.1, 0.2, 0.3] {
+        for t in grid(0.0, 10.0, 36) {
+            rs.push(SweepRow {
+                line: rs.len() + 2,
+                theta_deg: t,
+                tau_total_nm: b * 0.5 * (2.0 * t.to_radians()).sin(),
+                tau_magnet_nm: Some(0.0),
+                tau_cover_nm: Some(b * 0.5 * (2.0 * t.to_radians()).sin()),
+                field_t: Some(b),
+                r_m_mm: None,
+                l_m_mm: None,
+            });
+        }
+    }
+    let sw = sweep(&rs);
+    match fit_total(&sw, &LsqOptions::default()) {
+        Err(FitError::NotConverged {
+            what,
+            iterations,
+            cost,
+            gradient,
+            step,
+            reason: LmStop::IterationLimit,
+        }) => {
+            assert!(what.contains("total torque"), "{what}");
+            assert!(iterations > 0 && cost.is_finite() && gradient.is_finite() && step > 0.0);
+        }
+        other => panic!("expected a non-convergence error, got {other:?}"),
+    }
+    // The cover-only component fit has the same unbounded width.
+    assert!(matches!(
+        fit_components(&sw, &LsqOptions::default()),
+        Err(FitError::NotConverged { ref what, .. }) if what.contains("cover torque")
+    ));
+    let best = LsqOptions {
+        best_iterate: true,
+        ..LsqOptions::default()
+    };
+    let fit = fit_total(&sw, &best).expect("the best iterate");
+    assert!(!fit.converged && fit.flip_width.value > 100.0, "{fit:?}");
+    assert!(!fit_components(&sw, &best).unwrap().unwrap().converged);
 }

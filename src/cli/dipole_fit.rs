@@ -39,26 +39,37 @@ pub(super) fn dipole_fit(a: DipoleFitArgs) -> Result<()> {
         geometry_mm: a.r_m.zip(a.l_m),
     };
     let sweep = load_sweep(&a.sweep, &options)?;
+    // A fit that does not converge is an error (before any output is written).
     let lsq_options = LsqOptions {
         fit_offset: !a.no_offset,
+        ..LsqOptions::default()
     };
     let run_thesis = a.method != FitChoice::Lsq;
     let run_lsq = a.method != FitChoice::Thesis;
+    let thesis = if run_thesis {
+        let per_field: Vec<ThesisFit> = sweep.fields.iter().map(thesis_fit).collect();
+        let pts: Vec<(f64, f64)> = per_field.iter().map(|t| (t.field_t, t.m2_am2)).collect();
+        let law =
+            fit_m2_law(&pts).map_err(|e| e.of(&format!("{} (thesis procedure)", sweep.origin)))?;
+        Some((per_field, law))
+    } else {
+        None
+    };
     let fits = Fits {
-        thesis: run_thesis.then(|| {
-            let per_field: Vec<ThesisFit> = sweep.fields.iter().map(thesis_fit).collect();
-            let pts: Vec<(f64, f64)> = per_field.iter().map(|t| (t.field_t, t.m2_am2)).collect();
-            (per_field, fit_m2_law(&pts))
-        }),
+        thesis,
         thesis_components: if run_thesis {
             sweep.fields.iter().filter_map(thesis_components).collect()
         } else {
             Vec::new()
         },
-        lsq: run_lsq.then(|| fit_total(&sweep, &lsq_options)),
-        lsq_components: run_lsq
-            .then(|| fit_components(&sweep, &lsq_options))
-            .flatten(),
+        lsq: run_lsq
+            .then(|| fit_total(&sweep, &lsq_options))
+            .transpose()?,
+        lsq_components: if run_lsq {
+            fit_components(&sweep, &lsq_options)?
+        } else {
+            None
+        },
     };
     let mut staged = Vec::new();
     if let Some(p) = &a.plot {

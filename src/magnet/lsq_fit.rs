@@ -8,16 +8,19 @@
 //! For a fixed w the model is linear in (m1 cos δ, m1 sin δ, m2_k), so the start is the
 //! best linear least-squares solution over a log grid of w (0.002 … 20) — no guessing, and
 //! it contains the thesis's hard flip (small w) and the linear induced moment (large w).
-//! Levenberg–Marquardt then refines all parameters ([`levmar`](super::levmar)). Standard
-//! errors are σ²(JᵀJ)⁻¹ with σ² = SSR/(n − p); residual RMS is √(SSR/n), N·m.
+//! Levenberg–Marquardt then refines all parameters. Standard errors are σ²(JᵀJ)⁻¹ with
+//! σ² = SSR/(n − p); residual RMS is √(SSR/n), N·m. A search that does not converge is a
+//! [`FitError`] naming the sweep, the iterations, the final cost, gradient and step and
+//! the reason, unless [`LsqOptions::best_iterate`] asks for the last iterate.
 //!
 //! The component fits fit the same model terms to the magnet torque alone (m1, δ) and to
 //! the cover torque alone (w, m2_k), the least-squares form of the thesis's component fits.
 
 use nalgebra::{DMatrix, DVector};
 
+pub use super::levmar::{FitError, LmStop};
 use super::levmar::{LmSolution, levenberg_marquardt};
-use super::m2_law::{M2LawFit, fit_m2_law};
+use super::m2_law::{M2LawFit, fit_m2_law, fit_m2_law_best_iterate};
 use super::model::TorqueModel;
 use super::sweep::TorqueSweep;
 
@@ -50,11 +53,18 @@ impl Estimate {
 pub struct LsqOptions {
     /// Fit the offset δ of the rotor moment (otherwise δ = 0).
     pub fit_offset: bool,
+    /// Return the last iterate of a search that did not converge (with `converged:
+    /// false`) instead of a [`FitError`]. Off by default: an unconverged fit is not a
+    /// result.
+    pub best_iterate: bool,
 }
 
 impl Default for LsqOptions {
     fn default() -> Self {
-        LsqOptions { fit_offset: true }
+        LsqOptions {
+            fit_offset: true,
+            best_iterate: false,
+        }
     }
 }
 
@@ -93,7 +103,8 @@ pub struct LsqFit {
     pub parameters: usize,
     /// Levenberg–Marquardt iterations.
     pub iterations: usize,
-    /// Whether the search stopped on a convergence criterion.
+    /// Whether the search stopped on a convergence criterion (false only with
+    /// [`LsqOptions::best_iterate`]).
     pub converged: bool,
     /// m2(B) law, with ≥ 3 fields.
     pub m2_law: Option<M2LawFit>,
@@ -130,7 +141,8 @@ pub struct ComponentFit {
     pub m2_am2: Vec<(f64, Estimate)>,
     /// RMS of the cover-torque residuals, N·m.
     pub cover_rms_nm: f64,
-    /// Whether both searches stopped on a convergence criterion.
+    /// Whether both searches stopped on a convergence criterion (false only with
+    /// [`LsqOptions::best_iterate`]).
     pub converged: bool,
 }
 
@@ -229,8 +241,9 @@ impl Layout {
     }
 }
 
-/// Fit the total torque of every field of `sweep`.
-pub fn fit_total(sweep: &TorqueSweep, options: &LsqOptions) -> LsqFit {
+/// Fit the total torque of every field of `sweep`. Errors: the search, or that of the
+/// m2(B) law, did not converge (see [`LsqOptions::best_iterate`]).
+pub fn fit_total(sweep: &TorqueSweep, options: &LsqOptions) -> Result<LsqFit, FitError> {
     let rows = rows_of(sweep, |f| Some(f.tau_total_nm.clone()));
     let layout = Layout {
         magnet: true,
@@ -238,7 +251,9 @@ pub fn fit_total(sweep: &TorqueSweep, options: &LsqOptions) -> LsqFit {
         cover: true,
         n_fields: sweep.fields.len(),
     };
-    let s = solve(&layout, &rows);
+    let s = solve(&layout, &rows, options, || {
+        format!("least-squares fit of the total torque of {}", sweep.origin)
+    })?;
     let est = |slot: Option<usize>| {
         slot.map_or(Estimate::fixed(0.0), |j| Estimate {
             value: s.params[j],
@@ -271,24 +286,33 @@ pub fn fit_total(sweep: &TorqueSweep, options: &LsqOptions) -> LsqFit {
         });
     }
     let points: Vec<(f64, f64)> = fields.iter().map(|f| (f.field_t, f.m2_am2.value)).collect();
-    LsqFit {
+    let m2_law = if options.best_iterate {
+        fit_m2_law_best_iterate(&points)
+    } else {
+        fit_m2_law(&points).map_err(|e| e.of(&format!("{} (least squares)", sweep.origin)))?
+    };
+    Ok(LsqFit {
         m1_am2: est(layout.m1()),
         offset_deg: est(layout.delta()),
         flip_width: est(layout.width()),
-        m2_law: fit_m2_law(&points),
+        m2_law,
         fields,
         residual_rms_nm: rms_where(&s, &rows, |_| true),
         rows: rows.len(),
         parameters: layout.len(),
         iterations: s.iterations,
         converged: s.converged,
-    }
+    })
 }
 
-/// Fit the magnet and cover torques separately; `None` unless every field has both.
-pub fn fit_components(sweep: &TorqueSweep, options: &LsqOptions) -> Option<ComponentFit> {
+/// Fit the magnet and cover torques separately; `Ok(None)` unless every field has both.
+/// Errors: a search did not converge (see [`LsqOptions::best_iterate`]).
+pub fn fit_components(
+    sweep: &TorqueSweep,
+    options: &LsqOptions,
+) -> Result<Option<ComponentFit>, FitError> {
     if !sweep.has_components() {
-        return None;
+        return Ok(None);
     }
     let n_fields = sweep.fields.len();
     let magnet_rows = rows_of(sweep, |f| f.tau_magnet_nm.clone());
@@ -298,7 +322,9 @@ pub fn fit_components(sweep: &TorqueSweep, options: &LsqOptions) -> Option<Compo
         cover: false,
         n_fields,
     };
-    let sm = solve(&magnet, &magnet_rows);
+    let sm = solve(&magnet, &magnet_rows, options, || {
+        format!("least-squares fit of the magnet torque of {}", sweep.origin)
+    })?;
     let cover_rows = rows_of(sweep, |f| f.tau_cover_nm.clone());
     let cover = Layout {
         magnet: false,
@@ -306,14 +332,16 @@ pub fn fit_components(sweep: &TorqueSweep, options: &LsqOptions) -> Option<Compo
         cover: true,
         n_fields,
     };
-    let sc = solve(&cover, &cover_rows);
+    let sc = solve(&cover, &cover_rows, options, || {
+        format!("least-squares fit of the cover torque of {}", sweep.origin)
+    })?;
     let est = |s: &LmSolution, slot: Option<usize>| {
         slot.map_or(Estimate::fixed(0.0), |j| Estimate {
             value: s.params[j],
             std_err: s.std_err(j),
         })
     };
-    Some(ComponentFit {
+    Ok(Some(ComponentFit {
         m1_am2: est(&sm, magnet.m1()),
         offset_deg: est(&sm, magnet.delta()),
         magnet_rms_nm: rms_where(&sm, &magnet_rows, |_| true),
@@ -326,7 +354,7 @@ pub fn fit_components(sweep: &TorqueSweep, options: &LsqOptions) -> Option<Compo
             .collect(),
         cover_rms_nm: rms_where(&sc, &cover_rows, |_| true),
         converged: sm.converged && sc.converged,
-    })
+    }))
 }
 
 fn rows_of(
@@ -372,8 +400,14 @@ fn equilibrium_std_err(layout: &Layout, s: &LmSolution, row: &Row) -> Option<f64
     (var.is_finite() && var >= 0.0).then(|| var.sqrt())
 }
 
-/// Linear start over the width grid, then Levenberg–Marquardt.
-fn solve(layout: &Layout, rows: &[Row]) -> LmSolution {
+/// Linear start over the width grid, then Levenberg–Marquardt; an unconverged search is
+/// an error naming `what` unless `options.best_iterate`.
+fn solve(
+    layout: &Layout,
+    rows: &[Row],
+    options: &LsqOptions,
+    what: impl FnOnce() -> String,
+) -> Result<LmSolution, FitError> {
     let p0 = linear_start(layout, rows);
     let eval = |p: &[f64], r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
         let mut grad = vec![0.0; layout.len()];
@@ -389,7 +423,12 @@ fn solve(layout: &Layout, rows: &[Row]) -> LmSolution {
             .width()
             .is_none_or(|j| p[j] > WIDTH_BOUNDS.0 && p[j] < WIDTH_BOUNDS.1)
     };
-    levenberg_marquardt(rows.len(), &eval, &feasible, &p0)
+    let s = levenberg_marquardt(rows.len(), &eval, &feasible, &p0);
+    if options.best_iterate {
+        Ok(s)
+    } else {
+        s.require_converged(what)
+    }
 }
 
 /// The best linear least-squares solution in (m1 cos δ, m1 sin δ, m2_k) over the width

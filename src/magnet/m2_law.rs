@@ -6,7 +6,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::levmar::levenberg_marquardt;
+use super::levmar::{FitError, LmSolution, levenberg_marquardt};
 use super::lsq_fit::Estimate;
 
 /// Fewest field values for which the law is fitted.
@@ -39,13 +39,35 @@ pub struct M2LawFit {
     pub b_sat_t: Estimate,
     /// RMS of m2(B_k) − m2_k over the fields, A·m².
     pub residual_rms_am2: f64,
-    /// Whether the search stopped on a convergence criterion.
+    /// Whether the search stopped on a convergence criterion (always true from
+    /// [`fit_m2_law`]; [`fit_m2_law_best_iterate`] may return an unconverged one).
     pub converged: bool,
 }
 
-/// Fit the law to `(B_k, m2_k)` pairs (T, A·m²); `None` with fewer than
-/// [`MIN_FIELDS_FOR_LAW`] fields.
-pub fn fit_m2_law(points: &[(f64, f64)]) -> Option<M2LawFit> {
+/// Fit the law to `(B_k, m2_k)` pairs (T, A·m²); `Ok(None)` with fewer than
+/// [`MIN_FIELDS_FOR_LAW`] fields, an error when the search does not converge (m2 values
+/// the law cannot follow, e.g. changing sign between fields, drive B_s towards 0 without
+/// end).
+pub fn fit_m2_law(points: &[(f64, f64)]) -> Result<Option<M2LawFit>, FitError> {
+    let Some(s) = solve(points) else {
+        return Ok(None);
+    };
+    let s = s.require_converged(|| {
+        format!(
+            "m2(B) = m2_sat tanh(B/B_s) over the {} fields' m2 values",
+            points.len()
+        )
+    })?;
+    Ok(Some(law_fit(points, &s)))
+}
+
+/// [`fit_m2_law`] returning the last iterate of a search that did not converge (with
+/// `converged: false`) instead of an error, for callers that explicitly want it.
+pub fn fit_m2_law_best_iterate(points: &[(f64, f64)]) -> Option<M2LawFit> {
+    solve(points).map(|s| law_fit(points, &s))
+}
+
+fn solve(points: &[(f64, f64)]) -> Option<LmSolution> {
     if points.len() < MIN_FIELDS_FOR_LAW {
         return None;
     }
@@ -65,12 +87,20 @@ pub fn fit_m2_law(points: &[(f64, f64)]) -> Option<M2LawFit> {
             j[(i, 1)] = -p[0] * (1.0 - t * t) * b / (p[1] * p[1]);
         }
     };
-    let s = levenberg_marquardt(points.len(), &eval, &|p| p[1] > 0.0, &[m2_sat0, b_s0]);
+    Some(levenberg_marquardt(
+        points.len(),
+        &eval,
+        &|p| p[1] > 0.0,
+        &[m2_sat0, b_s0],
+    ))
+}
+
+fn law_fit(points: &[(f64, f64)], s: &LmSolution) -> M2LawFit {
     let law = M2Law {
         m2_sat_am2: s.params[0],
         b_sat_t: s.params[1],
     };
-    Some(M2LawFit {
+    M2LawFit {
         law,
         m2_sat_am2: Estimate {
             value: law.m2_sat_am2,
@@ -82,7 +112,7 @@ pub fn fit_m2_law(points: &[(f64, f64)]) -> Option<M2LawFit> {
         },
         residual_rms_am2: (s.ssr / points.len() as f64).sqrt(),
         converged: s.converged,
-    })
+    }
 }
 
 #[cfg(test)]
@@ -99,10 +129,10 @@ mod tests {
             .iter()
             .map(|&b| (b, truth.m2_at(b)))
             .collect();
-        let f = fit_m2_law(&pts).unwrap();
+        let f = fit_m2_law(&pts).unwrap().unwrap();
         assert!(f.converged);
         assert!((f.law.m2_sat_am2 - 2.6).abs() < 1e-9, "{f:?}");
         assert!((f.law.b_sat_t - 0.21).abs() < 1e-9, "{f:?}");
-        assert!(fit_m2_law(&pts[..2]).is_none());
+        assert_eq!(fit_m2_law(&pts[..2]), Ok(None));
     }
 }

@@ -18,9 +18,10 @@ pub mod thesis_fit;
 pub mod torque_sweep;
 
 pub use lsq_fit::{
-    ComponentFit, Estimate, FieldFit, LsqFit, LsqOptions, fit_components, fit_total,
+    ComponentFit, Estimate, FieldFit, FitError, LmStop, LsqFit, LsqOptions, fit_components,
+    fit_total,
 };
-pub use m2_law::{M2Law, M2LawFit, fit_m2_law};
+pub use m2_law::{M2Law, M2LawFit, fit_m2_law, fit_m2_law_best_iterate};
 pub use model::TorqueModel;
 pub use sweep::{FieldSweep, RowUnit, SweepError, SweepOptions, SweepRow, TorqueSweep};
 pub use thesis_fit::{ThesisComponents, ThesisFit, thesis_components, thesis_fit};
