@@ -134,6 +134,25 @@ fn base_model_solves_and_writes_every_output() {
     want.extend(["r-samples.csv", "r.h5", "r.msh", "r.vtu"]);
     want.sort_unstable();
     assert_eq!(only_files(dir.path()), want);
+    // The size estimates checked against the free space (after meshing, before the solve;
+    // the samples CSV at plan time) are upper bounds of the files written, not wild ones.
+    use fluxmap::io::fem2d_output::{fem2d_output_bytes, fem2d_samples_csv_bytes};
+    let mesh =
+        fluxmap::mesh::read_msh_str(&std::fs::read_to_string(dir.path().join("r.msh")).unwrap())
+            .unwrap();
+    let est = fem2d_output_bytes(&mesh, BASE.len());
+    for (name, estimate) in [
+        ("r.h5", est.h5),
+        ("r.vtu", est.vtu),
+        ("r.msh", est.msh),
+        ("r-samples.csv", fem2d_samples_csv_bytes(8)),
+    ] {
+        let size = std::fs::metadata(dir.path().join(name)).unwrap().len();
+        assert!(
+            size <= estimate && estimate <= 4 * size + (1 << 18),
+            "{name}: {size} bytes written, {estimate} estimated"
+        );
+    }
 }
 
 #[test]

@@ -14,7 +14,10 @@ use crate::fem::sample::sample_bytes;
 use crate::field::multipole2d::{fit_planar_multipole, thesis_3d_dipole_number};
 use crate::io::atomic::{AtomicFile, RunFiles, commit_all};
 use crate::io::fem2d_build::{build_fem2d, setup_from_mesh, solve_fem2d};
-use crate::io::fem2d_output::{field_at, sample_circle, write_fem2d_h5, write_fem2d_vtu};
+use crate::io::fem2d_output::{
+    fem2d_output_bytes, fem2d_samples_csv_bytes, field_at, sample_circle, write_fem2d_h5,
+    write_fem2d_vtu,
+};
 use crate::io::fem2d_toml::{ProblemKind, load_fem2d_model};
 use crate::math::budget::MemoryBudget;
 use crate::mesh::{MeshOptions, MeshQuality, read_msh, write_msh};
@@ -43,7 +46,10 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
             .clone()
             .unwrap_or_else(|| default_samples_path(&a.out))
     });
-    // The sizes are known only after meshing; the mesh-size estimate bounds them.
+    let samples = a.sample_circle.iter().map(|&(_, n)| n as u64).sum::<u64>()
+        + a.sample_line.iter().map(|l| l.0.len() as u64).sum::<u64>();
+    // The sizes of the mesh-sized outputs are known only after meshing: planned at 0
+    // here, checked against the free space again once the mesh exists (before the solve).
     files.output("--out", &a.out, 0)?;
     if let Some(p) = &a.vtk {
         files.output("--vtk", p, 0)?;
@@ -52,7 +58,7 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         files.output("--mesh-out", p, 0)?;
     }
     if let Some(p) = &samples_path {
-        files.output("--samples", p, 0)?;
+        files.output("--samples", p, fem2d_samples_csv_bytes(samples))?;
     }
     files.check()?;
     let t_load = t0.elapsed().as_secs_f64();
@@ -67,8 +73,6 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     }
     let origin = a.model.display().to_string();
     let budget = MemoryBudget::global();
-    let samples = a.sample_circle.iter().map(|&(_, n)| n as u64).sum::<u64>()
-        + a.sample_line.iter().map(|l| l.0.len() as u64).sum::<u64>();
     budget.check(
         &format!("{samples} sample points"),
         sample_bytes(samples),
@@ -102,6 +106,15 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         fem2d_bytes(setup.mesh.nodes.len() as f64, order),
         "the regions' `mesh_size` (and --refine, or the --mesh file)",
     )?;
+    let sizes = fem2d_output_bytes(&setup.mesh, text.len());
+    let mut late = vec![("--out", sizes.h5)];
+    if a.vtk.is_some() {
+        late.push(("--vtk", sizes.vtu));
+    }
+    if a.mesh_out.is_some() {
+        late.push(("--mesh-out", sizes.msh));
+    }
+    files.recheck_space(&late)?;
     let t_mesh = t0.elapsed().as_secs_f64() - t_load;
     let quality = MeshQuality::of(&setup.mesh);
     if !a.json {

@@ -721,6 +721,31 @@ impl RunFiles {
                     reason: format!("cannot create a file in {}: {e}", o.dir.display()),
                 })?;
         }
+        self.check_space()
+    }
+
+    /// Replaces the size estimates of planned outputs (`(label, bytes)`, labels as
+    /// registered) by ones known only after some of the work — a mesh's node and element
+    /// counts, say — and checks again, before anything is written, that all outputs fit
+    /// the free space of their file systems (free space is read anew; the directories are
+    /// not probed again). Outputs registered with a lower bound at plan time get their
+    /// real check here.
+    ///
+    /// Panics if no output is registered under a label: that is a bug of the caller.
+    pub fn recheck_space(&mut self, estimates: &[(&str, u64)]) -> Result<(), CommitError> {
+        for &(label, bytes) in estimates {
+            let o = self
+                .outputs
+                .iter_mut()
+                .find(|o| o.label == label)
+                .unwrap_or_else(|| panic!("recheck_space: no output registered as {label}"));
+            o.estimated_bytes = bytes;
+        }
+        self.check_space()
+    }
+
+    /// The estimated sizes, summed per file system, against its free space.
+    fn check_space(&self) -> Result<(), CommitError> {
         let mut by_fs: Vec<(Option<u64>, &Path, u64, Vec<&str>)> = Vec::new();
         for o in &self.outputs {
             let dev = std::fs::metadata(&o.dir)
@@ -875,6 +900,45 @@ mod tests {
             .unwrap();
         assert!(matches!(g.check(), Err(CommitError::NoSpace { .. })));
         assert!(std::fs::read_dir(dir.path()).unwrap().count() == 3);
+    }
+
+    #[test]
+    fn a_late_estimate_is_checked_against_the_free_space() {
+        let dir = tempfile::tempdir().unwrap();
+        let Some(free) = free_bytes(dir.path()).filter(|&f| f > 1 << 20) else {
+            return; // no free-space query on this platform, or a full disk
+        };
+        let (a, b) = (dir.path().join("a.h5"), dir.path().join("b.vtu"));
+        let mut f = RunFiles::new();
+        // Sizes unknown at plan time: registered as 0, the plan passes.
+        f.output("--out", &a, 0).unwrap();
+        f.output("--vtk", &b, 0).unwrap();
+        f.check().unwrap();
+        // Known later: each fits alone, together they do not (one file system); the
+        // margins leave room for other writers changing the free space meanwhile.
+        let half = free / 2 + free / 8;
+        f.recheck_space(&[("--out", half)]).unwrap();
+        match f.recheck_space(&[("--vtk", half)]) {
+            Err(CommitError::NoSpace { labels, .. }) => assert_eq!(labels, "--out, --vtk"),
+            other => panic!("expected NoSpace, got {other:?}"),
+        }
+        f.recheck_space(&[("--out", 1), ("--vtk", 1)]).unwrap();
+        let e = f
+            .recheck_space(&[("--vtk", u64::MAX / 2)])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("not enough disk space") && e.contains("--vtk"),
+            "{e}"
+        );
+        // Nothing was created by the checks.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    #[should_panic(expected = "no output registered as --mesh-out")]
+    fn a_late_estimate_for_an_unplanned_output_is_a_bug() {
+        let _ = RunFiles::new().recheck_space(&[("--mesh-out", 1)]);
     }
 
     #[test]

@@ -71,6 +71,72 @@ pub fn sample_circle(
         .collect()
 }
 
+/// Characters of one `f64` in a text output at most (`{:e}` or shortest round trip, e.g.
+/// `-1.2345678901234567e-308`) and of one index with its separator.
+const TEXT_NUMBER: u64 = 25;
+const TEXT_INDEX: u64 = 11;
+/// Headers, attributes, the summary JSON and HDF5 metadata: a generous allowance.
+const FIXED_OVERHEAD: u64 = 1 << 17;
+
+/// Estimated sizes (bytes) of the result files of a mesh, known once the mesh is, for the
+/// free-space check before solving and writing
+/// ([`RunFiles::recheck_space`](crate::io::atomic::RunFiles::recheck_space)). Text numbers
+/// are counted at their longest, so the estimates err high.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Fem2dOutputBytes {
+    /// The HDF5 result ([`write_fem2d_h5`]).
+    pub h5: u64,
+    /// The `.vtu` ([`write_fem2d_vtu`]).
+    pub vtu: u64,
+    /// The `.msh` ([`crate::mesh::write_msh`]).
+    pub msh: u64,
+}
+
+/// [`Fem2dOutputBytes`] of `mesh`; `model_toml_bytes` is the length of the model text
+/// stored in the HDF5 file.
+pub fn fem2d_output_bytes(mesh: &crate::mesh::Mesh2d, model_toml_bytes: usize) -> Fem2dOutputBytes {
+    let n = mesh.nodes.len() as u64;
+    let t = mesh.triangles.len() as u64;
+    let e = mesh.boundary_edges.len() as u64;
+    let names: u64 = mesh.region_names.iter().map(|r| r.len() as u64 + 1).sum();
+    // HDF5: nodes [n,2] f64, A [n] f64; triangles [t,3] u32, region [t] u32, B [t,2] f64.
+    let h5 = n
+        .saturating_mul(3 * 8)
+        .saturating_add(t.saturating_mul(3 * 4 + 4 + 2 * 8))
+        .saturating_add(model_toml_bytes as u64 + names + FIXED_OVERHEAD);
+    // VTU: one point per (node, region) pair (points are duplicated at interfaces), each
+    // with coordinates, A, B_nodal, |B_nodal| and the node index; per cell the
+    // connectivity, offset, type, B, |B| and region.
+    let mut pairs: Vec<(usize, u32)> = mesh
+        .triangles
+        .iter()
+        .zip(&mesh.triangle_region)
+        .flat_map(|(tri, &r)| tri.iter().map(move |&v| (v, r)))
+        .collect();
+    pairs.sort_unstable();
+    pairs.dedup();
+    let points = pairs.len() as u64;
+    let vtu = points
+        .saturating_mul(6 * TEXT_NUMBER + TEXT_INDEX)
+        .saturating_add(t.saturating_mul(5 * TEXT_INDEX + 3 * TEXT_NUMBER + 2))
+        .saturating_add(4 * names + FIXED_OVERHEAD);
+    // MSH 4.1: a tag line and an "x y 0" line per node; a line per boundary edge and per
+    // triangle.
+    let msh = n
+        .saturating_mul(2 * TEXT_NUMBER + 2 + TEXT_INDEX)
+        .saturating_add(e.saturating_mul(3 * TEXT_INDEX))
+        .saturating_add(t.saturating_mul(4 * TEXT_INDEX))
+        .saturating_add(names + FIXED_OVERHEAD);
+    Fem2dOutputBytes { h5, vtu, msh }
+}
+
+/// Estimated bytes of the samples CSV for `rows` sample points: at most nine numbers a
+/// row, known from the command line before any work.
+pub fn fem2d_samples_csv_bytes(rows: u64) -> u64 {
+    rows.saturating_mul(9 * TEXT_NUMBER + 10)
+        .saturating_add(256)
+}
+
 /// A at the mesh vertices (from the element solution at each vertex).
 pub fn vertex_potential(setup: &Fem2dSetup, sol: &Solution) -> Vec<f64> {
     let mut a = vec![0.0; setup.mesh.nodes.len()];
