@@ -6,7 +6,7 @@
 //!
 //! | dataset | shape | type | content |
 //! | --- | --- | --- | --- |
-//! | `/t` | [n] | f64 | time (s) |
+//! | `/t` | \[n\] | f64 | time (s) |
 //! | `/eta` | [n, 6] | f64 | pose η = [x, y, z, φ, θ, ψ] (NED m with origin at the IP, rad) |
 //! | `/nu` | [n, 6] | f64 | body twist ν = [u, v, w, p, q, r] (m/s, rad/s) |
 //! | `/eta_des` | [n, 6] | f64 | reference η_d (as `/eta`) |
@@ -20,7 +20,7 @@
 //!
 //! Root attributes: `scenario_toml`, `vehicle_toml` (the input texts), `controller`,
 //! `units`, `frames`, `fluxmap_version`, `control_period_s`, and when set `map` (path) and
-//! `body_moment_am2` ([3], body A·m²). The values are those of the CSV (`io::run_csv`),
+//! `body_moment_am2` (\[3\], body A·m²). The values are those of the CSV (`io::run_csv`),
 //! bit for bit.
 
 use std::path::Path;

@@ -4,7 +4,7 @@
 //!
 //! - [`sweep`]: validated sweep data ([`TorqueSweep`]);
 //! - [`model`]: the torque model, its flip s(θ) and its stable equilibria;
-//! - [`thesis_fit`]: the thesis procedure (SPEC §4.3) and its component fits;
+//! - [`thesis_fit`](mod@thesis_fit): the thesis procedure (SPEC §4.3) and its component fits;
 //! - [`lsq_fit`]: the least-squares fit with uncertainties, and component fits;
 //! - [`m2_law`]: m2(B) = m2_sat tanh(B/B_s) over several fields;
 //! - [`torque_sweep`]: the sweeps themselves, by 3-D FEM of the motor in a uniform field.
