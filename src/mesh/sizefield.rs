@@ -63,7 +63,12 @@ impl SizeField {
         let mut stack: [(u32, f64); 64] = [(0, 0.0); 64];
         let mut sp = 1usize;
         stack[0] = (0, self.bound(0, x));
-        while sp > 0 {
+        // Each node is pushed at most once (it has one parent): the node count bounds the
+        // search.
+        for _ in 0..self.nodes.len() {
+            if sp == 0 {
+                break;
+            }
             sp -= 1;
             let (ni, lb) = stack[sp];
             if lb >= best {
@@ -83,11 +88,13 @@ impl SizeField {
                 let (l, r) = (n.left, n.left + 1);
                 let bl = self.bound(l, x);
                 let br = self.bound(r, x);
-                // Push the worse child first so the better one is explored first.
-                if sp + 2 > stack.len() {
-                    // Depth cannot exceed log2(n) + 1 for a median-split tree.
-                    continue;
-                }
+                // Push the worse child first so the better one is explored first. `build`
+                // stops splitting below depth 40, so the stack cannot overflow; dropping a
+                // subtree instead would return a size larger than h(x) without a sign.
+                assert!(
+                    sp + 2 <= stack.len(),
+                    "size-field tree deeper than its stack"
+                );
                 if bl < br {
                     stack[sp] = (r, br);
                     stack[sp + 1] = (l, bl);
