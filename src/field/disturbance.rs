@@ -88,12 +88,25 @@ pub fn worst_case_torque(b: &Vec3, m0: f64) -> f64 {
     m0 * b.norm()
 }
 
+/// Most QR sweeps of the 3×3 symmetric eigenvalue problem (it converges in a handful; the
+/// bound turns a pathological matrix into NaN instead of a spin).
+const MAX_EIGEN_ITERATIONS: usize = 1000;
+
 /// σ_max of a 3×3 matrix: square root of the largest eigenvalue of the symmetric
-/// positive semi-definite `GᵀG`.
+/// positive semi-definite `GᵀG`, formed from `G` scaled by its largest entry (unscaled,
+/// `GᵀG` overflowed for entries beyond about 1e154 and its eigenvalues came out 0, a zero
+/// worst-case force). NaN when `G` is not finite (NaN.max(0) was 0 too).
 fn largest_singular_value(g: &Mat3) -> f64 {
-    let ata = g.transpose() * g;
-    let ev = ata.symmetric_eigenvalues();
-    ev.max().max(0.0).sqrt()
+    if !g.iter().all(|v| v.is_finite()) {
+        return f64::NAN;
+    }
+    let s = g.amax();
+    if s == 0.0 {
+        return 0.0;
+    }
+    let gs = g / s;
+    nalgebra::SymmetricEigen::try_new(gs.transpose() * gs, f64::EPSILON, MAX_EIGEN_ITERATIONS)
+        .map_or(f64::NAN, |e| s * e.eigenvalues.max().max(0.0).sqrt())
 }
 
 /// Rotation taking body-frame components to FCC components for a vehicle at attitude
@@ -115,6 +128,25 @@ mod tests {
         assert!(checked_worst_case(&b, &g, 1e308).is_err());
         let (f, t) = checked_worst_case(&b, &g, 2.0).unwrap();
         assert!((f - 0.2).abs() < 1e-15 && (t - 8.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn huge_and_non_finite_gradients_are_not_a_zero_force() {
+        // GᵀG of a 1e200 T/m gradient overflowed to inf and the force came out 0.
+        let g = Mat3::new(1e200, 0.0, 0.0, 0.0, -3e200, 0.0, 0.0, 0.0, 2e200);
+        assert!((worst_case_force(&g, 1.0) / 3e200 - 1.0).abs() < 1e-12);
+        let b = Vec3::new(0.0, 1.0, 0.0);
+        assert!(matches!(
+            checked_worst_case(&b, &g, 1e200),
+            Err(DisturbanceError::WrenchNotFinite { what: "force", .. })
+        ));
+        // A field that is not finite gives no number, not 0.
+        for bad in [f64::NAN, f64::INFINITY] {
+            let mut g = Mat3::identity();
+            g[(0, 2)] = bad;
+            assert!(worst_case_force(&g, 1.0).is_nan(), "{bad}");
+        }
+        assert_eq!(worst_case_force(&Mat3::zeros(), 1.0), 0.0);
     }
 
     #[test]
