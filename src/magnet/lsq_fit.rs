@@ -464,7 +464,13 @@ fn linear_start(layout: &Layout, rows: &[Row]) -> Vec<f64> {
                 x[(i, c + r.k)] = r.field_t * (ct / w).tanh() * st;
             }
         }
-        let Ok(coef) = x.clone().svd(true, true).solve(&y, 1e-14) else {
+        // Bounded sweeps (nalgebra's plain `svd` iterates without end on non-finite
+        // entries, which the sweep's validation excludes).
+        let Some(svd) = nalgebra::linalg::SVD::try_new(x.clone(), true, true, f64::EPSILON, 10_000)
+        else {
+            continue;
+        };
+        let Ok(coef) = svd.solve(&y, 1e-14) else {
             continue;
         };
         let ssr = (&x * &coef - &y).norm_squared();
