@@ -190,6 +190,32 @@ pub enum FemError {
         /// Relative residual after each iteration (entry 0 = initial guess).
         history: Vec<f64>,
     },
+    /// Superposition of source cases was asked of a problem whose operator depends on the
+    /// solution (a nonlinear material): its solutions do not add up.
+    #[error(
+        "{operation} needs a linear problem, but region '{region}' is nonlinear \
+         (solve each source case by Newton instead)"
+    )]
+    NotLinear {
+        /// What was asked (e.g. "superposition of applied-field cases").
+        operation: String,
+        /// A nonlinear region.
+        region: String,
+    },
+    /// A superposition basis was used for a source it does not span (an applied-field
+    /// component along an axis that has no basis solution) or with another solver.
+    #[error("superposition basis: {0}")]
+    SuperpositionBasis(String),
+    /// A solution combined from basis solutions misses the tolerance (the basis solutions
+    /// were accurate, but round-off of the combination grows with the ratio of the combined
+    /// sources to the basis sources).
+    #[error("superposed solution: relative residual {residual:.3e} > tolerance {tolerance:.1e}")]
+    SuperpositionResidual {
+        /// Relative residual of the combined solution.
+        residual: f64,
+        /// Tolerance the basis was solved to.
+        tolerance: f64,
+    },
 }
 
 fn fmt_hist(h: &[f64]) -> String {

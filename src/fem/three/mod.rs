@@ -37,7 +37,7 @@ pub use assembly::ScalarDiscretization;
 pub use problem::{FarField, Material3d, ScalarProblem};
 pub use quadrature::TetRule;
 pub use solution::ScalarSolution;
-pub use solver::{ScalarPotentialSolver, solve_scalar};
+pub use solver::{BasisSolve, ScalarPotentialSolver, SuperpositionBasis, solve_scalar};
 pub use space::TetSpace;
 pub use stress::{ForceTorque3d, ShellWeight3d};
 pub use tet::TetGeometry;

@@ -1,20 +1,117 @@
 //! The reusable 3-D scalar-potential solver: discretization and symbolic Cholesky once,
 //! numeric factorization per Newton step (nonlinear) or once (linear), warm starts, and a
 //! changeable applied field for sweeps (rotate the field, keep the mesh).
+//!
+//! # Superposition (linear problems)
+//! With linear materials the discrete problem is affine in the sources: the free equations
+//! read `K ψ = f_m + G H_a` (magnets' remanence `f_m`, far-field load `G H_a`; with
+//! [`FarField::Dirichlet`](super::FarField::Dirichlet) the boundary values `−H_a·x` too), and
+//! `K` does not depend on `H_a`. So `ψ(B_a) = ψ_0 + Σ_i B_a,i ∂ψ/∂B_i` exactly:
+//! [`ScalarPotentialSolver::superposition_basis`] solves the magnet-only case `ψ_0` and one
+//! case per requested axis once (one factorization, a triangular solve each), and
+//! [`ScalarPotentialSolver::superpose`] builds the solution of any applied field in their
+//! span by combining DOF vectors, then measures its residual with one residual assembly, so
+//! a combined solution is held to the same tolerance as a solved one.
 
 use super::assembly::ScalarDiscretization;
 use super::problem::ScalarProblem;
 use super::solution::ScalarSolution;
 use crate::fem::error::FemError;
-use crate::fem::newton::{NewtonState, SolveOptions, Timings};
+use crate::fem::newton::{NewtonReport, NewtonState, NewtonSystem, SolveOptions, Timings};
 use crate::mesh::Mesh3d;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
+
+/// Identity of every solver, so that a basis is only combined by the solver that made it.
+static NEXT_SOLVER_ID: AtomicU64 = AtomicU64::new(0);
+
+/// Applied field of the per-axis basis solves (T): of the order of the remanence of
+/// permanent magnets, so that the applied-field part of a basis solution is not drowned by
+/// the magnets' part when the magnet-only solution is subtracted from it.
+const BASIS_FIELD_T: f64 = 1.0;
 
 /// Reusable solver of one [`ScalarProblem`] on one mesh.
 #[derive(Debug)]
 pub struct ScalarPotentialSolver {
     disc: ScalarDiscretization,
     state: NewtonState,
+    id: u64,
+    /// Residual assemblies of superposed solutions (outside the Newton driver's record).
+    superposed: Timings,
+}
+
+/// One solve of a [`SuperpositionBasis`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct BasisSolve {
+    /// Applied field `B_a` of this case (T, mesh frame); zero for the magnet-only case.
+    pub applied_b: [f64; 3],
+    /// Newton record of the solve (linear: one factorization at most, refinement steps).
+    pub newton: NewtonReport,
+}
+
+/// Basis solutions of a linear problem for [`ScalarPotentialSolver::superpose`] (see the
+/// module docs): the magnet-only solution and the derivative of ψ with respect to each
+/// requested component of the applied field.
+#[derive(Clone, Debug)]
+pub struct SuperpositionBasis {
+    solver_id: u64,
+    axes: [bool; 3],
+    tolerance: f64,
+    /// Full DOF vector of ψ with no applied field (A).
+    base: Vec<f64>,
+    /// `∂ψ/∂B_a,i` on all DOFs (A/T), for the axes in the basis.
+    per_tesla: [Option<Vec<f64>>; 3],
+    /// Free-DOF residual at the Dirichlet lift with no applied field, and its derivative
+    /// per tesla: the reference norm of the relative residual at any field.
+    lift_base: Vec<f64>,
+    lift_per_tesla: [Option<Vec<f64>>; 3],
+    solves: Vec<BasisSolve>,
+}
+
+impl SuperpositionBasis {
+    /// Mesh axes (x, y, z) the basis spans; an applied field must have zero components
+    /// along the others.
+    pub fn axes(&self) -> [bool; 3] {
+        self.axes
+    }
+
+    /// The basis solves: the magnet-only case first, then one per axis in the basis.
+    pub fn solves(&self) -> &[BasisSolve] {
+        &self.solves
+    }
+
+    /// Relative residual the basis was solved to, also required of combined solutions.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// `base + Σ b_i per_tesla_i` (lengths agree by construction).
+    fn combine(base: &[f64], per_tesla: &[Option<Vec<f64>>; 3], b: [f64; 3]) -> Vec<f64> {
+        let mut v = base.to_vec();
+        for (d, &bi) in per_tesla.iter().zip(&b) {
+            if let Some(d) = d {
+                for (x, di) in v.iter_mut().zip(d) {
+                    *x += bi * di;
+                }
+            }
+        }
+        v
+    }
+
+    /// Refuse a field with a component along an axis outside the basis.
+    fn check_span(&self, b: [f64; 3]) -> Result<(), FemError> {
+        for (k, (&on, &bk)) in self.axes.iter().zip(&b).enumerate() {
+            if !on && bk != 0.0 {
+                return Err(FemError::SuperpositionBasis(format!(
+                    "applied field {b:?} T has a component along mesh axis {} that the basis \
+                     does not span (axes {:?})",
+                    ["x", "y", "z"][k],
+                    self.axes
+                )));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl ScalarPotentialSolver {
@@ -23,7 +120,13 @@ impl ScalarPotentialSolver {
         let t = Instant::now();
         let disc = ScalarDiscretization::new(mesh, problem)?;
         let state = NewtonState::new(&disc, t.elapsed().as_secs_f64());
-        Ok(ScalarPotentialSolver { disc, state })
+        let id = NEXT_SOLVER_ID.fetch_add(1, Ordering::Relaxed);
+        Ok(ScalarPotentialSolver {
+            disc,
+            state,
+            id,
+            superposed: Timings::default(),
+        })
     }
 
     /// The discretization.
@@ -31,9 +134,13 @@ impl ScalarPotentialSolver {
         &self.disc
     }
 
-    /// Accumulated timings.
-    pub fn timings(&self) -> &Timings {
-        self.state.timings()
+    /// Accumulated timings: the Newton driver's, plus the residual assemblies of
+    /// [`superpose`](Self::superpose).
+    pub fn timings(&self) -> Timings {
+        let mut t = self.state.timings().clone();
+        t.assembly += self.superposed.assembly;
+        t.n_assemblies += self.superposed.n_assemblies;
+        t
     }
 
     /// Change the uniform applied field (T); the next solve warm-starts from the last
@@ -50,13 +157,152 @@ impl ScalarPotentialSolver {
     /// Solve (Newton with line search; one factorization for linear problems).
     pub fn solve(&mut self, opts: &SolveOptions) -> Result<ScalarSolution, FemError> {
         let (u, report) = self.state.run(&self.disc, opts)?;
-        Ok(ScalarSolution::new(
-            &self.disc,
-            u,
-            report,
-            self.state.timings().clone(),
-        ))
+        Ok(ScalarSolution::new(&self.disc, u, report, self.timings()))
     }
+
+    /// Whether the problem is linear (no nonlinear material): then its solutions superpose.
+    pub fn is_linear(&self) -> bool {
+        !self.disc.is_nonlinear()
+    }
+
+    /// Solve the basis of a linear problem for [`superpose`](Self::superpose): the case with
+    /// no applied field and, for each mesh axis `i` with `axes[i]`, the case `B_a = 1 T·e_i`
+    /// (then `∂ψ/∂B_i` by difference), all with the one factorization of the constant
+    /// matrix and to `opts.tolerance`. The applied field set before is restored afterwards.
+    /// Errors: [`FemError::NotLinear`] for a problem with a nonlinear material (its
+    /// solutions do not superpose), and the errors of [`solve`](Self::solve).
+    pub fn superposition_basis(
+        &mut self,
+        axes: [bool; 3],
+        opts: &SolveOptions,
+    ) -> Result<SuperpositionBasis, FemError> {
+        self.check_linear()?;
+        let previous = self.disc.applied_h().map(|h| h * crate::math::MU0);
+        let result = self.solve_basis(axes, opts);
+        self.disc.set_applied_field(previous)?;
+        result
+    }
+
+    fn check_linear(&self) -> Result<(), FemError> {
+        match self.disc.laws().iter().position(|l| l.is_nonlinear()) {
+            Some(r) => Err(FemError::NotLinear {
+                operation: "superposition of source cases".into(),
+                region: self.disc.region_names()[r].clone(),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// One basis case: `(ψ, lift residual, record)` at applied field `b`.
+    fn basis_case(
+        &mut self,
+        b: [f64; 3],
+        opts: &SolveOptions,
+    ) -> Result<(Vec<f64>, Vec<f64>, BasisSolve), FemError> {
+        self.disc.set_applied_field(b)?;
+        let sol = self.solve(opts)?;
+        let lift = self.lift_residual()?;
+        let solve = BasisSolve {
+            applied_b: b,
+            newton: sol.newton,
+        };
+        Ok((sol.psi, lift, solve))
+    }
+
+    fn solve_basis(
+        &mut self,
+        axes: [bool; 3],
+        opts: &SolveOptions,
+    ) -> Result<SuperpositionBasis, FemError> {
+        let (base, lift_base, solve0) = self.basis_case([0.0; 3], opts)?;
+        let mut basis = SuperpositionBasis {
+            solver_id: self.id,
+            axes,
+            tolerance: opts.tolerance,
+            base,
+            per_tesla: [None, None, None],
+            lift_base,
+            lift_per_tesla: [None, None, None],
+            solves: vec![solve0],
+        };
+        for k in (0..3).filter(|&k| axes[k]) {
+            let mut b = [0.0; 3];
+            b[k] = BASIS_FIELD_T;
+            let (psi, lift, solve) = self.basis_case(b, opts)?;
+            basis.per_tesla[k] = Some(per_tesla(&psi, &basis.base));
+            basis.lift_per_tesla[k] = Some(per_tesla(&lift, &basis.lift_base));
+            basis.solves.push(solve);
+        }
+        Ok(basis)
+    }
+
+    /// Free-DOF residual at the Dirichlet lift for the current applied field.
+    fn lift_residual(&self) -> Result<Vec<f64>, FemError> {
+        let lift = self.disc.expand(&vec![0.0; self.disc.n_free()]);
+        let mut r = vec![0.0; self.disc.n_free()];
+        self.disc.evaluate(&lift, &mut r, None)?;
+        Ok(r)
+    }
+
+    /// The solution at applied field `b` (T, mesh frame) combined from `basis` without a
+    /// solve; it becomes the solver's applied field, as after [`solve`](Self::solve) (the
+    /// warm start of a later solve is unchanged). The returned record has no iterations and
+    /// the relative residual of the combined solution, measured by one residual assembly
+    /// (normalised as the Newton driver does). Errors: [`FemError::SuperpositionBasis`] for
+    /// a basis of another solver or a field outside its span,
+    /// [`FemError::SuperpositionResidual`] when the combined solution misses the basis
+    /// tolerance, [`FemError::InvalidOption`] for a non-finite field.
+    pub fn superpose(
+        &mut self,
+        basis: &SuperpositionBasis,
+        b: [f64; 3],
+    ) -> Result<ScalarSolution, FemError> {
+        if basis.solver_id != self.id {
+            return Err(FemError::SuperpositionBasis(
+                "the basis was solved by another solver".into(),
+            ));
+        }
+        basis.check_span(b)?;
+        self.disc.set_applied_field(b)?;
+        let psi = SuperpositionBasis::combine(&basis.base, &basis.per_tesla, b);
+        let lift = SuperpositionBasis::combine(&basis.lift_base, &basis.lift_per_tesla, b);
+        let t = Instant::now();
+        let mut r = vec![0.0; self.disc.n_free()];
+        self.disc.evaluate(&psi, &mut r, None)?;
+        let reference_norm = norm(&lift);
+        let residual = if reference_norm > 0.0 {
+            norm(&r) / reference_norm
+        } else {
+            norm(&r)
+        };
+        self.superposed.assembly += t.elapsed().as_secs_f64();
+        self.superposed.n_assemblies += 1;
+        if !(residual <= basis.tolerance) {
+            return Err(FemError::SuperpositionResidual {
+                residual,
+                tolerance: basis.tolerance,
+            });
+        }
+        let report = NewtonReport {
+            residual_history: vec![residual],
+            reference_norm,
+            converged: true,
+            ..NewtonReport::default()
+        };
+        Ok(ScalarSolution::new(&self.disc, psi, report, self.timings()))
+    }
+}
+
+/// `(v − v0) / BASIS_FIELD_T`.
+fn per_tesla(v: &[f64], v0: &[f64]) -> Vec<f64> {
+    v.iter()
+        .zip(v0)
+        .map(|(a, b)| (a - b) / BASIS_FIELD_T)
+        .collect()
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
 /// Discretize and solve in one call.
