@@ -277,7 +277,7 @@ impl ScalarPotentialSolver {
         };
         self.superposed.assembly += t.elapsed().as_secs_f64();
         self.superposed.n_assemblies += 1;
-        if !(residual <= basis.tolerance) {
+        if residual.is_nan() || residual > basis.tolerance {
             return Err(FemError::SuperpositionResidual {
                 residual,
                 tolerance: basis.tolerance,
