@@ -355,3 +355,69 @@ fn bad_inputs_fail_cleanly_and_write_nothing() {
         );
     }
 }
+
+/// The linear cover superposes three basis solves by default; `--solver per-angle` runs
+/// Newton at every point; `--json` names the path, its basis solves and residuals, and both
+/// paths give the same torques within the solver tolerance.
+#[test]
+fn linear_sweep_superposes_and_per_angle_agrees() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("m.toml"), COARSE).unwrap();
+    let run = |extra: &[&str], csv: &str| {
+        let mut args = vec![
+            "torque-sweep",
+            "m.toml",
+            "--out",
+            "s.h5",
+            "--csv",
+            csv,
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let o = fluxmap(&args, dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let cols = csv_columns(&std::fs::read_to_string(dir.path().join(csv)).unwrap());
+        (summary, cols)
+    };
+    let (sup, sup_cols) = run(&[], "a.csv");
+    let (newton, newton_cols) = run(&["--solver", "per-angle"], "b.csv");
+    assert_eq!(sup["solver_option"], "auto");
+    assert_eq!(newton["solver_option"], "per-angle");
+    let (gs, gn) = (&sup["geometries"][0], &newton["geometries"][0]);
+    assert_eq!(gs["solver"], "superposition");
+    assert_eq!(gn["solver"], "newton");
+    let basis = gs["basis_solves"].as_array().unwrap();
+    assert_eq!(basis.len(), 3);
+    assert_eq!(
+        basis[0]["applied_B_T_mesh_frame"],
+        serde_json::json!([0.0, 0.0, 0.0])
+    );
+    assert!(
+        basis
+            .iter()
+            .all(|b| b["final_residual"].as_f64().unwrap() <= 1e-10)
+    );
+    assert!(gn["basis_solves"].as_array().unwrap().is_empty());
+    for g in [gs, gn] {
+        let res = g["final_residuals"].as_array().unwrap();
+        assert_eq!(res.len(), 2, "one row per field");
+        assert!(g["max_final_residual"].as_f64().unwrap() <= 1e-10);
+    }
+    assert!(sup_cols["newton_iterations"].iter().all(|&n| n == 0.0));
+    assert!(newton_cols["newton_iterations"].iter().all(|&n| n >= 1.0));
+    let scale = newton_cols["tau_total_Nm"]
+        .iter()
+        .map(|v| v.abs())
+        .fold(0.0, f64::max);
+    for c in [
+        "tau_magnet_Nm",
+        "tau_cover_Nm",
+        "tau_total_Nm",
+        "tau_total_mxb_Nm",
+    ] {
+        for (a, b) in sup_cols[c].iter().zip(&newton_cols[c]) {
+            assert!((a - b).abs() < 1e-9 * scale, "{c}: {a} vs {b}");
+        }
+    }
+}

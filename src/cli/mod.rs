@@ -185,6 +185,11 @@ struct TorqueSweepArgs {
     /// torques by ~1e-6 N·m against 1e-10 (validation §12) and saves Newton steps.
     #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
     tolerance: f64,
+    /// How the points are solved: `auto` superposes three basis solves (magnet alone, field
+    /// along two axes) for a linear cover and runs Newton per angle for a nonlinear one;
+    /// `per-angle` runs Newton at every point also for a linear cover (for validation).
+    #[arg(long, value_enum, default_value = "auto")]
+    solver: SolverChoice,
     /// Output HDF5 sweep.
     #[arg(long)]
     out: PathBuf,
@@ -197,6 +202,15 @@ struct TorqueSweepArgs {
     /// Print a JSON summary on stdout.
     #[arg(long)]
     json: bool,
+}
+
+/// How `fluxmap torque-sweep` solves its points.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum SolverChoice {
+    /// Superposition for a linear cover, Newton per angle for a nonlinear one.
+    Auto,
+    /// Newton per angle for every point.
+    PerAngle,
 }
 
 /// Which fits `fluxmap dipole-fit` runs.

@@ -11,17 +11,19 @@ use serde_json::{Value, json};
 
 use super::plots::{SweepSample, torque_sweep_figure};
 use super::progress::points_bar;
-use super::{SVG_ESTIMATE_BYTES, TorqueSweepArgs};
+use super::{SVG_ESTIMATE_BYTES, SolverChoice, TorqueSweepArgs};
+use crate::fem::three::BasisSolve;
 use crate::fem::{SolveOptions, Timings};
 use crate::io::atomic::{AtomicFile, RunFiles, Staged, commit_all};
 use crate::io::h5write::{AttrValue, H5Dtype, H5Plan, H5Writer};
 use crate::io::motor3d_toml::{MotorSweepSpec, SweepOverrides, load_motor3d};
 use crate::magnet::torque_sweep::sweep_result_bytes;
-use crate::magnet::{MotorError, MotorSweepSolver, TorquePoint};
+use crate::magnet::{MotorError, MotorSweepSolver, PointSolver, SweepPath, TorquePoint};
 use crate::math::budget::MemoryBudget;
 
 /// Output columns, in order: the `sweep_io` FEM columns, then the M × B check and the
-/// Newton iteration count (accepted and ignored by the sweep reader).
+/// Newton iteration count (0 for a superposed point; accepted and ignored by the sweep
+/// reader).
 const COLUMNS: [&str; 9] = [
     "B_T",
     "r_m_mm",
@@ -43,6 +45,7 @@ struct GeometryRun {
     wall_s: f64,
     timings: Timings,
     points: Vec<TorquePoint>,
+    basis: Vec<BasisSolve>,
 }
 
 impl GeometryRun {
@@ -141,6 +144,10 @@ pub(super) fn torque_sweep(a: TorqueSweepArgs) -> Result<()> {
         tolerance: a.tolerance,
         ..SolveOptions::default()
     };
+    let path = match a.solver {
+        SolverChoice::Auto => SweepPath::Auto,
+        SolverChoice::PerAngle => SweepPath::PerAngle,
+    };
     let runs = spec
         .geometries
         .par_iter()
@@ -148,21 +155,17 @@ pub(super) fn torque_sweep(a: TorqueSweepArgs) -> Result<()> {
         .map(|(g, &(r_m_mm, l_m_mm))| {
             let start = Instant::now();
             let mut solver = MotorSweepSolver::new(g, &spec.magnetics)?;
-            let mut points = Vec::with_capacity(per_geometry);
-            for &b in &spec.fields_t {
-                for &theta in &spec.angles_deg {
-                    points.push(solver.torque_at(b, theta, &opts)?);
-                    bar.inc(1);
-                }
-            }
+            let sweep =
+                solver.sweep(&spec.fields_t, &spec.angles_deg, &opts, path, || bar.inc(1))?;
             Ok(GeometryRun {
                 r_m_mm,
                 l_m_mm,
                 n_dofs: solver.n_dofs(),
                 n_tets: solver.n_tets(),
                 wall_s: start.elapsed().as_secs_f64(),
-                timings: solver.solver().timings().clone(),
-                points,
+                timings: solver.solver().timings(),
+                points: sweep.points,
+                basis: sweep.basis,
             })
         })
         .collect::<Result<Vec<GeometryRun>, MotorError>>();
@@ -275,9 +278,17 @@ fn summary(a: &TorqueSweepArgs, spec: &MotorSweepSpec, runs: &[GeometryRun]) -> 
                 .chunks(spec.angles_deg.len())
                 .map(|c| c.iter().map(|p| p.newton_iterations).collect())
                 .collect();
+            let residuals: Vec<Vec<f64>> = r
+                .points
+                .chunks(spec.angles_deg.len())
+                .map(|c| c.iter().map(|p| p.residual).collect())
+                .collect();
             json!({
                 "r_m_mm": r.r_m_mm, "l_m_mm": r.l_m_mm, "n_dofs": r.n_dofs, "n_tets": r.n_tets,
-                "wall_s": r.wall_s, "newton_iterations": iterations,
+                "wall_s": r.wall_s, "solver": solver_path(&r.points),
+                "basis_solves": basis_json(&r.basis),
+                "newton_iterations": iterations, "final_residuals": residuals,
+                "max_final_residual": r.points.iter().map(|p| p.residual).fold(0.0, f64::max),
                 "timings_s": { "setup": t.setup, "assembly": t.assembly, "symbolic": t.symbolic,
                     "numeric": t.numeric, "solve": t.solve, "n_assemblies": t.n_assemblies,
                     "n_factorizations": t.n_factorizations,
@@ -287,6 +298,10 @@ fn summary(a: &TorqueSweepArgs, spec: &MotorSweepSpec, runs: &[GeometryRun]) -> 
         .collect();
     json!({
         "motor": a.motor.display().to_string(),
+        "solver_option": match a.solver {
+            SolverChoice::Auto => "auto",
+            SolverChoice::PerAngle => "per-angle",
+        },
         "out": a.out.display().to_string(),
         "csv": a.csv.as_ref().map(|p| p.display().to_string()),
         "plot": a.plot.as_ref().map(|p| p.display().to_string()),
@@ -298,4 +313,33 @@ fn summary(a: &TorqueSweepArgs, spec: &MotorSweepSpec, runs: &[GeometryRun]) -> 
         "max_abs_total_minus_mxb_Nm": max_mxb,
         "geometries": geometries,
     })
+}
+
+/// The path that produced a geometry's points: `"superposition"`, `"newton"`, or
+/// `"superposition+newton"` when some superposed points fell back to Newton.
+fn solver_path(points: &[TorquePoint]) -> &'static str {
+    let sup = points
+        .iter()
+        .filter(|p| p.solver == PointSolver::Superposition)
+        .count();
+    match sup {
+        0 => PointSolver::Newton.name(),
+        n if n == points.len() => PointSolver::Superposition.name(),
+        _ => "superposition+newton",
+    }
+}
+
+/// The basis solves of superposition (empty for Newton per angle).
+fn basis_json(basis: &[BasisSolve]) -> Value {
+    basis
+        .iter()
+        .map(|s| {
+            json!({
+                "applied_B_T_mesh_frame": s.applied_b,
+                "newton_iterations": s.newton.iterations,
+                "factorizations": s.newton.factorizations,
+                "final_residual": s.newton.residual_history.last().copied().unwrap_or(0.0),
+            })
+        })
+        .collect()
 }

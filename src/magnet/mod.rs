@@ -25,6 +25,6 @@ pub use model::TorqueModel;
 pub use sweep::{FieldSweep, RowUnit, SweepError, SweepOptions, SweepRow, TorqueSweep};
 pub use thesis_fit::{ThesisComponents, ThesisFit, thesis_components, thesis_fit};
 pub use torque_sweep::{
-    CoverMaterial, MotorError, MotorGeometry, MotorMagnetics, MotorSweepSolver, TorquePoint,
-    sweep_geometry,
+    CoverMaterial, MotorError, MotorGeometry, MotorMagnetics, MotorSweep, MotorSweepSolver,
+    PointSolver, SweepPath, TorquePoint, sweep_geometry,
 };

@@ -13,13 +13,24 @@
 //!
 //! One [`MotorSweepSolver`] per geometry keeps the discretization, the symbolic Cholesky
 //! analysis (and for a linear cover the numeric factor) and the last solution across angles.
+//!
+//! With a linear cover the operator does not depend on the field, so
+//! [`MotorSweepSolver::sweep`] solves three basis cases once (magnet alone, applied field
+//! along mesh x and along mesh z) and gets every angle and every field magnitude by
+//! superposition ([`ScalarPotentialSolver::superpose`]); the torques per angle are then
+//! post-processing.
+//! A nonlinear cover keeps Newton per angle, warm-started from the neighbouring angle with
+//! its (stale) factor reused as the preconditioner. [`SweepPath`] forces either path.
 
 use crate::fem::bh::BhCurve;
 use crate::fem::error::FemError;
 use crate::fem::estimate::fem3d_bytes;
 use crate::fem::newton::SolveOptions;
 use crate::fem::space::Order;
-use crate::fem::three::{Material3d, ScalarPotentialSolver, ScalarProblem, ShellWeight3d};
+use crate::fem::three::{
+    BasisSolve, Material3d, ScalarPotentialSolver, ScalarProblem, ScalarSolution, ShellWeight3d,
+    SuperpositionBasis,
+};
 use crate::math::MU0;
 use crate::mesh::{CoaxialModel, CoaxialPart, Mesh3d, MeshError};
 use std::sync::Arc;
@@ -209,6 +220,38 @@ pub struct MotorMagnetics {
     pub order: Order,
 }
 
+/// How a sweep gets the solution of each (field, angle) point.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SweepPath {
+    /// Superposition when the cover is linear, Newton per angle otherwise.
+    #[default]
+    Auto,
+    /// Newton per angle for every point, also for a linear cover (the path of earlier
+    /// sweeps, for validating superposition).
+    PerAngle,
+    /// Superposition; a nonlinear cover is refused ([`FemError::NotLinear`]).
+    Superposition,
+}
+
+/// The solver that produced a [`TorquePoint`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PointSolver {
+    /// Newton iteration at this field and angle (warm-started from the previous point).
+    Newton,
+    /// Combination of the basis solutions of a linear problem, no solve.
+    Superposition,
+}
+
+impl PointSolver {
+    /// Name in summaries: `"newton"` or `"superposition"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PointSolver::Newton => "newton",
+            PointSolver::Superposition => "superposition",
+        }
+    }
+}
+
 /// Torques (z, lab frame, about the motor centre) at one field and angle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TorquePoint {
@@ -231,6 +274,21 @@ pub struct TorquePoint {
     /// PCG iterations of this solve (stale-factor preconditioning, see
     /// [`LinearSolver`](crate::fem::LinearSolver)).
     pub pcg_iterations: usize,
+    /// How this point's solution was obtained (Newton counts above are 0 for superposition).
+    pub solver: PointSolver,
+    /// Final relative residual of this point's solution (normalised as in
+    /// [`crate::fem::newton`]; measured on the combined solution for superposition).
+    pub residual: f64,
+}
+
+/// The points of one geometry's sweep with the basis solves behind them.
+#[derive(Clone, Debug)]
+pub struct MotorSweep {
+    /// Every point, fields outer, angles inner.
+    pub points: Vec<TorquePoint>,
+    /// Basis solves of superposition (magnet alone, then field along mesh x and z); empty
+    /// when every point was solved by Newton.
+    pub basis: Vec<BasisSolve>,
 }
 
 /// A reusable sweep solver for one geometry (see the module docs).
@@ -305,34 +363,120 @@ impl MotorSweepSolver {
         &self.solver
     }
 
-    /// Solve at field `b` (T) and motor angle `theta_deg` and evaluate the torques.
+    /// Solve at field `b` (T) and motor angle `theta_deg` by Newton (warm start from the
+    /// previous solve) and evaluate the torques.
     pub fn torque_at(
         &mut self,
         b: f64,
         theta_deg: f64,
         opts: &SolveOptions,
     ) -> Result<TorquePoint, MotorError> {
-        let th = theta_deg.to_radians();
-        self.solver
-            .set_applied_field([-b * th.sin(), 0.0, b * th.cos()])?;
+        self.solver.set_applied_field(applied_field(b, theta_deg))?;
         let sol = self.solver.solve(opts)?;
+        self.torques(&sol, b, theta_deg, PointSolver::Newton)
+    }
+
+    /// Solve the superposition basis of a linear cover: magnet alone, applied field along
+    /// mesh x and along mesh z (the plane the field turns in). [`FemError::NotLinear`] for
+    /// a nonlinear cover.
+    pub fn superposition_basis(
+        &mut self,
+        opts: &SolveOptions,
+    ) -> Result<SuperpositionBasis, MotorError> {
+        Ok(self.solver.superposition_basis([true, false, true], opts)?)
+    }
+
+    /// The torques at field `b` (T) and angle `theta_deg` from `basis` (see
+    /// [`ScalarPotentialSolver::superpose`]), no solve.
+    pub fn torque_superposed(
+        &mut self,
+        basis: &SuperpositionBasis,
+        b: f64,
+        theta_deg: f64,
+    ) -> Result<TorquePoint, MotorError> {
+        let sol = self.solver.superpose(basis, applied_field(b, theta_deg))?;
+        self.torques(&sol, b, theta_deg, PointSolver::Superposition)
+    }
+
+    /// Every field in `fields_t` (T) over `angles_deg` (degrees), fields outer, along `path`;
+    /// `on_point` runs after each point (progress). A superposed point whose combined
+    /// solution misses the tolerance is solved by Newton instead (and recorded so).
+    pub fn sweep(
+        &mut self,
+        fields_t: &[f64],
+        angles_deg: &[f64],
+        opts: &SolveOptions,
+        path: SweepPath,
+        mut on_point: impl FnMut(),
+    ) -> Result<MotorSweep, MotorError> {
+        let basis = match path {
+            SweepPath::PerAngle => None,
+            SweepPath::Auto if !self.solver.is_linear() => None,
+            SweepPath::Auto | SweepPath::Superposition => Some(self.superposition_basis(opts)?),
+        };
+        let mut points = Vec::with_capacity(fields_t.len() * angles_deg.len());
+        for &b in fields_t {
+            for &a in angles_deg {
+                points.push(self.sweep_point(basis.as_ref(), b, a, opts)?);
+                on_point();
+            }
+        }
+        Ok(MotorSweep {
+            points,
+            basis: basis.map(|b| b.solves().to_vec()).unwrap_or_default(),
+        })
+    }
+
+    fn sweep_point(
+        &mut self,
+        basis: Option<&SuperpositionBasis>,
+        b: f64,
+        theta_deg: f64,
+        opts: &SolveOptions,
+    ) -> Result<TorquePoint, MotorError> {
+        match basis.map(|bs| self.torque_superposed(bs, b, theta_deg)) {
+            Some(Err(MotorError::Fem(FemError::SuperpositionResidual { .. }))) | None => {
+                self.torque_at(b, theta_deg, opts)
+            }
+            Some(r) => r,
+        }
+    }
+
+    /// Eggshell weights, built on the first solution (they depend on the mesh only).
+    fn weights(&mut self, sol: &ScalarSolution) -> Result<&[ShellWeight3d; 3], MotorError> {
         if self.weights.is_none() {
-            let mut all = vec!["magnet"];
-            all.extend(self.cover.iter().copied());
+            let all = self.motor_regions();
             self.weights = Some([
-                ShellWeight3d::layers(&sol, &["magnet"], 2)?,
-                ShellWeight3d::layers(&sol, &self.cover, 2)?,
-                ShellWeight3d::layers(&sol, &all, 2)?,
+                ShellWeight3d::layers(sol, &["magnet"], 2)?,
+                ShellWeight3d::layers(sol, &self.cover, 2)?,
+                ShellWeight3d::layers(sol, &all, 2)?,
             ]);
         }
-        let w = self.weights.as_ref().ok_or_else(|| {
+        self.weights.as_ref().ok_or_else(|| {
             MotorError::Fem(FemError::InvalidOption("eggshell weights missing".into()))
-        })?;
-        let tz = |k: usize| -> Result<f64, MotorError> {
-            Ok(-w[k].force_torque(&sol, [0.0; 3])?.torque[1])
-        };
+        })
+    }
+
+    /// Magnet and cover regions.
+    fn motor_regions(&self) -> Vec<&'static str> {
         let mut all = vec!["magnet"];
         all.extend(self.cover.iter().copied());
+        all
+    }
+
+    /// Post-processing of one solution: eggshell torques and the M × B check.
+    fn torques(
+        &mut self,
+        sol: &ScalarSolution,
+        b: f64,
+        theta_deg: f64,
+        solver: PointSolver,
+    ) -> Result<TorquePoint, MotorError> {
+        let all = self.motor_regions();
+        let w = self.weights(sol)?;
+        let tz = |k: usize| -> Result<f64, MotorError> {
+            Ok(-w[k].force_torque(sol, [0.0; 3])?.torque[1])
+        };
         Ok(TorquePoint {
             field_t: b,
             theta_deg,
@@ -343,12 +487,22 @@ impl MotorSweepSolver {
             newton_iterations: sol.newton.iterations,
             factorizations: sol.newton.factorizations,
             pcg_iterations: sol.newton.pcg_iterations,
+            solver,
+            residual: sol.newton.residual_history.last().copied().unwrap_or(0.0),
         })
     }
 }
 
-/// Sweep every field in `fields_t` over `angles_deg` on one geometry (angles in order, warm
-/// starts between neighbours).
+/// The applied field in mesh coordinates at lab field `b` (T) along +y and motor angle
+/// `theta_deg` (see the module docs).
+fn applied_field(b: f64, theta_deg: f64) -> [f64; 3] {
+    let th = theta_deg.to_radians();
+    [-b * th.sin(), 0.0, b * th.cos()]
+}
+
+/// Sweep every field in `fields_t` (T) over `angles_deg` (degrees) on one geometry with
+/// [`SweepPath::Auto`]: superposition for a linear cover, Newton per angle (in order, warm
+/// starts between neighbours) for a nonlinear one.
 pub fn sweep_geometry(
     geometry: &MotorGeometry,
     mag: &MotorMagnetics,
@@ -357,11 +511,6 @@ pub fn sweep_geometry(
     opts: &SolveOptions,
 ) -> Result<Vec<TorquePoint>, MotorError> {
     let mut s = MotorSweepSolver::new(geometry, mag)?;
-    let mut out = Vec::with_capacity(fields_t.len() * angles_deg.len());
-    for &b in fields_t {
-        for &a in angles_deg {
-            out.push(s.torque_at(b, a, opts)?);
-        }
-    }
-    Ok(out)
+    Ok(s.sweep(fields_t, angles_deg, opts, SweepPath::Auto, || {})?
+        .points)
 }
