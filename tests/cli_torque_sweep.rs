@@ -100,8 +100,12 @@ fn coarse_linear_sweep_is_consistent_and_fits() {
     let dofs = g["n_dofs"].as_u64().unwrap();
     assert!(dofs > 500 && dofs < 20_000, "{dofs} DOFs");
     assert_eq!(summary["n_solves"], 24);
-    // Linear cover: one numeric factorization serves both fields and all angles.
-    assert_eq!(g["timings_s"]["n_factorizations"], 1);
+    // Linear cover: one operator set-up (a factorization or a multigrid hierarchy, by
+    // size) serves both fields and all angles.
+    let t = &g["timings_s"];
+    let setups =
+        t["n_factorizations"].as_u64().unwrap() + t["n_preconditioner_setups"].as_u64().unwrap();
+    assert_eq!(setups, 1, "{t}");
 
     let cols = csv_columns(&std::fs::read_to_string(dir.path().join("s.csv")).unwrap());
     assert_eq!(cols.len(), 9);

@@ -148,8 +148,10 @@ fn superposed_motor_torques_equal_per_angle_newton_for_a_linear_cover() {
     assert_eq!(count, fields.len() * angles.len());
     assert!(newton.basis.is_empty());
     assert_eq!(sup.basis.len(), 3, "magnet alone, field along mesh x and z");
-    // One factorization serves the Newton sweep, the basis and every superposed point.
-    assert_eq!(s.solver().timings().n_factorizations, 1);
+    // One operator set-up (factorization or multigrid hierarchy, by size) serves the
+    // Newton sweep, the basis and every superposed point.
+    let t = s.solver().timings();
+    assert_eq!(t.n_factorizations + t.n_preconditioner_setups, 1, "{t:?}");
     let scale = max_abs(
         newton
             .points

@@ -292,7 +292,9 @@ fn summary(a: &TorqueSweepArgs, spec: &MotorSweepSpec, runs: &[GeometryRun]) -> 
                 "timings_s": { "setup": t.setup, "assembly": t.assembly, "symbolic": t.symbolic,
                     "numeric": t.numeric, "solve": t.solve, "n_assemblies": t.n_assemblies,
                     "n_factorizations": t.n_factorizations,
-                    "n_pcg_iterations": t.n_pcg_iterations },
+                    "n_pcg_iterations": t.n_pcg_iterations,
+                    "preconditioner": t.preconditioner,
+                    "n_preconditioner_setups": t.n_preconditioner_setups },
             })
         })
         .collect();
@@ -338,6 +340,9 @@ fn basis_json(basis: &[BasisSolve]) -> Value {
                 "applied_B_T_mesh_frame": s.applied_b,
                 "newton_iterations": s.newton.iterations,
                 "factorizations": s.newton.factorizations,
+                "linear_solver": s.newton.linear_solver.map(|l| l.name()),
+                "pcg_iterations": s.newton.pcg_iterations,
+                "linear_residuals": s.newton.linear_residuals,
                 "final_residual": s.newton.residual_history.last().copied().unwrap_or(0.0),
             })
         })

@@ -14,8 +14,8 @@
 //! sizing a machine; they err high for the factor. Past the switch the estimate is kept at
 //! least the direct estimate at the switch, so that it stays monotone in the size.
 
-use super::space::Order;
 use super::solver::ITERATIVE_ABOVE_2D;
+use super::space::Order;
 use super::three::assembly::ITERATIVE_ABOVE_3D;
 
 /// Bytes per non-zero of a sparse matrix or factor (value + index).

@@ -480,7 +480,7 @@ fn outer_faces(mesh: &Mesh3d, tag: u32) -> Result<Vec<OuterFace>, FemError> {
 }
 
 /// Free DOFs above which [`crate::fem::LinearSolver::Auto`] picks multigrid in 3-D.
-pub const ITERATIVE_ABOVE_3D: usize = 150_000;
+pub const ITERATIVE_ABOVE_3D: usize = 15_000;
 
 impl NewtonSystem for ScalarDiscretization {
     fn n_free(&self) -> usize {
