@@ -70,7 +70,7 @@ impl MagnetostaticSolver {
 
 /// Free DOFs above which [`LinearSolver::Auto`](super::LinearSolver::Auto) picks multigrid
 /// in 2-D.
-pub const ITERATIVE_ABOVE_2D: usize = 1_000_000;
+pub const ITERATIVE_ABOVE_2D: usize = 200_000;
 
 /// Local vertex pairs of the P2 triangle's midpoint DOFs (see [`super::space`]).
 const TRIANGLE_EDGES: [[usize; 2]; 3] = [[0, 1], [1, 2], [2, 0]];

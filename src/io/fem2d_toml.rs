@@ -9,7 +9,7 @@
 //! newton_tolerance = 1e-10 # relative residual of the nonlinear solve (default 1e-10)
 //! max_newton_iterations = 50
 //! linear_solver = "auto"   # "direct" (Cholesky), "multigrid" (AMG-preconditioned CG) or
-//!                          # "auto" (multigrid above 10⁶ unknowns; default)
+//!                          # "auto" (multigrid above 2·10⁵ unknowns; default)
 //!
 //! [open_boundary]          # optional: the outside of this circle is open space
 //! center = [0.0, 0.0]      # planar: exact Kelvin transformation of the exterior;
