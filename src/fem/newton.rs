@@ -46,6 +46,10 @@ pub trait NewtonSystem {
     fn coarse_prolongation(&self) -> Result<Option<CsrMatrix>, FemError> {
         Ok(None)
     }
+    /// Multigrid settings for this kind of system (default [`AmgOptions::default`]).
+    fn multigrid_options(&self) -> AmgOptions {
+        AmgOptions::default()
+    }
     /// Full DOF vector from the free values (Dirichlet values filled in).
     fn expand(&self, free: &[f64]) -> Vec<f64>;
     /// Residual on the free DOFs at the full DOF vector `u` and, when `values` is given, the
@@ -325,7 +329,7 @@ impl NewtonState {
                 let pattern = sys.pattern().ok_or(FemError::NoFreeDofs)?;
                 let opts = AmgOptions {
                     threads,
-                    ..AmgOptions::default()
+                    ..sys.multigrid_options()
                 };
                 self.amg = Some(Amg::new(
                     pattern,

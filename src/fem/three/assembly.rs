@@ -15,7 +15,7 @@ use super::problem::{FarField, ScalarProblem};
 use super::quadrature::TetRule;
 use super::space::TetSpace;
 use super::tet::TET_EDGES;
-use crate::fem::amg::p1_in_p2_prolongation;
+use crate::fem::amg::{AmgOptions, p1_in_p2_prolongation};
 use crate::fem::csr::CsrMatrix;
 use crate::fem::error::FemError;
 use crate::fem::newton::NewtonSystem;
@@ -505,6 +505,15 @@ impl NewtonSystem for ScalarDiscretization {
     /// multigrid-preconditioned CG (validation §12.8).
     fn iterative_above(&self) -> usize {
         ITERATIVE_ABOVE_3D
+    }
+
+    /// Chebyshev degree 3: on the P2 motor 34 instead of 45 CG iterations and ≈ 30 % less
+    /// time per solve; P1 the same either way (validation §28.3).
+    fn multigrid_options(&self) -> AmgOptions {
+        AmgOptions {
+            smoother_degree: 3,
+            ..AmgOptions::default()
+        }
     }
 
     fn coarse_prolongation(&self) -> Result<Option<CsrMatrix>, FemError> {
