@@ -36,6 +36,7 @@ pub mod krylov;
 pub mod locate;
 pub mod newton;
 pub mod nodal;
+pub mod ordering;
 pub mod pattern;
 pub mod post;
 pub mod problem;

@@ -4,19 +4,52 @@
 //! refactorization (`LLᵀ`) for each new set of values — one per Newton step — with the
 //! factor storage and workspace reused.
 //!
+//! The fill-reducing ordering is chosen by [`Ordering`]: faer's approximate minimum degree,
+//! or the nested dissection of [`super::ordering`] handed to faer as a custom permutation.
+//!
 //! faer 0.24 API used: `faer::sparse::linalg::cholesky::factorize_symbolic_cholesky`,
 //! `SymbolicCholesky::factorize_numeric_llt` (into caller-owned `L` values) and
 //! `LltRef::solve_in_place_with_conj`.
 
 use super::error::FemError;
+use super::ordering::{Permutation, nested_dissection};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Par, Side};
+
+/// Fill-reducing ordering of the symbolic analysis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Ordering {
+    /// faer's approximate minimum degree: cheap, and good on small or irregular graphs.
+    Amd,
+    /// Nested dissection ([`super::ordering::nested_dissection`]): separators last, for
+    /// large mesh graphs where the fill is governed by separator sizes.
+    NestedDissection,
+    /// Picks per pattern (see [`Ordering::resolve`]).
+    #[default]
+    Auto,
+}
+
+/// Matrix order from which [`Ordering::Auto`] picks nested dissection.
+pub const NESTED_DISSECTION_ABOVE: usize = 100_000;
+
+impl Ordering {
+    /// The concrete ordering used for `pattern` ([`Amd`](Ordering::Amd) or
+    /// [`NestedDissection`](Ordering::NestedDissection)).
+    pub fn resolve(self, pattern: &CscPattern) -> Ordering {
+        match self {
+            Ordering::Auto if pattern.n() >= NESTED_DISSECTION_ABOVE => Ordering::NestedDissection,
+            Ordering::Auto => Ordering::Amd,
+            o => o,
+        }
+    }
+}
 
 /// Sparsity pattern of a symmetric `n × n` matrix: the upper triangle (`row ≤ col`) in
 /// compressed-column form with sorted row indices; the diagonal is always present.
@@ -108,6 +141,7 @@ pub struct SparseCholesky {
     l_values: Vec<f64>,
     work: MemBuffer,
     par: Par,
+    ordering: Ordering,
     factorized: bool,
     n_factorizations: usize,
 }
@@ -124,16 +158,39 @@ impl std::fmt::Debug for SparseCholesky {
 }
 
 impl SparseCholesky {
-    /// Symbolic analysis of `pattern` (AMD fill-reducing ordering + symbolic factor).
-    /// `threads = 0` uses the rayon pool size, `1` runs sequentially.
+    /// Symbolic analysis of `pattern` ([`Ordering::Auto`] fill-reducing ordering +
+    /// symbolic factor). `threads = 0` uses the rayon pool size, `1` runs sequentially.
     pub fn analyze(pattern: &CscPattern, threads: usize) -> Result<SparseCholesky, FemError> {
+        SparseCholesky::analyze_with(pattern, threads, Ordering::Auto)
+    }
+
+    /// Symbolic analysis of `pattern` with the given fill-reducing `ordering`.
+    pub fn analyze_with(
+        pattern: &CscPattern,
+        threads: usize,
+        ordering: Ordering,
+    ) -> Result<SparseCholesky, FemError> {
         if pattern.n() == 0 {
             return Err(FemError::NoFreeDofs);
         }
+        let ordering = ordering.resolve(pattern);
+        let perm: Option<Permutation> = match ordering {
+            Ordering::NestedDissection => Some(nested_dissection(pattern)?),
+            _ => None,
+        };
+        let faer_ordering = match &perm {
+            // `Permutation` guarantees a bijection with its inverse, as faer requires.
+            Some(p) => SymmetricOrdering::Custom(PermRef::new_checked(
+                p.forward(),
+                p.inverse(),
+                pattern.n(),
+            )),
+            None => SymmetricOrdering::Amd,
+        };
         let symbolic = factorize_symbolic_cholesky(
             pattern.as_faer(),
             Side::Upper,
-            SymmetricOrdering::Amd,
+            faer_ordering,
             CholeskySymbolicParams::default(),
         )
         .map_err(|e| FemError::Solver(format!("symbolic Cholesky: {e:?}")))?;
@@ -160,6 +217,7 @@ impl SparseCholesky {
             l_values,
             work,
             par,
+            ordering,
             factorized: false,
             n_factorizations: 0,
         })
@@ -239,6 +297,10 @@ impl SparseCholesky {
     pub fn factor_nnz(&self) -> usize {
         self.l_values.len()
     }
+    /// The ordering used ([`Ordering::Auto`] resolved).
+    pub fn ordering(&self) -> Ordering {
+        self.ordering
+    }
     /// Number of numeric factorizations done so far.
     pub fn n_factorizations(&self) -> usize {
         self.n_factorizations
@@ -296,5 +358,91 @@ mod tests {
             chol.factorize(&vals),
             Err(FemError::Factorization(_))
         ));
+    }
+
+    use crate::fem::ordering::tests::{grid_edges, pattern_of_edges};
+
+    /// Graph Laplacian of `p` plus `shift` on the diagonal (SPD for `shift > 0`).
+    fn shifted_laplacian(p: &CscPattern, shift: f64) -> Vec<f64> {
+        let (cp, ri) = (p.col_ptr(), p.row_idx());
+        let mut deg = vec![0.0; p.n()];
+        for j in 0..p.n() {
+            for &i in &ri[cp[j]..cp[j + 1]] {
+                if i != j {
+                    deg[i] += 1.0;
+                    deg[j] += 1.0;
+                }
+            }
+        }
+        let mut v = vec![0.0; p.nnz()];
+        for j in 0..p.n() {
+            for k in cp[j]..cp[j + 1] {
+                v[k] = if ri[k] == j { deg[j] + shift } else { -1.0 };
+            }
+        }
+        v
+    }
+
+    fn solve_with(p: &CscPattern, vals: &[f64], b: &[f64], ord: Ordering) -> (Vec<f64>, usize) {
+        let mut c = SparseCholesky::analyze_with(p, 1, ord).unwrap();
+        assert_eq!(c.ordering(), ord);
+        c.factorize(vals).unwrap();
+        let mut x = b.to_vec();
+        c.solve_in_place(&mut x).unwrap();
+        (x, c.factor_nnz())
+    }
+
+    #[test]
+    fn nested_dissection_solves_like_amd_on_grid_laplacians() {
+        for (nx, ny, nz) in [(40, 30, 1), (12, 11, 10)] {
+            let n = nx * ny * nz;
+            let p = pattern_of_edges(n, &grid_edges(nx, ny, nz));
+            let vals = shifted_laplacian(&p, 1e-2);
+            let b: Vec<f64> = (0..n).map(|i| ((i * 7919) % 101) as f64 - 50.0).collect();
+            let (xa, nnz_a) = solve_with(&p, &vals, &b, Ordering::Amd);
+            let (xn, nnz_n) = solve_with(&p, &vals, &b, Ordering::NestedDissection);
+            eprintln!("{nx}x{ny}x{nz}: factor nnz AMD {nnz_a}, ND {nnz_n}");
+            let scale = xa.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for i in 0..n {
+                assert!(
+                    (xa[i] - xn[i]).abs() <= 1e-10 * scale,
+                    "{i}: {} {}",
+                    xa[i],
+                    xn[i]
+                );
+            }
+            let mut r = vec![0.0; n];
+            p.sym_matvec(&vals, &xn, &mut r);
+            for i in 0..n {
+                assert!((r[i] - b[i]).abs() < 1e-8);
+            }
+        }
+    }
+
+    #[test]
+    fn nested_dissection_fill_on_2d_and_3d_grids() {
+        let p = pattern_of_edges(10_000, &grid_edges(100, 100, 1));
+        let amd = SparseCholesky::analyze_with(&p, 1, Ordering::Amd).unwrap();
+        let nd = SparseCholesky::analyze_with(&p, 1, Ordering::NestedDissection).unwrap();
+        let ratio = nd.factor_nnz() as f64 / amd.factor_nnz() as f64;
+        eprintln!(
+            "100x100: factor nnz AMD {}, ND {}, ratio {ratio:.3}",
+            amd.factor_nnz(),
+            nd.factor_nnz()
+        );
+        // Observed 0.89 (level-structure separators of a square grid are diagonals, not
+        // the shortest cuts): ND must not lose to AMD here.
+        assert!(ratio <= 1.0, "ND/AMD factor nnz {ratio}");
+        let p3 = pattern_of_edges(8000, &grid_edges(20, 20, 20));
+        let amd = SparseCholesky::analyze_with(&p3, 1, Ordering::Amd).unwrap();
+        let nd = SparseCholesky::analyze_with(&p3, 1, Ordering::NestedDissection).unwrap();
+        let ratio = nd.factor_nnz() as f64 / amd.factor_nnz() as f64;
+        eprintln!(
+            "20^3: factor nnz AMD {}, ND {}, ratio {ratio:.3}",
+            amd.factor_nnz(),
+            nd.factor_nnz()
+        );
+        // Observed 0.68: in 3-D the separators' advantage over minimum degree is larger.
+        assert!(ratio <= 0.8, "ND/AMD factor nnz {ratio} on the 20³ grid");
     }
 }
