@@ -158,10 +158,10 @@ impl std::fmt::Debug for SparseCholesky {
 }
 
 impl SparseCholesky {
-    /// Symbolic analysis of `pattern` ([`Ordering::Auto`] fill-reducing ordering +
+    /// Symbolic analysis of `pattern` ([`Ordering::Amd`] fill-reducing ordering +
     /// symbolic factor). `threads = 0` uses the rayon pool size, `1` runs sequentially.
     pub fn analyze(pattern: &CscPattern, threads: usize) -> Result<SparseCholesky, FemError> {
-        SparseCholesky::analyze_with(pattern, threads, Ordering::Auto)
+        SparseCholesky::analyze_with(pattern, threads, Ordering::Amd)
     }
 
     /// Symbolic analysis of `pattern` with the given fill-reducing `ordering`.
