@@ -36,16 +36,35 @@ pub enum Ordering {
     Auto,
 }
 
-/// Matrix order from which [`Ordering::Auto`] picks nested dissection.
-pub const NESTED_DISSECTION_ABOVE: usize = 100_000;
+/// Smallest matrix order for which [`Ordering::Auto`] considers nested dissection: below
+/// it any ordering factors in negligible time and AMD is the cheaper analysis.
+pub const AUTO_ND_MIN_ORDER: usize = 1000;
+
+/// Stored (upper-triangle, diagonal included) entries per column from which
+/// [`Ordering::Auto`] picks nested dissection. The density tells the mesh dimension apart:
+/// triangle meshes (P1 and P2) stay below it, tetrahedral meshes (P1 and P2) lie above it.
+/// The level-structure separators of [`super::ordering`] beat AMD on tetrahedral meshes,
+/// whose minimum-degree fill grows fastest, but not on triangle meshes, where AMD is
+/// already close to a good dissection.
+pub const AUTO_ND_MIN_ENTRIES_PER_COLUMN: f64 = 7.0;
 
 impl Ordering {
     /// The concrete ordering used for `pattern` ([`Amd`](Ordering::Amd) or
-    /// [`NestedDissection`](Ordering::NestedDissection)).
+    /// [`NestedDissection`](Ordering::NestedDissection)); `Auto` picks nested dissection
+    /// for patterns of at least [`AUTO_ND_MIN_ORDER`] columns with at least
+    /// [`AUTO_ND_MIN_ENTRIES_PER_COLUMN`] entries per column, AMD otherwise.
     pub fn resolve(self, pattern: &CscPattern) -> Ordering {
         match self {
-            Ordering::Auto if pattern.n() >= NESTED_DISSECTION_ABOVE => Ordering::NestedDissection,
-            Ordering::Auto => Ordering::Amd,
+            Ordering::Auto => {
+                let n = pattern.n();
+                if n >= AUTO_ND_MIN_ORDER
+                    && pattern.nnz() as f64 >= AUTO_ND_MIN_ENTRIES_PER_COLUMN * n as f64
+                {
+                    Ordering::NestedDissection
+                } else {
+                    Ordering::Amd
+                }
+            }
             o => o,
         }
     }
@@ -444,5 +463,50 @@ mod tests {
         );
         // Observed 0.68: in 3-D the separators' advantage over minimum degree is larger.
         assert!(ratio <= 0.8, "ND/AMD factor nnz {ratio} on the 20³ grid");
+    }
+
+    #[test]
+    fn auto_picks_nested_dissection_for_3d_element_densities_only() {
+        // Triangle-like (5-point grid) → AMD; a 27-point 3-D stencil (tetrahedral-mesh
+        // density) → nested dissection; small → AMD.
+        let p2 = pattern_of_edges(10_000, &grid_edges(100, 100, 1));
+        assert_eq!(Ordering::Auto.resolve(&p2), Ordering::Amd);
+        let m = 12;
+        let id = |i: usize, j: usize, k: usize| i + m * (j + m * k);
+        let mut e = Vec::new();
+        for k in 0..m {
+            for j in 0..m {
+                for i in 0..m {
+                    // Neighbours at Chebyshev distance 1 (each pair once; duplicates
+                    // would be merged anyway).
+                    for dk in 0..=2 {
+                        for dj in 0..=2 {
+                            for di in 0..=2 {
+                                let (a, b, c) = (i + di, j + dj, k + dk);
+                                if (1..=m).contains(&a)
+                                    && (1..=m).contains(&b)
+                                    && (1..=m).contains(&c)
+                                {
+                                    e.push((id(i, j, k), id(a - 1, b - 1, c - 1)));
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let p3 = pattern_of_edges(m * m * m, &e);
+        assert!(p3.nnz() as f64 >= AUTO_ND_MIN_ENTRIES_PER_COLUMN * p3.n() as f64);
+        assert_eq!(Ordering::Auto.resolve(&p3), Ordering::NestedDissection);
+        let c = SparseCholesky::analyze_with(&p3, 1, Ordering::Auto).unwrap();
+        assert_eq!(c.ordering(), Ordering::NestedDissection);
+        let small = pattern_of_edges(
+            500,
+            &e.iter()
+                .filter(|&&(a, b)| a.max(b) < 500)
+                .copied()
+                .collect::<Vec<_>>(),
+        );
+        assert_eq!(Ordering::Auto.resolve(&small), Ordering::Amd);
     }
 }
