@@ -13,10 +13,11 @@
 //! problems", SIAM J. Numer. Anal. 15 (1978) 1053–1069; A. George and J. W. H. Liu,
 //! *Computer Solution of Large Sparse Positive Definite Systems* (Prentice-Hall, 1981),
 //! ch. 8. For each connected part: a pseudo-peripheral vertex (Gibbs–Poole–Stockmeyer
-//! sweeps), its rooted level structure, one level near the middle as vertex separator
-//! (chosen to trade separator size against balance), separator vertices without a
-//! neighbour on the far side moved off the separator, the separator numbered last, the two
-//! sides dissected in turn. Parts of at most [`LEAF_SIZE`] vertices are ordered by exact
+//! sweeps) and the far end of its level structure as two roots; for each rooted level
+//! structure, the level minimizing separator size over the product of the side sizes, with
+//! separator vertices that have no neighbour on the far side moved off the separator
+//! (trimming); the better of the two separators numbered last, the two sides dissected in
+//! turn. Parts of at most [`LEAF_SIZE`] vertices are ordered by exact
 //! minimum degree on their own subgraph (bit-set elimination graph). Disconnected parts
 //! are dissected independently (no separator between them).
 //!
@@ -192,13 +193,20 @@ impl Work<'_> {
         (order, levels)
     }
 
-    /// Degree of `v` inside part `id`.
-    fn part_degree(&self, v: usize, id: usize) -> usize {
-        self.g
-            .neighbours(v)
-            .iter()
-            .filter(|&&u| self.part_id[u] == id)
-            .count()
+    /// The vertex of `vs` (non-empty) with the fewest neighbours inside part `id`: the GPS
+    /// choice of the next root in a level of a pseudo-peripheral search.
+    fn min_degree_vertex(&self, vs: &[usize], id: usize) -> usize {
+        let degree = |v: usize| {
+            self.g
+                .neighbours(v)
+                .iter()
+                .filter(|&&u| self.part_id[u] == id)
+                .count()
+        };
+        vs.iter()
+            .copied()
+            .min_by_key(|&v| degree(v))
+            .unwrap_or(vs[0])
     }
 
     /// Number `vertices` at positions `first..` in the given order.
@@ -252,7 +260,7 @@ impl Work<'_> {
 
     /// Order one part: a leaf, a split into connected components, or one dissection step.
     /// Pushes the resulting sub-parts onto `stack`.
-    fn process(&mut self, part: Part, stack: &mut Vec<Part>) {
+    fn process(&mut self, part: Part, stack: &mut Vec<Part>) -> Result<(), FemError> {
         let id = self.next_id;
         self.next_id += 1;
         for &v in &part.vertices {
@@ -261,11 +269,11 @@ impl Work<'_> {
         let m = part.vertices.len();
         if m <= LEAF_SIZE {
             self.order_leaf(&part, id);
-            return;
+            return Ok(());
         }
         if self.budget == 0 {
             self.place(&part.vertices, part.first);
-            return;
+            return Ok(());
         }
         let (order, levels) = self.bfs(part.vertices[0], id);
         if order.len() < m {
@@ -295,9 +303,42 @@ impl Work<'_> {
                 }
                 comp = self.bfs(part.vertices[cursor], id).0;
             }
-            return;
+            return Ok(());
         }
         self.dissect(part, id, order, levels, stack);
+        Ok(())
+    }
+
+    /// Separator level `k ∈ 1..` of the level structure (`order`, `levels`) minimizing
+    /// `|S| / (|A|·|B|)` — separator size traded against balance — with `S` the level-`k`
+    /// vertices having a neighbour in level `k + 1` (the others join side `A`, see
+    /// [`Self::dissect`]). `None` if no level leaves both sides non-empty.
+    fn best_level(&mut self, order: &[usize], levels: &[usize], id: usize) -> Option<(usize, f64)> {
+        let n_levels = levels.len() - 1;
+        let mut best: Option<(usize, f64)> = None;
+        for k in 1..n_levels.saturating_sub(1) {
+            let mut s = 0usize;
+            for &v in &order[levels[k]..levels[k + 1]] {
+                let nb = self.g.neighbours(v);
+                self.budget = self.budget.saturating_sub(nb.len() + 1);
+                if nb
+                    .iter()
+                    .any(|&u| self.part_id[u] == id && self.level[u] == k + 1)
+                {
+                    s += 1;
+                }
+            }
+            let a = (levels[k + 1] - s) as f64;
+            let b = (order.len() - levels[k + 1]) as f64;
+            if b < 1.0 {
+                continue;
+            }
+            let cost = s as f64 / (a * b);
+            if best.is_none_or(|(_, c)| cost < c) {
+                best = Some((k, cost));
+            }
+        }
+        best
     }
 
     /// One dissection step of the connected part `id` (`order`, `levels`: a level
@@ -310,21 +351,11 @@ impl Work<'_> {
         mut levels: Vec<usize>,
         stack: &mut Vec<Part>,
     ) {
-        let m = order.len();
         // Pseudo-peripheral root: restart from a minimum-degree vertex of the last level
         // while the eccentricity grows.
         for _ in 0..MAX_SWEEPS {
             let depth = levels.len() - 2;
-            let last = &order[levels[depth]..levels[depth + 1]];
-            let mut root = last[0];
-            let mut best = usize::MAX;
-            for &v in last {
-                let d = self.part_degree(v, id);
-                if d < best {
-                    best = d;
-                    root = v;
-                }
-            }
+            let root = self.min_degree_vertex(&order[levels[depth]..levels[depth + 1]], id);
             let (o, l) = self.bfs(root, id);
             let grew = l.len() > levels.len();
             order = o;
@@ -339,29 +370,27 @@ impl Work<'_> {
             self.place(&order, part.first);
             return;
         }
-        // Separator level k ∈ 1..n_levels-1 minimizing |L_k| / (|A|·|B|) — a separator-size
-        // versus balance trade-off — among levels leaving at least a fifth on each side if
-        // any does.
-        let mut choice = None;
-        for strict in [true, false] {
-            let mut best = f64::INFINITY;
-            for k in 1..n_levels - 1 {
-                let a = levels[k] as f64;
-                let s = (levels[k + 1] - levels[k]) as f64;
-                let b = m as f64 - a - s;
-                if b < 1.0 || (strict && a.min(b) < 0.2 * m as f64) {
-                    continue;
-                }
-                let cost = s / (a * b);
-                if cost < best {
-                    best = cost;
-                    choice = Some(k);
-                }
-            }
-            if choice.is_some() {
-                break;
+        let mut choice = self.best_level(&order, &levels, id);
+        {
+            // The far end of this level structure as a second root: its levels cut the
+            // part at other places, often with a smaller separator; keep the better one
+            // (and leave `level` describing the kept structure).
+            let depth = levels.len() - 2;
+            let root2 = self.min_degree_vertex(&order[levels[depth]..levels[depth + 1]], id);
+            let root1 = order[0];
+            let (o2, l2) = self.bfs(root2, id);
+            let c2 = self.best_level(&o2, &l2, id);
+            if c2.map_or(false, |c| choice.map_or(true, |c1| c.1 < c1.1)) {
+                order = o2;
+                levels = l2;
+                choice = c2;
+            } else {
+                let (o1, l1) = self.bfs(root1, id);
+                order = o1;
+                levels = l1;
             }
         }
+        let choice = choice.map(|c| c.0);
         let Some(k) = choice else {
             self.place(&order, part.first);
             return;
@@ -424,7 +453,7 @@ pub fn nested_dissection(pattern: &CscPattern) -> Result<Permutation, FemError> 
     // parts whose next pop numbers at least one: at most 2n + 1 pops.
     for _ in 0..2 * n + 1 {
         let Some(part) = stack.pop() else { break };
-        w.process(part, &mut stack);
+        w.process(part, &mut stack)?;
     }
     if !stack.is_empty() {
         return Err(FemError::Solver(

@@ -449,9 +449,9 @@ mod tests {
             amd.factor_nnz(),
             nd.factor_nnz()
         );
-        // Observed 0.89 (level-structure separators of a square grid are diagonals, not
-        // the shortest cuts): ND must not lose to AMD here.
-        assert!(ratio <= 1.0, "ND/AMD factor nnz {ratio}");
+        // Observed 0.88; a regression of the separators (or an inverted permutation
+        // convention) shows up as a ratio near or above 1.
+        assert!(ratio <= 0.95, "ND/AMD factor nnz {ratio} on the 100² grid");
         let p3 = pattern_of_edges(8000, &grid_edges(20, 20, 20));
         let amd = SparseCholesky::analyze_with(&p3, 1, Ordering::Amd).unwrap();
         let nd = SparseCholesky::analyze_with(&p3, 1, Ordering::NestedDissection).unwrap();
@@ -461,8 +461,8 @@ mod tests {
             amd.factor_nnz(),
             nd.factor_nnz()
         );
-        // Observed 0.68: in 3-D the separators' advantage over minimum degree is larger.
-        assert!(ratio <= 0.8, "ND/AMD factor nnz {ratio} on the 20³ grid");
+        // Observed 0.65: in 3-D the separators' advantage over minimum degree is larger.
+        assert!(ratio <= 0.75, "ND/AMD factor nnz {ratio} on the 20³ grid");
     }
 
     #[test]
