@@ -380,7 +380,7 @@ impl Work<'_> {
             let root1 = order[0];
             let (o2, l2) = self.bfs(root2, id);
             let c2 = self.best_level(&o2, &l2, id);
-            if c2.map_or(false, |c| choice.map_or(true, |c1| c.1 < c1.1)) {
+            if c2.is_some_and(|c| choice.is_none_or(|c1| c.1 < c1.1)) {
                 order = o2;
                 levels = l2;
                 choice = c2;
