@@ -43,9 +43,10 @@ pub const AUTO_ND_MIN_ORDER: usize = 1000;
 /// Stored (upper-triangle, diagonal included) entries per column from which
 /// [`Ordering::Auto`] picks nested dissection. The density tells the mesh dimension apart:
 /// triangle meshes (P1 and P2) stay below it, tetrahedral meshes (P1 and P2) lie above it.
-/// The level-structure separators of [`super::ordering`] beat AMD on tetrahedral meshes,
-/// whose minimum-degree fill grows fastest, but not on triangle meshes, where AMD is
-/// already close to a good dissection.
+/// On tetrahedral meshes, whose minimum-degree fill grows fastest, the level-structure
+/// dissection of [`super::ordering`] cuts the factor's size and factorization time by large
+/// factors; on triangle meshes it saves little fill, the numeric factorization is no faster
+/// and its analysis costs more than AMD's, so AMD stays.
 pub const AUTO_ND_MIN_ENTRIES_PER_COLUMN: f64 = 7.0;
 
 impl Ordering {
