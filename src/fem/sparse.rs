@@ -27,12 +27,13 @@ use faer::{Conj, MatMut, Par, Side};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Ordering {
     /// faer's approximate minimum degree: cheap, and good on small or irregular graphs.
+    /// The default, as in [`SparseCholesky::analyze`].
+    #[default]
     Amd,
     /// Nested dissection ([`super::ordering::nested_dissection`]): separators last, for
     /// large mesh graphs where the fill is governed by separator sizes.
     NestedDissection,
     /// Picks per pattern (see [`Ordering::resolve`]).
-    #[default]
     Auto,
 }
 
