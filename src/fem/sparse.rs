@@ -4,19 +4,73 @@
 //! refactorization (`LLᵀ`) for each new set of values — one per Newton step — with the
 //! factor storage and workspace reused.
 //!
+//! The fill-reducing ordering is chosen by [`Ordering`]: faer's approximate minimum degree,
+//! or the nested dissection of [`super::ordering`] handed to faer as a custom permutation.
+//!
 //! faer 0.24 API used: `faer::sparse::linalg::cholesky::factorize_symbolic_cholesky`,
 //! `SymbolicCholesky::factorize_numeric_llt` (into caller-owned `L` values) and
 //! `LltRef::solve_in_place_with_conj`.
 
 use super::error::FemError;
+use super::ordering::{Permutation, nested_dissection};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Par, Side};
+
+/// Fill-reducing ordering of the symbolic analysis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Ordering {
+    /// faer's approximate minimum degree: cheap, and good on small or irregular graphs.
+    /// The default, as in [`SparseCholesky::analyze`].
+    #[default]
+    Amd,
+    /// Nested dissection ([`super::ordering::nested_dissection`]): separators last, for
+    /// large mesh graphs where the fill is governed by separator sizes.
+    NestedDissection,
+    /// Picks per pattern (see [`Ordering::resolve`]).
+    Auto,
+}
+
+/// Smallest matrix order for which [`Ordering::Auto`] considers nested dissection: below
+/// it any ordering factors in negligible time and AMD is the cheaper analysis.
+pub const AUTO_ND_MIN_ORDER: usize = 1000;
+
+/// Stored (upper-triangle, diagonal included) entries per column from which
+/// [`Ordering::Auto`] picks nested dissection. The density tells the mesh dimension apart:
+/// triangle meshes (P1 and P2) stay below it, tetrahedral meshes (P1 and P2) lie above it.
+/// On tetrahedral meshes, whose minimum-degree fill grows fastest, the level-structure
+/// dissection of [`super::ordering`] cuts the factor's size and factorization time by large
+/// factors; on triangle meshes it saves little fill, the numeric factorization is no faster
+/// and its analysis costs more than AMD's, so AMD stays.
+pub const AUTO_ND_MIN_ENTRIES_PER_COLUMN: f64 = 7.0;
+
+impl Ordering {
+    /// The concrete ordering used for `pattern` ([`Amd`](Ordering::Amd) or
+    /// [`NestedDissection`](Ordering::NestedDissection)); `Auto` picks nested dissection
+    /// for patterns of at least [`AUTO_ND_MIN_ORDER`] columns with at least
+    /// [`AUTO_ND_MIN_ENTRIES_PER_COLUMN`] entries per column, AMD otherwise.
+    pub fn resolve(self, pattern: &CscPattern) -> Ordering {
+        match self {
+            Ordering::Auto => {
+                let n = pattern.n();
+                if n >= AUTO_ND_MIN_ORDER
+                    && pattern.nnz() as f64 >= AUTO_ND_MIN_ENTRIES_PER_COLUMN * n as f64
+                {
+                    Ordering::NestedDissection
+                } else {
+                    Ordering::Amd
+                }
+            }
+            o => o,
+        }
+    }
+}
 
 /// Sparsity pattern of a symmetric `n × n` matrix: the upper triangle (`row ≤ col`) in
 /// compressed-column form with sorted row indices; the diagonal is always present.
@@ -108,6 +162,7 @@ pub struct SparseCholesky {
     l_values: Vec<f64>,
     work: MemBuffer,
     par: Par,
+    ordering: Ordering,
     factorized: bool,
     n_factorizations: usize,
 }
@@ -124,16 +179,39 @@ impl std::fmt::Debug for SparseCholesky {
 }
 
 impl SparseCholesky {
-    /// Symbolic analysis of `pattern` (AMD fill-reducing ordering + symbolic factor).
-    /// `threads = 0` uses the rayon pool size, `1` runs sequentially.
+    /// Symbolic analysis of `pattern` ([`Ordering::Amd`] fill-reducing ordering +
+    /// symbolic factor). `threads = 0` uses the rayon pool size, `1` runs sequentially.
     pub fn analyze(pattern: &CscPattern, threads: usize) -> Result<SparseCholesky, FemError> {
+        SparseCholesky::analyze_with(pattern, threads, Ordering::Amd)
+    }
+
+    /// Symbolic analysis of `pattern` with the given fill-reducing `ordering`.
+    pub fn analyze_with(
+        pattern: &CscPattern,
+        threads: usize,
+        ordering: Ordering,
+    ) -> Result<SparseCholesky, FemError> {
         if pattern.n() == 0 {
             return Err(FemError::NoFreeDofs);
         }
+        let ordering = ordering.resolve(pattern);
+        let perm: Option<Permutation> = match ordering {
+            Ordering::NestedDissection => Some(nested_dissection(pattern)?),
+            _ => None,
+        };
+        let faer_ordering = match &perm {
+            // `Permutation` guarantees a bijection with its inverse, as faer requires.
+            Some(p) => SymmetricOrdering::Custom(PermRef::new_checked(
+                p.forward(),
+                p.inverse(),
+                pattern.n(),
+            )),
+            None => SymmetricOrdering::Amd,
+        };
         let symbolic = factorize_symbolic_cholesky(
             pattern.as_faer(),
             Side::Upper,
-            SymmetricOrdering::Amd,
+            faer_ordering,
             CholeskySymbolicParams::default(),
         )
         .map_err(|e| FemError::Solver(format!("symbolic Cholesky: {e:?}")))?;
@@ -160,6 +238,7 @@ impl SparseCholesky {
             l_values,
             work,
             par,
+            ordering,
             factorized: false,
             n_factorizations: 0,
         })
@@ -239,6 +318,10 @@ impl SparseCholesky {
     pub fn factor_nnz(&self) -> usize {
         self.l_values.len()
     }
+    /// The ordering used ([`Ordering::Auto`] resolved).
+    pub fn ordering(&self) -> Ordering {
+        self.ordering
+    }
     /// Number of numeric factorizations done so far.
     pub fn n_factorizations(&self) -> usize {
         self.n_factorizations
@@ -296,5 +379,136 @@ mod tests {
             chol.factorize(&vals),
             Err(FemError::Factorization(_))
         ));
+    }
+
+    use crate::fem::ordering::tests::{grid_edges, pattern_of_edges};
+
+    /// Graph Laplacian of `p` plus `shift` on the diagonal (SPD for `shift > 0`).
+    fn shifted_laplacian(p: &CscPattern, shift: f64) -> Vec<f64> {
+        let (cp, ri) = (p.col_ptr(), p.row_idx());
+        let mut deg = vec![0.0; p.n()];
+        for j in 0..p.n() {
+            for &i in &ri[cp[j]..cp[j + 1]] {
+                if i != j {
+                    deg[i] += 1.0;
+                    deg[j] += 1.0;
+                }
+            }
+        }
+        let mut v = vec![0.0; p.nnz()];
+        for j in 0..p.n() {
+            for k in cp[j]..cp[j + 1] {
+                v[k] = if ri[k] == j { deg[j] + shift } else { -1.0 };
+            }
+        }
+        v
+    }
+
+    fn solve_with(p: &CscPattern, vals: &[f64], b: &[f64], ord: Ordering) -> (Vec<f64>, usize) {
+        let mut c = SparseCholesky::analyze_with(p, 1, ord).unwrap();
+        assert_eq!(c.ordering(), ord);
+        c.factorize(vals).unwrap();
+        let mut x = b.to_vec();
+        c.solve_in_place(&mut x).unwrap();
+        (x, c.factor_nnz())
+    }
+
+    #[test]
+    fn nested_dissection_solves_like_amd_on_grid_laplacians() {
+        for (nx, ny, nz) in [(40, 30, 1), (12, 11, 10)] {
+            let n = nx * ny * nz;
+            let p = pattern_of_edges(n, &grid_edges(nx, ny, nz));
+            let vals = shifted_laplacian(&p, 1e-2);
+            let b: Vec<f64> = (0..n).map(|i| ((i * 7919) % 101) as f64 - 50.0).collect();
+            let (xa, nnz_a) = solve_with(&p, &vals, &b, Ordering::Amd);
+            let (xn, nnz_n) = solve_with(&p, &vals, &b, Ordering::NestedDissection);
+            eprintln!("{nx}x{ny}x{nz}: factor nnz AMD {nnz_a}, ND {nnz_n}");
+            let scale = xa.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for i in 0..n {
+                assert!(
+                    (xa[i] - xn[i]).abs() <= 1e-10 * scale,
+                    "{i}: {} {}",
+                    xa[i],
+                    xn[i]
+                );
+            }
+            let mut r = vec![0.0; n];
+            p.sym_matvec(&vals, &xn, &mut r);
+            for i in 0..n {
+                assert!((r[i] - b[i]).abs() < 1e-8);
+            }
+        }
+    }
+
+    #[test]
+    fn nested_dissection_fill_on_2d_and_3d_grids() {
+        let p = pattern_of_edges(10_000, &grid_edges(100, 100, 1));
+        let amd = SparseCholesky::analyze_with(&p, 1, Ordering::Amd).unwrap();
+        let nd = SparseCholesky::analyze_with(&p, 1, Ordering::NestedDissection).unwrap();
+        let ratio = nd.factor_nnz() as f64 / amd.factor_nnz() as f64;
+        eprintln!(
+            "100x100: factor nnz AMD {}, ND {}, ratio {ratio:.3}",
+            amd.factor_nnz(),
+            nd.factor_nnz()
+        );
+        // Observed 0.88; a regression of the separators (or an inverted permutation
+        // convention) shows up as a ratio near or above 1.
+        assert!(ratio <= 0.95, "ND/AMD factor nnz {ratio} on the 100² grid");
+        let p3 = pattern_of_edges(8000, &grid_edges(20, 20, 20));
+        let amd = SparseCholesky::analyze_with(&p3, 1, Ordering::Amd).unwrap();
+        let nd = SparseCholesky::analyze_with(&p3, 1, Ordering::NestedDissection).unwrap();
+        let ratio = nd.factor_nnz() as f64 / amd.factor_nnz() as f64;
+        eprintln!(
+            "20^3: factor nnz AMD {}, ND {}, ratio {ratio:.3}",
+            amd.factor_nnz(),
+            nd.factor_nnz()
+        );
+        // Observed 0.65: in 3-D the separators' advantage over minimum degree is larger.
+        assert!(ratio <= 0.75, "ND/AMD factor nnz {ratio} on the 20³ grid");
+    }
+
+    #[test]
+    fn auto_picks_nested_dissection_for_3d_element_densities_only() {
+        // Triangle-like (5-point grid) → AMD; a 27-point 3-D stencil (tetrahedral-mesh
+        // density) → nested dissection; small → AMD.
+        let p2 = pattern_of_edges(10_000, &grid_edges(100, 100, 1));
+        assert_eq!(Ordering::Auto.resolve(&p2), Ordering::Amd);
+        let m = 12;
+        let id = |i: usize, j: usize, k: usize| i + m * (j + m * k);
+        let mut e = Vec::new();
+        for k in 0..m {
+            for j in 0..m {
+                for i in 0..m {
+                    // Neighbours at Chebyshev distance 1 (each pair once; duplicates
+                    // would be merged anyway).
+                    for dk in 0..=2 {
+                        for dj in 0..=2 {
+                            for di in 0..=2 {
+                                let (a, b, c) = (i + di, j + dj, k + dk);
+                                if (1..=m).contains(&a)
+                                    && (1..=m).contains(&b)
+                                    && (1..=m).contains(&c)
+                                {
+                                    e.push((id(i, j, k), id(a - 1, b - 1, c - 1)));
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let p3 = pattern_of_edges(m * m * m, &e);
+        assert!(p3.nnz() as f64 >= AUTO_ND_MIN_ENTRIES_PER_COLUMN * p3.n() as f64);
+        assert_eq!(Ordering::Auto.resolve(&p3), Ordering::NestedDissection);
+        let c = SparseCholesky::analyze_with(&p3, 1, Ordering::Auto).unwrap();
+        assert_eq!(c.ordering(), Ordering::NestedDissection);
+        let small = pattern_of_edges(
+            500,
+            &e.iter()
+                .filter(|&&(a, b)| a.max(b) < 500)
+                .copied()
+                .collect::<Vec<_>>(),
+        );
+        assert_eq!(Ordering::Auto.resolve(&small), Ordering::Amd);
     }
 }
