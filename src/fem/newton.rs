@@ -16,7 +16,7 @@ use super::amg::{Amg, AmgOptions};
 use super::csr::CsrMatrix;
 use super::error::FemError;
 use super::krylov::{dot, norm, pcg};
-use super::sparse::{CscPattern, SparseCholesky};
+use super::sparse::{CscPattern, Ordering, SparseCholesky};
 use std::time::Instant;
 
 /// A discretized problem the Newton driver can solve: residual and Jacobian on the free DOFs.
@@ -305,7 +305,11 @@ impl NewtonState {
         if self.chol.is_none() {
             let t = Instant::now();
             let pattern = sys.pattern().ok_or(FemError::NoFreeDofs)?;
-            self.chol = Some(SparseCholesky::analyze(pattern, threads)?);
+            self.chol = Some(SparseCholesky::analyze_with(
+                pattern,
+                threads,
+                Ordering::Auto,
+            )?);
             self.timings.symbolic += t.elapsed().as_secs_f64();
         }
         let t = Instant::now();
