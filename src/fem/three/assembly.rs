@@ -510,7 +510,11 @@ impl NewtonSystem for ScalarDiscretization {
     /// Chebyshev degree 3 for P2: on the P2 motor 34 instead of 45 CG iterations and ≈ 30 %
     /// less time per solve; P1 keeps 2 (the same time or faster, validation §28.3).
     fn multigrid_options(&self) -> AmgOptions {
-        let degree = if self.space.order() == Order::P2 { 3 } else { 2 };
+        let degree = if self.space.order() == Order::P2 {
+            3
+        } else {
+            2
+        };
         AmgOptions {
             smoother_degree: degree,
             ..AmgOptions::default()
