@@ -1,14 +1,18 @@
 //! FEM core benchmarks (criterion): DOF-map/pattern setup, Jacobian+residual assembly,
-//! symbolic and numeric sparse Cholesky, triangular solve, and a complete nonlinear Newton
-//! solve, on a planar E-core (saturating steel, air gap) on a uniform structured mesh.
+//! symbolic (AMD and nested dissection) and numeric sparse Cholesky, triangular solve, the
+//! multigrid hierarchy (set-up, refresh for a new Jacobian, one CG solve to 1e-10), and a
+//! complete nonlinear Newton solve, on a planar E-core (saturating steel, air gap) on a uniform
+//! structured mesh.
 //!
 //! Default: ≈10⁵ DOFs (P1 and P2). Set `FEM_BENCH_LARGE=1` to add ≈10⁶ DOFs.
 //! `cargo bench --bench fem`
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use fluxmap::fem::amg::{Amg, AmgOptions};
+use fluxmap::fem::sparse::Ordering;
 use fluxmap::fem::{
-    BhCurve, Discretization, MagnetostaticSolver, Order, Problem, SolveOptions, SparseCholesky,
-    testmesh,
+    BhCurve, Discretization, MagnetostaticSolver, NewtonSystem, Order, Problem, SolveOptions,
+    SparseCholesky, testmesh,
 };
 use fluxmap::mesh::Mesh2d;
 use std::hint::black_box;
@@ -71,6 +75,41 @@ fn bench_size(c: &mut Criterion, label: &str, order: Order, h: f64, full_newton:
                     .expect("analyze")
                     .factor_nnz(),
             )
+        })
+    });
+    g.bench_function("cholesky_symbolic_nested_dissection", |b| {
+        b.iter(|| {
+            black_box(
+                SparseCholesky::analyze_with(&pattern, 0, Ordering::NestedDissection)
+                    .expect("analyze")
+                    .factor_nnz(),
+            )
+        })
+    });
+    let first = disc.coarse_prolongation().expect("prolongation");
+    g.bench_function("multigrid_setup", |b| {
+        b.iter(|| {
+            let amg = Amg::new(
+                &pattern,
+                black_box(&vals),
+                first.clone(),
+                AmgOptions::default(),
+            );
+            black_box(amg.expect("multigrid").bytes())
+        })
+    });
+    let mut amg =
+        Amg::new(&pattern, &vals, first.clone(), AmgOptions::default()).expect("multigrid");
+    g.bench_function("multigrid_refresh", |b| {
+        b.iter(|| amg.refresh(black_box(&vals)).expect("refresh"))
+    });
+    let target = 1e-10 * r.iter().map(|x| x * x).sum::<f64>().sqrt();
+    g.bench_function("multigrid_pcg_1e-10", |b| {
+        b.iter(|| {
+            let mut x = vec![0.0; nf];
+            let o = amg.pcg(black_box(&r), &mut x, target, 500).expect("pcg");
+            assert!(o.converged);
+            black_box(o.iterations)
         })
     });
     let mut chol = SparseCholesky::analyze(&pattern, 0).expect("analyze");

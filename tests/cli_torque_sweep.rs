@@ -424,4 +424,26 @@ fn linear_sweep_superposes_and_per_angle_agrees() {
             assert!((a - b).abs() < 1e-9 * scale, "{c}: {a} vs {b}");
         }
     }
+    // Forcing each linear solver: the same torques to the solver tolerance, and the JSON
+    // names the one that ran.
+    let (direct, direct_cols) = run(&["--linear-solver", "direct"], "c.csv");
+    let (mg, mg_cols) = run(&["--linear-solver", "multigrid"], "d.csv");
+    for (summary, name) in [(&direct, "direct"), (&mg, "multigrid-pcg")] {
+        let basis = summary["geometries"][0]["basis_solves"].as_array().unwrap();
+        assert!(
+            basis.iter().all(|b| b["linear_solver"] == name),
+            "{summary}"
+        );
+    }
+    let mg_basis = &mg["geometries"][0]["basis_solves"][1];
+    assert!(
+        mg_basis["pcg_iterations"].as_u64().unwrap() > 0,
+        "{mg_basis}"
+    );
+    for (a, b) in direct_cols["tau_total_Nm"]
+        .iter()
+        .zip(&mg_cols["tau_total_Nm"])
+    {
+        assert!((a - b).abs() < 1e-8 * scale, "direct {a} vs multigrid {b}");
+    }
 }

@@ -169,7 +169,8 @@ def read_motor(path):
     mm = 1e-3
     m, c = cfg["magnet"], cfg["cover"]
     if "cap_thickness_mm" in c or "bh_curve" not in c:
-        sys.exit("ngsolve_motor.py models the open cover with a B-H curve only")
+        sys.exit("ngsolve_motor.py models the open cover with a B-H curve only "
+                 "(a linear cover: --cover-mu-r)")
     return {
         "r_m": m["radius_mm"] * mm, "l_m": m["length_mm"] * mm,
         "mu_r": m["mu_r"], "hc": m["hc_A_per_m"],
@@ -179,35 +180,43 @@ def read_motor(path):
     }
 
 
+def motor_mesh(mo, order, h_part, air_maxh, R):
+    """netgen.occ mesh of magnet, open cover tube and air sphere (face "outer"); maxh h_part in
+    magnet and cover, curved elements of the given order."""
+    import ngsolve as ng
+    from netgen import occ
+
+    mag = occ.Cylinder(occ.Pnt(0, 0, -mo["l_m"] / 2), occ.Z, r=mo["r_m"], h=mo["l_m"])
+    hull = occ.Cylinder(occ.Pnt(0, 0, -mo["l_c"] / 2), occ.Z, r=mo["r_co"], h=mo["l_c"])
+    hole = occ.Cylinder(occ.Pnt(0, 0, -mo["l_c"] / 2), occ.Z, r=mo["r_ci"], h=mo["l_c"])
+    cov = hull - hole
+    sph = occ.Sphere(occ.Pnt(0, 0, 0), R)
+    sph.faces.name = "outer"
+    air = sph - mag - cov
+    mag.mat("magnet")
+    cov.mat("cover")
+    air.mat("air")
+    mag.maxh = h_part
+    cov.maxh = h_part
+    geo = occ.OCCGeometry(occ.Glue([air, mag, cov]))
+    mesh = ng.Mesh(geo.GenerateMesh(maxh=air_maxh))
+    if order > 1:
+        mesh.Curve(order)
+    return mesh
+
+
 class NgMotor:
     """One mesh and space of the motor; `solve(b, theta)` returns the torques."""
 
     def __init__(self, motor, order, h_part, air_maxh, cover="bh", mu_r_magnet=None, hc=None,
                  outer_radius=None, maxerr=1e-8):
         import ngsolve as ng
-        from netgen import occ
 
         self.ng = ng
         mo = motor
         R = outer_radius or mo["R"]
         t0 = time.perf_counter()
-        mag = occ.Cylinder(occ.Pnt(0, 0, -mo["l_m"] / 2), occ.Z, r=mo["r_m"], h=mo["l_m"])
-        hull = occ.Cylinder(occ.Pnt(0, 0, -mo["l_c"] / 2), occ.Z, r=mo["r_co"], h=mo["l_c"])
-        hole = occ.Cylinder(occ.Pnt(0, 0, -mo["l_c"] / 2), occ.Z, r=mo["r_ci"], h=mo["l_c"])
-        cov = hull - hole
-        sph = occ.Sphere(occ.Pnt(0, 0, 0), R)
-        sph.faces.name = "outer"
-        air = sph - mag - cov
-        mag.mat("magnet")
-        cov.mat("cover")
-        air.mat("air")
-        mag.maxh = h_part
-        cov.maxh = h_part
-        geo = occ.OCCGeometry(occ.Glue([air, mag, cov]))
-        ngmesh = geo.GenerateMesh(maxh=air_maxh)
-        self.mesh = mesh = ng.Mesh(ngmesh)
-        if order > 1:
-            mesh.Curve(order)
+        self.mesh = mesh = motor_mesh(mo, order, h_part, air_maxh, R)
         self.t_mesh = time.perf_counter() - t0
 
         t0 = time.perf_counter()
@@ -314,6 +323,309 @@ class NgMotor:
         mxb = -(mom[2] * ba[0] - mom[0] * ba[2])
         return {"theta_deg": theta_deg, "tau_magnet": tm, "tau_cover": tt - tm, "tau_total": tt,
                 "tau_total_mxb": mxb, "newton_iterations": its, "moment": mom}
+
+
+# ---------------------------------------------------------------- linear cover (issue 12 item 4)
+
+class NgLinearMotor:
+    """The motor with a linear cover μr (no B–H curve): the problem is linear in (B_r, B_a), so
+    three basis potentials are solved once per discretization,
+        ψ_0: magnet (B_r on) with B_a = 0,   ψ_x, ψ_z: B_a = 1 T along mesh x, z with B_r off,
+    and at B_a = B(−sin θ, 0, cos θ) the potential is ψ = ψ_0 + c_x ψ_x + c_z ψ_z with
+    c = (1, −B sin θ, B cos θ). The eggshell torque is a quadratic form in c: the symmetric 3×3
+    matrices Q_ij = −∫ x × (T(B_i, B_j)·∇g) dV with the bilinear Maxwell stress
+    T(a, b) = (a⊗b + b⊗a)/2 − ½(a·b) I (over μ0) are integrated once, τ(θ) = cᵀQc exactly.
+
+    Discretization as NgMotor (netgen.occ, maxh per part, curved elements of the same order).
+    Linear solver: CG preconditioned by NGSolve's BDDC (coarse wirebasket by sparse Cholesky),
+    relative residual `tol`."""
+
+    def __init__(self, motor, order, h_part, air_maxh, cover_mu_r, outer_radius=None,
+                 tol=1e-10, log=print):
+        import ngsolve as ng
+        from ngsolve.krylovspace import CGSolver
+
+        self.ng = ng
+        mo = motor
+        self.order = order
+        self.timings = {}
+        t0 = time.perf_counter()
+        self.mesh = mesh = motor_mesh(mo, order, h_part, air_maxh, outer_radius or mo["R"])
+        self.timings["mesh_s"] = time.perf_counter() - t0
+        log(f"  mesh: {mesh.ne} tets, {self.timings['mesh_s']:.1f} s", flush=True)
+
+        t0 = time.perf_counter()
+        self.fes = fes = ng.H1(mesh, order=order)
+        u, v = fes.TnT()
+        xv = ng.CF((ng.x, ng.y, ng.z))
+        nrm = ng.specialcf.normal(3)
+        kappa = 2.0 * (xv * nrm) / (xv * xv)
+        self.mu_r = mo["mu_r"]
+        self.mu_c = cover_mu_r
+        br = MU0 * self.mu_r * mo["hc"]
+        self.br = ng.CF((-br, 0.0, 0.0))
+        mur = mesh.MaterialCF({"air": 1.0, "magnet": self.mu_r, "cover": cover_mu_r})
+        a = ng.BilinearForm(fes)
+        a += MU0 * mur * ng.grad(u) * ng.grad(v) * ng.dx
+        a += MU0 * kappa * u * v * ng.ds("outer")
+        pre = ng.Preconditioner(a, "bddc")
+        a.Assemble()
+        self.timings["assemble_precond_s"] = time.perf_counter() - t0
+        log(f"  {fes.ndof} DOFs, assembly + BDDC {self.timings['assemble_precond_s']:.1f} s",
+            flush=True)
+        # Right-hand sides: minus the co-energy's linear terms (see NgMotor):
+        #   magnet  ∫_magnet B_r·∇v;  field e_k (B_a = 1 T, H_a = e_k/μ0)  −∮ v (κ x_k + n_k).
+        rhs = []
+        f = ng.LinearForm(fes)
+        f += self.br * ng.grad(v) * ng.dx("magnet")
+        rhs.append(f)
+        for k in (0, 2):
+            f = ng.LinearForm(fes)
+            f += -(kappa * xv[k] + nrm[k]) * v * ng.ds("outer")
+            rhs.append(f)
+        t0 = time.perf_counter()
+        self.psi = []
+        self.cg_iterations = []
+        self.residuals = []
+        inv = CGSolver(a.mat, pre.mat, tol=tol, maxiter=5000)
+        for f in rhs:
+            f.Assemble()
+            gf = ng.GridFunction(fes)
+            gf.vec.data = inv * f.vec
+            self.cg_iterations.append(inv.iterations)
+            r = f.vec.CreateVector()
+            r.data = f.vec - a.mat * gf.vec
+            self.residuals.append(r.Norm() / f.vec.Norm())
+            self.psi.append(gf)
+        self.timings["cg_solves_s"] = time.perf_counter() - t0
+        log(f"  3 CG solves {self.timings['cg_solves_s']:.1f} s, iterations "
+            f"{self.cg_iterations}", flush=True)
+        self.a, self.rhs = a, rhs
+        NgMotor._weights(self, mo)  # the same eggshell weights
+
+    def n_dofs(self):
+        return self.fes.ndof
+
+    def basis_b(self, i, with_br=True):
+        """B of basis potential i (material-wise)."""
+        ng = self.ng
+        h = -ng.grad(self.psi[i])
+        bm = MU0 * self.mu_r * h + (self.br if (i == 0 and with_br) else ng.CF((0, 0, 0)))
+        return self.mesh.MaterialCF({"air": MU0 * h, "magnet": bm, "cover": MU0 * self.mu_c * h})
+
+    def quadratic_forms(self):
+        """Q_ij for the magnet and whole-motor weights, and the moment vectors of each basis."""
+        import numpy as np
+
+        ng = self.ng
+        t0 = time.perf_counter()
+        bs = [-MU0 * ng.grad(p) for p in self.psi]  # B in air
+        pairs = [(i, j) for i in range(3) for j in range(i, 3)]
+        comps = []
+        for gfw in (self.g_mag, self.g_tot):
+            gg = ng.grad(gfw)
+            for i, j in pairs:
+                bi, bj = bs[i], bs[j]
+                tg = (0.5 * (bi * (bj * gg) + bj * (bi * gg)) - 0.5 * (bi * bj) * gg) / MU0
+                comps.append(ng.z * tg[0] - ng.x * tg[2])
+        vals = ng.Integrate(ng.CF(tuple(comps)), self.mesh,
+                            definedon=self.mesh.Materials("air"), order=2 * self.order + 2)
+        vals = np.array(vals, dtype=float).reshape(2, len(pairs))
+        q = np.zeros((2, 3, 3))
+        for w in range(2):
+            for k, (i, j) in enumerate(pairs):
+                q[w, i, j] = q[w, j, i] = vals[w, k]
+        # Magnetization M = B/μ0 − H of each basis over magnet and cover.
+        mcomps = []
+        for i in range(3):
+            m = self.basis_b(i) / MU0 + ng.grad(self.psi[i])
+            mcomps += [m[0], m[1], m[2]]
+        mom = np.array(ng.Integrate(ng.CF(tuple(mcomps)), self.mesh,
+                                    definedon=self.mesh.Materials("magnet|cover"),
+                                    order=2 * self.order), dtype=float).reshape(3, 3)
+        self.timings["torque_forms_s"] = time.perf_counter() - t0
+        self.q_mag, self.q_tot, self.moments = q[0], q[1], mom
+        return q[0], q[1], mom
+
+    def torques(self, b_t, theta_deg):
+        import math
+        import numpy as np
+
+        th = math.radians(theta_deg)
+        ba = np.array([-b_t * math.sin(th), 0.0, b_t * math.cos(th)])
+        c = np.array([1.0, ba[0], ba[2]])
+        tm = float(c @ self.q_mag @ c)
+        tt = float(c @ self.q_tot @ c)
+        m = c @ self.moments
+        mxb = float(-(m[2] * ba[0] - m[0] * ba[2]))
+        return {"theta_deg": theta_deg, "tau_magnet": tm, "tau_cover": tt - tm, "tau_total": tt,
+                "tau_total_mxb": mxb}
+
+    def direct_check(self, b_t, theta_deg):
+        """Torques of the superposed potential evaluated directly (not by the quadratic form):
+        a check of the Q-matrix algebra."""
+        import math
+
+        ng = self.ng
+        th = math.radians(theta_deg)
+        c = [1.0, -b_t * math.sin(th), b_t * math.cos(th)]
+        psi = ng.GridFunction(self.fes)
+        for ci, p in zip(c, self.psi):
+            psi.vec.data += ci * p.vec
+        b = -MU0 * ng.grad(psi)
+        out = {}
+        for name, gfw in (("tau_magnet", self.g_mag), ("tau_total", self.g_tot)):
+            gg = ng.grad(gfw)
+            tg = (b * (b * gg) - 0.5 * (b * b) * gg) / MU0
+            out[name] = ng.Integrate(ng.z * tg[0] - ng.x * tg[2], self.mesh,
+                                     definedon=self.mesh.Materials("air"),
+                                     order=2 * self.order + 2)
+        return out
+
+
+def linear_setting_path(out_dir, mu_c, order, h_mm):
+    return pathlib.Path(out_dir) / f"ngsolve_linear_mu{mu_c:g}_p{order}_h{h_mm:g}.json"
+
+
+def linear_run(motor, args, order, h_mm):
+    """One discretization of the linear-cover motor: all angles by superposition."""
+    import ngsolve as ng
+
+    up0 = uptime()
+    t0 = time.perf_counter()
+    print(f"linear cover μr {args.cover_mu_r:g}: P{order} h={h_mm} mm ({up0})", flush=True)
+    s = NgLinearMotor(motor, order, h_mm * 1e-3, args.air_maxh * 1e-3, args.cover_mu_r,
+                      tol=args.cg_tol)
+    s.quadratic_forms()
+    pts = [s.torques(args.field, th) for th in angles(args.angles)]
+    wall = time.perf_counter() - t0
+    chk_theta = 45.0
+    direct = s.direct_check(args.field, chk_theta)
+    sup = s.torques(args.field, chk_theta)
+    run = {"order": order, "h_mm": h_mm, "air_maxh_mm": args.air_maxh,
+           "cover_mu_r": args.cover_mu_r, "n_dofs": s.n_dofs(), "n_tets": s.mesh.ne,
+           "n_vertices": s.mesh.nv, "linear_solver": f"CG + BDDC (tol {args.cg_tol:g})",
+           "cg_iterations": s.cg_iterations, "cg_rel_residuals": s.residuals, "timings_s": s.timings, "wall_s": wall,
+           "threads": args.threads, "uptime_before": up0, "uptime_after": uptime(),
+           "ngsolve_version": ng.__version__,
+           "superposition_check": {"theta_deg": chk_theta, "direct": direct,
+                                   "quadratic_form": {k: sup[k] for k in direct}},
+           "Q_magnet": s.q_mag.tolist(), "Q_total": s.q_tot.tolist(),
+           "moments_Am2": s.moments.tolist(), "points": pts}
+    path = linear_setting_path(OUT, args.cover_mu_r, order, h_mm)
+    path.write_text(json.dumps(run, indent=1) + "\n")
+    print(f"  done: {wall:.1f} s wall, max|τ_total| "
+          f"{max(abs(p['tau_total']) for p in pts):.5g} N·m -> {path.name}", flush=True)
+    return run
+
+
+def read_fluxmap_csv(path):
+    lines = pathlib.Path(path).read_text().splitlines()
+    head = lines[0].split(",")
+    pts = []
+    for line in lines[1:]:
+        row = dict(zip(head, (float(v) for v in line.split(","))))
+        pts.append({"theta_deg": row["theta_deg"], "tau_magnet": row["tau_magnet_Nm"],
+                    "tau_cover": row["tau_cover_Nm"], "tau_total": row["tau_total_Nm"],
+                    "tau_total_mxb": row["tau_total_mxb_Nm"]})
+    return {"points": pts}
+
+
+def max_rel(run, ref, key, norm_key=None):
+    """max over θ of |τ − τ_ref| / max|τ_ref| (norm of `norm_key`, default `key`)."""
+    r = {round(p["theta_deg"], 6): p for p in ref["points"]}
+    peak = max(abs(p[norm_key or key]) for p in ref["points"])
+    d = []
+    for p in run["points"]:
+        t = round(p["theta_deg"], 6)
+        if t in r:
+            d.append(abs(p[key] - r[t][key]))
+    if len(d) != len(r):
+        sys.exit("angle sets differ")
+    return max(d) / peak
+
+
+def linear_combine(args, settings):
+    """Reference = last setting; uncertainty = its difference from the last but one."""
+    runs = []
+    for o, h in settings:
+        p = linear_setting_path(OUT, args.cover_mu_r, o, h)
+        if p.exists():
+            runs.append(json.loads(p.read_text()))
+        else:
+            print(f"missing {p.name}: left out", flush=True)
+    if not runs:
+        sys.exit("no linear runs")
+    ref = runs[-1]
+    keys = ("tau_total", "tau_magnet", "tau_cover")
+    result = {"description": "NGSolve converged reference for the linear-cover motor sweep "
+              "(issue 12 item 4); superposition of three basis solves per discretization",
+              "command": "python3 validation/ngsolve_motor.py " + " ".join(sys.argv[1:]),
+              "ngsolve_version": ref["ngsolve_version"], "field_T": args.field,
+              "cover_mu_r": args.cover_mu_r, "angles": args.angles,
+              "motor": "meshes/motor-cst.toml with the cover's bh_curve replaced by mu_r "
+                       f"{args.cover_mu_r:g} (as meshes/.motor-linear.toml)",
+              "reference": f"P{ref['order']} h={ref['h_mm']} mm", "settings": []}
+    for r in runs:
+        e = {k: v for k, v in r.items() if k != "points"}
+        e["diff_vs_reference"] = {k: max_rel(r, ref, k) for k in keys}
+        e["diff_vs_reference_rel_max_abs_total"] = {k: max_rel(r, ref, k, "tau_total")
+                                                   for k in keys}
+        e["points"] = r["points"]
+        result["settings"].append(e)
+    if len(runs) >= 2:
+        prev = runs[-2]
+        peak = max(abs(p["tau_total"]) for p in ref["points"])
+        result["uncertainty"] = {
+            "definition": "reference minus the last-but-one setting "
+                          f"(P{prev['order']} h={prev['h_mm']} mm)",
+            "max_rel": {k: max_rel(prev, ref, k) for k in keys},
+            "max_rel_to_max_abs_total": {k: max_rel(prev, ref, k, "tau_total") for k in keys},
+            "per_angle_abs_Nm": [{k: abs(a[k] - b[k]) for k in keys} | {"theta_deg": a["theta_deg"]}
+                                 for a, b in zip(ref["points"], prev["points"])],
+            "per_angle_rel_to_max_abs_total": [abs(a["tau_total"] - b["tau_total"]) / peak
+                                               for a, b in zip(ref["points"], prev["points"])]}
+    comp = []
+    for spec in [s for s in args.fluxmap_csv.split(",") if s]:
+        name, path = spec.split("=", 1)
+        if not pathlib.Path(path).exists():
+            print(f"missing fluxmap CSV {path}", flush=True)
+            continue
+        f = read_fluxmap_csv(path)
+        row = {"fluxmap": name, "csv": path}
+        row["max_rel"] = {k: max_rel(f, ref, k) for k in keys}
+        row["max_rel_to_max_abs_total"] = {k: max_rel(f, ref, k, "tau_total") for k in keys}
+        row["max_rel_vs_last_but_one"] = (
+            {k: max_rel(f, runs[-2], k) for k in keys} if len(runs) >= 2 else None)
+        comp.append(row)
+    result["fluxmap_comparison"] = comp
+    out = OUT / f"ngsolve_linear_reference.json"
+    out.write_text(json.dumps(result, indent=1) + "\n")
+    cols = ["tau_magnet", "tau_cover", "tau_total", "tau_total_mxb"]
+    lines = ["theta_deg," + ",".join(f"{c}_Nm" for c in cols)
+             + (",tau_total_uncertainty_Nm" if len(runs) >= 2 else "")]
+    for i, p in enumerate(ref["points"]):
+        v = [f"{p['theta_deg']:g}"] + [f"{p[c]:.10g}" for c in cols]
+        if len(runs) >= 2:
+            v.append(f"{abs(p['tau_total'] - runs[-2]['points'][i]['tau_total']):.3g}")
+        lines.append(",".join(v))
+    out.with_suffix(".csv").write_text("\n".join(lines) + "\n")
+    print(json.dumps({"reference": result["reference"],
+                      "uncertainty": {k: v for k, v in result.get("uncertainty", {}).items()
+                                      if k.startswith("max")},
+                      "settings": [{"s": f"P{e['order']} h={e['h_mm']}", "dofs": e["n_dofs"],
+                                    "wall_s": round(e["wall_s"], 1),
+                                    "diff": e["diff_vs_reference"]} for e in result["settings"]],
+                      "fluxmap": comp}, indent=1))
+
+
+def linear_main(args, motor):
+    settings = [setting(s) for s in args.linear_settings.split(",") if s]
+    if not args.combine_only:
+        only = [setting(s) for s in args.run_only.split(",") if s] or settings
+        for o, h in only:
+            linear_run(motor, args, o, h)
+    linear_combine(args, settings)
 
 
 def angles(spec):
@@ -443,6 +755,22 @@ def main():
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--no-build", action="store_true")
     ap.add_argument("--out", default=str(OUT / "ngsolve_motor.json"))
+    ap.add_argument("--cover-mu-r", type=float, default=None,
+                    help="linear cover of this μr instead of the B-H curve: superposition of "
+                         "three basis solves per setting (issue 12 item 4); writes "
+                         "results/ngsolve_linear_*.json and ngsolve_linear_reference.{json,csv}")
+    ap.add_argument("--linear-settings", default="3:2,4:2,3:1.5",
+                    help="ORDER:MAXH_MM settings of the linear mode, coarse to fine; the last "
+                         "is the reference, its difference from the last but one the uncertainty")
+    ap.add_argument("--run-only", default="", help="linear mode: solve only these settings "
+                    "(the others are read from their saved results/ngsolve_linear_*.json)")
+    ap.add_argument("--combine-only", action="store_true",
+                    help="linear mode: no solves, combine the saved settings")
+    ap.add_argument("--cg-tol", type=float, default=1e-10, help="linear mode: CG tolerance")
+    ap.add_argument("--fluxmap-csv", default="P2 1.5mm=/tmp/lin/p2-15.csv,"
+                    "P2 1.0mm=/tmp/lin/p2-10.csv,P2 0.7mm=/tmp/lin/p2-07.csv,"
+                    "P1 1.5mm=/tmp/lin/c-1.csv",
+                    help="linear mode: NAME=CSV,... fluxmap linear sweeps to compare")
     args = ap.parse_args()
 
     ensure_venv()
@@ -453,6 +781,10 @@ def main():
     # without it was 7x faster per Newton step than two with it.
     tasks = ng.TaskManager() if args.threads > 1 else contextlib.nullcontext()
     motor = read_motor(ROOT / "meshes" / "motor-cst.toml")
+    if args.cover_mu_r is not None:
+        with tasks:
+            linear_main(args, motor)
+        return
     result = {"ngsolve_version": ng.__version__, "field_T": args.field, "threads": args.threads,
               "command": "python3 validation/ngsolve_motor.py " + " ".join(sys.argv[1:]),
               "motor": {k: str(v.relative_to(ROOT)) if k == "bh" else v

@@ -62,6 +62,9 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     }
     files.check()?;
     let t_load = t0.elapsed().as_secs_f64();
+    if let Some(l) = a.linear_solver {
+        spec.linear_solver = l.solver();
+    }
     if let Some(o) = a.order {
         spec.order = o;
     }

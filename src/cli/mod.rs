@@ -190,6 +190,10 @@ struct TorqueSweepArgs {
     /// `per-angle` runs Newton at every point also for a linear cover (for validation).
     #[arg(long, value_enum, default_value = "auto")]
     solver: SolverChoice,
+    /// Linear solver of every system: `auto` (multigrid-preconditioned CG above 15 000
+    /// unknowns, sparse Cholesky below), `direct` or `multigrid`.
+    #[arg(long, value_enum, default_value = "auto")]
+    linear_solver: LinearSolverChoice,
     /// Output HDF5 sweep.
     #[arg(long)]
     out: PathBuf,
@@ -211,6 +215,27 @@ enum SolverChoice {
     Auto,
     /// Newton per angle for every point.
     PerAngle,
+}
+
+/// The linear solver of the FEM systems (`--linear-solver`).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum LinearSolverChoice {
+    /// Multigrid-preconditioned CG for large systems, sparse Cholesky for small ones.
+    Auto,
+    /// Sparse Cholesky.
+    Direct,
+    /// Conjugate gradients preconditioned by algebraic multigrid.
+    Multigrid,
+}
+
+impl LinearSolverChoice {
+    fn solver(self) -> crate::fem::LinearSolver {
+        match self {
+            LinearSolverChoice::Auto => crate::fem::LinearSolver::Auto,
+            LinearSolverChoice::Direct => crate::fem::LinearSolver::Direct,
+            LinearSolverChoice::Multigrid => crate::fem::LinearSolver::MULTIGRID_DEFAULT,
+        }
+    }
 }
 
 /// Which fits `fluxmap dipole-fit` runs.
@@ -287,6 +312,9 @@ struct Fem2dArgs {
     /// Element order, overriding the model's `problem.order` (1 or 2).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=2))]
     order: Option<u8>,
+    /// Linear solver of the Newton systems, overriding the model's `problem.linear_solver`.
+    #[arg(long, value_enum)]
+    linear_solver: Option<LinearSolverChoice>,
     /// Divide every mesh size of the model by F (in [1e-3, 1e3]; e.g. 2 for ≈ 4× the
     /// elements).
     #[arg(long, default_value_t = 1.0, value_parser = args::parse_refine)]

@@ -142,6 +142,7 @@ pub(super) fn torque_sweep(a: TorqueSweepArgs) -> Result<()> {
     );
     let opts = SolveOptions {
         tolerance: a.tolerance,
+        linear_solver: a.linear_solver.solver(),
         ..SolveOptions::default()
     };
     let path = match a.solver {

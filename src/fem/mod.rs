@@ -1,7 +1,8 @@
 //! Finite elements for 2-D magnetostatics: P1/P2 Lagrange triangles, triangle quadrature,
 //! planar `A_z` and axisymmetric `A_φ` formulations, linear, nonlinear (tabulated B–H) and
 //! permanent-magnet materials, circuits, Dirichlet/Neumann boundaries, sparse assembly, faer
-//! sparse Cholesky with symbolic factorization reused across Newton steps, Newton–Raphson
+//! sparse Cholesky with symbolic factorization reused across Newton steps or conjugate
+//! gradients with an algebraic-multigrid preconditioner for large systems, Newton–Raphson
 //! with line search, and basic post-processing (B, energy, co-energy, flux linkage).
 //!
 //! # Using it
@@ -23,7 +24,8 @@
 //!
 //! Layers: [`quadrature`], [`space`] (DOF map, basis), [`bh`] (material curves),
 //! [`problem`] (model data), [`assembly`] (residual/Jacobian kernels, pattern),
-//! [`sparse`] (CSC pattern, Cholesky), [`solver`] (Newton), [`post`] (post-processing),
+//! [`sparse`] (CSC pattern, Cholesky), [`ordering`] (nested dissection), [`csr`], [`krylov`]
+//! (PCG) and [`amg`] (multigrid preconditioner), [`solver`] (Newton), [`post`] (post-processing),
 //! [`testmesh`] (structured meshes for tests and benchmarks).
 
 pub mod amg;
