@@ -82,6 +82,7 @@
 //! | `boundary.value` | \|A\| ≤ 1e6 Wb/m |
 //! | `newton_tolerance` | [1e-15, 1] |
 //! | `max_newton_iterations` | [1, 10000] |
+//! | `linear_solver` | `"auto"`, `"direct"`, `"multigrid"` |
 //!
 //! Mesh-size rule: the extent is the larger side of the bounding box of every curve and the
 //! open boundary; a mesh size below `1e-4 ×` extent (over 10⁸ triangles across the model) is
@@ -1014,6 +1015,35 @@ turns = -100
             MagnetDirection::Angle(a) if a == std::f64::consts::FRAC_PI_2
         ));
         assert_eq!(m.open_boundary.as_ref().unwrap().radius, 0.1);
+    }
+
+    #[test]
+    fn linear_solver_key_is_parsed_and_unknown_names_are_refused_at_the_key() {
+        assert_eq!(
+            parse(GOOD).unwrap().linear_solver,
+            crate::fem::LinearSolver::Auto
+        );
+        let with = |v: &str| {
+            GOOD.replace(
+                "kind = \"planar\"",
+                &format!("kind = \"planar\"\nlinear_solver = \"{v}\""),
+            )
+        };
+        assert_eq!(
+            parse(&with("multigrid")).unwrap().linear_solver,
+            crate::fem::LinearSolver::MULTIGRID_DEFAULT
+        );
+        assert_eq!(
+            parse(&with("direct")).unwrap().linear_solver,
+            crate::fem::LinearSolver::Direct
+        );
+        let e = parse(&with("gmres")).unwrap_err().to_string();
+        assert!(
+            e.contains("m.toml:3")
+                && e.contains("problem.linear_solver")
+                && e.contains("auto, direct or multigrid"),
+            "{e}"
+        );
     }
 
     #[test]
