@@ -34,6 +34,17 @@ of fluxmap's CLI at the `--fluxmap` settings (ORDER:MESH_SIZE_MM, a comma list),
 against the NGSolve reference at the study angles, wall times, DOFs, Newton iterations.
 `uptime` is recorded with each timing (the machine is shared).
 
+Linear cover (issue 12 item 4): `--cover-mu-r MU` replaces the B–H curve by a linear μr. The
+problem is then linear, so each `--linear-settings` discretization (ORDER:MAXH_MM, coarse to
+fine) solves three basis problems once (magnet alone; B_a = 1 T along mesh x and z with B_r
+off; CG + BDDC) and every angle follows exactly by superposition (NgLinearMotor: the torque is
+the quadratic form cᵀQc of the basis coefficients). Each setting is saved as
+results/ngsolve_linear_mu<MU>_p<ORDER>_h<MAXH>.json (`--run-only` solves a subset, so settings
+can run as separate processes; `--combine-only` just combines); the last setting is the
+reference, its difference from the last but one the uncertainty, and fluxmap sweeps
+(`--fluxmap-csv`) are compared against it: results/ngsolve_linear_reference.{json,csv}.
+    python3 validation/ngsolve_motor.py --cover-mu-r 1000 --linear-settings 3:2,3:1.5,4:2,3:1
+
 Creates validation/.venv-ngsolve (from validation/requirements-ngsolve.txt) on first use.
 Writes validation/results/ngsolve_motor.json and ngsolve_motor_sweep.csv.
 """
