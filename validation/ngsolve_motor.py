@@ -191,9 +191,10 @@ def read_motor(path):
     }
 
 
-def motor_mesh(mo, order, h_part, air_maxh, R):
+def motor_mesh(mo, order, h_part, air_maxh, R, edge_maxh=None):
     """netgen.occ mesh of magnet, open cover tube and air sphere (face "outer"); maxh h_part in
-    magnet and cover, curved elements of the given order."""
+    magnet and cover (`edge_maxh` along their circular edges, where the field is singular),
+    curved elements of the given order."""
     import ngsolve as ng
     from netgen import occ
 
@@ -209,6 +210,11 @@ def motor_mesh(mo, order, h_part, air_maxh, R):
     air.mat("air")
     mag.maxh = h_part
     cov.maxh = h_part
+    if edge_maxh:
+        for body in (mag, cov):
+            for e in body.edges:
+                if abs(e.start.z - e.end.z) < 1e-9:  # the circles, not the seams
+                    e.maxh = edge_maxh
     geo = occ.OCCGeometry(occ.Glue([air, mag, cov]))
     mesh = ng.Mesh(geo.GenerateMesh(maxh=air_maxh))
     if order > 1:
@@ -352,7 +358,7 @@ class NgLinearMotor:
     relative residual `tol`."""
 
     def __init__(self, motor, order, h_part, air_maxh, cover_mu_r, outer_radius=None,
-                 tol=1e-10, log=print):
+                 tol=1e-10, log=print, edge_maxh=None):
         import ngsolve as ng
         from ngsolve.krylovspace import CGSolver
 
@@ -361,7 +367,8 @@ class NgLinearMotor:
         self.order = order
         self.timings = {}
         t0 = time.perf_counter()
-        self.mesh = mesh = motor_mesh(mo, order, h_part, air_maxh, outer_radius or mo["R"])
+        self.mesh = mesh = motor_mesh(mo, order, h_part, air_maxh, outer_radius or mo["R"],
+                                           edge_maxh)
         self.timings["mesh_s"] = time.perf_counter() - t0
         log(f"  mesh: {mesh.ne} tets, {self.timings['mesh_s']:.1f} s", flush=True)
 
@@ -494,26 +501,39 @@ class NgLinearMotor:
         return out
 
 
-def linear_setting_path(out_dir, mu_c, order, h_mm):
-    return pathlib.Path(out_dir) / f"ngsolve_linear_mu{mu_c:g}_p{order}_h{h_mm:g}.json"
+def linear_setting(spec):
+    """ORDER:MAXH_MM[:EDGE_MAXH_MM]."""
+    v = spec.split(":")
+    return int(v[0]), float(v[1]), (float(v[2]) if len(v) > 2 else None)
 
 
-def linear_run(motor, args, order, h_mm):
+def linear_setting_path(out_dir, mu_c, order, h_mm, edge_mm=None):
+    e = f"_e{edge_mm:g}" if edge_mm else ""
+    return pathlib.Path(out_dir) / f"ngsolve_linear_mu{mu_c:g}_p{order}_h{h_mm:g}{e}.json"
+
+
+def linear_name(r):
+    e = f" edges {r['edge_maxh_mm']:g} mm" if r.get("edge_maxh_mm") else ""
+    return f"P{r['order']} h={r['h_mm']:g} mm{e}"
+
+
+def linear_run(motor, args, order, h_mm, edge_mm=None):
     """One discretization of the linear-cover motor: all angles by superposition."""
     import ngsolve as ng
 
     up0 = uptime()
     t0 = time.perf_counter()
-    print(f"linear cover μr {args.cover_mu_r:g}: P{order} h={h_mm} mm ({up0})", flush=True)
+    print(f"linear cover μr {args.cover_mu_r:g}: P{order} h={h_mm} mm edges {edge_mm} mm "
+          f"({up0})", flush=True)
     s = NgLinearMotor(motor, order, h_mm * 1e-3, args.air_maxh * 1e-3, args.cover_mu_r,
-                      tol=args.cg_tol)
+                      tol=args.cg_tol, edge_maxh=edge_mm * 1e-3 if edge_mm else None)
     s.quadratic_forms()
     pts = [s.torques(args.field, th) for th in angles(args.angles)]
     wall = time.perf_counter() - t0
     chk_theta = 45.0
     direct = s.direct_check(args.field, chk_theta)
     sup = s.torques(args.field, chk_theta)
-    run = {"order": order, "h_mm": h_mm, "air_maxh_mm": args.air_maxh,
+    run = {"order": order, "h_mm": h_mm, "edge_maxh_mm": edge_mm, "air_maxh_mm": args.air_maxh,
            "cover_mu_r": args.cover_mu_r, "n_dofs": s.n_dofs(), "n_tets": s.mesh.ne,
            "n_vertices": s.mesh.nv, "linear_solver": f"CG + BDDC (tol {args.cg_tol:g})",
            "cg_iterations": s.cg_iterations, "cg_rel_residuals": s.residuals, "timings_s": s.timings, "wall_s": wall,
@@ -523,7 +543,7 @@ def linear_run(motor, args, order, h_mm):
                                    "quadratic_form": {k: sup[k] for k in direct}},
            "Q_magnet": s.q_mag.tolist(), "Q_total": s.q_tot.tolist(),
            "moments_Am2": s.moments.tolist(), "points": pts}
-    path = linear_setting_path(OUT, args.cover_mu_r, order, h_mm)
+    path = linear_setting_path(OUT, args.cover_mu_r, order, h_mm, edge_mm)
     path.write_text(json.dumps(run, indent=1) + "\n")
     print(f"  done: {wall:.1f} s wall, max|τ_total| "
           f"{max(abs(p['tau_total']) for p in pts):.5g} N·m -> {path.name}", flush=True)
@@ -531,14 +551,18 @@ def linear_run(motor, args, order, h_mm):
 
 
 def read_fluxmap_csv(path):
+    """Points of a `fluxmap torque-sweep --csv` file (the one reader of that layout)."""
     lines = pathlib.Path(path).read_text().splitlines()
     head = lines[0].split(",")
     pts = []
     for line in lines[1:]:
         row = dict(zip(head, (float(v) for v in line.split(","))))
-        pts.append({"theta_deg": row["theta_deg"], "tau_magnet": row["tau_magnet_Nm"],
-                    "tau_cover": row["tau_cover_Nm"], "tau_total": row["tau_total_Nm"],
-                    "tau_total_mxb": row["tau_total_mxb_Nm"]})
+        pt = {"theta_deg": row["theta_deg"], "tau_magnet": row["tau_magnet_Nm"],
+              "tau_cover": row["tau_cover_Nm"], "tau_total": row["tau_total_Nm"],
+              "tau_total_mxb": row["tau_total_mxb_Nm"]}
+        if "newton_iterations" in row:
+            pt["newton_iterations"] = int(row["newton_iterations"])
+        pts.append(pt)
     return {"points": pts}
 
 
@@ -559,8 +583,8 @@ def max_rel(run, ref, key, norm_key=None):
 def linear_combine(args, settings):
     """Reference = last setting; uncertainty = its difference from the last but one."""
     runs = []
-    for o, h in settings:
-        p = linear_setting_path(OUT, args.cover_mu_r, o, h)
+    for o, h, e in settings:
+        p = linear_setting_path(OUT, args.cover_mu_r, o, h, e)
         if p.exists():
             runs.append(json.loads(p.read_text()))
         else:
@@ -576,7 +600,8 @@ def linear_combine(args, settings):
               "cover_mu_r": args.cover_mu_r, "angles": args.angles,
               "motor": "meshes/motor-cst.toml with the cover's bh_curve replaced by mu_r "
                        f"{args.cover_mu_r:g} (as meshes/.motor-linear.toml)",
-              "reference": f"P{ref['order']} h={ref['h_mm']} mm", "settings": []}
+              "reference": linear_name(ref), "note": args.linear_note,
+              "uptime_at_combine": uptime(), "settings": []}
     for r in runs:
         e = {k: v for k, v in r.items() if k != "points"}
         e["diff_vs_reference"] = {k: max_rel(r, ref, k) for k in keys}
@@ -588,8 +613,7 @@ def linear_combine(args, settings):
         prev = runs[-2]
         peak = max(abs(p["tau_total"]) for p in ref["points"])
         result["uncertainty"] = {
-            "definition": "reference minus the last-but-one setting "
-                          f"(P{prev['order']} h={prev['h_mm']} mm)",
+            "definition": f"reference minus the last-but-one setting ({linear_name(prev)})",
             "max_rel": {k: max_rel(prev, ref, k) for k in keys},
             "max_rel_to_max_abs_total": {k: max_rel(prev, ref, k, "tau_total") for k in keys},
             "per_angle_abs_Nm": [{k: abs(a[k] - b[k]) for k in keys} | {"theta_deg": a["theta_deg"]}
@@ -624,18 +648,18 @@ def linear_combine(args, settings):
     print(json.dumps({"reference": result["reference"],
                       "uncertainty": {k: v for k, v in result.get("uncertainty", {}).items()
                                       if k.startswith("max")},
-                      "settings": [{"s": f"P{e['order']} h={e['h_mm']}", "dofs": e["n_dofs"],
+                      "settings": [{"s": linear_name(e), "dofs": e["n_dofs"],
                                     "wall_s": round(e["wall_s"], 1),
                                     "diff": e["diff_vs_reference"]} for e in result["settings"]],
                       "fluxmap": comp}, indent=1))
 
 
 def linear_main(args, motor):
-    settings = [setting(s) for s in args.linear_settings.split(",") if s]
+    settings = [linear_setting(s) for s in args.linear_settings.split(",") if s]
     if not args.combine_only:
-        only = [setting(s) for s in args.run_only.split(",") if s] or settings
-        for o, h in only:
-            linear_run(motor, args, o, h)
+        only = [linear_setting(s) for s in args.run_only.split(",") if s] or settings
+        for o, h, e in only:
+            linear_run(motor, args, o, h, e)
     linear_combine(args, settings)
 
 
@@ -709,15 +733,7 @@ def fluxmap_sweep(order, h_mm, b_t, angle_spec, tolerance, build=True):
         r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=True)
         wall = time.perf_counter() - t0
         summary = json.loads(r.stdout)
-        lines = csv.read_text().splitlines()
-    head = lines[0].split(",")
-    pts = []
-    for line in lines[1:]:
-        row = dict(zip(head, (float(v) for v in line.split(","))))
-        pts.append({"theta_deg": row["theta_deg"], "tau_magnet": row["tau_magnet_Nm"],
-                    "tau_cover": row["tau_cover_Nm"], "tau_total": row["tau_total_Nm"],
-                    "tau_total_mxb": row["tau_total_mxb_Nm"],
-                    "newton_iterations": int(row["newton_iterations"])})
+        pts = read_fluxmap_csv(csv)["points"]
     g = summary["geometries"][0]
     cmd[2] = "meshes/motor-cst.toml"
     return {"order": order, "h_mm": h_mm, "n_dofs": g["n_dofs"], "n_tets": g["n_tets"],
@@ -771,13 +787,16 @@ def main():
                          "three basis solves per setting (issue 12 item 4); writes "
                          "results/ngsolve_linear_*.json and ngsolve_linear_reference.{json,csv}")
     ap.add_argument("--linear-settings", default="3:2,4:2,3:1.5",
-                    help="ORDER:MAXH_MM settings of the linear mode, coarse to fine; the last "
+                    help="ORDER:MAXH_MM[:EDGE_MAXH_MM] settings of the linear mode, coarse to "
+                         "fine; the last "
                          "is the reference, its difference from the last but one the uncertainty")
     ap.add_argument("--run-only", default="", help="linear mode: solve only these settings "
                     "(the others are read from their saved results/ngsolve_linear_*.json)")
     ap.add_argument("--combine-only", action="store_true",
                     help="linear mode: no solves, combine the saved settings")
     ap.add_argument("--cg-tol", type=float, default=1e-10, help="linear mode: CG tolerance")
+    ap.add_argument("--linear-note", default="", help="linear mode: a note stored in the "
+                    "combined reference JSON")
     ap.add_argument("--fluxmap-csv", default="P2 1.5mm=/tmp/lin/p2-15.csv,"
                     "P2 1.0mm=/tmp/lin/p2-10.csv,P2 0.7mm=/tmp/lin/p2-07.csv,"
                     "P1 1.5mm=/tmp/lin/c-1.csv",
