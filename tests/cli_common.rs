@@ -111,6 +111,30 @@ pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     (header, rows)
 }
 
+/// Write `dir/to`, a copy of the motor sweep file `dir/from` whose nonlinear steel cover is
+/// replaced by a linear μr = 1000 one (a quick torque sweep: superposition, no Newton).
+pub fn linear_motor_copy(dir: &Path, from: &str, to: &str) {
+    let text = std::fs::read_to_string(dir.join(from)).expect("read motor file");
+    let bh = "bh_curve = \"data/steel_bh.csv\"";
+    assert!(text.contains(bh), "{from} has no {bh}");
+    std::fs::write(dir.join(to), text.replace(bh, "mu_r = 1000.0")).expect("write motor copy");
+}
+
+/// Copy the shipped input folders (`fields`, `meshes`, `meshes/data`, `scenarios`,
+/// `vehicles`) into `dir`, the files for which `keep` holds.
+pub fn copy_shipped_inputs(dir: &Path, keep: impl Fn(&Path) -> bool) {
+    for sub in ["fields", "meshes", "meshes/data", "scenarios", "vehicles"] {
+        std::fs::create_dir_all(dir.join(sub)).expect("create input folder");
+        for e in std::fs::read_dir(repo(sub)).expect("read shipped folder") {
+            let p = e.expect("folder entry").path();
+            if p.is_file() && keep(&p) {
+                std::fs::copy(&p, dir.join(sub).join(p.file_name().expect("file name")))
+                    .expect("copy shipped input");
+            }
+        }
+    }
+}
+
 /// `fluxmap fieldmap` of the built-in FCC-hh magnet on the grid `x`, `y`, `z`
 /// (`START:STOP:N`) into `dir/map.h5`.
 pub fn fcc_map(dir: &Path, x: &str, y: &str, z: &str) {

@@ -9,7 +9,7 @@ mod cli_common;
 use std::fs;
 use std::path::Path;
 
-use cli_common::{fluxmap, repo, stderr};
+use cli_common::{fluxmap, stderr};
 
 /// JSON keys that hold wall-clock measurements (removed before comparing).
 const WALL_TIME_KEYS: &[&str] = &[
@@ -94,24 +94,9 @@ fn twice(dir: &Path, args: &[&str], outs: &[&str], json: bool) {
 fn fixture() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    for sub in ["fields", "meshes", "meshes/data", "scenarios", "vehicles"] {
-        fs::create_dir_all(d.join(sub)).unwrap();
-        for e in fs::read_dir(repo(sub)).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_file() {
-                fs::copy(&p, d.join(sub).join(p.file_name().unwrap())).unwrap();
-            }
-        }
-    }
+    cli_common::copy_shipped_inputs(d, |_| true);
     // A linear cover for a quick torque sweep (the B-H curve takes ~8 s).
-    let motor = fs::read_to_string(d.join("meshes/motor-cst.toml")).unwrap();
-    let bh = "bh_curve = \"data/steel_bh.csv\"";
-    assert!(motor.contains(bh));
-    fs::write(
-        d.join("meshes/motor-linear.toml"),
-        motor.replace(bh, "mu_r = 1000.0"),
-    )
-    .unwrap();
+    cli_common::linear_motor_copy(d, "meshes/motor-cst.toml", "meshes/motor-linear.toml");
     cli_common::fcc_map(d, "-20:20:11", "-16:20:10", "-45:45:31");
     fs::copy(d.join("map.h5"), d.join("cavern-field.h5")).unwrap();
     fs::write(

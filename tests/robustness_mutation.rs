@@ -32,8 +32,6 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use cli_common::repo;
-
 const DEFAULT_SEED: u64 = 0x1120_26F1;
 const DEFAULT_CASES: usize = 300;
 const WALL_LIMIT: Duration = Duration::from_secs(10);
@@ -379,16 +377,9 @@ fn bases() -> Vec<Base> {
 
 /// Copy the shipped inputs and write the generated ones into `dir`.
 fn build_fixture(dir: &Path) {
-    for sub in ["fields", "meshes", "meshes/data", "scenarios", "vehicles"] {
-        fs::create_dir_all(dir.join(sub)).unwrap();
-        for e in fs::read_dir(repo(sub)).unwrap() {
-            let p = e.unwrap().path();
-            let ext = p.extension().and_then(|e| e.to_str());
-            if p.is_file() && matches!(ext, Some("toml" | "csv")) {
-                fs::copy(&p, dir.join(sub).join(p.file_name().unwrap())).unwrap();
-            }
-        }
-    }
+    cli_common::copy_shipped_inputs(dir, |p| {
+        matches!(p.extension().and_then(|e| e.to_str()), Some("toml" | "csv"))
+    });
     // The motor files with a linear cover (mu_r = 1000 instead of the B-H curve): the
     // nonlinear sweep takes ~8 s even on the coarsest mesh. The B-H CSV is mutated through
     // fem2d-bldc, which reads the same file.
@@ -396,27 +387,9 @@ fn build_fixture(dir: &Path) {
         ("motor-cst.toml", "motor-linear.toml"),
         ("motor-cst-grid.toml", "motor-grid-linear.toml"),
     ] {
-        let text = fs::read_to_string(dir.join("meshes").join(from)).unwrap();
-        let bh = "bh_curve = \"data/steel_bh.csv\"";
-        assert!(text.contains(bh), "{from} has no {bh}");
-        fs::write(
-            dir.join("meshes").join(to),
-            text.replace(bh, "mu_r = 1000.0"),
-        )
-        .unwrap();
+        cli_common::linear_motor_copy(&dir.join("meshes"), from, to);
     }
-    let o = cli_common::fluxmap(
-        &[
-            "fieldmap",
-            "--x=-20:20:11",
-            "--y=-16:20:10",
-            "--z=-45:45:31",
-            "--out",
-            "map.h5",
-        ],
-        dir,
-    );
-    assert!(o.status.success(), "{}", cli_common::stderr(&o));
+    cli_common::fcc_map(dir, "-20:20:11", "-16:20:10", "-45:45:31");
     // The scenarios read ../cavern-field.h5.
     fs::copy(dir.join("map.h5"), dir.join("cavern-field.h5")).unwrap();
     fs::write(
