@@ -255,7 +255,7 @@ impl Amg {
 
     fn count_bytes(&self) -> usize {
         let h = &self.h;
-        let fine = h.fine.matrix().bytes() + h.fine.matrix().nnz() * 16;
+        let fine = h.fine.bytes();
         let levels: usize = h
             .coarse
             .iter()
@@ -359,7 +359,7 @@ pub fn p1_in_p2_prolongation<'a>(
     let bad = |m: String| FemError::Solver(format!("P1 → P2 interpolation: {m}"));
     // Vertex DOFs first (coarse numbering), then midpoints (each once).
     let mut is_vertex = vec![false; nd];
-    let mut elements: Vec<&[usize]> = elements.collect();
+    let elements: Vec<&[usize]> = elements.collect();
     for dofs in &elements {
         if dofs.len() != n_vertices + edges.len() {
             return Err(bad(format!(
@@ -391,7 +391,7 @@ pub fn p1_in_p2_prolongation<'a>(
             done[d] = true;
         }
     }
-    for dofs in elements.drain(..) {
+    for dofs in &elements {
         for (m, [a, b]) in edges.iter().enumerate() {
             let d = dofs[n_vertices + m];
             if done[d] || free_index[d] == NONE {

@@ -111,6 +111,11 @@ impl SymmetricCsr {
     pub fn matrix(&self) -> &CsrMatrix {
         &self.matrix
     }
+
+    /// Bytes held (the matrix and the refresh map).
+    pub fn bytes(&self) -> usize {
+        self.matrix.bytes() + self.map.len() * std::mem::size_of::<Mirror>()
+    }
 }
 
 fn check_order(n: usize) -> Result<(), FemError> {
@@ -239,17 +244,6 @@ impl CsrMatrix {
         self.matvec(x, y);
         for (yi, bi) in y.iter_mut().zip(b) {
             *yi = bi - *yi;
-        }
-    }
-
-    /// `y += Aᵀ x` computed as a scatter over the rows (serial; used on the restriction of
-    /// the multigrid cycle where a stored transpose would double the memory of `P`).
-    pub fn transpose_matvec_add(&self, x: &[f64], y: &mut [f64]) {
-        for (r, xr) in x.iter().enumerate() {
-            let (a, b) = (self.row_ptr[r], self.row_ptr[r + 1]);
-            for k in a..b {
-                y[self.col[k] as usize] += self.val[k] * xr;
-            }
         }
     }
 
@@ -531,7 +525,7 @@ mod tests {
         let mut y = vec![0.0; 37];
         a.matvec(&x, &mut y);
         let mut yt = vec![0.0; 23];
-        a.transpose_matvec_add(&y, &mut yt);
+        a.transpose().matvec(&y, &mut yt);
         for r in 0..37 {
             let want: f64 = (0..23).map(|k| da[r][k] * x[k]).sum();
             assert!((y[r] - want).abs() < 1e-12);

@@ -356,7 +356,7 @@ impl NewtonState {
     /// Multigrid-PCG solve of `J δ = −r` to `‖J δ + r‖ ≤ η ‖r‖`. Linear problems set the
     /// hierarchy up once; every Newton system refreshes it for the current Jacobian (a stale
     /// hierarchy as preconditioner of later Jacobians needed more CG iterations than the
-    /// refresh saves on the saturating motors, validation §12.8).
+    /// refresh saves on the saturating motors, validation §28.3).
     fn multigrid_solve<S: NewtonSystem>(
         &mut self,
         sys: &S,

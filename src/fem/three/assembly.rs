@@ -502,7 +502,7 @@ impl NewtonSystem for ScalarDiscretization {
     }
 
     /// Above this many unknowns a 3-D factor's fill-in costs more time and memory than
-    /// multigrid-preconditioned CG (validation §12.8).
+    /// multigrid-preconditioned CG (validation §28.3).
     fn iterative_above(&self) -> usize {
         ITERATIVE_ABOVE_3D
     }

@@ -18,6 +18,7 @@ use super::problem::ScalarProblem;
 use super::solution::ScalarSolution;
 use crate::fem::amg::Amg;
 use crate::fem::error::FemError;
+use crate::fem::krylov::norm;
 use crate::fem::newton::{NewtonReport, NewtonState, NewtonSystem, SolveOptions, Timings};
 use crate::mesh::Mesh3d;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -305,10 +306,6 @@ fn per_tesla(v: &[f64], v0: &[f64]) -> Vec<f64> {
         .zip(v0)
         .map(|(a, b)| (a - b) / BASIS_FIELD_T)
         .collect()
-}
-
-fn norm(v: &[f64]) -> f64 {
-    v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
 /// Discretize and solve in one call.
