@@ -1,6 +1,8 @@
 //! Exact solutions of the 3-D scalar-potential FEM on revolved sphere-in-sphere meshes:
 //! a permeable sphere and a uniformly magnetized sphere in a uniform field, with the observed
-//! convergence orders of B asserted, and the eggshell torque on a magnetized sphere.
+//! convergence orders of B asserted, a thin μr 1000 spherical shell (the shielding factor,
+//! observed orders asserted with the wall resolved by layers that refine with the mesh), and
+//! the eggshell torque on a magnetized sphere.
 
 use fluxmap::fem::three::{Material3d, ScalarProblem, ShellWeight3d, solve_scalar};
 use fluxmap::fem::{Order, SolveOptions};
@@ -33,6 +35,38 @@ fn mesh(n: f64) -> fluxmap::mesh::Mesh3d {
     let n_phi = (2.0 * std::f64::consts::PI * n).round() as usize;
     revolve_meridian(&meridian, n_phi).unwrap()
 }
+
+/// A thin spherical shell, radii `SHELL_INNER` to A, in an air ball of 3A; air inside and out.
+/// Element size h = A/n outside the wall and h / `wall_ratio` in it (n_phi ≈ 2πn sectors):
+/// refining n refines the wall's layers with it.
+fn shell_mesh(n: f64, wall_ratio: f64) -> fluxmap::mesh::Mesh3d {
+    let h = A / n;
+    let mut g = Geometry::new();
+    let outer = g.add_boundary("outer");
+    let inner_surface = g.add_boundary("inner_surface");
+    let outer_surface = g.add_boundary("outer_surface");
+    let axis = g.add_boundary("axis");
+    let z = [-3.0 * A, -A, -SHELL_INNER, SHELL_INNER, A, 3.0 * A].map(|z| g.add_point(0.0, z));
+    for k in 0..5 {
+        g.add_segment(z[k], z[k + 1], axis);
+    }
+    g.add_arc(z[2], z[3], 180.0, inner_surface);
+    g.add_arc(z[1], z[4], 180.0, outer_surface);
+    g.add_arc(z[0], z[5], 180.0, outer);
+    g.add_label("inside", [0.5 * SHELL_INNER, 0.0], h);
+    g.add_label("shell", [0.5 * (A + SHELL_INNER), 0.0], h / wall_ratio);
+    g.add_label("air", [2.0 * A, 0.0], A);
+    let opts = MeshOptions {
+        max_arc_angle_deg: (h / A).to_degrees(),
+        ..MeshOptions::default()
+    };
+    let meridian = mesh_geometry(&g, &opts).unwrap();
+    let n_phi = (2.0 * std::f64::consts::PI * n).round() as usize;
+    revolve_meridian(&meridian, n_phi).unwrap()
+}
+
+/// Inner radius of the thin shell: a wall of A/10 (1 mm at A = 1 cm, the motor cover's).
+const SHELL_INNER: f64 = 0.9 * A;
 
 /// Exact field inside `r < 0.6 A` (away from the faceted surface), else not compared.
 fn core(b: [f64; 3]) -> impl Fn([f64; 3]) -> Option<[f64; 3]> {
@@ -99,6 +133,54 @@ fn permeable_sphere_interior_field_converges_at_the_expected_orders() {
     }
 }
 
+/// The interior field of a spherical shell (radii a < b, permeability μr) in a uniform field
+/// B0: uniform, B0 · 9μr / ((2μr + 1)(μr + 2) − 2(μr − 1)²(a/b)³) (Jackson, §5.12).
+fn shell_interior_b(mu_r: f64, a: f64, b: f64, b0: f64) -> f64 {
+    let k = (a / b).powi(3);
+    b0 * 9.0 * mu_r / ((2.0 * mu_r + 1.0) * (mu_r + 2.0) - 2.0 * (mu_r - 1.0).powi(2) * k)
+}
+
+#[test]
+fn thin_high_permeability_shell_shields_at_the_exact_factor_and_converges() {
+    let mu_r = 1000.0;
+    let b0 = 0.2;
+    let exact = shell_interior_b(mu_r, SHELL_INNER, A, b0);
+    // A shielding factor of about 61: the interior field is the thin wall's flux leakage.
+    assert!((b0 / exact - 61.1).abs() < 0.1, "{}", b0 / exact);
+    // The wall at a fifth of the outside size: 1, 2, 4 layers (P1) and 1, 1.5, 2 (P2)
+    // across the 1 mm wall as n grows. Error of the core field (r < 0.6 a).
+    let core_exact = |x: [f64; 3]| {
+        (x[0] * x[0] + x[1] * x[1] + x[2] * x[2] < (0.6 * SHELL_INNER).powi(2))
+            .then_some([0.0, exact, 0.0])
+    };
+    for (order, levels, min_rate, max_last) in [
+        (Order::P1, vec![2.0, 4.0, 8.0], 1.0, 8e-3),
+        (Order::P2, vec![2.0, 3.0, 4.0], 1.15, 1e-3),
+    ] {
+        let mut errs = Vec::new();
+        for n in levels {
+            let m = shell_mesh(n, 5.0);
+            let p = ScalarProblem::new(order, "outer")
+                .region("inside", Material3d::Air)
+                .region("shell", Material3d::Linear { mu_r })
+                .region("air", Material3d::Air)
+                .applied_field([0.0, b0, 0.0]);
+            let sol = solve_scalar(&m, &p, &SolveOptions::default()).unwrap();
+            let e = sol.b_error_l2(&["inside"], core_exact).unwrap();
+            eprintln!(
+                "{order:?} n {n}: {} tets, {} DOFs, core L2 error of B {e:.3e}",
+                m.tets.len(),
+                sol.space().n_dofs()
+            );
+            errs.push((A / n, e));
+        }
+        let rates = order_of(&errs);
+        eprintln!("{order:?} thin shell observed orders {rates:?}");
+        assert!(rates.iter().all(|&r| r > min_rate), "{order:?}: {rates:?}");
+        assert!(errs[2].1 < max_last, "{order:?}: {errs:?}");
+    }
+}
+
 #[test]
 fn magnetized_sphere_interior_field_is_two_thirds_of_the_remanence_and_torque_is_m_cross_b() {
     let br = [0.0, 0.0, 1.2];
@@ -122,6 +204,12 @@ fn magnetized_sphere_interior_field_is_two_thirds_of_the_remanence_and_torque_is
         let w = ShellWeight3d::layers(&sol, &["sphere"], 2).unwrap();
         let ft = w.force_torque(&sol, [0.0; 3]).unwrap();
         let te = (ft.torque[1] - tau_exact).abs() / tau_exact;
+        // The shell of fixed thickness (two sphere element sizes) agrees with m × B as well.
+        let w = ShellWeight3d::thickness(&sol, &["sphere"], 2.0 * A / level).unwrap();
+        let tt = w.force_torque(&sol, [0.0; 3]).unwrap().torque[1];
+        let tte = (tt - tau_exact).abs() / tau_exact;
+        eprintln!("level {level}: thickness-shell torque rel err {tte:.2e}");
+        assert!(tte < 2.0 * te.max(0.02), "{tte} vs layers {te}");
         eprintln!(
             "level {level}: interior L2 err {e:.3e}; torque {:.6e} vs m×B {tau_exact:.6e} (rel {te:.2e}), |F| {:.1e} N",
             ft.torque[1],

@@ -20,6 +20,7 @@
 //! size_mm = 1.0                # element size in magnet and cover (default 1)
 //! outer_radius_mm = 100.0      # air sphere, far-field boundary (default 100)
 //! order = 2                    # element order 1 or 2 (default 2)
+//! wall_layers = 3              # least element layers across the cover wall (default 1)
 //!
 //! [sweep]
 //! fields_T = [0.3]             # field magnitudes B ≥ 0 along +y (required, distinct)
@@ -45,6 +46,7 @@
 //! | `magnet.hc_A_per_m` | \|H_c\| ≤ 1e8 A/m |
 //! | `sweep.fields_T` entries | [0, 1e4] T |
 //! | `mesh.order` | 1 or 2 |
+//! | `mesh.wall_layers` | 1 ..= [`crate::mesh::coaxial::MAX_LAYERS`] (16) |
 //! | `sweep.angles` | 2 ≤ N ≤ [`MAX_ANGLES`], \|START\|, \|STOP\| ≤ [`MAX_ANGLE_DEG`] ° |
 //!
 //! The angle count: `torque-sweep` needs only 2 points, but `fluxmap dipole-fit` needs at
@@ -60,6 +62,7 @@ use toml::Spanned;
 use crate::fem::{BhCurve, Order};
 use crate::io::toml_diag::{self, Diag, Limits, TomlError};
 use crate::magnet::{CoverMaterial, MotorError, MotorGeometry, MotorMagnetics};
+use crate::mesh::coaxial::MAX_LAYERS;
 
 /// An error in a motor sweep file or in a command-line override.
 #[derive(Debug, thiserror::Error)]
@@ -175,6 +178,7 @@ struct RawMesh {
     size_mm: Option<S<f64>>,
     outer_radius_mm: Option<S<f64>>,
     order: Option<S<i64>>,
+    wall_layers: Option<S<i64>>,
 }
 
 #[derive(Deserialize)]
@@ -332,6 +336,19 @@ pub fn parse_motor3d(
         &mesh.and_then(|m| m.outer_radius_mm.clone()),
         100.0,
     )?;
+    let wall_layers = match mesh.and_then(|m| m.wall_layers.as_ref()) {
+        Some(l) => usize::try_from(*l.get_ref())
+            .ok()
+            .filter(|n| (1..=MAX_LAYERS).contains(n))
+            .ok_or_else(|| {
+                d.invalid(
+                    "mesh.wall_layers".into(),
+                    l.span(),
+                    format!("{}: expected an integer 1 to {MAX_LAYERS}", l.get_ref()),
+                )
+            })?,
+        None => 1,
+    };
     let order_of = |o: i64| match o {
         1 => Some(Order::P1),
         2 => Some(Order::P2),
@@ -422,6 +439,7 @@ pub fn parse_motor3d(
         },
         mesh_size,
         outer_radius,
+        wall_layers,
     };
     let mut geometries = Vec::with_capacity(r_grid.len() * l_grid.len());
     let mut geometry_mm = Vec::with_capacity(geometries.capacity());
@@ -545,6 +563,19 @@ mod tests {
         assert!(m.contains("sweep.fields_T") && m.contains("twice"), "{m}");
         let m = err(&GOOD.replace("order = 1", "order = 3"));
         assert!(m.contains("m.toml:10") && m.contains("mesh.order"), "{m}");
+        for bad in ["0", "17", "-1", "2.5"] {
+            let m = err(&GOOD.replace("order = 1", &format!("order = 1\nwall_layers = {bad}")));
+            assert!(
+                m.contains("m.toml:11") && m.contains("mesh.wall_layers"),
+                "{bad}: {m}"
+            );
+        }
+        let s = parse(
+            &GOOD.replace("order = 1", "order = 1\nwall_layers = 3"),
+            &SweepOverrides::default(),
+        )
+        .unwrap();
+        assert_eq!(s.geometries[0].wall_layers, 3);
         let m = err(&GOOD.replace("mu_r = 1000.0", "mu_r = 1000.0\nbh_curve = \"x.csv\""));
         assert!(m.contains("not both"), "{m}");
         let m = err(&GOOD.replace("mu_r = 1000.0", "bh_curve = \"no/such.csv\""));

@@ -8,7 +8,7 @@
 //! about +z is `τ_z = −τ_y(mesh)` (the lab frame is the mesh frame turned so that mesh z →
 //! a(θ) = (sin θ, cos θ, 0), mesh x → (cos θ, −sin θ, 0), mesh y → −z). Torques on the magnet,
 //! on the cover (tube + caps) and on the whole motor come from the eggshell Maxwell stress
-//! ([`ShellWeight3d`], 2 air layers) about the motor centre; `∫ M × B_a dV` over the whole
+//! ([`ShellWeight3d::thickness`], [`SHELL_THICKNESS_PER_SIZE`] element sizes of air) about the motor centre; `∫ M × B_a dV` over the whole
 //! motor is reported as an independent check of the total.
 //!
 //! One [`MotorSweepSolver`] per geometry keeps the discretization, the symbolic Cholesky
@@ -54,6 +54,10 @@ pub struct MotorGeometry {
     pub mesh_size: f64,
     /// Radius of the air sphere (far-field boundary).
     pub outer_radius: f64,
+    /// Least element layers across the cover's wall and caps (1 ..=
+    /// [`crate::mesh::coaxial::MAX_LAYERS`]; [`CoaxialModel::min_layers`]); 1 = `mesh_size`
+    /// everywhere.
+    pub wall_layers: usize,
 }
 
 /// Errors of the motor sweep: geometry, mesh or solve, each naming the problem.
@@ -87,6 +91,7 @@ impl MotorGeometry {
             cap_thickness: None,
             mesh_size: 1e-3,
             outer_radius: 0.1,
+            wall_layers: 1,
         }
     }
 
@@ -182,6 +187,7 @@ impl MotorGeometry {
         }
         let mut m = CoaxialModel::new(parts, self.outer_radius);
         m.air_size_near = 2.0 * h;
+        m.min_layers = self.wall_layers;
         Ok(m)
     }
 
@@ -296,8 +302,14 @@ pub struct MotorSweepSolver {
     solver: ScalarPotentialSolver,
     cover: Vec<&'static str>,
     weights: Option<[ShellWeight3d; 3]>,
+    /// The geometry's element size (m), which sets the stress shells' thickness.
+    mesh_size: f64,
     n_tets: usize,
 }
+
+/// Thickness of the eggshell stress shells around magnet, cover and motor, in units of
+/// [`MotorGeometry::mesh_size`]: about the two element layers of an unrefined mesh.
+pub const SHELL_THICKNESS_PER_SIZE: f64 = 2.0;
 
 /// Estimated bytes of the results of a sweep of `rows` (geometry, field, angle) points:
 /// one [`TorquePoint`] per point, plus the flat row of the output columns (9 × 8 B) and
@@ -344,6 +356,7 @@ impl MotorSweepSolver {
             solver: ScalarPotentialSolver::new(&mesh, &p)?,
             cover,
             weights: None,
+            mesh_size: geometry.mesh_size,
             n_tets: mesh.tets.len(),
         })
     }
@@ -446,10 +459,14 @@ impl MotorSweepSolver {
     fn weights(&mut self, sol: &ScalarSolution) -> Result<&[ShellWeight3d; 3], MotorError> {
         if self.weights.is_none() {
             let all = self.motor_regions();
+            // A shell of fixed physical thickness: graph layers shrink with the wall
+            // layers of a refined thin cover and made the P1 cover torque erratic
+            // (validation §28.4).
+            let t = SHELL_THICKNESS_PER_SIZE * self.mesh_size;
             self.weights = Some([
-                ShellWeight3d::layers(sol, &["magnet"], 2)?,
-                ShellWeight3d::layers(sol, &self.cover, 2)?,
-                ShellWeight3d::layers(sol, &all, 2)?,
+                ShellWeight3d::thickness(sol, &["magnet"], t)?,
+                ShellWeight3d::thickness(sol, &self.cover, t)?,
+                ShellWeight3d::thickness(sol, &all, t)?,
             ]);
         }
         self.weights.as_ref().ok_or_else(|| {

@@ -12,7 +12,10 @@
 //! (the *near layer*).
 //!
 //! Sizes (in the sense of [`super::RegionLabel::mesh_size`]: the meridian triangles'
-//! target size, refined by area): part p's elements have size `mesh_size`; air elements
+//! target size, refined by area): part p's elements have size `mesh_size`, or less where
+//! the part is thin: with `min_layers` > 1, at most its thickness (the smaller of its
+//! radial and axial extents) divided by `min_layers`, so that a thin wall gets that many element layers across
+//! ([`CoaxialModel::part_size`]; the thin-shell study of validation §28.4); air elements
 //! are at most `air_size_near` inside the near layer box, and grow with distance at the
 //! rate `grading` (the 2-D mesher's [`MeshOptions::grading`]) from the box and the part
 //! surfaces up to `air_size_far` (also the size on the outer sphere, together with the
@@ -106,7 +109,13 @@ pub struct CoaxialModel {
     pub grading: f64,
     /// Number of sectors of the revolution; `None` chooses [`CoaxialModel::n_phi`].
     pub n_phi: Option<usize>,
+    /// Least number of element layers across each part's thickness (1 ..= [`MAX_LAYERS`]);
+    /// 1 leaves the sizes as given.
+    pub min_layers: usize,
 }
+
+/// Largest [`CoaxialModel::min_layers`].
+pub const MAX_LAYERS: usize = 16;
 
 impl CoaxialModel {
     /// A model with the default air sizes: `air_size_near` = the largest part size,
@@ -121,7 +130,19 @@ impl CoaxialModel {
             air_size_far: (0.1 * outer_radius).max(near),
             grading: MeshOptions::default().grading,
             n_phi: None,
+            min_layers: 1,
         }
+    }
+
+    /// The element size of `part` in the meridian: its `mesh_size`, and with `min_layers`
+    /// > 1 at most its thickness (the smaller of r_outer − r_inner and z_max − z_min) /
+    /// `min_layers`.
+    pub fn part_size(&self, part: &CoaxialPart) -> f64 {
+        if self.min_layers <= 1 {
+            return part.mesh_size;
+        }
+        let thickness = (part.r_outer - part.r_inner).min(part.z_max - part.z_min);
+        part.mesh_size.min(thickness / self.min_layers as f64)
     }
 
     /// Check every dimension and size (see [`MeshError::BadPart`], [`MeshError::BadPartName`],
@@ -132,8 +153,9 @@ impl CoaxialModel {
     }
 
     /// The number of sectors: `n_phi` if given, else ⌈2π r_max / h_min⌉ (r_max the largest
-    /// outer radius, h_min the smallest part size) rounded up to a multiple of 4, at least
-    /// 16, so that the arc length at r_max is about the part size. Assumes a valid model.
+    /// outer radius, h_min the smallest part `mesh_size`, before the `min_layers` cap: the
+    /// layers refine the meridian only) rounded up to a multiple of 4, at least 16, so that
+    /// the arc length at r_max is about the part size. Assumes a valid model.
     pub fn n_phi(&self) -> usize {
         self.n_phi.unwrap_or_else(|| {
             let r_max = self.parts.iter().map(|p| p.r_outer).fold(0.0, f64::max);
@@ -241,7 +263,7 @@ impl CoaxialModel {
         // Labels: parts, the near layer, the far air, enclosed air pockets.
         for p in &self.parts {
             let seed = [0.5 * (p.r_inner + p.r_outer), 0.5 * (p.z_min + p.z_max)];
-            g.add_label(&p.name, seed, p.mesh_size);
+            g.add_label(&p.name, seed, self.part_size(p));
         }
         let m = self.air_size_near;
         g.add_label(AIR, [rb - 0.5 * m, 0.5 * (zb + zt)], self.air_size_near);
@@ -268,7 +290,8 @@ impl CoaxialModel {
     }
 
     /// Estimated tetrahedra of [`CoaxialModel::mesh`], from the parts alone (a lower bound:
-    /// the air is left out): each part's meridian rectangle of area A at size h gets
+    /// the air is left out): each part's meridian rectangle of area A at size h
+    /// ([`CoaxialModel::part_size`]) gets
     /// A / (√3/4 · h²) triangles, each revolved into 3 tetrahedra per sector. Infinite or
     /// NaN for degenerate sizes.
     pub fn estimate_tets(&self) -> f64 {
@@ -276,8 +299,8 @@ impl CoaxialModel {
             .parts
             .iter()
             .map(|p| {
-                (p.r_outer - p.r_inner) * (p.z_max - p.z_min)
-                    / (0.25 * 3f64.sqrt() * p.mesh_size * p.mesh_size)
+                let h = self.part_size(p);
+                (p.r_outer - p.r_inner) * (p.z_max - p.z_min) / (0.25 * 3f64.sqrt() * h * h)
             })
             .sum();
         3.0 * self.n_phi() as f64 * triangles
@@ -318,5 +341,45 @@ mod tests {
         // 1/h² meridian triangles × n_φ ∝ 1/h sectors (n_φ rounded up to a multiple of 4).
         assert!((6.0..10.0).contains(&(fine / coarse)), "{coarse} {fine}");
         assert!(model(1e-12).estimate_tets() > 1e25);
+    }
+
+    #[test]
+    fn wall_layers_refine_thin_parts_in_the_meridian_only() {
+        let tube = |layers: usize| {
+            let mut m = CoaxialModel::new(
+                vec![
+                    CoaxialPart::new("magnet", 0.0, 5e-3, -1e-2, 1e-2, 1.5e-3),
+                    CoaxialPart::new("cover", 9e-3, 10e-3, -1.5e-2, 1.5e-2, 1.5e-3),
+                ],
+                0.1,
+            );
+            m.min_layers = layers;
+            m
+        };
+        let (one, three) = (tube(1), tube(3));
+        // The 1 mm wall: 1.5 mm as given → 1/3 mm; the 10 mm magnet keeps its size; the
+        // sectors follow the unrefined size.
+        assert_eq!(one.part_size(&one.parts[1]), 1.5e-3);
+        assert!((three.part_size(&three.parts[1]) - 1e-3 / 3.0).abs() < 1e-15);
+        assert_eq!(three.part_size(&three.parts[0]), 1.5e-3);
+        assert_eq!(one.n_phi(), three.n_phi());
+        // Three layers through the wall in the meshed meridian: the cover's triangles have
+        // at least three across (mean area of a 1/3 mm triangle or less).
+        let m = three.meridian().unwrap();
+        let cover = m.region_names.iter().position(|r| r == "cover").unwrap() as u32;
+        let (mut area, mut n) = (0.0, 0usize);
+        for (t, &r) in m.triangles.iter().zip(&m.triangle_region) {
+            if r == cover {
+                let [a, b, c] = t.map(|i| m.nodes[i]);
+                area += 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])).abs();
+                n += 1;
+            }
+        }
+        assert!(area / n as f64 <= 0.25 * 3f64.sqrt() * (1e-3 / 3.0f64).powi(2) * 1.2);
+        assert!(three.estimate_tets() > 5.0 * one.estimate_tets());
+        for bad in [0, MAX_LAYERS + 1] {
+            let e = tube(bad).validate().unwrap_err().to_string();
+            assert!(e.contains("min_layers"), "{e}");
+        }
     }
 }

@@ -1,6 +1,6 @@
 //! Validation of a [`CoaxialModel`] and the air pockets its parts enclose.
 
-use super::coaxial::{AIR, CoaxialModel, CoaxialPart, MIN_OUTER_RATIO};
+use super::coaxial::{AIR, CoaxialModel, CoaxialPart, MAX_LAYERS, MIN_OUTER_RATIO};
 use super::error::MeshError;
 
 /// Coordinates closer than this fraction of `outer_radius` (but not equal) are refused as
@@ -77,6 +77,13 @@ pub(crate) fn check_model(m: &CoaxialModel) -> Result<(), MeshError> {
             name: "grading",
             value: m.grading,
             reason: "must be finite and >= 1",
+        });
+    }
+    if !(1..=MAX_LAYERS).contains(&m.min_layers) {
+        return Err(MeshError::BadOption {
+            name: "min_layers",
+            value: m.min_layers as f64,
+            reason: "must be 1 to 16",
         });
     }
     if let Some(n) = m.n_phi

@@ -10,13 +10,17 @@
 //! where only the shell elements (air, `g` not constant) contribute. `B` is the total field
 //! (applied + reaction), so in a uniform applied field the body's torque includes the
 //! applied field's torque on it. Weight: `g = 1 − d/k` at graph distance `d ≤ k` edge hops
-//! through air elements (`k` layers, default 2).
+//! through air elements (`k` layers, [`ShellWeight3d::layers`]), or `g = 1 − d/t` at path
+//! length `d ≤ t` (m) through air ([`ShellWeight3d::thickness`]), the shell for bodies
+//! whose mesh is refined locally (thin walls).
 
 use super::quadrature::TetRule;
 use super::solution::ScalarSolution;
+use super::space::TetSpace;
 use crate::fem::error::FemError;
 use crate::math::MU0;
-use std::collections::HashMap;
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
 
 /// Force and torque on a body (N, N·m, about the stated point).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,6 +55,165 @@ impl ShellWeight3d {
         if layers == 0 {
             return Err(FemError::InvalidOption("eggshell needs ≥ 1 layer".into()));
         }
+        let graph = ShellGraph::new(sol, body)?;
+        let nv = graph.is_body.len();
+        let mut dist = vec![usize::MAX; nv];
+        let mut front: Vec<usize> = (0..nv).filter(|&x| graph.is_body[x]).collect();
+        for &x in &front {
+            dist[x] = 0;
+        }
+        for d in 1..=layers {
+            let mut next = Vec::new();
+            for &x in &front {
+                for e in graph.air_elements(x) {
+                    for y in graph.verts(e) {
+                        if dist[y] == usize::MAX && !graph.forbidden[y] {
+                            dist[y] = d;
+                            next.push(y);
+                        }
+                    }
+                }
+            }
+            front = next;
+        }
+        let g = dist
+            .iter()
+            .map(|&d| {
+                if d == usize::MAX {
+                    0.0
+                } else {
+                    1.0 - d as f64 / layers as f64
+                }
+            })
+            .collect();
+        graph.weight(g, body)
+    }
+
+    /// Weight of the union of `body` regions over a shell of air of physical `thickness` (m,
+    /// positive and finite): `g = 1 − d/thickness`, `d` the shortest path from the body
+    /// along edges of air elements (Dijkstra, Euclidean edge lengths), 0 beyond the
+    /// thickness and on the mesh boundary and other non-air regions. Unlike
+    /// [`ShellWeight3d::layers`], the shell does not shrink where the mesh is refined next
+    /// to the body (a thin wall resolved by several element layers), so it averages the
+    /// stress over the same volume of air at any resolution. Errors as
+    /// [`ShellWeight3d::layers`], and for a bad thickness.
+    pub fn thickness(
+        sol: &ScalarSolution,
+        body: &[&str],
+        thickness: f64,
+    ) -> Result<ShellWeight3d, FemError> {
+        if !(thickness > 0.0 && thickness.is_finite()) {
+            return Err(FemError::InvalidOption(format!(
+                "eggshell thickness must be positive and finite (got {thickness} m)"
+            )));
+        }
+        let graph = ShellGraph::new(sol, body)?;
+        let x = sol.space().dof_coords();
+        let nv = graph.is_body.len();
+        let mut dist = vec![f64::INFINITY; nv];
+        // Non-negative f64 order as their bit patterns; Reverse for a min-heap.
+        let mut heap = BinaryHeap::new();
+        for v in (0..nv).filter(|&v| graph.is_body[v]) {
+            dist[v] = 0.0;
+            heap.push(Reverse((0u64, v)));
+        }
+        // Each vertex is settled once; each pop either settles or is stale: at most one push
+        // per relaxation, so the loop is bounded by the air elements' edge count.
+        while let Some(Reverse((bits, v))) = heap.pop() {
+            let dv = f64::from_bits(bits);
+            if dv > dist[v] || dv >= thickness {
+                continue;
+            }
+            for e in graph.air_elements(v) {
+                for w in graph.verts(e) {
+                    if graph.forbidden[w] || graph.is_body[w] {
+                        continue;
+                    }
+                    let dw = dv + dist3(x[v], x[w]);
+                    if dw < dist[w] {
+                        dist[w] = dw;
+                        heap.push(Reverse((dw.to_bits(), w)));
+                    }
+                }
+            }
+        }
+        let g = dist
+            .iter()
+            .map(|&d| (1.0 - d / thickness).max(0.0))
+            .collect();
+        graph.weight(g, body)
+    }
+
+    /// Number of shell elements.
+    pub fn n_shell_elements(&self) -> usize {
+        self.shell.len()
+    }
+
+    /// Force and torque about `center` on the body, from solution `sol` (same mesh and order
+    /// as the weight was built on).
+    pub fn force_torque(
+        &self,
+        sol: &ScalarSolution,
+        center: [f64; 3],
+    ) -> Result<ForceTorque3d, FemError> {
+        let space = sol.space();
+        if space.n_dofs() != self.n_dofs {
+            return Err(FemError::InvalidOption(
+                "eggshell weight built on a different mesh/space".into(),
+            ));
+        }
+        let rule = TetRule::of_degree(if space.n_local() == 4 { 2 } else { 5 });
+        let (mut f, mut t) = ([0.0; 3], [0.0; 3]);
+        for &e in &self.shell {
+            let geo = space.geometry(e);
+            let d = space.element_dofs(e);
+            let mut gg = [0.0; 3];
+            for (dk, gl) in d[..4].iter().zip(&geo.grad_lambda) {
+                for (ggc, glc) in gg.iter_mut().zip(gl) {
+                    *ggc += self.g[*dk] * glc;
+                }
+            }
+            for (l, &w) in rule.points.iter().zip(&rule.weights) {
+                let (_, b) = sol.h_b_at(e, l);
+                let bg = b[0] * gg[0] + b[1] * gg[1] + b[2] * gg[2];
+                let b2 = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+                let wv = w * geo.volume / MU0;
+                let tg = [
+                    wv * (b[0] * bg - 0.5 * b2 * gg[0]),
+                    wv * (b[1] * bg - 0.5 * b2 * gg[1]),
+                    wv * (b[2] * bg - 0.5 * b2 * gg[2]),
+                ];
+                let x = geo.point(l);
+                let r = [x[0] - center[0], x[1] - center[1], x[2] - center[2]];
+                for c in 0..3 {
+                    f[c] -= tg[c];
+                }
+                t[0] -= r[1] * tg[2] - r[2] * tg[1];
+                t[1] -= r[2] * tg[0] - r[0] * tg[2];
+                t[2] -= r[0] * tg[1] - r[1] * tg[0];
+            }
+        }
+        Ok(ForceTorque3d {
+            force: f,
+            torque: t,
+            center,
+        })
+    }
+}
+
+/// The vertex graph of a body's eggshell: which vertices are the body's, which must have
+/// weight 0, and the air elements around each vertex.
+struct ShellGraph<'a> {
+    space: &'a TetSpace,
+    is_body: Vec<bool>,
+    forbidden: Vec<bool>,
+    /// CSR of vertex → air elements.
+    start: Vec<usize>,
+    elements: Vec<usize>,
+}
+
+impl<'a> ShellGraph<'a> {
+    fn new(sol: &'a ScalarSolution, body: &[&str]) -> Result<ShellGraph<'a>, FemError> {
         let space = sol.space();
         let names = sol.region_names();
         let mut in_body = vec![false; names.len()];
@@ -119,59 +282,51 @@ impl ShellWeight3d {
                 ),
             });
         }
-        // Vertex → elements.
-        let mut cnt = vec![0usize; nv + 1];
-        for e in 0..ne {
+        let air: Vec<usize> = (0..ne)
+            .filter(|&e| sol.region_is_air(sol.element_region(e)))
+            .collect();
+        let mut start = vec![0usize; nv + 1];
+        for &e in &air {
             for x in verts(e) {
-                cnt[x + 1] += 1;
+                start[x + 1] += 1;
             }
         }
         for i in 0..nv {
-            cnt[i + 1] += cnt[i];
+            start[i + 1] += start[i];
         }
-        let mut fill = cnt.clone();
-        let mut adj = vec![0usize; cnt[nv]];
-        for e in 0..ne {
+        let mut fill = start.clone();
+        let mut elements = vec![0usize; start[nv]];
+        for &e in &air {
             for x in verts(e) {
-                adj[fill[x]] = e;
+                elements[fill[x]] = e;
                 fill[x] += 1;
             }
         }
-        let mut dist = vec![usize::MAX; nv];
-        let mut front: Vec<usize> = (0..nv).filter(|&x| is_body[x]).collect();
-        for &x in &front {
-            dist[x] = 0;
-        }
-        for d in 1..=layers {
-            let mut next = Vec::new();
-            for &x in &front {
-                for &e in &adj[cnt[x]..cnt[x + 1]] {
-                    if !sol.region_is_air(sol.element_region(e)) {
-                        continue;
-                    }
-                    for y in verts(e) {
-                        if dist[y] == usize::MAX && !forbidden[y] {
-                            dist[y] = d;
-                            next.push(y);
-                        }
-                    }
-                }
-            }
-            front = next;
-        }
-        let g: Vec<f64> = dist
+        Ok(ShellGraph {
+            space,
+            is_body,
+            forbidden,
+            start,
+            elements,
+        })
+    }
+
+    fn verts(&self, e: usize) -> [usize; 4] {
+        let d = self.space.element_dofs(e);
+        [d[0], d[1], d[2], d[3]]
+    }
+
+    fn air_elements(&self, v: usize) -> impl Iterator<Item = usize> + '_ {
+        self.elements[self.start[v]..self.start[v + 1]]
             .iter()
-            .map(|&d| {
-                if d == usize::MAX {
-                    0.0
-                } else {
-                    1.0 - d as f64 / layers as f64
-                }
-            })
-            .collect();
-        let shell: Vec<usize> = (0..ne)
+            .copied()
+    }
+
+    /// The weight `g` (per vertex) with its shell: the elements where it is not constant.
+    fn weight(&self, g: Vec<f64>, body: &[&str]) -> Result<ShellWeight3d, FemError> {
+        let shell: Vec<usize> = (0..self.space.n_elements())
             .filter(|&e| {
-                let v = verts(e).map(|x| g[x]);
+                let v = self.verts(e).map(|x| g[x]);
                 v.iter().any(|&w| w != v[0])
             })
             .collect();
@@ -184,63 +339,11 @@ impl ShellWeight3d {
         Ok(ShellWeight3d {
             g,
             shell,
-            n_dofs: space.n_dofs(),
+            n_dofs: self.space.n_dofs(),
         })
     }
+}
 
-    /// Number of shell elements.
-    pub fn n_shell_elements(&self) -> usize {
-        self.shell.len()
-    }
-
-    /// Force and torque about `center` on the body, from solution `sol` (same mesh and order
-    /// as the weight was built on).
-    pub fn force_torque(
-        &self,
-        sol: &ScalarSolution,
-        center: [f64; 3],
-    ) -> Result<ForceTorque3d, FemError> {
-        let space = sol.space();
-        if space.n_dofs() != self.n_dofs {
-            return Err(FemError::InvalidOption(
-                "eggshell weight built on a different mesh/space".into(),
-            ));
-        }
-        let rule = TetRule::of_degree(if space.n_local() == 4 { 2 } else { 5 });
-        let (mut f, mut t) = ([0.0; 3], [0.0; 3]);
-        for &e in &self.shell {
-            let geo = space.geometry(e);
-            let d = space.element_dofs(e);
-            let mut gg = [0.0; 3];
-            for (dk, gl) in d[..4].iter().zip(&geo.grad_lambda) {
-                for (ggc, glc) in gg.iter_mut().zip(gl) {
-                    *ggc += self.g[*dk] * glc;
-                }
-            }
-            for (l, &w) in rule.points.iter().zip(&rule.weights) {
-                let (_, b) = sol.h_b_at(e, l);
-                let bg = b[0] * gg[0] + b[1] * gg[1] + b[2] * gg[2];
-                let b2 = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
-                let wv = w * geo.volume / MU0;
-                let tg = [
-                    wv * (b[0] * bg - 0.5 * b2 * gg[0]),
-                    wv * (b[1] * bg - 0.5 * b2 * gg[1]),
-                    wv * (b[2] * bg - 0.5 * b2 * gg[2]),
-                ];
-                let x = geo.point(l);
-                let r = [x[0] - center[0], x[1] - center[1], x[2] - center[2]];
-                for c in 0..3 {
-                    f[c] -= tg[c];
-                }
-                t[0] -= r[1] * tg[2] - r[2] * tg[1];
-                t[1] -= r[2] * tg[0] - r[0] * tg[2];
-                t[2] -= r[0] * tg[1] - r[1] * tg[0];
-            }
-        }
-        Ok(ForceTorque3d {
-            force: f,
-            torque: t,
-            center,
-        })
-    }
+fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
