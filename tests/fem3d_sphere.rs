@@ -210,6 +210,10 @@ fn magnetized_sphere_interior_field_is_two_thirds_of_the_remanence_and_torque_is
         let tte = (tt - tau_exact).abs() / tau_exact;
         eprintln!("level {level}: thickness-shell torque rel err {tte:.2e}");
         assert!(tte < 2.0 * te.max(0.02), "{tte} vs layers {te}");
+        for bad in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            assert!(ShellWeight3d::thickness(&sol, &["sphere"], bad).is_err());
+        }
+        assert!(ShellWeight3d::thickness(&sol, &["no such"], 1e-3).is_err());
         eprintln!(
             "level {level}: interior L2 err {e:.3e}; torque {:.6e} vs m×B {tau_exact:.6e} (rel {te:.2e}), |F| {:.1e} N",
             ft.torque[1],

@@ -42,7 +42,7 @@ the quadratic form cᵀQc of the basis coefficients). Each setting is saved as
 results/ngsolve_linear_mu<MU>_p<ORDER>_h<MAXH>.json (`--run-only` solves a subset, so settings
 can run as separate processes; `--combine-only` just combines); the last setting is the
 reference, its difference from the last but one the uncertainty, and fluxmap sweeps
-(`--fluxmap-csv`) are compared against it: results/ngsolve_linear_reference.{json,csv}.
+(`--fluxmap-csv`) are compared against it: results/ngsolve_linear_reference_mu<MU>.{json,csv}.
     python3 validation/ngsolve_motor.py --cover-mu-r 1000 --linear-settings 3:2,3:1.5,4:2,3:1
 
 Creates validation/.venv-ngsolve (from validation/requirements-ngsolve.txt) on first use.
@@ -634,7 +634,7 @@ def linear_combine(args, settings):
             {k: max_rel(f, runs[-2], k) for k in keys} if len(runs) >= 2 else None)
         comp.append(row)
     result["fluxmap_comparison"] = comp
-    out = OUT / f"ngsolve_linear_reference.json"
+    out = OUT / f"ngsolve_linear_reference_mu{args.cover_mu_r:g}.json"
     out.write_text(json.dumps(result, indent=1) + "\n")
     cols = ["tau_magnet", "tau_cover", "tau_total", "tau_total_mxb"]
     lines = ["theta_deg," + ",".join(f"{c}_Nm" for c in cols)
@@ -785,7 +785,7 @@ def main():
     ap.add_argument("--cover-mu-r", type=float, default=None,
                     help="linear cover of this μr instead of the B-H curve: superposition of "
                          "three basis solves per setting (issue 12 item 4); writes "
-                         "results/ngsolve_linear_*.json and ngsolve_linear_reference.{json,csv}")
+                         "results/ngsolve_linear_*.json and ngsolve_linear_reference_mu<MU>.{json,csv}")
     ap.add_argument("--linear-settings", default="3:2,4:2,3:1.5",
                     help="ORDER:MAXH_MM[:EDGE_MAXH_MM] settings of the linear mode, coarse to "
                          "fine; the last "
@@ -797,9 +797,7 @@ def main():
     ap.add_argument("--cg-tol", type=float, default=1e-10, help="linear mode: CG tolerance")
     ap.add_argument("--linear-note", default="", help="linear mode: a note stored in the "
                     "combined reference JSON")
-    ap.add_argument("--fluxmap-csv", default="P2 1.5mm=/tmp/lin/p2-15.csv,"
-                    "P2 1.0mm=/tmp/lin/p2-10.csv,P2 0.7mm=/tmp/lin/p2-07.csv,"
-                    "P1 1.5mm=/tmp/lin/c-1.csv",
+    ap.add_argument("--fluxmap-csv", default="",
                     help="linear mode: NAME=CSV,... fluxmap linear sweeps to compare")
     args = ap.parse_args()
 

@@ -312,6 +312,7 @@ fn summary(a: &TorqueSweepArgs, spec: &MotorSweepSpec, runs: &[GeometryRun]) -> 
         "angles_deg": spec.angles_deg,
         "order": spec.magnetics.order.degree(),
         "mesh_size_mm": spec.geometries.first().map(|g| g.mesh_size * 1e3),
+        "wall_layers": spec.geometries.first().map(|g| g.wall_layers),
         "n_solves": runs.iter().map(|r| r.points.len()).sum::<usize>(),
         "max_abs_total_minus_mxb_Nm": max_mxb,
         "geometries": geometries,
