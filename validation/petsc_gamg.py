@@ -187,9 +187,15 @@ def petsc_worker(args):
 
 # ---------------------------------------------------------------- driver
 
-def run_json(cmd, env=None, label=""):
+def run_json(cmd, env=None, label="", timeout=None):
+    """Run `cmd`, return its last stdout line as JSON; None when it ran out of `timeout`."""
     print(f"[{time.strftime('%H:%M:%S')}] {label}: {' '.join(cmd)}  ({uptime()})", flush=True)
-    p = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
+    try:
+        p = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True,
+                           timeout=timeout)
+    except subprocess.TimeoutExpired:
+        print(f"{label}: no result within {timeout} s, left out", flush=True)
+        return None
     if p.returncode != 0:
         sys.stderr.write(p.stdout + p.stderr)
         raise SystemExit(f"{label} failed ({p.returncode})")
@@ -215,6 +221,8 @@ def main():
     ap.add_argument("--gamg-variants", default="",
                     help="';'-separated extra PETSc option strings, one GAMG run each "
                          "(e.g. '-pc_gamg_threshold 0.02')")
+    ap.add_argument("--worker-timeout", type=float, default=900.0,
+                    help="seconds allowed to each PETSc solver process (default 900)")
     ap.add_argument("--keep-export", action="store_true",
                     help="keep target/system_export/ORDER_hH (else deleted at the end)")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
@@ -243,8 +251,10 @@ def main():
     if has_hypre():
         runs.append(("hypre", ""))
     for pc, opt in runs:
-        rows.append(run_json(worker + ["--pc", pc, "--petsc-options", opt], env=envp,
-                             label=f"PETSc {pc} {opt}".strip()))
+        rec = run_json(worker + ["--pc", pc, "--petsc-options", opt], env=envp,
+                       label=f"PETSc {pc} {opt}".strip(), timeout=args.worker_timeout)
+        if rec is not None:
+            rows.append(rec)
     for r in rows[:2]:
         r["x_rel_diff_from_fluxmap"] = 0.0
 
