@@ -200,3 +200,35 @@ fn bldc_torque_on_magnet_balances_torque_on_stator_and_coils() {
     assert!(magnet.torque.abs() > 1.0);
     assert!((magnet.torque + rest.torque).abs() < 2e-3 * magnet.torque.abs());
 }
+
+#[test]
+fn nested_start_reaches_the_same_bldc_solution_in_fewer_fine_newton_steps() {
+    use fluxmap::io::fem2d_build::{NestedStartOptions, solve_fem2d_nested};
+    let (spec, origin) = model("bldc-ec32.toml");
+    let setup = build_fem2d(&spec, &origin, &MeshOptions::default()).unwrap();
+    let plain = solve_fem2d(&spec, &setup).unwrap();
+    // Forced on at the shipped size (the default threshold is 100 000 nodes).
+    let opts = NestedStartOptions {
+        above_nodes: 0,
+        coarsening: 2.0,
+        ..NestedStartOptions::default()
+    };
+    let (nested, start) = solve_fem2d_nested(&spec, &setup, &origin, &opts).unwrap();
+    let start = start.expect("the coarse model meshes and solves");
+    eprintln!(
+        "BLDC {} nodes: Newton {} from zero, {} from a {}-node start ({} coarse steps)",
+        setup.mesh.nodes.len(),
+        plain.newton.iterations,
+        nested.newton.iterations,
+        start.nodes,
+        start.newton_iterations
+    );
+    assert!(start.nodes < setup.mesh.nodes.len() / 2);
+    assert!(nested.newton.converged && nested.newton.iterations < plain.newton.iterations);
+    let (e0, e1) = (plain.energy(), nested.energy());
+    assert!((e0 - e1).abs() <= 1e-9 * e0.abs(), "{e0} {e1}");
+    // Off below the threshold and for linear models: no coarse solve.
+    let (_, none) =
+        solve_fem2d_nested(&spec, &setup, &origin, &NestedStartOptions::default()).unwrap();
+    assert!(none.is_none());
+}

@@ -31,7 +31,8 @@ interpolation, from MatGetInfo; the smoothers' work vectors are not counted on e
 
 Creates validation/.venv-petsc from validation/requirements-petsc.txt on first use (PETSc is
 built from source by pip: ≈ 25 min on 2 cores in all; the build log goes to
-validation/.venv-petsc/petsc-build.log).
+validation/.venv-petsc/petsc-build.log), installing the Debian packages liblapack-dev and
+libblas-dev first when they are missing (apt-get, as root or through sudo).
 """
 import argparse
 import json
@@ -44,6 +45,7 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 VENV = ROOT / "validation" / ".venv-petsc"
 OUT = ROOT / "validation" / "results"
+DEBIAN_PACKAGES = ["liblapack-dev", "libblas-dev"]
 PETSC_CONFIGURE = ("--with-mpi=0 --with-fc=0 --with-debugging=0 --with-x=0 "
                    "COPTOPTFLAGS=-O3 CXXOPTFLAGS=-O3")
 
@@ -61,6 +63,7 @@ def ensure_venv():
         subprocess.check_call([sys.executable, "-m", "venv", str(VENV)])
         (VENV / ".gitignore").write_text("*\n")
     if not stamp.exists() or stamp.read_text() != req.read_text():
+        ensure_blas_lapack()
         env = dict(os.environ, PETSC_CONFIGURE_OPTIONS=PETSC_CONFIGURE)
         pins = [ln.split("#")[0].strip() for ln in req.read_text().splitlines()]
         with open(VENV / "petsc-build.log", "a") as log:
@@ -71,6 +74,20 @@ def ensure_venv():
                                       stdout=log, stderr=subprocess.STDOUT, env=env)
         stamp.write_text(req.read_text())
     os.execv(str(py), [str(py)] + sys.argv)
+
+
+def ensure_blas_lapack():
+    """PETSc's configure needs BLAS and LAPACK: install Debian's liblapack-dev and
+    libblas-dev when they are missing (as root, or through sudo)."""
+    missing = [p for p in DEBIAN_PACKAGES
+               if subprocess.run(["dpkg", "-s", p], capture_output=True).returncode != 0]
+    if not missing:
+        return
+    sudo = [] if os.geteuid() == 0 else ["sudo"]
+    print(f"installing {' '.join(missing)} (apt-get)", flush=True)
+    subprocess.check_call(sudo + ["apt-get", "update", "-q"])
+    subprocess.check_call(sudo + ["apt-get", "install", "-y", "-q", *missing],
+                          env=dict(os.environ, DEBIAN_FRONTEND="noninteractive"))
 
 
 def status_bytes(key):

@@ -13,7 +13,9 @@ use crate::fem::estimate::{fem2d_bytes, max_fem2d_nodes};
 use crate::fem::sample::sample_bytes;
 use crate::field::multipole2d::{fit_planar_multipole, thesis_3d_dipole_number};
 use crate::io::atomic::{AtomicFile, RunFiles, commit_all};
-use crate::io::fem2d_build::{build_fem2d, setup_from_mesh, solve_fem2d};
+use crate::io::fem2d_build::{
+    NestedStartOptions, build_fem2d, setup_from_mesh, solve_fem2d, solve_fem2d_nested,
+};
 use crate::io::fem2d_output::{
     fem2d_output_bytes, fem2d_samples_csv_bytes, field_at, sample_circle, write_fem2d_h5,
     write_fem2d_vtu,
@@ -124,7 +126,17 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         eprintln!("{quality}");
     }
     let t1 = Instant::now();
-    let sol = solve_fem2d(&spec, &setup).with_context(|| format!("solving {origin}"))?;
+    // A model meshed here may start Newton from a coarser mesh of itself; a given mesh
+    // has no coarser sibling.
+    let (sol, nested) = if a.mesh.is_some() {
+        (solve_fem2d(&spec, &setup), None)
+    } else {
+        match solve_fem2d_nested(&spec, &setup, &origin, &NestedStartOptions::default()) {
+            Ok((s, n)) => (Ok(s), n),
+            Err(e) => (Err(e), None),
+        }
+    };
+    let sol = sol.with_context(|| format!("solving {origin}"))?;
     let t_solve = t1.elapsed().as_secs_f64();
     let t2 = Instant::now();
 
@@ -205,7 +217,9 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
         "newton": { "iterations": sol.newton.iterations, "residual_history": sol.newton.residual_history,
                     "linear_solver": sol.newton.linear_solver.map(|l| l.name()),
                     "pcg_iterations": sol.newton.pcg_iterations,
-                    "linear_residuals": sol.newton.linear_residuals },
+                    "linear_residuals": sol.newton.linear_residuals,
+                    "nested_start": nested.as_ref().map(|n| json!({ "coarse_nodes": n.nodes,
+                        "coarse_newton_iterations": n.newton_iterations })) },
         "energy_j": sol.energy(),
         "coenergy_j": sol.coenergy(),
         "circuits": circuits,
@@ -222,6 +236,7 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
                    "symbolic": tm.symbolic, "numeric": tm.numeric,
                    "factorizations": tm.n_factorizations, "triangular_solves": tm.solve,
                    "preconditioner": tm.preconditioner, "preconditioner_setups": tm.n_preconditioner_setups,
+                   "nested_start": nested.as_ref().map(|n| n.seconds),
                    "post": t2.elapsed().as_secs_f64() });
     let summary_text = serde_json::to_string_pretty(&summary)?;
 

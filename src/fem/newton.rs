@@ -282,6 +282,24 @@ impl NewtonState {
         &self.timings
     }
 
+    /// Start the next run from `free` (free DOF values, e.g. a coarser mesh's solution
+    /// interpolated); errors if its length is not the number of free DOFs or a value is not
+    /// finite.
+    pub fn set_start(&mut self, free: Vec<f64>) -> Result<(), FemError> {
+        if free.len() != self.last_free.len() {
+            return Err(FemError::InvalidOption(format!(
+                "initial guess of {} free DOFs for a system of {}",
+                free.len(),
+                self.last_free.len()
+            )));
+        }
+        if free.iter().any(|v| !v.is_finite()) {
+            return Err(FemError::NonFinite("initial guess".into()));
+        }
+        self.last_free = free;
+        Ok(())
+    }
+
     /// Forget the numeric factor of a linear problem (its matrix changed).
     pub fn invalidate_factor(&mut self) {
         self.linear_factor_valid = false;

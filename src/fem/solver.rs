@@ -55,6 +55,25 @@ impl MagnetostaticSolver {
         self.disc.set_circuit_current(name, current)
     }
 
+    /// Start the next [`solve`](Self::solve) from `coarse`, a solution of the same model on
+    /// another (usually coarser) mesh, interpolated at this space's DOF points (nested
+    /// iteration: Newton then starts with the saturation pattern in place). DOF points
+    /// outside `coarse`'s mesh start at 0; Dirichlet DOFs keep their values.
+    pub fn start_from(&mut self, coarse: &Solution) -> Result<(), FemError> {
+        let probe = coarse.probe()?;
+        let free = self.disc.free_dofs();
+        let points: Vec<[f64; 2]> = free
+            .iter()
+            .map(|&d| self.disc.space().dof_coords()[d])
+            .collect();
+        let values = probe
+            .a_at_many(&points)
+            .into_iter()
+            .map(|a| a.unwrap_or(0.0))
+            .collect();
+        self.state.set_start(values)
+    }
+
     /// Solve the problem (Newton–Raphson with line search; one step plus refinement for
     /// linear problems).
     pub fn solve(&mut self, opts: &SolveOptions) -> Result<Solution, FemError> {

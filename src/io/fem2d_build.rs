@@ -667,11 +667,105 @@ pub fn solve_fem2d(
     spec: &Fem2dModelSpec,
     setup: &Fem2dSetup,
 ) -> Result<fem::Solution, fem::FemError> {
-    let opts = fem::SolveOptions {
+    fem::solve(&setup.mesh, &setup.problem, &newton_options(spec))
+}
+
+fn newton_options(spec: &Fem2dModelSpec) -> fem::SolveOptions {
+    fem::SolveOptions {
         tolerance: spec.newton_tolerance,
         max_iterations: spec.max_newton_iterations,
         linear_solver: spec.linear_solver,
         ..Default::default()
+    }
+}
+
+/// When and how [`solve_fem2d_nested`] starts Newton from a coarser solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NestedStartOptions {
+    /// Only nonlinear models with more nodes than this (default 100 000: below, the coarse
+    /// solve costs about what it saves).
+    pub above_nodes: usize,
+    /// Element sizes of the coarse mesh in units of the model's (> 1; default 4, about 16×
+    /// fewer nodes).
+    pub coarsening: f64,
+    /// Relative Newton residual of the coarse solve (default 1e-4: an initial guess needs
+    /// the saturation pattern, not the digits); the model's own tolerance if that is looser.
+    pub tolerance: f64,
+}
+
+impl Default for NestedStartOptions {
+    fn default() -> NestedStartOptions {
+        NestedStartOptions {
+            above_nodes: 100_000,
+            coarsening: 4.0,
+            tolerance: 1e-4,
+        }
+    }
+}
+
+/// What the nested start of [`solve_fem2d_nested`] did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NestedStart {
+    /// Nodes of the coarse mesh.
+    pub nodes: usize,
+    /// Newton iterations of the coarse solve.
+    pub newton_iterations: usize,
+    /// Wall time of meshing, solving and interpolating the coarse model (s).
+    pub seconds: f64,
+}
+
+/// [`solve_fem2d`] for a model meshed from `spec` (`setup` from [`build_fem2d`]): a
+/// nonlinear model with more than `nested.above_nodes` nodes is first solved on a mesh
+/// `nested.coarsening` times coarser, and the fine Newton iteration starts from that
+/// solution interpolated (nested iteration: Newton starts with the saturation pattern in
+/// place and saves steps, each a fine linear solve). The converged result is the same to the
+/// model's tolerance. If the coarse model cannot be meshed or solved, the fine solve starts
+/// from zero as [`solve_fem2d`] does (the second value is then `None`).
+pub fn solve_fem2d_nested(
+    spec: &Fem2dModelSpec,
+    setup: &Fem2dSetup,
+    origin: &str,
+    nested: &NestedStartOptions,
+) -> Result<(fem::Solution, Option<NestedStart>), fem::FemError> {
+    let opts = newton_options(spec);
+    let mut solver = fem::MagnetostaticSolver::new(&setup.mesh, &setup.problem)?;
+    let start = if solver.discretization().is_nonlinear()
+        && setup.mesh.nodes.len() > nested.above_nodes
+        && nested.coarsening > 1.0
+    {
+        coarse_start(spec, origin, &opts, nested, &mut solver)
+    } else {
+        None
     };
-    fem::solve(&setup.mesh, &setup.problem, &opts)
+    Ok((solver.solve(&opts)?, start))
+}
+
+/// Solve `spec` on a coarser mesh and start `solver` from it; `None` if any step fails.
+fn coarse_start(
+    spec: &Fem2dModelSpec,
+    origin: &str,
+    opts: &fem::SolveOptions,
+    nested: &NestedStartOptions,
+    solver: &mut fem::MagnetostaticSolver,
+) -> Option<NestedStart> {
+    let t = std::time::Instant::now();
+    let mut coarse = spec.clone();
+    for r in &mut coarse.regions {
+        r.mesh_size *= nested.coarsening;
+    }
+    if let Some(o) = &mut coarse.open_boundary {
+        o.mesh_size *= nested.coarsening;
+    }
+    let setup = build_fem2d(&coarse, origin, &MeshOptions::default()).ok()?;
+    let coarse_opts = fem::SolveOptions {
+        tolerance: opts.tolerance.max(nested.tolerance),
+        ..opts.clone()
+    };
+    let sol = fem::solve(&setup.mesh, &setup.problem, &coarse_opts).ok()?;
+    solver.start_from(&sol).ok()?;
+    Some(NestedStart {
+        nodes: setup.mesh.nodes.len(),
+        newton_iterations: sol.newton.iterations,
+        seconds: t.elapsed().as_secs_f64(),
+    })
 }

@@ -563,13 +563,16 @@ mod tests {
         assert!(m.contains("sweep.fields_T") && m.contains("twice"), "{m}");
         let m = err(&GOOD.replace("order = 1", "order = 3"));
         assert!(m.contains("m.toml:10") && m.contains("mesh.order"), "{m}");
-        for bad in ["0", "17", "-1", "2.5"] {
+        for bad in ["0", "17", "-1"] {
             let m = err(&GOOD.replace("order = 1", &format!("order = 1\nwall_layers = {bad}")));
             assert!(
                 m.contains("m.toml:11") && m.contains("mesh.wall_layers"),
                 "{bad}: {m}"
             );
         }
+        // A wrong type is the TOML reader's error, at the line.
+        let m = err(&GOOD.replace("order = 1", "order = 1\nwall_layers = 2.5"));
+        assert!(m.contains("m.toml:11") && m.contains("expected i64"), "{m}");
         let s = parse(
             &GOOD.replace("order = 1", "order = 1\nwall_layers = 3"),
             &SweepOverrides::default(),
