@@ -27,13 +27,7 @@ fn mesh(n: f64) -> fluxmap::mesh::Mesh3d {
     g.add_arc(z[0], z[3], 180.0, outer);
     g.add_label("sphere", [0.5 * A, 0.0], h);
     g.add_label("air", [2.0 * A, 0.0], A);
-    let opts = MeshOptions {
-        max_arc_angle_deg: (h / A).to_degrees(),
-        ..MeshOptions::default()
-    };
-    let meridian = mesh_geometry(&g, &opts).unwrap();
-    let n_phi = (2.0 * std::f64::consts::PI * n).round() as usize;
-    revolve_meridian(&meridian, n_phi).unwrap()
+    revolved(&g, n)
 }
 
 /// A thin spherical shell, radii `SHELL_INNER` to A, in an air ball of 3A; air inside and out.
@@ -56,11 +50,17 @@ fn shell_mesh(n: f64, wall_ratio: f64) -> fluxmap::mesh::Mesh3d {
     g.add_label("inside", [0.5 * SHELL_INNER, 0.0], h);
     g.add_label("shell", [0.5 * (A + SHELL_INNER), 0.0], h / wall_ratio);
     g.add_label("air", [2.0 * A, 0.0], A);
+    revolved(&g, n)
+}
+
+/// The meridian `g` meshed with arc edges of about A/n on radius A and revolved into
+/// n_phi ≈ 2πn sectors.
+fn revolved(g: &Geometry, n: f64) -> fluxmap::mesh::Mesh3d {
     let opts = MeshOptions {
-        max_arc_angle_deg: (h / A).to_degrees(),
+        max_arc_angle_deg: (A / n / A).to_degrees(),
         ..MeshOptions::default()
     };
-    let meridian = mesh_geometry(&g, &opts).unwrap();
+    let meridian = mesh_geometry(g, &opts).unwrap();
     let n_phi = (2.0 * std::f64::consts::PI * n).round() as usize;
     revolve_meridian(&meridian, n_phi).unwrap()
 }
