@@ -134,9 +134,9 @@ impl CoaxialModel {
         }
     }
 
-    /// The element size of `part` in the meridian: its `mesh_size`, and with `min_layers`
-    /// > 1 at most its thickness (the smaller of r_outer − r_inner and z_max − z_min) /
-    /// `min_layers`.
+    /// The element size of `part` in the meridian: its `mesh_size`, and for `min_layers`
+    /// above 1 at most its thickness (the smaller of r_outer − r_inner and z_max − z_min)
+    /// divided by `min_layers`.
     pub fn part_size(&self, part: &CoaxialPart) -> f64 {
         if self.min_layers <= 1 {
             return part.mesh_size;
