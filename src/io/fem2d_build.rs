@@ -682,8 +682,8 @@ fn newton_options(spec: &Fem2dModelSpec) -> fem::SolveOptions {
 /// When and how [`solve_fem2d_nested`] starts Newton from a coarser solve.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NestedStartOptions {
-    /// Only nonlinear models with more nodes than this (default 100 000: below, the coarse
-    /// solve costs about what it saves).
+    /// Only nonlinear models with more nodes than this (default 100 000; the gain was
+    /// measured at 9·10⁵ nodes, validation §28.3).
     pub above_nodes: usize,
     /// Element sizes of the coarse mesh in units of the model's (> 1; default 4, about 16×
     /// fewer nodes).
