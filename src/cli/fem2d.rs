@@ -70,12 +70,7 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     if let Some(o) = a.order {
         spec.order = o;
     }
-    for r in &mut spec.regions {
-        r.mesh_size /= a.refine;
-    }
-    if let Some(o) = &mut spec.open_boundary {
-        o.mesh_size /= a.refine;
-    }
+    spec.refine_mesh_sizes(a.refine);
     let origin = a.model.display().to_string();
     let budget = MemoryBudget::global();
     budget.check(

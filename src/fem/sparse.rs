@@ -442,29 +442,26 @@ mod tests {
 
     #[test]
     fn nested_dissection_fill_on_2d_and_3d_grids() {
-        let p = pattern_of_edges(10_000, &grid_edges(100, 100, 1));
-        let amd = SparseCholesky::analyze_with(&p, 1, Ordering::Amd).unwrap();
-        let nd = SparseCholesky::analyze_with(&p, 1, Ordering::NestedDissection).unwrap();
-        let ratio = nd.factor_nnz() as f64 / amd.factor_nnz() as f64;
-        eprintln!(
-            "100x100: factor nnz AMD {}, ND {}, ratio {ratio:.3}",
-            amd.factor_nnz(),
-            nd.factor_nnz()
-        );
+        // Factor nnz of nested dissection over AMD on one grid's pattern.
+        let ratio = |label: &str, n: usize, edges: &[(usize, usize)]| {
+            let p = pattern_of_edges(n, edges);
+            let amd = SparseCholesky::analyze_with(&p, 1, Ordering::Amd).unwrap();
+            let nd = SparseCholesky::analyze_with(&p, 1, Ordering::NestedDissection).unwrap();
+            let ratio = nd.factor_nnz() as f64 / amd.factor_nnz() as f64;
+            eprintln!(
+                "{label}: factor nnz AMD {}, ND {}, ratio {ratio:.3}",
+                amd.factor_nnz(),
+                nd.factor_nnz()
+            );
+            ratio
+        };
         // Observed 0.88; a regression of the separators (or an inverted permutation
         // convention) shows up as a ratio near or above 1.
-        assert!(ratio <= 0.95, "ND/AMD factor nnz {ratio} on the 100² grid");
-        let p3 = pattern_of_edges(8000, &grid_edges(20, 20, 20));
-        let amd = SparseCholesky::analyze_with(&p3, 1, Ordering::Amd).unwrap();
-        let nd = SparseCholesky::analyze_with(&p3, 1, Ordering::NestedDissection).unwrap();
-        let ratio = nd.factor_nnz() as f64 / amd.factor_nnz() as f64;
-        eprintln!(
-            "20^3: factor nnz AMD {}, ND {}, ratio {ratio:.3}",
-            amd.factor_nnz(),
-            nd.factor_nnz()
-        );
+        let r2 = ratio("100x100", 10_000, &grid_edges(100, 100, 1));
+        assert!(r2 <= 0.95, "ND/AMD factor nnz {r2} on the 100² grid");
         // Observed 0.65: in 3-D the separators' advantage over minimum degree is larger.
-        assert!(ratio <= 0.75, "ND/AMD factor nnz {ratio} on the 20³ grid");
+        let r3 = ratio("20^3", 8000, &grid_edges(20, 20, 20));
+        assert!(r3 <= 0.75, "ND/AMD factor nnz {r3} on the 20³ grid");
     }
 
     #[test]

@@ -750,12 +750,7 @@ fn coarse_start(
 ) -> Option<NestedStart> {
     let t = std::time::Instant::now();
     let mut coarse = spec.clone();
-    for r in &mut coarse.regions {
-        r.mesh_size *= nested.coarsening;
-    }
-    if let Some(o) = &mut coarse.open_boundary {
-        o.mesh_size *= nested.coarsening;
-    }
+    coarse.refine_mesh_sizes(1.0 / nested.coarsening);
     let setup = build_fem2d(&coarse, origin, &MeshOptions::default()).ok()?;
     let coarse_opts = fem::SolveOptions {
         tolerance: opts.tolerance.max(nested.tolerance),

@@ -257,6 +257,19 @@ pub struct Fem2dModelSpec {
     pub referenced_files: Vec<(String, PathBuf)>,
 }
 
+impl Fem2dModelSpec {
+    /// Divide every element size (regions and open boundary) by `refine`: above 1 finer,
+    /// below 1 coarser (`fem2d --refine`, the nested start's coarse copy).
+    pub fn refine_mesh_sizes(&mut self, refine: f64) {
+        for r in &mut self.regions {
+            r.mesh_size /= refine;
+        }
+        if let Some(o) = &mut self.open_boundary {
+            o.mesh_size /= refine;
+        }
+    }
+}
+
 type S<T> = Spanned<T>;
 
 #[derive(Deserialize)]
