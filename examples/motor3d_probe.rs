@@ -67,7 +67,26 @@ fn main() {
             .map(|k| k as f64 * step)
             .collect(),
     };
+    let pred: usize = std::env::var("PRED").map_or(0, |s| s.parse().unwrap());
+    let mut hist: Vec<(f64, Vec<f64>)> = Vec::new();
     for deg in angles {
+        if pred >= 1 && hist.len() >= 2 {
+            let k = hist.len().min(pred + 1);
+            let pts = &hist[hist.len() - k..];
+            let mut v = vec![0.0; pts[0].1.len()];
+            for (i, (ti, fi)) in pts.iter().enumerate() {
+                let mut l = 1.0;
+                for (j, (tj, _)) in pts.iter().enumerate() {
+                    if i != j {
+                        l *= (deg - tj) / (ti - tj);
+                    }
+                }
+                for (x, f) in v.iter_mut().zip(fi) {
+                    *x += l * f;
+                }
+            }
+            s.set_start_free(v).unwrap();
+        }
         let th = deg.to_radians();
         s.set_applied_field([-b0 * th.sin(), 0.0, b0 * th.cos()])
             .unwrap();
@@ -92,6 +111,10 @@ fn main() {
         }
         let sol = s.solve(&opts).unwrap();
         let dt = t.elapsed().as_secs_f64();
+        hist.push((deg, s.start_free().to_vec()));
+        if hist.len() > 4 {
+            hist.remove(0);
+        }
         if std::env::var("HIST").is_ok() {
             println!(
                 "history {:?}\nsteps {:.2?}",

@@ -376,6 +376,8 @@ fn linear_sweep_superposes_and_per_angle_agrees() {
             "--csv",
             csv,
             "--json",
+            "--tolerance",
+            "1e-10",
         ];
         args.extend_from_slice(extra);
         let o = fluxmap(&args, dir.path());

@@ -210,3 +210,41 @@ fn nonlinear_cover_refuses_superposition_and_auto_runs_newton() {
         "{p:?}"
     );
 }
+
+#[test]
+fn predicted_newton_starts_give_the_same_sweep_in_fewer_steps() {
+    let opts = SolveOptions::default();
+    let angles: Vec<f64> = (0..=12).map(|k| 5.0 * k as f64).collect();
+    let mut predicted = motor(CoverMaterial::Nonlinear(steel()), 3e-3);
+    let swept = predicted
+        .sweep(&[0.3], &angles, &opts, SweepPath::Auto, || {})
+        .unwrap();
+    // The same angles by plain warm starts from the previous solution.
+    let mut plain = motor(CoverMaterial::Nonlinear(steel()), 3e-3);
+    let warm: Vec<_> = angles
+        .iter()
+        .map(|&a| plain.torque_at(0.3, a, &opts).unwrap())
+        .collect();
+    let steps = |p: &[fluxmap::magnet::TorquePoint]| -> usize {
+        p.iter().map(|q| q.newton_iterations).sum()
+    };
+    let (n_pred, n_warm) = (steps(&swept.points), steps(&warm));
+    let scale = max_abs(warm.iter().map(|p| p.tau_total));
+    let worst = max_abs(
+        swept
+            .points
+            .iter()
+            .zip(&warm)
+            .flat_map(|(p, w)| [p.tau_magnet - w.tau_magnet, p.tau_cover - w.tau_cover]),
+    ) / scale;
+    eprintln!("Newton steps: predicted {n_pred}, warm {n_warm}; max |Δτ| / max |τ| = {worst:e}");
+    // Both converge to the 1e-10 residual: the start does not move the result.
+    assert!(worst < 1e-8, "{worst:e}");
+    assert!(
+        swept.points.iter().all(|p| p.residual <= opts.tolerance),
+        "{:?}",
+        swept.points
+    );
+    // The quadratic predictor needs at least a sixth fewer steps than warm starts here.
+    assert!(6 * n_pred <= 5 * n_warm, "{n_pred} vs {n_warm}");
+}

@@ -181,9 +181,10 @@ struct TorqueSweepArgs {
     /// Element size in magnet and cover (mm, in [1e-6, 1e6]); replaces [mesh] size_mm.
     #[arg(long, allow_hyphen_values = true, value_parser = args::parse_length_mm)]
     mesh_size: Option<f64>,
-    /// Relative Newton residual to reach per angle, in (0, 0.1). 1e-6 moves the motor
-    /// torques by ~1e-6 N·m against 1e-10 (validation §12) and saves Newton steps.
-    #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
+    /// Relative Newton residual to reach per angle (and of the linear basis solves), in
+    /// (0, 0.1). The default 1e-6 is within 1e-5 of max |τ| of a 1e-10 sweep (validation
+    /// §28.8), far below the discretization error; 1e-10 for solver comparisons.
+    #[arg(long, default_value_t = 1e-6, allow_hyphen_values = true)]
     tolerance: f64,
     /// How the points are solved: `auto` superposes three basis solves (magnet alone, field
     /// along two axes) for a linear cover and runs Newton per angle for a nonlinear one;

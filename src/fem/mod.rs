@@ -25,12 +25,14 @@
 //! Layers: [`quadrature`], [`space`] (DOF map, basis), [`bh`] (material curves),
 //! [`problem`] (model data), [`assembly`] (residual/Jacobian kernels, pattern),
 //! [`sparse`] (CSC pattern, Cholesky), [`ordering`] (nested dissection), [`csr`], [`krylov`]
-//! (PCG) and [`amg`] (multigrid preconditioner), [`solver`] (Newton), [`post`] (post-processing),
+//! (PCG) and [`amg`] (multigrid preconditioner), [`solver`] (Newton), [`continuation`]
+//! (sweep predictors), [`post`] (post-processing),
 //! [`testmesh`] (structured meshes for tests and benchmarks).
 
 pub mod amg;
 pub mod assembly;
 pub mod bh;
+pub mod continuation;
 pub mod csr;
 pub mod error;
 pub mod estimate;

@@ -300,6 +300,12 @@ impl NewtonState {
         Ok(())
     }
 
+    /// Free DOF values the next run starts from: the last solution, or what
+    /// [`set_start`](Self::set_start) put there.
+    pub fn start(&self) -> &[f64] {
+        &self.last_free
+    }
+
     /// Forget the numeric factor of a linear problem (its matrix changed).
     pub fn invalidate_factor(&mut self) {
         self.linear_factor_valid = false;

@@ -19,10 +19,13 @@
 //! along mesh x and along mesh z) and gets every angle and every field magnitude by
 //! superposition ([`ScalarPotentialSolver::superpose`]); the torques per angle are then
 //! post-processing.
-//! A nonlinear cover keeps Newton per angle, warm-started from the neighbouring angle with
-//! its (stale) factor reused as the preconditioner. [`SweepPath`] forces either path.
+//! A nonlinear cover keeps Newton per angle, started from the quadratic extrapolation of
+//! the last three angles' solutions ([`SweepPredictor`], [`SWEEP_PREDICTOR_ORDER`]; the
+//! previous solution while fewer are known) with the preconditioner of the previous angle
+//! reused. [`SweepPath`] forces either path.
 
 use crate::fem::bh::BhCurve;
+use crate::fem::continuation::SweepPredictor;
 use crate::fem::error::FemError;
 use crate::fem::estimate::fem3d_bytes;
 use crate::fem::newton::SolveOptions;
@@ -242,7 +245,7 @@ pub enum SweepPath {
 /// The solver that produced a [`TorquePoint`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PointSolver {
-    /// Newton iteration at this field and angle (warm-started from the previous point).
+    /// Newton iteration at this field and angle (started from the previous points).
     Newton,
     /// Combination of the basis solutions of a linear problem, no solve.
     Superposition,
@@ -306,6 +309,11 @@ pub struct MotorSweepSolver {
     mesh_size: f64,
     n_tets: usize,
 }
+
+/// Order of the polynomial predictor of Newton's start along the angles of a sweep
+/// ([`SweepPredictor`]): quadratic through the last three solutions, the order with the
+/// fewest Newton steps on the nonlinear motor (validation §28.8).
+pub const SWEEP_PREDICTOR_ORDER: usize = 2;
 
 /// Thickness of the eggshell stress shells around magnet, cover and motor, in units of
 /// [`MotorGeometry::mesh_size`]: about the two element layers of an unrefined mesh.
@@ -428,9 +436,12 @@ impl MotorSweepSolver {
             SweepPath::Auto | SweepPath::Superposition => Some(self.superposition_basis(opts)?),
         };
         let mut points = Vec::with_capacity(fields_t.len() * angles_deg.len());
+        let mut predictor = SweepPredictor::new(SWEEP_PREDICTOR_ORDER)?;
         for &b in fields_t {
+            predictor.reset();
             for &a in angles_deg {
-                points.push(self.sweep_point(basis.as_ref(), b, a, opts)?);
+                let point = self.sweep_point(basis.as_ref(), b, a, opts, &mut predictor)?;
+                points.push(point);
                 on_point();
             }
         }
@@ -446,10 +457,16 @@ impl MotorSweepSolver {
         b: f64,
         theta_deg: f64,
         opts: &SolveOptions,
+        predictor: &mut SweepPredictor,
     ) -> Result<TorquePoint, MotorError> {
         match basis.map(|bs| self.torque_superposed(bs, b, theta_deg)) {
             Some(Err(MotorError::Fem(FemError::SuperpositionResidual { .. }))) | None => {
-                self.torque_at(b, theta_deg, opts)
+                if let Some(start) = predictor.predict(theta_deg) {
+                    self.solver.set_start_free(start)?;
+                }
+                let point = self.torque_at(b, theta_deg, opts)?;
+                predictor.push(theta_deg, self.solver.start_free());
+                Ok(point)
             }
             Some(r) => r,
         }
@@ -518,8 +535,8 @@ fn applied_field(b: f64, theta_deg: f64) -> [f64; 3] {
 }
 
 /// Sweep every field in `fields_t` (T) over `angles_deg` (degrees) on one geometry with
-/// [`SweepPath::Auto`]: superposition for a linear cover, Newton per angle (in order, warm
-/// starts between neighbours) for a nonlinear one.
+/// [`SweepPath::Auto`]: superposition for a linear cover, Newton per angle (in order,
+/// each started from the angles before it) for a nonlinear one.
 pub fn sweep_geometry(
     geometry: &MotorGeometry,
     mag: &MotorMagnetics,

@@ -161,6 +161,19 @@ impl ScalarPotentialSolver {
         self.disc.set_applied_field(b)
     }
 
+    /// Free DOF values the next solve starts from (the last solution unless
+    /// [`set_start_free`](Self::set_start_free) replaced them), in the order of
+    /// [`ScalarDiscretization::free_dofs`].
+    pub fn start_free(&self) -> &[f64] {
+        self.state.start()
+    }
+
+    /// Start the next solve from `free` (e.g. extrapolated from earlier solutions of a
+    /// sweep); errors if its length is not the number of free DOFs or a value is not finite.
+    pub fn set_start_free(&mut self, free: Vec<f64>) -> Result<(), FemError> {
+        self.state.set_start(free)
+    }
+
     /// Solve (Newton with line search; one factorization for linear problems).
     pub fn solve(&mut self, opts: &SolveOptions) -> Result<ScalarSolution, FemError> {
         let (u, report) = self.state.run(&self.disc, opts)?;
