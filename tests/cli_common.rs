@@ -2,6 +2,7 @@
 //! `cli*` test files with `#[path]`; it has no tests of its own).
 #![allow(dead_code)]
 
+use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -141,4 +142,74 @@ pub fn fcc_map(dir: &Path, x: &str, y: &str, z: &str) {
     let (x, y, z) = (format!("--x={x}"), format!("--y={y}"), format!("--z={z}"));
     let o = fluxmap(&["fieldmap", &x, &y, &z, "--out", "map.h5"], dir);
     assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// JSON keys that hold wall-clock measurements (removed before comparing).
+pub const WALL_TIME_KEYS: &[&str] = &[
+    "seconds",
+    "points_per_second",
+    "wall_s",
+    "timings_s",
+    "elapsed_s",
+    "cases_per_second",
+    "wall_time_s",
+];
+
+pub fn strip_wall_time(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => {
+            m.retain(|k, _| !WALL_TIME_KEYS.contains(&k.as_str()));
+            m.values_mut().for_each(strip_wall_time);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(strip_wall_time),
+        _ => {}
+    }
+}
+
+/// Every file under `dir` (relative path, bytes), sorted.
+pub fn files(dir: &Path, rel: &str, out: &mut Vec<(String, Vec<u8>)>) {
+    let mut entries: Vec<_> = fs::read_dir(dir).unwrap().map(|e| e.unwrap()).collect();
+    entries.sort_by_key(|e| e.file_name());
+    for e in entries {
+        let name = format!("{rel}{}", e.file_name().to_string_lossy());
+        if e.path().is_dir() {
+            files(&e.path(), &format!("{name}/"), out);
+        } else {
+            out.push((name, fs::read(e.path()).unwrap()));
+        }
+    }
+}
+
+/// A run directory with the shipped inputs, a small map, points, a table and a sweep.
+pub fn fixture() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    copy_shipped_inputs(d, |_| true);
+    // A linear cover for a quick torque sweep (the B-H curve takes ~8 s).
+    linear_motor_copy(d, "meshes/motor-cst.toml", "meshes/motor-linear.toml");
+    fcc_map(d, "-20:20:11", "-16:20:10", "-45:45:31");
+    fs::copy(d.join("map.h5"), d.join("cavern-field.h5")).unwrap();
+    fs::write(
+        d.join("points.csv"),
+        "x_m,y_m,z_m\n0,0,0\n1,2,3\n-4,5,-20\n7,-8,30\n",
+    )
+    .unwrap();
+    let mut table = String::from("x [mm] y [mm] z [mm] Bx [T] By [T] Bz [T]\n");
+    for i in 0..3 {
+        for j in 0..3 {
+            for k in 0..4 {
+                table += &format!("{i} {j} {k} {} {} 0.5\n", 0.1 * j as f64, 0.03 * k as f64);
+            }
+        }
+    }
+    fs::write(d.join("table.txt"), table).unwrap();
+    let mut sweep = String::from("theta_deg,torque_Nm\n");
+    for n in 0..37 {
+        let t = ((n * 10) as f64).to_radians();
+        let tau = 0.15 * (t - std::f64::consts::FRAC_PI_2).sin()
+            + 0.015 * (t.cos() / 0.3).tanh() * t.sin();
+        sweep += &format!("{},{tau:e}\n", n * 10);
+    }
+    fs::write(d.join("sweep.csv"), sweep).unwrap();
+    dir
 }

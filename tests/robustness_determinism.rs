@@ -9,43 +9,7 @@ mod cli_common;
 use std::fs;
 use std::path::Path;
 
-use cli_common::{fluxmap, stderr};
-
-/// JSON keys that hold wall-clock measurements (removed before comparing).
-const WALL_TIME_KEYS: &[&str] = &[
-    "seconds",
-    "points_per_second",
-    "wall_s",
-    "timings_s",
-    "elapsed_s",
-    "cases_per_second",
-    "wall_time_s",
-];
-
-fn strip_wall_time(v: &mut serde_json::Value) {
-    match v {
-        serde_json::Value::Object(m) => {
-            m.retain(|k, _| !WALL_TIME_KEYS.contains(&k.as_str()));
-            m.values_mut().for_each(strip_wall_time);
-        }
-        serde_json::Value::Array(a) => a.iter_mut().for_each(strip_wall_time),
-        _ => {}
-    }
-}
-
-/// Every file under `dir` (relative path, bytes), sorted.
-fn files(dir: &Path, rel: &str, out: &mut Vec<(String, Vec<u8>)>) {
-    let mut entries: Vec<_> = fs::read_dir(dir).unwrap().map(|e| e.unwrap()).collect();
-    entries.sort_by_key(|e| e.file_name());
-    for e in entries {
-        let name = format!("{rel}{}", e.file_name().to_string_lossy());
-        if e.path().is_dir() {
-            files(&e.path(), &format!("{name}/"), out);
-        } else {
-            out.push((name, fs::read(e.path()).unwrap()));
-        }
-    }
-}
+use cli_common::{files, fixture, fluxmap, stderr, strip_wall_time};
 
 /// Run `args` twice in `dir`; the outputs `outs` (files or directories) of both runs and the
 /// JSON on stdout (if `json`) must agree.
@@ -88,40 +52,6 @@ fn twice(dir: &Path, args: &[&str], outs: &[&str], json: bool) {
         );
     }
     assert_eq!(a.1, b.1, "fluxmap {args:?}: JSON summaries differ");
-}
-
-/// A run directory with the shipped inputs, a small map, points, a table and a sweep.
-fn fixture() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
-    cli_common::copy_shipped_inputs(d, |_| true);
-    // A linear cover for a quick torque sweep (the B-H curve takes ~8 s).
-    cli_common::linear_motor_copy(d, "meshes/motor-cst.toml", "meshes/motor-linear.toml");
-    cli_common::fcc_map(d, "-20:20:11", "-16:20:10", "-45:45:31");
-    fs::copy(d.join("map.h5"), d.join("cavern-field.h5")).unwrap();
-    fs::write(
-        d.join("points.csv"),
-        "x_m,y_m,z_m\n0,0,0\n1,2,3\n-4,5,-20\n7,-8,30\n",
-    )
-    .unwrap();
-    let mut table = String::from("x [mm] y [mm] z [mm] Bx [T] By [T] Bz [T]\n");
-    for i in 0..3 {
-        for j in 0..3 {
-            for k in 0..4 {
-                table += &format!("{i} {j} {k} {} {} 0.5\n", 0.1 * j as f64, 0.03 * k as f64);
-            }
-        }
-    }
-    fs::write(d.join("table.txt"), table).unwrap();
-    let mut sweep = String::from("theta_deg,torque_Nm\n");
-    for n in 0..37 {
-        let t = ((n * 10) as f64).to_radians();
-        let tau = 0.15 * (t - std::f64::consts::FRAC_PI_2).sin()
-            + 0.015 * (t.cos() / 0.3).tanh() * t.sin();
-        sweep += &format!("{},{tau:e}\n", n * 10);
-    }
-    fs::write(d.join("sweep.csv"), sweep).unwrap();
-    dir
 }
 
 #[test]
