@@ -202,7 +202,7 @@ fn bench_feasibility(c: &mut Criterion) {
 /// (81 × 73 × 181, built here from fields/fcc-hh.toml), the body-moment wrench looked up at
 /// every integrator stage (m = 1e-3 A·m², the run survives). Real-time factor = 400 s / time.
 fn bench_route_in_map(c: &mut Criterion) {
-    use fluxmap::blimp::magnetic::{MagneticLoad, magnetic_wrench, position_fcc};
+    use fluxmap::blimp::magnetic::{MagneticLoad, MapDisturbance};
     use fluxmap::blimp::route::level_reference;
     use fluxmap::field::grid::{Axis, Grid3};
     use fluxmap::field::interp::FieldMap;
@@ -225,12 +225,7 @@ fn bench_route_in_map(c: &mut Criterion) {
     let reference = level_reference(&sc.route);
     let x0 = fluxmap::blimp::dynamics::euler_state(&reference(0.0).eta, &Vec6::zeros());
     let load = MagneticLoad::BodyMoment(sc.body_moment_am2.unwrap());
-    let dist = |_t: f64, eta: &Vec6, _nu: &Vec6| -> Result<Vec6, DisturbanceError> {
-        if !map.contains(&position_fcc(eta)) {
-            return Err("left the map".into());
-        }
-        Ok(magnetic_wrench(&load, eta, &[], &map).to_vec6())
-    };
+    let dist = MapDisturbance::new(&load, &map);
     let mut runner = Runner::new(v, SimConfig::ten_hz(sc.route.duration())).unwrap();
     let config = PidAutopilotConfig::thesis_for(v).unwrap();
     let mut pid = PidAutopilot::new(v, config).unwrap();

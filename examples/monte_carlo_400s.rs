@@ -11,9 +11,8 @@ use std::time::Instant;
 
 use fluxmap::blimp::Vec6;
 use fluxmap::blimp::dynamics::euler_state;
-use fluxmap::blimp::magnetic::{MagneticLoad, magnetic_wrench, position_fcc};
+use fluxmap::blimp::magnetic::{MagneticLoad, MapDisturbance};
 use fluxmap::blimp::route::level_reference;
-use fluxmap::blimp::sim::DisturbanceError;
 use fluxmap::blimp::sim::monte_carlo::{
     DISTURBANCE_TORQUE, MAX_COMMAND, MomentSpread, MonteCarloSpec, POSITION_ERROR, UncertainParams,
     draw_case, run_monte_carlo,
@@ -66,13 +65,7 @@ fn main() {
     let report = run_monte_carlo(&spec, nominal, Vec3::zeros(), true, |log, vehicle, m| {
         let mut pid = PidAutopilot::new(nominal, pid_config)?;
         let load = MagneticLoad::BodyMoment(m);
-        let dist = |_t: f64, eta: &Vec6, _nu: &Vec6| -> Result<Vec6, DisturbanceError> {
-            let c = position_fcc(eta);
-            if !map.contains(&c) {
-                return Err(format!("left the field map at FCC {c:?} m").into());
-            }
-            Ok(magnetic_wrench(&load, eta, &[], &map).to_vec6())
-        };
+        let dist = MapDisturbance::new(&load, &map);
         Runner::new(vehicle, sim)?
             .with_attitude(attitude)
             .run_into(&x0, &reference, &mut pid, &dist, log)

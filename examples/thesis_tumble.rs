@@ -15,9 +15,8 @@
 
 use fluxmap::blimp::Vec6;
 use fluxmap::blimp::dynamics::euler_state;
-use fluxmap::blimp::magnetic::{MagneticLoad, magnetic_wrench, position_fcc};
+use fluxmap::blimp::magnetic::{MagneticLoad, MapDisturbance, magnetic_wrench, position_fcc};
 use fluxmap::blimp::route::level_reference;
-use fluxmap::blimp::sim::DisturbanceError;
 use fluxmap::blimp::sim::log::SimLog;
 use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
 use fluxmap::blimp::sim::runner::{Attitude, Runner, SimConfig};
@@ -33,17 +32,7 @@ fn tilt(eta: &Vec6) -> f64 {
 
 fn run(v: &Vehicle, route: &Lspb3, map: &FieldMap, moment: Vec3, attitude: Attitude) {
     let load = MagneticLoad::BodyMoment(moment);
-    let dist = |_t: f64, eta: &Vec6, _nu: &Vec6| -> Result<Vec6, DisturbanceError> {
-        let c = position_fcc(eta);
-        if !map.contains(&c) {
-            return Err(format!(
-                "left the field map at FCC ({:.2}, {:.2}, {:.2}) m",
-                c.x, c.y, c.z
-            )
-            .into());
-        }
-        Ok(magnetic_wrench(&load, eta, &[], map).to_vec6())
-    };
+    let dist = MapDisturbance::new(&load, map);
     let reference = level_reference(route);
     let x0 = euler_state(&reference(0.0).eta, &Vec6::zeros());
     let mut pid = PidAutopilot::new(v, PidAutopilotConfig::thesis_for(v).unwrap()).unwrap();

@@ -4,9 +4,10 @@
 
 use fluxmap::blimp::Vec6;
 use fluxmap::blimp::magnetic::{
-    M2Curve, MagneticError, MagneticLoad, Motor, MotorMagnet, check_map_covers, magnetic_wrench,
-    position_fcc,
+    M2Curve, MagneticError, MagneticLoad, MapDisturbance, Motor, MotorMagnet, check_map_covers,
+    magnetic_wrench, position_fcc,
 };
+use fluxmap::blimp::sim::Disturbance;
 use fluxmap::field::disturbance::{body_to_fcc, dipole_force, dipole_torque};
 use fluxmap::field::grid::{Axis, Grid3};
 use fluxmap::field::interp::FieldMap;
@@ -349,6 +350,47 @@ fn map_coverage_names_the_first_point_outside() {
     println!("{e}");
     assert!(e.to_string().contains("t = 17 s"), "{e}");
     assert!(check_map_covers(&map, &inside, -1.0).is_err());
+}
+
+#[test]
+fn map_disturbance_is_the_wrench_on_the_map_and_an_error_off_it() {
+    let grid = Grid3::new(
+        Axis::new(-10.0, 10.0, 21).unwrap(),
+        Axis::new(-10.0, 10.0, 21).unwrap(),
+        Axis::new(-10.0, 10.0, 21).unwrap(),
+    )
+    .unwrap();
+    let map = FieldMap::from_source(grid, &two_dipoles());
+    let nu = Vec6::zeros();
+    let eta = Vec6::new(1.0, -2.0, 0.5, 0.1, -0.2, 0.3);
+    assert!(map.contains(&position_fcc(&eta)));
+    let moment = MagneticLoad::BodyMoment(Vec3::new(1.0, 0.0, 1.0));
+    let got = MapDisturbance::new(&moment, &map)
+        .wrench(3.0, &eta, &nu)
+        .unwrap();
+    assert_eq!(got, magnetic_wrench(&moment, &eta, &[], &map).to_vec6());
+    assert!(got.norm() > 0.0);
+    // Motors at the common rotor angle α₀ + ω t.
+    let motors = MagneticLoad::default_motors();
+    let (a0, w, t) = (0.4, 2.0, 1.5);
+    let got = MapDisturbance::new(&motors, &map)
+        .with_rotors(a0, w)
+        .wrench(t, &eta, &nu)
+        .unwrap();
+    let angles = vec![a0 + w * t; motors.motor_count()];
+    assert_eq!(got, magnetic_wrench(&motors, &eta, &angles, &map).to_vec6());
+    let fixed = MapDisturbance::new(&motors, &map)
+        .wrench(t, &eta, &nu)
+        .unwrap();
+    assert_ne!(got, fixed, "the rotor angle enters");
+    // Off the map: an error naming the point, where the map itself would clamp.
+    let off = Vec6::new(0.0, 0.0, 12.0, 0.0, 0.0, 0.0);
+    assert!(!map.contains(&position_fcc(&off)));
+    let e = MapDisturbance::new(&moment, &map)
+        .wrench(0.0, &off, &nu)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("left the field map at FCC"), "{e}");
 }
 
 #[test]

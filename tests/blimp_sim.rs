@@ -624,7 +624,7 @@ fn quaternion_attitude_passes_through_the_vertical_where_euler_is_singular() {
 /// either. Pins the behaviour found, not a wish.
 #[test]
 fn thesis_moment_tumbles_the_lifted_route_in_both_attitude_representations() {
-    use fluxmap::blimp::magnetic::{MagneticLoad, magnetic_wrench, position_fcc};
+    use fluxmap::blimp::magnetic::{MagneticLoad, MapDisturbance, magnetic_wrench};
     use fluxmap::field::grid::{Axis, Grid3};
     use fluxmap::field::interp::FieldMap;
     use fluxmap::math::Vec3;
@@ -657,13 +657,7 @@ fn thesis_moment_tumbles_the_lifted_route_in_both_attitude_representations() {
                 .abs()
         })
         .fold(0.0, f64::max);
-    let dist = |_t: f64, eta: &Vec6, _nu: &Vec6| -> Result<Vec6, DisturbanceError> {
-        let c = position_fcc(eta);
-        if !map.contains(&c) {
-            return Err(format!("left the field map at FCC {c:?}").into());
-        }
-        Ok(magnetic_wrench(&load, eta, &[], &map).to_vec6())
-    };
+    let dist = MapDisturbance::new(&load, &map);
     let x0 = euler_state(&reference(0.0).eta, &Vec6::zeros());
     let run = |attitude| {
         let mut pid = PidAutopilot::new(v, PidAutopilotConfig::thesis_for(v).unwrap()).unwrap();

@@ -23,6 +23,7 @@
 //! as the derivative of an induced-energy functional.
 
 use super::Vec6;
+use super::sim::{Disturbance, DisturbanceError};
 use crate::field::disturbance::{body_to_fcc, dipole_force, dipole_torque};
 use crate::field::interp::FieldMap;
 use crate::magnet::M2Law;
@@ -306,6 +307,58 @@ impl MagneticWrench {
     pub fn to_vec6(&self) -> Vec6 {
         let (f, t) = (self.force_body_n, self.torque_body_nm);
         Vec6::new(f.x, f.y, f.z, t.x, t.y, t.z)
+    }
+}
+
+/// The magnetic wrench of a load flying through a field map, as the disturbance of a
+/// simulation ([`Disturbance`]): [`magnetic_wrench`] at the vehicle's pose, with every motor
+/// at the common rotor angle α(t) = α₀ + ω t ([`with_rotors`](Self::with_rotors); 0
+/// otherwise). Unlike a [`FieldMap`] evaluated as a [`FieldSource`], which clamps points
+/// outside its grid, it is an error for the centre of volume to leave the map, naming the
+/// point.
+#[derive(Debug, Clone, Copy)]
+pub struct MapDisturbance<'a> {
+    load: &'a MagneticLoad,
+    map: &'a FieldMap,
+    rotor_angle_rad: f64,
+    rotor_rate_rad_s: f64,
+}
+
+impl<'a> MapDisturbance<'a> {
+    /// `load` in `map` (FCC), rotors fixed at angle 0.
+    pub fn new(load: &'a MagneticLoad, map: &'a FieldMap) -> MapDisturbance<'a> {
+        MapDisturbance {
+            load,
+            map,
+            rotor_angle_rad: 0.0,
+            rotor_rate_rad_s: 0.0,
+        }
+    }
+
+    /// Every motor's rotor at angle `angle_rad + rate_rad_s · t` (rad; t in s).
+    pub fn with_rotors(self, angle_rad: f64, rate_rad_s: f64) -> MapDisturbance<'a> {
+        MapDisturbance {
+            rotor_angle_rad: angle_rad,
+            rotor_rate_rad_s: rate_rad_s,
+            ..self
+        }
+    }
+}
+
+impl Disturbance for MapDisturbance<'_> {
+    fn wrench(&self, t: f64, eta: &Vec6, _nu: &Vec6) -> Result<Vec6, DisturbanceError> {
+        let c = position_fcc(eta);
+        if !self.map.contains(&c) {
+            return Err(format!(
+                "the vehicle left the field map at FCC ({}, {}, {}) m",
+                c.x, c.y, c.z
+            )
+            .into());
+        }
+        // At most a few motors: a small vector per evaluation (none for a body moment).
+        let angles =
+            vec![self.rotor_angle_rad + self.rotor_rate_rad_s * t; self.load.motor_count()];
+        Ok(magnetic_wrench(self.load, eta, &angles, self.map).to_vec6())
     }
 }
 

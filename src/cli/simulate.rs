@@ -19,7 +19,7 @@ use crate::blimp::Vec6;
 use crate::blimp::collision::{BlimpHull, Cavern, DetectorEnvelope, Scene};
 use crate::blimp::control::computed_torque::ComputedTorqueGains;
 use crate::blimp::dynamics::euler_state;
-use crate::blimp::magnetic::{MagneticLoad, check_map_covers, magnetic_wrench, position_fcc};
+use crate::blimp::magnetic::{MagneticLoad, MapDisturbance, check_map_covers};
 use crate::blimp::route::{level_reference, route_poses, route_poses_estimate_bytes};
 use crate::blimp::sim::ct_autopilot::ComputedTorqueAutopilot;
 use crate::blimp::sim::log::{SimLog, Summary};
@@ -28,7 +28,7 @@ use crate::blimp::sim::monte_carlo::MonteCarloSpec;
 use crate::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
 use crate::blimp::sim::runner::{Runner, SimConfig, control_steps};
 use crate::blimp::sim::station_autopilot::StationAutopilot;
-use crate::blimp::sim::{Controller, DisturbanceError, NoDisturbance, SimError};
+use crate::blimp::sim::{Controller, NoDisturbance, SimError};
 use crate::blimp::vehicle::Vehicle;
 use crate::field::disturbance::body_to_fcc;
 use crate::field::interp::FieldMap;
@@ -118,21 +118,10 @@ pub(super) fn fly_into(
     let x0 = euler_state(&d0.eta, &Vec6::zeros());
     match (load, map) {
         (Some(load), Some(map)) => {
-            let n = load.motor_count();
-            let rotor_angle = |t: f64| sc.motors.map_or(0.0, |m| m.rotor_angle_at(t));
-            let dist = |t: f64, eta: &Vec6, _nu: &Vec6| -> Result<Vec6, DisturbanceError> {
-                let c = position_fcc(eta);
-                if !map.contains(&c) {
-                    return Err(format!(
-                        "the vehicle left the field map at FCC ({}, {}, {}) m",
-                        c.x, c.y, c.z
-                    )
-                    .into());
-                }
-                // At most a few motors: a small vector per evaluation.
-                let angles = vec![rotor_angle(t); n];
-                Ok(magnetic_wrench(load, eta, &angles, map).to_vec6())
-            };
+            let (angle, rate) = sc
+                .motors
+                .map_or((0.0, 0.0), |m| (m.rotor_angle_rad, m.rotor_rate_rad_s));
+            let dist = MapDisturbance::new(load, map).with_rotors(angle, rate);
             runner.run_into(&x0, &reference, autopilot.as_mut(), &dist, log)
         }
         _ => runner.run_into(&x0, &reference, autopilot.as_mut(), &NoDisturbance, log),
