@@ -52,9 +52,9 @@ fn family(path: &Path) -> Result<Figure> {
                 r_m_mm: need(r.r_m_mm, "r_m_mm")?,
                 l_m_mm: need(r.l_m_mm, "l_m_mm")?,
                 theta_deg: r.theta_deg,
-                tau_magnet_nm: need(r.tau_magnet_nm, "tau_magnet_Nm")?,
-                tau_cover_nm: need(r.tau_cover_nm, "tau_cover_Nm")?,
-                tau_total_nm: r.tau_total_nm,
+                tau_magnet_n_m: need(r.tau_magnet_n_m, "tau_magnet_Nm")?,
+                tau_cover_n_m: need(r.tau_cover_n_m, "tau_cover_Nm")?,
+                tau_total_n_m: r.tau_total_n_m,
             })
         })
         .collect::<Result<Vec<_>>>()?;
@@ -84,7 +84,7 @@ fn thesis(path: &Path) -> Result<Figure> {
     };
     let sweep = load_sweep(path, &options)?;
     let f = sweep.reference();
-    let (Some(magnet), Some(cover)) = (&f.tau_magnet_nm, &f.tau_cover_nm) else {
+    let (Some(magnet), Some(cover)) = (&f.tau_magnet_n_m, &f.tau_cover_n_m) else {
         bail!("{}: no tau_magnet_Nm/tau_cover_Nm columns", path.display());
     };
     let lsq = fit_total(&sweep, &LsqOptions::default())?;
@@ -153,7 +153,7 @@ fn thesis(path: &Path) -> Result<Figure> {
         panel(
             "τ_total",
             vec![
-                data("τ_total", &f.tau_total_nm),
+                data("τ_total", &f.tau_total_n_m),
                 Series::new(
                     format!("thesis m1 = {tt1}, m2 = {tt2}"),
                     curve(|t| hard_flip(tt1).torque(t, b, tt2)),

@@ -170,7 +170,7 @@ fn main() {
         let t = k as f64 * 0.1;
         let eta = reference(t).eta;
         let wr = magnetic_wrench(&load, &eta, &[], &map);
-        let ty = wr.torque_body_nm.y;
+        let ty = wr.torque_body_n_m.y;
         if ty.abs() > z_g * w {
             above += 1;
         }

@@ -82,7 +82,7 @@ fn body_moment_matches_field_disturbance_in_fcc() {
     let s = field.field_and_jacobian(&[position_fcc(&e)])[0];
     let m = r * m_b;
     assert!((r * w.force_body_n - dipole_force(&s.g, &m)).norm() < 1e-15 * s.g.norm() * 2.0);
-    assert!((r * w.torque_body_nm - dipole_torque(&s.b, &m)).norm() < 1e-14 * s.b.norm());
+    assert!((r * w.torque_body_n_m - dipole_torque(&s.b, &m)).norm() < 1e-14 * s.b.norm());
     assert!(
         w.force_body_n.norm() > 1e-4,
         "non-trivial field: {:?}",
@@ -100,9 +100,9 @@ fn level_blimp_in_an_axial_field_feels_m_z_b_about_body_y() {
         &[],
         &uniform(Vec3::new(0.0, 0.0, 0.63)),
     );
-    assert!((w.torque_body_nm - Vec3::new(0.0, 0.63, 0.0)).norm() < 1e-15);
+    assert!((w.torque_body_n_m - Vec3::new(0.0, 0.63, 0.0)).norm() < 1e-15);
     assert_eq!(w.force_body_n, Vec3::zeros());
-    assert_eq!(w.to_vec6()[4], w.torque_body_nm.y);
+    assert_eq!(w.to_vec6()[4], w.torque_body_n_m.y);
 }
 
 /// Motors with field-independent moments (m2 = 0), off the CV, tilted rotors.
@@ -184,19 +184,19 @@ fn per_motor_force_and_torque_are_minus_the_energy_gradient() {
     });
     let f = r * w.force_body_n;
     let ef = (f - force_fd).norm() / f.norm();
-    let et = (w.torque_body_nm - torque_fd).norm() / w.torque_body_nm.norm();
+    let et = (w.torque_body_n_m - torque_fd).norm() / w.torque_body_n_m.norm();
     println!(
         "per-motor vs −∇U: |F| = {:.4e} N, rel. err {ef:.2e}; |τ| = {:.4e} N·m, rel. err {et:.2e}",
         f.norm(),
-        w.torque_body_nm.norm()
+        w.torque_body_n_m.norm()
     );
     assert!(ef < 1e-7, "force {f:?} vs {force_fd:?}");
-    assert!(et < 1e-7, "torque {:?} vs {torque_fd:?}", w.torque_body_nm);
+    assert!(et < 1e-7, "torque {:?} vs {torque_fd:?}", w.torque_body_n_m);
     // The lever arms matter: the torque differs from Σ m_i × B_i alone.
     let s = field.field_and_jacobian(&[c])[0];
     let no_arm: Vec3 = m_body.iter().map(|m| (r * m).cross(&s.b)).sum();
     assert!(
-        (r.transpose() * no_arm - w.torque_body_nm).norm() > 1e3 * et * w.torque_body_nm.norm()
+        (r.transpose() * no_arm - w.torque_body_n_m).norm() > 1e3 * et * w.torque_body_n_m.norm()
     );
 }
 
@@ -230,7 +230,7 @@ fn motors_at_the_cv_reduce_to_the_body_moment() {
     let single = magnetic_wrench(&MagneticLoad::BodyMoment(total), &e, &[], &field);
     let df = (per_motor.force_body_n - single.force_body_n).norm() / single.force_body_n.norm();
     let dt =
-        (per_motor.torque_body_nm - single.torque_body_nm).norm() / single.torque_body_nm.norm();
+        (per_motor.torque_body_n_m - single.torque_body_n_m).norm() / single.torque_body_n_m.norm();
     println!("motors at CV vs body moment: |B| = {bmag:.4} T, rel. diff F {df:.1e}, τ {dt:.1e}");
     assert!(df < 1e-13 && dt < 1e-13, "{df} {dt}");
 }
@@ -262,11 +262,11 @@ fn one_motor_in_the_sweep_plane_reproduces_the_magnet_model_torque() {
             let wr = magnetic_wrench(&MagneticLoad::Motors(vec![motor]), &e, &[0.0], &field);
             let expect = tm.torque(theta_deg, b, law.m2_at(b));
             assert!(
-                (wr.torque_body_nm.z - expect).abs() < 1e-13,
+                (wr.torque_body_n_m.z - expect).abs() < 1e-13,
                 "w {w} δ {delta} θ {theta_deg}: {} vs {expect}",
-                wr.torque_body_nm.z
+                wr.torque_body_n_m.z
             );
-            assert!(wr.torque_body_nm.x.abs() < 1e-13 && wr.torque_body_nm.y.abs() < 1e-13);
+            assert!(wr.torque_body_n_m.x.abs() < 1e-13 && wr.torque_body_n_m.y.abs() < 1e-13);
             assert_eq!(wr.force_body_n, Vec3::zeros());
         }
     }
@@ -280,7 +280,7 @@ fn the_rotor_moment_turns_with_the_rotor_angle() {
     let magnet = MotorMagnet::new(1.0, 0.0, 0.0, no_m2()).unwrap();
     let motor = Motor::new(Vec3::zeros(), Vec3::x(), Vec3::z(), magnet).unwrap();
     let load = MagneticLoad::Motors(vec![motor.clone()]);
-    let tau = |a: f64| magnetic_wrench(&load, &e, &[a], &field).torque_body_nm;
+    let tau = |a: f64| magnetic_wrench(&load, &e, &[a], &field).torque_body_n_m;
     assert!((tau(0.7) + tau(0.7 + std::f64::consts::PI)).norm() < 1e-15);
     // α = π/2 turns the body-z rotor moment to â × ẑ = x × z = −y.
     assert!((motor.rotor_direction_body(std::f64::consts::FRAC_PI_2) + Vec3::y()).norm() < 1e-15);
@@ -415,11 +415,11 @@ fn thesis_moment_along_the_400s_route_through_the_fcc_hh_coils() {
         let b = coils.field_and_jacobian(&[p_fcc])[0].b;
         let expect = Vec3::new(b.x, b.z + b.y, -b.x);
         assert!(
-            (w.torque_body_nm - expect).norm() <= 1e-14 * (1.0 + b.norm()),
+            (w.torque_body_n_m - expect).norm() <= 1e-14 * (1.0 + b.norm()),
             "t = {t}"
         );
-        if w.torque_body_nm.y.abs() > peak_ty.abs() {
-            (peak_ty, at_t) = (w.torque_body_nm.y, t);
+        if w.torque_body_n_m.y.abs() > peak_ty.abs() {
+            (peak_ty, at_t) = (w.torque_body_n_m.y, t);
         }
         if w.force_body_n.norm() > peak_f {
             (peak_f, f_at, f_where) = (w.force_body_n.norm(), t, p_fcc);

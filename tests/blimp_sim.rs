@@ -652,7 +652,7 @@ fn thesis_moment_tumbles_the_lifted_route_in_both_attitude_representations() {
         .map(|k| {
             let eta = reference(k as f64 * 0.1).eta;
             magnetic_wrench(&load, &eta, &[], &map)
-                .torque_body_nm
+                .torque_body_n_m
                 .y
                 .abs()
         })

@@ -113,7 +113,7 @@ fn coarse_linear_sweep_is_consistent_and_fits() {
     assert_eq!(h5.rows.len(), 24);
     for (i, r) in h5.rows.iter().enumerate() {
         assert_eq!(r.theta_deg, cols["theta_deg"][i]);
-        assert_eq!(r.tau_total_nm, cols["tau_total_Nm"][i]);
+        assert_eq!(r.tau_total_n_m, cols["tau_total_Nm"][i]);
         assert_eq!(r.field_t, Some(cols["B_T"][i]));
         assert_eq!((r.r_m_mm, r.l_m_mm), (Some(5.0), Some(20.0)));
     }

@@ -49,9 +49,9 @@ fn rows(
             out.push(SweepRow {
                 line: out.len() + 2,
                 theta_deg: t,
-                tau_total_nm: model.torque(t, b, m2) + eps,
-                tau_magnet_nm: Some(model.magnet_torque(t, b)),
-                tau_cover_nm: Some(model.cover_torque(t, b, m2)),
+                tau_total_n_m: model.torque(t, b, m2) + eps,
+                tau_magnet_n_m: Some(model.magnet_torque(t, b)),
+                tau_cover_n_m: Some(model.cover_torque(t, b, m2)),
                 field_t: Some(b),
                 r_m_mm: None,
                 l_m_mm: None,
@@ -145,7 +145,7 @@ fn thesis_procedure_on_a_smooth_flip_peaks_before_90_degrees() {
         "{t:?} {exact:?}"
     );
     // Its residual is the cost of the hard-flip assumption: clearly nonzero.
-    assert!(t.residual_rms_nm > 1e-3);
+    assert!(t.residual_rms_n_m > 1e-3);
 }
 
 #[test]
@@ -212,7 +212,7 @@ fn least_squares_recovers_exact_parameters_without_noise() {
     assert!((fit.flip_width.value - 0.12).abs() < 1e-8, "{fit:?}");
     let r = fit.reference();
     assert!((r.m2_am2.value - THESIS_M2).abs() < 1e-8, "{fit:?}");
-    assert!(fit.residual_rms_nm < 1e-12);
+    assert!(fit.residual_rms_n_m < 1e-12);
     assert_eq!((fit.rows, fit.parameters), (72, 4));
     let exact = truth().stable_equilibria_deg(THESIS_B, THESIS_M2);
     assert!((r.equilibrium_deg.unwrap().value - exact[0]).abs() < 1e-8);
@@ -318,9 +318,9 @@ fn noisy_fit_is_within_three_standard_errors() {
         println!("{name}: {} ± {se:.2e} (true {want})", est.value);
     }
     assert!(
-        (fit.residual_rms_nm / sigma - 1.0).abs() < 0.25,
+        (fit.residual_rms_n_m / sigma - 1.0).abs() < 0.25,
         "{}",
-        fit.residual_rms_nm
+        fit.residual_rms_n_m
     );
 }
 
@@ -386,7 +386,7 @@ fn component_fits_recover_magnet_and_cover_separately() {
         assert_eq!(*b, bt);
         assert!((e.value - m2).abs() < 1e-8, "{c:?}");
     }
-    assert!(c.magnet_rms_nm < 1e-12 && c.cover_rms_nm < 1e-12);
+    assert!(c.magnet_rms_n_m < 1e-12 && c.cover_rms_n_m < 1e-12);
     // The thesis's component fits: the magnet torque peaks at 180° − δ, where it is B m1.
     let tc = thesis_components(&sw.fields[1]).unwrap();
     assert_eq!(tc.m1_peak_deg, 180.0);
@@ -395,8 +395,8 @@ fn component_fits_recover_magnet_and_cover_separately() {
         &rows(&truth(), &fields, &grid(0.0, 5.0, 72), None)
             .into_iter()
             .map(|r| SweepRow {
-                tau_magnet_nm: None,
-                tau_cover_nm: None,
+                tau_magnet_n_m: None,
+                tau_cover_n_m: None,
                 ..r
             })
             .collect::<Vec<_>>(),
@@ -420,9 +420,9 @@ fn a_search_that_does_not_converge_is_an_error_unless_the_best_iterate_is_asked_
             rs.push(SweepRow {
                 line: rs.len() + 2,
                 theta_deg: t,
-                tau_total_nm: b * 0.5 * (2.0 * t.to_radians()).sin(),
-                tau_magnet_nm: Some(0.0),
-                tau_cover_nm: Some(b * 0.5 * (2.0 * t.to_radians()).sin()),
+                tau_total_n_m: b * 0.5 * (2.0 * t.to_radians()).sin(),
+                tau_magnet_n_m: Some(0.0),
+                tau_cover_n_m: Some(b * 0.5 * (2.0 * t.to_radians()).sin()),
                 field_t: Some(b),
                 r_m_mm: None,
                 l_m_mm: None,

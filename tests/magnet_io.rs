@@ -119,7 +119,7 @@ fn angles_are_normalised_closing_samples_dropped_and_repeats_rejected() {
     let s = csv(&text, &no_options()).unwrap();
     let f = &s.fields[0];
     assert_eq!(f.theta_deg[0], 0.0);
-    assert_eq!(f.tau_total_nm[0], 9.0);
+    assert_eq!(f.tau_total_n_m[0], 9.0);
     assert!(f.theta_deg.windows(2).all(|w| w[0] < w[1]) && f.theta_deg[35] == 350.0);
     assert!(s.notes.iter().any(|n| n.contains("modulo 360")));
     // A true repeat names both lines.
@@ -187,7 +187,7 @@ fn geometries_must_be_chosen_when_there_are_several() {
         ..no_options()
     };
     let s = csv(&text, &pick((8.0, 10.0))).unwrap();
-    assert_eq!(s.fields[0].tau_magnet_nm.as_ref().unwrap()[0], -0.3 * 8.0);
+    assert_eq!(s.fields[0].tau_magnet_n_m.as_ref().unwrap()[0], -0.3 * 8.0);
     let e = csv(&text, &pick((9.0, 10.0))).unwrap_err().to_string();
     assert!(e.contains("no rows with (r_m, l_m) = (9.0, 10.0)"), "{e}");
     let e = csv(&bench(10, Some(0.3)), &pick((9.0, 10.0))).unwrap_err();

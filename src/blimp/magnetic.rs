@@ -299,13 +299,13 @@ pub struct MagneticWrench {
     /// Force (N, body).
     pub force_body_n: Vec3,
     /// Torque about the CV (N·m, body).
-    pub torque_body_nm: Vec3,
+    pub torque_body_n_m: Vec3,
 }
 
 impl MagneticWrench {
     /// As the generalized force τ = [X, Y, Z, K, M, N] of SPEC §5.
     pub fn to_vec6(&self) -> Vec6 {
-        let (f, t) = (self.force_body_n, self.torque_body_nm);
+        let (f, t) = (self.force_body_n, self.torque_body_n_m);
         Vec6::new(f.x, f.y, f.z, t.x, t.y, t.z)
     }
 }
@@ -422,7 +422,7 @@ pub fn magnetic_wrench(
     };
     MagneticWrench {
         force_body_n: r.transpose() * force,
-        torque_body_nm: r.transpose() * torque,
+        torque_body_n_m: r.transpose() * torque,
     }
 }
 

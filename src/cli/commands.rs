@@ -262,9 +262,9 @@ pub(super) fn disturbance(a: DisturbanceArgs) -> Result<()> {
             "wrote {} (max |F| = {:.4e} N, max |τ| = {:.4e} N·m for this moment; worst case over orientation {:.4e} N, {:.4e} N·m)",
             a.out.display(),
             summary.max_force_n,
-            summary.max_torque_nm,
+            summary.max_torque_n_m,
             summary.max_force_worst_n,
-            summary.max_torque_worst_nm
+            summary.max_torque_worst_n_m
         );
     }
     Ok(())

@@ -158,11 +158,11 @@ fn law_json(law: &Option<M2LawFit>) -> Value {
 fn thesis_json(t: &ThesisFit) -> Value {
     json!({
         "field_T": t.field_t, "m1": t.m1_am2, "m2": t.m2_am2, "offset_deg": 0.0,
-        "residual_rms": t.residual_rms_nm, "m_tot": t.m_tot_am2, "tau0_Nm": t.tau0_nm,
+        "residual_rms": t.residual_rms_n_m, "m_tot": t.m_tot_am2, "tau0_Nm": t.tau0_n_m,
         "m2_peak_deg": t.m2_peak_deg, "equilibrium_deg": t.equilibrium_deg,
         "stable_crossings_deg": t.stable_crossings_deg,
         "projected": t.projected_am2.map(|(m1, m2)| json!({
-            "m1": m1, "m2": m2, "residual_rms": t.projected_residual_rms_nm })),
+            "m1": m1, "m2": m2, "residual_rms": t.projected_residual_rms_n_m })),
         "uncertainties": Value::Null,
         "notes": t.notes,
     })
@@ -190,7 +190,7 @@ fn json_summary(sweep: &TorqueSweep, fits: &Fits) -> Value {
         out["lsq"] = json!({
             "field_T": r.field_t, "m1": l.m1_am2.value, "m2": r.m2_am2.value,
             "offset_deg": l.offset_deg.value, "flip_width": l.flip_width.value,
-            "residual_rms": l.residual_rms_nm,
+            "residual_rms": l.residual_rms_n_m,
             "uncertainties": { "m1": l.m1_am2.std_err, "m2": r.m2_am2.std_err,
                 "offset_deg": l.offset_deg.std_err, "flip_width": l.flip_width.std_err,
                 "equilibrium_deg": eq.and_then(|e| e.std_err) },
@@ -198,7 +198,7 @@ fn json_summary(sweep: &TorqueSweep, fits: &Fits) -> Value {
             "stable_equilibria_deg": r.stable_equilibria_deg,
             "per_field": l.fields.iter().map(|f| json!({
                 "field_T": f.field_t, "m2": f.m2_am2.value, "m2_err": f.m2_am2.std_err,
-                "residual_rms": f.residual_rms_nm,
+                "residual_rms": f.residual_rms_n_m,
                 "equilibrium_deg": f.equilibrium_deg.map(|e| e.value),
                 "equilibrium_err_deg": f.equilibrium_deg.and_then(|e| e.std_err),
                 "stable_equilibria_deg": f.stable_equilibria_deg })).collect::<Vec<_>>(),
@@ -216,11 +216,11 @@ fn json_summary(sweep: &TorqueSweep, fits: &Fits) -> Value {
             "lsq": fits.lsq_components.as_ref().map(|c| json!({
                 "m1": c.m1_am2.value, "m1_err": c.m1_am2.std_err,
                 "offset_deg": c.offset_deg.value, "offset_err_deg": c.offset_deg.std_err,
-                "magnet_residual_rms": c.magnet_rms_nm,
+                "magnet_residual_rms": c.magnet_rms_n_m,
                 "flip_width": c.flip_width.value, "flip_width_err": c.flip_width.std_err,
                 "m2": c.m2_am2.iter().map(|(b, e)| json!({
                     "field_T": b, "m2": e.value, "m2_err": e.std_err })).collect::<Vec<_>>(),
-                "cover_residual_rms": c.cover_rms_nm, "converged": c.converged })),
+                "cover_residual_rms": c.cover_rms_n_m, "converged": c.converged })),
         });
     }
     out
@@ -261,9 +261,9 @@ fn text_summary(sweep: &TorqueSweep, fits: &Fits) -> String {
                 t.m2_peak_deg,
                 t.m_tot_am2,
                 deg(t.equilibrium_deg),
-                t.residual_rms_nm
+                t.residual_rms_n_m
             );
-            if let (Some((m1, m2)), Some(rms)) = (t.projected_am2, t.projected_residual_rms_nm) {
+            if let (Some((m1, m2)), Some(rms)) = (t.projected_am2, t.projected_residual_rms_n_m) {
                 s += &format!(
                     "    projected: m1 = m_tot sin = {m1:.5} A·m², m2 = m_tot cos = {m2:.5} A·m², residual RMS {rms:.3e} N·m\n"
                 );
@@ -295,12 +295,12 @@ fn text_summary(sweep: &TorqueSweep, fits: &Fits) -> String {
                 pm(&f.m2_am2, 5),
                 f.equilibrium_deg
                     .map_or("none".into(), |e| format!("{}°", pm(&e, 3))),
-                f.residual_rms_nm
+                f.residual_rms_n_m
             );
         }
         s += &format!(
             "  residual RMS {:.3e} N·m over {} samples, {} parameters, {} iterations{}\n",
-            l.residual_rms_nm,
+            l.residual_rms_n_m,
             l.rows,
             l.parameters,
             l.iterations,
@@ -313,9 +313,9 @@ fn text_summary(sweep: &TorqueSweep, fits: &Fits) -> String {
             "  component fits: m1 = {} A·m², offset = {}° (tau_magnet, RMS {:.3e} N·m); w = {} (tau_cover, RMS {:.3e} N·m)\n",
             pm(&c.m1_am2, 5),
             pm(&c.offset_deg, 4),
-            c.magnet_rms_nm,
+            c.magnet_rms_n_m,
             pm(&c.flip_width, 4),
-            c.cover_rms_nm
+            c.cover_rms_n_m
         );
         for (b, e) in &c.m2_am2 {
             s += &format!("    B = {b} T: m2 = {} A·m²\n", pm(e, 5));

@@ -24,11 +24,11 @@ pub struct SweepSample {
     /// Motor angle θ, degrees.
     pub theta_deg: f64,
     /// Torque on the magnet, N·m.
-    pub tau_magnet_nm: f64,
+    pub tau_magnet_n_m: f64,
     /// Torque on the cover, N·m.
-    pub tau_cover_nm: f64,
+    pub tau_cover_n_m: f64,
     /// Total torque (eggshell around the motor), N·m.
-    pub tau_total_nm: f64,
+    pub tau_total_n_m: f64,
 }
 
 fn theta_axis() -> Axis {
@@ -74,9 +74,9 @@ pub fn torque_sweep_figure(title: &str, samples: &[SweepSample]) -> Figure {
     };
     type Get = fn(&SweepSample) -> f64;
     let torques: [(&str, Get); 3] = [
-        ("τ_magnet", |s| s.tau_magnet_nm),
-        ("τ_cover", |s| s.tau_cover_nm),
-        ("τ_total", |s| s.tau_total_nm),
+        ("τ_magnet", |s| s.tau_magnet_n_m),
+        ("τ_cover", |s| s.tau_cover_n_m),
+        ("τ_total", |s| s.tau_total_n_m),
     ];
     if cases.len() == 1 {
         let c = cases[0];
@@ -150,7 +150,7 @@ pub fn dipole_fit_figure(sweep: &TorqueSweep, fits: &FitCurves) -> Figure {
     for f in &sweep.fields {
         let b = f.field_t;
         panels.push(total_panel(f, fits));
-        if let (Some(magnet), Some(cover)) = (&f.tau_magnet_nm, &f.tau_cover_nm) {
+        if let (Some(magnet), Some(cover)) = (&f.tau_magnet_n_m, &f.tau_cover_n_m) {
             let tc = fits.thesis_components.iter().find(|c| c.field_t == b);
             let lc = fits.lsq_components;
             let mut ms = vec![samples("τ_magnet samples", f, magnet)];
@@ -209,7 +209,7 @@ fn samples(name: &str, f: &FieldSweep, tau: &[f64]) -> Series {
 
 fn total_panel(f: &FieldSweep, fits: &FitCurves) -> Panel {
     let b = f.field_t;
-    let mut series = vec![samples("τ_total samples", f, &f.tau_total_nm)];
+    let mut series = vec![samples("τ_total samples", f, &f.tau_total_n_m)];
     if let Some(t) = fits.thesis.and_then(|v| v.iter().find(|t| t.field_t == b)) {
         series.push(Series::new(
             format!("thesis: m1 = {:.4}, m2 = {:.4} A·m²", t.m1_am2, t.m2_am2),

@@ -225,9 +225,9 @@ fn samples(runs: &[GeometryRun]) -> Vec<SweepSample> {
                 r_m_mm: r.r_m_mm,
                 l_m_mm: r.l_m_mm,
                 theta_deg: p.theta_deg,
-                tau_magnet_nm: p.tau_magnet,
-                tau_cover_nm: p.tau_cover,
-                tau_total_nm: p.tau_total,
+                tau_magnet_n_m: p.tau_magnet,
+                tau_cover_n_m: p.tau_cover,
+                tau_total_n_m: p.tau_total,
             })
         })
         .collect()

@@ -41,11 +41,13 @@ pub struct DisturbanceSummary {
     /// Largest |F| for this moment (N).
     pub max_force_n: f64,
     /// Largest |τ| for this moment (N·m).
-    pub max_torque_nm: f64,
+    #[serde(rename = "max_torque_nm")]
+    pub max_torque_n_m: f64,
     /// Largest worst-case-over-orientation |F| (N).
     pub max_force_worst_n: f64,
     /// Largest worst-case-over-orientation |τ| (N·m).
-    pub max_torque_worst_nm: f64,
+    #[serde(rename = "max_torque_worst_nm")]
+    pub max_torque_worst_n_m: f64,
 }
 
 /// Compute the disturbance map of `moment` over the map at `map_path`. With
@@ -105,9 +107,9 @@ pub fn write_disturbance_map(
         shape: grid.shape(),
         moment_fcc: m_fcc.into(),
         max_force_n: 0.0,
-        max_torque_nm: 0.0,
+        max_torque_n_m: 0.0,
         max_force_worst_n: 0.0,
-        max_torque_worst_nm: 0.0,
+        max_torque_worst_n_m: 0.0,
     };
     for i0 in (0..nx).step_by(rows) {
         let slab = map.read_slab(i0..i0 + rows)?;
@@ -122,9 +124,9 @@ pub fn write_disturbance_map(
             let (fi, ti) = (dipole_force(gi, &m_fcc), dipole_torque(bi, &m_fcc));
             let (fw, tw) = checked_worst_case(bi, gi, m0)?;
             s.max_force_n = s.max_force_n.max(fi.norm());
-            s.max_torque_nm = s.max_torque_nm.max(ti.norm());
+            s.max_torque_n_m = s.max_torque_n_m.max(ti.norm());
             s.max_force_worst_n = s.max_force_worst_n.max(fw);
-            s.max_torque_worst_nm = s.max_torque_worst_nm.max(tw);
+            s.max_torque_worst_n_m = s.max_torque_worst_n_m.max(tw);
             f.push(fi);
             t.push(ti);
             fm.push(fw);

@@ -209,9 +209,9 @@ impl ColumnMap {
         Ok(SweepRow {
             line,
             theta_deg: values[self.theta].ok_or_else(|| missing(self.theta))?,
-            tau_total_nm: values[self.total].ok_or_else(|| missing(self.total))?,
-            tau_magnet_nm: get(self.magnet),
-            tau_cover_nm: get(self.cover),
+            tau_total_n_m: values[self.total].ok_or_else(|| missing(self.total))?,
+            tau_magnet_n_m: get(self.magnet),
+            tau_cover_n_m: get(self.cover),
             field_t: get(self.field),
             r_m_mm: get(self.r_m),
             l_m_mm: get(self.l_m),
@@ -375,7 +375,7 @@ mod tests {
         .unwrap();
         assert_eq!(f.rows.len(), 2);
         assert_eq!(f.rows[1].line, 5);
-        assert_eq!(f.rows[1].tau_total_nm, -0.4);
+        assert_eq!(f.rows[1].tau_total_n_m, -0.4);
         assert_eq!(f.rows[1].field_t, Some(0.3));
         let f = parse_sweep_csv(
             "B_T,r_m_mm,l_m_mm,theta_deg,tau_magnet_Nm,tau_cover_Nm,tau_total_Nm\n0.3,5,10,20,1,2,3\n",
@@ -384,7 +384,12 @@ mod tests {
         .unwrap();
         let r = f.rows[0];
         assert_eq!(
-            (r.theta_deg, r.tau_magnet_nm, r.tau_cover_nm, r.tau_total_nm),
+            (
+                r.theta_deg,
+                r.tau_magnet_n_m,
+                r.tau_cover_n_m,
+                r.tau_total_n_m
+            ),
             (20.0, Some(1.0), Some(2.0), 3.0)
         );
         assert_eq!((r.r_m_mm, r.l_m_mm), (Some(5.0), Some(10.0)));
@@ -414,7 +419,7 @@ mod tests {
             "{m}"
         );
         let f = parse_sweep_csv("\u{feff}theta_deg,torque_Nm\n0,1\n", "s.csv").unwrap();
-        assert_eq!(f.rows[0].tau_total_nm, 1.0);
+        assert_eq!(f.rows[0].tau_total_n_m, 1.0);
         let m = e("theta_deg,torque_Nm\n0,1\n5,x\n");
         assert!(
             m.contains("s.csv:3") && m.contains("`x`") && m.contains("torque_Nm"),

@@ -76,7 +76,7 @@ pub struct FieldFit {
     /// Induced moment m2 at this field, A·m².
     pub m2_am2: Estimate,
     /// RMS of the residuals at this field, N·m.
-    pub residual_rms_nm: f64,
+    pub residual_rms_n_m: f64,
     /// The first stable equilibrium of the fitted curve in [0°, 360°), with its standard
     /// error propagated from the parameter covariance (implicit-function theorem).
     pub equilibrium_deg: Option<Estimate>,
@@ -96,7 +96,7 @@ pub struct LsqFit {
     /// Per field value, ascending.
     pub fields: Vec<FieldFit>,
     /// RMS of all residuals, N·m.
-    pub residual_rms_nm: f64,
+    pub residual_rms_n_m: f64,
     /// Samples fitted.
     pub rows: usize,
     /// Parameters fitted.
@@ -134,13 +134,13 @@ pub struct ComponentFit {
     /// Rotor offset δ from τ_magnet, degrees.
     pub offset_deg: Estimate,
     /// RMS of the magnet-torque residuals, N·m.
-    pub magnet_rms_nm: f64,
+    pub magnet_rms_n_m: f64,
     /// Flip width w from τ_cover.
     pub flip_width: Estimate,
     /// (B, m2) per field from τ_cover, T and A·m².
     pub m2_am2: Vec<(f64, Estimate)>,
     /// RMS of the cover-torque residuals, N·m.
-    pub cover_rms_nm: f64,
+    pub cover_rms_n_m: f64,
     /// Whether both searches stopped on a convergence criterion (false only with
     /// [`LsqOptions::best_iterate`]).
     pub converged: bool,
@@ -152,7 +152,7 @@ struct Row {
     theta_deg: f64,
     field_t: f64,
     k: usize,
-    tau_nm: f64,
+    tau_n_m: f64,
 }
 
 /// Which model terms are fitted, and where their parameters sit in the vector
@@ -244,7 +244,7 @@ impl Layout {
 /// Fit the total torque of every field of `sweep`. Errors: the search, or that of the
 /// m2(B) law, did not converge (see [`LsqOptions::best_iterate`]).
 pub fn fit_total(sweep: &TorqueSweep, options: &LsqOptions) -> Result<LsqFit, FitError> {
-    let rows = rows_of(sweep, |f| Some(f.tau_total_nm.clone()));
+    let rows = rows_of(sweep, |f| Some(f.tau_total_n_m.clone()));
     let layout = Layout {
         magnet: true,
         offset: options.fit_offset,
@@ -270,7 +270,7 @@ pub fn fit_total(sweep: &TorqueSweep, options: &LsqOptions) -> Result<LsqFit, Fi
                 theta_deg,
                 field_t: fs.field_t,
                 k,
-                tau_nm: 0.0,
+                tau_n_m: 0.0,
             };
             Estimate {
                 value: theta_deg,
@@ -280,7 +280,7 @@ pub fn fit_total(sweep: &TorqueSweep, options: &LsqOptions) -> Result<LsqFit, Fi
         fields.push(FieldFit {
             field_t: fs.field_t,
             m2_am2: m2,
-            residual_rms_nm: rms_where(&s, &rows, |r| r.k == k),
+            residual_rms_n_m: rms_where(&s, &rows, |r| r.k == k),
             equilibrium_deg,
             stable_equilibria_deg: stable,
         });
@@ -297,7 +297,7 @@ pub fn fit_total(sweep: &TorqueSweep, options: &LsqOptions) -> Result<LsqFit, Fi
         flip_width: est(layout.width()),
         m2_law,
         fields,
-        residual_rms_nm: rms_where(&s, &rows, |_| true),
+        residual_rms_n_m: rms_where(&s, &rows, |_| true),
         rows: rows.len(),
         parameters: layout.len(),
         iterations: s.iterations,
@@ -315,7 +315,7 @@ pub fn fit_components(
         return Ok(None);
     }
     let n_fields = sweep.fields.len();
-    let magnet_rows = rows_of(sweep, |f| f.tau_magnet_nm.clone());
+    let magnet_rows = rows_of(sweep, |f| f.tau_magnet_n_m.clone());
     let magnet = Layout {
         magnet: true,
         offset: options.fit_offset,
@@ -325,7 +325,7 @@ pub fn fit_components(
     let sm = solve(&magnet, &magnet_rows, options, || {
         format!("least-squares fit of the magnet torque of {}", sweep.origin)
     })?;
-    let cover_rows = rows_of(sweep, |f| f.tau_cover_nm.clone());
+    let cover_rows = rows_of(sweep, |f| f.tau_cover_n_m.clone());
     let cover = Layout {
         magnet: false,
         offset: false,
@@ -344,7 +344,7 @@ pub fn fit_components(
     Ok(Some(ComponentFit {
         m1_am2: est(&sm, magnet.m1()),
         offset_deg: est(&sm, magnet.delta()),
-        magnet_rms_nm: rms_where(&sm, &magnet_rows, |_| true),
+        magnet_rms_n_m: rms_where(&sm, &magnet_rows, |_| true),
         flip_width: est(&sc, cover.width()),
         m2_am2: sweep
             .fields
@@ -352,7 +352,7 @@ pub fn fit_components(
             .enumerate()
             .map(|(k, f)| (f.field_t, est(&sc, cover.m2(k))))
             .collect(),
-        cover_rms_nm: rms_where(&sc, &cover_rows, |_| true),
+        cover_rms_n_m: rms_where(&sc, &cover_rows, |_| true),
         converged: sm.converged && sc.converged,
     }))
 }
@@ -364,12 +364,12 @@ fn rows_of(
     let mut rows = Vec::new();
     for (k, f) in sweep.fields.iter().enumerate() {
         let tau = column(f).expect("caller checked the column exists");
-        for (&theta_deg, &tau_nm) in f.theta_deg.iter().zip(&tau) {
+        for (&theta_deg, &tau_n_m) in f.theta_deg.iter().zip(&tau) {
             rows.push(Row {
                 theta_deg,
                 field_t: f.field_t,
                 k,
-                tau_nm,
+                tau_n_m,
             });
         }
     }
@@ -412,7 +412,7 @@ fn solve(
     let eval = |p: &[f64], r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
         let mut grad = vec![0.0; layout.len()];
         for (i, row) in rows.iter().enumerate() {
-            r[i] = layout.torque(p, row, &mut grad) - row.tau_nm;
+            r[i] = layout.torque(p, row, &mut grad) - row.tau_n_m;
             for (c, g) in grad.iter().enumerate() {
                 j[(i, c)] = *g;
             }
@@ -445,7 +445,7 @@ fn linear_start(layout: &Layout, rows: &[Row]) -> Vec<f64> {
     let n_lin = usize::from(layout.magnet)
         + usize::from(layout.magnet && layout.offset)
         + if layout.cover { layout.n_fields } else { 0 };
-    let y = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.tau_nm));
+    let y = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.tau_n_m));
     let mut best: Option<(f64, Option<f64>, DVector<f64>)> = None;
     for w in widths {
         let mut x = DMatrix::zeros(rows.len(), n_lin);

@@ -30,11 +30,11 @@ pub struct SweepRow {
     /// Motor angle θ from +y towards +x, degrees.
     pub theta_deg: f64,
     /// Total torque τ_z, N·m.
-    pub tau_total_nm: f64,
+    pub tau_total_n_m: f64,
     /// Torque on the rotor magnet alone, N·m, if the file has it.
-    pub tau_magnet_nm: Option<f64>,
+    pub tau_magnet_n_m: Option<f64>,
     /// Torque on the cover alone, N·m, if the file has it.
-    pub tau_cover_nm: Option<f64>,
+    pub tau_cover_n_m: Option<f64>,
     /// Uniform field B along +y, T, if the file gives it per row.
     pub field_t: Option<f64>,
     /// Rotor magnet radius r_m, mm, if the file gives it.
@@ -69,11 +69,11 @@ pub struct FieldSweep {
     /// Angles in [0°, 360°), strictly ascending.
     pub theta_deg: Vec<f64>,
     /// Total torque per angle, N·m.
-    pub tau_total_nm: Vec<f64>,
+    pub tau_total_n_m: Vec<f64>,
     /// Magnet torque per angle, N·m, when every row has it.
-    pub tau_magnet_nm: Option<Vec<f64>>,
+    pub tau_magnet_n_m: Option<Vec<f64>>,
     /// Cover torque per angle, N·m, when every row has it.
-    pub tau_cover_nm: Option<Vec<f64>>,
+    pub tau_cover_n_m: Option<Vec<f64>>,
 }
 
 /// A validated sweep: one motor, one or more field values.
@@ -207,7 +207,7 @@ pub enum SweepError {
     },
     /// A torque and field whose moment τ/B (or its square over the sweep) overflows.
     #[error(
-        "{place}: column `{column}`: τ = {torque_nm:e} N·m at B = {field_t:e} T gives a moment \
+        "{place}: column `{column}`: τ = {torque_n_m:e} N·m at B = {field_t:e} T gives a moment \
          τ/B whose square overflows (the torque is too large or the field, B_T or --field, \
          too small)"
     )]
@@ -217,7 +217,7 @@ pub enum SweepError {
         /// Column name.
         column: &'static str,
         /// The torque, N·m.
-        torque_nm: f64,
+        torque_n_m: f64,
         /// The field, T.
         field_t: f64,
     },
@@ -302,7 +302,7 @@ impl TorqueSweep {
     pub fn has_components(&self) -> bool {
         self.fields
             .iter()
-            .all(|f| f.tau_magnet_nm.is_some() && f.tau_cover_nm.is_some())
+            .all(|f| f.tau_magnet_n_m.is_some() && f.tau_cover_n_m.is_some())
     }
 }
 
@@ -311,8 +311,8 @@ impl TorqueSweep {
 fn check_values(rows: &[SweepRow], place: &impl Fn(&SweepRow) -> String) -> Result<(), SweepError> {
     type Get = fn(&SweepRow) -> Option<f64>;
     let optional: [(&'static str, Get); 5] = [
-        ("tau_magnet_Nm", |r| r.tau_magnet_nm),
-        ("tau_cover_Nm", |r| r.tau_cover_nm),
+        ("tau_magnet_Nm", |r| r.tau_magnet_n_m),
+        ("tau_cover_Nm", |r| r.tau_cover_n_m),
         ("B_T", |r| r.field_t),
         ("r_m_mm", |r| r.r_m_mm),
         ("l_m_mm", |r| r.l_m_mm),
@@ -320,7 +320,7 @@ fn check_values(rows: &[SweepRow], place: &impl Fn(&SweepRow) -> String) -> Resu
     for r in rows {
         for (column, value, max) in [
             ("theta_deg", r.theta_deg, MAX_ANGLE_DEG),
-            ("torque_Nm/tau_total_Nm", r.tau_total_nm, MAX_TORQUE_NM),
+            ("torque_Nm/tau_total_Nm", r.tau_total_n_m, MAX_TORQUE_NM),
         ] {
             if !value.is_finite() {
                 return Err(SweepError::NonFinite {
@@ -530,18 +530,18 @@ fn check_moment_scale(
     for c in kept {
         let r = &c.row;
         for (column, value) in [
-            ("torque_Nm", Some(r.tau_total_nm)),
-            ("tau_magnet_Nm", r.tau_magnet_nm),
-            ("tau_cover_Nm", r.tau_cover_nm),
+            ("torque_Nm", Some(r.tau_total_n_m)),
+            ("tau_magnet_Nm", r.tau_magnet_n_m),
+            ("tau_cover_Nm", r.tau_cover_n_m),
         ] {
-            let Some(torque_nm) = value else { continue };
-            let m = torque_nm / field_t;
+            let Some(torque_n_m) = value else { continue };
+            let m = torque_n_m / field_t;
             // 4 n m²: the squares of a moment pair summed over the samples, with margin.
             if !(4.0 * n * m * m).is_finite() {
                 return Err(SweepError::MomentOverflow {
                     place: place(r),
                     column,
-                    torque_nm,
+                    torque_n_m,
                     field_t,
                 });
             }
@@ -597,8 +597,8 @@ fn field_sweep(
     Ok(FieldSweep {
         field_t,
         theta_deg: kept.iter().map(|c| c.theta_norm).collect(),
-        tau_total_nm: kept.iter().map(|c| c.row.tau_total_nm).collect(),
-        tau_magnet_nm: column(|r| r.tau_magnet_nm),
-        tau_cover_nm: column(|r| r.tau_cover_nm),
+        tau_total_n_m: kept.iter().map(|c| c.row.tau_total_n_m).collect(),
+        tau_magnet_n_m: column(|r| r.tau_magnet_n_m),
+        tau_cover_n_m: column(|r| r.tau_cover_n_m),
     })
 }

@@ -24,7 +24,7 @@ pub struct ThesisFit {
     /// Field B, T.
     pub field_t: f64,
     /// τ_tot(0), N·m (sampled or interpolated).
-    pub tau0_nm: f64,
+    pub tau0_n_m: f64,
     /// m1 = −τ_tot(0)/B, A·m².
     pub m1_am2: f64,
     /// m2 = max τ2 / B, A·m².
@@ -40,9 +40,9 @@ pub struct ThesisFit {
     /// (m_tot sin θ_eq, m_tot cos θ_eq), A·m².
     pub projected_am2: Option<(f64, f64)>,
     /// RMS of τ_tot − model(m1, m2) with the thesis's hard flip, N·m.
-    pub residual_rms_nm: f64,
+    pub residual_rms_n_m: f64,
     /// The same for the projected pair, N·m.
-    pub projected_residual_rms_nm: Option<f64>,
+    pub projected_residual_rms_n_m: Option<f64>,
     /// How the procedure had to adapt to the samples (interpolated τ(0), no crossing).
     pub notes: Vec<String>,
 }
@@ -73,9 +73,9 @@ fn hard_flip_model(m1_am2: f64) -> TorqueModel {
 /// Run the procedure on one field's samples.
 pub fn thesis_fit(sweep: &FieldSweep) -> ThesisFit {
     let b = sweep.field_t;
-    let (theta, tau) = (&sweep.theta_deg, &sweep.tau_total_nm);
+    let (theta, tau) = (&sweep.theta_deg, &sweep.tau_total_n_m);
     let mut notes = Vec::new();
-    let tau0_nm = if theta[0] == 0.0 {
+    let tau0_n_m = if theta[0] == 0.0 {
         tau[0]
     } else {
         let n = theta.len();
@@ -87,7 +87,7 @@ pub fn thesis_fit(sweep: &FieldSweep) -> ThesisFit {
         ));
         tau[n - 1] + (tau[0] - tau[n - 1]) * (0.0 - t_lo) / (t_hi - t_lo)
     };
-    let m1_am2 = -tau0_nm / b;
+    let m1_am2 = -tau0_n_m / b;
     let model = hard_flip_model(m1_am2);
     let tau2: Vec<f64> = theta
         .iter()
@@ -119,7 +119,7 @@ pub fn thesis_fit(sweep: &FieldSweep) -> ThesisFit {
     };
     ThesisFit {
         field_t: b,
-        tau0_nm,
+        tau0_n_m,
         m1_am2,
         m2_am2,
         m2_peak_deg,
@@ -127,16 +127,16 @@ pub fn thesis_fit(sweep: &FieldSweep) -> ThesisFit {
         equilibrium_deg,
         stable_crossings_deg,
         projected_am2,
-        residual_rms_nm: rms(m1_am2, m2_am2),
-        projected_residual_rms_nm: projected_am2.map(|(a, c)| rms(a, c)),
+        residual_rms_n_m: rms(m1_am2, m2_am2),
+        projected_residual_rms_n_m: projected_am2.map(|(a, c)| rms(a, c)),
         notes,
     }
 }
 
 /// The thesis's component fits, when the sweep has magnet and cover torques.
 pub fn thesis_components(sweep: &FieldSweep) -> Option<ThesisComponents> {
-    let (m1_peak_deg, t1) = first_peak(&sweep.theta_deg, sweep.tau_magnet_nm.as_deref()?);
-    let (m2_peak_deg, t2) = first_peak(&sweep.theta_deg, sweep.tau_cover_nm.as_deref()?);
+    let (m1_peak_deg, t1) = first_peak(&sweep.theta_deg, sweep.tau_magnet_n_m.as_deref()?);
+    let (m2_peak_deg, t2) = first_peak(&sweep.theta_deg, sweep.tau_cover_n_m.as_deref()?);
     Some(ThesisComponents {
         field_t: sweep.field_t,
         m1_am2: t1 / sweep.field_t,

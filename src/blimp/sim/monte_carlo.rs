@@ -416,7 +416,8 @@ pub struct RunSummary {
     /// The log's summary.
     pub summary: Summary,
     /// Largest disturbance torque norm over the run (N·m).
-    pub peak_disturbance_torque_nm: f64,
+    #[serde(rename = "peak_disturbance_torque_nm")]
+    pub peak_disturbance_torque_n_m: f64,
 }
 
 /// Percentiles of one quantity: `values[j]` at `percentiles[j]` of the report.
@@ -515,7 +516,7 @@ fn reduce(index: usize, log: &SimLog, summary: Summary) -> Reduced {
         summary: RunSummary {
             index,
             summary,
-            peak_disturbance_torque_nm: peak,
+            peak_disturbance_torque_n_m: peak,
         },
         t: log.t.clone(),
         series: [pos, cmd, torque],
@@ -608,7 +609,7 @@ where
         field("max_thrust_n", |r| r.summary.max_thrust_n),
         field("saturation_time_s", |r| r.summary.saturation_time_s),
         field("peak_disturbance_torque_nm", |r| {
-            r.peak_disturbance_torque_nm
+            r.peak_disturbance_torque_n_m
         }),
     ];
     Ok(MonteCarloReport {

@@ -67,7 +67,7 @@ pub struct StationAutopilot {
     initial_keeper: StationKeeper,
     initial_median: RunningMedian,
     floor_down_m: f64,
-    pitch_trim_nm: f64,
+    pitch_trim_n_m: f64,
     allocator: ThrustAllocator,
 }
 
@@ -159,7 +159,7 @@ impl StationAutopilot {
             east: median.clone(),
             initial_median: median,
             floor_down_m: settings.floor_down_m,
-            pitch_trim_nm: trim[4],
+            pitch_trim_n_m: trim[4],
             allocator,
         })
     }
@@ -197,7 +197,7 @@ impl Controller for StationAutopilot {
             0.0,
             cmd.z_force,
             0.0,
-            self.pitch_trim_nm,
+            self.pitch_trim_n_m,
             cmd.yaw_moment,
         );
         let alloc = self.allocator.allocate(&tau);
