@@ -3,7 +3,7 @@
 //! `motor3d_probe H ORDER R_OUT STEP_DEG MAX_DEG` (H, R_OUT in m); environment: `ANGLES=0,30`
 //! (instead of the steps), `TOL` (Newton tolerance), `LIN=direct` (no stale-factor PCG),
 //! `LIN=mg` (multigrid-preconditioned CG), `COVER_MU=1000` (linear cover instead of the steel curve), `HIST` (Newton histories),
-//! `LS=none|bt` (line search).
+//! `LS=none|bt` (line search), `PRED=k` (sweep predictor of order k, 0–3).
 use fluxmap::fem::bh::BhCurve;
 use fluxmap::fem::three::{Material3d, ScalarPotentialSolver, ScalarProblem, ShellWeight3d};
 use fluxmap::fem::{Order, SolveOptions};
@@ -68,23 +68,9 @@ fn main() {
             .collect(),
     };
     let pred: usize = std::env::var("PRED").map_or(0, |s| s.parse().unwrap());
-    let mut hist: Vec<(f64, Vec<f64>)> = Vec::new();
+    let mut predictor = fluxmap::fem::continuation::SweepPredictor::new(pred).unwrap();
     for deg in angles {
-        if pred >= 1 && hist.len() >= 2 {
-            let k = hist.len().min(pred + 1);
-            let pts = &hist[hist.len() - k..];
-            let mut v = vec![0.0; pts[0].1.len()];
-            for (i, (ti, fi)) in pts.iter().enumerate() {
-                let mut l = 1.0;
-                for (j, (tj, _)) in pts.iter().enumerate() {
-                    if i != j {
-                        l *= (deg - tj) / (ti - tj);
-                    }
-                }
-                for (x, f) in v.iter_mut().zip(fi) {
-                    *x += l * f;
-                }
-            }
+        if let Some(v) = predictor.predict(deg) {
             s.set_start_free(v).unwrap();
         }
         let th = deg.to_radians();
@@ -111,10 +97,7 @@ fn main() {
         }
         let sol = s.solve(&opts).unwrap();
         let dt = t.elapsed().as_secs_f64();
-        hist.push((deg, s.start_free().to_vec()));
-        if hist.len() > 4 {
-            hist.remove(0);
-        }
+        predictor.push(deg, s.start_free());
         if std::env::var("HIST").is_ok() {
             println!(
                 "history {:?}\nsteps {:.2?}",

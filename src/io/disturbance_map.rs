@@ -41,11 +41,13 @@ pub struct DisturbanceSummary {
     /// Largest |F| for this moment (N).
     pub max_force_n: f64,
     /// Largest |τ| for this moment (N·m).
+    // The key is part of the JSON summary format: its spelling stays.
     #[serde(rename = "max_torque_nm")]
     pub max_torque_n_m: f64,
     /// Largest worst-case-over-orientation |F| (N).
     pub max_force_worst_n: f64,
     /// Largest worst-case-over-orientation |τ| (N·m).
+    // The key is part of the JSON summary format: its spelling stays.
     #[serde(rename = "max_torque_worst_nm")]
     pub max_torque_worst_n_m: f64,
 }

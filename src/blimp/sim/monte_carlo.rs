@@ -416,6 +416,7 @@ pub struct RunSummary {
     /// The log's summary.
     pub summary: Summary,
     /// Largest disturbance torque norm over the run (N·m).
+    // The key is part of the JSON summary format: its spelling stays.
     #[serde(rename = "peak_disturbance_torque_nm")]
     pub peak_disturbance_torque_n_m: f64,
 }
