@@ -12,10 +12,10 @@
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use fluxmap::cli::plots::{SweepSample, torque_sweep_figure};
 use fluxmap::io::svg_plot::{Axis, Figure, Panel, Series, Style};
 use fluxmap::io::sweep_io::{load_sweep, read_sweep_file};
 use fluxmap::magnet::{LsqOptions, SweepOptions, TorqueModel, fit_components, fit_total};
+use fluxmap::study::plots::{SweepSample, torque_sweep_figure};
 
 /// Thesis numbers (SPEC §4.2–4.3): component fits and the total-curve procedure, A·m².
 const THESIS_COMPONENTS: (f64, f64) = (1.7574, 2.0866);

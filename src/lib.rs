@@ -9,8 +9,8 @@
 //! (z along the beam, y up).
 //!
 //! Layering (dependencies point one way):
-//! `math` ← `sources`, `field`, `magnet` ← `io` ← `cli`; `blimp` uses `math`, `field` and
-//! `magnet::model` only.
+//! `math` ← `sources`, `field`, `magnet` ← `io` ← `study` (workflows) ← `cli`; `blimp` uses
+//! `math`, `field` and `magnet::model` only.
 #![warn(missing_docs)]
 
 pub mod blimp;
@@ -22,3 +22,4 @@ pub mod magnet;
 pub mod math;
 pub mod mesh;
 pub mod sources;
+pub mod study;

@@ -6,7 +6,6 @@ use anyhow::{Context, Result};
 use serde_json::{Value, json};
 
 use super::SVG_ESTIMATE_BYTES;
-use super::plots::{FitCurves, dipole_fit_figure};
 use super::{DipoleFitArgs, FitChoice};
 use crate::io::atomic::{AtomicFile, RunFiles, Staged, commit_all};
 use crate::io::motor_model::{FitMethod, MotorModel, write_motor_model};
@@ -15,6 +14,7 @@ use crate::magnet::{
     ComponentFit, Estimate, LsqFit, LsqOptions, M2LawFit, SweepOptions, ThesisComponents,
     ThesisFit, TorqueSweep, fit_components, fit_m2_law, fit_total, thesis_components, thesis_fit,
 };
+use crate::study::plots::{FitCurves, dipole_fit_figure};
 
 /// Everything one run computes, before anything is written.
 struct Fits {

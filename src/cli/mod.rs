@@ -9,7 +9,6 @@ mod commands;
 mod dipole_fit;
 mod feasibility;
 mod fem2d;
-pub mod plots;
 mod progress;
 mod simulate;
 mod simulate_mc;

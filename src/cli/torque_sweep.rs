@@ -9,7 +9,6 @@ use anyhow::{Context, Result, bail};
 use rayon::prelude::*;
 use serde_json::{Value, json};
 
-use super::plots::{SweepSample, torque_sweep_figure};
 use super::progress::points_bar;
 use super::{SVG_ESTIMATE_BYTES, SolverChoice, TorqueSweepArgs};
 use crate::fem::three::BasisSolve;
@@ -20,6 +19,7 @@ use crate::io::motor3d_toml::{MotorSweepSpec, SweepOverrides, load_motor3d};
 use crate::magnet::torque_sweep::sweep_result_bytes;
 use crate::magnet::{MotorError, MotorSweepSolver, PointSolver, SweepPath, TorquePoint};
 use crate::math::budget::MemoryBudget;
+use crate::study::plots::{SweepSample, torque_sweep_figure};
 
 /// Output columns, in order: the `sweep_io` FEM columns, then the M × B check and the
 /// Newton iteration count (0 for a superposed point; accepted and ignored by the sweep
