@@ -123,15 +123,12 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     let t1 = Instant::now();
     // A model meshed here may start Newton from a coarser mesh of itself; a given mesh
     // has no coarser sibling.
-    let (sol, nested) = if a.mesh.is_some() {
-        (solve_fem2d(&spec, &setup), None)
+    let solved = if a.mesh.is_some() {
+        solve_fem2d(&spec, &setup).map(|s| (s, None))
     } else {
-        match solve_fem2d_nested(&spec, &setup, &origin, &NestedStartOptions::default()) {
-            Ok((s, n)) => (Ok(s), n),
-            Err(e) => (Err(e), None),
-        }
+        solve_fem2d_nested(&spec, &setup, &origin, &NestedStartOptions::default())
     };
-    let sol = sol.with_context(|| format!("solving {origin}"))?;
+    let (sol, nested) = solved.with_context(|| format!("solving {origin}"))?;
     let t_solve = t1.elapsed().as_secs_f64();
     let t2 = Instant::now();
 

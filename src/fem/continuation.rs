@@ -46,11 +46,6 @@ impl SweepPredictor {
         })
     }
 
-    /// Polynomial order.
-    pub fn order(&self) -> usize {
-        self.order
-    }
-
     /// Forget the history (a new sweep, or a jump in another parameter).
     pub fn reset(&mut self) {
         self.history.clear();
@@ -62,15 +57,16 @@ impl SweepPredictor {
         if self.order == 0 {
             return;
         }
-        let same_len = self
+        if !t.is_finite() {
+            self.reset();
+            return;
+        }
+        if self
             .history
             .back()
-            .is_none_or(|(_, v)| v.len() == solution.len());
-        if !t.is_finite() || !same_len {
+            .is_some_and(|(_, v)| v.len() != solution.len())
+        {
             self.reset();
-        }
-        if !t.is_finite() {
-            return;
         }
         if self.history.back().is_some_and(|(tl, _)| *tl == t) {
             self.history.pop_back();

@@ -208,20 +208,14 @@ pub enum ControllerSpec {
     StationKeeping(StationSettings),
 }
 
-/// A per-motor magnetic load: the default motors with a common rotor angle α(t) = α₀ + ω t.
+/// A per-motor magnetic load: the default motors with a common rotor angle α(t) = α₀ + ω t
+/// (evaluated by [`crate::blimp::magnetic::MapDisturbance::with_rotors`]).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct MotorsSpec {
     /// α₀ (rad).
     pub rotor_angle_rad: f64,
     /// ω (rad/s; 0 = fixed rotors).
     pub rotor_rate_rad_s: f64,
-}
-
-impl MotorsSpec {
-    /// The rotor angle of every motor at time `t_s` (rad).
-    pub fn rotor_angle_at(&self, t_s: f64) -> f64 {
-        self.rotor_angle_rad + self.rotor_rate_rad_s * t_s
-    }
 }
 
 /// A replacement of the vehicle file's thrusters.
