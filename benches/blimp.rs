@@ -32,7 +32,7 @@ fn balloon1() -> Vehicle {
     fluxmap::io::vehicle_toml::load_vehicle(path.as_ref()).expect("shipped vehicle")
 }
 
-/// Balloon 1 with six ideal thrusters spanning all of τ (as in tests/blimp_sim.rs).
+/// Balloon 1 with six ideal thrusters spanning all of τ (as in tests/blimp/sim.rs).
 fn fully_actuated() -> Vehicle {
     let mut p = balloon1().params().clone();
     p.thrusters = ideal_six_axis(10.0);

@@ -5,9 +5,9 @@
 //! `cargo bench --bench mesh` (one core; also prints triangles/s, tetrahedra/s and
 //! quality).
 
-#[path = "../tests/mesh_common.rs"]
+#[path = "../tests/common/mesh.rs"]
 mod common;
-#[path = "../tests/mesh3d_common.rs"]
+#[path = "../tests/common/mesh3d.rs"]
 mod common3d;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};

@@ -6,7 +6,7 @@ Run from the repository root:  python3 validation/mesh3d_gmsh_meshio.py
 1. Gmsh (Python API, OpenCASCADE) meshes a sphere of radius 0.1 m inside a ball of radius
    0.5 m with tetrahedra: physical volumes "sphere", "air", physical surfaces "outer",
    "sphere|air"; written as msh 4.1 ASCII. fluxmap's reader (`read_msh3d`, through the
-   ignored test tests/mesh3d_peer.rs) must find the same node, tetrahedron and face counts
+   ignored test tests/mesh/mesh3d_peer.rs) must find the same node, tetrahedron and face counts
    and the same region volumes as computed here from Gmsh's own element data.
 2. fluxmap's coaxial mesh of the SPEC §4.2 motor (coarse) is written with `write_msh3d`;
    meshio must read it with the same tetrahedron and face counts, physical groups and
@@ -132,7 +132,7 @@ def main():
         ref = gmsh_sphere(gmsh_file)
         env = dict(os.environ, FLUXMAP_MESH3D_GMSH=str(gmsh_file), FLUXMAP_MESH3D_OUT=str(work))
         subprocess.check_call(
-            ["cargo", "test", "--release", "--quiet", "--test", "mesh3d_peer", "--", "--ignored"],
+            ["cargo", "test", "--release", "--quiet", "--test", "mesh", "mesh3d_peer::", "--", "--ignored"],
             cwd=ROOT,
             env=env,
         )

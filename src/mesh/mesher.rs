@@ -43,7 +43,7 @@
 //! Quality next to frozen curves: guaranteed, every triangle on a frozen subsegment is
 //! either a good Ruppert triangle (min angle ≥ `min_angle_deg`) or one its Steiner point
 //! could not fix (`frozen_rejected`; if 0, none), the apex triangles having 30°. Measured
-//! (tests/mesh_frozen.rs, circles with N = 16 … 2048 edges, region sizes 1/20 … 20× the
+//! (tests/mesh/frozen.rs, circles with N = 16 … 2048 edges, region sizes 1/20 … 20× the
 //! spacing, min_angle_deg = 25°): `frozen_rejected` = 0 and min angle ≥ 25° everywhere,
 //! also in the triangles touching the frozen circle. Frozen spacing is not adapted to the
 //! size field: a frozen curve much finer than its neighbours only grades out as usual.

@@ -1,7 +1,7 @@
 //! Seeded pseudo-random numbers for the Monte-Carlo layer ([`super::monte_carlo`]).
 //!
 //! Implemented here (a few lines each, published algorithms, checked against the reference C
-//! code's outputs in tests/blimp_monte_carlo.rs) so that draws do not change with a
+//! code's outputs in tests/blimp/monte_carlo.rs) so that draws do not change with a
 //! dependency's version. Normal variates use Box–Muller with `f64::ln` and `sin_cos`, which are
 //! bit-reproducible on one platform but not guaranteed identical across platforms' libm.
 

@@ -1,0 +1,8 @@
+//! Integration tests of the `field` area, one module per topic (one test binary: the
+//! crate is linked once).
+
+mod fields_shipped;
+mod magnet_fit;
+mod magnet_io;
+mod map_interpolation;
+mod sources_consistency;
