@@ -13,16 +13,16 @@ use crate::fem::estimate::{fem2d_bytes, max_fem2d_nodes};
 use crate::fem::sample::sample_bytes;
 use crate::field::multipole2d::{fit_planar_multipole, thesis_3d_dipole_number};
 use crate::io::atomic::{AtomicFile, RunFiles, commit_all};
-use crate::io::fem2d_build::{
-    NestedStartOptions, build_fem2d, setup_from_mesh, solve_fem2d, solve_fem2d_nested,
-};
 use crate::io::fem2d_output::{
-    fem2d_output_bytes, fem2d_samples_csv_bytes, field_at, sample_circle, write_fem2d_h5,
-    write_fem2d_vtu,
+    fem2d_output_bytes, fem2d_samples_csv_bytes, write_fem2d_h5, write_fem2d_vtu,
 };
 use crate::io::fem2d_toml::{ProblemKind, load_fem2d_model};
 use crate::math::budget::MemoryBudget;
 use crate::mesh::{MeshOptions, MeshQuality, read_msh, write_msh};
+use crate::study::fem2d::{
+    NestedStartOptions, build_fem2d, field_at, sample_circle, setup_from_mesh, solve_fem2d,
+    solve_fem2d_nested,
+};
 
 fn default_samples_path(out: &Path) -> PathBuf {
     let stem = out
@@ -233,12 +233,13 @@ pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
     let summary_text = serde_json::to_string_pretty(&summary)?;
 
     let mut staged = vec![
-        write_fem2d_h5(&a.out, &setup, &sol, &text, &stored_summary)
+        write_fem2d_h5(&a.out, &setup.mesh, &sol, &text, &stored_summary)
             .with_context(|| format!("writing {}", a.out.display()))?,
     ];
     if let Some(p) = &a.vtk {
         staged.push(
-            write_fem2d_vtu(p, &setup, &sol).with_context(|| format!("writing {}", p.display()))?,
+            write_fem2d_vtu(p, &setup.mesh, &sol)
+                .with_context(|| format!("writing {}", p.display()))?,
         );
     }
     if let Some(p) = &a.mesh_out {

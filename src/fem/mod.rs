@@ -40,6 +40,7 @@ pub mod krylov;
 pub mod locate;
 pub mod newton;
 pub mod nodal;
+pub mod open_boundary;
 pub mod ordering;
 pub mod pattern;
 pub mod post;

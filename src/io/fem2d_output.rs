@@ -1,5 +1,5 @@
-//! Results of a 2-D solve: field evaluation anywhere (through the Kelvin image outside an
-//! open boundary), samples on circles and lines, the HDF5 result file and the VTU file.
+//! Result files of a 2-D solve: the HDF5 result file and the VTU file, and their size
+//! estimates.
 //!
 //! HDF5 layout: `/mesh/nodes [N,2]` (m), `/mesh/triangles [T,3]` (u32, counter-clockwise),
 //! `/mesh/triangle_region [T]` (u32, index into the `region_names` attribute, one name per
@@ -10,66 +10,10 @@
 use std::io::Write;
 use std::path::Path;
 
-use crate::fem::{FieldProbe, Formulation, Solution};
-use crate::field::multipole2d::CircleSample;
+use crate::fem::{Formulation, Solution};
 use crate::io::atomic::{AtomicFile, Staged};
-use crate::io::fem2d_build::Fem2dSetup;
 use crate::io::h5write::{AttrValue, H5Dtype, H5Plan, H5WriteError, H5Writer};
-
-/// B at `p` in model coordinates: (B_x, B_y) planar, (B_r, B_z) axisymmetric. Outside an
-/// open boundary the field comes from the Kelvin image. `None` outside the mesh.
-pub fn field_at(
-    setup: &Fem2dSetup,
-    probe: &FieldProbe,
-    formulation: Formulation,
-    p: [f64; 2],
-) -> Option<[f64; 2]> {
-    // The image disk lies 3R away from the model disk, so locating in the whole mesh is
-    // unambiguous for both p and its image.
-    match setup
-        .kelvin
-        .as_ref()
-        .and_then(|k| k.image_of(p).map(|q| (k, q)))
-    {
-        None => probe.b_at(p),
-        Some((k, q)) => {
-            let b = probe.b_at(q)?;
-            Some(match formulation {
-                Formulation::Planar { .. } => k.planar_field_from_image(p, b),
-                Formulation::Axisymmetric => k.axisymmetric_field_from_image(p, q, b),
-            })
-        }
-    }
-}
-
-/// B_r and B_θ (polar about `center`, θ from +x) at `n` equally spaced angles on a circle.
-pub fn sample_circle(
-    setup: &Fem2dSetup,
-    probe: &FieldProbe,
-    formulation: Formulation,
-    center: [f64; 2],
-    radius: f64,
-    n: usize,
-) -> Result<Vec<CircleSample>, String> {
-    (0..n)
-        .map(|k| {
-            let t = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-            let (s, c) = t.sin_cos();
-            let p = [center[0] + radius * c, center[1] + radius * s];
-            let b = field_at(setup, probe, formulation, p).ok_or_else(|| {
-                format!(
-                    "circle point ({:.6e}, {:.6e}) m is outside the mesh",
-                    p[0], p[1]
-                )
-            })?;
-            Ok(CircleSample {
-                theta: t,
-                b_r: b[0] * c + b[1] * s,
-                b_theta: -b[0] * s + b[1] * c,
-            })
-        })
-        .collect()
-}
+use crate::mesh::Mesh2d;
 
 /// Characters of one `f64` in a text output at most (`{:e}` or shortest round trip, e.g.
 /// `-1.2345678901234567e-308`) and of one index with its separator.
@@ -94,7 +38,7 @@ pub struct Fem2dOutputBytes {
 
 /// [`Fem2dOutputBytes`] of `mesh`; `model_toml_bytes` is the length of the model text
 /// stored in the HDF5 file.
-pub fn fem2d_output_bytes(mesh: &crate::mesh::Mesh2d, model_toml_bytes: usize) -> Fem2dOutputBytes {
+pub fn fem2d_output_bytes(mesh: &Mesh2d, model_toml_bytes: usize) -> Fem2dOutputBytes {
     let n = mesh.nodes.len() as u64;
     let t = mesh.triangles.len() as u64;
     let e = mesh.boundary_edges.len() as u64;
@@ -138,9 +82,9 @@ pub fn fem2d_samples_csv_bytes(rows: u64) -> u64 {
 }
 
 /// A at the mesh vertices (from the element solution at each vertex).
-pub fn vertex_potential(setup: &Fem2dSetup, sol: &Solution) -> Vec<f64> {
-    let mut a = vec![0.0; setup.mesh.nodes.len()];
-    for (e, t) in setup.mesh.triangles.iter().enumerate() {
+pub fn vertex_potential(mesh: &Mesh2d, sol: &Solution) -> Vec<f64> {
+    let mut a = vec![0.0; mesh.nodes.len()];
+    for (e, t) in mesh.triangles.iter().enumerate() {
         for (k, &n) in t.iter().enumerate() {
             let mut lam = [0.0; 3];
             lam[k] = 1.0;
@@ -156,12 +100,11 @@ pub fn vertex_potential(setup: &Fem2dSetup, sol: &Solution) -> Vec<f64> {
 /// [`commit_all`](crate::io::atomic::commit_all).
 pub fn write_fem2d_h5(
     path: &Path,
-    setup: &Fem2dSetup,
+    m: &Mesh2d,
     sol: &Solution,
     model_toml: &str,
     summary_json: &str,
 ) -> Result<Staged, H5WriteError> {
-    let m = &setup.mesh;
     let (n, t) = (m.nodes.len(), m.triangles.len());
     let mut p = H5Plan::new();
     p.add_group("/mesh")?;
@@ -208,7 +151,7 @@ pub fn write_fem2d_h5(
             .collect::<Vec<u32>>(),
     )?;
     w.write_all(reg, &m.triangle_region)?;
-    w.write_all(a, &vertex_potential(setup, sol))?;
+    w.write_all(a, &vertex_potential(m, sol))?;
     w.write_all(
         b,
         &sol.b_elements().into_iter().flatten().collect::<Vec<f64>>(),
@@ -252,10 +195,9 @@ fn vtk_ascii_strings(names: &[String]) -> String {
 ///   row of `/mesh/nodes` in the HDF5 result);
 /// - cell data `B` (T, at the element centroid), `Bmag` (T) and `region` (index into the
 ///   field-data string array `region_names`, as `/mesh/triangle_region` in the HDF5 file).
-pub fn write_fem2d_vtu(path: &Path, setup: &Fem2dSetup, sol: &Solution) -> std::io::Result<Staged> {
-    let m = &setup.mesh;
+pub fn write_fem2d_vtu(path: &Path, m: &Mesh2d, sol: &Solution) -> std::io::Result<Staged> {
     let by_region = crate::fem::nodal_b_by_region(sol);
-    let a_node = vertex_potential(setup, sol);
+    let a_node = vertex_potential(m, sol);
     let mut f = AtomicFile::create(path)?;
     writeln!(f, r#"<?xml version="1.0"?>"#)?;
     writeln!(

@@ -5,7 +5,6 @@ pub mod atomic;
 pub mod csv;
 pub mod disturbance_map;
 pub mod feasibility_map;
-pub mod fem2d_build;
 pub mod fem2d_output;
 pub mod fem2d_toml;
 pub mod fieldmap;

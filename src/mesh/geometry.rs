@@ -127,6 +127,27 @@ impl Geometry {
         (self.boundary_names.len() - 1) as u32
     }
 
+    /// The tag of boundary `name`, added if the model has none yet.
+    pub fn boundary_tag(&mut self, name: &str) -> u32 {
+        match self.boundary_names.iter().position(|n| n == name) {
+            Some(i) => i as u32,
+            None => self.add_boundary(name),
+        }
+    }
+
+    /// The index of the first point within `tol` (m, in each coordinate) of `p`, or of `p`
+    /// added as a new point: curves that meet share their end points.
+    pub fn point_within(&mut self, p: [f64; 2], tol: f64) -> usize {
+        match self
+            .points
+            .iter()
+            .position(|q| (q[0] - p[0]).abs() <= tol && (q[1] - p[1]).abs() <= tol)
+        {
+            Some(i) => i,
+            None => self.add_point(p[0], p[1]),
+        }
+    }
+
     /// Add a straight segment between two points; returns the curve index.
     pub fn add_segment(&mut self, start: usize, end: usize, tag: u32) -> usize {
         self.curves.push(Curve {

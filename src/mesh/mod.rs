@@ -113,3 +113,16 @@ pub struct Mesh2d {
     /// Names of the boundary tags (index = tag).
     pub boundary_names: Vec<String>,
 }
+
+impl Mesh2d {
+    /// The tag of boundary `name`, added to the names if the mesh has none yet.
+    pub fn boundary_tag(&mut self, name: &str) -> u32 {
+        match self.boundary_names.iter().position(|n| n == name) {
+            Some(i) => i as u32,
+            None => {
+                self.boundary_names.push(name.into());
+                (self.boundary_names.len() - 1) as u32
+            }
+        }
+    }
+}

@@ -2,9 +2,9 @@
 
 use std::path::Path;
 
-use fluxmap::io::fem2d_build::{build_fem2d, solve_fem2d};
 use fluxmap::io::fem2d_toml::load_fem2d_model;
 use fluxmap::mesh::MeshOptions;
+use fluxmap::study::fem2d::{build_fem2d, solve_fem2d};
 
 /// B at `p` by scanning the elements (test-only, independent of the library's locator).
 fn b_at(sol: &fluxmap::fem::Solution, n_el: usize, p: [f64; 2]) -> Option<[f64; 2]> {
@@ -62,7 +62,7 @@ fn fcc_hh_axisymmetric_matches_biot_savart_on_the_axis() {
 /// Line dipole (|m′| A·m, offset from +y in degrees) of a BLDC variant on the 1 m circle.
 fn bldc_dipole(name: &str) -> (f64, f64, f64, usize) {
     use fluxmap::field::multipole2d::fit_planar_multipole;
-    use fluxmap::io::fem2d_output::sample_circle;
+    use fluxmap::study::fem2d::sample_circle;
     let (spec, origin) = model(name);
     let setup = build_fem2d(&spec, &origin, &MeshOptions::default()).unwrap();
     let sol = solve_fem2d(&spec, &setup).unwrap();
@@ -203,7 +203,7 @@ fn bldc_torque_on_magnet_balances_torque_on_stator_and_coils() {
 
 #[test]
 fn nested_start_reaches_the_same_bldc_solution_in_fewer_fine_newton_steps() {
-    use fluxmap::io::fem2d_build::{NestedStartOptions, solve_fem2d_nested};
+    use fluxmap::study::fem2d::{NestedStartOptions, solve_fem2d_nested};
     let (spec, origin) = model("bldc-ec32.toml");
     let setup = build_fem2d(&spec, &origin, &MeshOptions::default()).unwrap();
     let plain = solve_fem2d(&spec, &setup).unwrap();

@@ -2,11 +2,11 @@
 //! appended raw block) and the 2-D FEM `.vtu` (ASCII, points duplicated per region).
 
 use fluxmap::field::grid::{Axis, Grid3};
-use fluxmap::io::fem2d_build::{build_fem2d, solve_fem2d};
 use fluxmap::io::fem2d_output::write_fem2d_vtu;
 use fluxmap::io::fem2d_toml::parse_fem2d_model;
 use fluxmap::io::vtk::{VtiArray, VtiWriter, VtkError};
 use fluxmap::mesh::MeshOptions;
+use fluxmap::study::fem2d::{build_fem2d, solve_fem2d};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -284,7 +284,7 @@ fn fem2d_vtu_nodal_field_keeps_interface_jumps() {
     let sol = solve_fem2d(&spec, &setup).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("coax.vtu");
-    write_fem2d_vtu(&path, &setup, &sol)
+    write_fem2d_vtu(&path, &setup.mesh, &sol)
         .unwrap()
         .commit()
         .unwrap();

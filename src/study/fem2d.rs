@@ -1,37 +1,20 @@
-//! From a parsed 2-D model ([`Fem2dModelSpec`]) to a mesh and an FEM [`Problem`]: shared
-//! geometry points, boundary tags, native meshing, the open boundary and the solve.
+//! The 2-D FEM workflow: from a parsed model ([`Fem2dModelSpec`]) to a mesh and an FEM
+//! [`Problem`] (shared geometry points, boundary tags, native meshing, the open boundary),
+//! the solve, and field samples anywhere.
 //!
-//! **Open boundary (exact Kelvin transformation).** With `[open_boundary]` the model domain
-//! is the disk (planar) or half-disk (axisymmetric) of radius R. Its exterior is mapped by
-//! the inversion `x' = c' + R² (x − c)/|x − c|²` onto a second disk of radius R centred at
-//! `c'` (placed 3R away), meshed as its own region, and the two rims are tied node by node
-//! at equal polar angles (both rims are frozen curves with the same number of equal edges). Planar: the 2-D Dirichlet energy is invariant under
-//! inversion, so the image region is plain air and the image of infinity is a gauge point
-//! (A fixed there; the problem must carry no net current, or A would grow like ln r).
-//! Axisymmetric: with the flux function ψ = r A_φ the energy density is ν|∇ψ|²/r; under
-//! the inversion r = R² r'/ρ'² (ρ' the distance to c' on the axis), so the image region
-//! solved with the standard A_φ formulation is exact when its reluctivity is scaled by
-//! ρ'²/R² (and A' = A on the rim, where r = r'). Both are exact for any R: the field near
-//! the device does not depend on where the domain is cut.
+//! The open boundary is [`crate::fem::open_boundary`]; sampling through it is
+//! [`field_at`] and [`sample_circle`].
 
 use std::sync::Arc;
 
+use crate::fem::open_boundary::{KelvinMap, OpenBoundary, OpenBoundaryError};
 use crate::fem::{
-    self, BoundaryCondition, Circuit, Formulation, MagnetDirection, Order, PointFn, Problem,
+    self, BoundaryCondition, Circuit, FieldProbe, Formulation, MagnetDirection, Order, Problem,
     RegionSpec,
 };
+use crate::field::multipole2d::CircleSample;
 use crate::io::fem2d_toml::{CurveSpec, Fem2dModelSpec, ProblemKind};
-use crate::mesh::{
-    BoundaryEdge, CurveShape, Geometry, Mesh2d, MeshError, MeshOptions, boundary_nodes_by_angle,
-    mesh_geometry, pair_by_angle,
-};
-
-/// Name of the image region of an open boundary.
-pub const KELVIN_REGION: &str = "kelvin_exterior";
-/// Boundary name of the open-boundary rim of the model domain.
-pub const OPEN_RIM: &str = "open_boundary";
-/// Boundary name of the image disk's rim.
-const KELVIN_RIM: &str = "kelvin_rim";
+use crate::mesh::{CurveShape, Geometry, Mesh2d, MeshError, MeshOptions, mesh_geometry};
 /// Boundary name given to outer edges without a condition (they get A = 0).
 pub const DEFAULT_EXTERIOR: &str = "exterior_A0";
 /// Tag name of curves without a boundary name.
@@ -62,68 +45,6 @@ pub enum BuildError {
     },
 }
 
-/// The exact Kelvin map of an open boundary.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct KelvinMap {
-    /// Centre of the model disk (m).
-    pub center: [f64; 2],
-    /// Centre of the image disk (m).
-    pub image_center: [f64; 2],
-    /// Radius R (m).
-    pub radius: f64,
-}
-
-impl KelvinMap {
-    /// The image of a point outside the model disk (`None` inside it).
-    pub fn image_of(&self, p: [f64; 2]) -> Option<[f64; 2]> {
-        let d = [p[0] - self.center[0], p[1] - self.center[1]];
-        let r2 = d[0] * d[0] + d[1] * d[1];
-        if r2 <= self.radius * self.radius {
-            return None;
-        }
-        let s = self.radius * self.radius / r2;
-        Some([
-            self.image_center[0] + s * d[0],
-            self.image_center[1] + s * d[1],
-        ])
-    }
-
-    /// Planar: B at `p` (outside the disk) from B' at its image. With A(p) = A'(p') and
-    /// the inversion's Jacobian `J = (R²/r²)(I − 2 r̂ r̂ᵀ)`, ∇A = Jᵀ ∇'A'; B = (∂A/∂y, −∂A/∂x).
-    pub fn planar_field_from_image(&self, p: [f64; 2], b_image: [f64; 2]) -> [f64; 2] {
-        let d = [p[0] - self.center[0], p[1] - self.center[1]];
-        let r2 = d[0] * d[0] + d[1] * d[1];
-        let (ux, uy) = (d[0] / r2.sqrt(), d[1] / r2.sqrt());
-        let s = self.radius * self.radius / r2;
-        let grad_img = [-b_image[1], b_image[0]]; // (∂A'/∂x', ∂A'/∂y')
-        let gx = s * ((1.0 - 2.0 * ux * ux) * grad_img[0] - 2.0 * ux * uy * grad_img[1]);
-        let gy = s * (-2.0 * ux * uy * grad_img[0] + (1.0 - 2.0 * uy * uy) * grad_img[1]);
-        [gy, -gx]
-    }
-}
-
-impl KelvinMap {
-    /// Axisymmetric: B = (B_r, B_z) at `p` (outside the half-disk) from B' at its image
-    /// `q`. The flux function ψ = r A is continuous through the map, ψ(p) = ψ'(q) with
-    /// ψ' = r' Â, ∂ψ'/∂r' = r' B'_z, ∂ψ'/∂z' = −r' B'_r; ∇ψ = Jᵀ ∇'ψ' with the inversion's
-    /// Jacobian, and B_r = −(1/r) ∂ψ/∂z, B_z = (1/r) ∂ψ/∂r.
-    pub fn axisymmetric_field_from_image(
-        &self,
-        p: [f64; 2],
-        q: [f64; 2],
-        b_image: [f64; 2],
-    ) -> [f64; 2] {
-        let d = [p[0] - self.center[0], p[1] - self.center[1]];
-        let r2 = d[0] * d[0] + d[1] * d[1];
-        let (ux, uy) = (d[0] / r2.sqrt(), d[1] / r2.sqrt());
-        let s = self.radius * self.radius / r2;
-        let g = [q[0] * b_image[1], -q[0] * b_image[0]];
-        let gr = s * ((1.0 - 2.0 * ux * ux) * g[0] - 2.0 * ux * uy * g[1]);
-        let gz = s * (-2.0 * ux * uy * g[0] + (1.0 - 2.0 * uy * uy) * g[1]);
-        [-gz / p[0], gr / p[0]]
-    }
-}
-
 /// A meshed model ready to solve.
 #[derive(Clone, Debug)]
 pub struct Fem2dSetup {
@@ -135,75 +56,8 @@ pub struct Fem2dSetup {
     pub kelvin: Option<KelvinMap>,
 }
 
-/// Points shared by curves: coordinates merged within a tolerance.
-struct PointSet {
-    tol: f64,
-}
-
-impl PointSet {
-    fn index(&self, g: &mut Geometry, p: [f64; 2]) -> usize {
-        if let Some(i) = g
-            .points
-            .iter()
-            .position(|q| (q[0] - p[0]).abs() <= self.tol && (q[1] - p[1]).abs() <= self.tol)
-        {
-            return i;
-        }
-        g.add_point(p[0], p[1])
-    }
-}
-
-fn tag_for(g: &mut Geometry, name: &str) -> u32 {
-    match g.boundary_names.iter().position(|n| n == name) {
-        Some(i) => i as u32,
-        None => g.add_boundary(name),
-    }
-}
-
 fn polar(c: [f64; 2], r: f64, t: f64) -> [f64; 2] {
     [c[0] + r * t.cos(), c[1] + r * t.sin()]
-}
-
-/// The disk (planar) or right half-disk (axisymmetric) rim of radius `r` about `c`, tagged
-/// `rim`; on the axis the half-disk is closed by axis segments split at `axis_points`.
-fn add_rim(
-    g: &mut Geometry,
-    ps: &PointSet,
-    kind: ProblemKind,
-    circle: ([f64; 2], f64, f64),
-    rim: &str,
-    axis_points: &[f64],
-) {
-    let (c, r, size) = circle;
-    let tag = tag_for(g, rim);
-    // Frozen: the same number of equal edges on both rims, so their nodes pair by angle.
-    let per_turn = ((std::f64::consts::TAU * r / size).ceil() as usize).max(32);
-    match kind {
-        ProblemKind::Planar => {
-            g.add_circle_frozen(c, r, per_turn, tag);
-        }
-        ProblemKind::Axisymmetric => {
-            let (bot, top) = (ps.index(g, [0.0, c[1] - r]), ps.index(g, [0.0, c[1] + r]));
-            let arc = g.add_arc(bot, top, 180.0, tag);
-            g.curves[arc].frozen = Some(per_turn / 2);
-            let axis = tag_for(g, "axis");
-            let mut zs: Vec<f64> = axis_points
-                .iter()
-                .copied()
-                .filter(|z| (*z - c[1]).abs() < r)
-                .collect();
-            zs.sort_by(f64::total_cmp);
-            let mut prev = top;
-            for z in zs.iter().rev() {
-                let i = ps.index(g, [0.0, *z]);
-                if i != prev {
-                    g.add_segment(prev, i, axis);
-                    prev = i;
-                }
-            }
-            g.add_segment(prev, bot, axis);
-        }
-    }
 }
 
 /// Mark outer edges (used by one triangle) whose tag has no condition as `DEFAULT_EXTERIOR`.
@@ -279,12 +133,16 @@ fn add_model_physics(spec: &Fem2dModelSpec, mut problem: Problem) -> Problem {
     problem
 }
 
+fn formulation(spec: &Fem2dModelSpec) -> Formulation {
+    match spec.kind {
+        ProblemKind::Planar => Formulation::Planar { depth: spec.depth },
+        ProblemKind::Axisymmetric => Formulation::Axisymmetric,
+    }
+}
+
 fn new_problem(spec: &Fem2dModelSpec) -> Problem {
     Problem::new(
-        match spec.kind {
-            ProblemKind::Planar => Formulation::Planar { depth: spec.depth },
-            ProblemKind::Axisymmetric => Formulation::Axisymmetric,
-        },
+        formulation(spec),
         if spec.order == 1 {
             Order::P1
         } else {
@@ -356,9 +214,8 @@ pub fn build_fem2d(
         };
         extent = f64::max(extent, e);
     }
-    let ps = PointSet {
-        tol: 1e-9 * extent.max(1e-300),
-    };
+    // Points closer than this are one point: curves that meet share their ends.
+    let tol = 1e-9 * extent.max(1e-300);
     let mut g = Geometry::new();
     g.add_boundary(INTERFACE);
     // Model-file line of each geometry curve (`None`: the open-boundary rim).
@@ -366,12 +223,12 @@ pub fn build_fem2d(
     for c in &spec.curves {
         curve_line.push(Some(c.line));
         let tag = match &c.boundary {
-            Some(n) => tag_for(&mut g, n),
+            Some(n) => g.boundary_tag(n),
             None => 0,
         };
         match c.curve {
             CurveSpec::Segment { from, to } => {
-                let (a, b) = (ps.index(&mut g, from), ps.index(&mut g, to));
+                let (a, b) = (g.point_within(from, tol), g.point_within(to, tol));
                 g.add_segment(a, b, tag);
             }
             CurveSpec::Arc {
@@ -381,8 +238,8 @@ pub fn build_fem2d(
                 end,
             } => {
                 let (a, b) = (
-                    ps.index(&mut g, polar(center, radius, start)),
-                    ps.index(&mut g, polar(center, radius, end)),
+                    g.point_within(polar(center, radius, start), tol),
+                    g.point_within(polar(center, radius, end), tol),
                 );
                 g.add_arc(a, b, (end - start).to_degrees(), tag);
             }
@@ -391,33 +248,14 @@ pub fn build_fem2d(
             }
         }
     }
-    let kelvin = spec.open_boundary.as_ref().map(|o| KelvinMap {
+    let open = spec.open_boundary.as_ref().map(|o| OpenBoundary {
+        formulation: formulation(spec),
         center: o.center,
-        image_center: match spec.kind {
-            ProblemKind::Planar => [o.center[0] + 3.0 * o.radius, o.center[1]],
-            ProblemKind::Axisymmetric => [0.0, o.center[1] + 3.0 * o.radius],
-        },
         radius: o.radius,
+        mesh_size: o.mesh_size,
     });
-    if let Some(k) = &kelvin {
-        let axis_pts: Vec<f64> = g
-            .points
-            .iter()
-            .filter(|p| p[0] == 0.0)
-            .map(|p| p[1])
-            .collect();
-        let size = spec
-            .open_boundary
-            .as_ref()
-            .map_or(k.radius, |o| o.mesh_size);
-        add_rim(
-            &mut g,
-            &ps,
-            spec.kind,
-            (k.center, k.radius, size),
-            OPEN_RIM,
-            &axis_pts,
-        );
+    if let Some(o) = &open {
+        o.add_rim(&mut g, tol);
     }
     for r in &spec.regions {
         g.add_label(&r.name, r.label, r.mesh_size);
@@ -429,83 +267,17 @@ pub fn build_fem2d(
     })?;
     let mut problem = new_problem(spec);
 
-    if let (Some(k), Some(o)) = (&kelvin, &spec.open_boundary) {
-        let mut gk = Geometry::new();
-        add_rim(
-            &mut gk,
-            &ps,
-            spec.kind,
-            (k.image_center, k.radius, o.mesh_size),
-            KELVIN_RIM,
-            &[],
-        );
-        let seed = match spec.kind {
-            ProblemKind::Planar => k.image_center,
-            ProblemKind::Axisymmetric => [0.5 * k.radius, k.image_center[1]],
-        };
-        gk.add_label(KELVIN_REGION, seed, o.mesh_size);
-        let img = mesh_geometry(&gk, opts)
-            .map_err(|e| mesh_err(e, " [model file: the [open_boundary] image disk]".into()))?;
-        let dev_tag = mesh
-            .boundary_names
-            .iter()
-            .position(|n| n == OPEN_RIM)
-            .expect("rim tag") as u32;
-        let img_tag = img
-            .boundary_names
-            .iter()
-            .position(|n| n == KELVIN_RIM)
-            .expect("rim tag") as u32;
-        // Merge the image mesh into the model mesh.
-        let off = mesh.nodes.len();
-        let region = mesh.region_names.len() as u32;
-        mesh.region_names.push(KELVIN_REGION.into());
-        let tag_map: Vec<u32> = img
-            .boundary_names
-            .iter()
-            .map(|n| tag_for_mesh(&mut mesh, n))
-            .collect();
-        mesh.nodes.extend(img.nodes.iter().copied());
-        mesh.triangles.extend(
-            img.triangles
-                .iter()
-                .map(|t| [t[0] + off, t[1] + off, t[2] + off]),
-        );
-        mesh.triangle_region
-            .extend(img.triangle_region.iter().map(|_| region));
-        mesh.boundary_edges
-            .extend(img.boundary_edges.iter().map(|e| BoundaryEdge {
-                nodes: [e.nodes[0] + off, e.nodes[1] + off],
-                tag: tag_map[e.tag as usize],
-            }));
-        let da = boundary_nodes_by_angle(&mesh, dev_tag, k.center);
-        let ia = boundary_nodes_by_angle(&mesh, tag_map[img_tag as usize], k.image_center);
-        let pairs = pair_by_angle(&da, &ia, 1e-9)
-            .map_err(|e| model_err(format!("open boundary rims: {e}")))?;
-        for [a, b] in pairs {
-            let on_axis = spec.kind == ProblemKind::Axisymmetric && mesh.nodes[a][0] == 0.0;
-            if !on_axis {
-                problem = problem.link_nodes(a, b);
-            }
-        }
-        let mut kelvin_spec = RegionSpec::air();
-        match spec.kind {
-            ProblemKind::Planar => {
-                // Gauge: the image of infinity (the node nearest the image centre).
-                let c = k.image_center;
-                let gauge = (off..mesh.nodes.len())
-                    .min_by(|&i, &j| dist2(mesh.nodes[i], c).total_cmp(&dist2(mesh.nodes[j], c)))
-                    .expect("image nodes");
-                problem = problem.fix_node(gauge, 0.0);
-            }
-            ProblemKind::Axisymmetric => {
-                let (zc, r2) = (k.image_center[1], k.radius * k.radius);
-                kelvin_spec.nu_scale = Some(PointFn::new(move |p| {
-                    (p[0] * p[0] + (p[1] - zc) * (p[1] - zc)) / r2
-                }));
-            }
-        }
-        problem = problem.region(KELVIN_REGION, kelvin_spec);
+    if let Some(o) = &open {
+        problem = o
+            .attach_exterior(&mut mesh, problem, tol, opts)
+            .map_err(|e| match e {
+                OpenBoundaryError::Mesh(e) => BuildError::Mesh {
+                    origin: origin.to_string(),
+                    source: e,
+                    context: " [model file: the [open_boundary] image disk]".into(),
+                },
+                e @ OpenBoundaryError::Rims(_) => model_err(e.to_string()),
+            })?;
     } else {
         let conditioned: Vec<String> = spec.boundaries.iter().map(|b| b.0.clone()).collect();
         tag_default_exterior(&mut mesh, &conditioned);
@@ -515,7 +287,7 @@ pub fn build_fem2d(
     }
 
     problem = add_model_physics(spec, problem);
-    if kelvin.is_some() && spec.kind == ProblemKind::Planar {
+    if open.is_some() && spec.kind == ProblemKind::Planar {
         let net = net_current(spec, &mesh);
         let scale = spec
             .regions
@@ -534,7 +306,7 @@ pub fn build_fem2d(
     Ok(Fem2dSetup {
         mesh,
         problem,
-        kelvin,
+        kelvin: open.map(|o| o.kelvin_map()),
     })
 }
 
@@ -621,20 +393,6 @@ fn mesh_error_context(
     } else {
         format!(" [model file: {}]", parts.join("; "))
     }
-}
-
-fn tag_for_mesh(m: &mut Mesh2d, name: &str) -> u32 {
-    match m.boundary_names.iter().position(|n| n == name) {
-        Some(i) => i as u32,
-        None => {
-            m.boundary_names.push(name.into());
-            (m.boundary_names.len() - 1) as u32
-        }
-    }
-}
-
-fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1])
 }
 
 /// Net current through the plane (A): imposed densities times region areas, plus every
@@ -763,4 +521,45 @@ fn coarse_start(
         newton_iterations: sol.newton.iterations,
         seconds: t.elapsed().as_secs_f64(),
     })
+}
+
+/// B at `p` in model coordinates: (B_x, B_y) planar, (B_r, B_z) axisymmetric; outside an
+/// open boundary through its Kelvin image ([`fem::open_boundary::field_at`]). `None`
+/// outside the mesh.
+pub fn field_at(
+    setup: &Fem2dSetup,
+    probe: &FieldProbe,
+    formulation: Formulation,
+    p: [f64; 2],
+) -> Option<[f64; 2]> {
+    fem::open_boundary::field_at(setup.kelvin.as_ref(), probe, formulation, p)
+}
+
+/// B_r and B_θ (polar about `center`, θ from +x) at `n` equally spaced angles on a circle.
+pub fn sample_circle(
+    setup: &Fem2dSetup,
+    probe: &FieldProbe,
+    formulation: Formulation,
+    center: [f64; 2],
+    radius: f64,
+    n: usize,
+) -> Result<Vec<CircleSample>, String> {
+    (0..n)
+        .map(|k| {
+            let t = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            let (s, c) = t.sin_cos();
+            let p = [center[0] + radius * c, center[1] + radius * s];
+            let b = field_at(setup, probe, formulation, p).ok_or_else(|| {
+                format!(
+                    "circle point ({:.6e}, {:.6e}) m is outside the mesh",
+                    p[0], p[1]
+                )
+            })?;
+            Ok(CircleSample {
+                theta: t,
+                b_r: b[0] * c + b[1] * s,
+                b_theta: -b[0] * s + b[1] * c,
+            })
+        })
+        .collect()
 }
