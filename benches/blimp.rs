@@ -1,10 +1,10 @@
 //! Criterion benchmarks of the closed-loop blimp runner (issue 5): 400 s runs at 10 Hz
 //! control with 4 RK4 substeps, no field map. Real-time factor = 400 s / time per run
-//! (validation/README §18). Also the feasibility model per point (validation/README §20).
+//! (validation/performance.md#simulation-runner). Also the feasibility model per point (validation/performance.md#feasibility-and-single-runs).
 //!
 //! The `monte_carlo` group times [`run_monte_carlo`] on a small study (16 drawn vehicles and
 //! moment orientations, 40 s PID holds, a uniform 0.002 T field torque; no map) serially and
-//! on the rayon pool (validation §22).
+//! on the rayon pool (validation/performance.md#monte-carlo-studies).
 //!
 //! `cargo bench --bench blimp`.
 

@@ -1,4 +1,4 @@
-//! Monte-Carlo measurement (validation §22): N runs of the lifted 400 s thesis route
+//! Monte-Carlo measurement (validation/blimp.md#monte-carlo-runs): N runs of the lifted 400 s thesis route
 //! (scenarios/pid-400s-lifted.toml: balloon 1, PID autopilot tuned on the nominal vehicle) in
 //! the FCC-hh field map, each with a drawn vehicle and a body moment of fixed |m| and random
 //! orientation, on the rayon pool; prints the wall time, the failures and the bands.

@@ -1,4 +1,4 @@
-//! The thesis-moment tumble on the lifted 400 s route (validation §21): the shipped scenario
+//! The thesis-moment tumble on the lifted 400 s route (validation/blimp.md#the-thesis-moment-tumble): the shipped scenario
 //! scenarios/pid-400s-lifted.toml (balloon 1, PID autopilot, m_b = [1, 0, 1] A·m²) in the
 //! FCC-hh map, with Euler-angle and quaternion attitude, plus the numbers that explain it.
 //!
@@ -10,7 +10,7 @@
 //! level would feel, the thesis's fig. 5.7 situation), and for each attitude representation
 //! the outcome, tilt history and tracking error. A last pair of runs uses an
 //! **investigation-only** vehicle with the pitch/roll inertia and damping implied by the
-//! thesis's pendulum mode (validation §15: ≈0.21 kg·m², −0.108 s⁻¹) to see whether that
+//! thesis's pendulum mode (validation/blimp.md#linearization-about-hover-against-the-thesis: ≈0.21 kg·m², −0.108 s⁻¹) to see whether that
 //! model difference alone explains the thesis's survival; it is not a shipped vehicle.
 
 use fluxmap::blimp::Vec6;

@@ -13,7 +13,7 @@ Run from the repository root:  python3 validation/run_all.py [--bench] [--fem3d]
    error; about 10 minutes);
 4. the CARE/LQR solver of the blimp controllers against python-control (lqr_check.py, seconds);
 5. with --fem3d, the NGSolve peer of the 3-D motor torque sweep (ngsolve_motor.py, its own venv
-   validation/.venv-ngsolve; tens of minutes, see validation/README.md §13).
+   validation/.venv-ngsolve; tens of minutes, see validation/fem3d.md#ngsolve-peer).
 
 Creates validation/.venv on first use (pip, PyPI). Exits non-zero if any check fails.
 """

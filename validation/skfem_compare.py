@@ -382,7 +382,7 @@ def measure_level(binary, model, mesh, order, refine, rows, repeat, work):
         ts = js["timings_s"]
         best[label] = {"wall_s": wall, "compute_s": ts["mesh_and_build"] + ts["solve_total"], "timings_s": ts, "runs": n}
     # The symmetric set-up only for P2: on these P1 matrices it was slower from 30 000 DOFs
-    # up, increasingly so (2.6× at 59 000 DOFs, 7.8× at 235 000), see validation/README.md §9.
+    # up, increasingly so (2.6× at 59 000 DOFs, 7.8× at 235 000), see validation/performance.md#scikit-fem-time-to-an-equal-error.
     for label, symmetric in (("skfem", False), ("skfem_symmetric", True))[: order]:
         (basis, a, ts), n = best_of(lambda: skfem_solve(mesh, order, symmetric), repeat, lambda r: r[2]["total"])
         best[label] = {**ts, "runs": n, "solver": "symmetric" if symmetric else "default"}

@@ -181,8 +181,8 @@ struct TorqueSweepArgs {
     #[arg(long, allow_hyphen_values = true, value_parser = args::parse_length_mm)]
     mesh_size: Option<f64>,
     /// Relative Newton residual to reach per angle (and of the linear basis solves), in
-    /// (0, 0.1). The default 1e-6 is within 1e-5 of max |τ| of a 1e-10 sweep (validation
-    /// §28.8), far below the discretization error; 1e-10 for solver comparisons.
+    /// (0, 0.1). The default 1e-6 is within 1e-5 of max |τ| of a 1e-10 sweep
+    /// (validation/fem3d.md#newton-starts-along-a-sweep-same-torques), far below the discretization error; 1e-10 for solver comparisons.
     #[arg(long, default_value_t = 1e-6, allow_hyphen_values = true)]
     tolerance: f64,
     /// How the points are solved: `auto` superposes three basis solves (magnet alone, field

@@ -114,7 +114,7 @@ pub enum LinearSolver {
 
 impl LinearSolver {
     /// [`StalePcg`](Self::StalePcg) with 40 / 12 iterations (a triangular-solve pair of the
-    /// motor's 3-D factor costs about 1/30 of a factorization, see validation §12).
+    /// motor's 3-D factor costs about 1/30 of a factorization, see validation/performance.md#newton-start-and-tolerance-the-stale-factor-pcg-study).
     pub const STALE_PCG_DEFAULT: LinearSolver = LinearSolver::StalePcg {
         max_iterations: 40,
         refactor_above: 12,
@@ -380,7 +380,7 @@ impl NewtonState {
     /// Multigrid-PCG solve of `J δ = −r` to `‖J δ + r‖ ≤ η ‖r‖`. Linear problems set the
     /// hierarchy up once; every Newton system refreshes it for the current Jacobian (a stale
     /// hierarchy as preconditioner of later Jacobians needed more CG iterations than the
-    /// refresh saves on the saturating motors, validation §28.3).
+    /// refresh saves on the saturating motors, validation/performance.md#fem-solvers-multigrid-superposition-ordering).
     fn multigrid_solve<S: NewtonSystem>(
         &mut self,
         sys: &S,

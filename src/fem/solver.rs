@@ -105,7 +105,7 @@ impl NewtonSystem for Discretization {
         Discretization::pattern(self)
     }
     /// 2-D factors fill in mildly (nested-dissection-like growth n log n), so the direct
-    /// solve stays the default up to larger meshes than in 3-D (validation §28.3).
+    /// solve stays the default up to larger meshes than in 3-D (validation/performance.md#fem-solvers-multigrid-superposition-ordering).
     fn iterative_above(&self) -> usize {
         ITERATIVE_ABOVE_2D
     }

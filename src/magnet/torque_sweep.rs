@@ -312,7 +312,7 @@ pub struct MotorSweepSolver {
 
 /// Order of the polynomial predictor of Newton's start along the angles of a sweep
 /// ([`SweepPredictor`]): quadratic through the last three solutions, the order with the
-/// fewest Newton steps on the nonlinear motor (validation §28.8).
+/// fewest Newton steps on the nonlinear motor (validation/performance.md#newton-starts-along-a-sweep).
 pub const SWEEP_PREDICTOR_ORDER: usize = 2;
 
 /// Thickness of the eggshell stress shells around magnet, cover and motor, in units of
@@ -478,7 +478,7 @@ impl MotorSweepSolver {
             let all = self.motor_regions();
             // A shell of fixed physical thickness: graph layers shrink with the wall
             // layers of a refined thin cover and made the P1 cover torque erratic
-            // (validation §28.4).
+            // (validation/fem3d.md#fluxmap-against-the-reference).
             let t = SHELL_THICKNESS_PER_SIZE * self.mesh_size;
             self.weights = Some([
                 ShellWeight3d::thickness(sol, &["magnet"], t)?,

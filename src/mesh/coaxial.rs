@@ -15,7 +15,7 @@
 //! target size, refined by area): part p's elements have size `mesh_size`, or less where
 //! the part is thin: with `min_layers` > 1, at most its thickness (the smaller of its
 //! radial and axial extents) divided by `min_layers`, so that a thin wall gets that many element layers across
-//! ([`CoaxialModel::part_size`]; the thin-shell study of validation §28.4); air elements
+//! ([`CoaxialModel::part_size`]; the thin-shell study of validation/fem3d.md#fluxmap-against-the-reference); air elements
 //! are at most `air_size_near` inside the near layer box, and grow with distance at the
 //! rate `grading` (the 2-D mesher's [`MeshOptions::grading`]) from the box and the part
 //! surfaces up to `air_size_far` (also the size on the outer sphere, together with the

@@ -441,7 +441,7 @@ fn newton_options(spec: &Fem2dModelSpec) -> fem::SolveOptions {
 #[derive(Clone, Debug, PartialEq)]
 pub struct NestedStartOptions {
     /// Only nonlinear models with more nodes than this (default 100 000; the gain was
-    /// measured at 9·10⁵ nodes, validation §28.3).
+    /// measured at 9·10⁵ nodes, validation/performance.md#fem-solvers-multigrid-superposition-ordering).
     pub above_nodes: usize,
     /// Element sizes of the coarse mesh in units of the model's (> 1; default 4, about 16×
     /// fewer nodes).

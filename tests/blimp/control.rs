@@ -1,5 +1,5 @@
 //! Controllers of SPEC §5.2 against closed forms, independent computations and simulated
-//! plants (issue 5). Measured numbers are printed (`--nocapture`) for validation/README §16.
+//! plants (issue 5). Measured numbers are printed (`--nocapture`) for validation/blimp.md#controllers.
 
 use fluxmap::blimp::control::ControlError;
 use fluxmap::blimp::control::allocation::ThrustAllocator;

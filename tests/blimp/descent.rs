@@ -1,4 +1,4 @@
-//! Why perturbed vehicles flip on the descent of the lifted 400 s PID route (validation §25).
+//! Why perturbed vehicles flip on the descent of the lifted 400 s PID route (validation/blimp.md#why-perturbed-vehicles-flip-on-the-descent).
 //!
 //! Mechanism: in steady vertical motion at w (body +down) the added-mass Coriolis terms couple
 //! u, w and q (Munk-type), and on the descent (w > 0) they make the pitch pendulum open-loop
@@ -266,6 +266,6 @@ fn linear_growth_rate_picks_the_runs_that_flip_among_the_first_100() {
     let flagged: Vec<usize> = (0..100)
         .filter(|&i| growth_rate(&closed_loop_eigs(&nominal, &case(i), 0.22, true)).0 > 0.04)
         .collect();
-    // The 100-run study (validation §25) fails exactly cases 12, 29 and 36.
+    // The 100-run study (validation/blimp.md#why-perturbed-vehicles-flip-on-the-descent) fails exactly cases 12, 29 and 36.
     assert_eq!(flagged, vec![12, 29, 36]);
 }

@@ -752,7 +752,7 @@ fn vehicle_file_errors_name_key_and_line() {
 fn thesis_comparison_table() {
     // Balloon 1 as shipped, then two variants that isolate the thesis's apparent assumptions:
     // neutral buoyancy (B = W, as its LQR run states) and no added mass. Printed for
-    // validation/README.md §15; the assertions are exact consequences of each variant.
+    // validation/blimp.md#linearization-about-hover-against-the-thesis; the assertions are exact consequences of each variant.
     let variants: [(&str, Vehicle); 3] = [
         ("balloon1", balloon1()),
         (

@@ -1,4 +1,4 @@
-//! Monte-Carlo layer of the blimp simulator (`blimp::sim::monte_carlo`, validation §22):
+//! Monte-Carlo layer of the blimp simulator (`blimp::sim::monte_carlo`, validation/blimp.md#monte-carlo-runs):
 //! generator reference values, reproducible case draws, exact percentiles, ordered bands,
 //! uniform orientations, failures reported, serial = parallel bit for bit.
 

@@ -1,6 +1,6 @@
 //! Closed-loop runner of issue 5 (`blimp::sim`) against equilibria, closed forms and an
 //! independent integrator. Measured numbers are printed (`--nocapture`) for
-//! validation/README §18.
+//! validation/blimp.md#closed-loop-simulation-runner.
 
 use fluxmap::blimp::Vec6;
 use fluxmap::blimp::control::ControlError;
@@ -617,7 +617,7 @@ fn quaternion_attitude_passes_through_the_vertical_where_euler_is_singular() {
 }
 
 /// The lifted thesis route under the thesis moment m_b = [1, 0, 1] A·m² in a coarse FCC-hh
-/// map (validation §21): along the reference at level attitude the magnetic pitch torque
+/// map (validation/blimp.md#the-thesis-moment-tumble): along the reference at level attitude the magnetic pitch torque
 /// exceeds twice the pendulum's whole restoring capacity z_G W, so no level pitch equilibrium
 /// exists; the Euler run stops at θ = −90° on the flight leg, and the quaternion run goes
 /// through the vertical (tilt > 90°) and loses the route by metres — it does not survive

@@ -1,6 +1,6 @@
 //! Trajectories (LSPB, cubic, quintic), route sampling and collision clearance (issue 5,
 //! SPEC §5.1, §2.1). Run with `--nocapture` to see the measured continuity jumps and
-//! clearances quoted in validation/README.md §17.
+//! clearances quoted in validation/blimp.md#trajectories-clearance-and-magnetic-disturbance.
 
 use fluxmap::blimp::collision::{
     BlimpHull, Cavern, CollisionError, DetectorEnvelope, PathPose, Scene, Wall,

@@ -206,7 +206,7 @@ fn map_not_covering_the_route_is_refused() {
 /// route as written grazes the detector envelope and is refused before anything runs; the
 /// lifted route clears it, and under the thesis moment m_b = [1, 0, 1] A·m² the magnetic
 /// pitch torque (≈0.3 N·m against ≈0.1 N·m of pendulum restoring and 0.3 N thrusters)
-/// tumbles the vehicle through θ = −90° half-way along the flight leg (validation §19).
+/// tumbles the vehicle through θ = −90° half-way along the flight leg (validation/blimp.md#pid-runs-on-the-lifted-route).
 #[test]
 fn shipped_scenarios_report_the_detector_contact_and_the_thesis_moment_tumble() {
     let dir = tempfile::tempdir().unwrap();
@@ -242,7 +242,7 @@ fn shipped_scenarios_report_the_detector_contact_and_the_thesis_moment_tumble() 
 }
 
 // ---------------------------------------------------------------------------------------
-// Controllers, per-motor load, thruster override and hold (scenario kinds of validation §23).
+// Controllers, per-motor load, thruster override and hold (scenario kinds of validation/blimp.md#scenario-controllers-and-per-motor-load).
 
 /// The coarse whole-route map of the shipped-scenario test (3×14×29 points).
 fn whole_route_map(dir: &Path) {
@@ -288,7 +288,7 @@ fn error_time(err: &str) -> f64 {
 /// The 120 s computed-torque scenarios with m_b = [2, 2, 2] A·m²: the thesis route is refused
 /// at the detector; the real three-thruster blimp tumbles during the rise (computed torque's
 /// 7.75 rad/s loop against an unactuated pitch pendulum: it tumbles without a field too,
-/// validation §23); the fully actuated vehicle with feed-forward tracks to millimetres and
+/// validation/blimp.md#scenario-controllers-and-per-motor-load); the fully actuated vehicle with feed-forward tracks to millimetres and
 /// its moment thrusters carry minus the logged magnetic torque (feed-forward).
 #[test]
 fn shipped_computed_torque_scenarios() {
@@ -347,7 +347,7 @@ fn shipped_computed_torque_scenarios() {
 
     // Per-motor load: the hard flip of the cover moments makes the wrench jump within a
     // control period, which feed-forward at the instant cannot cancel. In the real map the run
-    // completes at the margin (max attitude error 0.62 rad, validation §23); in this coarse
+    // completes at the margin (max attitude error 0.62 rad, validation/blimp.md#scenario-controllers-and-per-motor-load); in this coarse
     // map it tumbles on the flight leg.
     let err = run_shipped(dir.path(), "ct-120s-lifted-ideal-motors.toml").unwrap_err();
     println!("ct-120s-lifted-ideal-motors (coarse map): {err}");

@@ -1,7 +1,7 @@
 //! Mesh convergence of the SPEC §4.2 motor's magnet torque (P1, linear cover μr = 10 so
 //! that three CI-cheap meshes are already asymptotic): the observed order from element
 //! sizes 3, 2, 1.5 mm must be that of an energy-type functional of P1 (≈ 2), and the
-//! Richardson-extrapolated torque is printed for the record (validation §12).
+//! Richardson-extrapolated torque is printed for the record (validation/fem3d.md#convergence-order-test-with-a-linear-cover).
 
 use fluxmap::fem::{Order, SolveOptions};
 use fluxmap::magnet::{CoverMaterial, MotorGeometry, MotorMagnetics, MotorSweepSolver};

@@ -42,7 +42,7 @@ const MEMORY_LIMIT_BYTES: u64 = 6 << 30;
 const KNOWN_OPEN: &[(&str, &str)] = &[
     // None open for the default seed and seed 7. The triage of the first run (27 defects:
     // aborts on huge counts, hangs on 1e308 sizes and points, messages that named neither
-    // the file nor the key nor the flag) is fixed; validation/README.md §27.6 lists it.
+    // the file nor the key nor the flag) is fixed; validation/robustness.md#mutation-parser-and-determinism-suite lists it.
 ];
 
 // ---------------------------------------------------------------------------------------

@@ -72,7 +72,7 @@ impl PidAutopilotConfig {
     /// [`Self::thesis`] with the yaw gains scaled by b_thesis / b_vehicle, the ratio of the
     /// high-frequency gains of r/T_diff (thesis 0.9968 rad/s² per N; here N_per_T_diff / I_z′
     /// with I_z′ = M₆₆), so that the yaw-rate loop has the thesis's closed-loop poles.
-    /// Needed because this project's yaw plant is ≈37× the thesis's (validation §15: the
+    /// Needed because this project's yaw plant is ≈37× the thesis's (validation/blimp.md#linearization-about-hover-against-the-thesis: the
     /// thesis's gain implies d_y ≈ 2.7 mm), and the unscaled K_p = 2.963 closes a ≈110 rad/s
     /// loop that a 10 Hz controller cannot hold.
     pub fn thesis_for(vehicle: &Vehicle) -> Result<Self, SimError> {

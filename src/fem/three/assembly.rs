@@ -502,13 +502,13 @@ impl NewtonSystem for ScalarDiscretization {
     }
 
     /// Above this many unknowns a 3-D factor's fill-in costs more time and memory than
-    /// multigrid-preconditioned CG (validation §28.3).
+    /// multigrid-preconditioned CG (validation/performance.md#fem-solvers-multigrid-superposition-ordering).
     fn iterative_above(&self) -> usize {
         ITERATIVE_ABOVE_3D
     }
 
     /// Chebyshev degree 3 for P2: on the P2 motor 34 instead of 45 CG iterations and ≈ 30 %
-    /// less time per solve; P1 keeps 2 (the same time or faster, validation §28.3).
+    /// less time per solve; P1 keeps 2 (the same time or faster, validation/performance.md#fem-solvers-multigrid-superposition-ordering).
     fn multigrid_options(&self) -> AmgOptions {
         let degree = if self.space.order() == Order::P2 {
             3

@@ -156,7 +156,7 @@ impl ScalarPotentialSolver {
     /// the far-field boundary load, which the first Newton step absorbs almost linearly; the
     /// alternative `ψ − ΔH_a·x` (applied part replaced) imposes ΔH_a inside the saturated
     /// cover and needed damped steps: 11–15 instead of 6–11 Newton iterations per 5° on the
-    /// motor (validation §12).
+    /// motor (validation/performance.md#newton-start-and-tolerance-the-stale-factor-pcg-study).
     pub fn set_applied_field(&mut self, b: [f64; 3]) -> Result<(), FemError> {
         self.disc.set_applied_field(b)
     }
