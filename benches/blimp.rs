@@ -29,7 +29,7 @@ use fluxmap::math::frames::body_to_ned;
 
 fn balloon1() -> Vehicle {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/vehicles/balloon1.toml");
-    fluxmap::io::vehicle_toml::load_vehicle(path.as_ref()).expect("shipped vehicle")
+    fluxmap::io::files::vehicle_toml::load_vehicle(path.as_ref()).expect("shipped vehicle")
 }
 
 /// Balloon 1 with six ideal thrusters spanning all of τ (as in tests/blimp/sim.rs).
@@ -207,13 +207,14 @@ fn bench_route_in_map(c: &mut Criterion) {
     use fluxmap::field::grid::{Axis, Grid3};
     use fluxmap::field::interp::FieldMap;
     let root = env!("CARGO_MANIFEST_DIR");
-    let sc = fluxmap::io::scenario_toml::load_scenario(
+    let sc = fluxmap::io::files::scenario_toml::load_scenario(
         format!("{root}/scenarios/pid-400s-lifted-m1e-3.toml").as_ref(),
     )
     .unwrap();
-    let (source, _) =
-        fluxmap::io::source_toml::load_source_model(format!("{root}/fields/fcc-hh.toml").as_ref())
-            .unwrap();
+    let (source, _) = fluxmap::io::files::source_toml::load_source_model(
+        format!("{root}/fields/fcc-hh.toml").as_ref(),
+    )
+    .unwrap();
     let grid = Grid3::new(
         Axis::new(-20.0, 20.0, 81).unwrap(),
         Axis::new(-16.0, 20.0, 73).unwrap(),

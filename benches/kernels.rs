@@ -7,7 +7,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use std::hint::black_box;
 
 use fluxmap::field::batch::evaluate_parallel;
-use fluxmap::io::source_toml::{FCC_HH_TOML, parse_source_model};
+use fluxmap::io::files::source_toml::{FCC_HH_TOML, parse_source_model};
 use fluxmap::math::{FieldSample, FieldSource, Vec3};
 use fluxmap::sources::{
     CircularLoop, SourceModel, dipole_field_and_jacobian, loop_field_and_jacobian,

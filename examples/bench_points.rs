@@ -8,7 +8,7 @@
 use std::time::Instant;
 
 use fluxmap::field::batch::evaluate_parallel;
-use fluxmap::io::source_toml::load_source_model;
+use fluxmap::io::files::source_toml::load_source_model;
 use fluxmap::math::{FieldSample, Vec3};
 
 fn main() {

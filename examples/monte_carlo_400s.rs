@@ -35,11 +35,11 @@ fn main() {
         Some(other) => panic!("attitude must be euler or quaternion, got {other}"),
     };
     let root = env!("CARGO_MANIFEST_DIR");
-    let sc = fluxmap::io::scenario_toml::load_scenario(
+    let sc = fluxmap::io::files::scenario_toml::load_scenario(
         format!("{root}/scenarios/pid-400s-lifted.toml").as_ref(),
     )
     .expect("shipped scenario");
-    let map = fluxmap::io::h5read::read_field_map(&map_path)
+    let map = fluxmap::io::files::field_map::read_field_map(&map_path)
         .expect("field map")
         .into_field_map()
         .expect("valid map");

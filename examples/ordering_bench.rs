@@ -13,7 +13,7 @@ use fluxmap::fem::newton::NewtonSystem;
 use fluxmap::fem::sparse::{CscPattern, Ordering, SparseCholesky};
 use fluxmap::fem::three::{Material3d, ScalarDiscretization, ScalarProblem};
 use fluxmap::fem::{Discretization, Order};
-use fluxmap::io::fem2d_toml::load_fem2d_model;
+use fluxmap::io::files::fem2d_toml::load_fem2d_model;
 use fluxmap::magnet::torque_sweep::MotorGeometry;
 use fluxmap::mesh::MeshOptions;
 use fluxmap::study::fem2d::build_fem2d;

@@ -12,8 +12,8 @@
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use fluxmap::io::svg_plot::{Axis, Figure, Panel, Series, Style};
-use fluxmap::io::sweep_io::{load_sweep, read_sweep_file};
+use fluxmap::io::files::torque_sweep::{load_sweep, read_sweep_file};
+use fluxmap::io::formats::svg_plot::{Axis, Figure, Panel, Series, Style};
 use fluxmap::magnet::{LsqOptions, SweepOptions, TorqueModel, fit_components, fit_total};
 use fluxmap::study::plots::{SweepSample, torque_sweep_figure};
 

@@ -19,7 +19,7 @@
 use fluxmap::fem::amg::Amg;
 use fluxmap::fem::three::{Material3d, ScalarDiscretization, ScalarProblem};
 use fluxmap::fem::{NewtonSystem, Order, SolveOptions};
-use fluxmap::io::motor3d_toml::{SweepOverrides, load_motor3d};
+use fluxmap::io::files::motor3d_toml::{SweepOverrides, load_motor3d};
 use fluxmap::math::MU0;
 use std::io::Write;
 use std::path::Path;

@@ -8,9 +8,22 @@
 //! [`math::MU0`]). Frames are those of `SPEC.md` §1: field maps live in the FCC frame
 //! (z along the beam, y up).
 //!
-//! Layering (dependencies point one way):
-//! `math` ← `sources`, `field`, `magnet` ← `io` ← `study` (workflows) ← `cli`; `blimp` uses
-//! `math`, `field` and `magnet::model` only.
+//! Layers (dependencies point one way; enforced by a test over every `crate::` path,
+//! `src/layering.rs`):
+//!
+//! | layer | may use |
+//! | --- | --- |
+//! | [`math`]: Vec3/Mat3, μ0, frames, the `FieldSource` trait, budgets | — |
+//! | [`sources`]: analytic kernels and the source model | `math` |
+//! | [`field`]: grids, interpolation, gradients, disturbance maths | `math` |
+//! | [`mesh`]: geometry, native meshers, quality, revolve, `.msh` | `math` |
+//! | [`fem`]: elements, assembly, materials, solvers, open boundary, post | `math`, `mesh` |
+//! | [`magnet`]: dipole fits, torque sweeps, motor models | `math`, `mesh`, `fem` |
+//! | [`blimp`]: dynamics, control, trajectories, simulation | `math`, `field`, `magnet` |
+//! | [`io::formats`]: HDF5, VTK, SVG, TOML diagnostics, atomic commits | `math` |
+//! | [`io::files`]: one module per on-disk kind | all of the above |
+//! | [`study`]: workflows, one call per user task | all of the above |
+//! | [`cli`]: parse, call the library, print | all of the above |
 #![warn(missing_docs)]
 
 pub mod blimp;
@@ -23,3 +36,6 @@ pub mod math;
 pub mod mesh;
 pub mod sources;
 pub mod study;
+
+#[cfg(test)]
+mod layering;

@@ -175,7 +175,7 @@ class BhCurve:
 # ---------------------------------------------------------------- the motor in NGSolve
 
 def read_motor(path):
-    """Dimensions (m) and materials of a motor TOML (schema of src/io/motor3d_toml.rs)."""
+    """Dimensions (m) and materials of a motor TOML (schema of src/io/files/motor3d_toml.rs)."""
     cfg = tomllib.loads(pathlib.Path(path).read_text())
     mm = 1e-3
     m, c = cfg["magnet"], cfg["cover"]

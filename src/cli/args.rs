@@ -51,7 +51,7 @@ fn vec3_within(s: &str, max_abs: f64, what: &str) -> Result<Vec3, String> {
     if let Some(x) = v.iter().find(|x| x.abs() > max_abs) {
         return Err(format!(
             "`{s}`: component {} exceeds ±{max_abs:e}{what}",
-            crate::io::toml_diag::num(*x)
+            crate::io::formats::toml_diag::num(*x)
         ));
     }
     Ok(Vec3::new(v[0], v[1], v[2]))
@@ -69,7 +69,7 @@ fn number_in(s: &str, lo: f64, lo_closed: bool, hi: f64, unit: &str) -> Result<f
         Ok(x)
     } else {
         let open = if lo_closed { '[' } else { '(' };
-        let num = crate::io::toml_diag::num;
+        let num = crate::io::formats::toml_diag::num;
         Err(format!(
             "`{s}` is outside {open}{}, {}] {unit}",
             num(lo),

@@ -10,10 +10,11 @@ use super::progress::points_bar;
 use super::{DisturbanceArgs, FieldmapArgs, ImportArgs, ProbeArgs, Units};
 use crate::field::batch::{evaluate_bytes, evaluate_parallel};
 use crate::field::grid::{Axis, Grid3, MAP_BYTES_PER_NODE};
-use crate::io::atomic::{AtomicFile, RunFiles};
-use crate::io::{csv, disturbance_map, fieldmap, import_map, source_toml};
+use crate::io::files::{probe_csv as csv, source_toml};
+use crate::io::formats::atomic::{AtomicFile, RunFiles};
 use crate::math::FieldSample;
 use crate::math::budget::MemoryBudget;
+use crate::study::{disturbance_map, field_map as fieldmap, import_map};
 
 /// Default cavern grid (m, 0.5 m spacing): covers the detector cavern (≈66 m long) and the
 /// thesis routes (y ∈ [−10, 10] m, z ∈ [−40, 40] m) with margin.
@@ -180,7 +181,7 @@ pub(super) fn probe(a: ProbeArgs) -> Result<()> {
 }
 
 pub(super) fn import(a: ImportArgs) -> Result<()> {
-    use crate::io::table_import::LengthUnit;
+    use crate::io::files::table_import::LengthUnit;
     let length = a.units.map(|u| match u {
         Units::Mm => LengthUnit::Mm,
         Units::Cm => LengthUnit::Cm,
@@ -226,7 +227,7 @@ pub(super) fn import(a: ImportArgs) -> Result<()> {
 pub(super) fn disturbance(a: DisturbanceArgs) -> Result<()> {
     let mut files = RunFiles::new();
     files.input("--map", &a.map)?;
-    let points = crate::io::h5read::FieldMapReader::open(&a.map)
+    let points = crate::io::files::field_map::FieldMapReader::open(&a.map)
         .map(|m| m.grid().len() as u64)
         .unwrap_or(0);
     map_outputs(

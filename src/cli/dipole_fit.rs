@@ -7,9 +7,9 @@ use serde_json::{Value, json};
 
 use super::SVG_ESTIMATE_BYTES;
 use super::{DipoleFitArgs, FitChoice};
-use crate::io::atomic::{AtomicFile, RunFiles, Staged, commit_all};
-use crate::io::motor_model::{FitMethod, MotorModel, write_motor_model};
-use crate::io::sweep_io::load_sweep;
+use crate::io::files::motor_model::{FitMethod, MotorModel, write_motor_model};
+use crate::io::files::torque_sweep::load_sweep;
+use crate::io::formats::atomic::{AtomicFile, RunFiles, Staged, commit_all};
 use crate::magnet::{
     ComponentFit, Estimate, LsqFit, LsqOptions, M2LawFit, SweepOptions, ThesisComponents,
     ThesisFit, TorqueSweep, fit_components, fit_m2_law, fit_total, thesis_components, thesis_fit,

@@ -15,14 +15,14 @@ use super::SVG_ESTIMATE_BYTES;
 use super::progress::points_bar;
 use crate::blimp::feasibility::{FeasibilityModel, FeasibilityParams};
 use crate::field::grid::{Axis as GridAxis, Grid3};
-use crate::io::atomic::{AtomicFile, RunFiles, commit_all};
-use crate::io::feasibility_map::{
+use crate::io::files::field_map::FieldMapReader;
+use crate::io::files::vehicle_toml::parse_vehicle;
+use crate::io::formats::atomic::{AtomicFile, RunFiles, commit_all};
+use crate::io::formats::svg_plot::{Axis, Figure, HeatMap, Palette};
+use crate::math::Vec3;
+use crate::study::feasibility_map::{
     FeasibilityMap, evaluate_map, write_feasibility_h5, write_feasibility_vti,
 };
-use crate::io::h5read::FieldMapReader;
-use crate::io::svg_plot::{Axis, Figure, HeatMap, Palette};
-use crate::io::vehicle_toml::parse_vehicle;
-use crate::math::Vec3;
 
 /// Arguments of `fluxmap feasibility`.
 #[derive(clap::Args, Debug)]

@@ -12,11 +12,11 @@ use crate::fem::Order;
 use crate::fem::estimate::{fem2d_bytes, max_fem2d_nodes};
 use crate::fem::sample::sample_bytes;
 use crate::field::multipole2d::{fit_planar_multipole, thesis_3d_dipole_number};
-use crate::io::atomic::{AtomicFile, RunFiles, commit_all};
-use crate::io::fem2d_output::{
+use crate::io::files::fem2d_result::{
     fem2d_output_bytes, fem2d_samples_csv_bytes, write_fem2d_h5, write_fem2d_vtu,
 };
-use crate::io::fem2d_toml::{ProblemKind, load_fem2d_model};
+use crate::io::files::fem2d_toml::{ProblemKind, load_fem2d_model};
+use crate::io::formats::atomic::{AtomicFile, RunFiles, commit_all};
 use crate::math::budget::MemoryBudget;
 use crate::mesh::{MeshOptions, MeshQuality, read_msh, write_msh};
 use crate::study::fem2d::{

@@ -116,7 +116,7 @@ enum Command {
         fluxmap torque-sweep meshes/motor-cst-grid.toml --out grid.h5 --json\n  \
         fluxmap torque-sweep meshes/motor-cst.toml --field 0.1,0.3 --r-m 5,8 --l-m 10 \
         --mesh-size 2 --order 1 --out quick.h5 --plot quick.svg\n\n\
-        The motor file (schema in src/io/motor3d_toml.rs and the comments of meshes/motor-cst.toml)\n\
+        The motor file (schema in src/io/files/motor3d_toml.rs and the comments of meshes/motor-cst.toml)\n\
         gives magnet, cover, mesh and [sweep]; options override [sweep] and [mesh]. The mesh is\n\
         fixed (motor axis = mesh z) and the field B along +y is rotated; theta is the motor axis\n\
         angle from +y towards +x. Geometries run in parallel, angles in order with warm starts.\n\
@@ -135,7 +135,7 @@ enum Command {
         fluxmap simulate scenarios/pid-400s-lifted-m1e-3.toml --map cavern-field.h5 --out run.h5 --plot figs --json\n  \
         fluxmap simulate scenarios/ct-120s-lifted-ideal.toml --map cavern-field.h5 --out run.csv\n  \
         fluxmap simulate scenarios/pid-400s-lifted-mc.toml --map cavern-field.h5 --monte-carlo 1000 --out bands.csv --json\n\n\
-        Schema in src/io/scenario_toml.rs ([monte_carlo]: src/io/monte_carlo_toml.rs). Before the\n\
+        Schema in src/io/files/scenario_toml.rs ([monte_carlo]: src/io/files/monte_carlo_toml.rs). Before the\n\
         run the route is checked against the detector envelope (error), the cavern walls\n\
         (warning) and the map's coverage; the reference is the route (FCC) in NED with the Euler\n\
         angles held at zero. --out RUN.h5 or RUN.csv: t_s, pose, body velocity, des_*\n\
@@ -270,7 +270,7 @@ struct DipoleFitArgs {
     /// Hold the rotor offset at 0 in the least-squares fits.
     #[arg(long)]
     no_offset: bool,
-    /// Write the motor magnetic model (TOML, see src/io/motor_model.rs).
+    /// Write the motor magnetic model (TOML, see src/io/files/motor_model.rs).
     #[arg(long)]
     model_out: Option<PathBuf>,
     /// Plot the samples and the fitted curves, one row of panels per field (SVG).
@@ -473,11 +473,11 @@ fn install_signal_handlers() {
                 SIGTERM => "SIGTERM",
                 _ => "SIGHUP",
             };
-            match crate::io::atomic::interrupt() {
-                crate::io::atomic::Interrupted::NothingWritten => {
+            match crate::io::formats::atomic::interrupt() {
+                crate::io::formats::atomic::Interrupted::NothingWritten => {
                     eprintln!("interrupted ({name}): no output written")
                 }
-                crate::io::atomic::Interrupted::Committed(n) => {
+                crate::io::formats::atomic::Interrupted::Committed(n) => {
                     eprintln!("interrupted ({name}) after the run's {n} output(s) were written")
                 }
             }

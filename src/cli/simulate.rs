@@ -32,9 +32,9 @@ use crate::blimp::sim::{Controller, NoDisturbance, SimError};
 use crate::blimp::vehicle::Vehicle;
 use crate::field::disturbance::body_to_fcc;
 use crate::field::interp::FieldMap;
-use crate::io::atomic::RunFiles;
-use crate::io::h5read::read_field_map;
-use crate::io::scenario_toml::{ControllerSpec, Scenario, load_scenario};
+use crate::io::files::field_map::read_field_map;
+use crate::io::files::scenario_toml::{ControllerSpec, Scenario, load_scenario};
+use crate::io::formats::atomic::RunFiles;
 use crate::math::Vec3;
 use crate::math::budget::MemoryBudget;
 

@@ -1,5 +1,5 @@
 //! `fluxmap simulate SCENARIO --monte-carlo N`: N runs of the scenario with vehicles and
-//! moments drawn per its `[monte_carlo]` table (src/io/monte_carlo_toml.rs), on the rayon
+//! moments drawn per its `[monte_carlo]` table (src/io/files/monte_carlo_toml.rs), on the rayon
 //! pool (`blimp::sim::monte_carlo`), reduced to percentile bands.
 //!
 //! The controller is built once per run from the *nominal* vehicle (the autopilot does not
@@ -28,10 +28,10 @@ use super::simulate_plots::kept;
 use crate::blimp::magnetic::MagneticLoad;
 use crate::blimp::sim::monte_carlo::{MonteCarloReport, MonteCarloSpec, run_monte_carlo};
 use crate::field::interp::FieldMap;
-use crate::io::atomic::{AtomicFile, commit_all};
-use crate::io::h5write::{AttrValue, FLUXMAP_VERSION, H5Dtype, H5Plan, H5Writer};
-use crate::io::scenario_toml::Scenario;
-use crate::io::svg_plot::{Axis, Figure, Panel, Series, Style};
+use crate::io::files::scenario_toml::Scenario;
+use crate::io::formats::atomic::{AtomicFile, commit_all};
+use crate::io::formats::h5write::{AttrValue, FLUXMAP_VERSION, H5Dtype, H5Plan, H5Writer};
+use crate::io::formats::svg_plot::{Axis, Figure, Panel, Series, Style};
 
 /// The file name of the bands figure in the `--plot` directory.
 pub(super) const MONTE_CARLO_FIGURE: &str = "monte_carlo_bands.svg";

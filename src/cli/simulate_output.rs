@@ -22,11 +22,11 @@ use crate::blimp::collision::{ClearanceReport, PathPose, Scene};
 use crate::blimp::magnetic::position_fcc;
 use crate::blimp::sim::log::SimLog;
 use crate::field::interp::FieldMap;
-use crate::io::atomic::{AtomicFile, RunFiles, Staged, TempDir, commit_all};
-use crate::io::run_csv::write_run_csv;
-use crate::io::run_h5::{RunAttributes, RunSeries, write_run_h5};
-use crate::io::scenario_toml::{ControllerSpec, Scenario};
-use crate::io::svg_plot::Figure;
+use crate::io::files::run_csv::write_run_csv;
+use crate::io::files::run_h5::{RunAttributes, RunSeries, write_run_h5};
+use crate::io::files::scenario_toml::{ControllerSpec, Scenario};
+use crate::io::formats::atomic::{AtomicFile, RunFiles, Staged, TempDir, commit_all};
+use crate::io::formats::svg_plot::Figure;
 use crate::math::{FieldSource, Vec3};
 
 /// Output options of `fluxmap simulate`.

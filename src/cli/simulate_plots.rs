@@ -19,7 +19,7 @@ use crate::blimp::Vec6;
 use crate::blimp::collision::{Cavern, DetectorEnvelope};
 use crate::blimp::sim::log::SimLog;
 use crate::blimp::thrusters::Thruster;
-use crate::io::svg_plot::{Axis, Figure, Panel, Series, Style};
+use crate::io::formats::svg_plot::{Axis, Figure, Panel, Series, Style};
 use crate::math::{Vec3, frames};
 
 /// Most points drawn per series (about two per pixel column of a panel).

@@ -10,7 +10,7 @@
 //! kernels cannot evaluate — non-finite coordinates, or coordinates so large (beyond about
 //! 1e154 m) that the squared distances overflow — gets NaN components of B and its Jacobian,
 //! returned promptly; callers that accept arbitrary points check the result for finiteness.
-//! Source files bound every size, position and current (src/io/source_toml.rs), so a model
+//! Source files bound every size, position and current (src/io/files/source_toml.rs), so a model
 //! read from a file never overflows on its own.
 
 pub mod axisym;

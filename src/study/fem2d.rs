@@ -13,7 +13,7 @@ use crate::fem::{
     RegionSpec,
 };
 use crate::field::multipole2d::CircleSample;
-use crate::io::fem2d_toml::{CurveSpec, Fem2dModelSpec, ProblemKind};
+use crate::io::files::fem2d_toml::{CurveSpec, Fem2dModelSpec, ProblemKind};
 use crate::mesh::{CurveShape, Geometry, Mesh2d, MeshError, MeshOptions, mesh_geometry};
 /// Boundary name given to outer edges without a condition (they get A = 0).
 pub const DEFAULT_EXTERIOR: &str = "exterior_A0";

@@ -1,6 +1,11 @@
-//! Workflows: one call per user task, shared by the CLI, tests, examples and benches
-//! (issue 13's target layer above the domain modules and `io`). So far it holds the
-//! figures of torque sweeps and dipole fits.
+//! Workflows: one call per user task, shared by the CLI, tests, examples and benches — the
+//! map pipelines (field map, disturbance map, feasibility map, table import; streamed to
+//! their files in bounded memory), the 2-D FEM build-solve-sample, and the figures of torque
+//! sweeps and dipole fits.
 
+pub mod disturbance_map;
+pub mod feasibility_map;
 pub mod fem2d;
+pub mod field_map;
+pub mod import_map;
 pub mod plots;

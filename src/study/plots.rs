@@ -3,7 +3,7 @@
 //! Torques in N·m about +z against the motor angle θ in degrees (SPEC §4.2 frame); the
 //! model curves are those of `magnet::model` with the fitted parameters.
 
-use crate::io::svg_plot::{Axis, Figure, Panel, Series, Style};
+use crate::io::formats::svg_plot::{Axis, Figure, Panel, Series, Style};
 use crate::magnet::{
     ComponentFit, FieldSweep, LsqFit, ThesisComponents, ThesisFit, TorqueModel, TorqueSweep,
 };

@@ -18,15 +18,15 @@ use fluxmap::blimp::sim::runner::{Runner, SimConfig};
 use fluxmap::blimp::vehicle::Vehicle;
 use fluxmap::math::Vec3;
 
-fn scenario() -> fluxmap::io::scenario_toml::Scenario {
+fn scenario() -> fluxmap::io::files::scenario_toml::Scenario {
     let root = env!("CARGO_MANIFEST_DIR");
-    fluxmap::io::scenario_toml::load_scenario(
+    fluxmap::io::files::scenario_toml::load_scenario(
         format!("{root}/scenarios/pid-400s-lifted.toml").as_ref(),
     )
     .unwrap()
 }
 
-/// The src/io/monte_carlo_toml.rs defaults, seed 2026, no moment.
+/// The src/io/files/monte_carlo_toml.rs defaults, seed 2026, no moment.
 fn spec() -> MonteCarloSpec {
     let params = UncertainParams::typical(MomentSpread::Nominal);
     MonteCarloSpec::new(params, 100, 2026)

@@ -10,7 +10,7 @@ use fluxmap::blimp::linearize::hover_trim;
 use fluxmap::blimp::thrusters::ideal_six_axis;
 use fluxmap::blimp::vehicle::Vehicle;
 use fluxmap::field::disturbance::{body_to_fcc, dipole_force, dipole_torque};
-use fluxmap::io::vehicle_toml::load_vehicle;
+use fluxmap::io::files::vehicle_toml::load_vehicle;
 use fluxmap::math::{Mat3, Vec3};
 
 fn balloon1() -> Vehicle {

@@ -402,7 +402,7 @@ fn thesis_moment_along_the_400s_route_through_the_fcc_hh_coils() {
     use fluxmap::blimp::trajectory::thesis_route_400s;
     use fluxmap::math::frames::ned_to_fcc;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fields/fcc-hh.toml");
-    let (coils, _) = fluxmap::io::source_toml::load_source_model(&path).unwrap();
+    let (coils, _) = fluxmap::io::files::source_toml::load_source_model(&path).unwrap();
     let route = thesis_route_400s();
     let load = MagneticLoad::BodyMoment(Vec3::new(1.0, 0.0, 1.0));
     let (mut peak_ty, mut at_t, mut peak_bz) = (0.0f64, 0.0, 0.0f64);

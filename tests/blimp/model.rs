@@ -22,7 +22,7 @@ use fluxmap::blimp::kinematics::{
 use fluxmap::blimp::linearize::{hover_trim, jacobians};
 use fluxmap::blimp::vehicle::{Vehicle, VehicleError, VehicleParams};
 use fluxmap::blimp::{Mat6, Vec6};
-use fluxmap::io::vehicle_toml::{load_vehicle, parse_vehicle};
+use fluxmap::io::files::vehicle_toml::{load_vehicle, parse_vehicle};
 use fluxmap::math::Vec3;
 use fluxmap::math::frames::body_to_ned;
 

@@ -19,7 +19,7 @@ use fluxmap::math::Vec3;
 
 fn balloon1() -> Vehicle {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/vehicles/balloon1.toml");
-    fluxmap::io::vehicle_toml::load_vehicle(path.as_ref()).unwrap()
+    fluxmap::io::files::vehicle_toml::load_vehicle(path.as_ref()).unwrap()
 }
 
 #[test]

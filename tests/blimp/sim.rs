@@ -23,7 +23,7 @@ use fluxmap::blimp::vehicle::{Vehicle, VehicleParams};
 
 fn balloon1() -> Vehicle {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/vehicles/balloon1.toml");
-    fluxmap::io::vehicle_toml::load_vehicle(path.as_ref()).unwrap()
+    fluxmap::io::files::vehicle_toml::load_vehicle(path.as_ref()).unwrap()
 }
 
 /// Balloon 1 with six ideal thrusters whose map B_T is the identity up to signs: every τ is
@@ -629,13 +629,14 @@ fn thesis_moment_tumbles_the_lifted_route_in_both_attitude_representations() {
     use fluxmap::field::interp::FieldMap;
     use fluxmap::math::Vec3;
     let root = env!("CARGO_MANIFEST_DIR");
-    let sc = fluxmap::io::scenario_toml::load_scenario(
+    let sc = fluxmap::io::files::scenario_toml::load_scenario(
         format!("{root}/scenarios/pid-400s-lifted.toml").as_ref(),
     )
     .unwrap();
-    let (source, _) =
-        fluxmap::io::source_toml::load_source_model(format!("{root}/fields/fcc-hh.toml").as_ref())
-            .unwrap();
+    let (source, _) = fluxmap::io::files::source_toml::load_source_model(
+        format!("{root}/fields/fcc-hh.toml").as_ref(),
+    )
+    .unwrap();
     let grid = Grid3::new(
         Axis::new(-30.0, 30.0, 13).unwrap(),
         Axis::new(-20.0, 30.0, 11).unwrap(),

@@ -1,7 +1,7 @@
 //! End-to-end tests of `fluxmap dipole-fit`: JSON values from synthetic sweeps, the motor
 //! model file, and clean failures that write nothing.
 
-use fluxmap::io::motor_model::{FitMethod, load_motor_model};
+use fluxmap::io::files::motor_model::{FitMethod, load_motor_model};
 use fluxmap::magnet::TorqueModel;
 
 use crate::cli_common;

@@ -9,9 +9,9 @@ use cli_common::{fluxmap, only_files, repo, stderr};
 use std::path::Path;
 
 use fluxmap::blimp::feasibility::{FeasibilityModel, FeasibilityParams};
-use fluxmap::io::h5read::read_attr;
-use fluxmap::io::h5write::AttrValue;
-use fluxmap::io::vehicle_toml::load_vehicle;
+use fluxmap::io::files::vehicle_toml::load_vehicle;
+use fluxmap::io::formats::h5read::read_attr;
+use fluxmap::io::formats::h5write::AttrValue;
 use fluxmap::math::{Mat3, Vec3};
 
 fn map(dir: &Path) {

@@ -135,7 +135,7 @@ fn base_model_solves_and_writes_every_output() {
     assert_eq!(only_files(dir.path()), want);
     // The size estimates checked against the free space (after meshing, before the solve;
     // the samples CSV at plan time) are upper bounds of the files written, not wild ones.
-    use fluxmap::io::fem2d_output::{fem2d_output_bytes, fem2d_samples_csv_bytes};
+    use fluxmap::io::files::fem2d_result::{fem2d_output_bytes, fem2d_samples_csv_bytes};
     let mesh =
         fluxmap::mesh::read_msh_str(&std::fs::read_to_string(dir.path().join("r.msh")).unwrap())
             .unwrap();

@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
-use fluxmap::io::h5read::{read_attr, read_dataset_f64};
-use fluxmap::io::h5write::AttrValue;
+use fluxmap::io::formats::h5read::{read_attr, read_dataset_f64};
+use fluxmap::io::formats::h5write::AttrValue;
 use fluxmap::magnet::TorqueModel;
 use fluxmap::math::MU0;
 

@@ -421,8 +421,8 @@ fn shipped_station_keeping_scenario_holds_with_the_pd_offset() {
         rows.iter()
             .all(|r| r[col("des_x_m")] == -30.0 && r[col("des_z_m")] == 5.0)
     );
-    let v =
-        fluxmap::io::vehicle_toml::load_vehicle(repo("vehicles/balloon1.toml").as_ref()).unwrap();
+    let v = fluxmap::io::files::vehicle_toml::load_vehicle(repo("vehicles/balloon1.toml").as_ref())
+        .unwrap();
     let kp = v.mass_matrix()[(0, 0)] * 0.25;
     let excess = v.weight_n() - v.buoyancy_n();
     let push = excess * last[col("theta_rad")].sin() - last[col("Fx_mag_body_N")];

@@ -121,14 +121,14 @@ fn hdf5_equals_the_csv_and_the_figures_and_summary_are_complete() {
             "{flag} {thrust}"
         );
     }
-    let attr = |object: &str, name: &str| match fluxmap::io::h5read::read_attr(
+    let attr = |object: &str, name: &str| match fluxmap::io::formats::h5read::read_attr(
         d.join("run.h5"),
         object,
         name,
     )
     .unwrap()
     {
-        fluxmap::io::h5write::AttrValue::Str(s) => s,
+        fluxmap::io::formats::h5write::AttrValue::Str(s) => s,
         other => panic!("{name}: {other:?}"),
     };
     assert_eq!(

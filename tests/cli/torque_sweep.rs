@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use fluxmap::io::sweep_io::read_sweep_file;
+use fluxmap::io::files::torque_sweep::read_sweep_file;
 
 use crate::cli_common;
 use cli_common::{fluxmap, only_files as files, stderr};

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use fluxmap::io::fem2d_toml::load_fem2d_model;
+use fluxmap::io::files::fem2d_toml::load_fem2d_model;
 use fluxmap::mesh::MeshOptions;
 use fluxmap::study::fem2d::{build_fem2d, solve_fem2d};
 
@@ -11,7 +11,7 @@ fn b_at(sol: &fluxmap::fem::Solution, n_el: usize, p: [f64; 2]) -> Option<[f64; 
     (0..n_el).find_map(|e| sol.b_in_element(e, p))
 }
 
-fn model(name: &str) -> (fluxmap::io::fem2d_toml::Fem2dModelSpec, String) {
+fn model(name: &str) -> (fluxmap::io::files::fem2d_toml::Fem2dModelSpec, String) {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("meshes")
         .join(name);
@@ -32,9 +32,11 @@ fn fcc_hh_axisymmetric_matches_biot_savart_on_the_axis() {
         t.elapsed().as_secs_f64()
     );
     // Exact: the Biot–Savart engine on the same coils.
-    let src =
-        fluxmap::io::source_toml::parse_source_model(fluxmap::io::source_toml::FCC_HH_TOML, "fcc")
-            .unwrap();
+    let src = fluxmap::io::files::source_toml::parse_source_model(
+        fluxmap::io::files::source_toml::FCC_HH_TOML,
+        "fcc",
+    )
+    .unwrap();
     use fluxmap::field::FieldSource;
     let n_el = setup.mesh.triangles.len();
     let mut worst: f64 = 0.0;
@@ -122,8 +124,8 @@ fn open_boundary_radius_does_not_change_the_field_near_the_device() {
             s.open_boundary.as_mut().unwrap().radius = radius;
         } else {
             s.open_boundary = None;
-            s.curves.push(fluxmap::io::fem2d_toml::TaggedCurve {
-                curve: fluxmap::io::fem2d_toml::CurveSpec::Arc {
+            s.curves.push(fluxmap::io::files::fem2d_toml::TaggedCurve {
+                curve: fluxmap::io::files::fem2d_toml::CurveSpec::Arc {
                     center: [0.0, 0.0],
                     radius,
                     start: -std::f64::consts::FRAC_PI_2,
@@ -132,8 +134,8 @@ fn open_boundary_radius_does_not_change_the_field_near_the_device() {
                 boundary: None,
                 line: 0,
             });
-            s.curves.push(fluxmap::io::fem2d_toml::TaggedCurve {
-                curve: fluxmap::io::fem2d_toml::CurveSpec::Segment {
+            s.curves.push(fluxmap::io::files::fem2d_toml::TaggedCurve {
+                curve: fluxmap::io::files::fem2d_toml::CurveSpec::Segment {
                     from: [0.0, radius],
                     to: [0.0, -radius],
                 },
@@ -148,9 +150,11 @@ fn open_boundary_radius_does_not_change_the_field_near_the_device() {
     };
     // Compare each with the exact field of the same coils (Biot–Savart engine).
     use fluxmap::field::FieldSource;
-    let src =
-        fluxmap::io::source_toml::parse_source_model(fluxmap::io::source_toml::FCC_HH_TOML, "fcc")
-            .unwrap();
+    let src = fluxmap::io::files::source_toml::parse_source_model(
+        fluxmap::io::files::source_toml::FCC_HH_TOML,
+        "fcc",
+    )
+    .unwrap();
     let exact = pts.map(|p| {
         let b = src.field_and_jacobian(&[fluxmap::math::Vec3::new(p[0], 0.0, p[1])])[0].b;
         [b.x, b.z]

@@ -1,7 +1,7 @@
 //! The shipped magnet models (`fields/*.toml`) parse and do what their comments claim.
 
 use fluxmap::field::FieldSource;
-use fluxmap::io::source_toml::parse_source_model;
+use fluxmap::io::files::source_toml::parse_source_model;
 use fluxmap::math::Vec3;
 use fluxmap::sources::SourceModel;
 

@@ -2,12 +2,12 @@
 
 use std::path::Path;
 
-use fluxmap::io::h5write::{AttrValue, H5Dtype, H5Plan, H5Writer};
-use fluxmap::io::motor_model::{
+use fluxmap::io::files::motor_model::{
     FitMethod, MotorModel, format_motor_model, load_motor_model, parse_motor_model,
     write_motor_model,
 };
-use fluxmap::io::sweep_io::{load_sweep, parse_sweep_csv, read_sweep_file};
+use fluxmap::io::files::torque_sweep::{load_sweep, parse_sweep_csv, read_sweep_file};
+use fluxmap::io::formats::h5write::{AttrValue, H5Dtype, H5Plan, H5Writer};
 use fluxmap::magnet::{M2Law, SweepError, SweepOptions, TorqueSweep};
 
 fn csv(text: &str, options: &SweepOptions) -> Result<TorqueSweep, SweepError> {

@@ -5,7 +5,7 @@
 use fluxmap::field::FieldSource;
 use fluxmap::field::grid::{Axis, Grid3};
 use fluxmap::field::interp::{FieldMap, Method};
-use fluxmap::io::source_toml::{FCC_HH_TOML, parse_source_model};
+use fluxmap::io::files::source_toml::{FCC_HH_TOML, parse_source_model};
 use fluxmap::math::Vec3;
 
 /// A cavern block beside the main solenoid's end, ≥ 2 m from every winding.

@@ -1,10 +1,9 @@
 //! Streaming HDF5 writer round trips, checked with hdf5-pure (an independent reader).
 
 use fluxmap::field::grid::{Axis, Grid3};
-use fluxmap::io::h5read::{self, H5ReadError};
-use fluxmap::io::h5write::{
-    AttrValue, FieldMapSpec, FieldMapWriter, H5Dtype, H5Plan, H5WriteError, H5Writer,
-};
+use fluxmap::io::files::field_map::{self, FieldMapReadError, FieldMapSpec, FieldMapWriter};
+use fluxmap::io::formats::h5read::{self, H5ReadError};
+use fluxmap::io::formats::h5write::{AttrValue, H5Dtype, H5Plan, H5WriteError, H5Writer};
 use fluxmap::math::{FieldSample, Mat3, Vec3};
 use rayon::prelude::*;
 use std::path::Path;
@@ -308,7 +307,7 @@ fn field_map_roundtrip() {
     }
     w.finish().unwrap();
 
-    let m = h5read::read_field_map(&path).unwrap();
+    let m = field_map::read_field_map(&path).unwrap();
     assert_eq!(m.grid, grid);
     assert_eq!(m.frame, "FCC");
     assert_eq!(m.source_toml, "[[loop]]\nradius = 1.0\n");
@@ -345,7 +344,7 @@ fn field_map_roundtrip() {
         AttrValue::Str("T/m".into())
     );
     // Bounded-memory access by x-slab.
-    let r = h5read::FieldMapReader::open(&path).unwrap();
+    let r = field_map::FieldMapReader::open(&path).unwrap();
     assert_eq!(r.grid(), &grid);
     assert!(r.has_on_source());
     let s = r.read_slab(2..4).unwrap();
@@ -396,36 +395,38 @@ fn field_map_validation_errors() {
         "FCC",
         &[4, 1, 2, 3],
     );
-    let m = h5read::read_field_map(&ok).unwrap();
+    let m = field_map::read_field_map(&ok).unwrap();
     assert_eq!(m.grid.shape(), [4, 1, 2]);
     assert_eq!(m.source_toml, "");
 
     let nonuni = dir.path().join("nonuni.h5");
     write_custom(&nonuni, &[0.0, 0.1, 0.25, 0.3], "FCC", &[4, 1, 2, 3]);
-    match h5read::read_field_map(&nonuni) {
-        Err(H5ReadError::NonUniformAxis { axis, index: 2, .. }) => assert_eq!(axis, "/grid/x"),
+    match field_map::read_field_map(&nonuni) {
+        Err(FieldMapReadError::NonUniformAxis { axis, index: 2, .. }) => {
+            assert_eq!(axis, "/grid/x")
+        }
         other => panic!("unexpected {other:?}"),
     }
 
     let frame = dir.path().join("frame.h5");
     write_custom(&frame, &[0.0, 1.0], "NED", &[2, 1, 2, 3]);
     assert!(matches!(
-        h5read::read_field_map(&frame),
-        Err(H5ReadError::WrongFrame { frame, .. }) if frame == "NED"
+        field_map::read_field_map(&frame),
+        Err(FieldMapReadError::WrongFrame { frame, .. }) if frame == "NED"
     ));
 
     let shape = dir.path().join("shape.h5");
     write_custom(&shape, &[0.0, 1.0], "FCC", &[2, 1, 2, 4]);
-    let e = h5read::read_field_map(&shape).unwrap_err();
+    let e = field_map::read_field_map(&shape).unwrap_err();
     assert!(
-        matches!(e, H5ReadError::WrongShape { ref dataset, .. } if dataset == "/B"),
+        matches!(e, FieldMapReadError::H5(H5ReadError::WrongShape { ref dataset, .. }) if dataset == "/B"),
         "{e}"
     );
 
     let e = h5read::read_dataset_f64(&ok, "/nope").unwrap_err();
     assert!(matches!(e, H5ReadError::MissingDataset { ref dataset, .. } if dataset == "/nope"));
-    let e = h5read::read_field_map(dir.path().join("absent.h5")).unwrap_err();
-    assert!(matches!(e, H5ReadError::Open { .. }));
+    let e = field_map::read_field_map(dir.path().join("absent.h5")).unwrap_err();
+    assert!(matches!(e, FieldMapReadError::H5(H5ReadError::Open { .. })));
 }
 
 #[test]

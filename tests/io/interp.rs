@@ -3,8 +3,7 @@
 
 use fluxmap::field::grid::{Axis, Grid3};
 use fluxmap::field::interp::{FieldMap, Method};
-use fluxmap::io::h5read;
-use fluxmap::io::h5write::{FieldMapSpec, FieldMapWriter};
+use fluxmap::io::files::field_map::{self, FieldMapSpec, FieldMapWriter};
 use fluxmap::math::{FieldSample, FieldSource, Mat3, Vec3};
 
 /// Deterministic pseudo-random numbers in [0, 1) (xorshift64*).
@@ -289,7 +288,7 @@ fn map_written_to_hdf5_interpolates_like_the_original() {
         w.write_slab(i, &s).unwrap();
     }
     w.finish().unwrap();
-    let back = h5read::read_field_map(&path)
+    let back = field_map::read_field_map(&path)
         .unwrap()
         .into_field_map()
         .unwrap();

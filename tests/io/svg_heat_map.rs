@@ -2,7 +2,7 @@
 //! a row merge, the outline follows the mask's changes, the colour bar and category legend
 //! are drawn, bad data are refused, and line panels still work beside heat maps.
 
-use fluxmap::io::svg_plot::{Axis, Figure, HeatMap, Palette, PlotError, Series, Style};
+use fluxmap::io::formats::svg_plot::{Axis, Figure, HeatMap, Palette, PlotError, Series, Style};
 
 fn heat(values: Vec<f64>, palette: Palette) -> HeatMap {
     // 3 × 2 cells with centres x = 0, 1, 2 and y = 10, 20: edges x −0.5..2.5, y 5..25.
@@ -86,7 +86,7 @@ fn categories_get_series_colours_and_a_legend() {
         vec![0.0, 1.0, 1.0, 2.0, 7.0, 0.5],
         Palette::Categories(vec!["a".into(), "b".into(), "c".into()]),
     );
-    let line = fluxmap::io::svg_plot::Panel {
+    let line = fluxmap::io::formats::svg_plot::Panel {
         title: "line".into(),
         x: Axis::new("x"),
         y: Axis::new("y"),

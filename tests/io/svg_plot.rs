@@ -2,7 +2,7 @@
 //! pixels their axes say, bad data are refused with an error naming them, and files are
 //! written atomically.
 
-use fluxmap::io::svg_plot::{Axis, Figure, PANEL_WIDTH, Panel, PlotError, Series, Style};
+use fluxmap::io::formats::svg_plot::{Axis, Figure, PANEL_WIDTH, Panel, PlotError, Series, Style};
 
 fn panel(title: &str, series: Vec<Series>) -> Panel {
     Panel {

@@ -2,9 +2,10 @@
 //! appended raw block) and the 2-D FEM `.vtu` (ASCII, points duplicated per region).
 
 use fluxmap::field::grid::{Axis, Grid3};
-use fluxmap::io::fem2d_output::write_fem2d_vtu;
-use fluxmap::io::fem2d_toml::parse_fem2d_model;
-use fluxmap::io::vtk::{VtiArray, VtiWriter, VtkError};
+use fluxmap::io::files::fem2d_result::write_fem2d_vtu;
+use fluxmap::io::files::fem2d_toml::parse_fem2d_model;
+use fluxmap::io::files::field_map::vti_grid;
+use fluxmap::io::formats::vtk::{VtiArray, VtiWriter, VtkError};
 use fluxmap::mesh::MeshOptions;
 use fluxmap::study::fem2d::{build_fem2d, solve_fem2d};
 use std::collections::HashMap;
@@ -126,7 +127,7 @@ fn vti_header_and_values_roundtrip() {
         VtiArray::scalar("Bmag"),
         VtiArray::tensor("gradB"),
     ];
-    let w = VtiWriter::create(&path, &g, &arrays).unwrap();
+    let w = VtiWriter::create(&path, &vti_grid(&g), &arrays).unwrap();
     for (i0, i1) in [(2, 4), (0, 1), (1, 2)] {
         for (a, arr) in arrays.iter().enumerate() {
             w.write_slab(a, i0, &slab(&g, a, arr.kind.components(), i0, i1))
@@ -160,7 +161,7 @@ fn vti_small_buffer_many_flushes_scrambled_slabs() {
     let path = dir.path().join("s.vti");
     let g = grid2();
     let arrays = [VtiArray::vector("force"), VtiArray::scalar("a&b<\"c\">")];
-    let w = VtiWriter::create(&path, &g, &arrays).unwrap();
+    let w = VtiWriter::create(&path, &vti_grid(&g), &arrays).unwrap();
     w.set_buffer_bytes(700); // forces a flush every couple of slabs
     for (i0, i1) in [(5, 7), (0, 2), (3, 4), (2, 3), (4, 5)] {
         w.write_slab(1, i0, &slab(&g, 1, 1, i0, i1)).unwrap();
@@ -181,10 +182,14 @@ fn vti_errors_and_cleanup() {
     let path = dir.path().join("e.vti");
     let g = grid2();
     assert!(matches!(
-        VtiWriter::create(&path, &g, &[VtiArray::scalar("a"), VtiArray::vector("a")]),
+        VtiWriter::create(
+            &path,
+            &vti_grid(&g),
+            &[VtiArray::scalar("a"), VtiArray::vector("a")]
+        ),
         Err(VtkError::InvalidArray { .. })
     ));
-    let w = VtiWriter::create(&path, &g, &[VtiArray::vector("B")]).unwrap();
+    let w = VtiWriter::create(&path, &vti_grid(&g), &[VtiArray::vector("B")]).unwrap();
     assert!(matches!(
         w.write_slab(1, 0, &[0.0; 45]),
         Err(VtkError::UnknownArray { index: 1, count: 1 })
@@ -210,7 +215,7 @@ fn vti_errors_and_cleanup() {
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     {
-        let w = VtiWriter::create(&path, &g, &[VtiArray::vector("B")]).unwrap();
+        let w = VtiWriter::create(&path, &vti_grid(&g), &[VtiArray::vector("B")]).unwrap();
         assert!(w.temp_path().exists());
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);

@@ -7,7 +7,7 @@ use crate::cli_common;
 
 use std::path::{Path, PathBuf};
 
-use fluxmap::io::motor3d_toml::SweepOverrides;
+use fluxmap::io::files::motor3d_toml::SweepOverrides;
 use proptest::prelude::*;
 
 const ORIGIN: &str = "prop-origin.input";
@@ -26,48 +26,48 @@ type Parser = fn(&str) -> Result<(), String>;
 
 fn parsers() -> Vec<(&'static str, String, Parser)> {
     fn src(t: &str) -> Result<(), String> {
-        fluxmap::io::source_toml::parse_source_model(t, ORIGIN)
+        fluxmap::io::files::source_toml::parse_source_model(t, ORIGIN)
             .map(|_| ())
             .map_err(|e| e.to_string())
     }
     fn points(t: &str) -> Result<(), String> {
-        fluxmap::io::csv::parse_points_csv(t, ORIGIN)
+        fluxmap::io::files::probe_csv::parse_points_csv(t, ORIGIN)
             .map(|_| ())
             .map_err(|e| e.to_string())
     }
     fn table(t: &str) -> Result<(), String> {
-        fluxmap::io::table_import::parse_field_table(t, ORIGIN, None)
+        fluxmap::io::files::table_import::parse_field_table(t, ORIGIN, None)
             .map(|_| ())
             .map_err(|e| e.to_string())
     }
     fn table_mm(t: &str) -> Result<(), String> {
-        use fluxmap::io::table_import::LengthUnit;
-        fluxmap::io::table_import::parse_field_table(t, ORIGIN, Some(LengthUnit::Mm))
+        use fluxmap::io::files::table_import::LengthUnit;
+        fluxmap::io::files::table_import::parse_field_table(t, ORIGIN, Some(LengthUnit::Mm))
             .map(|_| ())
             .map_err(|e| e.to_string())
     }
     fn sweep(t: &str) -> Result<(), String> {
-        fluxmap::io::sweep_io::parse_sweep_csv(t, ORIGIN)
+        fluxmap::io::files::torque_sweep::parse_sweep_csv(t, ORIGIN)
             .map(|_| ())
             .map_err(|e| e.to_string())
     }
     fn vehicle(t: &str) -> Result<(), String> {
-        fluxmap::io::vehicle_toml::parse_vehicle(t, ORIGIN)
+        fluxmap::io::files::vehicle_toml::parse_vehicle(t, ORIGIN)
             .map(|_| ())
             .map_err(|e| e.to_string())
     }
     fn scenario(t: &str) -> Result<(), String> {
-        fluxmap::io::scenario_toml::parse_scenario(t, ORIGIN, &repo("scenarios"))
+        fluxmap::io::files::scenario_toml::parse_scenario(t, ORIGIN, &repo("scenarios"))
             .map(|_| ())
             .map_err(|e| e.to_string())
     }
     fn fem2d(t: &str) -> Result<(), String> {
-        fluxmap::io::fem2d_toml::parse_fem2d_model(t, ORIGIN, &repo("meshes"))
+        fluxmap::io::files::fem2d_toml::parse_fem2d_model(t, ORIGIN, &repo("meshes"))
             .map(|_| ())
             .map_err(|e| e.to_string())
     }
     fn motor3d(t: &str) -> Result<(), String> {
-        fluxmap::io::motor3d_toml::parse_motor3d(
+        fluxmap::io::files::motor3d_toml::parse_motor3d(
             t,
             ORIGIN,
             &repo("meshes"),
@@ -77,7 +77,7 @@ fn parsers() -> Vec<(&'static str, String, Parser)> {
         .map_err(|e| e.to_string())
     }
     fn motor_model(t: &str) -> Result<(), String> {
-        fluxmap::io::motor_model::parse_motor_model(t, ORIGIN)
+        fluxmap::io::files::motor_model::parse_motor_model(t, ORIGIN)
             .map(|_| ())
             .map_err(|e| e.to_string())
     }
@@ -271,7 +271,7 @@ proptest! {
             );
             prop_assert!(extra.is_empty(), "{s:?} accepted with extra parts");
         }
-        let r = std::panic::catch_unwind(|| fluxmap::io::motor3d_toml::parse_angles(&s));
+        let r = std::panic::catch_unwind(|| fluxmap::io::files::motor3d_toml::parse_angles(&s));
         prop_assert!(r.is_ok(), "parse_angles panicked on {s:?}");
         if let Ok(Ok(v)) = r {
             prop_assert!(v.len() >= 2 && v.iter().all(|x| x.is_finite()), "{s:?} gave {v:?}");

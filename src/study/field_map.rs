@@ -13,9 +13,10 @@ use std::time::Instant;
 use crate::field::FieldSource;
 use crate::field::batch::evaluate_parallel;
 use crate::field::grid::Grid3;
-use crate::io::atomic::{CommitError, commit_all};
-use crate::io::h5write::{FieldMapSpec, FieldMapWriter, H5WriteError};
-use crate::io::vtk::{VtiArray, VtiWriter, VtkError};
+use crate::io::files::field_map::{FieldMapSpec, FieldMapWriter, vti_grid};
+use crate::io::formats::atomic::{CommitError, commit_all};
+use crate::io::formats::h5write::H5WriteError;
+use crate::io::formats::vtk::{VtiArray, VtiWriter, VtkError};
 use crate::math::{FieldSample, Vec3};
 
 /// Target number of points per slab (≈ 13 MB of samples).
@@ -137,7 +138,7 @@ pub fn write_field_map(
     spec.on_source = true;
     let h5 = FieldMapWriter::create(out, &spec)?;
     let vti = vtk
-        .map(|p| VtiWriter::create(p, grid, &field_vti_arrays()))
+        .map(|p| VtiWriter::create(p, &vti_grid(grid), &field_vti_arrays()))
         .transpose()?;
     // Without VTK, chunks are flat C-order runs of at most CHUNK_POINTS points, so memory
     // is bounded for any grid shape. VTK's x-fastest order is written by whole x-planes.

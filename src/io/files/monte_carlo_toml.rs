@@ -28,8 +28,8 @@
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::toml_diag::{Diag, Limits, TomlError};
 use crate::blimp::sim::monte_carlo::{MomentSpread, Spread, UncertainParams};
+use crate::io::formats::toml_diag::{Diag, Limits, TomlError};
 use crate::math::Vec3;
 
 type S<T> = Spanned<T>;

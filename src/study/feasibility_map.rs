@@ -14,20 +14,21 @@ use std::path::Path;
 
 use crate::blimp::feasibility::{FeasibilityBatch, FeasibilityModel};
 use crate::field::grid::Grid3;
-use crate::io::atomic::Staged;
-use crate::io::fieldmap::planes_per_slab;
-use crate::io::h5read::{FieldMapReader, H5ReadError};
-use crate::io::h5write::{
-    AttrValue, FLUXMAP_VERSION, GridAxes, H5Dtype, H5Plan, H5WriteError, H5Writer,
+use crate::io::files::field_map::GridAxes;
+use crate::io::files::field_map::{FieldMapReadError, FieldMapReader, vti_grid};
+use crate::io::formats::atomic::Staged;
+use crate::io::formats::h5write::{
+    AttrValue, FLUXMAP_VERSION, H5Dtype, H5Plan, H5WriteError, H5Writer,
 };
-use crate::io::vtk::{VtiArray, VtiWriter, VtkError};
+use crate::io::formats::vtk::{VtiArray, VtiWriter, VtkError};
+use crate::study::field_map::planes_per_slab;
 
 /// Why a feasibility map failed; nothing is written.
 #[derive(Debug, thiserror::Error)]
 pub enum FeasibilityMapError {
     /// The input map is unreadable or not in the SPEC layout.
     #[error(transparent)]
-    Read(#[from] H5ReadError),
+    Read(#[from] FieldMapReadError),
     /// HDF5 output failed.
     #[error(transparent)]
     H5(#[from] H5WriteError),
@@ -79,7 +80,7 @@ pub fn evaluate_map(
 
 /// Write the HDF5 feasibility map (layout in the module docs); `vehicle_toml` is the
 /// vehicle file's text and `map_path` the input map's name, both stored as attributes.
-/// Returns the complete file for [`commit_all`](crate::io::atomic::commit_all).
+/// Returns the complete file for [`commit_all`](crate::io::formats::atomic::commit_all).
 pub fn write_feasibility_h5(
     out: &Path,
     result: &FeasibilityMap,
@@ -138,7 +139,7 @@ pub fn write_feasibility_h5(
 
 /// Write a VTK ImageData file: `ratio_<channel>` per channel, `max_ratio`, `feasible`
 /// (0/1), `limiting_channel` (index) and `moment_limit` (A·m²) as scalars. Returns the
-/// complete file for [`commit_all`](crate::io::atomic::commit_all).
+/// complete file for [`commit_all`](crate::io::formats::atomic::commit_all).
 pub fn write_feasibility_vti(
     out: &Path,
     result: &FeasibilityMap,
@@ -153,7 +154,7 @@ pub fn write_feasibility_vti(
     arrays.extend(
         ["max_ratio", "feasible", "limiting_channel", "moment_limit"].map(VtiArray::scalar),
     );
-    let v = VtiWriter::create(out, &result.grid, &arrays)?;
+    let v = VtiWriter::create(out, &vti_grid(&result.grid), &arrays)?;
     let b = &result.batch;
     for c in 0..k {
         let col: Vec<f64> = b.ratio.iter().skip(c).step_by(k).copied().collect();

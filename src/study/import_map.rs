@@ -7,12 +7,13 @@ use std::path::Path;
 
 use crate::field::gradient::{GradientError, grid_jacobian};
 use crate::field::grid::{Axis, Grid3, GridError};
-use crate::io::atomic::commit_all;
-use crate::io::fieldmap::{MapError, field_vti_arrays, write_vti_field_slab};
-use crate::io::h5write::{AttrValue, FieldMapSpec, FieldMapWriter};
-use crate::io::table_import::{LengthUnit, SourceUnits, TableError, parse_field_table};
-use crate::io::vtk::VtiWriter;
+use crate::io::files::field_map::{FieldMapSpec, FieldMapWriter, vti_grid};
+use crate::io::files::table_import::{LengthUnit, SourceUnits, TableError, parse_field_table};
+use crate::io::formats::atomic::commit_all;
+use crate::io::formats::h5write::AttrValue;
+use crate::io::formats::vtk::VtiWriter;
 use crate::math::FieldSample;
+use crate::study::field_map::{MapError, field_vti_arrays, write_vti_field_slab};
 
 /// Why an import failed; nothing is written.
 #[derive(Debug, thiserror::Error)]
@@ -133,7 +134,8 @@ pub fn import_table(
     h5.write_slab(0, &samples).map_err(MapError::from)?;
     let mut staged = Vec::new();
     if let Some(p) = vtk {
-        let v = VtiWriter::create(p, &grid, &field_vti_arrays()).map_err(MapError::from)?;
+        let v =
+            VtiWriter::create(p, &vti_grid(&grid), &field_vti_arrays()).map_err(MapError::from)?;
         write_vti_field_slab(&v, 0, &samples).map_err(MapError::from)?;
         staged.push(v.stage().map_err(MapError::from)?);
     }

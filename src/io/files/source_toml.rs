@@ -38,13 +38,13 @@
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::io::toml_diag::{self, Diag, Exact, Limits, TomlError};
+use crate::io::formats::toml_diag::{self, Diag, Exact, Limits, TomlError};
 use crate::math::Vec3;
 use crate::sources::{CircularLoop, PointDipole, Polyline, SourceModel, ThickSolenoid};
 
 /// The FCC-hh baseline detector magnet (`fields/fcc-hh.toml`), built into the binary so
 /// that `fluxmap fieldmap` works with no arguments.
-pub const FCC_HH_TOML: &str = include_str!("../../fields/fcc-hh.toml");
+pub const FCC_HH_TOML: &str = include_str!("../../../fields/fcc-hh.toml");
 
 /// An error in a source file: [`TomlError`] names the file, line and key.
 pub type SourceTomlError = TomlError;

@@ -9,7 +9,7 @@
 //!
 //! VTK orders points **x fastest** (`(k·ny + j)·nx + i`), the reverse of the grid / HDF5
 //! order (x slowest). The writer accepts x-slabs in grid order (as produced by
-//! [`Grid3::slab_points`]), in any order. Slabs are held in memory up to a budget (default
+//! the field grid's `slab_points`), in any order. Slabs are held in memory up to a budget (default
 //! [`DEFAULT_BUFFER_BYTES`]); past it they are appended, as they came, to a spool file
 //! beside the output. [`VtiWriter::stage`] then writes the appended data block front to
 //! back, a block of z-planes at a time, gathering each block from the held and spooled
@@ -21,7 +21,6 @@
 
 use super::atomic::{Staged, TempFile};
 use super::h5write::{pwrite, read_at};
-use crate::field::grid::Grid3;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -227,12 +226,24 @@ fn io_err(op: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> VtkEr
     move |source| VtkError::Io { op, path, source }
 }
 
+/// The lattice of an ImageData file: points per axis, first point and spacing (m; a
+/// single-point axis may give any spacing, 1 is written).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImageGrid {
+    /// Points along x, y, z.
+    pub shape: [usize; 3],
+    /// Coordinates of the first point (m).
+    pub origin: [f64; 3],
+    /// Point spacing along x, y, z (m).
+    pub spacing: [f64; 3],
+}
+
 impl VtiWriter {
     /// Create the temporary file, write the XML header, the size headers and the closing
     /// tags, and preallocate the data. Array names must be unique and non-empty.
     pub fn create(
         final_path: impl AsRef<Path>,
-        grid: &Grid3,
+        grid: &ImageGrid,
         arrays: &[VtiArray],
     ) -> Result<VtiWriter> {
         let final_path = final_path.as_ref().to_path_buf();
@@ -259,8 +270,8 @@ impl VtiWriter {
         if final_path.file_name().is_none() {
             return Err(VtkError::NoFileName { path: final_path });
         }
-        let [nx, ny, nz] = grid.shape();
-        let n = grid.len() as u64;
+        let [nx, ny, nz] = grid.shape;
+        let n = (nx * ny * nz) as u64;
         // XML header with offsets relative to the byte after '_'.
         let mut rel = 0u64;
         let mut rel_offsets = Vec::new();
@@ -292,12 +303,12 @@ impl VtiWriter {
         );
         xml.push_str(&format!(
             "  <ImageData WholeExtent=\"{extent}\" Origin=\"{:?} {:?} {:?}\" Spacing=\"{:?} {:?} {:?}\">\n",
-            grid.x.start(),
-            grid.y.start(),
-            grid.z.start(),
-            spacing(grid.x.spacing()),
-            spacing(grid.y.spacing()),
-            spacing(grid.z.spacing()),
+            grid.origin[0],
+            grid.origin[1],
+            grid.origin[2],
+            spacing(grid.spacing[0]),
+            spacing(grid.spacing[1]),
+            spacing(grid.spacing[2]),
         ));
         xml.push_str(&format!("    <Piece Extent=\"{extent}\">\n"));
         xml.push_str(&format!(
@@ -320,7 +331,7 @@ impl VtiWriter {
         let temp = TempFile::create(&final_path).map_err(io_err("create", &final_path))?;
         let w = VtiWriter {
             temp,
-            shape: grid.shape(),
+            shape: grid.shape,
             size_headers: arrays
                 .iter()
                 .zip(&rel_offsets)
@@ -491,7 +502,7 @@ impl VtiWriter {
     /// Flush buffered slabs, check that every x-plane of every array was written, write
     /// the size headers and closing tags and fsync: the complete file, ready to be
     /// committed with the run's other outputs
-    /// ([`commit_all`](crate::io::atomic::commit_all)). On error the temporary is removed.
+    /// ([`commit_all`](crate::io::formats::atomic::commit_all)). On error the temporary is removed.
     pub fn stage(self) -> Result<Staged> {
         {
             let mut st = self.lock();

@@ -60,7 +60,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::fem::{BhCurve, Order};
-use crate::io::toml_diag::{self, Diag, Limits, TomlError};
+use crate::io::formats::toml_diag::{self, Diag, Limits, TomlError};
 use crate::magnet::{CoverMaterial, MotorError, MotorGeometry, MotorMagnetics};
 use crate::mesh::coaxial::MAX_LAYERS;
 

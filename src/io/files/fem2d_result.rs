@@ -11,8 +11,8 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::fem::{Formulation, Solution};
-use crate::io::atomic::{AtomicFile, Staged};
-use crate::io::h5write::{AttrValue, H5Dtype, H5Plan, H5WriteError, H5Writer};
+use crate::io::formats::atomic::{AtomicFile, Staged};
+use crate::io::formats::h5write::{AttrValue, H5Dtype, H5Plan, H5WriteError, H5Writer};
 use crate::mesh::Mesh2d;
 
 /// Characters of one `f64` in a text output at most (`{:e}` or shortest round trip, e.g.
@@ -24,7 +24,7 @@ const FIXED_OVERHEAD: u64 = 1 << 17;
 
 /// Estimated sizes (bytes) of the result files of a mesh, known once the mesh is, for the
 /// free-space check before solving and writing
-/// ([`RunFiles::recheck_space`](crate::io::atomic::RunFiles::recheck_space)). Text numbers
+/// ([`RunFiles::recheck_space`](crate::io::formats::atomic::RunFiles::recheck_space)). Text numbers
 /// are counted at their longest, so the estimates err high.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Fem2dOutputBytes {
@@ -97,7 +97,7 @@ pub fn vertex_potential(mesh: &Mesh2d, sol: &Solution) -> Vec<f64> {
 }
 
 /// Write the HDF5 result (see the module docs); returns the complete file for
-/// [`commit_all`](crate::io::atomic::commit_all).
+/// [`commit_all`](crate::io::formats::atomic::commit_all).
 pub fn write_fem2d_h5(
     path: &Path,
     m: &Mesh2d,
@@ -173,7 +173,7 @@ fn vtk_ascii_strings(names: &[String]) -> String {
 }
 
 /// Write the VTK XML unstructured grid (ASCII, `.vtu`) of the solution; returns the
-/// complete file for [`commit_all`](crate::io::atomic::commit_all).
+/// complete file for [`commit_all`](crate::io::formats::atomic::commit_all).
 ///
 /// **Points are duplicated at material interfaces**: the grid has one point per
 /// (mesh node, region) pair ([`crate::fem::nodal_b_by_region`]), and each triangle uses the

@@ -96,7 +96,7 @@ use toml::Spanned;
 use std::sync::Arc;
 
 use crate::fem::{BhCurve, BoundaryCondition, MagnetDirection};
-use crate::io::toml_diag::{self, Diag, Exact, Limits, TomlError};
+use crate::io::formats::toml_diag::{self, Diag, Exact, Limits, TomlError};
 
 /// An error in a 2-D model file, with the place it was found.
 #[derive(Debug, thiserror::Error)]

@@ -10,19 +10,20 @@ use std::path::Path;
 use crate::field::disturbance::{
     self, body_to_fcc, checked_worst_case, dipole_force, dipole_torque,
 };
-use crate::io::atomic::commit_all;
-use crate::io::fieldmap::{MapError, planes_per_slab};
-use crate::io::h5read::{FieldMapReader, H5ReadError};
-use crate::io::h5write::{AttrValue, FieldMapSpec, FieldMapWriter};
-use crate::io::vtk::{VtiArray, VtiWriter};
+use crate::io::files::field_map::{FieldMapReadError, FieldMapReader, vti_grid};
+use crate::io::files::field_map::{FieldMapSpec, FieldMapWriter};
+use crate::io::formats::atomic::commit_all;
+use crate::io::formats::h5write::AttrValue;
+use crate::io::formats::vtk::{VtiArray, VtiWriter};
 use crate::math::{FieldSample, Vec3};
+use crate::study::field_map::{MapError, planes_per_slab};
 
 /// Why a disturbance map failed; nothing is written.
 #[derive(Debug, thiserror::Error)]
 pub enum DisturbanceError {
     /// The input map is unreadable or not in the SPEC layout.
     #[error(transparent)]
-    Read(#[from] H5ReadError),
+    Read(#[from] FieldMapReadError),
     /// Writing failed.
     #[error(transparent)]
     Write(#[from] MapError),
@@ -98,7 +99,7 @@ pub fn write_disturbance_map(
                 VtiArray::scalar("force_max"),
                 VtiArray::scalar("torque_max"),
             ];
-            VtiWriter::create(p, &grid, &arrays)
+            VtiWriter::create(p, &vti_grid(&grid), &arrays)
         })
         .transpose()
         .map_err(MapError::from)?;

@@ -37,7 +37,7 @@
 //! # Example
 //!
 //! ```no_run
-//! use fluxmap::io::h5write::{AttrValue, H5Dtype, H5Plan, H5Writer};
+//! use fluxmap::io::formats::h5write::{AttrValue, H5Dtype, H5Plan, H5Writer};
 //! let mut plan = H5Plan::new();
 //! plan.add_group("/grid")?;
 //! let x = plan.add_dataset("/grid/x", &[3], H5Dtype::F64)?;
@@ -48,12 +48,10 @@
 //! w.write_rows(b, 2, &[0.0; 12])?; // row 2 first: any order
 //! w.write_rows(b, 0, &[0.0; 24])?; // rows 0 and 1
 //! w.finish()?;
-//! # Ok::<(), fluxmap::io::h5write::H5WriteError>(())
+//! # Ok::<(), fluxmap::io::formats::h5write::H5WriteError>(())
 //! ```
 
-use crate::field::grid::Grid3;
-use crate::io::atomic::{Staged, TempFile};
-use crate::math::{FieldSample, Vec3};
+use crate::io::formats::atomic::{Staged, TempFile};
 use std::collections::HashMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -1356,7 +1354,7 @@ impl H5Writer {
 
     /// Check that every row of every dataset was written and fsync: the complete file,
     /// ready to be committed with the run's other outputs
-    /// ([`commit_all`](crate::io::atomic::commit_all)). On error the temporary file is
+    /// ([`commit_all`](crate::io::formats::atomic::commit_all)). On error the temporary file is
     /// removed.
     pub fn stage(self) -> Result<Staged> {
         let mut written =
@@ -1412,279 +1410,8 @@ impl H5Writer {
 }
 
 // ---------------------------------------------------------------------------------------
-// SPEC §6 field-map layout on top of the generic writer
-
 /// Version string written to `fluxmap_version` by default (the crate version).
 pub const FLUXMAP_VERSION: &str = env!("CARGO_PKG_VERSION");
-
-/// Default `units` attribute of a field map.
-pub const FIELD_MAP_UNITS: &str =
-    "SI: grid m, B T, gradB T/m, Bmag T, force N, torque N m, moment A m^2";
-
-/// The planned `/grid/x|y|z` axes (m) of a regular-grid file (SPEC §6).
-#[derive(Debug, Clone, Copy)]
-pub struct GridAxes([DatasetId; 3]);
-
-impl GridAxes {
-    /// Adds the `/grid` group and its three 1-D axes (`units = "m"`) of `grid` to `plan`.
-    pub fn plan(plan: &mut H5Plan, grid: &Grid3) -> Result<GridAxes> {
-        let [nx, ny, nz] = grid.shape();
-        plan.add_group("/grid")?;
-        let ids = [
-            plan.add_dataset("/grid/x", &[nx], H5Dtype::F64)?,
-            plan.add_dataset("/grid/y", &[ny], H5Dtype::F64)?,
-            plan.add_dataset("/grid/z", &[nz], H5Dtype::F64)?,
-        ];
-        for id in ids {
-            plan.set_dataset_attr(id, "units", AttrValue::Str("m".into()))?;
-        }
-        Ok(GridAxes(ids))
-    }
-
-    /// Writes the node coordinates of `grid` (the grid the axes were planned for).
-    pub fn write(&self, w: &H5Writer, grid: &Grid3) -> Result<()> {
-        let [ax, ay, az] = self.0;
-        w.write_all(ax, &grid.x.coordinates())?;
-        w.write_all(ay, &grid.y.coordinates())?;
-        w.write_all(az, &grid.z.coordinates())
-    }
-}
-
-/// What goes into a SPEC §6 field map besides `/grid/*`, `/B`, `/gradB` and `/Bmag`.
-#[derive(Debug, Clone)]
-pub struct FieldMapSpec {
-    /// The map grid.
-    pub grid: Grid3,
-    /// Root attribute `units` (e.g. [`FIELD_MAP_UNITS`]).
-    pub units: String,
-    /// Root attribute `source_toml`: the exact input text.
-    pub source_toml: String,
-    /// Root attribute `fluxmap_version` (e.g. [`FLUXMAP_VERSION`]).
-    pub fluxmap_version: String,
-    /// Also write the `u8` mask `/on_source [nx,ny,nz]`.
-    pub on_source: bool,
-    /// Also write `/force`, `/torque` `[nx,ny,nz,3]` and `/force_max`, `/torque_max`
-    /// `[nx,ny,nz]` (a disturbance map).
-    pub disturbance: bool,
-    /// Further root attributes (for a disturbance map at least the moment, e.g.
-    /// `("moment_Am2", AttrValue::F64Array(vec![mx, my, mz]))`). `frame = "FCC"` is always
-    /// written and must not be repeated here.
-    pub extra_root_attrs: Vec<(String, AttrValue)>,
-}
-
-impl FieldMapSpec {
-    /// A plain field map (no `/on_source`, no disturbance datasets) with the default units
-    /// and version strings.
-    pub fn new(grid: Grid3, source_toml: impl Into<String>) -> FieldMapSpec {
-        FieldMapSpec {
-            grid,
-            units: FIELD_MAP_UNITS.into(),
-            source_toml: source_toml.into(),
-            fluxmap_version: FLUXMAP_VERSION.into(),
-            on_source: false,
-            disturbance: false,
-            extra_root_attrs: Vec::new(),
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy)]
-struct DisturbanceIds {
-    force: DatasetId,
-    torque: DatasetId,
-    force_max: DatasetId,
-    torque_max: DatasetId,
-}
-
-/// Streaming writer of a SPEC §6 field map (`/grid/x|y|z` written at creation; then
-/// x-slabs of field samples, in any order, possibly from several threads).
-#[derive(Debug)]
-pub struct FieldMapWriter {
-    w: H5Writer,
-    grid: Grid3,
-    b: DatasetId,
-    g: DatasetId,
-    bmag: DatasetId,
-    on_source: Option<DatasetId>,
-    dist: Option<DisturbanceIds>,
-}
-
-impl FieldMapWriter {
-    /// Plan the layout, create the temporary file and write the grid axes.
-    pub fn create(path: impl AsRef<Path>, spec: &FieldMapSpec) -> Result<FieldMapWriter> {
-        let grid = spec.grid;
-        let [nx, ny, nz] = grid.shape();
-        let mut p = H5Plan::new();
-        let axes = GridAxes::plan(&mut p, &grid)?;
-        let b = p.add_dataset("/B", &[nx, ny, nz, 3], H5Dtype::F64)?;
-        let g = p.add_dataset("/gradB", &[nx, ny, nz, 3, 3], H5Dtype::F64)?;
-        let bmag = p.add_dataset("/Bmag", &[nx, ny, nz], H5Dtype::F64)?;
-        let on_source = if spec.on_source {
-            Some(p.add_dataset("/on_source", &[nx, ny, nz], H5Dtype::U8)?)
-        } else {
-            None
-        };
-        let dist = if spec.disturbance {
-            Some(DisturbanceIds {
-                force: p.add_dataset("/force", &[nx, ny, nz, 3], H5Dtype::F64)?,
-                torque: p.add_dataset("/torque", &[nx, ny, nz, 3], H5Dtype::F64)?,
-                force_max: p.add_dataset("/force_max", &[nx, ny, nz], H5Dtype::F64)?,
-                torque_max: p.add_dataset("/torque_max", &[nx, ny, nz], H5Dtype::F64)?,
-            })
-        } else {
-            None
-        };
-        p.set_attr("/", "frame", AttrValue::Str("FCC".into()))?;
-        p.set_attr("/", "units", AttrValue::Str(spec.units.clone()))?;
-        p.set_attr("/", "source_toml", AttrValue::Str(spec.source_toml.clone()))?;
-        p.set_attr(
-            "/",
-            "fluxmap_version",
-            AttrValue::Str(spec.fluxmap_version.clone()),
-        )?;
-        for (name, value) in &spec.extra_root_attrs {
-            p.set_attr("/", name, value.clone())?;
-        }
-        for (id, unit) in [(b, "T"), (g, "T/m"), (bmag, "T")] {
-            p.set_dataset_attr(id, "units", AttrValue::Str(unit.into()))?;
-        }
-        if let Some(d) = &dist {
-            for (id, unit) in [
-                (d.force, "N"),
-                (d.torque, "N m"),
-                (d.force_max, "N"),
-                (d.torque_max, "N m"),
-            ] {
-                p.set_dataset_attr(id, "units", AttrValue::Str(unit.into()))?;
-            }
-        }
-        let w = H5Writer::create(path, &p)?;
-        axes.write(&w, &grid)?;
-        Ok(FieldMapWriter {
-            w,
-            grid,
-            b,
-            g,
-            bmag,
-            on_source,
-            dist,
-        })
-    }
-
-    /// The grid being written.
-    pub fn grid(&self) -> &Grid3 {
-        &self.grid
-    }
-
-    /// The underlying generic writer (e.g. to look up paths).
-    pub fn writer(&self) -> &H5Writer {
-        &self.w
-    }
-
-    fn planes(&self, i0: usize, len: usize, what: &str) -> Result<()> {
-        let plane = self.grid.plane_len();
-        if !len.is_multiple_of(plane) {
-            return Err(H5WriteError::RaggedRows {
-                dataset: what.to_string(),
-                len,
-                row_len: plane as u64,
-            });
-        }
-        let end = i0 as u64 + (len / plane) as u64;
-        if end > self.grid.x.n() as u64 {
-            return Err(H5WriteError::RowsOutOfRange {
-                dataset: what.to_string(),
-                first_row: i0 as u64,
-                end_row: end,
-                n_rows: self.grid.x.n() as u64,
-            });
-        }
-        Ok(())
-    }
-
-    /// Write B, gradB, |B| (and the on-source mask, if planned) of the x-planes
-    /// `i0..i0 + samples.len()/(ny·nz)`; `samples` is in grid order (see
-    /// [`Grid3::slab_points`]).
-    pub fn write_slab(&self, i0: usize, samples: &[FieldSample]) -> Result<()> {
-        self.planes(i0, samples.len(), "/B")?;
-        self.write_points(i0 * self.grid.plane_len(), samples)
-    }
-
-    /// Write B, gradB, |B| (and the on-source mask) of the grid points with flat C-order
-    /// indices `first..first + samples.len()`: any run, smaller than a plane if need be.
-    pub fn write_points(&self, first: usize, samples: &[FieldSample]) -> Result<()> {
-        let first = first as u64;
-        let mut v = Vec::with_capacity(samples.len() * 3);
-        v.extend(samples.iter().flat_map(|s| [s.b.x, s.b.y, s.b.z]));
-        self.w.write_elements(self.b, 3 * first, &v)?;
-        v.clear();
-        v.extend(samples.iter().map(|s| s.b.norm()));
-        self.w.write_elements(self.bmag, first, &v)?;
-        v.clear();
-        v.reserve(samples.len() * 9);
-        for s in samples {
-            for i in 0..3 {
-                for j in 0..3 {
-                    v.push(s.g[(i, j)]);
-                }
-            }
-        }
-        self.w.write_elements(self.g, 9 * first, &v)?;
-        if let Some(id) = self.on_source {
-            let m: Vec<u8> = samples.iter().map(|s| u8::from(s.on_source)).collect();
-            self.w.write_elements(id, first, &m)?;
-        }
-        Ok(())
-    }
-
-    /// Write the disturbance datasets of x-planes `i0..` (all four slices the same number
-    /// of nodes). Errors if the map was planned without `disturbance`.
-    pub fn write_disturbance_slab(
-        &self,
-        i0: usize,
-        force: &[Vec3],
-        torque: &[Vec3],
-        force_max: &[f64],
-        torque_max: &[f64],
-    ) -> Result<()> {
-        let Some(d) = self.dist else {
-            return Err(H5WriteError::NoSuchObject {
-                path: "/force".into(),
-            });
-        };
-        let n = force.len();
-        for (name, len) in [
-            ("/torque", torque.len()),
-            ("/force_max", force_max.len()),
-            ("/torque_max", torque_max.len()),
-        ] {
-            if len != n {
-                return Err(H5WriteError::RaggedRows {
-                    dataset: name.into(),
-                    len,
-                    row_len: n as u64,
-                });
-            }
-        }
-        self.planes(i0, n, "/force")?;
-        let flat = |a: &[Vec3]| -> Vec<f64> { a.iter().flat_map(|v| [v.x, v.y, v.z]).collect() };
-        self.w.write_rows(d.force, i0, &flat(force))?;
-        self.w.write_rows(d.torque, i0, &flat(torque))?;
-        self.w.write_rows(d.force_max, i0, force_max)?;
-        self.w.write_rows(d.torque_max, i0, torque_max)?;
-        Ok(())
-    }
-
-    /// Check completeness and fsync (see [`H5Writer::stage`]).
-    pub fn stage(self) -> Result<Staged> {
-        self.w.stage()
-    }
-
-    /// Check completeness, fsync and rename into place (see [`H5Writer::finish`]).
-    pub fn finish(self) -> Result<()> {
-        self.w.finish()
-    }
-}
 
 #[cfg(test)]
 mod tests {

@@ -22,7 +22,7 @@
 
 use std::path::Path;
 
-use crate::io::h5read::{H5ReadError, read_dataset_f64};
+use crate::io::formats::h5read::{H5ReadError, read_dataset_f64};
 use crate::magnet::sweep::{RowUnit, SweepError, SweepOptions, SweepRow, TorqueSweep};
 
 /// Every column a sweep may have.

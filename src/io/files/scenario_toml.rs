@@ -3,7 +3,7 @@
 //! the IP, z along the beam, y up), SI units.
 //!
 //! ```toml
-//! vehicle = "../vehicles/balloon1.toml"  # vehicle file (src/io/vehicle_toml.rs)
+//! vehicle = "../vehicles/balloon1.toml"  # vehicle file (src/io/files/vehicle_toml.rs)
 //! attitude = "euler"                     # optional: "euler" (default; a run reaching
 //!                                        #   θ = ±90° stops with an error) or "quaternion"
 //!
@@ -53,7 +53,7 @@
 //! ```
 //!
 //! An optional `[monte_carlo]` table sets what `--monte-carlo N` draws
-//! (src/io/monte_carlo_toml.rs).
+//! (src/io/files/monte_carlo_toml.rs).
 //!
 //! `body_moment_am2` and `motors` are mutually exclusive. Spinning rotors are sampled by the
 //! integrator (4 RK4 stages per control period): a real rotor speed (thousands of rpm) is
@@ -96,9 +96,9 @@ use crate::blimp::sim::station_autopilot::StationSettings;
 use crate::blimp::thrusters::ideal_six_axis;
 use crate::blimp::trajectory::Lspb3;
 use crate::blimp::vehicle::Vehicle;
-use crate::io::monte_carlo_toml::{MonteCarloSettings, RawMonteCarlo, monte_carlo_settings};
-use crate::io::toml_diag::{self, Diag, Exact, Limits, TomlError};
-use crate::io::vehicle_toml::load_vehicle;
+use crate::io::files::monte_carlo_toml::{MonteCarloSettings, RawMonteCarlo, monte_carlo_settings};
+use crate::io::files::vehicle_toml::load_vehicle;
+use crate::io::formats::toml_diag::{self, Diag, Exact, Limits, TomlError};
 use crate::math::Vec3;
 
 type S<T> = Spanned<T>;

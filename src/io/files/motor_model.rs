@@ -38,8 +38,8 @@ use std::path::Path;
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::io::atomic::{AtomicFile, Staged};
-use crate::io::toml_diag::{self, Diag, Limits, TomlError};
+use crate::io::formats::atomic::{AtomicFile, Staged};
+use crate::io::formats::toml_diag::{self, Diag, Limits, TomlError};
 use crate::magnet::{M2Law, TorqueModel};
 
 /// How the model was obtained.
@@ -255,7 +255,7 @@ pub fn format_motor_model(m: &MotorModel) -> String {
 }
 
 /// Write the model to `path`'s temporary; returns the complete file for
-/// [`commit_all`](crate::io::atomic::commit_all) (or [`Staged::commit`] alone).
+/// [`commit_all`](crate::io::formats::atomic::commit_all) (or [`Staged::commit`] alone).
 pub fn write_motor_model(path: &Path, m: &MotorModel) -> std::io::Result<Staged> {
     let mut f = AtomicFile::create(path)?;
     f.write_all(format_motor_model(m).as_bytes())?;

@@ -25,9 +25,11 @@
 
 use std::path::Path;
 
-use super::h5write::{AttrValue, FLUXMAP_VERSION, H5Dtype, H5Plan, H5WriteError, H5Writer};
 use crate::blimp::Vec6;
 use crate::blimp::sim::log::SimLog;
+use crate::io::formats::h5write::{
+    AttrValue, FLUXMAP_VERSION, H5Dtype, H5Plan, H5WriteError, H5Writer,
+};
 use crate::math::{Vec3, frames};
 
 /// Unit summary stored in the root `units` attribute.

@@ -58,7 +58,7 @@ use toml::Spanned;
 use crate::blimp::Vec6;
 use crate::blimp::thrusters::Thruster;
 use crate::blimp::vehicle::{Vehicle, VehicleParams};
-use crate::io::toml_diag::{self, Diag, Exact, Limits, TomlError};
+use crate::io::formats::toml_diag::{self, Diag, Exact, Limits, TomlError};
 use crate::math::{Mat3, Vec3};
 
 type S<T> = Spanned<T>;
@@ -262,7 +262,7 @@ pub fn load_vehicle(path: &Path) -> Result<Vehicle, TomlError> {
 mod tests {
     use super::*;
 
-    const GOOD: &str = include_str!("../../vehicles/balloon1.toml");
+    const GOOD: &str = include_str!("../../../vehicles/balloon1.toml");
 
     fn err(text: &str) -> String {
         parse_vehicle(text, "v.toml").unwrap_err().to_string()
