@@ -63,6 +63,7 @@ pub mod mesher;
 pub mod msh;
 pub mod msh3d;
 mod msh_parse;
+mod msh_write;
 pub mod predicates;
 pub mod quality;
 pub mod quality3d;

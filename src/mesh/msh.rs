@@ -30,7 +30,8 @@
 //! nodes are dropped; nodes are numbered by increasing node tag and elements by
 //! increasing element tag.
 
-use super::msh_parse::{UsedNodes, parse};
+use super::msh_parse::{Element, UsedNodes, parse};
+use super::msh_write::MshMesh;
 use super::{BoundaryEdge, Mesh2d};
 use std::io::{BufRead, Write};
 
@@ -125,190 +126,26 @@ pub enum MshError {
 }
 
 /// Write `mesh` as Gmsh 4.1 ASCII.
-pub fn write_msh<W: Write>(mesh: &Mesh2d, mut w: W) -> Result<(), MshError> {
-    let nr = mesh.region_names.len();
-    let nb = mesh.boundary_names.len();
-    let nn = mesh.nodes.len();
-    if mesh.triangle_region.len() != mesh.triangles.len() {
-        return Err(MshError::BadMesh(format!(
-            "{} triangles but {} triangle regions",
-            mesh.triangles.len(),
-            mesh.triangle_region.len()
-        )));
+pub fn write_msh<W: Write>(mesh: &Mesh2d, w: W) -> Result<(), MshError> {
+    MshMesh {
+        dim: 2,
+        face_type: 1,
+        cell_type: 2,
+        cell_words: ("triangle", "triangles"),
+        face_word: "boundary edge",
+        node_count: mesh.nodes.len(),
+        node: &|i| {
+            let [x, y] = mesh.nodes[i];
+            [x, y, 0.0]
+        },
+        cells: &mesh.triangles,
+        cell_region: &mesh.triangle_region,
+        face_count: mesh.boundary_edges.len(),
+        face: &|k| (mesh.boundary_edges[k].nodes, mesh.boundary_edges[k].tag),
+        region_names: &mesh.region_names,
+        boundary_names: &mesh.boundary_names,
     }
-    for (k, t) in mesh.triangles.iter().enumerate() {
-        if t.iter().any(|&i| i >= nn) {
-            return Err(MshError::BadMesh(format!(
-                "triangle {k} refers to a missing node"
-            )));
-        }
-        if mesh.triangle_region[k] as usize >= nr {
-            return Err(MshError::BadMesh(format!(
-                "triangle {k} has region {} but only {nr} region names",
-                mesh.triangle_region[k]
-            )));
-        }
-    }
-    for (k, e) in mesh.boundary_edges.iter().enumerate() {
-        if e.nodes.iter().any(|&i| i >= nn) || e.tag as usize >= nb {
-            return Err(MshError::BadMesh(format!(
-                "boundary edge {k} refers to a missing node or an unnamed tag {}",
-                e.tag
-            )));
-        }
-    }
-    if nr == 0 && nn > 0 {
-        return Err(MshError::BadMesh("a mesh with nodes but no regions".into()));
-    }
-    // Physical names are quoted, one per line: " becomes ', line breaks become spaces.
-    let quote = |s: &str| s.replace('"', "'").replace(['\n', '\r'], " ");
-    writeln!(w, "$MeshFormat\n4.1 0 8\n$EndMeshFormat")?;
-    writeln!(w, "$PhysicalNames\n{}", nr + nb)?;
-    for (t, n) in mesh.boundary_names.iter().enumerate() {
-        writeln!(w, "1 {} \"{}\"", t + 1, quote(n))?;
-    }
-    for (r, n) in mesh.region_names.iter().enumerate() {
-        writeln!(w, "2 {} \"{}\"", r + 1, quote(n))?;
-    }
-    writeln!(w, "$EndPhysicalNames")?;
-
-    // Bounding boxes of entities.
-    let empty = [
-        f64::INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::NEG_INFINITY,
-    ];
-    let grow = |b: &mut [f64; 4], p: [f64; 2]| {
-        b[0] = b[0].min(p[0]);
-        b[1] = b[1].min(p[1]);
-        b[2] = b[2].max(p[0]);
-        b[3] = b[3].max(p[1]);
-    };
-    let mut sbox = vec![empty; nr];
-    let mut node_entity = vec![usize::MAX; nn];
-    for (k, t) in mesh.triangles.iter().enumerate() {
-        let r = mesh.triangle_region[k] as usize;
-        for &i in t {
-            grow(&mut sbox[r], mesh.nodes[i]);
-            node_entity[i] = node_entity[i].min(r);
-        }
-    }
-    let mut cbox = vec![empty; nb];
-    for e in &mesh.boundary_edges {
-        for &i in &e.nodes {
-            grow(&mut cbox[e.tag as usize], mesh.nodes[i]);
-        }
-    }
-    let fix = |b: [f64; 4]| if b[0].is_finite() { b } else { [0.0; 4] };
-    writeln!(w, "$Entities\n0 {nb} {nr} 0")?;
-    for (t, b) in cbox.iter().enumerate() {
-        let b = fix(*b);
-        writeln!(
-            w,
-            "{} {} {} 0 {} {} 0 1 {} 0",
-            t + 1,
-            b[0],
-            b[1],
-            b[2],
-            b[3],
-            t + 1
-        )?;
-    }
-    for (r, b) in sbox.iter().enumerate() {
-        let b = fix(*b);
-        writeln!(
-            w,
-            "{} {} {} 0 {} {} 0 1 {} 0",
-            r + 1,
-            b[0],
-            b[1],
-            b[2],
-            b[3],
-            r + 1
-        )?;
-    }
-    writeln!(w, "$EndEntities")?;
-
-    // Nodes: one block per surface (unused nodes go to the first surface).
-    for e in node_entity.iter_mut() {
-        if *e == usize::MAX {
-            *e = 0;
-        }
-    }
-    let mut by_entity: Vec<Vec<usize>> = vec![Vec::new(); nr.max(1)];
-    for (i, &e) in node_entity.iter().enumerate() {
-        by_entity[e].push(i);
-    }
-    let blocks = by_entity.iter().filter(|v| !v.is_empty()).count();
-    writeln!(
-        w,
-        "$Nodes\n{} {} {} {}",
-        blocks,
-        nn,
-        if nn > 0 { 1 } else { 0 },
-        nn
-    )?;
-    for (r, ids) in by_entity.iter().enumerate() {
-        if ids.is_empty() {
-            continue;
-        }
-        writeln!(w, "2 {} 0 {}", r + 1, ids.len())?;
-        for &i in ids {
-            writeln!(w, "{}", i + 1)?;
-        }
-        for &i in ids {
-            let p = mesh.nodes[i];
-            writeln!(w, "{} {} 0", p[0], p[1])?;
-        }
-    }
-    writeln!(w, "$EndNodes")?;
-
-    // Elements: lines per boundary tag, then triangles per region.
-    let mut lines: Vec<Vec<usize>> = vec![Vec::new(); nb];
-    for (k, e) in mesh.boundary_edges.iter().enumerate() {
-        lines[e.tag as usize].push(k);
-    }
-    let mut tris: Vec<Vec<usize>> = vec![Vec::new(); nr];
-    for (k, &r) in mesh.triangle_region.iter().enumerate() {
-        tris[r as usize].push(k);
-    }
-    let ne = mesh.boundary_edges.len() + mesh.triangles.len();
-    let blocks = lines.iter().filter(|v| !v.is_empty()).count()
-        + tris.iter().filter(|v| !v.is_empty()).count();
-    writeln!(
-        w,
-        "$Elements\n{} {} {} {}",
-        blocks,
-        ne,
-        if ne > 0 { 1 } else { 0 },
-        ne
-    )?;
-    // Element tags keep the mesh order: edge k → k + 1, triangle k → #edges + k + 1.
-    let nl = mesh.boundary_edges.len();
-    for (t, ks) in lines.iter().enumerate() {
-        if ks.is_empty() {
-            continue;
-        }
-        writeln!(w, "1 {} 1 {}", t + 1, ks.len())?;
-        for &k in ks {
-            let n = mesh.boundary_edges[k].nodes;
-            writeln!(w, "{} {} {}", k + 1, n[0] + 1, n[1] + 1)?;
-        }
-    }
-    for (r, ks) in tris.iter().enumerate() {
-        if ks.is_empty() {
-            continue;
-        }
-        writeln!(w, "2 {} 2 {}", r + 1, ks.len())?;
-        for &k in ks {
-            let n = mesh.triangles[k];
-            writeln!(w, "{} {} {} {}", nl + k + 1, n[0] + 1, n[1] + 1, n[2] + 1)?;
-        }
-    }
-    writeln!(w, "$EndElements")?;
-    w.flush()?;
-    Ok(())
+    .write(w)
 }
 
 /// Read a Gmsh 4.1 ASCII mesh (see the module documentation for what is accepted).
@@ -326,8 +163,8 @@ pub fn read_msh_str(text: &str) -> Result<Mesh2d, MshError> {
         "3-node triangles (type 2), 2-node lines (type 1) and points (type 15)",
     )?;
     // (element tag, node tags, entity, line)
-    let mut tri_el: Vec<(u64, [u64; 3], i64, usize)> = Vec::new();
-    let mut line_el: Vec<(u64, [u64; 2], i64, usize)> = Vec::new();
+    let mut tri_el: Vec<Element<3>> = Vec::new();
+    let mut line_el: Vec<Element<2>> = Vec::new();
     for e in &raw.elements {
         let n = e.nodes;
         match e.ty {
@@ -339,14 +176,8 @@ pub fn read_msh_str(text: &str) -> Result<Mesh2d, MshError> {
         return Err(MshError::NoTriangles);
     }
     // Physical groups → regions and boundary tags, by increasing physical tag.
-    let mut region_used = Vec::with_capacity(tri_el.len());
-    for &(_, _, ent, _) in &tri_el {
-        match raw.phys_of(2, ent) {
-            Some(p) => region_used.push(p),
-            None => return Err(MshError::NoPhysicalSurface { entity: ent }),
-        }
-    }
-    let (region_of, region_names) = raw.numbered_groups(2, region_used, "region");
+    let (region_of, region_names) =
+        raw.region_groups(2, &tri_el, |entity| MshError::NoPhysicalSurface { entity })?;
     let (bnd_of, boundary_names) = raw.numbered_groups(
         1,
         line_el.iter().filter_map(|e| raw.phys_of(1, e.2)),
@@ -356,24 +187,8 @@ pub fn read_msh_str(text: &str) -> Result<Mesh2d, MshError> {
     line_el.sort_by_key(|e| e.0);
     line_el.retain(|e| raw.phys_of(1, e.2).is_some());
     let mut used = UsedNodes::new(&raw);
-    let mut tri_raw = Vec::with_capacity(tri_el.len());
-    for &(_, t, ent, line) in &tri_el {
-        let mut ids = [0; 3];
-        for k in 0..3 {
-            ids[k] = used.lookup(&raw, t[k], line)?;
-        }
-        tri_raw.push((ids, ent));
-    }
-    let mut line_raw = Vec::with_capacity(line_el.len());
-    for &(_, l, ent, line) in &line_el {
-        line_raw.push((
-            [
-                used.lookup(&raw, l[0], line)?,
-                used.lookup(&raw, l[1], line)?,
-            ],
-            ent,
-        ));
-    }
+    let tri_raw = used.lookup_elements(&raw, &tri_el)?;
+    let line_raw = used.lookup_elements(&raw, &line_el)?;
     let (newid, used) = used.finish();
     let coords = &raw.coords;
     let nodes: Vec<[f64; 2]> = used

@@ -26,174 +26,29 @@
 //! element tag.
 
 use super::msh::MshError;
-use super::msh_parse::{UsedNodes, parse};
+use super::msh_parse::{Element, UsedNodes, parse};
+use super::msh_write::MshMesh;
 use super::{BoundaryFace, Mesh3d};
 use std::io::{BufRead, Write};
 
 /// Write `mesh` as Gmsh 4.1 ASCII (see the module documentation).
-pub fn write_msh3d<W: Write>(mesh: &Mesh3d, mut w: W) -> Result<(), MshError> {
-    check_for_writing(mesh)?;
-    let nr = mesh.region_names.len();
-    let nb = mesh.boundary_names.len();
-    let nn = mesh.nodes.len();
-    let quote = |s: &str| s.replace('"', "'").replace(['\n', '\r'], " ");
-    writeln!(w, "$MeshFormat\n4.1 0 8\n$EndMeshFormat")?;
-    writeln!(w, "$PhysicalNames\n{}", nr + nb)?;
-    for (t, n) in mesh.boundary_names.iter().enumerate() {
-        writeln!(w, "2 {} \"{}\"", t + 1, quote(n))?;
+pub fn write_msh3d<W: Write>(mesh: &Mesh3d, w: W) -> Result<(), MshError> {
+    MshMesh {
+        dim: 3,
+        face_type: 2,
+        cell_type: 4,
+        cell_words: ("tetrahedron", "tetrahedra"),
+        face_word: "boundary face",
+        node_count: mesh.nodes.len(),
+        node: &|i| mesh.nodes[i],
+        cells: &mesh.tets,
+        cell_region: &mesh.tet_region,
+        face_count: mesh.boundary_faces.len(),
+        face: &|k| (mesh.boundary_faces[k].nodes, mesh.boundary_faces[k].tag),
+        region_names: &mesh.region_names,
+        boundary_names: &mesh.boundary_names,
     }
-    for (r, n) in mesh.region_names.iter().enumerate() {
-        writeln!(w, "3 {} \"{}\"", r + 1, quote(n))?;
-    }
-    writeln!(w, "$EndPhysicalNames")?;
-
-    let empty = [f64::INFINITY, f64::INFINITY, f64::INFINITY].map(|x| [x, -x]);
-    let grow = |b: &mut [[f64; 2]; 3], p: [f64; 3]| {
-        for k in 0..3 {
-            b[k][0] = b[k][0].min(p[k]);
-            b[k][1] = b[k][1].max(p[k]);
-        }
-    };
-    let mut vbox = vec![empty; nr];
-    let mut node_entity = vec![usize::MAX; nn];
-    for (k, t) in mesh.tets.iter().enumerate() {
-        let r = mesh.tet_region[k] as usize;
-        for &i in t {
-            grow(&mut vbox[r], mesh.nodes[i]);
-            node_entity[i] = node_entity[i].min(r);
-        }
-    }
-    let mut sbox = vec![empty; nb];
-    for f in &mesh.boundary_faces {
-        for &i in &f.nodes {
-            grow(&mut sbox[f.tag as usize], mesh.nodes[i]);
-        }
-    }
-    let bbox = |b: &[[f64; 2]; 3]| {
-        if b[0][0].is_finite() {
-            format!(
-                "{} {} {} {} {} {}",
-                b[0][0], b[1][0], b[2][0], b[0][1], b[1][1], b[2][1]
-            )
-        } else {
-            "0 0 0 0 0 0".to_string()
-        }
-    };
-    writeln!(w, "$Entities\n0 0 {nb} {nr}")?;
-    for (t, b) in sbox.iter().enumerate() {
-        writeln!(w, "{} {} 1 {} 0", t + 1, bbox(b), t + 1)?;
-    }
-    for (r, b) in vbox.iter().enumerate() {
-        writeln!(w, "{} {} 1 {} 0", r + 1, bbox(b), r + 1)?;
-    }
-    writeln!(w, "$EndEntities")?;
-
-    // Nodes: one block per volume (unused nodes go to the first volume).
-    let mut by_entity: Vec<Vec<usize>> = vec![Vec::new(); nr.max(1)];
-    for (i, &e) in node_entity.iter().enumerate() {
-        by_entity[if e == usize::MAX { 0 } else { e }].push(i);
-    }
-    let blocks = by_entity.iter().filter(|v| !v.is_empty()).count();
-    writeln!(w, "$Nodes\n{blocks} {nn} {} {nn}", usize::from(nn > 0))?;
-    for (r, ids) in by_entity.iter().enumerate() {
-        if ids.is_empty() {
-            continue;
-        }
-        writeln!(w, "3 {} 0 {}", r + 1, ids.len())?;
-        for &i in ids {
-            writeln!(w, "{}", i + 1)?;
-        }
-        for &i in ids {
-            let p = mesh.nodes[i];
-            writeln!(w, "{} {} {}", p[0], p[1], p[2])?;
-        }
-    }
-    writeln!(w, "$EndNodes")?;
-
-    let mut faces: Vec<Vec<usize>> = vec![Vec::new(); nb];
-    for (k, f) in mesh.boundary_faces.iter().enumerate() {
-        faces[f.tag as usize].push(k);
-    }
-    let mut tets: Vec<Vec<usize>> = vec![Vec::new(); nr];
-    for (k, &r) in mesh.tet_region.iter().enumerate() {
-        tets[r as usize].push(k);
-    }
-    let nf = mesh.boundary_faces.len();
-    let ne = nf + mesh.tets.len();
-    let blocks = faces.iter().chain(&tets).filter(|v| !v.is_empty()).count();
-    writeln!(w, "$Elements\n{blocks} {ne} {} {ne}", usize::from(ne > 0))?;
-    // Element tags keep the mesh order: face k → k + 1, tetrahedron k → #faces + k + 1.
-    for (t, ks) in faces.iter().enumerate() {
-        if ks.is_empty() {
-            continue;
-        }
-        writeln!(w, "2 {} 2 {}", t + 1, ks.len())?;
-        for &k in ks {
-            let n = mesh.boundary_faces[k].nodes;
-            writeln!(w, "{} {} {} {}", k + 1, n[0] + 1, n[1] + 1, n[2] + 1)?;
-        }
-    }
-    for (r, ks) in tets.iter().enumerate() {
-        if ks.is_empty() {
-            continue;
-        }
-        writeln!(w, "3 {} 4 {}", r + 1, ks.len())?;
-        for &k in ks {
-            let n = mesh.tets[k];
-            writeln!(
-                w,
-                "{} {} {} {} {}",
-                nf + k + 1,
-                n[0] + 1,
-                n[1] + 1,
-                n[2] + 1,
-                n[3] + 1
-            )?;
-        }
-    }
-    writeln!(w, "$EndElements")?;
-    w.flush()?;
-    Ok(())
-}
-
-fn check_for_writing(mesh: &Mesh3d) -> Result<(), MshError> {
-    let (nr, nb, nn) = (
-        mesh.region_names.len(),
-        mesh.boundary_names.len(),
-        mesh.nodes.len(),
-    );
-    if mesh.tet_region.len() != mesh.tets.len() {
-        return Err(MshError::BadMesh(format!(
-            "{} tetrahedra but {} tetrahedron regions",
-            mesh.tets.len(),
-            mesh.tet_region.len()
-        )));
-    }
-    for (k, t) in mesh.tets.iter().enumerate() {
-        if t.iter().any(|&i| i >= nn) {
-            return Err(MshError::BadMesh(format!(
-                "tetrahedron {k} refers to a missing node"
-            )));
-        }
-        if mesh.tet_region[k] as usize >= nr {
-            return Err(MshError::BadMesh(format!(
-                "tetrahedron {k} has region {} but only {nr} region names",
-                mesh.tet_region[k]
-            )));
-        }
-    }
-    for (k, f) in mesh.boundary_faces.iter().enumerate() {
-        if f.nodes.iter().any(|&i| i >= nn) || f.tag as usize >= nb {
-            return Err(MshError::BadMesh(format!(
-                "boundary face {k} refers to a missing node or an unnamed tag {}",
-                f.tag
-            )));
-        }
-    }
-    if nr == 0 && nn > 0 {
-        return Err(MshError::BadMesh("a mesh with nodes but no regions".into()));
-    }
-    Ok(())
+    .write(w)
 }
 
 /// Read a Gmsh 4.1 ASCII tetrahedral mesh (see the module documentation).
@@ -211,8 +66,8 @@ pub fn read_msh3d_str(text: &str) -> Result<Mesh3d, MshError> {
         "4-node tetrahedra (type 4), 3-node triangles (type 2), 2-node lines (type 1) and \
          points (type 15)",
     )?;
-    let mut tet_el: Vec<(u64, [u64; 4], i64, usize)> = Vec::new();
-    let mut tri_el: Vec<(u64, [u64; 3], i64, usize)> = Vec::new();
+    let mut tet_el: Vec<Element<4>> = Vec::new();
+    let mut tri_el: Vec<Element<3>> = Vec::new();
     for e in &raw.elements {
         let n = e.nodes;
         match e.ty {
@@ -226,14 +81,8 @@ pub fn read_msh3d_str(text: &str) -> Result<Mesh3d, MshError> {
     if tet_el.is_empty() {
         return Err(MshError::NoTetrahedra);
     }
-    let mut region_used = Vec::with_capacity(tet_el.len());
-    for &(_, _, ent, _) in &tet_el {
-        match raw.phys_of(3, ent) {
-            Some(p) => region_used.push(p),
-            None => return Err(MshError::NoPhysicalVolume { entity: ent }),
-        }
-    }
-    let (region_of, region_names) = raw.numbered_groups(3, region_used, "region");
+    let (region_of, region_names) =
+        raw.region_groups(3, &tet_el, |entity| MshError::NoPhysicalVolume { entity })?;
     let (bnd_of, boundary_names) = raw.numbered_groups(
         2,
         tri_el.iter().filter_map(|e| raw.phys_of(2, e.2)),
@@ -242,22 +91,8 @@ pub fn read_msh3d_str(text: &str) -> Result<Mesh3d, MshError> {
     tet_el.sort_by_key(|e| e.0);
     tri_el.sort_by_key(|e| e.0);
     let mut used = UsedNodes::new(&raw);
-    let mut tet_raw = Vec::with_capacity(tet_el.len());
-    for &(_, t, ent, line) in &tet_el {
-        let mut ids = [0; 4];
-        for k in 0..4 {
-            ids[k] = used.lookup(&raw, t[k], line)?;
-        }
-        tet_raw.push((ids, ent));
-    }
-    let mut tri_raw = Vec::with_capacity(tri_el.len());
-    for &(_, t, ent, line) in &tri_el {
-        let mut ids = [0; 3];
-        for k in 0..3 {
-            ids[k] = used.lookup(&raw, t[k], line)?;
-        }
-        tri_raw.push((ids, ent));
-    }
+    let tet_raw = used.lookup_elements(&raw, &tet_el)?;
+    let tri_raw = used.lookup_elements(&raw, &tri_el)?;
     let (newid, used) = used.finish();
     let mut mesh = Mesh3d {
         nodes: used.iter().map(|&(_, i)| raw.coords[i]).collect(),

@@ -20,6 +20,10 @@ pub(crate) struct RawElement {
     pub line: usize,
 }
 
+/// An element of `N` nodes taken from [`RawMsh::elements`] by a reader: (element tag,
+/// node tags, entity, line).
+pub(crate) type Element<const N: usize> = (u64, [u64; N], i64, usize);
+
 /// The content of a `.msh` file.
 pub(crate) struct RawMsh {
     /// (dim, physical tag) → name.
@@ -40,6 +44,25 @@ impl RawMsh {
         self.entity_phys
             .get(&(dim, entity))
             .and_then(|v| v.first().copied())
+    }
+
+    /// The cells' regions: the physical groups of dimension `dim` of the `cells`' entities
+    /// (and the named ones), as for [`RawMsh::numbered_groups`] with prefix "region";
+    /// `unassigned` is the error for a cell whose entity has no physical group.
+    pub fn region_groups<const N: usize>(
+        &self,
+        dim: u32,
+        cells: &[Element<N>],
+        unassigned: fn(i64) -> MshError,
+    ) -> Result<(HashMap<i64, u32>, Vec<String>), MshError> {
+        let mut region_used = Vec::with_capacity(cells.len());
+        for &(_, _, ent, _) in cells {
+            match self.phys_of(dim, ent) {
+                Some(p) => region_used.push(p),
+                None => return Err(unassigned(ent)),
+            }
+        }
+        Ok(self.numbered_groups(dim, region_used, "region"))
     }
 
     /// Physical groups of dimension `dim` (the named ones and `used`), numbered by
@@ -359,6 +382,34 @@ impl UsedNodes {
             self.used.push((tag, i));
         }
         Ok(i)
+    }
+
+    /// File indices of the nodes `tags` (of an element at `line`), in order, marking them
+    /// used.
+    pub fn lookup_all<const N: usize>(
+        &mut self,
+        raw: &RawMsh,
+        tags: [u64; N],
+        line: usize,
+    ) -> Result<[usize; N], MshError> {
+        let mut ids = [0; N];
+        for k in 0..N {
+            ids[k] = self.lookup(raw, tags[k], line)?;
+        }
+        Ok(ids)
+    }
+
+    /// The file indices of the nodes of each element (marking them used) with its entity.
+    pub fn lookup_elements<const N: usize>(
+        &mut self,
+        raw: &RawMsh,
+        elements: &[Element<N>],
+    ) -> Result<Vec<([usize; N], i64)>, MshError> {
+        let mut out = Vec::with_capacity(elements.len());
+        for &(_, tags, ent, line) in elements {
+            out.push((self.lookup_all(raw, tags, line)?, ent));
+        }
+        Ok(out)
     }
 
     /// (file index → new index, with `usize::MAX` for unused nodes; new index → (tag,
