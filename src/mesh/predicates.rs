@@ -49,9 +49,14 @@ fn split(a: f64) -> (f64, f64) {
 
 #[inline(always)]
 fn two_product(a: f64, b: f64) -> (f64, f64) {
+    two_product_presplit(a, b, split(b))
+}
+
+/// [`two_product`] with `b` already split (`(bhi, blo) = split(b)`).
+#[inline(always)]
+fn two_product_presplit(a: f64, b: f64, (bhi, blo): (f64, f64)) -> (f64, f64) {
     let x = a * b;
     let (ahi, alo) = split(a);
-    let (bhi, blo) = split(b);
     let err1 = x - ahi * bhi;
     let err2 = err1 - alo * bhi;
     let err3 = err2 - ahi * blo;
@@ -62,83 +67,33 @@ fn two_product(a: f64, b: f64) -> (f64, f64) {
 /// components eliminated. Returns the length of `h`. `h` must hold `e.len() + f.len()`.
 fn expansion_sum(e: &[f64], f: &[f64], h: &mut [f64]) -> usize {
     // Shewchuk's fast_expansion_sum_zeroelim (needs round-to-even).
-    let (elen, flen) = (e.len(), f.len());
-    if elen == 0 {
-        h[..flen].copy_from_slice(f);
-        return flen;
+    if e.is_empty() {
+        h[..f.len()].copy_from_slice(f);
+        return f.len();
     }
-    if flen == 0 {
-        h[..elen].copy_from_slice(e);
-        return elen;
+    if f.is_empty() {
+        h[..e.len()].copy_from_slice(e);
+        return e.len();
     }
-    let (mut ei, mut fi) = (0usize, 0usize);
-    let mut enow = e[0];
-    let mut fnow = f[0];
-    let mut q;
-    if (fnow > enow) == (fnow > -enow) {
-        q = enow;
-        ei += 1;
-        enow = if ei < elen { e[ei] } else { 0.0 };
-    } else {
-        q = fnow;
-        fi += 1;
-        fnow = if fi < flen { f[fi] } else { 0.0 };
-    }
+    let mut e = Components::new(e);
+    let mut f = Components::new(f);
+    let mut q = smaller_next(&mut e, &mut f);
     let mut hlen = 0usize;
-    if ei < elen && fi < flen {
-        let (qn, hh) = if (fnow > enow) == (fnow > -enow) {
-            let r = fast_two_sum(enow, q);
-            ei += 1;
-            enow = if ei < elen { e[ei] } else { 0.0 };
-            r
-        } else {
-            let r = fast_two_sum(fnow, q);
-            fi += 1;
-            fnow = if fi < flen { f[fi] } else { 0.0 };
-            r
-        };
+    if e.more() && f.more() {
+        let (qn, hh) = fast_two_sum(smaller_next(&mut e, &mut f), q);
         q = qn;
-        if hh != 0.0 {
-            h[hlen] = hh;
-            hlen += 1;
-        }
-        while ei < elen && fi < flen {
-            let (qn, hh) = if (fnow > enow) == (fnow > -enow) {
-                let r = two_sum(q, enow);
-                ei += 1;
-                enow = if ei < elen { e[ei] } else { 0.0 };
-                r
-            } else {
-                let r = two_sum(q, fnow);
-                fi += 1;
-                fnow = if fi < flen { f[fi] } else { 0.0 };
-                r
-            };
+        push_nonzero(h, &mut hlen, hh);
+        while e.more() && f.more() {
+            let (qn, hh) = two_sum(q, smaller_next(&mut e, &mut f));
             q = qn;
-            if hh != 0.0 {
-                h[hlen] = hh;
-                hlen += 1;
-            }
+            push_nonzero(h, &mut hlen, hh);
         }
     }
-    while ei < elen {
-        let (qn, hh) = two_sum(q, enow);
-        ei += 1;
-        enow = if ei < elen { e[ei] } else { 0.0 };
-        q = qn;
-        if hh != 0.0 {
-            h[hlen] = hh;
-            hlen += 1;
-        }
-    }
-    while fi < flen {
-        let (qn, hh) = two_sum(q, fnow);
-        fi += 1;
-        fnow = if fi < flen { f[fi] } else { 0.0 };
-        q = qn;
-        if hh != 0.0 {
-            h[hlen] = hh;
-            hlen += 1;
+    for rest in [&mut e, &mut f] {
+        while rest.more() {
+            let (qn, hh) = two_sum(q, rest.take());
+            q = qn;
+            push_nonzero(h, &mut hlen, hh);
         }
     }
     if q != 0.0 || hlen == 0 {
@@ -146,6 +101,57 @@ fn expansion_sum(e: &[f64], f: &[f64], h: &mut [f64]) -> usize {
         hlen += 1;
     }
     hlen
+}
+
+/// The components of an expansion not yet merged by [`expansion_sum`].
+struct Components<'a> {
+    e: &'a [f64],
+    /// Index of the current component.
+    i: usize,
+    /// The current component (0 after the last).
+    now: f64,
+}
+
+impl<'a> Components<'a> {
+    fn new(e: &'a [f64]) -> Self {
+        Components { e, i: 0, now: e[0] }
+    }
+
+    /// Whether a component is left.
+    fn more(&self) -> bool {
+        self.i < self.e.len()
+    }
+
+    /// The current component; moves on to the next.
+    fn take(&mut self) -> f64 {
+        let x = self.now;
+        self.i += 1;
+        self.now = if self.i < self.e.len() {
+            self.e[self.i]
+        } else {
+            0.0
+        };
+        x
+    }
+}
+
+/// The next component of the merge of `e` and `f`: the one of smaller magnitude.
+#[inline(always)]
+fn smaller_next(e: &mut Components, f: &mut Components) -> f64 {
+    if (f.now > e.now) == (f.now > -e.now) {
+        e.take()
+    } else {
+        f.take()
+    }
+}
+
+/// Append `x` to `h[..*hlen]` unless it is zero (zero elimination).
+#[inline(always)]
+fn push_nonzero(h: &mut [f64], hlen: &mut usize, x: f64) {
+    if x != 0.0 {
+        h[*hlen] = x;
+        *hlen += 1;
+    }
 }
 
 #[inline(always)]
@@ -161,34 +167,18 @@ fn scale_expansion(e: &[f64], b: f64, h: &mut [f64]) -> usize {
         h[0] = 0.0;
         return 1;
     }
-    let (bhi, blo) = split(b);
-    let prod = |a: f64| -> (f64, f64) {
-        let x = a * b;
-        let (ahi, alo) = split(a);
-        let err1 = x - ahi * bhi;
-        let err2 = err1 - alo * bhi;
-        let err3 = err2 - ahi * blo;
-        (x, alo * blo - err3)
-    };
+    let bsplit = split(b);
+    let prod = |a: f64| two_product_presplit(a, b, bsplit);
     let (mut q, hh) = prod(e[0]);
     let mut hlen = 0;
-    if hh != 0.0 {
-        h[hlen] = hh;
-        hlen += 1;
-    }
+    push_nonzero(h, &mut hlen, hh);
     for &ei in &e[1..] {
         let (p1, p0) = prod(ei);
         let (sum, hh) = two_sum(q, p0);
-        if hh != 0.0 {
-            h[hlen] = hh;
-            hlen += 1;
-        }
+        push_nonzero(h, &mut hlen, hh);
         let (qn, hh) = fast_two_sum(p1, sum);
         q = qn;
-        if hh != 0.0 {
-            h[hlen] = hh;
-            hlen += 1;
-        }
+        push_nonzero(h, &mut hlen, hh);
     }
     if q != 0.0 || hlen == 0 {
         h[hlen] = q;
@@ -197,8 +187,8 @@ fn scale_expansion(e: &[f64], b: f64, h: &mut [f64]) -> usize {
     hlen
 }
 
-/// `out = e * f` for expansions. `out` must hold `2 * e.len() * f.len()`; `tmp` and `acc`
-/// scratch of the same size. Returns the length.
+/// `out = e * f` for expansions (`e` of up to 32 components). `out` must hold
+/// `2 * e.len() * f.len()`; `tmp` is scratch of the same size. Returns the length.
 fn expansion_product(e: &[f64], f: &[f64], out: &mut [f64], tmp: &mut [f64]) -> usize {
     let mut len = 1;
     out[0] = 0.0;
@@ -331,62 +321,35 @@ fn incircle_full(a: [f64; 4], b: [f64; 4], c: [f64; 4]) -> f64 {
     let by = [bdyt, bdy];
     let cx = [cdxt, cdx];
     let cy = [cdyt, cdy];
-    let mut tmp = [0.0f64; 1024];
-    // 2×2 cross terms (16 components max).
-    let cross = |p: &[f64; 2], q: &[f64; 2], r: &[f64; 2], s: &[f64; 2], out: &mut [f64; 16]| {
-        // p*q - r*s
+    // p*q + r*s (16 components max).
+    let product_sum = |p: &[f64; 2], q: &[f64; 2], r: &[f64; 2], s: &[f64; 2], out: &mut [f64]| {
         let mut t1 = [0.0; 8];
         let mut t2 = [0.0; 8];
         let mut tt = [0.0; 8];
         let l1 = expansion_product(p, q, &mut t1, &mut tt);
-        let rn = [-r[0], -r[1]];
-        let l2 = expansion_product(&rn, s, &mut t2, &mut tt);
+        let l2 = expansion_product(r, s, &mut t2, &mut tt);
         expansion_sum(&t1[..l1], &t2[..l2], out)
     };
+    // 2×2 cross terms p*q - r*s.
+    let cross =
+        |p, q, r: &[f64; 2], s, out: &mut [f64; 16]| product_sum(p, q, &[-r[0], -r[1]], s, out);
     let mut bc = [0.0; 16];
     let mut ca = [0.0; 16];
     let mut ab = [0.0; 16];
     let lbc = cross(&bx, &cy, &cx, &by, &mut bc);
     let lca = cross(&cx, &ay, &ax, &cy, &mut ca);
     let lab = cross(&ax, &by, &bx, &ay, &mut ab);
-    let lift = |x: &[f64; 2], y: &[f64; 2], out: &mut [f64; 16]| {
-        let mut t1 = [0.0; 8];
-        let mut t2 = [0.0; 8];
-        let mut tt = [0.0; 8];
-        let l1 = expansion_product(x, x, &mut t1, &mut tt);
-        let l2 = expansion_product(y, y, &mut t2, &mut tt);
-        expansion_sum(&t1[..l1], &t2[..l2], out)
-    };
+    let lift = |x, y, out: &mut [f64; 16]| product_sum(x, x, y, y, out);
     let mut la = [0.0; 16];
     let mut lb = [0.0; 16];
     let mut lc = [0.0; 16];
     let lla = lift(&ax, &ay, &mut la);
     let llb = lift(&bx, &by, &mut lb);
     let llc = lift(&cx, &cy, &mut lc);
-    let mut t_a = [0.0f64; 512];
-    let mut t_b = [0.0f64; 512];
-    let mut t_c = [0.0f64; 512];
-    let na = big_product(&la[..lla], &bc[..lbc], &mut t_a, &mut tmp);
-    let nb = big_product(&lb[..llb], &ca[..lca], &mut t_b, &mut tmp);
-    let nc = big_product(&lc[..llc], &ab[..lab], &mut t_c, &mut tmp);
-    let mut s1 = [0.0f64; 1024];
-    let n1 = expansion_sum(&t_a[..na], &t_b[..nb], &mut s1);
-    let mut s2 = [0.0f64; 1536];
-    let n2 = expansion_sum(&s1[..n1], &t_c[..nc], &mut s2);
-    sign_of(&s2[..n2])
-}
-
-/// Product of two expansions of up to 16 components (result up to 512).
-fn big_product(e: &[f64], f: &[f64], out: &mut [f64], tmp: &mut [f64]) -> usize {
-    let mut len = 1;
-    out[0] = 0.0;
-    let mut scaled = [0.0f64; 32];
-    for &fi in f {
-        let slen = scale_expansion(e, fi, &mut scaled[..2 * e.len()]);
-        tmp[..len].copy_from_slice(&out[..len]);
-        len = expansion_sum(&tmp[..len], &scaled[..slen], out);
-    }
-    len
+    lifted_sum_sign::<512, 1024, 1536>(
+        [&la[..lla], &lb[..llb], &lc[..llc]],
+        [&bc[..lbc], &ca[..lca], &ab[..lab]],
+    )
 }
 
 /// Exact incircle determinant when the differences are exact doubles.
@@ -411,17 +374,30 @@ fn incircle_exact_simple(adx: f64, ady: f64, bdx: f64, bdy: f64, cdx: f64, cdy: 
     let (la, lla) = lift(adx, ady);
     let (lb, llb) = lift(bdx, bdy);
     let (lc, llc) = lift(cdx, cdy);
-    let mut tmp = [0.0f64; 32];
-    let mut ta = [0.0f64; 32];
-    let mut tb = [0.0f64; 32];
-    let mut tc = [0.0f64; 32];
-    let na = expansion_product(&la[..lla], &bc[..lbc], &mut ta, &mut tmp);
-    let nb = expansion_product(&lb[..llb], &ca[..lca], &mut tb, &mut tmp);
-    let nc = expansion_product(&lc[..llc], &ab[..lab], &mut tc, &mut tmp);
-    let mut s1 = [0.0f64; 64];
-    let n1 = expansion_sum(&ta[..na], &tb[..nb], &mut s1);
-    let mut s2 = [0.0f64; 96];
-    let n2 = expansion_sum(&s1[..n1], &tc[..nc], &mut s2);
+    lifted_sum_sign::<32, 64, 96>(
+        [&la[..lla], &lb[..llb], &lc[..llc]],
+        [&bc[..lbc], &ca[..lca], &ab[..lab]],
+    )
+}
+
+/// Sign of the incircle determinant `lift[0]·cross[0] + lift[1]·cross[1] +
+/// lift[2]·cross[2]` from the lifted terms and the 2×2 cross terms (expansions). `T`
+/// bounds the components of each product, `S1` (= 2 `T`) and `S2` (= 3 `T`) those of the
+/// partial sums.
+fn lifted_sum_sign<const T: usize, const S1: usize, const S2: usize>(
+    lift: [&[f64]; 3],
+    cross: [&[f64]; 3],
+) -> f64 {
+    let mut tmp = [0.0f64; T];
+    let mut t = [[0.0f64; T]; 3];
+    let mut n = [0; 3];
+    for k in 0..3 {
+        n[k] = expansion_product(lift[k], cross[k], &mut t[k], &mut tmp);
+    }
+    let mut s1 = [0.0f64; S1];
+    let n1 = expansion_sum(&t[0][..n[0]], &t[1][..n[1]], &mut s1);
+    let mut s2 = [0.0f64; S2];
+    let n2 = expansion_sum(&s1[..n1], &t[2][..n[2]], &mut s2);
     sign_of(&s2[..n2])
 }
 
