@@ -39,6 +39,16 @@ pub(crate) struct Tri {
     pub region: u32,
 }
 
+impl Tri {
+    /// The neighbours across the unconstrained edges (c = 0) that have one, in edge order:
+    /// the steps of a flood fill of a region.
+    pub fn open_neighbours(&self) -> impl Iterator<Item = u32> + '_ {
+        (0..3)
+            .filter(|&e| self.c[e] == 0 && self.n[e] != NONE)
+            .map(|e| dec(self.n[e]).0)
+    }
+}
+
 /// A cavity boundary edge (a→b counter-clockwise around the cavity).
 #[derive(Clone, Copy, Debug)]
 struct BEdge {
@@ -87,6 +97,15 @@ pub(crate) struct Cdt {
     /// Triangles created by the last cavity commit.
     pub new_tris: Vec<u32>,
     rng: u64,
+}
+
+/// How a rotation of [`Cdt::rotate_to_edge`] ended.
+enum Rotation {
+    /// The search is over: the edge found, or none (the rotation closed, or met a
+    /// triangle without u).
+    Done(Option<(u32, usize)>),
+    /// It reached the hull (or its bound) first.
+    Hull,
 }
 
 impl Cdt {
@@ -405,43 +424,40 @@ impl Cdt {
         if t0 == NONE {
             return None;
         }
-        // Rotate counter-clockwise around u. A rotation meets each triangle at most once, so
-        // the triangle count bounds it even on a corrupted neighbour structure.
-        let bound = self.tris.len() + 1;
+        // Rotate counter-clockwise around u; when that hits the hull, clockwise from t0.
+        match self.rotate_to_edge(t0, u, v, nx) {
+            Rotation::Done(found) => found,
+            Rotation::Hull => match self.rotate_to_edge(t0, u, v, pv) {
+                Rotation::Done(found) => found,
+                Rotation::Hull => None,
+            },
+        }
+    }
+
+    /// One rotation of [`Cdt::find_edge`] around u from triangle t0: each step crosses
+    /// the edge `step(i)` of the triangle (i = the index of u in it; `nx` turns
+    /// counter-clockwise, `pv` clockwise). A rotation meets each triangle at most once,
+    /// so the triangle count bounds it even on a corrupted neighbour structure.
+    fn rotate_to_edge(&self, t0: u32, u: u32, v: u32, step: fn(usize) -> usize) -> Rotation {
         let mut t = t0;
-        for _ in 0..bound {
+        for _ in 0..self.tris.len() + 1 {
             let tri = &self.tris[t as usize];
-            let i = tri.v.iter().position(|&x| x == u)?;
+            let Some(i) = tri.v.iter().position(|&x| x == u) else {
+                return Rotation::Done(None);
+            };
             if tri.v[nx(i)] == v {
-                return Some((t, pv(i)));
+                return Rotation::Done(Some((t, pv(i))));
             }
-            let n = tri.n[nx(i)];
+            let n = tri.n[step(i)];
             if n == NONE {
-                break;
+                return Rotation::Hull;
             }
             t = dec(n).0;
             if t == t0 {
-                return None;
+                return Rotation::Done(None);
             }
         }
-        // Hit the hull: rotate clockwise from t0.
-        let mut t = t0;
-        for _ in 0..bound {
-            let tri = &self.tris[t as usize];
-            let i = tri.v.iter().position(|&x| x == u)?;
-            if tri.v[nx(i)] == v {
-                return Some((t, pv(i)));
-            }
-            let n = tri.n[pv(i)];
-            if n == NONE {
-                return None;
-            }
-            t = dec(n).0;
-            if t == t0 {
-                return None;
-            }
-        }
-        None
+        Rotation::Hull
     }
 
     /// Flip edge e of triangle t (must be interior and unconstrained). Afterwards t =

@@ -133,8 +133,7 @@ pub fn mesh_geometry_report(
 
     // Local refinement sources added where discretized curves come too close (their
     // polygons would cross): the discretization is retried, finer there.
-    let alpha = opts.grading - 1.0;
-    let mut close: Vec<([f64; 2], f64)> = Vec::new();
+    let mut close: CloseSpots = Vec::new();
     let mut rounds = 0usize;
     let arc_h = |c: &CurveGeom| match *c {
         CurveGeom::Arc { r, .. } => r * opts.max_arc_angle_deg.to_radians(),
@@ -162,26 +161,9 @@ pub fn mesh_geometry_report(
     let mut curve_size = vec![f64::INFINITY; ncurves];
     let mut label_area = vec![0.0f64; geom.labels.len()];
     {
-        let mut b = loop {
-            let cfield = SizeField::new(&close, alpha);
-            let coarse: Vec<Vec<f64>> = res
-                .curves
-                .iter()
-                .zip(&geom.curves)
-                .map(|(c, gc)| {
-                    if let Some(n) = gc.frozen {
-                        return frozen_params(n);
-                    }
-                    let hc = arc_h(c);
-                    let mut h = |x: [f64; 2]| hc.min(cfield.eval(x));
-                    discretize_curve(c, arc_min_edges(c, opts.max_arc_angle_deg), &mut h)
-                })
-                .collect();
-            match Builder::new(geom, &res, &coarse) {
-                Ok(b) => break b,
-                Err((e, found)) => retry_or_fail(&mut close, &mut rounds, e, found)?,
-            }
-        };
+        let mut b = discretize_and_build(geom, &res, opts, (&mut close, &mut rounds), |c, _| {
+            arc_h(&res.curves[c])
+        })?;
         b.flood(geom, &hints, false)?;
         for t in &b.cdt.tris {
             if t.region < UNSET {
@@ -242,26 +224,9 @@ pub fn mesh_geometry_report(
 
     // ---- Fine CDT, regions.
     let t1 = Instant::now();
-    let mut b = loop {
-        let cfield = SizeField::new(&close, alpha);
-        let fine: Vec<Vec<f64>> = res
-            .curves
-            .iter()
-            .enumerate()
-            .map(|(c, cg)| {
-                if let Some(n) = geom.curves[c].frozen {
-                    return frozen_params(n);
-                }
-                let hc = curve_size[c];
-                let mut h = |x: [f64; 2]| hc.min(pfield.eval(x)).min(cfield.eval(x));
-                discretize_curve(cg, arc_min_edges(cg, opts.max_arc_angle_deg), &mut h)
-            })
-            .collect();
-        match Builder::new(geom, &res, &fine) {
-            Ok(b) => break b,
-            Err((e, found)) => retry_or_fail(&mut close, &mut rounds, e, found)?,
-        }
-    };
+    let mut b = discretize_and_build(geom, &res, opts, (&mut close, &mut rounds), |c, x| {
+        curve_size[c].min(pfield.eval(x))
+    })?;
     b.flood(geom, &hints, true)?;
     let boundary_nodes = b.cdt.pts.len() - 3;
     let triangulate_s = t1.elapsed().as_secs_f64();
@@ -359,6 +324,41 @@ fn check_node_estimate(
 /// (uniform in angle on arcs and circles, see [`CurveGeom::at`]).
 fn frozen_params(n: usize) -> Vec<f64> {
     (1..n).map(|k| k as f64 / n as f64).collect()
+}
+
+/// Discretize the curves and triangulate them: frozen curves by their fixed count, the
+/// others with the size `size(curve, x)` capped by the refinement sources `close` (graded
+/// with `opts.grading`). Where the polygons of two curves come too close, sources are
+/// added there and the whole is retried ([`retry_or_fail`]; `rounds` counts the retries
+/// of the whole meshing).
+fn discretize_and_build(
+    geom: &Geometry,
+    res: &Resolved,
+    opts: &MeshOptions,
+    (close, rounds): (&mut CloseSpots, &mut usize),
+    size: impl Fn(usize, [f64; 2]) -> f64,
+) -> Result<Builder, MeshError> {
+    let alpha = opts.grading - 1.0;
+    loop {
+        let cfield = SizeField::new(close, alpha);
+        let params: Vec<Vec<f64>> = res
+            .curves
+            .iter()
+            .zip(&geom.curves)
+            .enumerate()
+            .map(|(c, (cg, gc))| {
+                if let Some(n) = gc.frozen {
+                    return frozen_params(n);
+                }
+                let mut h = |x: [f64; 2]| size(c, x).min(cfield.eval(x));
+                discretize_curve(cg, arc_min_edges(cg, opts.max_arc_angle_deg), &mut h)
+            })
+            .collect();
+        match Builder::new(geom, res, &params) {
+            Ok(b) => return Ok(b),
+            Err((e, found)) => retry_or_fail(close, rounds, e, found)?,
+        }
+    }
 }
 
 /// After a failed triangulation of the discretized curves: where two curves' polygons
@@ -593,20 +593,17 @@ impl Builder {
                         hint: hints.to_string(),
                     });
                 }
-                for e in 0..3 {
-                    if tri.c[e] == 0 && tri.n[e] != NONE {
-                        let tn = dec(tri.n[e]).0;
-                        let r = cdt.tris[tn as usize].region;
-                        if r == UNSET {
-                            cdt.tris[tn as usize].region = li as u32;
-                            stack.push(tn);
-                        } else if r != li as u32 {
-                            return Err(MeshError::OverlappingLabels {
-                                first: geom.labels[r as usize].name.clone(),
-                                second: l.name.clone(),
-                                hint: hints.to_string(),
-                            });
-                        }
+                for tn in tri.open_neighbours() {
+                    let r = cdt.tris[tn as usize].region;
+                    if r == UNSET {
+                        cdt.tris[tn as usize].region = li as u32;
+                        stack.push(tn);
+                    } else if r != li as u32 {
+                        return Err(MeshError::OverlappingLabels {
+                            first: geom.labels[r as usize].name.clone(),
+                            second: l.name.clone(),
+                            hint: hints.to_string(),
+                        });
                     }
                 }
             }
@@ -621,13 +618,10 @@ impl Builder {
         }
         while let Some(t) = stack.pop() {
             let tri = cdt.tris[t as usize];
-            for e in 0..3 {
-                if tri.c[e] == 0 && tri.n[e] != NONE {
-                    let tn = dec(tri.n[e]).0;
-                    if cdt.tris[tn as usize].region == UNSET {
-                        cdt.tris[tn as usize].region = DEAD;
-                        stack.push(tn);
-                    }
+            for tn in tri.open_neighbours() {
+                if cdt.tris[tn as usize].region == UNSET {
+                    cdt.tris[tn as usize].region = DEAD;
+                    stack.push(tn);
                 }
             }
         }
@@ -643,13 +637,10 @@ impl Builder {
                 if a > best.0 {
                     best = (a, t);
                 }
-                for e in 0..3 {
-                    if tri.c[e] == 0 && tri.n[e] != NONE {
-                        let tn = dec(tri.n[e]).0;
-                        if cdt.tris[tn as usize].region == UNSET {
-                            cdt.tris[tn as usize].region = DEAD;
-                            stack.push(tn);
-                        }
+                for tn in tri.open_neighbours() {
+                    if cdt.tris[tn as usize].region == UNSET {
+                        cdt.tris[tn as usize].region = DEAD;
+                        stack.push(tn);
                     }
                 }
             }
@@ -673,6 +664,26 @@ impl Builder {
 fn internal(what: &str, p: [f64; 2]) -> MeshError {
     MeshError::Internal {
         what: what.to_string(),
+        x: p[0],
+        y: p[1],
+    }
+}
+
+/// Input point `point` lies on curve `curve`, near `p`.
+fn point_on_curve(point: usize, curve: usize, p: [f64; 2]) -> MeshError {
+    MeshError::PointOnCurve {
+        point,
+        curve,
+        x: p[0],
+        y: p[1],
+    }
+}
+
+/// Curves `a` and `b` (in either order) come too close near `p`.
+fn curves_too_close(a: usize, b: usize, p: [f64; 2]) -> MeshError {
+    MeshError::CurvesTooClose {
+        first: a.min(b),
+        second: a.max(b),
         x: p[0],
         y: p[1],
     }
@@ -708,24 +719,9 @@ fn coincident_vertices(
             x: p[0],
             y: p[1],
         },
-        (true, false) => MeshError::PointOnCurve {
-            point: a,
-            curve: b,
-            x: p[0],
-            y: p[1],
-        },
-        (false, true) => MeshError::PointOnCurve {
-            point: b,
-            curve: a,
-            x: p[0],
-            y: p[1],
-        },
-        (false, false) => MeshError::CurvesTooClose {
-            first: a.min(b),
-            second: a.max(b),
-            x: p[0],
-            y: p[1],
-        },
+        (true, false) => point_on_curve(a, b, p),
+        (false, true) => point_on_curve(b, a, p),
+        (false, false) => curves_too_close(a, b, p),
     }
 }
 
@@ -741,30 +737,12 @@ fn seg_error(
         SegError::VertexOnSegment(v) => {
             let p = cdt.p(v);
             match vertex_owner(vcurve, vinput, point_vertex, v) {
-                (true, i) => MeshError::PointOnCurve {
-                    point: i,
-                    curve: c,
-                    x: p[0],
-                    y: p[1],
-                },
-                (false, other) => MeshError::CurvesTooClose {
-                    first: c.min(other),
-                    second: c.max(other),
-                    x: p[0],
-                    y: p[1],
-                },
+                (true, i) => point_on_curve(i, c, p),
+                (false, other) => curves_too_close(c, other, p),
             }
         }
         SegError::Internal(what, p) => internal(&format!("curve {c}: {what}"), p),
-        SegError::Crossing(m, p, _) => {
-            let other = (m - 1) as usize;
-            MeshError::CurvesTooClose {
-                first: c.min(other),
-                second: c.max(other),
-                x: p[0],
-                y: p[1],
-            }
-        }
+        SegError::Crossing(m, p, _) => curves_too_close(c, (m - 1) as usize, p),
     }
 }
 

@@ -68,17 +68,16 @@ impl MeshQuality {
             max_radius_edge: 0.0,
             min_edge: f64::INFINITY,
             max_edge: 0.0,
-            triangles_per_region: vec![0; mesh.region_names.len()],
+            triangles_per_region: cells_per_region(
+                &mesh.triangle_region,
+                mesh.triangles.len(),
+                mesh.region_names.len(),
+            ),
             inverted: 0,
         };
         let mut sum_min = 0.0;
-        for (k, t) in mesh.triangles.iter().enumerate() {
+        for t in &mesh.triangles {
             let [a, b, c] = t.map(|i| mesh.nodes[i]);
-            if let Some(r) = mesh.triangle_region.get(k)
-                && let Some(n) = q.triangles_per_region.get_mut(*r as usize)
-            {
-                *n += 1;
-            }
             let area = 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
             if area <= 0.0 {
                 q.inverted += 1;
@@ -128,6 +127,32 @@ impl MeshQuality {
     }
 }
 
+/// Number of cells in each of `regions` regions, from the region of each of the first
+/// `cells` cells (regions out of range are not counted).
+pub(super) fn cells_per_region(cell_region: &[u32], cells: usize, regions: usize) -> Vec<usize> {
+    let mut count = vec![0; regions];
+    for &r in cell_region.iter().take(cells) {
+        if let Some(n) = count.get_mut(r as usize) {
+            *n += 1;
+        }
+    }
+    count
+}
+
+/// The edge-length line of a quality summary, and the count of inverted `cells` if any.
+pub(super) fn write_edges_and_inverted(
+    f: &mut fmt::Formatter<'_>,
+    [min_edge, max_edge]: [f64; 2],
+    inverted: usize,
+    cells: &str,
+) -> fmt::Result {
+    writeln!(f, "  edge (m): min {min_edge:.4e}, max {max_edge:.4e}")?;
+    if inverted > 0 {
+        writeln!(f, "  INVERTED or degenerate {cells}: {inverted}")?;
+    }
+    Ok(())
+}
+
 impl fmt::Display for MeshQuality {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
@@ -150,14 +175,12 @@ impl fmt::Display for MeshQuality {
             "  area (m^2): min {:.4e}, mean {:.4e}, max {:.4e}, total {:.6e}",
             self.min_area, self.mean_area, self.max_area, self.total_area
         )?;
-        writeln!(
+        write_edges_and_inverted(
             f,
-            "  edge (m): min {:.4e}, max {:.4e}",
-            self.min_edge, self.max_edge
+            [self.min_edge, self.max_edge],
+            self.inverted,
+            "triangles",
         )?;
-        if self.inverted > 0 {
-            writeln!(f, "  INVERTED or degenerate triangles: {}", self.inverted)?;
-        }
         writeln!(f, "  minimum-angle histogram:")?;
         let peak = self
             .min_angle_histogram

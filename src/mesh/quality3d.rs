@@ -7,6 +7,7 @@
 //! for the edge vectors a, b, c from node 0.
 
 use super::Mesh3d;
+use super::quality::{cells_per_region, write_edges_and_inverted};
 use std::fmt;
 
 /// Quality statistics of a [`Mesh3d`].
@@ -128,19 +129,16 @@ impl MeshQuality3d {
             mean_radius_ratio: 0.0,
             min_edge: f64::INFINITY,
             max_edge: 0.0,
-            tets_per_region: vec![0; mesh.region_names.len()],
+            tets_per_region: cells_per_region(
+                &mesh.tet_region,
+                mesh.tets.len(),
+                mesh.region_names.len(),
+            ),
             inverted: 0,
         };
         let mut sum_ratio = 0.0;
-        for (k, t) in mesh.tets.iter().enumerate() {
+        for t in &mesh.tets {
             let s = shape(t.map(|i| mesh.nodes[i]));
-            if let Some(n) = mesh
-                .tet_region
-                .get(k)
-                .and_then(|&r| q.tets_per_region.get_mut(r as usize))
-            {
-                *n += 1;
-            }
             if s.volume <= 0.0 {
                 q.inverted += 1;
             }
@@ -189,15 +187,12 @@ impl fmt::Display for MeshQuality3d {
             "  volume (m^3): min {:.4e}, max {:.4e}, total {:.6e}",
             self.min_volume, self.max_volume, self.total_volume
         )?;
-        writeln!(
+        write_edges_and_inverted(
             f,
-            "  edge (m): min {:.4e}, max {:.4e}",
-            self.min_edge, self.max_edge
-        )?;
-        if self.inverted > 0 {
-            writeln!(f, "  INVERTED or degenerate tetrahedra: {}", self.inverted)?;
-        }
-        Ok(())
+            [self.min_edge, self.max_edge],
+            self.inverted,
+            "tetrahedra",
+        )
     }
 }
 
