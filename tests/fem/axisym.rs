@@ -5,14 +5,12 @@
 //! accurate for points away from the winding). A_φ = 0 on the axis is imposed by the
 //! formulation itself.
 
+use crate::fem_common::{find_element, thick_coil_a_phi};
 use fluxmap::fem::{
     self, BoundaryCondition, Circuit, Formulation, Order, PointFn, Problem, RegionSpec,
     SolveOptions, testmesh,
 };
-use fluxmap::math::MU0;
-use fluxmap::sources::gauss::gauss_legendre;
 use fluxmap::sources::{thick_solenoid_axial_field, thick_solenoid_field_cylindrical};
-use std::f64::consts::PI;
 
 const R_IN: f64 = 0.5;
 const R_OUT: f64 = 0.7;
@@ -23,30 +21,7 @@ const ZMAX: f64 = 3.0;
 
 /// Exact A_φ (Wb/m) of the thick solenoid at (ρ, z).
 fn a_phi(rho: f64, z: f64) -> f64 {
-    if rho <= 0.0 {
-        return 0.0;
-    }
-    let gr = gauss_legendre(10);
-    let gz = gauss_legendre(24);
-    let nphi = 96;
-    let mut acc = 0.0;
-    for (xr, wr) in gr.x.iter().zip(&gr.w) {
-        let a = 0.5 * (R_IN + R_OUT) + 0.5 * (R_OUT - R_IN) * xr;
-        for (xz, wz) in gz.x.iter().zip(&gz.w) {
-            let zc = 0.5 * LEN * xz;
-            let dz = z - zc;
-            let mut s = 0.0;
-            for k in 0..nphi {
-                let phi = 2.0 * PI * k as f64 / nphi as f64;
-                let c = phi.cos();
-                s += c / (a * a + rho * rho - 2.0 * a * rho * c + dz * dz).sqrt();
-            }
-            s *= 2.0 * PI / nphi as f64;
-            acc += wr * wz * a * s;
-        }
-    }
-    // dI = J dr dz; A = μ0 dI a/(4π) ∮ cos φ / |r − r'| dφ.
-    MU0 * J / (4.0 * PI) * acc * 0.25 * (R_OUT - R_IN) * LEN
+    thick_coil_a_phi(R_IN, R_OUT, LEN, J, rho, z)
 }
 
 fn sci(v: &[f64]) -> String {
@@ -101,18 +76,6 @@ fn l2_error(sol: &fem::Solution) -> f64 {
     (err / nrm).sqrt()
 }
 
-fn find_element(sol: &fem::Solution, p: [f64; 2]) -> usize {
-    (0..sol.space().n_elements())
-        .find(|&e| {
-            sol.space()
-                .geometry(e)
-                .barycentric(p)
-                .iter()
-                .all(|&l| l >= -1e-12)
-        })
-        .expect("point in mesh")
-}
-
 #[test]
 fn exact_dirichlet_data_is_consistent_with_the_kernel() {
     // B_z = (1/r) ∂(r A)/∂r and B_r = −∂A/∂z by central differences of the quadrature A_φ.
@@ -160,7 +123,7 @@ fn thick_solenoid_matches_biot_savart_with_orders() {
     let sol = fem::solve(&m, &problem(Order::P2, true), &SolveOptions::default()).unwrap();
     let b_c = thick_solenoid_axial_field(R_IN, R_OUT, LEN, J, 0.0);
     for &(r, z) in &[(0.3, 0.2), (0.6, 0.0), (0.6, 0.45), (1.2, 0.8), (2.0, -1.5)] {
-        let e = find_element(&sol, [r, z]);
+        let e = find_element(&sol, [r, z]).expect("point in mesh");
         let b = sol.b_in_element(e, [r, z]).unwrap();
         let be = exact_b([r, z]);
         let err = ((b[0] - be[0]).powi(2) + (b[1] - be[1]).powi(2)).sqrt();

@@ -1,6 +1,9 @@
 //! Integration tests of the `fem` area, one module per topic (one test binary: the
 //! crate is linked once).
 
+#[path = "../common/fem.rs"]
+mod fem_common;
+
 mod axisym;
 mod errors;
 mod fem2d_models;

@@ -13,6 +13,7 @@
 //! elements would restore O(h²)); on subdomains a fixed distance away from the interfaces P2
 //! converges at O(h²). Both are asserted.
 
+use crate::fem_common::{ALPHA, HC, find_element, magnet_exact, magnet_solution};
 use fluxmap::fem::{
     self, BoundaryCondition, Formulation, MagnetDirection, Order, PointFn, Problem, RegionSpec,
     SolveOptions, testmesh,
@@ -125,15 +126,7 @@ fn round_conductor_converges_p1_order_1_p2_order_2() {
     let sol = conductor(Order::P2, 0.025);
     for &(x, y) in &[(0.3, 0.1), (0.0, 0.7), (1.5, 0.2), (-0.9, -1.3)] {
         let p = [x, y];
-        let e = (0..sol.space().n_elements())
-            .find(|&e| {
-                sol.space()
-                    .geometry(e)
-                    .barycentric(p)
-                    .iter()
-                    .all(|&l| l >= -1e-12)
-            })
-            .unwrap();
+        let e = find_element(&sol, p).unwrap();
         let b = sol.b_in_element(e, p).unwrap();
         let be = conductor_b(p, sol.element_region(e));
         let rel = ((b[0] - be[0]).powi(2) + (b[1] - be[1]).powi(2)).sqrt() / (be[0].hypot(be[1]));
@@ -156,45 +149,7 @@ fn round_conductor_converges_p1_order_1_p2_order_2() {
 }
 
 // ---------------------------------------------------------------- magnetized cylinder
-
-const HC: f64 = 8.0e5;
-const ALPHA: f64 = 0.55; // ≈ 31.5°
-
-fn magnet_exact(p: [f64; 2], inside: bool) -> (f64, [f64; 2]) {
-    let (mx, my) = (HC * ALPHA.cos(), HC * ALPHA.sin());
-    let r2 = p[0] * p[0] + p[1] * p[1];
-    let (x, y) = (p[0], p[1]);
-    if inside {
-        // A = μ0/2 (M_x y − M_y x) → B = μ0 M / 2.
-        (
-            MU0 / 2.0 * (mx * y - my * x),
-            [MU0 * mx / 2.0, MU0 * my / 2.0],
-        )
-    } else {
-        // A = μ0 a²/(2r²) (M_x y − M_y x): 2-D dipole.
-        let s = mx * y - my * x;
-        let a = MU0 / (2.0 * r2) * s;
-        // ∂A/∂x, ∂A/∂y
-        let ax = MU0 / 2.0 * (-my / r2 - 2.0 * x * s / (r2 * r2));
-        let ay = MU0 / 2.0 * (mx / r2 - 2.0 * y * s / (r2 * r2));
-        (a, [ay, -ax])
-    }
-}
-
-fn magnet(order: Order, h: f64) -> fem::Solution {
-    let mesh = testmesh::disk(&[1.0, 2.0], &["magnet", "air"], h, None);
-    let problem = Problem::new(Formulation::Planar { depth: 1.0 }, order)
-        .region(
-            "magnet",
-            RegionSpec::linear(1.0).with_magnet(HC, MagnetDirection::Angle(ALPHA)),
-        )
-        .region("air", RegionSpec::air())
-        .boundary(
-            "outer",
-            BoundaryCondition::DirichletFn(PointFn::new(|p| magnet_exact(p, false).0)),
-        );
-    fem::solve(&mesh, &problem, &SolveOptions::default()).expect("magnet solve")
-}
+// (`fem_common::magnet_solution`: HC along ALPHA, exact Dirichlet data at r = 2)
 
 #[test]
 fn magnetized_cylinder_uniform_inside_dipole_outside() {
@@ -204,10 +159,10 @@ fn magnetized_cylinder_uniform_inside_dipole_outside() {
     let hs = [0.2, 0.1, 0.05, 0.025];
     let (mut e1, mut e1a, mut e2, mut e2a) = (vec![], vec![], vec![], vec![]);
     for &h in &hs {
-        let s1 = magnet(Order::P1, h);
+        let s1 = magnet_solution(Order::P1, h);
         e1.push(b_error(&s1, &ex, &away));
         e1a.push(b_error(&s1, &ex, &all));
-        let s2 = magnet(Order::P2, h);
+        let s2 = magnet_solution(Order::P2, h);
         e2.push(b_error(&s2, &ex, &away));
         e2a.push(b_error(&s2, &ex, &all));
     }
@@ -222,7 +177,7 @@ fn magnetized_cylinder_uniform_inside_dipole_outside() {
     assert_rate("magnet P1 (|r-1| away)", &e1, 0.85, 1.2);
     assert_rate("magnet P2 (|r-1| away)", &e2, 1.7, 2.3);
     // B at the centre = μ0 M/2 (0.503 T), to the polygon-area accuracy.
-    let s = magnet(Order::P2, 0.025);
+    let s = magnet_solution(Order::P2, 0.025);
     let e0 = (0..s.space().n_elements())
         .find(|&e| {
             s.space()

@@ -2,24 +2,14 @@
 //! outside), point evaluation `b_at`/`a_at` and their batched versions, circle/line
 //! sampling, and smoothed nodal B.
 
+use crate::fem_common::{ALPHA, HC, Rng, magnet_solution};
 use fluxmap::fem::{
-    self, BoundaryCondition, Formulation, MagnetDirection, Order, PointFn, PointLocator, Problem,
-    RegionSpec, SampleError, SolveOptions, testmesh,
+    self, BoundaryCondition, Formulation, Order, PointFn, PointLocator, Problem, RegionSpec,
+    SampleError, SolveOptions, testmesh,
 };
 use fluxmap::math::MU0;
 use fluxmap::mesh::{Geometry, Mesh2d, MeshOptions, mesh_geometry};
 use std::time::Instant;
-
-/// Deterministic xorshift in [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 fn bary(m: &Mesh2d, e: usize, p: [f64; 2]) -> [f64; 3] {
     let t = m.triangles[e];
@@ -150,29 +140,6 @@ fn locator_rejects_bad_mesh() {
     let empty = Mesh2d::default();
     let loc = PointLocator::new(&empty).expect("empty mesh is fine");
     assert!(loc.locate([0.0, 0.0]).is_none());
-}
-
-const HC: f64 = 8.0e5;
-const ALPHA: f64 = 0.55;
-
-/// Uniformly magnetized unit cylinder, exact Dirichlet data at r = 2.
-fn magnet_solution(order: Order, h: f64) -> fem::Solution {
-    let (mx, my) = (HC * ALPHA.cos(), HC * ALPHA.sin());
-    let mesh = testmesh::disk(&[1.0, 2.0], &["magnet", "air"], h, None);
-    let problem = Problem::new(Formulation::Planar { depth: 1.0 }, order)
-        .region(
-            "magnet",
-            RegionSpec::linear(1.0).with_magnet(HC, MagnetDirection::Angle(ALPHA)),
-        )
-        .region("air", RegionSpec::air())
-        .boundary(
-            "outer",
-            BoundaryCondition::DirichletFn(PointFn::new(move |p| {
-                let r2 = p[0] * p[0] + p[1] * p[1];
-                MU0 / (2.0 * r2) * (mx * p[1] - my * p[0])
-            })),
-        );
-    fem::solve(&mesh, &problem, &SolveOptions::default()).expect("solve")
 }
 
 #[test]

@@ -4,22 +4,13 @@
 //! structured grid's known cell, probe evaluation, nodal smoothing, and the stress-tensor
 //! force with each shell weight on a P1 solution.
 
+use crate::fem_common::Rng;
 use fluxmap::fem::{
     self, BoundaryCondition, Formulation, Order, PointLocator, Problem, RegionSpec, ShellWeight,
     SolveOptions, StressOptions, testmesh,
 };
 use fluxmap::math::MU0;
 use std::time::Instant;
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 #[test]
 #[ignore]

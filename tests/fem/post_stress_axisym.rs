@@ -5,11 +5,11 @@
 //! (the FEM energy functional Π = W' − Σ I ψ under a rigid virtual displacement of coil 2:
 //! F_z = −dΠ/dz).
 
+use crate::fem_common::thick_coil_a_phi;
 use fluxmap::fem::{
     self, BoundaryCondition, Circuit, Formulation, Order, PointFn, Problem, RegionSpec,
     ShellWeight, SolveOptions, StressOptions, testmesh,
 };
-use fluxmap::math::MU0;
 use fluxmap::mesh::Mesh2d;
 use fluxmap::sources::gauss::gauss_legendre;
 use fluxmap::sources::thick_solenoid_field_cylindrical;
@@ -25,29 +25,9 @@ const J2: f64 = 0.6e6;
 const RMAX: f64 = 2.0;
 const ZMAX: f64 = 2.0;
 
-/// Exact A_φ of one thick coil (centre z = 0, current density j) at (ρ, z): loop potential
-/// integrated over the cross-section (Gauss–Legendre in r and z, trapezoidal azimuth).
+/// Exact A_φ of one thick coil (centre z = 0, current density j) at (ρ, z).
 fn a_coil(j: f64, rho: f64, z: f64) -> f64 {
-    if rho <= 0.0 {
-        return 0.0;
-    }
-    let gr = gauss_legendre(10);
-    let gz = gauss_legendre(24);
-    let nphi = 96;
-    let mut acc = 0.0;
-    for (xr, wr) in gr.x.iter().zip(&gr.w) {
-        let a = 0.5 * (R_IN + R_OUT) + 0.5 * (R_OUT - R_IN) * xr;
-        for (xz, wz) in gz.x.iter().zip(&gz.w) {
-            let dz = z - 0.5 * LEN * xz;
-            let mut s = 0.0;
-            for k in 0..nphi {
-                let c = (2.0 * PI * k as f64 / nphi as f64).cos();
-                s += c / (a * a + rho * rho - 2.0 * a * rho * c + dz * dz).sqrt();
-            }
-            acc += wr * wz * a * s * 2.0 * PI / nphi as f64;
-        }
-    }
-    MU0 * j / (4.0 * PI) * acc * 0.25 * (R_OUT - R_IN) * LEN
+    thick_coil_a_phi(R_IN, R_OUT, LEN, j, rho, z)
 }
 
 fn exact_force() -> f64 {
