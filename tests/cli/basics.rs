@@ -2,7 +2,7 @@
 
 use crate::cli_common as common;
 
-use common::{fluxmap, only_files, repo, stderr};
+use common::{fluxmap, fluxmap_json, only_files, repo, stderr};
 use std::path::Path;
 use std::process::Command;
 
@@ -22,7 +22,7 @@ fn probe_rows(csv: &str) -> Vec<Vec<f64>> {
 #[test]
 fn fieldmap_matches_probe_and_has_spec_layout() {
     let dir = tempfile::tempdir().unwrap();
-    let o = fluxmap(
+    let summary = fluxmap_json(
         &[
             "fieldmap",
             &repo("fields/fcc-hh.toml"),
@@ -39,8 +39,6 @@ fn fieldmap_matches_probe_and_has_spec_layout() {
         ],
         dir.path(),
     );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(summary["summary"]["points"], 90);
     let m = dir.path().join("m.h5");
     let (shape, b) = read(&m, "B");
@@ -295,7 +293,7 @@ fn interrupted_fieldmap_leaves_nothing_behind() {
 #[test]
 fn fem2d_writes_results() {
     let dir = tempfile::tempdir().unwrap();
-    let o = fluxmap(
+    let s = fluxmap_json(
         &[
             "fem2d",
             &repo("meshes/bldc-ec32-no-rotor.toml"),
@@ -311,8 +309,6 @@ fn fem2d_writes_results() {
         ],
         dir.path(),
     );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let offset = s["circle_fits"][0]["planar_multipole"]["dipole_offset_from_y_deg"]
         .as_f64()
         .unwrap();
@@ -353,9 +349,7 @@ fn fem2d_solves_on_a_msh_mesh_read_back() {
         [[boundary]]\nname = \"outer\"\ncondition = \"dirichlet\"\n";
     std::fs::write(dir.path().join("wire.toml"), model).unwrap();
     let energy = |args: &[&str]| {
-        let o = fluxmap(args, dir.path());
-        assert!(o.status.success(), "{}", stderr(&o));
-        let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let s = fluxmap_json(args, dir.path());
         s["energy_j"].as_f64().unwrap()
     };
     let w1 = energy(&[

@@ -2,13 +2,11 @@
 //! text report, and clean failures (error naming key and line, non-zero exit, no stdout).
 
 use crate::cli_common;
-use cli_common::{fluxmap, only_files, repo, stderr};
+use cli_common::{fluxmap, fluxmap_json, only_files, repo, stderr};
 
 fn json_of(args: &[&str]) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();
-    let o = fluxmap(args, dir.path());
-    assert!(o.status.success(), "{}", stderr(&o));
-    serde_json::from_slice(&o.stdout).expect("JSON on stdout")
+    fluxmap_json(args, dir.path())
 }
 
 #[test]

@@ -5,7 +5,7 @@ use fluxmap::io::motor_model::{FitMethod, load_motor_model};
 use fluxmap::magnet::TorqueModel;
 
 use crate::cli_common;
-use cli_common::{fluxmap, only_files as files, stderr};
+use cli_common::{fluxmap, fluxmap_json, only_files as files, stderr};
 
 const TRUTH: TorqueModel = TorqueModel {
     m1_am2: 1.7642,
@@ -47,7 +47,7 @@ fn synthetic_sweep_gives_the_model_parameters_and_a_loadable_model() {
         bench_csv(&[(0.1, 1.1), (0.2, 1.8), (0.3, 2.1031)], 72, true),
     )
     .unwrap();
-    let o = fluxmap(
+    let j = fluxmap_json(
         &[
             "dipole-fit",
             "sweep.csv",
@@ -57,8 +57,6 @@ fn synthetic_sweep_gives_the_model_parameters_and_a_loadable_model() {
         ],
         dir.path(),
     );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let lsq = &j["lsq"];
     assert!(close(&lsq["m1"], 1.7642, 1e-8), "{lsq}");
     assert!(close(&lsq["m2"], 2.1031, 1e-8), "{lsq}");
@@ -162,7 +160,7 @@ fn field_option_and_thesis_only_model() {
     assert_eq!((m.flip_width, m.offset_deg), (0.0, 0.0));
     assert!((m.m1_am2 - 1.7642 * 2f64.to_radians().cos()).abs() < 1e-12);
     // --method lsq --no-offset: the offset is held at 0 and reported without an error.
-    let o = fluxmap(
+    let j = fluxmap_json(
         &[
             "dipole-fit",
             "bench.csv",
@@ -175,8 +173,6 @@ fn field_option_and_thesis_only_model() {
         ],
         dir.path(),
     );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(j.get("thesis").is_none());
     assert_eq!(j["lsq"]["offset_deg"], 0.0);
     assert!(j["lsq"]["uncertainties"]["offset_deg"].is_null());

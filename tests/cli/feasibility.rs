@@ -200,8 +200,8 @@ fn bad_inputs_are_refused_without_output() {
         "unknown axis",
     );
     std::fs::write(dir.path().join("junk.h5"), "not hdf5").unwrap();
-    let vehicle = repo("vehicles/balloon1.toml");
-    for (map, needle) in [("junk.h5", "junk.h5"), ("missing.h5", "missing.h5")] {
+    // The run fails, naming `needle`, and leaves the directory as it was.
+    let refused = |map: &str, vehicle: &str, needle: &str| {
         let before = only_files(dir.path());
         let o = fluxmap(
             &[
@@ -209,7 +209,7 @@ fn bad_inputs_are_refused_without_output() {
                 "--map",
                 map,
                 "--vehicle",
-                &vehicle,
+                vehicle,
                 "--moment-max",
                 "1",
                 "--out",
@@ -220,6 +220,10 @@ fn bad_inputs_are_refused_without_output() {
         assert!(!o.status.success());
         assert!(stderr(&o).contains(needle), "{}", stderr(&o));
         assert_eq!(only_files(dir.path()), before);
+    };
+    let vehicle = repo("vehicles/balloon1.toml");
+    for (map, needle) in [("junk.h5", "junk.h5"), ("missing.h5", "missing.h5")] {
+        refused(map, &vehicle, needle);
     }
     let text = std::fs::read_to_string(&vehicle).unwrap();
     std::fs::write(
@@ -227,22 +231,5 @@ fn bad_inputs_are_refused_without_output() {
         text.replace("mass_kg = 0.058", "mass_kg = -0.058"),
     )
     .unwrap();
-    let before = only_files(dir.path());
-    let o = fluxmap(
-        &[
-            "feasibility",
-            "--map",
-            "map.h5",
-            "--vehicle",
-            "bad.toml",
-            "--moment-max",
-            "1",
-            "--out",
-            "feas.h5",
-        ],
-        dir.path(),
-    );
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("mass_kg"), "{}", stderr(&o));
-    assert_eq!(only_files(dir.path()), before);
+    refused("map.h5", "bad.toml", "mass_kg");
 }

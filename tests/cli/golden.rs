@@ -8,7 +8,10 @@
 
 use crate::cli_common;
 
-use cli_common::{files, fixture, fluxmap, strip_wall_time};
+use cli_common::{
+    DIPOLE_FIT, DISTURBANCE, FixtureRun, IMPORT_TABLE, PROBE_POINTS, files, fixture, fluxmap,
+    strip_wall_time,
+};
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -86,6 +89,11 @@ fn golden(dir: &Path, case: &str, args: &[&str], outs: &[&str], json: bool) {
     );
 }
 
+/// [`golden`] of a run shared with the determinism tests.
+fn golden_run(dir: &Path, run: &FixtureRun) {
+    golden(dir, run.case, run.args, run.outs, run.json);
+}
+
 /// Shipped input files of one folder with the extension `.toml`, sorted.
 fn shipped(dir: &Path, sub: &str) -> Vec<String> {
     let mut v: Vec<String> = fs::read_dir(dir.join(sub))
@@ -120,14 +128,7 @@ fn field_maps_probes_imports_and_disturbance() {
         .concat();
         golden(d, &case_of("fieldmap", &f), &a, &["o.h5", "o.vti"], true);
     }
-    let a = [
-        "probe",
-        "fields/fcc-hh.toml",
-        "--points=points.csv",
-        "--out=o.csv",
-        "--json",
-    ];
-    golden(d, "probe-points", &a, &["o.csv"], true);
+    golden_run(d, &PROBE_POINTS);
     let a = [
         "probe",
         "fields/fcc-hh.toml",
@@ -135,18 +136,8 @@ fn field_maps_probes_imports_and_disturbance() {
         "--out=o.csv",
     ];
     golden(d, "probe-line", &a, &["o.csv"], false);
-    let a = ["import", "table.txt", "--out=o.h5", "--vtk=o.vti", "--json"];
-    golden(d, "import-table", &a, &["o.h5", "o.vti"], true);
-    let a = [
-        "disturbance",
-        "--map=map.h5",
-        "--moment=1,0,1",
-        "--attitude=0,5,90",
-        "--out=o.h5",
-        "--vtk=o.vti",
-        "--json",
-    ];
-    golden(d, "disturbance", &a, &["o.h5", "o.vti"], true);
+    golden_run(d, &IMPORT_TABLE);
+    golden_run(d, &DISTURBANCE);
 }
 
 #[test]
@@ -196,15 +187,7 @@ fn fem2d_models_and_motor_sweeps() {
             );
         }
     }
-    let a = [
-        "dipole-fit",
-        "sweep.csv",
-        "--field=0.3",
-        "--model-out=m.toml",
-        "--plot=fit.svg",
-        "--json",
-    ];
-    golden(d, "dipole-fit", &a, &["m.toml", "fit.svg"], true);
+    golden_run(d, &DIPOLE_FIT);
 }
 
 #[test]

@@ -3,7 +3,7 @@
 //! and clean failures (message naming the problem, non-zero exit, no output file).
 
 use crate::cli_common;
-use cli_common::{fcc_map, fluxmap, only_files, read_csv, repo, stderr};
+use cli_common::{fcc_map, fluxmap, fluxmap_json, only_files, read_csv, repo, stderr};
 
 use std::path::Path;
 
@@ -51,12 +51,10 @@ fn fails(dir: &Path, needles: &[&str]) {
 #[test]
 fn short_route_in_a_coarse_map_writes_the_time_series_and_summary() {
     let dir = setup(ROUTE, "[20, 40, 20]", "");
-    let o = fluxmap(
+    let j = fluxmap_json(
         &["simulate", "s.toml", "--out", "run.csv", "--json"],
         dir.path(),
     );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let text = std::fs::read_to_string(dir.path().join("run.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -371,12 +369,10 @@ fn shipped_lqr_scenario_and_lqr_tracks_the_short_route() {
         .unwrap()
         .replace("kind = \"pid\"", "kind = \"lqr\"");
     std::fs::write(dir.path().join("s.toml"), text).unwrap();
-    let o = fluxmap(
+    let j = fluxmap_json(
         &["simulate", "s.toml", "--out", "run.csv", "--json"],
         dir.path(),
     );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     println!("lqr short route: {j}");
     assert_eq!(j["controller"]["kind"], "lqr");
     let (rms, max) = (

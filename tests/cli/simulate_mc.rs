@@ -3,7 +3,7 @@
 //! bands reproducible across thread counts, HDF5 = CSV, clean failures with no output.
 
 use crate::cli_common;
-use cli_common::{fcc_map, fluxmap, only_files, read_csv, repo, stderr};
+use cli_common::{fcc_map, fluxmap, fluxmap_json, only_files, read_csv, repo, stderr};
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -252,7 +252,7 @@ fn shipped_monte_carlo_scenario_runs() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     fcc_map(d, "-2:2:3", "-12:14:14", "-42:42:29");
-    let o = fluxmap(
+    let j = fluxmap_json(
         &[
             "simulate",
             &repo("scenarios/pid-400s-lifted-mc.toml"),
@@ -266,8 +266,6 @@ fn shipped_monte_carlo_scenario_runs() {
         ],
         d,
     );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["cases"], 8);
     assert!(j["succeeded"].as_u64().unwrap() >= 6, "{j}");
     let (_, rows) = read_csv(&d.join("bands.csv"));

@@ -8,7 +8,7 @@ use std::path::Path;
 use fluxmap::io::sweep_io::read_sweep_file;
 
 use crate::cli_common;
-use cli_common::{fluxmap, only_files as files, stderr};
+use cli_common::{fluxmap, fluxmap_json, only_files as files, stderr};
 
 /// Coarse motor: SPEC §4.2 dimensions, linear cover (one factorization for every solve).
 const COARSE: &str = "[magnet]\nradius_mm = 5.0\nlength_mm = 20.0\n\n[cover]\nmu_r = 1000.0\n\n\
@@ -58,7 +58,7 @@ fn svg_panels(svg: &str) -> Vec<(String, Vec<(String, usize)>)> {
 fn coarse_linear_sweep_is_consistent_and_fits() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("m.toml"), COARSE).unwrap();
-    let o = fluxmap(
+    let summary = fluxmap_json(
         &[
             "torque-sweep",
             "m.toml",
@@ -72,8 +72,6 @@ fn coarse_linear_sweep_is_consistent_and_fits() {
         ],
         dir.path(),
     );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     // Two fields, one geometry: a panel per torque, a curve per field, 12 samples each.
     let svg = std::fs::read_to_string(dir.path().join("s.svg")).unwrap();
     let panels = svg_panels(&svg);
@@ -379,9 +377,7 @@ fn linear_sweep_superposes_and_per_angle_agrees() {
             "1e-10",
         ];
         args.extend_from_slice(extra);
-        let o = fluxmap(&args, dir.path());
-        assert!(o.status.success(), "{}", stderr(&o));
-        let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let summary = fluxmap_json(&args, dir.path());
         let cols = csv_columns(&std::fs::read_to_string(dir.path().join(csv)).unwrap());
         (summary, cols)
     };

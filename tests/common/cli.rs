@@ -16,6 +16,14 @@ pub fn fluxmap(args: &[&str], dir: &Path) -> Output {
         .expect("run fluxmap")
 }
 
+/// Run `fluxmap` with `args` in `dir` like [`fluxmap`]; the run must succeed (the test
+/// fails with its stderr otherwise). Its JSON on stdout.
+pub fn fluxmap_json(args: &[&str], dir: &Path) -> serde_json::Value {
+    let o = fluxmap(args, dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 /// Longest a run that should answer promptly may take before it counts as a hang
 /// (generous: a debug build on a loaded machine; the point is that a hang fails the test
 /// instead of blocking CI).
@@ -179,6 +187,72 @@ pub fn files(dir: &Path, rel: &str, out: &mut Vec<(String, Vec<u8>)>) {
         }
     }
 }
+
+/// A run of a command on the [`fixture`] whose outputs both the golden and the
+/// determinism tests check.
+pub struct FixtureRun {
+    /// Name of its golden manifest.
+    pub case: &'static str,
+    /// The arguments of `fluxmap`.
+    pub args: &'static [&'static str],
+    /// The output files (or folders) it writes.
+    pub outs: &'static [&'static str],
+    /// Whether it prints a JSON summary.
+    pub json: bool,
+}
+
+/// `probe` at the fixture's points.
+pub const PROBE_POINTS: FixtureRun = FixtureRun {
+    case: "probe-points",
+    args: &[
+        "probe",
+        "fields/fcc-hh.toml",
+        "--points=points.csv",
+        "--out=o.csv",
+        "--json",
+    ],
+    outs: &["o.csv"],
+    json: true,
+};
+
+/// `import` of the fixture's table.
+pub const IMPORT_TABLE: FixtureRun = FixtureRun {
+    case: "import-table",
+    args: &["import", "table.txt", "--out=o.h5", "--vtk=o.vti", "--json"],
+    outs: &["o.h5", "o.vti"],
+    json: true,
+};
+
+/// `disturbance` of a moment in the fixture's map.
+pub const DISTURBANCE: FixtureRun = FixtureRun {
+    case: "disturbance",
+    args: &[
+        "disturbance",
+        "--map=map.h5",
+        "--moment=1,0,1",
+        "--attitude=0,5,90",
+        "--out=o.h5",
+        "--vtk=o.vti",
+        "--json",
+    ],
+    outs: &["o.h5", "o.vti"],
+    json: true,
+};
+
+/// `dipole-fit` of the fixture's sweep.
+pub const DIPOLE_FIT: FixtureRun = FixtureRun {
+    case: "dipole-fit",
+    args: &[
+        "dipole-fit",
+        "sweep.csv",
+        "--field=0.3",
+        "--model-out=m.toml",
+        "--plot=fit.svg",
+        "--json",
+    ],
+    outs: &["m.toml", "fit.svg"],
+    json: true,
+};
 
 /// A run directory with the shipped inputs, a small map, points, a table and a sweep.
 pub fn fixture() -> tempfile::TempDir {

@@ -8,7 +8,10 @@ use crate::cli_common;
 use std::fs;
 use std::path::Path;
 
-use cli_common::{files, fixture, fluxmap, stderr, strip_wall_time};
+use cli_common::{
+    DIPOLE_FIT, DISTURBANCE, FixtureRun, IMPORT_TABLE, PROBE_POINTS, files, fixture, fluxmap,
+    stderr, strip_wall_time,
+};
 
 /// Run `args` twice in `dir`; the outputs `outs` (files or directories) of both runs and the
 /// JSON on stdout (if `json`) must agree.
@@ -53,6 +56,11 @@ fn twice(dir: &Path, args: &[&str], outs: &[&str], json: bool) {
     assert_eq!(a.1, b.1, "fluxmap {args:?}: JSON summaries differ");
 }
 
+/// [`twice`] of a run shared with the golden tests.
+fn twice_run(dir: &Path, run: &FixtureRun) {
+    twice(dir, run.args, run.outs, run.json);
+}
+
 #[test]
 fn fieldmap_is_deterministic() {
     let dir = fixture();
@@ -72,14 +80,7 @@ fn fieldmap_is_deterministic() {
 #[test]
 fn probe_is_deterministic() {
     let dir = fixture();
-    let a = [
-        "probe",
-        "fields/fcc-hh.toml",
-        "--points=points.csv",
-        "--out=o.csv",
-        "--json",
-    ];
-    twice(dir.path(), &a, &["o.csv"], true);
+    twice_run(dir.path(), &PROBE_POINTS);
     let a = [
         "probe",
         "fields/fcc-hh.toml",
@@ -92,23 +93,13 @@ fn probe_is_deterministic() {
 #[test]
 fn import_is_deterministic() {
     let dir = fixture();
-    let a = ["import", "table.txt", "--out=o.h5", "--vtk=o.vti", "--json"];
-    twice(dir.path(), &a, &["o.h5", "o.vti"], true);
+    twice_run(dir.path(), &IMPORT_TABLE);
 }
 
 #[test]
 fn disturbance_is_deterministic() {
     let dir = fixture();
-    let a = [
-        "disturbance",
-        "--map=map.h5",
-        "--moment=1,0,1",
-        "--attitude=0,5,90",
-        "--out=o.h5",
-        "--vtk=o.vti",
-        "--json",
-    ];
-    twice(dir.path(), &a, &["o.h5", "o.vti"], true);
+    twice_run(dir.path(), &DISTURBANCE);
 }
 
 #[test]
@@ -141,15 +132,7 @@ fn fem2d_is_deterministic() {
 #[test]
 fn dipole_fit_is_deterministic() {
     let dir = fixture();
-    let a = [
-        "dipole-fit",
-        "sweep.csv",
-        "--field=0.3",
-        "--model-out=m.toml",
-        "--plot=fit.svg",
-        "--json",
-    ];
-    twice(dir.path(), &a, &["m.toml", "fit.svg"], true);
+    twice_run(dir.path(), &DIPOLE_FIT);
 }
 
 #[test]
