@@ -3,44 +3,20 @@
 //! `cargo bench --bench kernels`. The side-by-side comparison with magpylib is
 //! `validation/bench_vs_magpylib.py` (same machine, same run).
 
+#[path = "../tests/common/field.rs"]
+mod field_common;
+
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 
+use field_common::cavern_points;
 use fluxmap::field::batch::evaluate_parallel;
 use fluxmap::io::source_toml::{FCC_HH_TOML, parse_source_model};
 use fluxmap::math::{FieldSample, FieldSource, Vec3};
 use fluxmap::sources::{
-    CircularLoop, SourceModel, dipole_field_and_jacobian, loop_field_and_jacobian,
-    segment_field_and_jacobian, thick_solenoid_field_and_jacobian,
+    CircularLoop, dipole_field_and_jacobian, loop_field_and_jacobian, segment_field_and_jacobian,
+    thick_solenoid_field_and_jacobian,
 };
-
-/// Deterministic points in the cavern box |x|,|y| ≤ 15 m, |z| ≤ 33 m outside the windings.
-fn cavern_points(n: usize, model: &SourceModel) -> Vec<Vec3> {
-    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut pts = Vec::with_capacity(n);
-    while pts.len() < n {
-        let p = Vec3::new(
-            30.0 * next() - 15.0,
-            30.0 * next() - 15.0,
-            66.0 * next() - 33.0,
-        );
-        let inside = model.solenoids.iter().any(|s| {
-            let q = p - s.center;
-            let rho = (q.x * q.x + q.y * q.y).sqrt();
-            rho >= s.inner_radius && rho <= s.outer_radius && q.z.abs() <= 0.5 * s.length
-        });
-        if !inside {
-            pts.push(p);
-        }
-    }
-    pts
-}
 
 fn kernels(c: &mut Criterion) {
     let model = parse_source_model(FCC_HH_TOML, "fcc-hh.toml").unwrap();
@@ -79,7 +55,7 @@ fn kernels(c: &mut Criterion) {
     g.finish();
 
     let n = 20_000;
-    let pts = cavern_points(n, &model);
+    let pts = cavern_points(n, &model, 0x9E37_79B9_7F4A_7C15);
     let mut out = vec![FieldSample::ZERO; n];
     let mut g = c.benchmark_group("fcc_hh_cavern_points");
     g.throughput(Throughput::Elements(n as u64));

@@ -65,6 +65,16 @@ fn sweep(rows: &[SweepRow]) -> TorqueSweep {
     TorqueSweep::from_rows("synthetic", RowUnit::Line, rows, &SweepOptions::default()).unwrap()
 }
 
+/// The thesis curve: the hard-flip thesis model at 0.3 T on `angles`, without noise.
+fn thesis_sweep(angles: &[f64]) -> TorqueSweep {
+    sweep(&rows(
+        &hard(THESIS_M1),
+        &[(THESIS_B, THESIS_M2)],
+        angles,
+        None,
+    ))
+}
+
 fn hard(m1: f64) -> TorqueModel {
     TorqueModel {
         m1_am2: m1,
@@ -88,12 +98,7 @@ fn moment(model: &TorqueModel, m2: f64, theta_deg: f64) -> (f64, f64) {
 #[test]
 fn thesis_procedure_reproduces_the_thesis_numbers_from_a_thesis_curve() {
     // The thesis model itself (hard flip) on a 0.5° grid.
-    let sw = sweep(&rows(
-        &hard(THESIS_M1),
-        &[(THESIS_B, THESIS_M2)],
-        &grid(0.0, 0.5, 720),
-        None,
-    ));
+    let sw = thesis_sweep(&grid(0.0, 0.5, 720));
     let t = thesis_fit(&sw.fields[0]);
     assert!((t.m1_am2 - THESIS_M1).abs() < 1e-12, "{t:?}");
     // max τ2 is at the last sample before the flip, 89.5°.
@@ -150,12 +155,7 @@ fn thesis_procedure_on_a_smooth_flip_peaks_before_90_degrees() {
 
 #[test]
 fn thesis_procedure_interpolates_tau0_when_zero_is_not_sampled() {
-    let sw = sweep(&rows(
-        &hard(THESIS_M1),
-        &[(THESIS_B, THESIS_M2)],
-        &grid(2.5, 5.0, 72),
-        None,
-    ));
+    let sw = thesis_sweep(&grid(2.5, 5.0, 72));
     let t = thesis_fit(&sw.fields[0]);
     // Halfway between 357.5° and 2.5°, where τ = −B m1 cos 2.5° on both sides.
     assert!((t.m1_am2 - THESIS_M1 * 2.5f64.to_radians().cos()).abs() < 1e-12);
@@ -176,12 +176,7 @@ fn equilibria_are_where_the_total_moment_points_along_the_field() {
         assert!(my > 0.0, "{eq}: m = ({mx}, {my})");
     }
     // Same for the fitted curve of the thesis sweep.
-    let sw = sweep(&rows(
-        &hard(THESIS_M1),
-        &[(THESIS_B, THESIS_M2)],
-        &grid(0.0, 5.0, 72),
-        None,
-    ));
+    let sw = thesis_sweep(&grid(0.0, 5.0, 72));
     let fit = fit_total(&sw, &LsqOptions::default()).unwrap();
     let eq = fit.reference().equilibrium_deg.unwrap().value;
     let (mx, my) = moment(&fit.model(), fit.reference().m2_am2.value, eq);
@@ -242,12 +237,7 @@ fn least_squares_recovers_m2_per_field_and_the_saturation_law() {
 #[test]
 fn least_squares_handles_the_hard_flip_and_the_linear_limit() {
     // Hard flip: w is driven to the data's resolution and has no standard error.
-    let sw = sweep(&rows(
-        &hard(THESIS_M1),
-        &[(THESIS_B, THESIS_M2)],
-        &grid(0.0, 5.0, 72),
-        None,
-    ));
+    let sw = thesis_sweep(&grid(0.0, 5.0, 72));
     let fit = fit_total(&sw, &LsqOptions::default()).unwrap();
     assert!((fit.m1_am2.value - THESIS_M1).abs() < 1e-8);
     assert!((fit.reference().m2_am2.value - THESIS_M2).abs() < 1e-8);

@@ -3,6 +3,7 @@
 //! kernels, conservation laws, finite differences, symmetries). Observed worst errors are
 //! printed (run with `--nocapture`).
 
+use crate::field_common::cavern_points;
 use fluxmap::math::{FieldSample, FieldSource, MU0, Mat3, Vec3};
 use fluxmap::sources::gauss::rule;
 use fluxmap::sources::{
@@ -1111,30 +1112,8 @@ fn jacobian_jumps_across_winding_faces_and_face_value_is_the_mean() {
 fn random_cavern_points_vs_2d_loop_quadrature() {
     // the adaptive node choice over the distribution the benchmark uses
     let model = fcc_model();
-    let mut state: u64 = 0x2545_F491_4F6C_DD1D;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
     let mut worst: f64 = 0.0;
-    let mut count = 0;
-    while count < 150 {
-        let p = Vec3::new(
-            30.0 * next() - 15.0,
-            30.0 * next() - 15.0,
-            66.0 * next() - 33.0,
-        );
-        let inside = model.solenoids.iter().any(|s| {
-            let q = p - s.center;
-            let rho = q.x.hypot(q.y);
-            rho >= s.inner_radius && rho <= s.outer_radius && q.z.abs() <= 0.5 * s.length
-        });
-        if inside {
-            continue;
-        }
-        count += 1;
+    for p in cavern_points(150, &model, 0x2545_F491_4F6C_DD1D) {
         let f = model.field_and_jacobian(&[p])[0];
         let (b, g) = reference_model_field(&model, p);
         let e = ((f.b - b).norm() / b.norm()).max((f.g - g).norm() / g.norm().max(b.norm() / 6.0));
