@@ -38,6 +38,22 @@ fn rest() -> EulerState {
     EulerState::zeros()
 }
 
+/// A benign manoeuvre: the rescaled thesis PID holding the pose (3, 0, −1) m, yaw 0.3 rad
+/// from rest, 60 s at 10 Hz, integrated with `integrator` in `attitude` coordinates.
+fn pid_hold_run(v: &Vehicle, integrator: Integrator, attitude: Attitude) -> SimLog {
+    let mut pid = PidAutopilot::new(v, PidAutopilotConfig::thesis_for(v).unwrap()).unwrap();
+    let config = SimConfig {
+        integrator,
+        ..SimConfig::ten_hz(60.0)
+    };
+    let target = Vec6::new(3.0, 0.0, -1.0, 0.0, 0.0, 0.3);
+    Runner::new(v, config)
+        .unwrap()
+        .with_attitude(attitude)
+        .run(&rest(), &HoldPose(target), &mut pid, &NoDisturbance)
+        .unwrap()
+}
+
 fn max_abs(v: &[Vec6]) -> f64 {
     v.iter().map(|x| x.amax()).fold(0.0, f64::max)
 }
@@ -237,18 +253,8 @@ fn computed_torque_feed_forward_cancels_a_constant_disturbance() {
 #[test]
 fn rk4_substeps_agree_with_adaptive_dopri5() {
     let v = balloon1();
-    let run = |integrator| {
-        let mut pid = PidAutopilot::new(&v, PidAutopilotConfig::thesis_for(&v).unwrap()).unwrap();
-        let config = SimConfig {
-            integrator,
-            ..SimConfig::ten_hz(60.0)
-        };
-        let target = Vec6::new(3.0, 0.0, -1.0, 0.0, 0.0, 0.3);
-        Runner::new(&v, config)
-            .unwrap()
-            .run(&rest(), &HoldPose(target), &mut pid, &NoDisturbance)
-            .unwrap()
-    };
+    // The runner's default attitude (Euler angles).
+    let run = |integrator| pid_hold_run(&v, integrator, Attitude::Euler);
     let reference = run(Integrator::Dopri5(Dopri5Options {
         rtol: 1e-11,
         atol: 1e-13,
@@ -504,19 +510,7 @@ fn unscaled_thesis_yaw_gains_do_not_hold_this_yaw_plant_at_10_hz() {
 #[test]
 fn euler_and_quaternion_attitude_agree_on_a_benign_run() {
     let v = balloon1();
-    let run = |integrator, attitude| {
-        let mut pid = PidAutopilot::new(&v, PidAutopilotConfig::thesis_for(&v).unwrap()).unwrap();
-        let config = SimConfig {
-            integrator,
-            ..SimConfig::ten_hz(60.0)
-        };
-        let target = Vec6::new(3.0, 0.0, -1.0, 0.0, 0.0, 0.3);
-        Runner::new(&v, config)
-            .unwrap()
-            .with_attitude(attitude)
-            .run(&rest(), &HoldPose(target), &mut pid, &NoDisturbance)
-            .unwrap()
-    };
+    let run = |integrator, attitude| pid_hold_run(&v, integrator, attitude);
     let diff = |a: &SimLog, b: &SimLog| {
         a.eta
             .iter()
