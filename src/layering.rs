@@ -5,60 +5,37 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Each layer and the layers its code may name. `io` is two layers: `io::formats` (encoders,
-/// no domain types) and `io::files` (one module per on-disk kind).
-const ALLOWED: &[(&str, &[&str])] = &[
-    ("math", &[]),
-    ("sources", &["math"]),
-    ("field", &["math"]),
-    ("mesh", &["math"]),
-    ("fem", &["math", "mesh"]),
-    ("magnet", &["math", "mesh", "fem"]),
-    ("blimp", &["math", "field", "magnet"]),
-    ("io::formats", &["math"]),
-    (
-        "io::files",
-        &[
-            "math",
-            "sources",
-            "field",
-            "mesh",
-            "fem",
-            "magnet",
-            "blimp",
-            "io::formats",
-        ],
-    ),
-    (
-        "study",
-        &[
-            "math",
-            "sources",
-            "field",
-            "mesh",
-            "fem",
-            "magnet",
-            "blimp",
-            "io::formats",
-            "io::files",
-        ],
-    ),
-    (
-        "cli",
-        &[
-            "math",
-            "sources",
-            "field",
-            "mesh",
-            "fem",
-            "magnet",
-            "blimp",
-            "io::formats",
-            "io::files",
-            "study",
-        ],
-    ),
+/// Each layer, top-down, and the layers its code may name; `None`: every layer above it in
+/// the table. `io` is two layers: `io::formats` (encoders, no domain types) and `io::files`
+/// (one module per on-disk kind).
+const LAYERS: &[(&str, Option<&[&str]>)] = &[
+    ("math", Some(&[])),
+    ("sources", Some(&["math"])),
+    ("field", Some(&["math"])),
+    ("mesh", Some(&["math"])),
+    ("fem", Some(&["math", "mesh"])),
+    ("magnet", Some(&["math", "mesh", "fem"])),
+    ("blimp", Some(&["math", "field", "magnet"])),
+    ("io::formats", Some(&["math"])),
+    ("io::files", None),
+    ("study", None),
+    ("cli", None),
 ];
+
+/// The table as layer → allowed layers.
+fn allowed() -> BTreeMap<&'static str, Vec<&'static str>> {
+    LAYERS
+        .iter()
+        .enumerate()
+        .map(|(i, (name, may))| {
+            let may = match may {
+                Some(m) => m.to_vec(),
+                None => LAYERS[..i].iter().map(|(n, _)| *n).collect(),
+            };
+            (*name, may)
+        })
+        .collect()
+}
 
 /// The layer of a source file (path relative to `src/`), `None` for the crate roots.
 fn layer_of(rel: &Path) -> Option<String> {
@@ -115,7 +92,7 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 
 #[test]
 fn every_crate_path_points_down_the_layers() {
-    let allowed: BTreeMap<&str, &[&str]> = ALLOWED.iter().copied().collect();
+    let allowed = allowed();
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
     rust_files(&src, &mut files);
@@ -130,7 +107,7 @@ fn every_crate_path_points_down_the_layers() {
             seen_layers.insert(me.clone());
         }
         let may: &[&str] = match allowed.get(me.as_str()) {
-            Some(m) => m,
+            Some(m) => m.as_slice(),
             // `io/mod.rs` only declares its two halves.
             None if me == "io" => &["io::formats", "io::files"],
             None => {

@@ -6,7 +6,7 @@ Run from the repository root:  python3 validation/lqr_check.py
 Builds and runs `cargo run --release --example care_dump`, which prints A, B, Q, R and
 fluxmap's P and K for a scalar, the double integrator, a 4-mass spring chain, two seeded
 random open-loop-unstable systems and the blimp-like longitudinal model of SPEC §5 (its
-matrices are derived in examples/care_dump.rs). For each system python-control's
+matrices are derived in validation/tools/care_dump.rs). For each system python-control's
 `lqr(A, B, Q, R)` and `care(A, B, Q, R)` (the 'scipy' method: no slycot in the venv) give the
 reference K and P; the script reports the relative Frobenius differences of K and P, the
 largest element-wise relative difference, both sides' CARE relative residuals computed here in

@@ -3,7 +3,7 @@
 //! FCC-hh map, with Euler-angle and quaternion attitude, plus the numbers that explain it.
 //!
 //! Run: `cargo run --release --example thesis_tumble -- [MAP.h5] [mx my mz]`
-//! (default map /work/cavern-field.h5, made by `fluxmap fieldmap`; default moment [1, 0, 1]).
+//! (default map cavern-field.h5, made by `fluxmap fieldmap`; default moment [1, 0, 1]).
 //!
 //! Printed: the pendulum's restoring capacity z_G W, the thrusters' pitch authority, the
 //! magnetic pitch torque along the *reference* at level attitude (what a vehicle that stayed
@@ -118,10 +118,7 @@ fn run(v: &Vehicle, route: &Lspb3, map: &FieldMap, moment: Vec3, attitude: Attit
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let map_path = args
-        .first()
-        .cloned()
-        .unwrap_or("/work/cavern-field.h5".into());
+    let map_path = args.first().cloned().unwrap_or("cavern-field.h5".into());
     let moment = if args.len() >= 4 {
         let f = |i: usize| args[i].parse::<f64>().expect("moment component");
         Vec3::new(f(1), f(2), f(3))

@@ -4,7 +4,7 @@
 //! orientation, on the rayon pool; prints the wall time, the failures and the bands.
 //!
 //! Run: `RAYON_NUM_THREADS=1 cargo run --release --example monte_carlo_400s -- [N] [MAP.h5] [|m|]
-//! [euler|quaternion]` (defaults 1000, /work/cavern-field.h5, 1e-3 A·m², euler). Compare RAYON_NUM_THREADS=1 and 2 for
+//! [euler|quaternion]` (defaults 1000, cavern-field.h5, 1e-3 A·m², euler). Compare RAYON_NUM_THREADS=1 and 2 for
 //! the speed-up; the reported numbers are identical for any thread count.
 
 use std::time::Instant;
@@ -24,10 +24,7 @@ use fluxmap::math::Vec3;
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let cases: usize = args.first().map_or(1000, |s| s.parse().expect("N"));
-    let map_path = args
-        .get(1)
-        .cloned()
-        .unwrap_or("/work/cavern-field.h5".into());
+    let map_path = args.get(1).cloned().unwrap_or("cavern-field.h5".into());
     let magnitude: f64 = args.get(2).map_or(1e-3, |s| s.parse().expect("|m|"));
     let attitude = match args.get(3).map(String::as_str) {
         None | Some("euler") => Attitude::Euler,
