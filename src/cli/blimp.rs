@@ -17,7 +17,7 @@ pub(super) enum BlimpCommand {
     #[command(after_help = "Examples:\n  \
         fluxmap blimp analyze vehicles/balloon1.toml\n  \
         fluxmap blimp analyze vehicles/balloon1.toml --json\n\n\
-        The vehicle file schema is in src/io/files/vehicle_toml.rs (SI units, body axes x forward,\n\
+        The vehicle file schema is in docs/vehicle-toml.md (SI units, body axes x forward,\n\
         y starboard, z down, about the centre of volume). The hover trim holds the vehicle\n\
         still and level (thrust balances weight minus buoyancy); the linear model about it is\n\
         split into longitudinal [u, w, q, theta] (inputs T_s+T_p, T_v) and lateral\n\

@@ -44,7 +44,8 @@ enum Command {
     #[command(after_help = "Examples:\n  \
         fluxmap fieldmap                                   # built-in FCC-hh magnet, default cavern grid\n  \
         fluxmap fieldmap fields/fcc-hh.toml --x -15:15:61 --y=-15:15:61 --z -33:33:133 --out cavern.h5\n  \
-        fluxmap fieldmap coils.toml --x 0:0:1 --y -5:5:101 --z -5:5:101 --out plane.h5 --vtk plane.vti --json")]
+        fluxmap fieldmap coils.toml --x 0:0:1 --y -5:5:101 --z -5:5:101 --out plane.h5 --vtk plane.vti --json\n\n\
+        File schemas: docs/source-toml.md (input), docs/field-map.md (output), docs/json.md.")]
     Fieldmap(FieldmapArgs),
     /// B and its Jacobian at given points (CSV out).
     #[command(after_help = "Examples:\n  \
@@ -52,7 +53,8 @@ enum Command {
         fluxmap probe fields/fcc-hh.toml --points route.csv --out route-field.csv --json\n\n\
         Input CSV: a header naming x_m,y_m,z_m (any order, extra columns ignored).\n\
         Output columns: x_m,y_m,z_m,Bx_T,By_T,Bz_T,dBx_dx_T_per_m,…,dBz_dz_T_per_m (row-major i then j),\n\
-        on_source (1 where a point lies on a filament wire or a point dipole).")]
+        on_source (1 where a point lies on a filament wire or a point dipole).\n\n\
+        File schemas: docs/source-toml.md, docs/field-map.md (probe points and samples CSV), docs/json.md.")]
     Probe(ProbeArgs),
     /// Convert a CST/COMSOL/Opera regular-grid field table to a fluxmap HDF5 map.
     #[command(after_help = "Examples:\n  \
@@ -70,7 +72,8 @@ enum Command {
         source_field_quantity, source_field_unit, source_field_to_T, field_conversion) and in --json.\n\
         The gradient is computed from the grid by second-order finite differences\n\
         (central inside, one-sided at the faces); for a planar table the normal derivatives\n\
-        follow from div B = 0 and curl B = 0.")]
+        follow from div B = 0 and curl B = 0.\n\n\
+        File schemas: docs/import-tables.md (input), docs/field-map.md (output), docs/json.md.")]
     Import(ImportArgs),
     /// Force and torque on a dipole everywhere on a field map, plus worst cases over
     /// orientation.
@@ -79,7 +82,8 @@ enum Command {
         fluxmap disturbance --map cavern-field.h5 --moment 1,0,1 --attitude 0,5,90 --out dist.h5 --json\n\n\
         Without --attitude the moment is in FCC components; with --attitude roll,pitch,yaw (degrees,\n\
         ZYX, SPEC §1) it is in body axes and is rotated body → NED → FCC. Forces and torques are\n\
-        written in the FCC frame; force_max = |m| σ_max(G), torque_max = |m| |B|.")]
+        written in the FCC frame; force_max = |m| σ_max(G), torque_max = |m| |B|.\n\n\
+        File schemas: docs/field-map.md (input), docs/disturbance-map.md (output), docs/json.md.")]
     Disturbance(DisturbanceArgs),
     /// Solve a 2-D (planar or axisymmetric) magnetostatic model with the native FEM.
     #[command(after_help = "Examples:\n  \
@@ -90,7 +94,8 @@ enum Command {
         coordinates are in metres, (x, y) planar or (r, z) axisymmetric; samples outside an open\n\
         boundary are evaluated through its exact Kelvin image. A circle sample of a planar model\n\
         is fitted with the 2-D multipole expansion (line dipole m' in A·m per unit length) and\n\
-        also reported as the thesis's 3-D number m = 2π r³ B_r(θ*)/μ0.")]
+        also reported as the thesis's 3-D number m = 2π r³ B_r(θ*)/μ0.\n\n\
+        File schemas: docs/fem2d-toml.md, docs/bh-curve.md, docs/msh.md (input); docs/fem-result.md (output); docs/json.md.")]
     Fem2d(Fem2dArgs),
     /// Fit a motor's magnetic dipoles (rotor m1 ⊥ axis, induced cover m2 along it) to a
     /// torque sweep τ(θ) in uniform fields.
@@ -107,7 +112,8 @@ enum Command {
         shared by all fields, one m2 per field (and m2 = m2_sat tanh(B/B_s) with >= 3 fields);\n\
         standard errors from sigma^2 (J^T J)^-1. JSON keys per method: m1, m2 (A m^2, at the\n\
         largest field), offset_deg, residual_rms (N m), uncertainties, equilibrium_deg, per_field.\n\
-        --model-out writes the least-squares model when it was fitted, else the thesis one.")]
+        --model-out writes the least-squares model when it was fitted, else the thesis one.\n\n\
+        File schemas: docs/torque-sweep.md (input), docs/dipole-fit.md, docs/motor-model.md (output), docs/json.md.")]
     DipoleFit(DipoleFitArgs),
     /// Torque τ(θ) on the SPEC §4.2 motor (magnet, cover, total) by 3-D FEM, over lists of
     /// fields and magnet geometries, as a sweep file for `dipole-fit`.
@@ -116,14 +122,15 @@ enum Command {
         fluxmap torque-sweep meshes/motor-cst-grid.toml --out grid.h5 --json\n  \
         fluxmap torque-sweep meshes/motor-cst.toml --field 0.1,0.3 --r-m 5,8 --l-m 10 \
         --mesh-size 2 --order 1 --out quick.h5 --plot quick.svg\n\n\
-        The motor file (schema in src/io/files/motor3d_toml.rs and the comments of meshes/motor-cst.toml)\n\
+        The motor file (schema in docs/motor3d-toml.md and the comments of meshes/motor-cst.toml)\n\
         gives magnet, cover, mesh and [sweep]; options override [sweep] and [mesh]. The mesh is\n\
         fixed (motor axis = mesh z) and the field B along +y is rotated; theta is the motor axis\n\
         angle from +y towards +x. Geometries run in parallel, angles in order with warm starts.\n\
         Columns (HDF5 1-D datasets, CSV header): B_T, r_m_mm, l_m_mm, theta_deg, tau_magnet_Nm,\n\
         tau_cover_Nm, tau_total_Nm (eggshell Maxwell stress about the motor centre),\n\
         tau_total_mxb_Nm (integral of M x B_a over the motor: independent check of the total),\n\
-        newton_iterations. HDF5 root attribute source_toml = the motor file.")]
+        newton_iterations. HDF5 root attribute source_toml = the motor file.\n\n\
+        File schemas: docs/motor3d-toml.md, docs/bh-curve.md (input), docs/torque-sweep.md (output), docs/json.md.")]
     TorqueSweep(TorqueSweepArgs),
     /// Blimp vehicle model tools (`fluxmap blimp analyze VEHICLE.toml`).
     #[command(subcommand)]
@@ -135,15 +142,16 @@ enum Command {
         fluxmap simulate scenarios/pid-400s-lifted-m1e-3.toml --map cavern-field.h5 --out run.h5 --plot figs --json\n  \
         fluxmap simulate scenarios/ct-120s-lifted-ideal.toml --map cavern-field.h5 --out run.csv\n  \
         fluxmap simulate scenarios/pid-400s-lifted-mc.toml --map cavern-field.h5 --monte-carlo 1000 --out bands.csv --json\n\n\
-        Schema in src/io/files/scenario_toml.rs ([monte_carlo]: src/io/files/monte_carlo_toml.rs). Before the\n\
+        Schema in docs/scenario-toml.md ([monte_carlo]: docs/monte-carlo-toml.md). Before the\n\
         run the route is checked against the detector envelope (error), the cavern walls\n\
         (warning) and the map's coverage; the reference is the route (FCC) in NED with the Euler\n\
         angles held at zero. --out RUN.h5 or RUN.csv: t_s, pose, body velocity, des_*\n\
         (reference), err_* (reference - state), thrust_<name>_N, magnetic force/torque (body)\n\
-        and B at the CV (FCC); layout in README.md. With --monte-carlo N, --out holds t_s and\n\
+        and B at the CV (FCC); layout in docs/run.md. With --monte-carlo N, --out holds t_s and\n\
         the p-th percentile bands of the position error, largest thrust command and\n\
         disturbance torque (columns <band>_p<p>); failed cases are counted and listed in\n\
-        --json. Nothing is written when a single run fails.")]
+        --json. Nothing is written when a single run fails.\n\n\
+        File schemas: docs/scenario-toml.md, docs/vehicle-toml.md, docs/monte-carlo-toml.md, docs/field-map.md (input); docs/run.md, docs/monte-carlo-bands.md (output); docs/json.md.")]
     Simulate(simulate::SimulateArgs),
     /// Where the vehicle's thrusters and pendulum can still hold station against the
     /// worst-case force and torque on a moment of any orientation (HDF5, VTK, SVG slice).
@@ -153,7 +161,8 @@ enum Command {
         Channels: one per thruster (|thrust|/T_max, hover trim included), roll_tilt and pitch_tilt\n\
         (|sin tilt|/sin tilt_max), sway_drift (|unbalanced Y|/(D_v drift_max)); worst case over all\n\
         orientations of the moment, per channel, at level attitude and the given heading. Model:\n\
-        src/blimp/feasibility.rs.")]
+        src/blimp/feasibility.rs.\n\n\
+        File schemas: docs/field-map.md, docs/vehicle-toml.md (input), docs/feasibility-map.md (output), docs/json.md.")]
     Feasibility(feasibility::FeasibilityArgs),
 }
 
