@@ -2,6 +2,7 @@
 
 use fluxmap::field::grid::{Axis, Grid3};
 use fluxmap::io::files::field_map::{self, FieldMapReadError, FieldMapSpec, FieldMapWriter};
+use fluxmap::io::formats::atomic::OutputFileError;
 use fluxmap::io::formats::h5read::{self, H5ReadError};
 use fluxmap::io::formats::h5write::{AttrValue, H5Dtype, H5Plan, H5WriteError, H5Writer};
 use fluxmap::math::{FieldSample, Mat3, Vec3};
@@ -234,8 +235,14 @@ fn bad_writes_are_typed_errors() {
     drop(w);
     // Missing directory: error names the path.
     let e = H5Writer::create(dir.path().join("no/such/dir/x.h5"), &plan).unwrap_err();
-    assert!(matches!(e, H5WriteError::Io { .. }));
+    assert!(matches!(e, H5WriteError::File(OutputFileError::Io { .. })));
     assert!(e.to_string().contains("no/such/dir"), "{e}");
+    // A destination naming no file is refused before anything is created.
+    let e = H5Writer::create(dir.path().join(".."), &plan).unwrap_err();
+    assert!(
+        matches!(e, H5WriteError::File(OutputFileError::NoFileName { .. })),
+        "{e}"
+    );
 }
 
 #[test]

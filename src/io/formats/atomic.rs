@@ -436,6 +436,53 @@ impl Write for AtomicFile {
     }
 }
 
+/// An output file could not be written: its destination names no file, or an operating-system
+/// step on it (create, write, fsync, …) failed. Shared by every writer of `io::formats`.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputFileError {
+    /// The destination has no file name component.
+    #[error("destination {path:?} has no file name")]
+    NoFileName {
+        /// The destination as given.
+        path: PathBuf,
+    },
+    /// An operating-system I/O error.
+    #[error("{op} {path:?}: {source}")]
+    Io {
+        /// What was being done (`"create"`, `"write"`, `"fsync"`…).
+        op: &'static str,
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: io::Error,
+    },
+}
+
+impl OutputFileError {
+    /// Refuses a destination without a file name (`/`, `..`), before anything is created.
+    pub fn check_file_name(path: &Path) -> Result<(), OutputFileError> {
+        match path.file_name() {
+            Some(_) => Ok(()),
+            None => Err(OutputFileError::NoFileName {
+                path: path.to_path_buf(),
+            }),
+        }
+    }
+
+    /// `map_err` adaptor: the I/O error of step `op` on `path`.
+    pub fn io<'a>(
+        op: &'static str,
+        path: &'a Path,
+    ) -> impl FnOnce(io::Error) -> OutputFileError + 'a {
+        move |source| OutputFileError::Io {
+            op,
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
 /// Why a run's files were refused before it started, or why its outputs could not be
 /// committed. Messages name the flag or key each path came from.
 #[derive(Debug, thiserror::Error)]

@@ -51,10 +51,10 @@
 //! # Ok::<(), fluxmap::io::formats::h5write::H5WriteError>(())
 //! ```
 
-use crate::io::formats::atomic::{Staged, TempFile};
+use crate::io::formats::atomic::{CommitError, OutputFileError, Staged, TempFile};
 use std::collections::HashMap;
 use std::fs::File;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -193,23 +193,12 @@ pub enum H5WriteError {
         /// Number of elements in the dataset.
         total: u64,
     },
-    /// The destination has no file name component.
-    #[error("destination {path:?} has no file name")]
-    NoFileName {
-        /// The destination as given.
-        path: PathBuf,
-    },
-    /// An operating-system I/O error.
-    #[error("{op} {path:?}: {source}")]
-    Io {
-        /// What was being done (`"create"`, `"write"`, `"rename"`…).
-        op: &'static str,
-        /// The file concerned.
-        path: PathBuf,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
-    },
+    /// The file could not be created or written.
+    #[error(transparent)]
+    File(#[from] OutputFileError),
+    /// The finished file could not be renamed into place.
+    #[error(transparent)]
+    Commit(#[from] Box<CommitError>),
 }
 
 type Result<T> = std::result::Result<T, H5WriteError>;
@@ -1082,11 +1071,7 @@ fn io_err<'a>(
     op: &'static str,
     path: &'a Path,
 ) -> impl FnOnce(std::io::Error) -> H5WriteError + 'a {
-    move |source| H5WriteError::Io {
-        op,
-        path: path.to_path_buf(),
-        source,
-    }
+    move |source| OutputFileError::io(op, path)(source).into()
 }
 
 #[cfg(unix)]
@@ -1153,11 +1138,7 @@ impl H5Writer {
     /// preallocate the data regions (sparse where the filesystem supports it).
     pub fn create(final_path: impl AsRef<Path>, plan: &H5Plan) -> Result<H5Writer> {
         let final_path = final_path.as_ref();
-        if final_path.file_name().is_none() {
-            return Err(H5WriteError::NoFileName {
-                path: final_path.to_path_buf(),
-            });
-        }
+        OutputFileError::check_file_name(final_path)?;
         let (lay, headers, heap) = plan_layout(plan)?;
         // From here on, the writer owns the temporary file and removes it on drop.
         let temp = TempFile::create(final_path).map_err(io_err("create", final_path))?;
@@ -1400,12 +1381,7 @@ impl H5Writer {
     /// [`stage`](Self::stage) and rename onto the final path (an output written alone;
     /// replaces an existing file there). On error nothing appears under the final name.
     pub fn finish(self) -> Result<()> {
-        let target = self.final_path().to_path_buf();
-        self.stage()?.commit().map_err(|e| H5WriteError::Io {
-            op: "rename temporary file to",
-            path: target,
-            source: std::io::Error::other(e),
-        })
+        Ok(self.stage()?.commit().map_err(Box::new)?)
     }
 }
 

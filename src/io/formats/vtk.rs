@@ -19,10 +19,10 @@
 //! Like the HDF5 writer, data go to temporaries `.NAME.tmp-PID-N` beside the output
 //! (`io::atomic`); [`VtiWriter::stage`] fsyncs, a writer dropped before it removes them.
 
-use super::atomic::{Staged, TempFile};
+use super::atomic::{CommitError, OutputFileError, Staged, TempFile};
 use super::h5write::{pwrite, read_at};
 use std::fs::File;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Mutex;
 
 /// Default memory budget of slabs held before they go to the spool (bytes).
@@ -81,23 +81,12 @@ pub enum VtkError {
         /// One past the last missing plane of the first gap.
         i1: usize,
     },
-    /// The destination has no file name.
-    #[error("destination {path:?} has no file name")]
-    NoFileName {
-        /// The destination as given.
-        path: PathBuf,
-    },
-    /// An operating-system I/O error.
-    #[error("{op} {path:?}: {source}")]
-    Io {
-        /// What was being done.
-        op: &'static str,
-        /// The file concerned.
-        path: PathBuf,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
-    },
+    /// The file could not be created or written.
+    #[error(transparent)]
+    File(#[from] OutputFileError),
+    /// The finished file could not be renamed into place.
+    #[error(transparent)]
+    Commit(#[from] Box<CommitError>),
 }
 
 type Result<T> = std::result::Result<T, VtkError>;
@@ -221,9 +210,8 @@ fn xml_escape(s: &str) -> String {
     o
 }
 
-fn io_err(op: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> VtkError {
-    let path = path.to_path_buf();
-    move |source| VtkError::Io { op, path, source }
+fn io_err<'a>(op: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> VtkError + 'a {
+    move |source| OutputFileError::io(op, path)(source).into()
 }
 
 /// The lattice of an ImageData file: points per axis, first point and spacing (m; a
@@ -267,9 +255,7 @@ impl VtiWriter {
                 });
             }
         }
-        if final_path.file_name().is_none() {
-            return Err(VtkError::NoFileName { path: final_path });
-        }
+        OutputFileError::check_file_name(&final_path)?;
         let [nx, ny, nz] = grid.shape;
         let n = (nx * ny * nz) as u64;
         // XML header with offsets relative to the byte after '_'.
@@ -546,12 +532,7 @@ impl VtiWriter {
 
     /// [`stage`](Self::stage) and rename into place (an output written alone).
     pub fn finish(self) -> Result<()> {
-        let target = self.temp.target().to_path_buf();
-        self.stage()?.commit().map_err(|e| VtkError::Io {
-            op: "rename temporary file to",
-            path: target,
-            source: std::io::Error::other(e),
-        })
+        Ok(self.stage()?.commit().map_err(Box::new)?)
     }
 }
 
