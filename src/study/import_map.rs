@@ -7,6 +7,7 @@ use std::path::Path;
 
 use crate::field::gradient::{GradientError, grid_jacobian};
 use crate::field::grid::{Axis, Grid3, GridError};
+use crate::io::files::field_map::MAX_MAP_GRADB_T_PER_M;
 use crate::io::files::field_map::{FieldMapSpec, FieldMapWriter, vti_grid};
 use crate::io::files::table_import::{LengthUnit, SourceUnits, TableError, parse_field_table};
 use crate::io::formats::atomic::commit_all;
@@ -36,6 +37,20 @@ pub enum ImportError {
         origin: String,
         /// The gradient problem.
         source: GradientError,
+    },
+    /// The finite-difference gradient exceeds what a map may hold (the table's spacing is
+    /// far below the scale on which its field varies, or the field is huge).
+    #[error(
+        "{origin}: the gradient at node {node:?} reaches {value:e} T/m, beyond the \
+         ±{MAX_MAP_GRADB_T_PER_M:e} T/m a field map may hold"
+    )]
+    GradientOutOfRange {
+        /// File name.
+        origin: String,
+        /// Grid node (x, y, z indices).
+        node: [usize; 3],
+        /// The largest component there (T/m).
+        value: f64,
     },
     /// Writing the map failed.
     #[error(transparent)]
@@ -90,6 +105,15 @@ pub fn import_table(
             origin: origin.to_string(),
             source,
         })?;
+    // The map readers refuse such a file: refuse it before it is written.
+    if let Some(n) = g.iter().position(|g| g.amax() > MAX_MAP_GRADB_T_PER_M) {
+        let [_, ny, nz] = grid.shape();
+        return Err(ImportError::GradientOutOfRange {
+            origin: origin.to_string(),
+            node: [n / (ny * nz), n / nz % ny, n % nz],
+            value: g[n].amax(),
+        });
+    }
 
     let samples: Vec<FieldSample> = table
         .b

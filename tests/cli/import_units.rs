@@ -427,3 +427,18 @@ fn byte_order_mark_is_accepted_by_import_probe_and_dipole_fit() {
         fits[1]
     );
 }
+
+#[test]
+fn out_of_range_coordinates_fields_and_gradients_are_refused() {
+    // A coordinate beyond ±1e6 m (given in mm), a field beyond ±1e6 T (in gauss).
+    let mm = "x [mm] y [mm] z [mm] Bx [T] By [T] Bz [T]\n".to_string()
+        + &grid_rows(2e9, [1.0, 2.0, 3.0], ws_row);
+    refused(&mm, &[], &["t.txt:3:", "`x`", "1e6 m"]);
+    let gauss = "x [m] y [m] z [m] Bx [G] By [G] Bz [G]\n".to_string()
+        + &grid_rows(1.0, [1.0, 2e11, 3.0], ws_row);
+    refused(&gauss, &[], &["t.txt:2:", "`By`", "1e6 T"]);
+    // Fields that change by 1 T across 1 nm: a gradient of 1e9·1e3 T/m is beyond the map bound.
+    let steep = "x [m] y [m] z [m] Bx [T] By [T] Bz [T]\n".to_string()
+        + &grid_rows(1e-9, [0.0; 3], |p, _| ws_row(p, [p[0] * 1e13, 0.0, 0.0]));
+    refused(&steep, &[], &["t.txt", "gradient", "T/m"]);
+}

@@ -365,6 +365,17 @@ fn field_map_roundtrip() {
 
 /// Write a map-like file by hand so that reading it fails in a controlled way.
 fn write_custom(path: &Path, xs: &[f64], frame: &str, b_shape: &[usize]) {
+    write_poked(path, xs, frame, b_shape, None)
+}
+
+/// [`write_custom`] with one value of `/B` or `/gradB` (dataset, flat index) replaced.
+fn write_poked(
+    path: &Path,
+    xs: &[f64],
+    frame: &str,
+    b_shape: &[usize],
+    poke: Option<(&str, usize, f64)>,
+) {
     let mut p = H5Plan::new();
     p.add_group("/grid").unwrap();
     let x = p.add_dataset("/grid/x", &[xs.len()], H5Dtype::F64).unwrap();
@@ -386,9 +397,15 @@ fn write_custom(path: &Path, xs: &[f64], frame: &str, b_shape: &[usize]) {
     w.write_all(x, xs).unwrap();
     w.write_all(y, &[0.0]).unwrap();
     w.write_all(z, &[0.0, 1.0]).unwrap();
-    w.write_all(b, &vec![0.0; b_shape.iter().product()])
-        .unwrap();
-    w.write_all(g, &vec![0.0; xs.len() * 18]).unwrap();
+    let mut vb = vec![0.0; b_shape.iter().product()];
+    let mut vg = vec![0.0; xs.len() * 18];
+    match poke {
+        Some(("/B", at, v)) => vb[at] = v,
+        Some((_, at, v)) => vg[at] = v,
+        None => {}
+    }
+    w.write_all(b, &vb).unwrap();
+    w.write_all(g, &vg).unwrap();
     w.finish().unwrap();
 }
 
@@ -414,6 +431,45 @@ fn field_map_validation_errors() {
         }
         other => panic!("unexpected {other:?}"),
     }
+
+    // Corrupt values are refused naming the dataset, node and component: a NaN in /B at
+    // node (2, 0, 1) component 2 (flat index (2·2 + 1)·3 + 2), gauss-sized /gradB.
+    let xs = [0.0, 0.1, 0.2, 0.3];
+    let nan = dir.path().join("nan.h5");
+    write_poked(&nan, &xs, "FCC", &[4, 1, 2, 3], Some(("/B", 17, f64::NAN)));
+    match field_map::read_field_map(&nan) {
+        Err(FieldMapReadError::BadValue {
+            dataset,
+            node: [2, 0, 1],
+            component: 2,
+            ..
+        }) => assert_eq!(dataset, "/B"),
+        other => panic!("unexpected {other:?}"),
+    }
+    let big = dir.path().join("big.h5");
+    write_poked(&big, &xs, "FCC", &[4, 1, 2, 3], Some(("/gradB", 9, 2e12)));
+    let e = field_map::read_field_map(&big).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            FieldMapReadError::BadValue {
+                node: [0, 0, 1],
+                component: 0,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        e.to_string().contains("/gradB") && e.to_string().contains("T/m"),
+        "{e}"
+    );
+    let far = dir.path().join("far.h5");
+    write_custom(&far, &[0.0, 2e6], "FCC", &[2, 1, 2, 3]);
+    assert!(matches!(
+        field_map::read_field_map(&far),
+        Err(FieldMapReadError::CoordinateOutOfRange { value, .. }) if value == 2e6
+    ));
 
     let frame = dir.path().join("frame.h5");
     write_custom(&frame, &[0.0, 1.0], "NED", &[2, 1, 2, 3]);

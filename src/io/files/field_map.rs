@@ -22,7 +22,7 @@ use crate::io::formats::h5write::{
     AttrValue, DatasetId, FLUXMAP_VERSION, H5Dtype, H5Plan, H5WriteError, H5Writer,
 };
 use crate::io::formats::vtk::ImageGrid;
-use crate::math::{FieldSample, Mat3, Vec3};
+use crate::math::{FieldSample, MAX_COORD_M, Mat3, Vec3};
 
 /// Relative tolerance on node spacing when checking that a map axis is uniform.
 pub const SPACING_RTOL: f64 = 1e-9;
@@ -74,9 +74,49 @@ pub enum FieldMapReadError {
         /// Absolute tolerance applied.
         tolerance: f64,
     },
+    /// A grid coordinate lies beyond ±[`MAX_COORD_M`].
+    #[error(
+        "{path:?}: grid axis {axis:?} reaches {value} m, beyond the ±{MAX_COORD_M:e} m fluxmap accepts"
+    )]
+    CoordinateOutOfRange {
+        /// File path.
+        path: PathBuf,
+        /// Axis dataset.
+        axis: String,
+        /// The offending end of the axis (m).
+        value: f64,
+    },
+    /// A value of `/B` or `/gradB` is not finite or beyond its bound ([`MAX_MAP_B_T`],
+    /// [`MAX_MAP_GRADB_T_PER_M`]): a corrupt file or a table in other units.
+    #[error(
+        "{path:?}: {dataset} at node (i, j, k) = {node:?}, component {component}, is {value};          values must be finite with magnitude <= {bound:e} {unit}"
+    )]
+    BadValue {
+        /// File path.
+        path: PathBuf,
+        /// Dataset (`/B` or `/gradB`).
+        dataset: String,
+        /// Grid node (x, y, z indices).
+        node: [usize; 3],
+        /// Component in row-major order (`gradB`: 3 i + j).
+        component: usize,
+        /// The stored value.
+        value: f64,
+        /// The bound applied.
+        bound: f64,
+        /// Its unit.
+        unit: &'static str,
+    },
 }
 
 type Result<T> = std::result::Result<T, FieldMapReadError>;
+
+/// Largest |component| of `/B` a map may hold (T): far above any magnet (a node 1 µm from
+/// a 10 kA wire sees 2 kT), low enough to catch a map in gauss or A/m taken for tesla.
+pub const MAX_MAP_B_T: f64 = 1e6;
+
+/// Largest |component| of `/gradB` a map may hold (T/m).
+pub const MAX_MAP_GRADB_T_PER_M: f64 = 1e12;
 
 /// The `.vti` lattice of `grid` (points per axis, first point, spacing in m).
 pub fn vti_grid(grid: &Grid3) -> ImageGrid {
@@ -135,6 +175,13 @@ pub fn axis_from_coordinates(path: &Path, axis: &str, values: &[f64]) -> Result<
     }
     let (first, last) = (values[0], values[n - 1]);
     let a = Axis::new(first, last, n).map_err(bad)?;
+    if let Some(&value) = [first, last].iter().find(|v| v.abs() > MAX_COORD_M) {
+        return Err(FieldMapReadError::CoordinateOutOfRange {
+            path: path.to_path_buf(),
+            axis: axis.to_string(),
+            value,
+        });
+    }
     let h = a.spacing();
     let scale = first.abs().max(last.abs());
     let tol = SPACING_RTOL * h + 8.0 * f64::EPSILON * scale;
@@ -312,7 +359,32 @@ impl FieldMapReader {
             }
             .into());
         }
+        self.check_values(name, i0, row_values, &v)?;
         Ok(v)
+    }
+
+    /// Refuses a non-finite or out-of-bound value read from x-planes starting at `i0`.
+    fn check_values(&self, name: &str, i0: usize, row_values: usize, v: &[f64]) -> Result<()> {
+        let (bound, unit) = match name {
+            "/B" => (MAX_MAP_B_T, "T"),
+            _ => (MAX_MAP_GRADB_T_PER_M, "T/m"),
+        };
+        let Some(at) = v.iter().position(|x| !x.is_finite() || x.abs() > bound) else {
+            return Ok(());
+        };
+        let per_node = row_values / self.grid.plane_len().max(1);
+        let node = at / per_node;
+        let (nx_rest, nz) = (node / self.grid.z.n(), node % self.grid.z.n());
+        let (i, j) = (nx_rest / self.grid.y.n(), nx_rest % self.grid.y.n());
+        Err(FieldMapReadError::BadValue {
+            path: self.path.clone(),
+            dataset: name.to_string(),
+            node: [i0 + i, j, nz],
+            component: at % per_node,
+            value: v[at],
+            bound,
+            unit,
+        })
     }
 
     /// Read x-planes `slab` (clamped to the grid; memory ~ 100 bytes per node of the slab).

@@ -23,7 +23,8 @@
 //! each node exactly once; every data row has the header's (or the first row's) number of
 //! cells.
 
-use crate::math::{MU0, Vec3};
+use crate::io::files::field_map::MAX_MAP_B_T;
+use crate::math::{MAX_COORD_M, MU0, Vec3};
 
 /// Length unit of a table's coordinates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -371,6 +372,19 @@ pub enum TableProblem {
         column: String,
         /// The value.
         value: f64,
+    },
+    /// A value beyond what fluxmap accepts once in SI units (coordinates ±1e6 m, field
+    /// components ±1e6 T; H columns are converted to B first).
+    #[error("column `{column}`: {value} {unit} (in SI) is beyond ±{bound:e} {unit}")]
+    OutOfRange {
+        /// Column name.
+        column: String,
+        /// The value in SI units.
+        value: f64,
+        /// The bound applied.
+        bound: f64,
+        /// m or T.
+        unit: &'static str,
     },
     /// A line after the first data row that is not a row of numbers.
     #[error("not a row of numbers: `{text}`")]
@@ -1007,6 +1021,22 @@ pub fn parse_field_table(
                 units.field_to_t
             };
             r[k] = v[c] * factor;
+            let (bound, unit) = if k < 3 {
+                (MAX_COORD_M, "m")
+            } else {
+                (MAX_MAP_B_T, "T")
+            };
+            if r[k].abs() > bound {
+                return Err(err(
+                    n + 1,
+                    TableProblem::OutOfRange {
+                        column: column_name(c),
+                        value: r[k],
+                        bound,
+                        unit,
+                    },
+                ));
+            }
         }
         rows.push((n + 1, r));
     }
@@ -1368,6 +1398,16 @@ mod tests {
         assert!(line == 3 || line == 4);
         assert!(matches!(p, TableProblem::DuplicateNode { .. }), "{p}");
         assert_eq!(problem("header only\n", None).1, TableProblem::NoData);
+        let (_, p) = problem("0 0 0 1 2 3\n0 0 2e6 1 2 3\n", None);
+        assert!(
+            matches!(&p, TableProblem::OutOfRange { column, unit: "m", .. } if column == "z"),
+            "{p}"
+        );
+        let (_, p) = problem("0 0 0 1 2e300 3\n", None);
+        assert!(
+            matches!(&p, TableProblem::OutOfRange { column, unit: "T", .. } if column == "By"),
+            "{p}"
+        );
         let (_, p) = problem("0 0 0 1 nan 3\n", None);
         assert!(
             matches!(&p, TableProblem::NonFinite { column, .. } if column == "By"),
