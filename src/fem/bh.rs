@@ -18,8 +18,15 @@
 //! (bounded for all B, unlike `ν'(B²)`, which grows like `1/B` at the origin when the curve
 //! has curvature there).
 
-use super::error::{BhError, FemError};
+use super::error::BhError;
 use crate::math::MU0;
+
+/// Most rows a B–H table may have (measured curves have tens to hundreds).
+pub const MAX_BH_ROWS: usize = 100_000;
+/// Largest H of a B–H table row (A/m); beyond it the curve is continued with slope μ0.
+pub const MAX_BH_H_A_PER_M: f64 = 1e10;
+/// Largest B of a B–H table row (T).
+pub const MAX_BH_B_T: f64 = 100.0;
 
 /// A validated monotone B–H curve (see the module docs).
 #[derive(Clone, Debug, PartialEq)]
@@ -44,8 +51,12 @@ impl BhCurve {
     }
 
     fn from_points_lines(rows: &[(f64, f64)], lines: &[usize]) -> Result<BhCurve, BhError> {
+        if rows.len() > MAX_BH_ROWS {
+            return Err(BhError::TooLong { points: rows.len() });
+        }
         for (k, &(h, b)) in rows.iter().enumerate() {
-            if !(h.is_finite() && b.is_finite() && h >= 0.0 && b >= 0.0) {
+            let in_range = (0.0..=MAX_BH_H_A_PER_M).contains(&h) && (0.0..=MAX_BH_B_T).contains(&b);
+            if !in_range {
                 return Err(BhError::InvalidValue {
                     line: lines[k],
                     h,
@@ -154,6 +165,11 @@ impl BhCurve {
                 .collect();
             let parsed: Option<Vec<f64>> = fields.iter().map(|f| f.parse::<f64>().ok()).collect();
             match parsed {
+                Some(_) if rows.len() == MAX_BH_ROWS => {
+                    return Err(BhError::TooLong {
+                        points: MAX_BH_ROWS + 1,
+                    });
+                }
                 Some(v) if v.len() == 2 => {
                     let (h, b) = if b_first { (v[1], v[0]) } else { (v[0], v[1]) };
                     rows.push((h, b));
@@ -183,17 +199,6 @@ impl BhCurve {
             return Err(BhError::TooShort { points: 0 });
         }
         Self::from_points_lines(&rows, &lines)
-    }
-
-    /// Read and parse a CSV file (see [`from_csv_str`](Self::from_csv_str)).
-    pub fn from_csv_file(path: &std::path::Path) -> Result<BhCurve, FemError> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            FemError::InvalidOption(format!("cannot read B-H table {}: {e}", path.display()))
-        })?;
-        Self::from_csv_str(&text).map_err(|source| FemError::Bh {
-            region: None,
-            source,
-        })
     }
 
     /// Knots `(H, B)` including the origin.

@@ -34,14 +34,26 @@ pub enum BhError {
         /// B of the previous row (T).
         b_prev: f64,
     },
+    /// More rows than [`MAX_BH_ROWS`](crate::fem::bh::MAX_BH_ROWS).
+    #[error(
+        "B-H table has more than {} rows (found at least {points})",
+        crate::fem::bh::MAX_BH_ROWS
+    )]
+    TooLong {
+        /// Rows found (counting stops just past the limit).
+        points: usize,
+    },
     /// Fewer than two distinct points (after the implicit origin).
     #[error("B-H table has {points} point(s); at least 2 are needed (including B = H = 0)")]
     TooShort {
         /// Number of points found.
         points: usize,
     },
-    /// A negative or non-finite value.
-    #[error("B-H table line {line}: invalid value H = {h}, B = {b} (need finite, ≥ 0)")]
+    /// A value outside 0 ≤ H ≤ 1e10 A/m, 0 ≤ B ≤ 100 T (or not finite).
+    #[error(
+        "B-H table line {line}: invalid value H = {h}, B = {b} (need 0 ≤ H ≤ 1e10 A/m, \
+         0 ≤ B ≤ 100 T)"
+    )]
     InvalidValue {
         /// 1-based line number.
         line: usize,

@@ -98,7 +98,7 @@ fn superposition_refuses_fields_outside_the_basis_and_foreign_bases() {
 
 fn steel() -> Arc<BhCurve> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/data/steel_bh.csv");
-    Arc::new(BhCurve::from_csv_file(&path).unwrap())
+    Arc::new(fluxmap::io::files::bh_table::read_bh_table(&path).unwrap())
 }
 
 #[test]

@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 fn steel() -> Arc<BhCurve> {
     let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/data/steel_bh.csv");
-    Arc::new(BhCurve::from_csv_file(&p).expect("steel table"))
+    Arc::new(fluxmap::io::files::bh_table::read_bh_table(&p).expect("steel table"))
 }
 
 fn opts(linear_solver: LinearSolver) -> SolveOptions {

@@ -173,6 +173,22 @@ fn non_monotone_table_is_an_error_naming_the_line() {
         BhCurve::from_csv_str("0,0\n"),
         Err(BhError::TooShort { .. })
     ));
+    // Bounds: H ≤ 1e10 A/m, B ≤ 100 T, at most 100 000 rows.
+    for row in ["2e10,1.0", "1e3,150", "inf,1.0"] {
+        assert!(
+            matches!(
+                BhCurve::from_csv_str(&format!("0,0\n{row}\n")),
+                Err(BhError::InvalidValue { line: 2, .. })
+            ),
+            "{row}"
+        );
+    }
+    let long: String = (0..=100_000).map(|i| format!("{i},{}\n", i as f64 * 1e-4)).collect();
+    let e = BhCurve::from_csv_str(&long).unwrap_err();
+    assert!(matches!(e, BhError::TooLong { .. }), "{e}");
+    assert!(e.to_string().contains("100000 rows"), "{e}");
+    let ok: String = (0..100_000).map(|i| format!("{i},{}\n", i as f64 * 1e-4)).collect();
+    assert!(BhCurve::from_csv_str(&ok).is_ok());
     assert!(matches!(
         BhCurve::from_csv_str("0,0.5\n1,0.6\n"),
         Err(BhError::NotThroughOrigin { .. })

@@ -4,7 +4,6 @@
 //! (instead of the steps), `TOL` (Newton tolerance), `LIN=direct` (no stale-factor PCG),
 //! `LIN=mg` (multigrid-preconditioned CG), `COVER_MU=1000` (linear cover instead of the steel curve), `HIST` (Newton histories),
 //! `LS=none|bt` (line search), `PRED=k` (sweep predictor of order k, 0–3).
-use fluxmap::fem::bh::BhCurve;
 use fluxmap::fem::three::{Material3d, ScalarPotentialSolver, ScalarProblem, ShellWeight3d};
 use fluxmap::fem::{Order, SolveOptions};
 use fluxmap::math::MU0;
@@ -35,8 +34,12 @@ fn main() {
         t0.elapsed().as_secs_f64(),
         MeshQuality3d::of(&mesh)
     );
-    let curve =
-        Arc::new(BhCurve::from_csv_file(std::path::Path::new("meshes/data/steel_bh.csv")).unwrap());
+    let curve = Arc::new(
+        fluxmap::io::files::bh_table::read_bh_table(std::path::Path::new(
+            "meshes/data/steel_bh.csv",
+        ))
+        .unwrap(),
+    );
     let br = MU0 * 1.05 * 994_529.0;
     let p = ScalarProblem::new(order, "outer")
         .region(

@@ -96,6 +96,7 @@ use toml::Spanned;
 use std::sync::Arc;
 
 use crate::fem::{BhCurve, BoundaryCondition, MagnetDirection};
+use crate::io::files::bh_table::{BhTableError, read_bh_table};
 use crate::io::formats::toml_diag::{self, Diag, Exact, Limits, TomlError};
 
 /// An error in a 2-D model file, with the place it was found.
@@ -580,21 +581,20 @@ pub fn parse_fem2d_model(
                 }
                 let path: PathBuf = base_dir.join(t.get_ref());
                 referenced_files.push((k("bh_table"), path.clone()));
-                let text = std::fs::read_to_string(&path).map_err(|e| {
-                    c.err(
+                let curve = read_bh_table(&path).map_err(|e| match e {
+                    BhTableError::Read { source, .. } => c.err(
                         k("bh_table"),
                         t.span(),
-                        format!("cannot read {}: {e}", path.display()),
-                    )
-                })?;
-                let curve =
-                    BhCurve::from_csv_str(&text).map_err(|source| ModelTomlError::BhTable {
+                        format!("cannot read {}: {source}", path.display()),
+                    ),
+                    BhTableError::Table { source, .. } => ModelTomlError::BhTable {
                         origin: origin.to_string(),
                         line: c.line(t.span()),
                         key: k("bh_table"),
                         path: path.display().to_string(),
                         source: Box::new(source),
-                    })?;
+                    },
+                })?;
                 Some(Arc::new(curve))
             }
             None => None,

@@ -59,7 +59,8 @@ use std::sync::Arc;
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::fem::{BhCurve, Order};
+use crate::fem::Order;
+use crate::io::files::bh_table::{BhTableError, read_bh_table};
 use crate::io::formats::toml_diag::{self, Diag, Limits, TomlError};
 use crate::magnet::{CoverMaterial, MotorError, MotorGeometry, MotorMagnetics};
 use crate::mesh::coaxial::MAX_LAYERS;
@@ -291,20 +292,21 @@ pub fn parse_motor3d(
         (Some(t), None) => {
             let table = base_dir.join(t.get_ref());
             referenced_files.push(("cover.bh_curve".to_string(), table.clone()));
-            let bh_text = std::fs::read_to_string(&table).map_err(|e| {
-                d.invalid(
-                    "cover.bh_curve".into(),
-                    t.span(),
-                    format!("cannot read {}: {e}", table.display()),
-                )
-            })?;
-            let curve =
-                BhCurve::from_csv_str(&bh_text).map_err(|source| Motor3dError::BhCurve {
+            let curve = read_bh_table(&table).map_err(|e| match e {
+                BhTableError::Read { source, .. } => d
+                    .invalid(
+                        "cover.bh_curve".into(),
+                        t.span(),
+                        format!("cannot read {}: {source}", table.display()),
+                    )
+                    .into(),
+                BhTableError::Table { source, .. } => Motor3dError::BhCurve {
                     origin: origin.into(),
                     line: d.line(t.span()),
                     path: table.display().to_string(),
                     source: Box::new(source),
-                })?;
+                },
+            })?;
             CoverMaterial::Nonlinear(Arc::new(curve))
         }
         (None, None) => {

@@ -8,6 +8,8 @@ use std::marker::PhantomData;
 use serde::de::{self, Deserialize, Deserializer, IgnoredAny, SeqAccess, Visitor};
 use toml::Spanned;
 
+use super::text_input::{MAX_TEXT_INPUT_BYTES, read_text_input};
+
 /// An error in a TOML input file, with the place it was found.
 #[derive(Debug, thiserror::Error)]
 pub enum TomlError {
@@ -61,9 +63,9 @@ pub(crate) fn line_of(text: &str, pos: usize) -> usize {
         .count()
 }
 
-/// Read a TOML file as text.
+/// Read a TOML file as text (at most [`MAX_TEXT_INPUT_BYTES`]).
 pub(crate) fn read_text(path: &std::path::Path) -> Result<String, TomlError> {
-    std::fs::read_to_string(path).map_err(|source| TomlError::Io {
+    read_text_input(path, MAX_TEXT_INPUT_BYTES).map_err(|source| TomlError::Io {
         origin: path.display().to_string(),
         source,
     })
