@@ -31,6 +31,8 @@ pub const KELVIN_REGION: &str = "kelvin_exterior";
 pub const OPEN_RIM: &str = "open_boundary";
 /// Boundary name of the image disk's rim.
 const KELVIN_RIM: &str = "kelvin_rim";
+/// Boundary names an open boundary adds: a model may not use them for its own curves.
+pub const RESERVED_BOUNDARY_NAMES: [&str; 2] = [OPEN_RIM, KELVIN_RIM];
 
 /// Why the exterior of an open boundary could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -42,6 +44,15 @@ pub enum OpenBoundaryError {
     /// with [`OpenBoundary::add_rim`], or the rim was modified).
     #[error("open boundary rims: {0}")]
     Rims(String),
+    /// The model already has a region named [`KELVIN_REGION`] or a boundary named
+    /// `kelvin_rim`, which the exterior would silently merge with its own.
+    #[error("the model's {what} `{name}` is reserved for the open boundary's exterior")]
+    ReservedName {
+        /// `"region"` or `"boundary"`.
+        what: &'static str,
+        /// The name.
+        name: &'static str,
+    },
 }
 
 /// An open boundary: the circle beyond which space is open, and the edge length on both
@@ -104,6 +115,18 @@ impl OpenBoundary {
         tol: f64,
         opts: &MeshOptions,
     ) -> Result<Problem, OpenBoundaryError> {
+        if mesh.region_names.iter().any(|n| n == KELVIN_REGION) {
+            return Err(OpenBoundaryError::ReservedName {
+                what: "region",
+                name: KELVIN_REGION,
+            });
+        }
+        if mesh.boundary_names.iter().any(|n| n == KELVIN_RIM) {
+            return Err(OpenBoundaryError::ReservedName {
+                what: "boundary",
+                name: KELVIN_RIM,
+            });
+        }
         let k = self.kelvin_map();
         let mut gk = Geometry::new();
         add_rim(

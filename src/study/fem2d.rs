@@ -276,7 +276,9 @@ pub fn build_fem2d(
                     source: e,
                     context: " [model file: the [open_boundary] image disk]".into(),
                 },
-                e @ OpenBoundaryError::Rims(_) => model_err(e.to_string()),
+                e @ (OpenBoundaryError::Rims(_) | OpenBoundaryError::ReservedName { .. }) => {
+                    model_err(e.to_string())
+                }
             })?;
     } else {
         let conditioned: Vec<String> = spec.boundaries.iter().map(|b| b.0.clone()).collect();

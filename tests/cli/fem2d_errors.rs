@@ -284,3 +284,34 @@ fn crossing_curves_name_their_model_lines() {
         ],
     );
 }
+
+#[test]
+fn names_reserved_for_the_open_boundary_are_refused() {
+    let model = edit(BASE, "name = \"yoke\"", "name = \"kelvin_exterior\"");
+    let e = run_bad(&model, &[]);
+    assert_names(
+        &e,
+        &[
+            "m.toml:",
+            "`region[1].name`",
+            "`kelvin_exterior` is reserved",
+        ],
+    );
+    for reserved in ["open_boundary", "kelvin_rim"] {
+        let model = edit(
+            &BASE.replace("name = \"outer\"", &format!("name = \"{reserved}\"")),
+            "boundary = \"outer\"",
+            &format!("boundary = \"{reserved}\""),
+        );
+        let e = run_bad(&model, &[]);
+        assert_names(
+            &e,
+            &[
+                // The line of the curve's table, the first [[polyline]].
+                &format!("m.toml:{}:", line_of(&model, "[[polyline]]")),
+                &format!("`boundary = \"{reserved}\"`"),
+                "reserved",
+            ],
+        );
+    }
+}

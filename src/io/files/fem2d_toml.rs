@@ -95,6 +95,7 @@ use toml::Spanned;
 
 use std::sync::Arc;
 
+use crate::fem::open_boundary::{KELVIN_REGION, RESERVED_BOUNDARY_NAMES};
 use crate::fem::{BhCurve, BoundaryCondition, MagnetDirection};
 use crate::io::files::bh_table::{BhTableError, read_bh_table};
 use crate::io::formats::toml_diag::{self, Diag, Exact, Limits, TomlError};
@@ -752,10 +753,35 @@ pub fn parse_fem2d_model(
         }
     }
 
+    // The open boundary adds these names; a curve of the model carrying one would be merged
+    // with the rim.
+    if let Some(cv) = curves.iter().find(|cv| {
+        cv.boundary
+            .as_deref()
+            .is_some_and(|b| RESERVED_BOUNDARY_NAMES.contains(&b))
+    }) {
+        return Err(TomlError::Syntax {
+            origin: origin.to_string(),
+            line: cv.line,
+            message: format!(
+                "`boundary = \"{}\"`: the name is reserved for the open boundary's rims \
+                 (choose another)",
+                cv.boundary.as_deref().unwrap_or_default()
+            ),
+        }
+        .into());
+    }
     let mut regions = Vec::new();
-    for (i, r) in raw.region.iter().enumerate() {
-        let r = r.get_ref();
+    for (i, rs) in raw.region.iter().enumerate() {
+        let r = rs.get_ref();
         let k = |f: &str| format!("region[{i}].{f}");
+        if r.name.as_deref() == Some(KELVIN_REGION) {
+            return Err(c.err(
+                k("name"),
+                rs.span(),
+                format!("`{KELVIN_REGION}` is reserved for the open boundary's exterior"),
+            ));
+        }
         let mname = r.material.get_ref();
         let material = materials
             .iter()
