@@ -197,13 +197,13 @@ fn bench_feasibility(c: &mut Criterion) {
     group.finish();
 }
 
-/// The target case: the shipped lifted 400 s thesis route (balloon 1, PID autopilot
-/// at 10 Hz, 4 RK4 substeps) in a tricubic FCC-hh map on the default `fluxmap fieldmap` grid
-/// (81 × 73 × 181, built here from fields/fcc-hh.toml), the body-moment wrench looked up at
-/// every integrator stage (m = 1e-3 A·m², the run survives). Real-time factor = 400 s / time.
+/// The target case, as `fluxmap simulate` flies it ([`fly_into`]): the shipped
+/// lifted 400 s thesis route (balloon 1, PID autopilot at 10 Hz, 4 RK4 substeps) in a
+/// tricubic FCC-hh map on the default `fluxmap fieldmap` grid (81 × 73 × 181, built here
+/// from fields/fcc-hh.toml), the body-moment wrench looked up at every integrator stage
+/// (m = 1e-3 A·m², the run survives). Real-time factor = 400 s / time.
 fn bench_route_in_map(c: &mut Criterion) {
-    use fluxmap::blimp::magnetic::{MagneticLoad, MapDisturbance};
-    use fluxmap::blimp::route::level_reference;
+    use fluxmap::blimp::scenario::fly_into;
     use fluxmap::field::grid::{Axis, Grid3};
     use fluxmap::field::interp::FieldMap;
     let root = env!("CARGO_MANIFEST_DIR");
@@ -222,22 +222,20 @@ fn bench_route_in_map(c: &mut Criterion) {
     )
     .unwrap();
     let map = FieldMap::from_source(grid, &source);
-    let v = &sc.vehicle;
-    let reference = level_reference(&sc.route);
-    let x0 = fluxmap::blimp::dynamics::euler_state(&reference(0.0).eta, &Vec6::zeros());
-    let load = MagneticLoad::BodyMoment(sc.body_moment_am2.unwrap());
-    let dist = MapDisturbance::new(&load, &map);
-    let mut runner = Runner::new(v, SimConfig::ten_hz(sc.route.duration())).unwrap();
-    let config = PidAutopilotConfig::thesis_for(v).unwrap();
-    let mut pid = PidAutopilot::new(v, config).unwrap();
+    let load = sc.magnetic_load();
     let mut log = SimLog::new();
     let mut g = c.benchmark_group("blimp_400s_10Hz_map");
     g.sample_size(20);
     g.bench_function("pid_lifted_route_fcc_map", |b| {
         b.iter(|| {
-            runner
-                .run_into(black_box(&x0), &reference, &mut pid, &dist, &mut log)
-                .unwrap()
+            fly_into(
+                black_box(&sc),
+                &sc.vehicle,
+                load.as_ref(),
+                Some(&map),
+                &mut log,
+            )
+            .unwrap()
         })
     });
     g.finish();

@@ -2,8 +2,9 @@
 //!
 //! Loads the shipped vehicle `vehicles/balloon1.toml` with
 //! [`fluxmap::io::files::vehicle_toml::load_vehicle`], builds the thesis PID autopilot
-//! rescaled to this vehicle ([`PidAutopilotConfig::thesis_for`]) and a rest-to-rest route of
-//! library [`Quintic`] polynomials — 20 m forward (north) and 5 m up in 200 s, then held —
+//! rescaled to this vehicle as a scenario does ([`ControllerSpec::build`]) and a rest-to-rest
+//! route of
+//! library [`Quintic`] polynomials (a route no scenario file describes) — 20 m forward (north) and 5 m up in 200 s, then held —
 //! and flies it for 300 s at a 10 Hz control rate (RK4 plant integration) with the
 //! closed-loop [`Runner`], with no magnetic disturbance ([`NoDisturbance`]).
 //!
@@ -20,9 +21,9 @@
 use fluxmap::blimp::Vec6;
 use fluxmap::blimp::control::computed_torque::DesiredMotion;
 use fluxmap::blimp::dynamics::EulerState;
+use fluxmap::blimp::scenario::ControllerSpec;
 use fluxmap::blimp::sim::NoDisturbance;
 use fluxmap::blimp::sim::log::Summary;
-use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
 use fluxmap::blimp::sim::runner::{Runner, SimConfig};
 use fluxmap::blimp::trajectory::Quintic;
 use fluxmap::io::files::vehicle_toml::load_vehicle;
@@ -52,11 +53,12 @@ pub fn run() -> Result<Outcome, Box<dyn std::error::Error>> {
             eta_ddot: Vec6::from_fn(|i, _| s[i].acceleration),
         }
     };
-    let mut pid = PidAutopilot::new(&vehicle, PidAutopilotConfig::thesis_for(&vehicle)?)?;
-    let log = Runner::new(&vehicle, SimConfig::ten_hz(300.0))?.run(
+    let config = SimConfig::ten_hz(300.0);
+    let mut pid = ControllerSpec::Pid.build(&vehicle, config.control_period_s)?;
+    let log = Runner::new(&vehicle, config)?.run(
         &EulerState::zeros(),
         &route,
-        &mut pid,
+        pid.as_mut(),
         &NoDisturbance,
     )?;
     Ok(Outcome {

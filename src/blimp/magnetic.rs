@@ -291,6 +291,18 @@ impl MagneticLoad {
             MagneticLoad::Motors(m) => m.len(),
         }
     }
+
+    /// How far the load's dipoles sit from the CV (m): a map must cover a route this much
+    /// beyond it on every axis ([`check_map_covers`]).
+    pub fn reach_m(&self) -> f64 {
+        match self {
+            MagneticLoad::BodyMoment(_) => 0.0,
+            MagneticLoad::Motors(motors) => motors
+                .iter()
+                .map(|m| m.position_body_m().norm())
+                .fold(0.0, f64::max),
+        }
+    }
 }
 
 /// Magnetic force and torque on the blimp (body axes, about the CV).
@@ -349,11 +361,7 @@ impl Disturbance for MapDisturbance<'_> {
     fn wrench(&self, t: f64, eta: &Vec6, _nu: &Vec6) -> Result<Vec6, DisturbanceError> {
         let c = position_fcc(eta);
         if !self.map.contains(&c) {
-            return Err(format!(
-                "the vehicle left the field map at FCC ({}, {}, {}) m",
-                c.x, c.y, c.z
-            )
-            .into());
+            return Err(DisturbanceError::LeftMap { position_fcc_m: c });
         }
         // At most a few motors: a small vector per evaluation (none for a body moment).
         let angles =

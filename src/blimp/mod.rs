@@ -24,6 +24,7 @@ pub mod kinematics;
 pub mod linearize;
 pub mod magnetic;
 pub mod route;
+pub mod scenario;
 pub mod sim;
 pub mod thrusters;
 pub mod trajectory;

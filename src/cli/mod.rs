@@ -13,8 +13,6 @@ mod progress;
 mod simulate;
 mod simulate_mc;
 mod simulate_output;
-mod simulate_plots;
-mod simulate_summary;
 mod torque_sweep;
 
 use std::path::PathBuf;

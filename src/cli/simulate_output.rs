@@ -1,6 +1,7 @@
 //! What `fluxmap simulate` writes after a run: the time series (`--out RUN.h5` as HDF5,
-//! `io::run_h5`; `--out RUN.csv` as CSV, `io::run_csv`; `--csv RUN.csv` an extra CSV), the
-//! SVG figure set (`--plot DIR`, `simulate_plots`) and the summary (`--json`, or one line).
+//! `io::files::run_h5`; `--out RUN.csv` as CSV, `io::files::run_csv`; `--csv RUN.csv` an
+//! extra CSV), the SVG figure set (`--plot DIR`, `study::simulate_plots`) and the summary
+//! (`--json`, or one line; figures of merit from `study::simulate_summary`).
 //!
 //! Every file is first written under a temporary name; they are renamed onto their names
 //! only once all of them are complete, so a failing run or a failing figure leaves no
@@ -14,20 +15,15 @@ use anyhow::{Context, Result, bail};
 use serde_json::json;
 
 use super::SVG_ESTIMATE_BYTES;
-use super::simulate_plots::{PlotInput, run_figures};
-use super::simulate_summary::{
-    clearance_report_json, clearance_warnings, magnetic_json, thrust_json, tracking_json,
-};
-use crate::blimp::collision::{ClearanceReport, PathPose, Scene};
-use crate::blimp::magnetic::position_fcc;
-use crate::blimp::sim::log::SimLog;
-use crate::field::interp::FieldMap;
 use crate::io::files::run_csv::write_run_csv;
 use crate::io::files::run_h5::{RunAttributes, RunSeries, write_run_h5};
-use crate::io::files::scenario_toml::{ControllerSpec, Scenario};
 use crate::io::formats::atomic::{AtomicFile, RunFiles, Staged, TempDir, commit_all};
 use crate::io::formats::svg_plot::Figure;
-use crate::math::{FieldSource, Vec3};
+use crate::study::simulate::{Flight, Prepared};
+use crate::study::simulate_plots::flight_figures;
+use crate::study::simulate_summary::{
+    clearance_report_json, clearance_warnings, magnetic_json, thrust_json, tracking_json,
+};
 
 /// Output options of `fluxmap simulate`.
 #[derive(clap::Args, Debug)]
@@ -92,43 +88,9 @@ impl OutputArgs {
     }
 }
 
-/// The run and what it was run with.
-pub(super) struct RunContext<'a> {
-    /// Scenario file.
-    pub scenario_path: &'a Path,
-    /// The scenario (vehicle, controller, load, route).
-    pub scenario: &'a Scenario,
-    /// Field map file and map, if any.
-    pub map: Option<(&'a Path, &'a FieldMap)>,
-    /// Detector and cavern.
-    pub scene: &'a Scene,
-    /// Clearance of the planned route (from the check before the run).
-    pub route_clearance: &'a ClearanceReport,
-    /// The run.
-    pub log: &'a SimLog,
-}
-
-/// Prints the clearance warnings of `report` on stderr.
-pub(super) fn warn_clearance(what: &str, report: &ClearanceReport) {
-    for w in clearance_warnings(what, report) {
-        eprintln!("{w}");
-    }
-}
-
-/// The controller's `kind` as written in the scenario file.
-pub(super) fn controller_name(c: &ControllerSpec) -> String {
-    match serde_json::to_value(c) {
-        Ok(v) => match &v["kind"] {
-            serde_json::Value::String(s) => s.clone(),
-            _ => v.to_string(),
-        },
-        Err(_) => format!("{c:?}"),
-    }
-}
-
-fn csv_file(path: &Path, ctx: &RunContext, names: &[String], b: &[Vec3]) -> Result<Staged> {
+fn csv_file(path: &Path, flight: &Flight, names: &[String]) -> Result<Staged> {
     let mut f = AtomicFile::create(path).with_context(|| format!("writing {}", path.display()))?;
-    write_run_csv(&mut f, ctx.log, names, b)
+    write_run_csv(&mut f, &flight.log, names, &flight.b_cv_fcc)
         .with_context(|| format!("writing {}", path.display()))?;
     f.stage()
         .with_context(|| format!("writing {}", path.display()))
@@ -178,41 +140,32 @@ fn read_text(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))
 }
 
-/// Writes every requested output of the run and prints the summary.
-pub(super) fn write_outputs(ctx: &RunContext, args: &OutputArgs) -> Result<()> {
-    let log = ctx.log;
-    let thrusters = ctx.scenario.vehicle.thrusters();
+/// Writes every requested output of the run and prints the summary (the flown path's
+/// clearance warnings first).
+pub(super) fn write_outputs(p: &Prepared, flight: &Flight, args: &OutputArgs) -> Result<()> {
+    for w in clearance_warnings("the flown path", &flight.flown_clearance) {
+        eprintln!("{w}");
+    }
+    let sc = &p.scenario;
+    let thrusters = sc.vehicle.thrusters();
     let names: Vec<String> = thrusters.iter().map(|t| t.name.clone()).collect();
-    let b_cv: Vec<Vec3> = match ctx.map {
-        Some((_, m)) => {
-            let pts: Vec<Vec3> = log.eta.iter().map(position_fcc).collect();
-            m.field_and_jacobian(&pts).iter().map(|s| s.b).collect()
-        }
-        None => vec![Vec3::zeros(); log.len()],
-    };
-    let flown: Vec<PathPose> = (0..log.len())
-        .map(|k| PathPose::from_eta(log.t[k], &log.eta[k]))
-        .collect();
-    let flown_clearance = ctx.scene.clearance(&flown).context("the flown path")?;
-    warn_clearance("the flown path", &flown_clearance);
-
     let mut staged = Vec::new();
     match format_of(&args.out)? {
-        Format::Csv => staged.push(csv_file(&args.out, ctx, &names, &b_cv)?),
+        Format::Csv => staged.push(csv_file(&args.out, flight, &names)?),
         Format::Hdf5 => {
             let attrs = RunAttributes {
-                scenario_toml: read_text(ctx.scenario_path)?,
-                vehicle_toml: read_text(&ctx.scenario.vehicle_path)?,
-                controller: controller_name(&ctx.scenario.controller),
-                map: ctx.map.map(|(p, _)| p.display().to_string()),
-                body_moment_am2: ctx.scenario.body_moment_am2,
+                scenario_toml: read_text(&p.scenario_path)?,
+                vehicle_toml: read_text(&sc.vehicle_path)?,
+                controller: sc.controller.kind().to_string(),
+                map: p.map_path.as_ref().map(|p| p.display().to_string()),
+                body_moment_am2: sc.body_moment_am2,
             };
             let max: Vec<f64> = thrusters.iter().map(|t| t.max_thrust_n).collect();
             let series = RunSeries {
-                log,
+                log: &flight.log,
                 thruster_names: &names,
                 max_thrust_n: &max,
-                b_cv_fcc: &b_cv,
+                b_cv_fcc: &flight.b_cv_fcc,
             };
             let w = write_run_h5(&args.out, &series, &attrs)
                 .with_context(|| format!("writing {}", args.out.display()))?;
@@ -223,50 +176,20 @@ pub(super) fn write_outputs(ctx: &RunContext, args: &OutputArgs) -> Result<()> {
         }
     }
     if let Some(csv) = &args.csv {
-        staged.push(csv_file(csv, ctx, &names, &b_cv)?);
+        staged.push(csv_file(csv, flight, &names)?);
     }
     let mut plots = Vec::new();
     if let Some(dir) = &args.plot {
-        let clearance: Vec<(f64, f64)> = flown
-            .iter()
-            .map(|p| {
-                (
-                    ctx.scene.detector_clearance(p),
-                    ctx.scene.cavern_clearance(p).0,
-                )
-            })
-            .collect();
-        let title = ctx
-            .scenario_path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let input = PlotInput {
-            title: &title,
-            log,
-            b_cv_fcc: &b_cv,
-            thrusters,
-            detector: ctx.scene.detector_envelope(),
-            cavern: ctx.scene.cavern(),
-            clearance_m: &clearance,
-        };
-        let figures = run_figures(&input);
-        plots = plot_files(dir, &figures, &mut staged)?;
+        plots = plot_files(dir, &flight_figures(p, flight), &mut staged)?;
     }
     commit_all(staged)?;
-    print_summary(ctx, args, &b_cv, &flown_clearance, &plots)
+    print_summary(p, flight, args, &plots)
 }
 
-fn print_summary(
-    ctx: &RunContext,
-    args: &OutputArgs,
-    b_cv: &[Vec3],
-    flown: &ClearanceReport,
-    plots: &[String],
-) -> Result<()> {
-    let log = ctx.log;
+fn print_summary(p: &Prepared, flight: &Flight, args: &OutputArgs, plots: &[String]) -> Result<()> {
+    let (sc, log, flown) = (&p.scenario, &flight.log, &flight.flown_clearance);
     let summary = log.summary();
-    let magnetic = magnetic_json(log, b_cv);
+    let magnetic = magnetic_json(log, &flight.b_cv_fcc);
     let peak: Vec<f64> = ["x", "y", "z"]
         .iter()
         .map(|a| {
@@ -277,25 +200,25 @@ fn print_summary(
         .collect();
     if args.json {
         let j = json!({
-            "scenario": ctx.scenario_path.display().to_string(),
-            "vehicle": ctx.scenario.vehicle_path.display().to_string(),
-            "controller": ctx.scenario.controller,
+            "scenario": p.scenario_path.display().to_string(),
+            "vehicle": sc.vehicle_path.display().to_string(),
+            "controller": sc.controller,
             "heading": "fixed: Euler angles 0 (level, nose along FCC +z = NED north)",
-            "map": ctx.map.map(|(p, _)| p.display().to_string()),
-            "body_moment_am2": ctx.scenario.body_moment_am2.map(|m| [m.x, m.y, m.z]),
-            "motors": ctx.scenario.motors,
-            "thrusters_override": ctx.scenario.thrusters_override,
-            "hold_fcc_m": ctx.scenario.hold_fcc_m.map(|p| [p.x, p.y, p.z]),
-            "route_duration_s": ctx.scenario.route.duration(),
+            "map": p.map_path.as_ref().map(|p| p.display().to_string()),
+            "body_moment_am2": sc.body_moment_am2.map(|m| [m.x, m.y, m.z]),
+            "motors": sc.motors,
+            "thrusters_override": sc.thrusters_override,
+            "hold_fcc_m": sc.hold_fcc_m.map(|p| [p.x, p.y, p.z]),
+            "route_duration_s": sc.route.duration(),
             "control_period_s": log.control_period_s(),
             "summary": summary,
             "tracking": tracking_json(log),
-            "thrust": thrust_json(log, ctx.scenario.vehicle.thrusters()),
+            "thrust": thrust_json(log, sc.vehicle.thrusters()),
             "magnetic": magnetic,
             "peak_magnetic_torque_body_nm": peak,
-            "detector_clearance_m": ctx.route_clearance.detector.distance_m,
-            "detector_clearance_time_s": ctx.route_clearance.detector.time_s,
-            "route_clearance": clearance_report_json(ctx.route_clearance),
+            "detector_clearance_m": p.route_clearance.detector.distance_m,
+            "detector_clearance_time_s": p.route_clearance.detector.time_s,
+            "route_clearance": clearance_report_json(&p.route_clearance),
             "flown_clearance": clearance_report_json(flown),
             "out": args.out.display().to_string(),
             "outputs": {

@@ -18,7 +18,7 @@ use fluxmap::blimp::sim::runner::{Runner, SimConfig};
 use fluxmap::blimp::vehicle::Vehicle;
 use fluxmap::math::Vec3;
 
-fn scenario() -> fluxmap::io::files::scenario_toml::Scenario {
+fn scenario() -> fluxmap::blimp::scenario::Scenario {
     let root = env!("CARGO_MANIFEST_DIR");
     fluxmap::io::files::scenario_toml::load_scenario(
         format!("{root}/scenarios/pid-400s-lifted.toml").as_ref(),

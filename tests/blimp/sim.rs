@@ -618,7 +618,8 @@ fn quaternion_attitude_passes_through_the_vertical_where_euler_is_singular() {
 /// either. Pins the behaviour found, not a wish.
 #[test]
 fn thesis_moment_tumbles_the_lifted_route_in_both_attitude_representations() {
-    use fluxmap::blimp::magnetic::{MagneticLoad, MapDisturbance, magnetic_wrench};
+    use fluxmap::blimp::magnetic::{MagneticLoad, magnetic_wrench};
+    use fluxmap::blimp::scenario::{Scenario, fly_into};
     use fluxmap::field::grid::{Axis, Grid3};
     use fluxmap::field::interp::FieldMap;
     use fluxmap::math::Vec3;
@@ -652,15 +653,13 @@ fn thesis_moment_tumbles_the_lifted_route_in_both_attitude_representations() {
                 .abs()
         })
         .fold(0.0, f64::max);
-    let dist = MapDisturbance::new(&load, &map);
-    let x0 = euler_state(&reference(0.0).eta, &Vec6::zeros());
     let run = |attitude| {
-        let mut pid = PidAutopilot::new(v, PidAutopilotConfig::thesis_for(v).unwrap()).unwrap();
+        let sc = Scenario {
+            attitude,
+            ..sc.clone()
+        };
         let mut log = SimLog::new();
-        let r = Runner::new(v, SimConfig::ten_hz(route.duration()))
-            .unwrap()
-            .with_attitude(attitude)
-            .run_into(&x0, &reference, &mut pid, &dist, &mut log);
+        let r = fly_into(&sc, v, Some(&load), Some(&map), &mut log);
         (r, log)
     };
     let (euler, _) = run(Attitude::Euler);

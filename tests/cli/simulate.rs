@@ -58,28 +58,9 @@ fn short_route_in_a_coarse_map_writes_the_time_series_and_summary() {
     let text = std::fs::read_to_string(dir.path().join("run.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let pose = ["x_m", "y_m", "z_m", "phi_rad", "theta_rad", "psi_rad"];
-    let mut expect = vec!["t_s".to_string()];
-    expect.extend(pose.iter().map(|s| s.to_string()));
-    expect.extend(["u_m_s", "v_m_s", "w_m_s", "p_rad_s", "q_rad_s", "r_rad_s"].map(String::from));
-    expect.extend(pose.iter().map(|s| format!("des_{s}")));
-    expect.extend(pose.iter().map(|s| format!("err_{s}")));
-    expect.extend(["starboard", "port", "vertical"].map(|n| format!("thrust_{n}_N")));
-    expect.extend(
-        [
-            "Fx_mag_body_N",
-            "Fy_mag_body_N",
-            "Fz_mag_body_N",
-            "Mx_mag_body_Nm",
-            "My_mag_body_Nm",
-            "Mz_mag_body_Nm",
-            "Bx_cv_fcc_T",
-            "By_cv_fcc_T",
-            "Bz_cv_fcc_T",
-        ]
-        .map(String::from),
-    );
-    assert_eq!(header, expect);
+    let thrusters = ["starboard", "port", "vertical"].map(String::from);
+    let expect = fluxmap::io::files::run_csv::run_csv_header(&thrusters);
+    assert_eq!(header, expect.split(',').collect::<Vec<_>>());
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();

@@ -9,16 +9,12 @@
 
 use std::time::Instant;
 
-use fluxmap::blimp::Vec6;
-use fluxmap::blimp::dynamics::euler_state;
-use fluxmap::blimp::magnetic::{MagneticLoad, MapDisturbance};
-use fluxmap::blimp::route::level_reference;
+use fluxmap::blimp::magnetic::MagneticLoad;
+use fluxmap::blimp::scenario::{MonteCarloSettings, Scenario, monte_carlo};
 use fluxmap::blimp::sim::monte_carlo::{
-    DISTURBANCE_TORQUE, MAX_COMMAND, MomentSpread, MonteCarloSpec, POSITION_ERROR, UncertainParams,
-    draw_case, run_monte_carlo,
+    DISTURBANCE_TORQUE, MAX_COMMAND, MomentSpread, POSITION_ERROR, UncertainParams, draw_case,
 };
-use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
-use fluxmap::blimp::sim::runner::{Attitude, Runner, SimConfig};
+use fluxmap::blimp::sim::runner::Attitude;
 use fluxmap::math::Vec3;
 
 fn main() {
@@ -40,16 +36,24 @@ fn main() {
         .expect("field map")
         .into_field_map()
         .expect("valid map");
-    let nominal = &sc.vehicle;
-    let route = &sc.route;
-    let reference = level_reference(route);
-    let x0 = euler_state(&reference(0.0).eta, &Vec6::zeros());
-    let pid_config = PidAutopilotConfig::thesis_for(nominal).expect("PID");
-    let sim = SimConfig::ten_hz(route.duration());
     let params = UncertainParams::typical(MomentSpread::UniformSphere {
         magnitude_am2: magnitude,
     });
-    let spec = MonteCarloSpec::new(params, cases, 2026);
+    // The scenario with the attitude chosen and the study's draws: moments of |m| in any
+    // direction about a zero nominal one.
+    let sc = Scenario {
+        attitude,
+        body_moment_am2: Some(Vec3::zeros()),
+        monte_carlo: MonteCarloSettings {
+            seed: 2026,
+            params,
+            percentiles: vec![5.0, 50.0, 95.0],
+        },
+        ..sc
+    };
+    let nominal = &sc.vehicle;
+    let route = &sc.route;
+    let spec = sc.monte_carlo.spec(cases);
     println!(
         "{cases} cases × {} s, seed {}, rayon threads {}, |m| = {magnitude} A·m², {attitude:?} \
          attitude, map {map_path}",
@@ -59,15 +63,8 @@ fn main() {
     );
     println!("spreads: {params:?}");
     let start = Instant::now();
-    let report = run_monte_carlo(&spec, nominal, Vec3::zeros(), true, |log, vehicle, m| {
-        let mut pid = PidAutopilot::new(nominal, pid_config)?;
-        let load = MagneticLoad::BodyMoment(m);
-        let dist = MapDisturbance::new(&load, &map);
-        Runner::new(vehicle, sim)?
-            .with_attitude(attitude)
-            .run_into(&x0, &reference, &mut pid, &dist, log)
-    })
-    .expect("study");
+    let load = MagneticLoad::BodyMoment(Vec3::zeros());
+    let report = monte_carlo(&sc, Some(&load), Some(&map), cases).expect("study");
     let wall = start.elapsed().as_secs_f64();
     println!(
         "wall time {wall:.2} s ({:.2} ms per run); {} succeeded, {} failed",
@@ -137,7 +134,7 @@ fn main() {
         let b = report.band(name).expect("band");
         println!("band {name} (p5 / p50 / p95):");
         for t in [0.0, 50.0, 100.0, 150.0, 200.0, 250.0, 300.0, 350.0, 400.0] {
-            let k = (t / sim.control_period_s).round() as usize;
+            let k = (t / sc.dt_s).round() as usize;
             if k < report.t.len() {
                 println!(
                     "  t = {:5.1} s: {:.4e} / {:.4e} / {:.4e}",

@@ -14,13 +14,11 @@
 //! model difference alone explains the thesis's survival; it is not a shipped vehicle.
 
 use fluxmap::blimp::Vec6;
-use fluxmap::blimp::dynamics::euler_state;
-use fluxmap::blimp::magnetic::{MagneticLoad, MapDisturbance, magnetic_wrench, position_fcc};
+use fluxmap::blimp::magnetic::{MagneticLoad, magnetic_wrench, position_fcc};
 use fluxmap::blimp::route::level_reference;
+use fluxmap::blimp::scenario::{Scenario, fly_into};
 use fluxmap::blimp::sim::log::SimLog;
-use fluxmap::blimp::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
-use fluxmap::blimp::sim::runner::{Attitude, Runner, SimConfig};
-use fluxmap::blimp::trajectory::Lspb3;
+use fluxmap::blimp::sim::runner::Attitude;
 use fluxmap::blimp::vehicle::Vehicle;
 use fluxmap::field::interp::FieldMap;
 use fluxmap::math::{FieldSource, Vec3};
@@ -30,17 +28,16 @@ fn tilt(eta: &Vec6) -> f64 {
     (eta[3].cos() * eta[4].cos()).clamp(-1.0, 1.0).acos()
 }
 
-fn run(v: &Vehicle, route: &Lspb3, map: &FieldMap, moment: Vec3, attitude: Attitude) {
+/// The scenario flown by `v` (its PID tuned for `v`) under `moment` in `map`.
+fn run(sc: &Scenario, v: &Vehicle, map: &FieldMap, moment: Vec3, attitude: Attitude) {
     let load = MagneticLoad::BodyMoment(moment);
-    let dist = MapDisturbance::new(&load, map);
-    let reference = level_reference(route);
-    let x0 = euler_state(&reference(0.0).eta, &Vec6::zeros());
-    let mut pid = PidAutopilot::new(v, PidAutopilotConfig::thesis_for(v).unwrap()).unwrap();
-    let mut runner = Runner::new(v, SimConfig::ten_hz(route.duration()))
-        .unwrap()
-        .with_attitude(attitude);
+    let sc = Scenario {
+        vehicle: v.clone(),
+        attitude,
+        ..sc.clone()
+    };
     let mut log = SimLog::new();
-    let outcome = runner.run_into(&x0, &reference, &mut pid, &dist, &mut log);
+    let outcome = fly_into(&sc, v, Some(&load), Some(map), &mut log);
     let n = log.len();
     let tilts: Vec<f64> = log.eta.iter().map(tilt).collect();
     let (k_max, max_tilt) =
@@ -188,7 +185,7 @@ fn main() {
         above as f64 * 0.1
     );
     for attitude in [Attitude::Euler, Attitude::Quaternion] {
-        run(v, &sc.route, &map, moment, attitude);
+        run(&sc, v, &map, moment, attitude);
     }
     // Investigation only: the thesis's implied pitch/roll inertia and pendulum damping.
     let mut q = p.clone();
@@ -206,6 +203,6 @@ fn main() {
         (z_g * w / m55).sqrt()
     );
     for attitude in [Attitude::Euler, Attitude::Quaternion] {
-        run(&big, &sc.route, &map, moment, attitude);
+        run(&sc, &big, &map, moment, attitude);
     }
 }

@@ -28,9 +28,37 @@ use super::Vec6;
 use super::control::ControlError;
 use super::control::computed_torque::DesiredMotion;
 use super::kinematics::KinematicsError;
+use crate::math::Vec3;
 
-/// The error a [`Disturbance`] may return (e.g. a position outside its field map).
-pub type DisturbanceError = Box<dyn std::error::Error + Send + Sync>;
+/// The error a [`Disturbance`] may return.
+#[derive(Debug, thiserror::Error)]
+pub enum DisturbanceError {
+    /// The vehicle's centre of volume is outside the field map the wrench is taken from
+    /// ([`crate::blimp::magnetic::MapDisturbance`]).
+    #[error(
+        "the vehicle left the field map at FCC ({}, {}, {}) m",
+        position_fcc_m.x, position_fcc_m.y, position_fcc_m.z
+    )]
+    LeftMap {
+        /// The centre of volume (FCC, m).
+        position_fcc_m: Vec3,
+    },
+    /// The error of a disturbance written elsewhere (e.g. a closure), as it reports it.
+    #[error(transparent)]
+    Other(Box<dyn std::error::Error + Send + Sync>),
+}
+
+impl From<&str> for DisturbanceError {
+    fn from(message: &str) -> Self {
+        DisturbanceError::Other(message.into())
+    }
+}
+
+impl From<String> for DisturbanceError {
+    fn from(message: String) -> Self {
+        DisturbanceError::Other(message.into())
+    }
+}
 
 /// Desired earth-frame motion as a function of time.
 pub trait Reference {

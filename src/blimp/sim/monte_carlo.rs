@@ -27,20 +27,11 @@
 //! and p ∈ [0, 100], h = (n − 1) p/100, P = x_⌊h⌋ + (h − ⌊h⌋)(x_⌊h⌋+1 − x_⌊h⌋) (Hyndman & Fan
 //! type 7, numpy's default).
 //!
-//! # Intended call (the CLI)
+//! # Use
 //!
-//! ```ignore
-//! let report = run_monte_carlo(&spec, &nominal_vehicle, nominal_moment, true,
-//!     |log, vehicle, moment| {
-//!         // Controller tuned on the nominal vehicle, plant = the drawn one.
-//!         let mut pid = PidAutopilot::new(&nominal_vehicle, config)?;
-//!         let load = MagneticLoad::BodyMoment(moment);
-//!         let dist = |_t: f64, eta: &Vec6, _nu: &Vec6| -> Result<Vec6, DisturbanceError> {
-//!             /* map.contains check, then */ Ok(magnetic_wrench(&load, eta, &[], &map).to_vec6())
-//!         };
-//!         Runner::new(vehicle, sim_config)?.run_into(&x0, &reference, &mut pid, &dist, log)
-//!     })?;
-//! ```
+//! A scenario's study (controller tuned on the nominal vehicle, plant = the drawn one, the
+//! drawn moment in the scenario's field map) is [`crate::blimp::scenario::monte_carlo`];
+//! [`run_monte_carlo`] takes any closure that flies one case.
 
 use rayon::prelude::*;
 

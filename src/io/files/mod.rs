@@ -1,5 +1,6 @@
 //! One module per on-disk kind, owning its read and its write (schemas in `docs/`).
 
+pub mod bands;
 pub mod fem2d_result;
 pub mod fem2d_toml;
 pub mod field_map;

@@ -28,6 +28,7 @@
 use serde::Deserialize;
 use toml::Spanned;
 
+use crate::blimp::scenario::MonteCarloSettings;
 use crate::blimp::sim::monte_carlo::{MomentSpread, Spread, UncertainParams};
 use crate::io::formats::toml_diag::{Diag, Limits, TomlError};
 use crate::math::Vec3;
@@ -49,17 +50,6 @@ pub(super) struct RawMonteCarlo {
     moment_magnitude_am2: Option<S<f64>>,
     moment_cone_deg: Option<S<f64>>,
     percentiles: Option<S<Vec<S<f64>>>>,
-}
-
-/// A validated `[monte_carlo]` table (or its defaults).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct MonteCarloSettings {
-    /// Seed of the case streams.
-    pub seed: u64,
-    /// The distributions.
-    pub params: UncertainParams,
-    /// Percentiles in [0, 100].
-    pub percentiles: Vec<f64>,
 }
 
 /// Validates `raw` (None = all defaults); `nominal_moment` is the scenario's body moment.

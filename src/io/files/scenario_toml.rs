@@ -1,4 +1,5 @@
-//! Simulation scenario files (TOML) for `fluxmap simulate`, e.g. `scenarios/pid-400s.toml`.
+//! Simulation scenario files (TOML) for `fluxmap simulate`, e.g. `scenarios/pid-400s.toml`,
+//! parsed into a [`crate::blimp::scenario::Scenario`] (schema: `docs/scenario-toml.md`).
 //! Paths are relative to the scenario file; positions in the FCC frame (SPEC §1: origin at
 //! the IP, z along the beam, y up), SI units.
 //!
@@ -89,14 +90,14 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::blimp::magnetic::MagneticLoad;
+use crate::blimp::scenario::{ControllerSpec, MotorsSpec, Scenario, ThrusterOverride};
 use crate::blimp::sim::lqr_autopilot::LqrSettings;
 use crate::blimp::sim::runner::Attitude;
 use crate::blimp::sim::station_autopilot::StationSettings;
 use crate::blimp::thrusters::ideal_six_axis;
 use crate::blimp::trajectory::Lspb3;
 use crate::blimp::vehicle::Vehicle;
-use crate::io::files::monte_carlo_toml::{MonteCarloSettings, RawMonteCarlo, monte_carlo_settings};
+use crate::io::files::monte_carlo_toml::{RawMonteCarlo, monte_carlo_settings};
 use crate::io::files::vehicle_toml::load_vehicle;
 use crate::io::formats::toml_diag::{self, Diag, Exact, Limits, TomlError};
 use crate::math::Vec3;
@@ -182,92 +183,6 @@ struct RawDisturbance {
 struct RawOverride {
     thrusters: S<String>,
     max_thrust_n: Option<S<f64>>,
-}
-
-/// Which autopilot flies the scenario, with its settings.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum ControllerSpec {
-    /// [`crate::blimp::sim::pid_autopilot::PidAutopilot`] with the thesis gains
-    /// (`PidAutopilotConfig::thesis_for` the vehicle).
-    Pid,
-    /// [`crate::blimp::sim::ct_autopilot::ComputedTorqueAutopilot`].
-    ComputedTorque {
-        /// K_p (s⁻², > 0).
-        kp_per_s2: f64,
-        /// K_d (s⁻¹, > 0).
-        kd_per_s: f64,
-        /// Cancel the disturbance wrench at the current state.
-        feed_forward: bool,
-        /// Thrust-allocation weights on [X, Y, Z, K, M, N] (each ≥ 0).
-        allocation_weights: [f64; 6],
-    },
-    /// [`crate::blimp::sim::lqr_autopilot::LqrAutopilot`].
-    Lqr(LqrSettings),
-    /// [`crate::blimp::sim::station_autopilot::StationAutopilot`].
-    StationKeeping(StationSettings),
-}
-
-/// A per-motor magnetic load: the default motors with a common rotor angle α(t) = α₀ + ω t
-/// (evaluated by [`crate::blimp::magnetic::MapDisturbance::with_rotors`]).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct MotorsSpec {
-    /// α₀ (rad).
-    pub rotor_angle_rad: f64,
-    /// ω (rad/s; 0 = fixed rotors).
-    pub rotor_rate_rad_s: f64,
-}
-
-/// A replacement of the vehicle file's thrusters.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-#[serde(tag = "thrusters", rename_all = "snake_case")]
-pub enum ThrusterOverride {
-    /// [`ideal_six_axis`] with this T_max (N) on each of the six.
-    IdealSixAxis {
-        /// T_max of each thruster (N, > 0).
-        max_thrust_n: f64,
-    },
-}
-
-/// A validated scenario.
-#[derive(Debug, Clone)]
-pub struct Scenario {
-    /// The vehicle file, resolved against the scenario's directory.
-    pub vehicle_path: PathBuf,
-    /// The vehicle it describes, with `[vehicle_override]` applied.
-    pub vehicle: Vehicle,
-    /// The reference route (FCC frame, m, s); for `[hold]` an LSPB between two equal points,
-    /// i.e. the point at rest for the hold's duration.
-    pub route: Lspb3,
-    /// The held point (FCC, m) when the scenario has `[hold]` instead of `[route]`.
-    pub hold_fcc_m: Option<Vec3>,
-    /// Control period Δt (s, > 0).
-    pub dt_s: f64,
-    /// The autopilot.
-    pub controller: ControllerSpec,
-    /// Total magnetic moment fixed in body axes (A·m²), if any.
-    pub body_moment_am2: Option<Vec3>,
-    /// Per-motor load, if any (exclusive with `body_moment_am2`).
-    pub motors: Option<MotorsSpec>,
-    /// Field map file, resolved against the scenario's directory, if any.
-    pub map_path: Option<PathBuf>,
-    /// The thruster replacement, if any.
-    pub thrusters_override: Option<ThrusterOverride>,
-    /// The plant's attitude representation (top-level `attitude`, default Euler).
-    pub attitude: Attitude,
-    /// What `--monte-carlo` draws (`[monte_carlo]`, or its defaults).
-    pub monte_carlo: MonteCarloSettings,
-}
-
-impl Scenario {
-    /// The magnetic load the scenario describes, if any.
-    pub fn magnetic_load(&self) -> Option<MagneticLoad> {
-        match (self.body_moment_am2, self.motors) {
-            (Some(m), _) => Some(MagneticLoad::BodyMoment(m)),
-            (None, Some(_)) => Some(MagneticLoad::default_motors()),
-            (None, None) => None,
-        }
-    }
 }
 
 fn vec3(d: &Diag<'_>, key: &str, v: &[S<f64>; 3], lim: Limits) -> Result<Vec3, TomlError> {

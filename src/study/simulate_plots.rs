@@ -1,5 +1,6 @@
-//! The `--plot DIR` figures of `fluxmap simulate` (drawn by `io::svg_plot`), the thesis's
-//! figure set for its PID run (thesis §5.8.1, Figs. 5.4–5.8, and the thrusts of Fig. 5.11):
+//! The `--plot DIR` figures of `fluxmap simulate` (drawn by `io::svg_plot`): for one run
+//! the thesis's figure set for its PID run (thesis §5.8.1, Figs. 5.4–5.8, and the thrusts of
+//! Fig. 5.11), for a Monte-Carlo study [`MONTE_CARLO_FIGURE`] (the bands against time):
 //!
 //! | file | content (thesis figure) |
 //! | --- | --- |
@@ -15,9 +16,11 @@
 //! Time series longer than [`MAX_POINTS`] are reduced to the minimum and maximum of each
 //! bucket of samples (in time order), which keeps every peak a line plot shows.
 
+use super::simulate::{Flight, Prepared};
 use crate::blimp::Vec6;
 use crate::blimp::collision::{Cavern, DetectorEnvelope};
 use crate::blimp::sim::log::SimLog;
+use crate::blimp::sim::monte_carlo::MonteCarloReport;
 use crate::blimp::thrusters::Thruster;
 use crate::io::formats::svg_plot::{Axis, Figure, Panel, Series, Style};
 use crate::math::{Vec3, frames};
@@ -71,9 +74,71 @@ pub fn run_figures(p: &PlotInput) -> Vec<(&'static str, Figure)> {
     RUN_FIGURE_NAMES.into_iter().zip(figures).collect()
 }
 
+/// The figures of `flight` of `prepared`, titled by the scenario's file name.
+pub fn flight_figures(prepared: &Prepared, flight: &Flight) -> Vec<(&'static str, Figure)> {
+    let scene = &prepared.scene;
+    let clearance: Vec<(f64, f64)> = flight
+        .flown
+        .iter()
+        .map(|p| (scene.detector_clearance(p), scene.cavern_clearance(p).0))
+        .collect();
+    let title = prepared
+        .scenario_path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    run_figures(&PlotInput {
+        title: &title,
+        log: &flight.log,
+        b_cv_fcc: &flight.b_cv_fcc,
+        thrusters: prepared.scenario.vehicle.thrusters(),
+        detector: scene.detector_envelope(),
+        cavern: scene.cavern(),
+        clearance_m: &clearance,
+    })
+}
+
+/// The file name of the bands figure.
+pub const MONTE_CARLO_FIGURE: &str = "monte_carlo_bands.svg";
+
+/// The bands of a Monte-Carlo study against time, one panel per band (`title`: the
+/// scenario).
+pub fn bands_figure(title: &str, r: &MonteCarloReport) -> Figure {
+    let panels = r
+        .bands
+        .iter()
+        .map(|b| Panel {
+            title: b.name.to_string(),
+            x: Axis::new("time t (s)"),
+            y: Axis::new(b.name),
+            series: r
+                .percentiles
+                .iter()
+                .zip(&b.values)
+                .map(|(p, v)| {
+                    let points = kept(v.len(), |k| v[k])
+                        .into_iter()
+                        .map(|k| (r.t[k], v[k]))
+                        .collect();
+                    Series::new(format!("p{p}"), points, Style::Line)
+                })
+                .collect(),
+        })
+        .collect();
+    Figure::new(
+        format!(
+            "{title}: {} of {} Monte-Carlo runs, percentile bands",
+            r.runs.len(),
+            r.cases
+        ),
+        panels,
+        1,
+    )
+}
+
 /// Indices of the samples kept when `n` values `v(k)` are drawn: all of them up to
 /// [`MAX_POINTS`], otherwise first, last and each bucket's minimum and maximum in order.
-pub(super) fn kept(n: usize, v: impl Fn(usize) -> f64) -> Vec<usize> {
+fn kept(n: usize, v: impl Fn(usize) -> f64) -> Vec<usize> {
     if n <= MAX_POINTS {
         return (0..n).collect();
     }
