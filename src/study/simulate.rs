@@ -198,7 +198,7 @@ pub struct Flight {
     pub log: SimLog,
     /// B at the CV per sample (FCC, T; zeros without a map).
     pub b_cv_fcc: Vec<Vec3>,
-    /// The flown poses (level attitude is not assumed: the logged one).
+    /// The flown poses, at the logged attitude.
     pub flown: Vec<PathPose>,
     /// The flown path's clearance.
     pub flown_clearance: ClearanceReport,
@@ -353,11 +353,6 @@ impl Prepared {
     pub fn samples(&self) -> u64 {
         let sc = &self.scenario;
         (sc.route.duration() / sc.dt_s).ceil().max(0.0) as u64 + 1
-    }
-
-    /// The map and its file, if any.
-    pub fn map_with_path(&self) -> Option<(&Path, &FieldMap)> {
-        self.map_path.as_deref().zip(self.map.as_ref())
     }
 
     /// One run of the nominal vehicle, with B at the CV along the flown path and the flown

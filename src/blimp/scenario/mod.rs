@@ -12,18 +12,19 @@ pub use fly::{fly, fly_into, monte_carlo};
 
 use std::path::PathBuf;
 
+use super::Vec6;
+use super::control::ControlError;
+use super::control::computed_torque::ComputedTorqueGains;
 use super::magnetic::MagneticLoad;
-use super::sim::Controller;
-use super::sim::SimError;
 use super::sim::ct_autopilot::ComputedTorqueAutopilot;
 use super::sim::lqr_autopilot::{LqrAutopilot, LqrSettings};
 use super::sim::monte_carlo::{MonteCarloSpec, UncertainParams};
 use super::sim::pid_autopilot::{PidAutopilot, PidAutopilotConfig};
 use super::sim::runner::Attitude;
 use super::sim::station_autopilot::{StationAutopilot, StationSettings};
+use super::sim::{Controller, SimError};
 use super::trajectory::Lspb3;
 use super::vehicle::Vehicle;
-use super::{Vec6, control::ControlError, control::computed_torque::ComputedTorqueGains};
 use crate::math::Vec3;
 
 /// Which autopilot flies the scenario, with its settings.
