@@ -183,11 +183,15 @@ fn non_monotone_table_is_an_error_naming_the_line() {
             "{row}"
         );
     }
-    let long: String = (0..=100_000).map(|i| format!("{i},{}\n", i as f64 * 1e-4)).collect();
+    let long: String = (0..=100_000)
+        .map(|i| format!("{i},{}\n", i as f64 * 1e-4))
+        .collect();
     let e = BhCurve::from_csv_str(&long).unwrap_err();
     assert!(matches!(e, BhError::TooLong { .. }), "{e}");
     assert!(e.to_string().contains("100000 rows"), "{e}");
-    let ok: String = (0..100_000).map(|i| format!("{i},{}\n", i as f64 * 1e-4)).collect();
+    let ok: String = (0..100_000)
+        .map(|i| format!("{i},{}\n", i as f64 * 1e-4))
+        .collect();
     assert!(BhCurve::from_csv_str(&ok).is_ok());
     assert!(matches!(
         BhCurve::from_csv_str("0,0.5\n1,0.6\n"),
