@@ -94,6 +94,17 @@ pub enum VehicleError {
         /// Thruster index (0-based).
         index: usize,
     },
+    /// A thruster name that is empty, longer than 64 bytes or has a character other than
+    /// ASCII letters, digits, `_`, `-` and `.` (names become CSV columns and HDF5 paths).
+    #[error(
+        "`thruster[{index}].name`: {name:?} must be 1 to 64 of the characters A-Z a-z 0-9 _ - ."
+    )]
+    BadThrusterName {
+        /// Thruster index (0-based).
+        index: usize,
+        /// The name.
+        name: String,
+    },
     /// Two thrusters share a name.
     #[error("`thruster[{index}].name`: duplicate thruster name {name:?}")]
     DuplicateThruster {
@@ -114,7 +125,8 @@ impl VehicleError {
             VehicleError::NotProlate { .. } => "hull.semi_minor_m".into(),
             VehicleError::Inertia { .. } => "vehicle.inertia_kgm2".into(),
             VehicleError::ZeroDirection { index } => format!("thruster[{index}].direction"),
-            VehicleError::DuplicateThruster { index, .. } => format!("thruster[{index}].name"),
+            VehicleError::DuplicateThruster { index, .. }
+            | VehicleError::BadThrusterName { index, .. } => format!("thruster[{index}].name"),
         }
     }
 }
@@ -222,6 +234,16 @@ impl Vehicle {
             t.direction /= n;
         }
         for (index, t) in p.thrusters.iter().enumerate() {
+            let name_ok = (1..=64).contains(&t.name.len())
+                && t.name
+                    .bytes()
+                    .all(|c| c.is_ascii_alphanumeric() || b"_-.".contains(&c));
+            if !name_ok {
+                return Err(VehicleError::BadThrusterName {
+                    index,
+                    name: t.name.clone(),
+                });
+            }
             if p.thrusters[..index].iter().any(|o| o.name == t.name) {
                 return Err(VehicleError::DuplicateThruster {
                     index,

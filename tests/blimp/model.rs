@@ -245,6 +245,15 @@ fn bad_parameters_are_typed_errors_naming_the_parameter() {
     assert_eq!(e.key(), "thruster[1].direction");
     let e = with(|p| p.thrusters[1].name = "starboard".into()).unwrap_err();
     assert_eq!(e.key(), "thruster[1].name");
+    // Names become CSV columns and HDF5 attributes: a comma, an empty or a long name is refused.
+    for bad in ["star,board", "", "a b", &"x".repeat(65)] {
+        let e = with(|p| p.thrusters[0].name = bad.to_string()).unwrap_err();
+        assert!(
+            matches!(e, VehicleError::BadThrusterName { index: 0, .. }),
+            "{e}"
+        );
+    }
+    assert!(with(|p| p.thrusters[0].name = "aft-1.b_2".into()).is_ok());
 }
 
 // ---------------------------------------------------------------- kinematics

@@ -379,6 +379,12 @@ fn scenario_arrays_and_values_are_checked() {
             "`monte_carlo.percentiles[2]`",
             "[0, 100]",
         ),
+        (
+            "percentiles = [5, 50, 95]",
+            "percentiles = [5, 50, 5]",
+            "`monte_carlo.percentiles[2]`",
+            "5 is given twice",
+        ),
     ] {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("v.toml"), &vehicle).unwrap();

@@ -177,6 +177,14 @@ pub(super) fn monte_carlo_settings(
                     Ok(x)
                 })
                 .collect::<Result<Vec<_>, TomlError>>()?;
+            // Each percentile names a column of the bands files: a repeat would name two.
+            if let Some(i) = (1..ps.len()).find(|&i| ps[..i].contains(&ps[i])) {
+                return Err(d.invalid(
+                    format!("monte_carlo.percentiles[{i}]"),
+                    list.get_ref()[i].span(),
+                    format!("{} is given twice", ps[i]),
+                ));
+            }
             if ps.is_empty() {
                 return Err(d.invalid(
                     "monte_carlo.percentiles".into(),
