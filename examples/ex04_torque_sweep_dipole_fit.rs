@@ -1,12 +1,12 @@
 //! # Example 4: a 3-D torque sweep of the motor and its equivalent-dipole fit
 //!
-//! The `fluxmap torque-sweep` + `fluxmap dipole-fit` workflow through the library: load the
+//! The `fluxmap torque-sweep` + `fluxmap dipole-fit` workflow through the library: sweep the
 //! shipped SPEC §4.2 motor `meshes/motor-cst.toml` (N42 rotor magnet in a nonlinear steel
-//! cover tube) with [`load_motor3d`], coarsened to P1 elements of 4 mm, sweep the motor
-//! angle θ (degrees, from the field direction +y towards +x) in a uniform 0.3 T field with
-//! [`MotorSweepSolver::sweep`] (3-D total scalar potential FEM, Newton per angle for the
-//! nonlinear cover, torques τ_z in N·m by the eggshell Maxwell stress), then fit the
-//! two-dipole model of [`fluxmap::magnet::model`] to the total torque with [`fit_total`].
+//! cover tube), coarsened to P1 elements of 4 mm, over the motor angle θ (degrees, from the
+//! field direction +y towards +x) in a uniform 0.3 T field with [`run_torque_sweep`] (3-D
+//! total scalar potential FEM, Newton per angle for the nonlinear cover, torques τ_z in N·m
+//! by the eggshell Maxwell stress), then fit the two-dipole model of
+//! [`fluxmap::magnet::model`] to the total torque with [`fit_dipoles`].
 //!
 //! Physics: the rotor's permanent moment m1 ⊥ the motor axis gives
 //! τ_magnet = −B m1 cos(θ + δ); the cover's induced moment m2 along the axis, flipping with
@@ -18,11 +18,10 @@
 //!
 //! Run: `cargo run --release --example ex04_torque_sweep_dipole_fit`
 use fluxmap::fem::SolveOptions;
-use fluxmap::io::files::motor3d_toml::{SweepOverrides, load_motor3d};
-use fluxmap::magnet::{
-    LsqFit, LsqOptions, MotorSweepSolver, RowUnit, SweepOptions, SweepPath, SweepRow, TorquePoint,
-    TorqueSweep, fit_total,
-};
+use fluxmap::io::files::motor3d_toml::SweepOverrides;
+use fluxmap::magnet::{LsqFit, LsqOptions, SweepOptions, SweepPath, TorquePoint};
+use fluxmap::study::dipole_fit::{FitChoice, fit_dipoles};
+use fluxmap::study::torque_sweep::{TorqueSweepRequest, run_torque_sweep};
 use std::path::Path;
 
 /// The sweep points (one field, 8 angles 0°, 45°, …, 315°) and the fit of their totals.
@@ -35,44 +34,27 @@ pub struct Outcome {
 
 /// Sweep the coarse motor and fit it.
 pub fn run() -> Result<Outcome, Box<dyn std::error::Error>> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/motor-cst.toml");
-    let overrides = SweepOverrides {
-        fields_t: Some(vec![0.3]),
-        angles: Some("0:315:8".into()),
-        order: Some(1),
-        mesh_size_mm: Some(4.0),
-        ..SweepOverrides::default()
+    let request = TorqueSweepRequest {
+        motor: Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/motor-cst.toml"),
+        overrides: SweepOverrides {
+            fields_t: Some(vec![0.3]),
+            angles: Some("0:315:8".into()),
+            order: Some(1),
+            mesh_size_mm: Some(4.0),
+            ..SweepOverrides::default()
+        },
+        solve: SolveOptions::default(),
+        path: SweepPath::Auto,
+        out: None,
+        csv: None,
+        plot: None,
     };
-    let spec = load_motor3d(&path, &overrides)?;
-    let mut solver = MotorSweepSolver::new(&spec.geometries[0], &spec.magnetics)?;
-    let opts = SolveOptions::default();
-    let sweep = solver.sweep(
-        &spec.fields_t,
-        &spec.angles_deg,
-        &opts,
-        SweepPath::Auto,
-        || {},
-    )?;
-    let rows: Vec<SweepRow> = sweep
-        .points
-        .iter()
-        .enumerate()
-        .map(|(line, p)| SweepRow {
-            line,
-            theta_deg: p.theta_deg,
-            tau_total_n_m: p.tau_total,
-            tau_magnet_n_m: Some(p.tau_magnet),
-            tau_cover_n_m: Some(p.tau_cover),
-            field_t: Some(p.field_t),
-            r_m_mm: None,
-            l_m_mm: None,
-        })
-        .collect();
-    let data = TorqueSweep::from_rows("ex04", RowUnit::Row, &rows, &SweepOptions::default())?;
-    let fit = fit_total(&data, &LsqOptions::default())?;
+    let run = run_torque_sweep(&request, &|_, _| {})?;
+    let sweep = run.torque_sweep("ex04", &SweepOptions::default())?;
+    let fits = fit_dipoles(&sweep, FitChoice::LeastSquares, &LsqOptions::default())?;
     Ok(Outcome {
-        points: sweep.points,
-        fit,
+        points: run.geometries.into_iter().flat_map(|g| g.points).collect(),
+        fit: fits.lsq.ok_or("the least-squares fit ran")?,
     })
 }
 

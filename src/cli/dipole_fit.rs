@@ -1,149 +1,38 @@
-//! `fluxmap dipole-fit`: motor dipoles from a torque sweep (the work is in `magnet`).
+//! `fluxmap dipole-fit`: motor dipoles from a torque sweep (the workflow is
+//! `study::dipole_fit`, the fits are in `magnet`); prints the text or JSON summary.
 
-use std::io::Write;
-
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde_json::{Value, json};
 
-use super::SVG_ESTIMATE_BYTES;
 use super::{DipoleFitArgs, FitChoice};
-use crate::io::files::motor_model::{FitMethod, MotorModel, write_motor_model};
-use crate::io::files::torque_sweep::load_sweep;
-use crate::io::formats::atomic::{AtomicFile, RunFiles, Staged, commit_all};
-use crate::magnet::{
-    ComponentFit, Estimate, LsqFit, LsqOptions, M2LawFit, SweepOptions, ThesisComponents,
-    ThesisFit, TorqueSweep, fit_components, fit_m2_law, fit_total, thesis_components, thesis_fit,
-};
-use crate::study::plots::{FitCurves, dipole_fit_figure};
-
-/// Everything one run computes, before anything is written.
-struct Fits {
-    thesis: Option<(Vec<ThesisFit>, Option<M2LawFit>)>,
-    thesis_components: Vec<ThesisComponents>,
-    lsq: Option<LsqFit>,
-    lsq_components: Option<ComponentFit>,
-}
+use crate::magnet::{Estimate, M2LawFit, SweepOptions, ThesisFit, TorqueSweep};
+use crate::study::dipole_fit::{self, DipoleFitRequest, DipoleFits, run_dipole_fit};
 
 pub(super) fn dipole_fit(a: DipoleFitArgs) -> Result<()> {
-    let mut files = RunFiles::new();
-    files.input("sweep", &a.sweep)?;
-    if let Some(p) = &a.model_out {
-        files.output("--model-out", p, 1 << 16)?;
-    }
-    if let Some(p) = &a.plot {
-        files.output("--plot", p, SVG_ESTIMATE_BYTES)?;
-    }
-    files.check()?;
-    let options = SweepOptions {
-        field_t: a.field,
-        geometry_mm: a.r_m.zip(a.l_m),
-    };
-    let sweep = load_sweep(&a.sweep, &options)?;
-    // A fit that does not converge is an error (before any output is written).
-    let lsq_options = LsqOptions {
+    let run = run_dipole_fit(&DipoleFitRequest {
+        sweep: a.sweep.clone(),
+        options: SweepOptions {
+            field_t: a.field,
+            geometry_mm: a.r_m.zip(a.l_m),
+        },
+        choice: match a.method {
+            FitChoice::Thesis => dipole_fit::FitChoice::Thesis,
+            FitChoice::Lsq => dipole_fit::FitChoice::LeastSquares,
+            FitChoice::Both => dipole_fit::FitChoice::Both,
+        },
         fit_offset: !a.no_offset,
-        ..LsqOptions::default()
-    };
-    let run_thesis = a.method != FitChoice::Lsq;
-    let run_lsq = a.method != FitChoice::Thesis;
-    let thesis = if run_thesis {
-        let per_field: Vec<ThesisFit> = sweep.fields.iter().map(thesis_fit).collect();
-        let pts: Vec<(f64, f64)> = per_field.iter().map(|t| (t.field_t, t.m2_am2)).collect();
-        let law =
-            fit_m2_law(&pts).map_err(|e| e.of(&format!("{} (thesis procedure)", sweep.origin)))?;
-        Some((per_field, law))
-    } else {
-        None
-    };
-    let fits = Fits {
-        thesis,
-        thesis_components: if run_thesis {
-            sweep.fields.iter().filter_map(thesis_components).collect()
-        } else {
-            Vec::new()
-        },
-        lsq: run_lsq
-            .then(|| fit_total(&sweep, &lsq_options))
-            .transpose()?,
-        lsq_components: if run_lsq {
-            fit_components(&sweep, &lsq_options)?
-        } else {
-            None
-        },
-    };
-    let mut staged = Vec::new();
-    if let Some(p) = &a.plot {
-        staged.push(plot_file(&sweep, &fits, p)?);
-    }
-    if let Some(out) = &a.model_out {
-        let model = motor_model(&sweep, &fits);
-        staged.push(
-            write_motor_model(out, &model).with_context(|| format!("writing {}", out.display()))?,
-        );
-    }
-    commit_all(staged)?;
+        model_out: a.model_out.clone(),
+        plot: a.plot.clone(),
+    })?;
     if a.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&json_summary(&sweep, &fits))?
+            serde_json::to_string_pretty(&json_summary(&run.sweep, &run.fits))?
         );
     } else {
-        print!("{}", text_summary(&sweep, &fits));
+        print!("{}", text_summary(&run.sweep, &run.fits));
     }
     Ok(())
-}
-
-/// The figure written to `path`'s temporary, committed once every other output is done.
-fn plot_file(sweep: &TorqueSweep, fits: &Fits, path: &std::path::Path) -> Result<Staged> {
-    let curves = FitCurves {
-        thesis: fits.thesis.as_ref().map(|(t, _)| t.as_slice()),
-        thesis_components: &fits.thesis_components,
-        lsq: fits.lsq.as_ref(),
-        lsq_components: fits.lsq_components.as_ref(),
-    };
-    let svg = dipole_fit_figure(sweep, &curves).to_svg()?;
-    let ctx = || format!("writing {}", path.display());
-    let mut f = AtomicFile::create(path).with_context(ctx)?;
-    f.write_all(svg.as_bytes()).with_context(ctx)?;
-    f.stage().with_context(ctx)
-}
-
-/// The least-squares model when it was fitted, else the thesis one.
-fn motor_model(sweep: &TorqueSweep, fits: &Fits) -> MotorModel {
-    let source = Some(sweep.origin.clone());
-    let table = |pts: Vec<(f64, f64)>| if pts.len() > 1 { pts } else { Vec::new() };
-    if let Some(l) = &fits.lsq {
-        let r = l.reference();
-        return MotorModel {
-            method: FitMethod::LeastSquares,
-            source,
-            m1_am2: l.m1_am2.value,
-            m2_am2: r.m2_am2.value,
-            offset_deg: l.offset_deg.value,
-            field_t: r.field_t,
-            flip_width: l.flip_width.value,
-            m2_vs_field: table(
-                l.fields
-                    .iter()
-                    .map(|f| (f.field_t, f.m2_am2.value))
-                    .collect(),
-            ),
-            m2_law: l.m2_law.as_ref().map(|f| f.law),
-        };
-    }
-    let (per_field, law) = fits.thesis.as_ref().expect("one of the methods ran");
-    let r = per_field.last().expect("a sweep has a field");
-    MotorModel {
-        method: FitMethod::Thesis,
-        source,
-        m1_am2: r.m1_am2,
-        m2_am2: r.m2_am2,
-        offset_deg: 0.0,
-        field_t: r.field_t,
-        flip_width: 0.0,
-        m2_vs_field: table(per_field.iter().map(|t| (t.field_t, t.m2_am2)).collect()),
-        m2_law: law.as_ref().map(|f| f.law),
-    }
 }
 
 fn law_json(law: &Option<M2LawFit>) -> Value {
@@ -168,7 +57,7 @@ fn thesis_json(t: &ThesisFit) -> Value {
     })
 }
 
-fn json_summary(sweep: &TorqueSweep, fits: &Fits) -> Value {
+fn json_summary(sweep: &TorqueSweep, fits: &DipoleFits) -> Value {
     let mut out = json!({
         "command": "dipole-fit",
         "sweep": sweep.origin,
@@ -178,10 +67,11 @@ fn json_summary(sweep: &TorqueSweep, fits: &Fits) -> Value {
         "units": { "m1": "A m^2", "m2": "A m^2", "residual_rms": "N m", "angles": "deg" },
         "notes": sweep.notes,
     });
-    if let Some((per_field, law)) = &fits.thesis {
+    if let Some(thesis) = &fits.thesis {
+        let per_field = &thesis.per_field;
         let mut t = thesis_json(per_field.last().expect("a sweep has a field"));
         t["per_field"] = per_field.iter().map(thesis_json).collect();
-        t["m2_law"] = law_json(law);
+        t["m2_law"] = law_json(&thesis.m2_law);
         out["thesis"] = t;
     }
     if let Some(l) = &fits.lsq {
@@ -237,7 +127,7 @@ fn deg(v: Option<f64>) -> String {
     v.map_or("none".into(), |t| format!("{t:.3}°"))
 }
 
-fn text_summary(sweep: &TorqueSweep, fits: &Fits) -> String {
+fn text_summary(sweep: &TorqueSweep, fits: &DipoleFits) -> String {
     let mut s = format!("dipole-fit {}", sweep.origin);
     if let Some((r, l)) = sweep.geometry_mm {
         s += &format!(" (r_m = {r} mm, l_m = {l} mm)");
@@ -249,9 +139,9 @@ fn text_summary(sweep: &TorqueSweep, fits: &Fits) -> String {
     for n in &sweep.notes {
         s += &format!("  note: {n}\n");
     }
-    if let Some((per_field, law)) = &fits.thesis {
+    if let Some(thesis) = &fits.thesis {
         s += "thesis procedure (SPEC §4.3):\n";
-        for t in per_field {
+        for t in &thesis.per_field {
             s += &format!(
                 "  B = {} T: m1 = -tau(0)/B = {:.5} A·m², m2 = max tau2/B = {:.5} A·m² (at {}°), \
                  m_tot = {:.5} A·m², equilibrium {}, residual RMS {:.3e} N·m\n",
@@ -272,7 +162,7 @@ fn text_summary(sweep: &TorqueSweep, fits: &Fits) -> String {
                 s += &format!("    note: {n}\n");
             }
         }
-        s += &law_text(law);
+        s += &law_text(&thesis.m2_law);
     }
     for c in &fits.thesis_components {
         s += &format!(

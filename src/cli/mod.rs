@@ -20,9 +20,7 @@ mod torque_sweep;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// Disk estimate for one SVG figure (bytes): the plots thin their series, so a figure
-/// stays well under this.
-const SVG_ESTIMATE_BYTES: u64 = 8 << 20;
+use crate::io::formats::svg_plot::SVG_ESTIMATE_BYTES;
 
 use clap::{Parser, Subcommand};
 

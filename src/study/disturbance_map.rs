@@ -1,20 +1,19 @@
 //! `fluxmap disturbance`: force and torque on a fixed dipole over a field map (SPEC §3, §6).
 //!
-//! The input map is read a few x-planes at a time (bounded memory) and the output holds
-//! the field map plus `/force`, `/torque` `[nx,ny,nz,3]` (FCC frame) and the worst cases
-//! over orientation `/force_max`, `/torque_max` `[nx,ny,nz]`, with the moment as
-//! attributes.
+//! The input map is read a few x-planes at a time (bounded memory) and written out with
+//! the wrenches in the layout of `io::files::disturbance_map`.
 
 use std::path::Path;
 
 use crate::field::disturbance::{
     self, body_to_fcc, checked_worst_case, dipole_force, dipole_torque,
 };
+use crate::io::files::disturbance_map::{
+    DisturbanceMapWriter, DisturbanceMoment, Wrenches, disturbance_vti_arrays, write_vti_slab,
+};
 use crate::io::files::field_map::{FieldMapReadError, FieldMapReader, vti_grid};
-use crate::io::files::field_map::{FieldMapSpec, FieldMapWriter};
 use crate::io::formats::atomic::commit_all;
-use crate::io::formats::h5write::AttrValue;
-use crate::io::formats::vtk::{VtiArray, VtiWriter};
+use crate::io::formats::vtk::VtiWriter;
 use crate::math::{FieldSample, Vec3};
 use crate::study::field_map::{MapError, planes_per_slab};
 
@@ -73,34 +72,14 @@ pub fn write_disturbance_map(
         None => moment,
     };
     let m0 = m_fcc.norm();
-    let mut spec = FieldMapSpec::new(grid, map.source_toml());
-    spec.disturbance = true;
-    spec.on_source = true;
-    spec.extra_root_attrs.push((
-        "moment_fcc_Am2".into(),
-        AttrValue::F64Array(m_fcc.as_slice().to_vec()),
-    ));
-    if let Some(a) = attitude {
-        spec.extra_root_attrs.push((
-            "moment_body_Am2".into(),
-            AttrValue::F64Array(moment.as_slice().to_vec()),
-        ));
-        spec.extra_root_attrs.push((
-            "attitude_roll_pitch_yaw_rad".into(),
-            AttrValue::F64Array(a.as_slice().to_vec()),
-        ));
-    }
-    let h5 = FieldMapWriter::create(out, &spec).map_err(MapError::from)?;
+    let dipole = DisturbanceMoment {
+        fcc_am2: m_fcc,
+        body: attitude.map(|a| (moment, a)),
+    };
+    let h5 = DisturbanceMapWriter::create(out, grid, map.source_toml(), &dipole)
+        .map_err(MapError::from)?;
     let vti = vtk
-        .map(|p| {
-            let arrays = [
-                VtiArray::vector("force"),
-                VtiArray::vector("torque"),
-                VtiArray::scalar("force_max"),
-                VtiArray::scalar("torque_max"),
-            ];
-            VtiWriter::create(p, &vti_grid(&grid), &arrays)
-        })
+        .map(|p| VtiWriter::create(p, &vti_grid(&grid), &disturbance_vti_arrays()))
         .transpose()
         .map_err(MapError::from)?;
     let nx = grid.x.n();
@@ -117,12 +96,7 @@ pub fn write_disturbance_map(
     for i0 in (0..nx).step_by(rows) {
         let slab = map.read_slab(i0..i0 + rows)?;
         let n = slab.b.len();
-        let (mut f, mut t, mut fm, mut tm) = (
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-        );
+        let mut w = Wrenches::with_capacity(n);
         for (bi, gi) in slab.b.iter().zip(&slab.g) {
             let (fi, ti) = (dipole_force(gi, &m_fcc), dipole_torque(bi, &m_fcc));
             let (fw, tw) = checked_worst_case(bi, gi, m0)?;
@@ -130,10 +104,10 @@ pub fn write_disturbance_map(
             s.max_torque_n_m = s.max_torque_n_m.max(ti.norm());
             s.max_force_worst_n = s.max_force_worst_n.max(fw);
             s.max_torque_worst_n_m = s.max_torque_worst_n_m.max(tw);
-            f.push(fi);
-            t.push(ti);
-            fm.push(fw);
-            tm.push(tw);
+            w.force_n.push(fi);
+            w.torque_n_m.push(ti);
+            w.force_max_n.push(fw);
+            w.torque_max_n_m.push(tw);
         }
         let on = slab.on_source.unwrap_or_else(|| vec![false; n]);
         let samples: Vec<FieldSample> = slab
@@ -147,16 +121,9 @@ pub fn write_disturbance_map(
                 on_source: o,
             })
             .collect();
-        h5.write_slab(i0, &samples).map_err(MapError::from)?;
-        h5.write_disturbance_slab(i0, &f, &t, &fm, &tm)
-            .map_err(MapError::from)?;
+        h5.write_slab(i0, &samples, &w).map_err(MapError::from)?;
         if let Some(v) = &vti {
-            let flat =
-                |a: &[Vec3]| -> Vec<f64> { a.iter().flat_map(|v| [v.x, v.y, v.z]).collect() };
-            v.write_slab(0, i0, &flat(&f)).map_err(MapError::from)?;
-            v.write_slab(1, i0, &flat(&t)).map_err(MapError::from)?;
-            v.write_slab(2, i0, &fm).map_err(MapError::from)?;
-            v.write_slab(3, i0, &tm).map_err(MapError::from)?;
+            write_vti_slab(v, i0, &w).map_err(MapError::from)?;
         }
         progress(((i0 + rows).min(nx) * grid.plane_len()) as u64, total);
     }

@@ -1,11 +1,13 @@
 //! Workflows: one call per user task, shared by the CLI, tests, examples and benches — the
 //! map pipelines (field map, disturbance map, feasibility map, table import; streamed to
-//! their files in bounded memory), the 2-D FEM build-solve-sample, and the figures of torque
-//! sweeps and dipole fits.
+//! their files in bounded memory), the 2-D FEM build-solve-sample, the 3-D torque sweep of
+//! the motor and its dipole fit, and their figures.
 
+pub mod dipole_fit;
 pub mod disturbance_map;
 pub mod feasibility_map;
 pub mod fem2d;
 pub mod field_map;
 pub mod import_map;
 pub mod plots;
+pub mod torque_sweep;

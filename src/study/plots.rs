@@ -1,12 +1,17 @@
-//! The `--plot` figures of `torque-sweep` and `dipole-fit` (drawn by `io::svg_plot`).
+//! The `--plot` figures of `torque-sweep`, `dipole-fit` and `feasibility` (drawn by
+//! `io::svg_plot`).
 //!
 //! Torques in N·m about +z against the motor angle θ in degrees (SPEC §4.2 frame); the
-//! model curves are those of `magnet::model` with the fitted parameters.
+//! model curves are those of `magnet::model` with the fitted parameters. Feasibility: heat
+//! maps of one grid plane of the map (m, FCC frame).
 
-use crate::io::formats::svg_plot::{Axis, Figure, Panel, Series, Style};
+use crate::blimp::feasibility::FeasibilityModel;
+use crate::io::files::feasibility_map::FeasibilityMap;
+use crate::io::formats::svg_plot::{Axis, Figure, HeatMap, Palette, Panel, Series, Style};
 use crate::magnet::{
     ComponentFit, FieldSweep, LsqFit, ThesisComponents, ThesisFit, TorqueModel, TorqueSweep,
 };
+use crate::study::feasibility_map::Slice;
 
 /// Model curves are drawn through this many points over 0…360°.
 const CURVE_POINTS: usize = 361;
@@ -229,4 +234,97 @@ fn total_panel(f: &FieldSweep, fits: &FitCurves) -> Panel {
         ));
     }
     torque_panel(format!("B = {b} T: τ_total"), series)
+}
+
+/// The plane's two in-plane axes as (horizontal, vertical) of the plot: the beam axis z
+/// runs horizontally whenever it is in the plane.
+fn plot_axes(normal: usize) -> (usize, usize) {
+    match normal {
+        0 => (2, 1),
+        1 => (2, 0),
+        _ => (0, 1),
+    }
+}
+
+/// The `feasibility --plot` figure of plane `s`: log10 of the largest demand/capacity (outline
+/// where the ratio is 1), the limiting channel, and log10 of the tolerable moment.
+pub fn feasibility_slice_figure(r: &FeasibilityMap, model: &FeasibilityModel, s: Slice) -> Figure {
+    let g = &r.grid;
+    let axes = [&g.x, &g.y, &g.z];
+    let names = ["x", "y", "z"];
+    let (h, v) = plot_axes(s.axis);
+    let (nh, nv) = (axes[h].n(), axes[v].n());
+    let k = model.channels().len();
+    let mut log_ratio = Vec::with_capacity(nh * nv);
+    let mut limiting = Vec::with_capacity(nh * nv);
+    let mut feasible = Vec::with_capacity(nh * nv);
+    let mut log_limit = Vec::with_capacity(nh * nv);
+    for jv in 0..nv {
+        for ih in 0..nh {
+            let mut ijk = [0; 3];
+            ijk[s.axis] = s.index;
+            ijk[h] = ih;
+            ijk[v] = jv;
+            let p = g.index(ijk[0], ijk[1], ijk[2]);
+            let l = r.batch.limiting[p];
+            log_ratio.push(r.batch.ratio[p * k + l as usize].log10());
+            limiting.push(f64::from(l));
+            feasible.push(r.batch.feasible[p]);
+            log_limit.push(r.batch.moment_limit_am2[p].log10());
+        }
+    }
+    let label = |a: usize| format!("{} (m)", names[a]);
+    let centres = |a: usize| axes[a].coordinates();
+    let ratio_map = HeatMap::new(
+        "largest demand/capacity (log10; outline: ratio = 1)",
+        Axis::new(label(h)),
+        Axis::new(label(v)),
+        centres(h),
+        centres(v),
+        log_ratio,
+        Palette::Diverging {
+            lo: -2.0,
+            mid: 0.0,
+            hi: 2.0,
+        },
+        "log10(demand / capacity)",
+    )
+    .with_outline(feasible.clone());
+    let channel_map = HeatMap::new(
+        "limiting channel",
+        Axis::new(label(h)),
+        Axis::new(label(v)),
+        centres(h),
+        centres(v),
+        limiting,
+        Palette::Categories(model.channels().to_vec()),
+        "channel",
+    )
+    .with_outline(feasible.clone());
+    let limit_map = HeatMap::new(
+        "largest tolerable moment magnitude (log10 A·m²)",
+        Axis::new(label(h)),
+        Axis::new(label(v)),
+        centres(h),
+        centres(v),
+        log_limit,
+        Palette::Sequential { lo: -4.0, hi: 0.0 },
+        "log10(m0 limit / A·m²)",
+    )
+    .with_outline(feasible);
+    let p = model.params();
+    Figure::new(
+        format!(
+            "Feasibility, {} = {} m: m0 = {} A·m², tilt ≤ {}°, drift ≤ {} m/s, heading {}°",
+            names[s.axis],
+            s.value_m,
+            p.moment_max_am2,
+            p.tilt_max_rad.to_degrees(),
+            p.drift_max_m_s,
+            p.yaw_rad.to_degrees()
+        ),
+        Vec::new(),
+        1,
+    )
+    .with_heat_maps(vec![ratio_map, channel_map, limit_map])
 }

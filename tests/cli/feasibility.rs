@@ -9,6 +9,7 @@ use cli_common::{fluxmap, only_files, repo, stderr};
 use std::path::Path;
 
 use fluxmap::blimp::feasibility::{FeasibilityModel, FeasibilityParams};
+use fluxmap::io::files::feasibility_map::read_feasibility_map;
 use fluxmap::io::files::vehicle_toml::load_vehicle;
 use fluxmap::io::formats::h5read::read_attr;
 use fluxmap::io::formats::h5write::AttrValue;
@@ -97,6 +98,34 @@ fn coarse_map_gives_the_library_ratios_in_the_spec_layout() {
         attr("channels"),
         AttrValue::Str("starboard,port,vertical,roll_tilt,pitch_tilt,sway_drift".into())
     );
+    // The library reader gives back what hdf5-pure sees.
+    let file = read_feasibility_map(&dir.path().join("feas.h5")).unwrap();
+    assert_eq!(file.map.batch.ratio, ratio);
+    assert_eq!(file.map.batch.limiting, limiting);
+    assert_eq!(file.map.batch.moment_limit_am2, limit);
+    let flags: Vec<u8> = file
+        .map
+        .batch
+        .feasible
+        .iter()
+        .map(|&f| u8::from(f))
+        .collect();
+    assert_eq!(flags, feasible);
+    assert_eq!(file.map.grid.shape(), [3, 4, 5]);
+    assert_eq!(file.channels.len(), 6);
+    assert_eq!(file.channels[5], "sway_drift");
+    assert_eq!(
+        (
+            file.moment_max_am2,
+            file.tilt_max_deg,
+            file.drift_max_m_s,
+            file.yaw_deg
+        ),
+        (0.05, 10.0, 0.1, 0.0)
+    );
+    assert_eq!(file.fixed_moment_body_am2, Vec3::zeros());
+    assert_eq!((file.capacities.len(), file.trim.len()), (6, 6));
+    assert_eq!(file.map_path, "map.h5");
 
     // The library model on the map's own B and gradB.
     let m = hdf5_pure::File::open(dir.path().join("map.h5")).unwrap();

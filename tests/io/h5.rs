@@ -1,6 +1,9 @@
 //! Streaming HDF5 writer round trips, checked with hdf5-pure (an independent reader).
 
 use fluxmap::field::grid::{Axis, Grid3};
+use fluxmap::io::files::disturbance_map::{
+    DisturbanceMapWriter, DisturbanceMoment, Wrenches, read_disturbance_map,
+};
 use fluxmap::io::files::field_map::{self, FieldMapReadError, FieldMapSpec, FieldMapWriter};
 use fluxmap::io::formats::h5read::{self, H5ReadError};
 use fluxmap::io::formats::h5write::{AttrValue, H5Dtype, H5Plan, H5WriteError, H5Writer};
@@ -289,7 +292,6 @@ fn field_map_roundtrip() {
     let grid = test_grid();
     let mut spec = FieldMapSpec::new(grid, "[[loop]]\nradius = 1.0\n");
     spec.on_source = true;
-    spec.disturbance = true;
     spec.extra_root_attrs.push((
         "moment_Am2".into(),
         AttrValue::F64Array(vec![1.0, 0.0, 1.0]),
@@ -298,12 +300,6 @@ fn field_map_roundtrip() {
     for slab in [4..6, 0..1, 1..4] {
         let s: Vec<FieldSample> = grid.slab_points(slab.clone()).map(synthetic).collect();
         w.write_slab(slab.start, &s).unwrap();
-        let f: Vec<Vec3> = s.iter().map(|x| x.b * 2.0).collect();
-        let t: Vec<Vec3> = s.iter().map(|x| x.b * 3.0).collect();
-        let fm: Vec<f64> = s.iter().map(|x| x.b.norm() * 2.0).collect();
-        let tm: Vec<f64> = s.iter().map(|x| x.b.norm() * 3.0).collect();
-        w.write_disturbance_slab(slab.start, &f, &t, &fm, &tm)
-            .unwrap();
     }
     w.finish().unwrap();
 
@@ -328,13 +324,6 @@ fn field_map_roundtrip() {
     let (shape, bmag) = h5read::read_dataset_f64(&path, "/Bmag").unwrap();
     assert_eq!(shape, vec![6, 4, 5]);
     assert!((bmag[7] - m.b[7].norm()).abs() < 1e-15);
-    let (shape, f) = h5read::read_dataset_f64(&path, "/force").unwrap();
-    assert_eq!(shape, vec![6, 4, 5, 3]);
-    assert_eq!(f[3 * 11 + 2], 2.0 * m.b[11].z);
-    assert_eq!(
-        h5read::dataset_shape(&path, "/torque_max").unwrap(),
-        vec![6, 4, 5]
-    );
     assert_eq!(
         h5read::read_attr(&path, "/", "moment_Am2").unwrap(),
         AttrValue::F64Array(vec![1.0, 0.0, 1.0])
@@ -354,6 +343,66 @@ fn field_map_roundtrip() {
     assert_eq!(s.g, m.g[range.clone()]);
     assert_eq!(s.on_source.unwrap(), m.on_source.as_ref().unwrap()[range]);
     assert_eq!(r.read_slab(5..99).unwrap().b.len(), grid.plane_len());
+}
+
+/// Synthetic wrenches of `samples`: multiples of B.
+fn wrenches(samples: &[FieldSample]) -> Wrenches {
+    Wrenches {
+        force_n: samples.iter().map(|x| x.b * 2.0).collect(),
+        torque_n_m: samples.iter().map(|x| x.b * 3.0).collect(),
+        force_max_n: samples.iter().map(|x| x.b.norm() * 2.0).collect(),
+        torque_max_n_m: samples.iter().map(|x| x.b.norm() * 3.0).collect(),
+    }
+}
+
+#[test]
+fn disturbance_map_roundtrip() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = test_grid();
+    for body in [
+        None,
+        Some((Vec3::new(1.0, 0.0, 1.0), Vec3::new(0.0, 0.1, 1.5))),
+    ] {
+        let path = dir.path().join("dist.h5");
+        let moment = DisturbanceMoment {
+            fcc_am2: Vec3::new(0.5, -1.0, 2.0),
+            body,
+        };
+        let w = DisturbanceMapWriter::create(&path, grid, "[[loop]]\n", &moment).unwrap();
+        for slab in [4..6, 0..1, 1..4] {
+            let s: Vec<FieldSample> = grid.slab_points(slab.clone()).map(synthetic).collect();
+            w.write_slab(slab.start, &s, &wrenches(&s)).unwrap();
+        }
+        w.stage().unwrap().commit().unwrap();
+        let all = wrenches(&grid.slab_points(0..6).map(synthetic).collect::<Vec<_>>());
+
+        let d = read_disturbance_map(&path).unwrap();
+        assert_eq!(d.moment, moment);
+        assert_eq!(d.wrenches, all);
+        assert_eq!(d.field.grid, grid);
+        assert_eq!(d.field.source_toml, "[[loop]]\n");
+        assert!(d.field.on_source.is_some());
+        // Row-major vectors on disk: element [i, j, k, 2] is F_z of node (i, j, k).
+        let (shape, f) = h5read::read_dataset_f64(&path, "/force").unwrap();
+        assert_eq!(shape, vec![6, 4, 5, 3]);
+        assert_eq!(f[3 * 11 + 2], 2.0 * d.field.b[11].z);
+        assert_eq!(
+            h5read::read_attr(&path, "/torque_max", "units").unwrap(),
+            AttrValue::Str("N m".into())
+        );
+        std::fs::remove_file(&path).unwrap();
+    }
+    // A field map without the disturbance datasets is not a disturbance map.
+    let plain = dir.path().join("plain.h5");
+    let w = FieldMapWriter::create(&plain, &FieldMapSpec::new(grid, "")).unwrap();
+    w.write_slab(
+        0,
+        &grid.slab_points(0..6).map(synthetic).collect::<Vec<_>>(),
+    )
+    .unwrap();
+    w.finish().unwrap();
+    let e = read_disturbance_map(&plain).unwrap_err().to_string();
+    assert!(e.contains("/force"), "{e}");
 }
 
 /// Write a map-like file by hand so that reading it fails in a controlled way.

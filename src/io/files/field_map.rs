@@ -1,5 +1,6 @@
 //! The SPEC §6 field map file: HDF5 layout of `/grid/x|y|z`, `/B`, `/gradB`, `/Bmag`,
-//! optional `/on_source` and disturbance datasets, with the root attributes `frame`,
+//! optional `/on_source` (and the datasets of a file kind built on it, such as
+//! `io::files::disturbance_map`), with the root attributes `frame`,
 //! `units`, `source_toml` and `fluxmap_version` (schema: `docs/field-map.md`); its writer
 //! ([`FieldMapWriter`], streaming slabs into a planned file) and its reader
 //! ([`FieldMapReader`], validating the layout and reading x-slabs on demand;
@@ -155,6 +156,33 @@ pub fn axis_from_coordinates(path: &Path, axis: &str, values: &[f64]) -> Result<
     Ok(a)
 }
 
+/// The uniform grid of a regular-grid file's `/grid/x|y|z` (1-D `f64`, to
+/// [`SPACING_RTOL`]).
+pub(crate) fn read_grid(file: &hdf5_pure::File, path: &Path) -> Result<Grid3> {
+    let mut axes = Vec::with_capacity(3);
+    for name in ["/grid/x", "/grid/y", "/grid/z"] {
+        let ds = dataset(file, path, name)?;
+        require_dtype(&ds, path, name, hdf5_pure::DType::F64, "f64")?;
+        let shape = shape_of(&ds, path, name)?;
+        if shape.len() != 1 {
+            return Err(H5ReadError::WrongShape {
+                path: path.to_path_buf(),
+                dataset: name.to_string(),
+                expected: vec![shape.iter().product()],
+                found: shape,
+            }
+            .into());
+        }
+        let v = ds.read_f64().map_err(read_err(path, name))?;
+        axes.push(axis_from_coordinates(path, name, &v)?);
+    }
+    Grid3::new(axes[0], axes[1], axes[2]).map_err(|source| FieldMapReadError::BadAxis {
+        path: path.to_path_buf(),
+        axis: "/grid".into(),
+        source,
+    })
+}
+
 /// Slab `i0..i1` of the map arrays, in grid order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapSlab {
@@ -203,30 +231,7 @@ impl FieldMapReader {
         let units = string_attr(&attrs, path, "units")?;
         let source_toml = string_attr(&attrs, path, "source_toml")?;
         let fluxmap_version = string_attr(&attrs, path, "fluxmap_version")?;
-
-        let mut axes = Vec::with_capacity(3);
-        for name in ["/grid/x", "/grid/y", "/grid/z"] {
-            let ds = dataset(&file, path, name)?;
-            require_dtype(&ds, path, name, hdf5_pure::DType::F64, "f64")?;
-            let shape = shape_of(&ds, path, name)?;
-            if shape.len() != 1 {
-                return Err(H5ReadError::WrongShape {
-                    path: path.to_path_buf(),
-                    dataset: name.to_string(),
-                    expected: vec![shape.iter().product()],
-                    found: shape,
-                }
-                .into());
-            }
-            let v = ds.read_f64().map_err(read_err(path, name))?;
-            axes.push(axis_from_coordinates(path, name, &v)?);
-        }
-        let grid =
-            Grid3::new(axes[0], axes[1], axes[2]).map_err(|source| FieldMapReadError::BadAxis {
-                path: path.to_path_buf(),
-                axis: "/grid".into(),
-                source,
-            })?;
+        let grid = read_grid(&file, path)?;
         let [nx, ny, nz] = grid.shape();
         for (name, shape) in [
             ("/B", vec![nx, ny, nz, 3]),
@@ -435,17 +440,13 @@ pub struct FieldMapSpec {
     pub fluxmap_version: String,
     /// Also write the `u8` mask `/on_source [nx,ny,nz]`.
     pub on_source: bool,
-    /// Also write `/force`, `/torque` `[nx,ny,nz,3]` and `/force_max`, `/torque_max`
-    /// `[nx,ny,nz]` (a disturbance map).
-    pub disturbance: bool,
-    /// Further root attributes (for a disturbance map at least the moment, e.g.
-    /// `("moment_Am2", AttrValue::F64Array(vec![mx, my, mz]))`). `frame = "FCC"` is always
-    /// written and must not be repeated here.
+    /// Further root attributes (e.g. an imported map's source units, a disturbance map's
+    /// moment). `frame = "FCC"` is always written and must not be repeated here.
     pub extra_root_attrs: Vec<(String, AttrValue)>,
 }
 
 impl FieldMapSpec {
-    /// A plain field map (no `/on_source`, no disturbance datasets) with the default units
+    /// A plain field map (no `/on_source`, no further attributes) with the default units
     /// and version strings.
     pub fn new(grid: Grid3, source_toml: impl Into<String>) -> FieldMapSpec {
         FieldMapSpec {
@@ -454,18 +455,9 @@ impl FieldMapSpec {
             source_toml: source_toml.into(),
             fluxmap_version: FLUXMAP_VERSION.into(),
             on_source: false,
-            disturbance: false,
             extra_root_attrs: Vec::new(),
         }
     }
-}
-
-#[derive(Debug, Clone, Copy)]
-struct DisturbanceIds {
-    force: DatasetId,
-    torque: DatasetId,
-    force_max: DatasetId,
-    torque_max: DatasetId,
 }
 
 /// Streaming writer of a SPEC §6 field map (`/grid/x|y|z` written at creation; then
@@ -478,12 +470,22 @@ pub struct FieldMapWriter {
     g: DatasetId,
     bmag: DatasetId,
     on_source: Option<DatasetId>,
-    dist: Option<DisturbanceIds>,
 }
 
 impl FieldMapWriter {
     /// Plan the layout, create the temporary file and write the grid axes.
     pub fn create(path: impl AsRef<Path>, spec: &FieldMapSpec) -> WriteResult<FieldMapWriter> {
+        Ok(FieldMapWriter::create_with(path, spec, |_| Ok(()))?.0)
+    }
+
+    /// [`create`](Self::create) with further datasets: `extra` plans them after the field
+    /// map's own (a file kind built on the field map, e.g. the disturbance map) and returns
+    /// their handles, to be written through [`writer`](Self::writer).
+    pub fn create_with<T>(
+        path: impl AsRef<Path>,
+        spec: &FieldMapSpec,
+        extra: impl FnOnce(&mut H5Plan) -> WriteResult<T>,
+    ) -> WriteResult<(FieldMapWriter, T)> {
         let grid = spec.grid;
         let [nx, ny, nz] = grid.shape();
         let mut p = H5Plan::new();
@@ -496,16 +498,7 @@ impl FieldMapWriter {
         } else {
             None
         };
-        let dist = if spec.disturbance {
-            Some(DisturbanceIds {
-                force: p.add_dataset("/force", &[nx, ny, nz, 3], H5Dtype::F64)?,
-                torque: p.add_dataset("/torque", &[nx, ny, nz, 3], H5Dtype::F64)?,
-                force_max: p.add_dataset("/force_max", &[nx, ny, nz], H5Dtype::F64)?,
-                torque_max: p.add_dataset("/torque_max", &[nx, ny, nz], H5Dtype::F64)?,
-            })
-        } else {
-            None
-        };
+        let extra = extra(&mut p)?;
         p.set_attr("/", "frame", AttrValue::Str("FCC".into()))?;
         p.set_attr("/", "units", AttrValue::Str(spec.units.clone()))?;
         p.set_attr("/", "source_toml", AttrValue::Str(spec.source_toml.clone()))?;
@@ -520,27 +513,17 @@ impl FieldMapWriter {
         for (id, unit) in [(b, "T"), (g, "T/m"), (bmag, "T")] {
             p.set_dataset_attr(id, "units", AttrValue::Str(unit.into()))?;
         }
-        if let Some(d) = &dist {
-            for (id, unit) in [
-                (d.force, "N"),
-                (d.torque, "N m"),
-                (d.force_max, "N"),
-                (d.torque_max, "N m"),
-            ] {
-                p.set_dataset_attr(id, "units", AttrValue::Str(unit.into()))?;
-            }
-        }
         let w = H5Writer::create(path, &p)?;
         axes.write(&w, &grid)?;
-        Ok(FieldMapWriter {
+        let writer = FieldMapWriter {
             w,
             grid,
             b,
             g,
             bmag,
             on_source,
-            dist,
-        })
+        };
+        Ok((writer, extra))
     }
 
     /// The grid being written.
@@ -606,44 +589,6 @@ impl FieldMapWriter {
             let m: Vec<u8> = samples.iter().map(|s| u8::from(s.on_source)).collect();
             self.w.write_elements(id, first, &m)?;
         }
-        Ok(())
-    }
-
-    /// Write the disturbance datasets of x-planes `i0..` (all four slices the same number
-    /// of nodes). Errors if the map was planned without `disturbance`.
-    pub fn write_disturbance_slab(
-        &self,
-        i0: usize,
-        force: &[Vec3],
-        torque: &[Vec3],
-        force_max: &[f64],
-        torque_max: &[f64],
-    ) -> WriteResult<()> {
-        let Some(d) = self.dist else {
-            return Err(H5WriteError::NoSuchObject {
-                path: "/force".into(),
-            });
-        };
-        let n = force.len();
-        for (name, len) in [
-            ("/torque", torque.len()),
-            ("/force_max", force_max.len()),
-            ("/torque_max", torque_max.len()),
-        ] {
-            if len != n {
-                return Err(H5WriteError::RaggedRows {
-                    dataset: name.into(),
-                    len,
-                    row_len: n as u64,
-                });
-            }
-        }
-        self.planes(i0, n, "/force")?;
-        let flat = |a: &[Vec3]| -> Vec<f64> { a.iter().flat_map(|v| [v.x, v.y, v.z]).collect() };
-        self.w.write_rows(d.force, i0, &flat(force))?;
-        self.w.write_rows(d.torque, i0, &flat(torque))?;
-        self.w.write_rows(d.force_max, i0, force_max)?;
-        self.w.write_rows(d.torque_max, i0, torque_max)?;
         Ok(())
     }
 

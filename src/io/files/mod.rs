@@ -1,5 +1,7 @@
 //! One module per on-disk kind, owning its read and its write (schemas in `docs/`).
 
+pub mod disturbance_map;
+pub mod feasibility_map;
 pub mod fem2d_result;
 pub mod fem2d_toml;
 pub mod field_map;

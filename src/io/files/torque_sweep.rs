@@ -1,4 +1,6 @@
-//! Reading torque sweeps (SPEC §4.3, §6) into [`SweepRow`]s.
+//! Torque sweeps (SPEC §4.3, §6) on disk: reading a CSV or HDF5 sweep into [`SweepRow`]s,
+//! and writing the FEM sweep of `torque-sweep` in both formats (schema:
+//! `docs/torque-sweep.md`).
 //!
 //! Columns (CSV header names, or HDF5 root dataset names), units in the names:
 //!
@@ -11,18 +13,23 @@
 //! | `tau_magnet_Nm`, `tau_cover_Nm` | torque on the magnet, on the cover | optional |
 //! | `tau_total_mxb_Nm`, `newton_iterations` | `torque-sweep`'s M × B check, solver count | ignored |
 //!
-//! A measured bench sweep is `theta_deg,torque_Nm[,B_T]`; the FEM sweep (`torque-sweep`)
-//! is `B_T,r_m_mm,l_m_mm,theta_deg,tau_magnet_Nm,tau_cover_Nm,tau_total_Nm`, as CSV or as
-//! an HDF5 file of 1-D datasets of those names (one row per solve, same length) with a
-//! root attribute `source_toml`. Unknown columns are an error naming them.
+//! A measured bench sweep is `theta_deg,torque_Nm[,B_T]`; the FEM sweep (`torque-sweep`,
+//! [`WRITTEN_COLUMNS`]) is `B_T,r_m_mm,l_m_mm,theta_deg,tau_magnet_Nm,tau_cover_Nm,
+//! tau_total_Nm,tau_total_mxb_Nm,newton_iterations`, as CSV ([`write_sweep_csv`]) or as an
+//! HDF5 file of 1-D datasets of those names (one row per solve, same length) with a root
+//! attribute `source_toml` ([`write_sweep_h5`]). Unknown columns are an error naming them.
 //!
 //! CSV: comma separated, first non-blank line not starting with `#` is the header, `#`
 //! lines are comments, an empty cell is a missing value. HDF5 is recognised by its
 //! signature, whatever the file name.
 
-use std::path::Path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
+use crate::io::formats::atomic::{AtomicFile, Staged};
 use crate::io::formats::h5read::{H5ReadError, read_dataset_f64};
+use crate::io::formats::h5write::{AttrValue, H5Dtype, H5Plan, H5WriteError, H5Writer};
+use crate::magnet::TorquePoint;
 use crate::magnet::sweep::{RowUnit, SweepError, SweepOptions, SweepRow, TorqueSweep};
 
 /// Every column a sweep may have.
@@ -362,6 +369,118 @@ pub fn load_sweep(path: &Path, options: &SweepOptions) -> Result<TorqueSweep, Sw
     Ok(read_sweep_file(path)?.validate(options)?)
 }
 
+// Writing
+
+/// The columns `torque-sweep` writes, in order: the FEM columns of [`SWEEP_COLUMNS`], then
+/// the [`IGNORED_COLUMNS`] (the M × B check and the Newton iteration count, 0 for a
+/// superposed point).
+pub const WRITTEN_COLUMNS: [&str; 9] = [
+    "B_T",
+    "r_m_mm",
+    "l_m_mm",
+    "theta_deg",
+    "tau_magnet_Nm",
+    "tau_cover_Nm",
+    "tau_total_Nm",
+    "tau_total_mxb_Nm",
+    "newton_iterations",
+];
+
+/// One written row, in [`WRITTEN_COLUMNS`] order.
+pub type WrittenRow = [f64; WRITTEN_COLUMNS.len()];
+
+/// The written row of point `p` of the geometry (`r_m_mm`, `l_m_mm`).
+pub fn written_row(r_m_mm: f64, l_m_mm: f64, p: &TorquePoint) -> WrittenRow {
+    [
+        p.field_t,
+        r_m_mm,
+        l_m_mm,
+        p.theta_deg,
+        p.tau_magnet,
+        p.tau_cover,
+        p.tau_total,
+        p.tau_total_mxb,
+        p.newton_iterations as f64,
+    ]
+}
+
+/// Disk estimate of an HDF5 sweep of `rows` rows (bytes, saturating).
+pub fn sweep_h5_bytes(rows: u64) -> u64 {
+    rows.saturating_mul(8 * WRITTEN_COLUMNS.len() as u64)
+        .saturating_add(1 << 16)
+}
+
+/// Disk estimate of a CSV sweep of `rows` rows (bytes, saturating).
+pub fn sweep_csv_bytes(rows: u64) -> u64 {
+    rows.saturating_mul(24 * WRITTEN_COLUMNS.len() as u64)
+}
+
+/// A sweep file that cannot be written; nothing appears under its name.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepWriteError {
+    /// The HDF5 file.
+    #[error("writing {}: {source}", path.display())]
+    H5 {
+        /// The output.
+        path: PathBuf,
+        /// Writer error.
+        source: H5WriteError,
+    },
+    /// The CSV file.
+    #[error("writing {}: {source}", path.display())]
+    Io {
+        /// The output.
+        path: PathBuf,
+        /// I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// The HDF5 sweep of `rows` with the motor file's text `source_toml` as root attribute,
+/// complete and ready for [`commit_all`](crate::io::formats::atomic::commit_all).
+pub fn write_sweep_h5(
+    path: &Path,
+    source_toml: &str,
+    rows: &[WrittenRow],
+) -> Result<Staged, SweepWriteError> {
+    let write = || -> Result<Staged, H5WriteError> {
+        let mut plan = H5Plan::new();
+        let ids = WRITTEN_COLUMNS
+            .iter()
+            .map(|n| plan.add_dataset(&format!("/{n}"), &[rows.len()], H5Dtype::F64))
+            .collect::<Result<Vec<_>, _>>()?;
+        plan.set_attr("/", "source_toml", AttrValue::Str(source_toml.into()))?;
+        let w = H5Writer::create(path, &plan)?;
+        for (c, id) in ids.iter().enumerate() {
+            let column: Vec<f64> = rows.iter().map(|r| r[c]).collect();
+            w.write_all(*id, &column)?;
+        }
+        w.stage()
+    };
+    write().map_err(|source| SweepWriteError::H5 {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The CSV sweep of `rows` (header, then numbers in shortest round-trip form), complete and
+/// ready for [`commit_all`](crate::io::formats::atomic::commit_all).
+pub fn write_sweep_csv(path: &Path, rows: &[WrittenRow]) -> Result<Staged, SweepWriteError> {
+    let write = || -> std::io::Result<Staged> {
+        let mut f = AtomicFile::create(path)?;
+        writeln!(f, "{}", WRITTEN_COLUMNS.join(","))?;
+        for r in rows {
+            let cells: Vec<String> = r.iter().map(|v| v.to_string()).collect();
+            writeln!(f, "{}", cells.join(","))?;
+        }
+        f.stage()
+    };
+    write().map_err(|source| SweepWriteError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -393,6 +512,45 @@ mod tests {
             (20.0, Some(1.0), Some(2.0), 3.0)
         );
         assert_eq!((r.r_m_mm, r.l_m_mm), (Some(5.0), Some(10.0)));
+    }
+
+    #[test]
+    fn written_sweeps_read_back_in_both_formats() {
+        let dir = tempfile::tempdir().unwrap();
+        let rows: Vec<WrittenRow> = (0..3)
+            .map(|i| {
+                [
+                    0.3,
+                    5.0,
+                    10.0,
+                    45.0 * i as f64,
+                    -0.1,
+                    0.2,
+                    1.0 / 3.0,
+                    0.1,
+                    2.0,
+                ]
+            })
+            .collect();
+        let (h5, csv) = (dir.path().join("s.h5"), dir.path().join("s.csv"));
+        let staged = vec![
+            write_sweep_h5(&h5, "[motor]\n", &rows).unwrap(),
+            write_sweep_csv(&csv, &rows).unwrap(),
+        ];
+        crate::io::formats::atomic::commit_all(staged).unwrap();
+        for path in [&h5, &csv] {
+            let f = read_sweep_file(path).unwrap();
+            assert_eq!(f.rows.len(), 3);
+            let r = f.rows[2];
+            assert_eq!(
+                (r.field_t, r.r_m_mm, r.l_m_mm, r.theta_deg),
+                (Some(0.3), Some(5.0), Some(10.0), 90.0)
+            );
+            assert_eq!(
+                (r.tau_magnet_n_m, r.tau_cover_n_m, r.tau_total_n_m),
+                (Some(-0.1), Some(0.2), 1.0 / 3.0)
+            );
+        }
     }
 
     #[test]

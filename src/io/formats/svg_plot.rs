@@ -15,7 +15,7 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::atomic::AtomicFile;
+use super::atomic::{AtomicFile, Staged};
 
 mod heat_map;
 use heat_map::draw_heat_map;
@@ -121,6 +121,10 @@ pub enum PlotError {
         source: std::io::Error,
     },
 }
+
+/// Disk estimate for one SVG figure (bytes): the plots thin their series, so a figure
+/// stays well under this.
+pub const SVG_ESTIMATE_BYTES: u64 = 8 << 20;
 
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -459,14 +463,29 @@ impl Figure {
 
     /// Write the SVG to `path` atomically (nothing appears under `path` on an error).
     pub fn write(&self, path: &Path) -> Result<(), PlotError> {
+        self.svg_file(path)?.commit().map_err(plot_io(path))
+    }
+
+    /// The SVG written under a temporary of `path`, complete and ready for
+    /// [`commit_all`](super::atomic::commit_all) with the other outputs of a run.
+    pub fn stage(&self, path: &Path) -> Result<Staged, PlotError> {
+        self.svg_file(path)?.stage().map_err(plot_io(path))
+    }
+
+    /// The SVG rendered and written to a temporary of `path`.
+    fn svg_file(&self, path: &Path) -> Result<AtomicFile, PlotError> {
         let svg = self.to_svg()?;
-        let io = |source| PlotError::Io {
-            path: path.to_path_buf(),
-            source,
-        };
-        let mut f = AtomicFile::create(path).map_err(io)?;
-        f.write_all(svg.as_bytes()).map_err(io)?;
-        f.commit().map_err(io)
+        let mut f = AtomicFile::create(path).map_err(plot_io(path))?;
+        f.write_all(svg.as_bytes()).map_err(plot_io(path))?;
+        Ok(f)
+    }
+}
+
+/// [`PlotError::Io`] of the output `path`.
+fn plot_io(path: &Path) -> impl Fn(std::io::Error) -> PlotError + '_ {
+    |source| PlotError::Io {
+        path: path.to_path_buf(),
+        source,
     }
 }
 
