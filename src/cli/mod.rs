@@ -268,11 +268,13 @@ struct DipoleFitArgs {
     /// Which fits to run.
     #[arg(long, value_enum, default_value = "both")]
     method: FitChoice,
-    /// Rotor magnet radius (mm) of the geometry to fit in a multi-geometry sweep.
-    #[arg(long, requires = "l_m")]
+    /// Rotor magnet radius (mm, in [1e-6, 1e6]) of the geometry to fit in a multi-geometry
+    /// sweep.
+    #[arg(long, requires = "l_m", allow_hyphen_values = true, value_parser = args::parse_length_mm)]
     r_m: Option<f64>,
-    /// Rotor magnet length (mm) of the geometry to fit in a multi-geometry sweep.
-    #[arg(long, requires = "r_m")]
+    /// Rotor magnet length (mm, in [1e-6, 1e6]) of the geometry to fit in a multi-geometry
+    /// sweep.
+    #[arg(long, requires = "r_m", allow_hyphen_values = true, value_parser = args::parse_length_mm)]
     l_m: Option<f64>,
     /// Hold the rotor offset at 0 in the least-squares fits.
     #[arg(long)]

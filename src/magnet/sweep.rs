@@ -1,10 +1,11 @@
 //! Torque sweeps τ(θ) of a motor in uniform fields, validated once at the boundary.
 //!
-//! Readers (`io::sweep_io`) turn a file into [`SweepRow`]s; [`TorqueSweep::from_rows`]
+//! Readers (`io::files::torque_sweep`) turn a file into [`SweepRow`]s; [`TorqueSweep::from_rows`]
 //! checks them and groups them by field value. Rules:
-//! - every value finite, |θ| ≤ [`MAX_ANGLE_DEG`], |τ| ≤ [`MAX_TORQUE_NM`]; fields B ≥ 0 T
-//!   (along +y, SPEC §4.2); B = 0 rows carry no moment
-//!   information and are dropped with a note;
+//! - every value finite, |θ| ≤ [`MAX_ANGLE_DEG`], every torque (total, magnet, cover)
+//!   |τ| ≤ [`MAX_TORQUE_NM`]; fields 0 ≤ B ≤ [`MAX_FIELD_T`] (along +y, SPEC §4.2); B = 0
+//!   rows carry no moment information and are dropped with a note; magnet radius and
+//!   length 0 < r_m, l_m ≤ [`MAX_LENGTH_MM`];
 //! - B given per row or once for the whole file ([`SweepOptions::field_t`]); with a
 //!   per-row B, `field_t` selects one field of the file;
 //! - rows of several motor geometries (r_m, l_m) need [`SweepOptions::geometry_mm`];
@@ -94,6 +95,12 @@ pub struct TorqueSweep {
 pub const MAX_TORQUE_NM: f64 = 1e9;
 /// Largest angle magnitude accepted in a sweep (degrees: a hundred turns).
 pub const MAX_ANGLE_DEG: f64 = 36_000.0;
+/// Largest field accepted in a sweep (T): the bound of the motor file's `fields_T` and of
+/// `--field`.
+pub const MAX_FIELD_T: f64 = 1e4;
+/// Largest magnet radius or length accepted in a sweep (mm): the bound of the motor file's
+/// `r_m_mm` and `l_m_mm`.
+pub const MAX_LENGTH_MM: f64 = 1e6;
 
 /// A sweep that cannot be fitted; each names the file and, where there is one, the row.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -141,6 +148,19 @@ pub enum SweepError {
     NoField {
         /// File name.
         origin: String,
+    },
+    /// A field above [`MAX_FIELD_T`], or a magnet radius or length not in
+    /// (0, [`MAX_LENGTH_MM`]].
+    #[error("{place}: column `{column}`: {value:e} is outside {range}")]
+    NotInRange {
+        /// `FILE:LINE`, `FILE row N` or `FILE (given field)`.
+        place: String,
+        /// Column name.
+        column: &'static str,
+        /// The value.
+        value: f64,
+        /// The accepted range with its unit, e.g. `(0, 1e6] mm`.
+        range: &'static str,
     },
     /// A negative field value.
     #[error("{place}: field B = {value} T is negative (B is along +y, SPEC §4.2)")]
@@ -347,11 +367,31 @@ fn check_values(rows: &[SweepRow], place: &impl Fn(&SweepRow) -> String) -> Resu
                 });
             }
         }
-        if let Some(value) = r.field_t.filter(|&b| b < 0.0) {
-            return Err(SweepError::NegativeField {
-                place: place(r),
-                value,
-            });
+        for (column, value) in [
+            ("tau_magnet_Nm", r.tau_magnet_n_m),
+            ("tau_cover_Nm", r.tau_cover_n_m),
+        ] {
+            if let Some(value) = value.filter(|v| v.abs() > MAX_TORQUE_NM) {
+                return Err(SweepError::OutOfRange {
+                    place: place(r),
+                    column,
+                    value,
+                    max: MAX_TORQUE_NM,
+                });
+            }
+        }
+        if let Some(value) = r.field_t {
+            check_field(place(r), value)?;
+        }
+        for (column, value) in [("r_m_mm", r.r_m_mm), ("l_m_mm", r.l_m_mm)] {
+            if let Some(value) = value.filter(|&v| !(v > 0.0 && v <= MAX_LENGTH_MM)) {
+                return Err(SweepError::NotInRange {
+                    place: place(r),
+                    column,
+                    value,
+                    range: "(0, 1e6] mm",
+                });
+            }
         }
         if r.r_m_mm.is_some() != r.l_m_mm.is_some() {
             return Err(SweepError::MissingValue {
@@ -373,6 +413,22 @@ fn check_values(rows: &[SweepRow], place: &impl Fn(&SweepRow) -> String) -> Resu
                 column,
             });
         }
+    }
+    Ok(())
+}
+
+/// A finite field at `place`: refused when negative or above [`MAX_FIELD_T`].
+fn check_field(place: String, value: f64) -> Result<(), SweepError> {
+    if value < 0.0 {
+        return Err(SweepError::NegativeField { place, value });
+    }
+    if value > MAX_FIELD_T {
+        return Err(SweepError::NotInRange {
+            place,
+            column: "B_T",
+            value,
+            range: "[0, 1e4] T",
+        });
     }
     Ok(())
 }
@@ -441,9 +497,7 @@ fn assign_fields(
                 value: b,
             });
         }
-        if b < 0.0 {
-            return Err(SweepError::NegativeField { place, value: b });
-        }
+        check_field(place, b)?;
     }
     let per_row = rows.iter().any(|r| r.field_t.is_some());
     let field_of = |r: &SweepRow| match (per_row, options.field_t) {

@@ -276,6 +276,26 @@ fn bad_sweeps_fail_with_a_clear_message_and_write_nothing() {
     }
 }
 
+#[test]
+fn geometry_flags_are_checked_naming_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.csv"), bench_csv(&[(0.3, 2.1)], 36, true)).unwrap();
+    for (flag, value) in [
+        ("--r-m", "-5"),
+        ("--l-m", "0"),
+        ("--r-m", "nan"),
+        ("--l-m", "2e6"),
+    ] {
+        let mut args = vec!["dipole-fit", "s.csv", "--r-m", "5", "--l-m", "10"];
+        let at = args.iter().position(|a| *a == flag).unwrap();
+        args[at + 1] = value;
+        let o = fluxmap(&args, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}");
+        let e = stderr(&o);
+        assert!(e.contains(flag) && e.contains("[1e-6, 1e6] mm"), "{e}");
+    }
+}
+
 /// A sweep the least-squares model cannot fit: τ = B · 0.5 N·m/T · sin 2θ, the torque of
 /// a cover with a linear (unsaturated) response and no rotor moment, is the w → ∞ limit of
 /// the model's flip, so the search slides w outwards until its iteration limit. That used

@@ -194,6 +194,50 @@ fn geometries_must_be_chosen_when_there_are_several() {
     assert!(matches!(e, SweepError::NoGeometry { .. }), "{e}");
 }
 
+#[test]
+fn geometry_field_and_part_torques_are_bounded_naming_line_and_column() {
+    let e = |text: String| csv(&text, &no_options()).unwrap_err().to_string();
+    // Row 3 of the FEM CSV (line 4) holds (r_m, l_m) = (5, 10) at θ = 60°.
+    let fem = fem_csv(&[(5.0, 10.0)]);
+    for (from, to, column, range) in [
+        ("0.3,5,10,60,", "0.3,-5,10,60,", "r_m_mm", "(0, 1e6] mm"),
+        ("0.3,5,10,60,", "0.3,5,0,60,", "l_m_mm", "(0, 1e6] mm"),
+        ("0.3,5,10,60,", "2e4,5,10,60,", "B_T", "[0, 1e4] T"),
+    ] {
+        let m = e(fem.replacen(from, to, 1));
+        assert!(
+            m.contains("s.csv:4") && m.contains(&format!("`{column}`")) && m.contains(range),
+            "{m}"
+        );
+    }
+    let header = "B_T,r_m_mm,l_m_mm,theta_deg,tau_magnet_Nm,tau_cover_Nm,tau_total_Nm\n";
+    for (row, column) in [
+        ("0.3,5,10,60,2e9,1,1\n", "tau_magnet_Nm"),
+        ("0.3,5,10,60,1,-2e9,1\n", "tau_cover_Nm"),
+    ] {
+        let body: String = fem
+            .lines()
+            .skip(1)
+            .take(2)
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let m = e(format!("{header}{body}{row}"));
+        assert!(
+            m.contains("s.csv:4") && m.contains(&format!("`{column}`")) && m.contains("1e9"),
+            "{m}"
+        );
+    }
+    let given = SweepOptions {
+        field_t: Some(2e4),
+        geometry_mm: None,
+    };
+    let m = csv(&bench(12, None), &given).unwrap_err().to_string();
+    assert!(
+        m.contains("s.csv (given field)") && m.contains("[0, 1e4] T"),
+        "{m}"
+    );
+}
+
 /// Write `columns` as 1-D root datasets with a `source_toml` attribute.
 fn write_h5(path: &Path, columns: &[(&str, Vec<f64>)]) {
     let mut plan = H5Plan::new();
