@@ -5,7 +5,8 @@
 //! SPEC §6 field map (B in T, ∂B_i/∂x_j in T/m, FCC frame: z along the beam, y up) on a small
 //! grid in the cavern outside the windings with [`write_field_map`], turn it into the
 //! disturbance map of a fixed dipole `m` (A·m², FCC components) with
-//! [`write_disturbance_map`], and read the force `/force` (N) back from the HDF5 file.
+//! [`write_disturbance_map`], and read the force `/force` (N) back from the HDF5 file with
+//! [`read_disturbance_map`].
 //!
 //! Physics: a point dipole in a field feels `F = ∇(m·B) = Gᵀ m` and `τ = m × B`. Outside
 //! the windings ∇×B = 0, so G is symmetric and the force is also `(m·∇)B = G m`; at a grid
@@ -14,8 +15,8 @@
 //!
 //! Run: `cargo run --release --example ex02_map_disturbance`
 use fluxmap::field::grid::{Axis, Grid3};
+use fluxmap::io::files::disturbance_map::read_disturbance_map;
 use fluxmap::io::files::source_toml::load_source_model;
-use fluxmap::io::formats::h5read::read_dataset_f64;
 use fluxmap::math::{FieldSource, Vec3};
 use fluxmap::study::disturbance_map::write_disturbance_map;
 use fluxmap::study::field_map::write_field_map;
@@ -48,15 +49,13 @@ pub fn run(dir: &Path) -> Result<Outcome, Box<dyn std::error::Error>> {
     let m = Vec3::new(0.3, -0.2, 1.0);
     let summary = write_disturbance_map(&map, m, None, &dist, None, &|_, _| {})?;
 
-    let (shape, force) = read_dataset_f64(&dist, "/force")?;
-    assert_eq!(shape, [4, 3, 5, 3]);
+    let force = read_disturbance_map(&dist)?.wrenches.force_n;
     let (i, j, k) = (1, 2, 3);
-    let at = 3 * grid.index(i, j, k);
     let node = grid.point(i, j, k);
     let g = model.field_and_jacobian(&[node])[0].g;
     Ok(Outcome {
         node,
-        force_map: Vec3::new(force[at], force[at + 1], force[at + 2]),
+        force_map: force[grid.index(i, j, k)],
         force_direct: g * m,
         max_force_n: summary.max_force_n,
     })
