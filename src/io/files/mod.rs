@@ -2,6 +2,8 @@
 
 pub mod bands;
 pub mod bh_table;
+pub mod disturbance_map;
+pub mod feasibility_map;
 pub mod fem2d_result;
 pub mod fem2d_toml;
 pub mod field_map;
