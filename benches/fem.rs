@@ -2,7 +2,8 @@
 //! symbolic (AMD and nested dissection) and numeric sparse Cholesky, triangular solve, the
 //! multigrid hierarchy (set-up, refresh for a new Jacobian, one CG solve to 1e-10), and a
 //! complete nonlinear Newton solve, on a planar E-core (saturating steel, air gap) on a uniform
-//! structured mesh.
+//! structured mesh; and the 3-D scalar-potential set-up and Jacobian+residual assembly (P1 and
+//! P2) on a structured cube with a saturating steel core.
 //!
 //! Default: ≈10⁵ DOFs (P1 and P2). Set `FEM_BENCH_LARGE=1` to add ≈10⁶ DOFs.
 //! `cargo bench --bench fem`
@@ -10,6 +11,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use fluxmap::fem::amg::{Amg, AmgOptions};
 use fluxmap::fem::sparse::Ordering;
+use fluxmap::fem::three::{Material3d, ScalarDiscretization, ScalarProblem};
 use fluxmap::fem::{
     BhCurve, Discretization, MagnetostaticSolver, NewtonSystem, Order, Problem, SolveOptions,
     SparseCholesky, testmesh,
@@ -139,7 +141,58 @@ fn bench_size(c: &mut Criterion, label: &str, order: Order, h: f64, full_newton:
     g.finish();
 }
 
+/// 3-D set-up and assembly on the cube `[−1, 1]³` with `n` cells per side, steel in
+/// `|x|∞ < 0.4`, at a state that saturates part of the steel.
+fn bench_3d(c: &mut Criterion, order: Order, n: usize) {
+    let mesh = fluxmap::fem::three::testmesh::box_mesh(n, 1.0, 0.4);
+    let prob = ScalarProblem::new(order, "outer")
+        .region("inner", Material3d::Nonlinear(steel()))
+        .region("air", Material3d::Air)
+        .applied_field([0.0, 0.0, 1.0]);
+    let disc = ScalarDiscretization::new(&mesh, &prob).expect("discretization");
+    let nf = disc.n_free();
+    let nnz = disc.pattern().expect("pattern").nnz();
+    let mut g = c.benchmark_group(format!("fem3d_{order:?}_{nf}dofs"));
+    g.sample_size(10);
+    g.bench_function("setup", |b| {
+        b.iter(|| {
+            black_box(
+                ScalarDiscretization::new(&mesh, &prob)
+                    .expect("setup")
+                    .n_free(),
+            )
+        })
+    });
+    let h = disc.applied_h();
+    let x = disc.space().dof_coords();
+    let free: Vec<f64> = disc
+        .free_dofs()
+        .map(|(d, _)| {
+            let p = x[d];
+            -(h[0] * p[0] + h[1] * p[1] + h[2] * p[2]) * (1.0 + 0.1 * (3.0 * p[0]).sin())
+        })
+        .collect();
+    let u = disc.expand(&free);
+    let mut r = vec![0.0; nf];
+    let mut vals = vec![0.0; nnz];
+    g.bench_function("assembly_residual_jacobian", |b| {
+        b.iter(|| {
+            disc.evaluate(black_box(&u), &mut r, Some(&mut vals))
+                .expect("assembly")
+        })
+    });
+    g.bench_function("assembly_residual_only", |b| {
+        b.iter(|| {
+            disc.evaluate(black_box(&u), &mut r, None)
+                .expect("assembly")
+        })
+    });
+    g.finish();
+}
+
 fn benches(c: &mut Criterion) {
+    bench_3d(c, Order::P1, 24);
+    bench_3d(c, Order::P2, 16);
     bench_size(c, "1e5", Order::P1, 2.0 / 316.0, true);
     bench_size(c, "1e5", Order::P2, 2.0 / 158.0, true);
     if std::env::var_os("FEM_BENCH_LARGE").is_some() {
