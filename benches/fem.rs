@@ -16,6 +16,7 @@ use fluxmap::fem::{
     BhCurve, Discretization, MagnetostaticSolver, NewtonSystem, Order, Problem, SolveOptions,
     SparseCholesky, testmesh,
 };
+use fluxmap::math::Vec3;
 use fluxmap::mesh::Mesh2d;
 use std::hint::black_box;
 use std::sync::Arc;
@@ -148,7 +149,7 @@ fn bench_3d(c: &mut Criterion, order: Order, n: usize) {
     let prob = ScalarProblem::new(order, "outer")
         .region("inner", Material3d::Nonlinear(steel()))
         .region("air", Material3d::Air)
-        .applied_field([0.0, 0.0, 1.0]);
+        .applied_field(Vec3::new(0.0, 0.0, 1.0));
     let disc = ScalarDiscretization::new(&mesh, &prob).expect("discretization");
     let nf = disc.n_free();
     let nnz = disc.pattern().expect("pattern").nnz();

@@ -339,7 +339,7 @@ fn basis_json(basis: &[BasisSolve]) -> Value {
         .iter()
         .map(|s| {
             json!({
-                "applied_B_T_mesh_frame": s.applied_b,
+                "applied_B_T_mesh_frame": s.applied_b.as_slice(),
                 "newton_iterations": s.newton.iterations,
                 "factorizations": s.newton.factorizations,
                 "linear_solver": s.newton.linear_solver.map(|l| l.name()),

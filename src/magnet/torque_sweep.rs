@@ -34,7 +34,7 @@ use crate::fem::three::{
     BasisSolve, Material3d, ScalarPotentialSolver, ScalarProblem, ScalarSolution, ShellWeight3d,
     SuperpositionBasis,
 };
-use crate::math::MU0;
+use crate::math::{MU0, Vec3};
 use crate::mesh::{CoaxialModel, CoaxialPart, Mesh3d, MeshError};
 use std::sync::Arc;
 
@@ -352,7 +352,7 @@ impl MotorSweepSolver {
                 "magnet",
                 Material3d::Magnet {
                     mu_r: mag.magnet_mu_r,
-                    br: [-br, 0.0, 0.0],
+                    br: Vec3::new(-br, 0.0, 0.0),
                 },
             )
             .region("air", Material3d::Air);
@@ -509,7 +509,7 @@ impl MotorSweepSolver {
         let all = self.motor_regions();
         let w = self.weights(sol)?;
         let tz = |k: usize| -> Result<f64, MotorError> {
-            Ok(-w[k].force_torque(sol, [0.0; 3])?.torque[1])
+            Ok(-w[k].force_torque(sol, Vec3::zeros())?.torque[1])
         };
         Ok(TorquePoint {
             field_t: b,
@@ -529,9 +529,9 @@ impl MotorSweepSolver {
 
 /// The applied field in mesh coordinates at lab field `b` (T) along +y and motor angle
 /// `theta_deg` (see the module docs).
-fn applied_field(b: f64, theta_deg: f64) -> [f64; 3] {
+fn applied_field(b: f64, theta_deg: f64) -> Vec3 {
     let th = theta_deg.to_radians();
-    [-b * th.sin(), 0.0, b * th.cos()]
+    Vec3::new(-b * th.sin(), 0.0, b * th.cos())
 }
 
 /// Sweep every field in `fields_t` (T) over `angles_deg` (degrees) on one geometry with

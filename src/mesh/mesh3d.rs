@@ -1,5 +1,7 @@
 //! The linear tetrahedral mesh type shared by the 3-D meshers and the 3-D FEM.
 
+use crate::math::Vec3;
+
 /// A tagged boundary triangle of a [`Mesh3d`] (a piece of a tagged surface: an outer
 /// boundary or a material interface).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,7 +20,7 @@ pub struct BoundaryFace {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh3d {
     /// Node coordinates (m).
-    pub nodes: Vec<[f64; 3]>,
+    pub nodes: Vec<Vec3>,
     /// Node indices of each tetrahedron, positively oriented.
     pub tets: Vec<[usize; 4]>,
     /// Region index of each tetrahedron (index into `region_names`).
@@ -34,13 +36,7 @@ pub struct Mesh3d {
 impl Mesh3d {
     /// Signed volume of tetrahedron `t` (m³; positive for a valid mesh).
     pub fn tet_volume(&self, t: usize) -> f64 {
-        let [a, b, c, d] = self.tets[t].map(|i| self.nodes[i]);
-        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-        let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-        let w = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
-        (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
-            + u[2] * (v[0] * w[1] - v[1] * w[0]))
-            / 6.0
+        six_volume(self.tets[t].map(|i| self.nodes[i])) / 6.0
     }
 
     /// Index of the region called `name`, if any.
@@ -54,6 +50,12 @@ impl Mesh3d {
     }
 }
 
+/// Six times the signed volume of the tetrahedron `p`, `(p1 − p0) · ((p2 − p0) × (p3 − p0))`
+/// (m³).
+pub(crate) fn six_volume(p: [Vec3; 4]) -> f64 {
+    (p[1] - p[0]).dot(&(p[2] - p[0]).cross(&(p[3] - p[0])))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -61,7 +63,7 @@ mod tests {
     #[test]
     fn unit_tet_volume_and_lookups() {
         let m = Mesh3d {
-            nodes: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            nodes: vec![Vec3::zeros(), Vec3::x(), Vec3::y(), Vec3::z()],
             tets: vec![[0, 1, 2, 3]],
             tet_region: vec![0],
             region_names: vec!["air".into()],

@@ -33,6 +33,7 @@
 use super::msh_parse::{Element, UsedNodes, parse};
 use super::msh_write::MshMesh;
 use super::{BoundaryEdge, Mesh2d};
+use crate::math::Vec3;
 use std::io::{BufRead, Write};
 
 /// Errors of `.msh` reading and writing.
@@ -136,7 +137,7 @@ pub fn write_msh<W: Write>(mesh: &Mesh2d, w: W) -> Result<(), MshError> {
         node_count: mesh.nodes.len(),
         node: &|i| {
             let [x, y] = mesh.nodes[i];
-            [x, y, 0.0]
+            Vec3::new(x, y, 0.0)
         },
         cells: &mesh.triangles,
         cell_region: &mesh.triangle_region,

@@ -4,6 +4,7 @@
 //! block); building the mesh is left to the caller.
 
 use super::msh::MshError;
+use crate::math::Vec3;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 /// One element of an accepted type (points excluded).
@@ -33,7 +34,7 @@ pub(crate) struct RawMsh {
     /// Node tag → index into `coords`.
     pub node_index: HashMap<u64, usize>,
     /// Node coordinates in file order (m).
-    pub coords: Vec<[f64; 3]>,
+    pub coords: Vec<Vec3>,
     /// Elements of the accepted types other than points, in file order.
     pub elements: Vec<RawElement>,
 }
@@ -293,7 +294,7 @@ pub(crate) fn parse(
                         if raw.node_index.insert(tag, raw.coords.len()).is_some() {
                             return Err(ls.err(format!("duplicate node tag {tag}")));
                         }
-                        raw.coords.push([x[0], x[1], x[2]]);
+                        raw.coords.push(Vec3::new(x[0], x[1], x[2]));
                     }
                 }
                 ls.end_section("Nodes")?;

@@ -4,6 +4,7 @@
 //! which, and this module checks the mesh and writes every section.
 
 use super::msh::MshError;
+use crate::math::Vec3;
 use std::io::Write;
 
 /// A mesh to write: `C`-node cells of dimension `dim` and `F`-node boundary elements of
@@ -22,7 +23,7 @@ pub(crate) struct MshMesh<'a, const F: usize, const C: usize> {
     /// Number of nodes.
     pub node_count: usize,
     /// Coordinates of node i (z = 0 for planar meshes).
-    pub node: &'a dyn Fn(usize) -> [f64; 3],
+    pub node: &'a dyn Fn(usize) -> Vec3,
     /// Node indices of the cells.
     pub cells: &'a [[usize; C]],
     /// Region of each cell.
@@ -103,7 +104,7 @@ impl<const F: usize, const C: usize> MshMesh<'_, F, C> {
 
         // Bounding boxes of entities ([min, max] per coordinate).
         let empty = [f64::INFINITY, f64::INFINITY, f64::INFINITY].map(|x| [x, -x]);
-        let grow = |b: &mut [[f64; 2]; 3], p: [f64; 3]| {
+        let grow = |b: &mut [[f64; 2]; 3], p: Vec3| {
             for k in 0..3 {
                 b[k][0] = b[k][0].min(p[k]);
                 b[k][1] = b[k][1].max(p[k]);

@@ -7,7 +7,9 @@
 //! for the edge vectors a, b, c from node 0.
 
 use super::Mesh3d;
+use super::mesh3d::six_volume;
 use super::quality::{cells_per_region, write_edges_and_inverted};
+use crate::math::Vec3;
 use std::fmt;
 
 /// Quality statistics of a [`Mesh3d`].
@@ -43,23 +45,6 @@ pub struct MeshQuality3d {
     pub inverted: usize,
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
-
 /// Shape measures of one tetrahedron.
 struct TetShape {
     volume: f64,
@@ -70,39 +55,38 @@ struct TetShape {
     max_edge: f64,
 }
 
-fn shape(p: [[f64; 3]; 4]) -> TetShape {
-    let (a, b, c) = (sub(p[1], p[0]), sub(p[2], p[0]), sub(p[3], p[0]));
-    let six_v = dot(a, cross(b, c));
+fn shape(p: [Vec3; 4]) -> TetShape {
+    let (a, b, c) = (p[1] - p[0], p[2] - p[0], p[3] - p[0]);
+    let six_v = six_volume(p);
     // Area vectors of the faces opposite each node, all inward for six_v > 0 (the angle
     // between two of them is the angle between the outward normals).
     let faces = [
-        cross(sub(p[3], p[1]), sub(p[2], p[1])),
-        cross(sub(p[2], p[0]), sub(p[3], p[0])),
-        cross(sub(p[3], p[0]), sub(p[1], p[0])),
-        cross(sub(p[1], p[0]), sub(p[2], p[0])),
+        (p[3] - p[1]).cross(&(p[2] - p[1])),
+        b.cross(&c),
+        c.cross(&a),
+        a.cross(&b),
     ];
-    let areas = faces.map(norm);
+    let areas = faces.map(|f| f.norm());
     let (mut dmin, mut dmax) = (f64::INFINITY, 0.0f64);
     for i in 0..4 {
         for j in i + 1..4 {
-            let cosv = (dot(faces[i], faces[j]) / (areas[i] * areas[j])).clamp(-1.0, 1.0);
+            let cosv = (faces[i].dot(&faces[j]) / (areas[i] * areas[j])).clamp(-1.0, 1.0);
             let theta = std::f64::consts::PI - cosv.acos();
             dmin = dmin.min(theta);
             dmax = dmax.max(theta);
         }
     }
-    let sq = |v: [f64; 3]| dot(v, v);
-    let (bc, ca, ab) = (cross(b, c), cross(c, a), cross(a, b));
-    let num = [0, 1, 2].map(|k| sq(a) * bc[k] + sq(b) * ca[k] + sq(c) * ab[k]);
+    let num =
+        faces[1] * a.norm_squared() + faces[2] * b.norm_squared() + faces[3] * c.norm_squared();
     let volume = six_v / 6.0;
     let radius_ratio = if six_v > 0.0 {
-        let r_circ = norm(num) / (2.0 * six_v);
+        let r_circ = num.norm() / (2.0 * six_v);
         let r_in = 3.0 * volume / areas.iter().map(|s| 0.5 * s).sum::<f64>();
         3.0 * r_in / r_circ
     } else {
         0.0
     };
-    let edges = [a, b, c, sub(p[2], p[1]), sub(p[3], p[1]), sub(p[3], p[2])].map(norm);
+    let edges = [a, b, c, p[2] - p[1], p[3] - p[1], p[3] - p[2]].map(|e| e.norm());
     TetShape {
         volume,
         min_dihedral: dmin.to_degrees(),
@@ -204,10 +188,10 @@ mod tests {
     fn regular_tetrahedron_is_perfect() {
         // Positively oriented (the other order has volume −8/3 and ratio 0).
         let s = shape([
-            [1.0, 1.0, 1.0],
-            [-1.0, 1.0, -1.0],
-            [1.0, -1.0, -1.0],
-            [-1.0, -1.0, 1.0],
+            Vec3::new(1.0, 1.0, 1.0),
+            Vec3::new(-1.0, 1.0, -1.0),
+            Vec3::new(1.0, -1.0, -1.0),
+            Vec3::new(-1.0, -1.0, 1.0),
         ]);
         let theta = (1.0f64 / 3.0).acos().to_degrees(); // 70.528779°
         assert!((s.min_dihedral - theta).abs() < 1e-9 && (s.max_dihedral - theta).abs() < 1e-9);
@@ -219,7 +203,7 @@ mod tests {
     fn corner_tetrahedron() {
         // Unit corner: dihedrals 90° (three edges at the origin) and acos(1/√3) (the
         // others); R_circ = √3/2, r_in = 1/(3 + √3).
-        let s = shape([[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+        let s = shape([Vec3::zeros(), Vec3::x(), Vec3::y(), Vec3::z()]);
         assert!((s.max_dihedral - 90.0).abs() < 1e-9);
         let small = (1.0f64 / 3.0f64.sqrt()).acos().to_degrees();
         assert!((s.min_dihedral - small).abs() < 1e-9);

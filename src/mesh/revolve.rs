@@ -23,7 +23,9 @@
 //! solid of revolution's 2π ∫ r dA as n grows (the chord error of the regular n-gon).
 
 use super::error::MeshError;
+use super::mesh3d::six_volume;
 use super::{BoundaryFace, Mesh2d, Mesh3d};
+use crate::math::Vec3;
 
 /// Revolve the meridian mesh `meridian` (coordinates (r, z), r ≥ 0, in m; see
 /// [`Mesh2d`]) about the z axis into `n_phi` sectors.
@@ -184,12 +186,12 @@ impl Layout {
         }
     }
 
-    fn nodes(&self, m: &Mesh2d) -> Vec<[f64; 3]> {
-        let mut out = vec![[0.0; 3]; self.n_axis + self.n_phi * self.n_off];
+    fn nodes(&self, m: &Mesh2d) -> Vec<Vec3> {
+        let mut out = vec![Vec3::zeros(); self.n_axis + self.n_phi * self.n_off];
         for k in 0..self.n_phi {
             let (c, s) = cos_sin(k, self.n_phi);
             for (i, p) in m.nodes.iter().enumerate() {
-                out[self.id(i, k)] = [p[0] * c, p[0] * s, p[1]];
+                out[self.id(i, k)] = Vec3::new(p[0] * c, p[0] * s, p[1]);
             }
         }
         out
@@ -263,14 +265,8 @@ fn split_wedge(l: &Layout, tri: [usize; 3], k: usize, out: &mut Vec<[usize; 4]>)
 }
 
 /// Make `t` positively oriented (swap its last two nodes if its signed volume is negative).
-fn orient(nodes: &[[f64; 3]], t: &mut [usize; 4]) {
-    let [a, b, c, d] = t.map(|i| nodes[i]);
-    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-    let w = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
-    let det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
-        + u[2] * (v[0] * w[1] - v[1] * w[0]);
-    if det < 0.0 {
+fn orient(nodes: &[Vec3], t: &mut [usize; 4]) {
+    if six_volume(t.map(|i| nodes[i])) < 0.0 {
         t.swap(2, 3);
     }
 }

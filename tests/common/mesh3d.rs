@@ -2,6 +2,7 @@
 //! binary and of the mesh bench; it has no tests of its own).
 #![allow(dead_code)]
 
+use fluxmap::math::Vec3;
 use fluxmap::mesh::{CoaxialModel, CoaxialPart, Mesh2d, Mesh3d};
 use std::collections::HashMap;
 use std::f64::consts::TAU;
@@ -22,26 +23,10 @@ pub fn spec_motor(scale: f64) -> CoaxialModel {
     m
 }
 
-pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
 /// Area vector (½ (b − a) × (c − a)) of a triangle.
-pub fn area_vector(m: &Mesh3d, f: [usize; 3]) -> [f64; 3] {
+pub fn area_vector(m: &Mesh3d, f: [usize; 3]) -> Vec3 {
     let [a, b, c] = f.map(|i| m.nodes[i]);
-    cross(sub(b, a), sub(c, a)).map(|x| 0.5 * x)
-}
-
-pub fn norm(a: [f64; 3]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+    (b - a).cross(&(c - a)) * 0.5
 }
 
 /// The outward-oriented faces of a positive tetrahedron [a, b, c, d].
@@ -187,9 +172,9 @@ pub fn surface_stats(m: &Mesh3d, name: &str) -> (f64, f64) {
     for f in m.boundary_faces.iter().filter(|f| f.tag == tag) {
         let av = area_vector(m, f.nodes);
         let [a, b, c] = f.nodes.map(|i| m.nodes[i]);
-        let x = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
-        area += norm(av);
-        flux += (x[0] * av[0] + x[1] * av[1] + x[2] * av[2]) / 3.0;
+        let x = (a + b + c) / 3.0;
+        area += av.norm();
+        flux += x.dot(&av) / 3.0;
     }
     (area, flux)
 }

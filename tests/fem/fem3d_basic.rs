@@ -4,6 +4,7 @@
 use fluxmap::fem::three::testmesh::box_mesh;
 use fluxmap::fem::three::{FarField, Material3d, ScalarPotentialSolver, ScalarProblem};
 use fluxmap::fem::{Order, SolveOptions};
+use fluxmap::math::Vec3;
 
 #[test]
 fn uniform_field_without_bodies_is_exact_for_both_orders_and_far_fields() {
@@ -13,13 +14,13 @@ fn uniform_field_without_bodies_is_exact_for_both_orders_and_far_fields() {
             let p = ScalarProblem::new(order, "outer")
                 .region("inner", Material3d::Air)
                 .region("air", Material3d::Air)
-                .applied_field([0.1, -0.2, 0.3])
+                .applied_field(Vec3::new(0.1, -0.2, 0.3))
                 .far_field(ff);
             let sol =
                 fluxmap::fem::three::solve_scalar(&mesh, &p, &SolveOptions::default()).unwrap();
             for b in sol.element_b() {
-                let d = [b[0] - 0.1, b[1] + 0.2, b[2] - 0.3];
-                assert!(d.iter().all(|x| x.abs() < 1e-9), "{order:?} {ff:?}: {b:?}");
+                let d = b - Vec3::new(0.1, -0.2, 0.3);
+                assert!(d.amax() < 1e-9, "{order:?} {ff:?}: {b:?}");
             }
         }
     }
@@ -35,7 +36,7 @@ fn linear_solver_reuses_its_factor_across_field_directions() {
     let mut moments = Vec::new();
     for deg in [0.0f64, 90.0, 45.0, 180.0] {
         let a = deg.to_radians();
-        s.set_applied_field([0.2 * a.cos(), 0.2 * a.sin(), 0.0])
+        s.set_applied_field(Vec3::new(0.2 * a.cos(), 0.2 * a.sin(), 0.0))
             .unwrap();
         let sol = s.solve(&SolveOptions::default()).unwrap();
         moments.push(sol.moment(&["inner"]).unwrap());
@@ -59,8 +60,8 @@ fn linear_solver_reuses_its_factor_across_field_directions() {
 /// none on it), with m = B_r V/μ0; the eggshell torque converges to it and the net force to 0.
 #[test]
 fn eggshell_torque_on_a_unit_permeability_magnet_is_m_cross_b() {
-    let br = [0.0, 0.0, 1.2];
-    let ba = [0.3, 0.0, 0.0];
+    let br = Vec3::new(0.0, 0.0, 1.2);
+    let ba = Vec3::new(0.3, 0.0, 0.0);
     let mut errs = Vec::new();
     for (n, order) in [(10, Order::P1), (10, Order::P2), (20, Order::P2)] {
         let mesh = box_mesh(n, 1.0, 0.3);
@@ -70,22 +71,17 @@ fn eggshell_torque_on_a_unit_permeability_magnet_is_m_cross_b() {
             .applied_field(ba);
         let sol = fluxmap::fem::three::solve_scalar(&mesh, &p, &SolveOptions::default()).unwrap();
         let v = sol.volume(&["inner"]).unwrap();
-        let m = br.map(|c| c * v / fluxmap::math::MU0);
-        let exact = [
-            m[1] * ba[2] - m[2] * ba[1],
-            m[2] * ba[0] - m[0] * ba[2],
-            m[0] * ba[1] - m[1] * ba[0],
-        ];
+        let exact = (br * v / fluxmap::math::MU0).cross(&ba);
         let direct = sol.applied_field_torque(&["inner"]).unwrap();
         assert!((direct[1] - exact[1]).abs() < 1e-9 * exact[1].abs());
         let w = fluxmap::fem::three::ShellWeight3d::layers(&sol, &["inner"], 2).unwrap();
-        let ft = w.force_torque(&sol, [0.0; 3]).unwrap();
+        let ft = w.force_torque(&sol, Vec3::zeros()).unwrap();
         let err = (ft.torque[1] - exact[1]).abs() / exact[1].abs();
         eprintln!(
             "n = {n} {order:?}: tau_y = {:.6e} exact {:.6e} rel err {err:.2e}, |F| = {:.2e}",
             ft.torque[1],
             exact[1],
-            ft.force[0].abs() + ft.force[1].abs() + ft.force[2].abs()
+            ft.force.abs().sum()
         );
         eprintln!("{:?} dofs {}", sol.timings, sol.space().n_dofs());
         errs.push(err);

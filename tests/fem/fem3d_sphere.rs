@@ -7,6 +7,7 @@
 use fluxmap::fem::three::{Material3d, ScalarProblem, ShellWeight3d, solve_scalar};
 use fluxmap::fem::{Order, SolveOptions};
 use fluxmap::math::MU0;
+use fluxmap::math::Vec3;
 use fluxmap::mesh::{Geometry, MeshOptions, mesh_geometry, revolve_meridian};
 
 const A: f64 = 0.01;
@@ -69,8 +70,8 @@ fn revolved(g: &Geometry, n: f64) -> fluxmap::mesh::Mesh3d {
 const SHELL_INNER: f64 = 0.9 * A;
 
 /// Exact field inside `r < 0.6 A` (away from the faceted surface), else not compared.
-fn core(b: [f64; 3]) -> impl Fn([f64; 3]) -> Option<[f64; 3]> {
-    move |x: [f64; 3]| (x[0] * x[0] + x[1] * x[1] + x[2] * x[2] < 0.36 * A * A).then_some(b)
+fn core(b: Vec3) -> impl Fn(Vec3) -> Option<Vec3> {
+    move |x: Vec3| (x.norm_squared() < 0.36 * A * A).then_some(b)
 }
 
 /// Observed orders between successive (h, error) pairs.
@@ -96,7 +97,7 @@ fn h_eff(m: &fluxmap::mesh::Mesh3d) -> f64 {
 #[test]
 fn permeable_sphere_interior_field_converges_at_the_expected_orders() {
     let mu_r = 50.0;
-    let b0 = [0.0, 0.2, 0.0];
+    let b0 = Vec3::new(0.0, 0.2, 0.0);
     let exact = 3.0 * mu_r / (mu_r + 2.0) * b0[1];
     for (order, levels, min_rate) in [
         (Order::P1, vec![2.0, 4.0, 8.0], 1.3),
@@ -111,10 +112,10 @@ fn permeable_sphere_interior_field_converges_at_the_expected_orders() {
                 .applied_field(b0);
             let sol = solve_scalar(&m, &p, &SolveOptions::default()).unwrap();
             let e = sol
-                .b_error_l2(&["sphere"], core([0.0, exact, 0.0]))
+                .b_error_l2(&["sphere"], core(Vec3::new(0.0, exact, 0.0)))
                 .unwrap();
             let e_all = sol
-                .b_error_l2(&["sphere"], |_| Some([0.0, exact, 0.0]))
+                .b_error_l2(&["sphere"], |_| Some(Vec3::new(0.0, exact, 0.0)))
                 .unwrap();
             eprintln!("  whole sphere L2 err {e_all:.3e}");
             let mean = sol.mean_b(&["sphere"]).unwrap();
@@ -149,9 +150,8 @@ fn thin_high_permeability_shell_shields_at_the_exact_factor_and_converges() {
     assert!((b0 / exact - 61.1).abs() < 0.1, "{}", b0 / exact);
     // The wall at a fifth of the outside size: 1, 2, 4 layers (P1) and 1, 1.5, 2 (P2)
     // across the 1 mm wall as n grows. Error of the core field (r < 0.6 a).
-    let core_exact = |x: [f64; 3]| {
-        (x[0] * x[0] + x[1] * x[1] + x[2] * x[2] < (0.6 * SHELL_INNER).powi(2))
-            .then_some([0.0, exact, 0.0])
+    let core_exact = |x: Vec3| {
+        (x.norm_squared() < (0.6 * SHELL_INNER).powi(2)).then_some(Vec3::new(0.0, exact, 0.0))
     };
     for (order, levels, min_rate, max_last) in [
         (Order::P1, vec![2.0, 4.0, 8.0], 1.0, 8e-3),
@@ -164,7 +164,7 @@ fn thin_high_permeability_shell_shields_at_the_exact_factor_and_converges() {
                 .region("inside", Material3d::Air)
                 .region("shell", Material3d::Linear { mu_r })
                 .region("air", Material3d::Air)
-                .applied_field([0.0, b0, 0.0]);
+                .applied_field(Vec3::new(0.0, b0, 0.0));
             let sol = solve_scalar(&m, &p, &SolveOptions::default()).unwrap();
             let e = sol.b_error_l2(&["inside"], core_exact).unwrap();
             eprintln!(
@@ -183,8 +183,8 @@ fn thin_high_permeability_shell_shields_at_the_exact_factor_and_converges() {
 
 #[test]
 fn magnetized_sphere_interior_field_is_two_thirds_of_the_remanence_and_torque_is_m_cross_b() {
-    let br = [0.0, 0.0, 1.2];
-    let ba = [0.3, 0.0, 0.0];
+    let br = Vec3::new(0.0, 0.0, 1.2);
+    let ba = Vec3::new(0.3, 0.0, 0.0);
     let m_exact = 4.0 / 3.0 * std::f64::consts::PI * A.powi(3) * br[2] / MU0;
     let tau_exact = m_exact * ba[0]; // (m ẑ × B x̂)_y = m B
     let mut errs = Vec::new();
@@ -196,17 +196,17 @@ fn magnetized_sphere_interior_field_is_two_thirds_of_the_remanence_and_torque_is
             .region("air", Material3d::Air);
         let sol = solve_scalar(&m, &p, &SolveOptions::default()).unwrap();
         let e = sol
-            .b_error_l2(&["sphere"], core([0.0, 0.0, 2.0 / 3.0 * br[2]]))
+            .b_error_l2(&["sphere"], core(Vec3::new(0.0, 0.0, 2.0 / 3.0 * br[2])))
             .unwrap();
         errs.push(e);
         let p = p.applied_field(ba);
         let sol = solve_scalar(&m, &p, &SolveOptions::default()).unwrap();
         let w = ShellWeight3d::layers(&sol, &["sphere"], 2).unwrap();
-        let ft = w.force_torque(&sol, [0.0; 3]).unwrap();
+        let ft = w.force_torque(&sol, Vec3::zeros()).unwrap();
         let te = (ft.torque[1] - tau_exact).abs() / tau_exact;
         // The shell of fixed thickness (two sphere element sizes) agrees with m × B as well.
         let w = ShellWeight3d::thickness(&sol, &["sphere"], 2.0 * A / level).unwrap();
-        let tt = w.force_torque(&sol, [0.0; 3]).unwrap().torque[1];
+        let tt = w.force_torque(&sol, Vec3::zeros()).unwrap().torque[1];
         let tte = (tt - tau_exact).abs() / tau_exact;
         eprintln!("level {level}: thickness-shell torque rel err {tte:.2e}");
         assert!(tte < 2.0 * te.max(0.02), "{tte} vs layers {te}");

@@ -13,6 +13,7 @@ use fluxmap::magnet::{
     CoverMaterial, MotorError, MotorGeometry, MotorMagnetics, MotorSweepSolver, PointSolver,
     SweepPath,
 };
+use fluxmap::math::Vec3;
 use std::sync::Arc;
 
 fn max_abs(v: impl IntoIterator<Item = f64>) -> f64 {
@@ -27,7 +28,7 @@ fn magnet_problem(order: Order, ff: FarField) -> ScalarProblem {
             "inner",
             Material3d::Magnet {
                 mu_r: 4.0,
-                br: [0.4, -0.7, 1.1],
+                br: Vec3::new(0.4, -0.7, 1.1),
             },
         )
         .region("air", Material3d::Air)
@@ -45,7 +46,11 @@ fn superposed_solution_equals_a_direct_solve_in_any_field_direction() {
             let basis = s.superposition_basis([true; 3], &opts).unwrap();
             assert_eq!(basis.solves().len(), 4);
             assert_eq!(s.timings().n_factorizations, 1);
-            for b in [[0.3, -0.2, 0.5], [0.0, 0.0, 0.0], [-2.0, 1.5, 0.25]] {
+            for b in [
+                Vec3::new(0.3, -0.2, 0.5),
+                Vec3::zeros(),
+                Vec3::new(-2.0, 1.5, 0.25),
+            ] {
                 let sup = s.superpose(&basis, b).unwrap();
                 let direct = solve_scalar(&mesh, &p.clone().applied_field(b), &opts).unwrap();
                 assert_eq!(sup.applied_b, direct.applied_b);
@@ -64,12 +69,15 @@ fn superposed_solution_equals_a_direct_solve_in_any_field_direction() {
                     sup.applied_field_torque(&["inner"]).unwrap(),
                     direct.applied_field_torque(&["inner"]).unwrap(),
                 );
-                let dt = max_abs((0..3).map(|k| ts[k] - td[k]));
-                assert!(dt <= 1e-12 * max_abs(td).max(1e-30), "{ts:?} vs {td:?}");
+                let dt = max_abs((ts - td).iter().copied());
+                assert!(
+                    dt <= 1e-12 * max_abs(td.iter().copied()).max(1e-30),
+                    "{ts:?} vs {td:?}"
+                );
             }
             // No further factorization, and the solver still solves (warm start intact).
             assert_eq!(s.timings().n_factorizations, 1);
-            s.set_applied_field([0.1, 0.0, 0.0]).unwrap();
+            s.set_applied_field(Vec3::new(0.1, 0.0, 0.0)).unwrap();
             assert!(s.solve(&opts).is_ok());
         }
     }
@@ -83,16 +91,20 @@ fn superposition_refuses_fields_outside_the_basis_and_foreign_bases() {
     let mut s = ScalarPotentialSolver::new(&mesh, &p).unwrap();
     let basis = s.superposition_basis([true, false, true], &opts).unwrap();
     assert_eq!(basis.axes(), [true, false, true]);
-    assert!(s.superpose(&basis, [0.1, 0.0, -0.2]).is_ok());
-    let e = s.superpose(&basis, [0.1, 1e-3, 0.0]).unwrap_err();
+    assert!(s.superpose(&basis, Vec3::new(0.1, 0.0, -0.2)).is_ok());
+    let e = s.superpose(&basis, Vec3::new(0.1, 1e-3, 0.0)).unwrap_err();
     assert!(
         matches!(&e, FemError::SuperpositionBasis(m) if m.contains("axis y")),
         "{e}"
     );
     let mut other = ScalarPotentialSolver::new(&mesh, &p).unwrap();
-    let e = other.superpose(&basis, [0.1, 0.0, 0.0]).unwrap_err();
+    let e = other
+        .superpose(&basis, Vec3::new(0.1, 0.0, 0.0))
+        .unwrap_err();
     assert!(matches!(e, FemError::SuperpositionBasis(_)), "{e}");
-    let e = s.superpose(&basis, [f64::NAN, 0.0, 0.0]).unwrap_err();
+    let e = s
+        .superpose(&basis, Vec3::new(f64::NAN, 0.0, 0.0))
+        .unwrap_err();
     assert!(matches!(e, FemError::InvalidOption(_)), "{e}");
 }
 

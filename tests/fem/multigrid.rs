@@ -6,6 +6,7 @@
 use fluxmap::fem::three::testmesh::box_mesh;
 use fluxmap::fem::three::{Material3d, ScalarPotentialSolver, ScalarProblem};
 use fluxmap::fem::{BhCurve, FemError, LinearSolver, Order, SolveOptions, testmesh};
+use fluxmap::math::Vec3;
 use std::sync::Arc;
 
 fn steel() -> Arc<BhCurve> {
@@ -24,7 +25,7 @@ fn box_problem(order: Order, iron: Material3d) -> ScalarProblem {
     ScalarProblem::new(order, "outer")
         .region("inner", iron)
         .region("air", Material3d::Air)
-        .applied_field([0.3, -0.1, 0.2])
+        .applied_field(Vec3::new(0.3, -0.1, 0.2))
 }
 
 /// Moment of the inner cube and the solve's report, by `solver`.
@@ -32,16 +33,15 @@ fn moment_3d(
     n: usize,
     p: &ScalarProblem,
     solver: LinearSolver,
-) -> ([f64; 3], fluxmap::fem::NewtonReport) {
+) -> (Vec3, fluxmap::fem::NewtonReport) {
     let mesh = box_mesh(n, 1.0, 0.3);
     let mut s = ScalarPotentialSolver::new(&mesh, p).unwrap();
     let sol = s.solve(&opts(solver)).unwrap();
     (sol.moment(&["inner"]).unwrap(), sol.newton)
 }
 
-fn rel_diff(a: [f64; 3], b: [f64; 3]) -> f64 {
-    let d = (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt();
-    d / b.iter().map(|x| x * x).sum::<f64>().sqrt()
+fn rel_diff(a: Vec3, b: Vec3) -> f64 {
+    (a - b).norm() / b.norm()
 }
 
 #[test]

@@ -207,7 +207,7 @@ fn sphere_model() {
     let tag = m.boundary_index("sphere|air").unwrap() as u32;
     for f in m.boundary_faces.iter().filter(|f| f.tag == tag) {
         for &i in &f.nodes {
-            assert!((norm(m.nodes[i]) - a).abs() < 1e-12 * a);
+            assert!((m.nodes[i].norm() - a).abs() < 1e-12 * a);
         }
     }
     assert!(matches!(

@@ -8,6 +8,7 @@ use fluxmap::fem::bh::BhCurve;
 use fluxmap::fem::three::{Material3d, ScalarPotentialSolver, ScalarProblem, ShellWeight3d};
 use fluxmap::fem::{Order, SolveOptions};
 use fluxmap::math::MU0;
+use fluxmap::math::Vec3;
 use fluxmap::mesh::{CoaxialModel, CoaxialPart, MeshQuality3d};
 use std::sync::Arc;
 
@@ -43,7 +44,7 @@ fn main() {
             "magnet",
             Material3d::Magnet {
                 mu_r: 1.05,
-                br: [-br, 0.0, 0.0],
+                br: Vec3::new(-br, 0.0, 0.0),
             },
         )
         .region(
@@ -74,7 +75,7 @@ fn main() {
             s.set_start_free(v).unwrap();
         }
         let th = deg.to_radians();
-        s.set_applied_field([-b0 * th.sin(), 0.0, b0 * th.cos()])
+        s.set_applied_field(Vec3::new(-b0 * th.sin(), 0.0, b0 * th.cos()))
             .unwrap();
         let t = std::time::Instant::now();
         let mut opts = SolveOptions {
@@ -106,7 +107,7 @@ fn main() {
         }
         let tz = |names: &[&str]| {
             let w = ShellWeight3d::layers(&sol, names, 2).unwrap();
-            -w.force_torque(&sol, [0.0; 3]).unwrap().torque[1]
+            -w.force_torque(&sol, Vec3::zeros()).unwrap().torque[1]
         };
         let (tm, tc, tt) = (tz(&["magnet"]), tz(&["cover"]), tz(&["magnet", "cover"]));
         let direct = -sol.applied_field_torque(&["magnet", "cover"]).unwrap()[1];

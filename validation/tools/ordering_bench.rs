@@ -15,6 +15,7 @@ use fluxmap::fem::three::{Material3d, ScalarDiscretization, ScalarProblem};
 use fluxmap::fem::{Discretization, Order};
 use fluxmap::io::files::fem2d_toml::load_fem2d_model;
 use fluxmap::magnet::torque_sweep::MotorGeometry;
+use fluxmap::math::Vec3;
 use fluxmap::mesh::MeshOptions;
 use fluxmap::study::fem2d::build_fem2d;
 use std::time::Instant;
@@ -49,7 +50,7 @@ fn pattern_3d(h_mm: f64, order: u32) -> CscPattern {
             "magnet",
             Material3d::Magnet {
                 mu_r: 1.05,
-                br: [-1.3, 0.0, 0.0],
+                br: Vec3::new(-1.3, 0.0, 0.0),
             },
         )
         .region("air", Material3d::Air);

@@ -21,6 +21,7 @@ use fluxmap::fem::three::{Material3d, ScalarDiscretization, ScalarProblem};
 use fluxmap::fem::{NewtonSystem, Order, SolveOptions};
 use fluxmap::io::files::motor3d_toml::{SweepOverrides, load_motor3d};
 use fluxmap::math::MU0;
+use fluxmap::math::Vec3;
 use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
@@ -93,11 +94,11 @@ fn main() {
             "magnet",
             Material3d::Magnet {
                 mu_r: mag.magnet_mu_r,
-                br: [-br, 0.0, 0.0],
+                br: Vec3::new(-br, 0.0, 0.0),
             },
         )
         .region("air", Material3d::Air)
-        .applied_field([0.3, 0.0, 0.0]);
+        .applied_field(Vec3::new(0.3, 0.0, 0.0));
     for c in geometry.cover_regions() {
         p = p.region(c, Material3d::Linear { mu_r: 1000.0 });
     }

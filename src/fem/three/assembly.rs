@@ -23,7 +23,7 @@ use crate::fem::pattern::{assemble_elements, element_pattern};
 use crate::fem::quadrature::TriangleRule;
 use crate::fem::space::{Order, eval_basis};
 use crate::fem::sparse::CscPattern;
-use crate::math::MU0;
+use crate::math::{MU0, Vec3};
 use crate::mesh::Mesh3d;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -57,8 +57,8 @@ pub struct ScalarDiscretization {
     scatter: Vec<u32>,
     boundary: Vec<BoundaryEntry>,
     /// `(free index, g)`: load `H_a·g` of the far-field condition.
-    boundary_load: Vec<(usize, [f64; 3])>,
-    h_applied: [f64; 3],
+    boundary_load: Vec<(usize, Vec3)>,
+    h_applied: Vec3,
     nonlinear: bool,
 }
 
@@ -104,7 +104,7 @@ impl ScalarDiscretization {
         if !problem.applied_b.iter().all(|c| c.is_finite()) {
             return Err(FemError::InvalidOption(format!(
                 "applied field {:?} T is not finite",
-                problem.applied_b
+                problem.applied_b.as_slice()
             )));
         }
         let tag = mesh
@@ -166,7 +166,7 @@ impl ScalarDiscretization {
             scatter,
             boundary: Vec::new(),
             boundary_load: Vec::new(),
-            h_applied: problem.applied_b.map(|b| b / MU0),
+            h_applied: problem.applied_b / MU0,
             nonlinear,
             space,
         };
@@ -177,12 +177,12 @@ impl ScalarDiscretization {
     }
 
     /// Robin matrix entries and load vectors of the dipole far-field condition.
-    fn build_dipole_condition(&mut self, faces: &[OuterFace], c: [f64; 3]) -> Result<(), FemError> {
+    fn build_dipole_condition(&mut self, faces: &[OuterFace], c: Vec3) -> Result<(), FemError> {
         let order = self.space.order();
         let nl = if order == Order::P1 { 3 } else { 6 };
         let rule = TriangleRule::of_degree(5);
         let mut entries: HashMap<(usize, usize), f64> = HashMap::new();
-        let mut load: HashMap<usize, [f64; 3]> = HashMap::new();
+        let mut load: HashMap<usize, Vec3> = HashMap::new();
         let mut phi = [0.0; 6];
         let mut grad = [[0.0; 2]; 6];
         let gl0 = [[0.0; 2]; 3];
@@ -192,31 +192,26 @@ impl ScalarDiscretization {
             })?;
             for (l, &w) in rule.points.iter().zip(&rule.weights) {
                 eval_basis(order, l, &gl0, &mut phi, &mut grad);
-                let mut x = [0.0; 3];
-                for (lk, v) in l.iter().zip(&f.vertices) {
-                    for (xc, vc) in x.iter_mut().zip(v) {
-                        *xc += lk * vc;
-                    }
+                let mut x = Vec3::zeros();
+                for (&lk, v) in l.iter().zip(&f.vertices) {
+                    x += v * lk;
                 }
-                let d = [x[0] - c[0], x[1] - c[1], x[2] - c[2]];
-                let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                let d = x - c;
+                let r2 = d.dot(&d);
                 if r2 == 0.0 {
                     return Err(FemError::InvalidMesh(
                         "the far-field centre lies on the outer boundary".into(),
                     ));
                 }
                 let n = f.normal;
-                let kappa = 2.0 * (d[0] * n[0] + d[1] * n[1] + d[2] * n[2]) / r2;
+                let kappa = 2.0 * d.dot(&n) / r2;
                 let wq = w * f.area * MU0;
                 for a in 0..nl {
                     let fa = self.free_index[dofs[a]];
                     if fa == usize::MAX {
                         continue;
                     }
-                    let g = load.entry(fa).or_insert([0.0; 3]);
-                    for cc in 0..3 {
-                        g[cc] += wq * phi[a] * (kappa * x[cc] + n[cc]);
-                    }
+                    *load.entry(fa).or_insert_with(Vec3::zeros) += (x * kappa + n) * (wq * phi[a]);
                     for b in 0..nl {
                         let fb = self.free_index[dofs[b]];
                         if fb == usize::MAX || fb < fa {
@@ -249,7 +244,7 @@ impl ScalarDiscretization {
             });
         }
         list.sort_by_key(|e| (e.fb, e.fa));
-        let mut load: Vec<(usize, [f64; 3])> = load.into_iter().collect();
+        let mut load: Vec<(usize, Vec3)> = load.into_iter().collect();
         load.sort_by_key(|e| e.0);
         self.boundary = list;
         self.boundary_load = load;
@@ -258,13 +253,14 @@ impl ScalarDiscretization {
 
     /// Set the uniform applied field `B_a` (T). Only the load changes: a linear problem keeps
     /// its factorization.
-    pub fn set_applied_field(&mut self, b: [f64; 3]) -> Result<(), FemError> {
+    pub fn set_applied_field(&mut self, b: Vec3) -> Result<(), FemError> {
         if !b.iter().all(|c| c.is_finite()) {
             return Err(FemError::InvalidOption(format!(
-                "applied field {b:?} T is not finite"
+                "applied field {:?} T is not finite",
+                b.as_slice()
             )));
         }
-        self.h_applied = b.map(|c| c / MU0);
+        self.h_applied = b / MU0;
         Ok(())
     }
 
@@ -278,7 +274,7 @@ impl ScalarDiscretization {
     }
 
     /// Applied field `H_a` (A/m).
-    pub fn applied_h(&self) -> [f64; 3] {
+    pub fn applied_h(&self) -> Vec3 {
         self.h_applied
     }
 
@@ -313,48 +309,35 @@ impl ScalarDiscretization {
         ke.iter_mut().for_each(|x| *x = 0.0);
         re[..nl].iter_mut().for_each(|x| *x = 0.0);
         let mut phi = [0.0; 10];
-        let mut grad = [[0.0; 3]; 10];
+        let mut grad = [Vec3::zeros(); 10];
         for (l, &wq) in self.rule.points.iter().zip(&self.rule.weights) {
             super::tet::eval_tet_basis(nl, l, &g.grad_lambda, &mut phi, &mut grad);
             let w = g.volume * wq;
-            let mut h = [0.0; 3];
+            let mut h = Vec3::zeros();
             for a in 0..nl {
-                for c in 0..3 {
-                    h[c] -= ul[a] * grad[a][c];
-                }
+                h -= grad[a] * ul[a];
             }
             let r = law.response(h);
             for a in 0..nl {
-                re[a] -= w * (r.b[0] * grad[a][0] + r.b[1] * grad[a][1] + r.b[2] * grad[a][2]);
+                re[a] -= w * r.b.dot(&grad[a]);
             }
             if want_k {
                 let mut m = 0;
                 if r.t == 0.0 {
                     for a in 0..nl {
                         for b in a..nl {
-                            ke[m] += w
-                                * r.mu
-                                * (grad[a][0] * grad[b][0]
-                                    + grad[a][1] * grad[b][1]
-                                    + grad[a][2] * grad[b][2]);
+                            ke[m] += w * r.mu * grad[a].dot(&grad[b]);
                             m += 1;
                         }
                     }
                 } else {
                     let mut hg = [0.0; 10];
                     for a in 0..nl {
-                        hg[a] = r.hhat[0] * grad[a][0]
-                            + r.hhat[1] * grad[a][1]
-                            + r.hhat[2] * grad[a][2];
+                        hg[a] = r.hhat.dot(&grad[a]);
                     }
                     for a in 0..nl {
                         for b in a..nl {
-                            ke[m] += w
-                                * (r.mu
-                                    * (grad[a][0] * grad[b][0]
-                                        + grad[a][1] * grad[b][1]
-                                        + grad[a][2] * grad[b][2])
-                                    + r.t * hg[a] * hg[b]);
+                            ke[m] += w * (r.mu * grad[a].dot(&grad[b]) + r.t * hg[a] * hg[b]);
                             m += 1;
                         }
                     }
@@ -388,7 +371,10 @@ fn check_material(name: &str, m: &super::problem::Material3d) -> Result<(), FemE
                     "magnet recoil permeability must be > 0 (got {mu_r})"
                 )))
             } else if !br.iter().all(|c| c.is_finite()) {
-                Err(bad(format!("magnet remanence {br:?} T is not finite")))
+                Err(bad(format!(
+                    "magnet remanence {:?} T is not finite",
+                    br.as_slice()
+                )))
             } else {
                 Ok(())
             }
@@ -400,8 +386,8 @@ fn check_material(name: &str, m: &super::problem::Material3d) -> Result<(), FemE
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct OuterFace {
     pub nodes: [usize; 3],
-    pub vertices: [[f64; 3]; 3],
-    pub normal: [f64; 3],
+    pub vertices: [Vec3; 3],
+    pub normal: Vec3,
     pub area: f64,
 }
 
@@ -453,25 +439,13 @@ fn outer_faces(mesh: &Mesh3d, tag: u32) -> Result<Vec<OuterFace>, FemError> {
         }
         let v = s.map(|i| mesh.nodes[i]);
         let p = mesh.nodes[inner_vertex[&s]];
-        let e1 = [v[1][0] - v[0][0], v[1][1] - v[0][1], v[1][2] - v[0][2]];
-        let e2 = [v[2][0] - v[0][0], v[2][1] - v[0][1], v[2][2] - v[0][2]];
-        let mut n = [
-            e1[1] * e2[2] - e1[2] * e2[1],
-            e1[2] * e2[0] - e1[0] * e2[2],
-            e1[0] * e2[1] - e1[1] * e2[0],
-        ];
-        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-        let to_in = [p[0] - v[0][0], p[1] - v[0][1], p[2] - v[0][2]];
-        let sign = if n[0] * to_in[0] + n[1] * to_in[1] + n[2] * to_in[2] > 0.0 {
-            -1.0
-        } else {
-            1.0
-        };
-        n = n.map(|c| sign * c / len);
+        let n = (v[1] - v[0]).cross(&(v[2] - v[0]));
+        let len = n.norm();
+        let sign = if n.dot(&(p - v[0])) > 0.0 { -1.0 } else { 1.0 };
         out.push(OuterFace {
             nodes: s,
             vertices: v,
-            normal: n,
+            normal: n * sign / len,
             area: 0.5 * len,
         });
     }
@@ -539,7 +513,7 @@ impl NewtonSystem for ScalarDiscretization {
         let h = self.h_applied;
         let x = self.space.dof_coords();
         for &d in &self.dirichlet {
-            u[d] = -(h[0] * x[d][0] + h[1] * x[d][1] + h[2] * x[d][2]);
+            u[d] = -h.dot(&x[d]);
         }
         u
     }
@@ -577,7 +551,7 @@ impl NewtonSystem for ScalarDiscretization {
         }
         let h = self.h_applied;
         for (f, g) in &self.boundary_load {
-            residual[*f] += h[0] * g[0] + h[1] * g[1] + h[2] * g[2];
+            residual[*f] += h.dot(g);
         }
         Ok(())
     }

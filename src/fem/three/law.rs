@@ -3,14 +3,14 @@
 
 use super::problem::Material3d;
 use crate::fem::bh::BhCurve;
-use crate::math::MU0;
+use crate::math::{MU0, Vec3};
 use std::sync::Arc;
 
 /// Compiled material law of one region.
 #[derive(Clone, Debug)]
 pub(crate) enum Law {
     /// `B = μ H + B_r` with constant μ (air, linear, magnets; `br = 0` unless a magnet).
-    Linear { mu: f64, br: [f64; 3] },
+    Linear { mu: f64, br: Vec3 },
     /// `|B| = B(|H|)`, `B ∥ H`.
     Nonlinear(Arc<BhCurve>),
 }
@@ -19,10 +19,10 @@ pub(crate) enum Law {
 /// unit vector of `H` (`t = 0` for linear laws).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Response {
-    pub b: [f64; 3],
+    pub b: Vec3,
     pub mu: f64,
     pub t: f64,
-    pub hhat: [f64; 3],
+    pub hhat: Vec3,
 }
 
 impl Law {
@@ -30,11 +30,11 @@ impl Law {
         match m {
             Material3d::Air => Law::Linear {
                 mu: MU0,
-                br: [0.0; 3],
+                br: Vec3::zeros(),
             },
             Material3d::Linear { mu_r } => Law::Linear {
                 mu: MU0 * mu_r,
-                br: [0.0; 3],
+                br: Vec3::zeros(),
             },
             Material3d::Magnet { mu_r, br } => Law::Linear {
                 mu: MU0 * mu_r,
@@ -59,31 +59,31 @@ impl Law {
     }
 
     #[inline]
-    pub fn response(&self, h: [f64; 3]) -> Response {
+    pub fn response(&self, h: Vec3) -> Response {
         match self {
             Law::Linear { mu, br } => Response {
-                b: [mu * h[0] + br[0], mu * h[1] + br[1], mu * h[2] + br[2]],
+                b: h * *mu + br,
                 mu: *mu,
                 t: 0.0,
-                hhat: [0.0; 3],
+                hhat: Vec3::zeros(),
             },
             Law::Nonlinear(curve) => {
-                let hm = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+                let hm = h.norm();
                 if hm == 0.0 {
                     let mu = MU0 * curve.mu_r_initial();
                     return Response {
-                        b: [0.0; 3],
+                        b: Vec3::zeros(),
                         mu,
                         t: 0.0,
-                        hhat: [0.0; 3],
+                        hhat: Vec3::zeros(),
                     };
                 }
                 let bm = curve.b_of_h(hm);
                 let (_, dhdb) = curve.h_and_dh(bm);
                 let mu = bm / hm;
-                let hhat = [h[0] / hm, h[1] / hm, h[2] / hm];
+                let hhat = h / hm;
                 Response {
-                    b: [mu * h[0], mu * h[1], mu * h[2]],
+                    b: h * mu,
                     mu,
                     t: 1.0 / dhdb - mu,
                     hhat,

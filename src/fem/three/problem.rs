@@ -3,6 +3,7 @@
 
 use crate::fem::bh::BhCurve;
 use crate::fem::space::Order;
+use crate::math::Vec3;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
@@ -23,7 +24,7 @@ pub enum Material3d {
         /// Recoil relative permeability.
         mu_r: f64,
         /// Remanence vector (T); `|B_r| = μ0 μr H_c`.
-        br: [f64; 3],
+        br: Vec3,
     },
 }
 
@@ -49,13 +50,13 @@ pub struct ScalarProblem {
     /// Material of every mesh region (by name).
     pub regions: BTreeMap<String, Material3d>,
     /// Uniform applied flux density `B_a = μ0 H_a` (T), any direction.
-    pub applied_b: [f64; 3],
+    pub applied_b: Vec3,
     /// Name of the outer boundary surface of the mesh.
     pub outer_boundary: String,
     /// Its treatment.
     pub far_field: FarField,
     /// Expansion centre `c` of the far-field condition (m).
-    pub center: [f64; 3],
+    pub center: Vec3,
 }
 
 impl ScalarProblem {
@@ -65,10 +66,10 @@ impl ScalarProblem {
         ScalarProblem {
             order,
             regions: BTreeMap::new(),
-            applied_b: [0.0; 3],
+            applied_b: Vec3::zeros(),
             outer_boundary: outer.to_string(),
             far_field: FarField::Dipole,
-            center: [0.0; 3],
+            center: Vec3::zeros(),
         }
     }
 
@@ -79,7 +80,7 @@ impl ScalarProblem {
     }
 
     /// Set the uniform applied field (T).
-    pub fn applied_field(mut self, b: [f64; 3]) -> ScalarProblem {
+    pub fn applied_field(mut self, b: Vec3) -> ScalarProblem {
         self.applied_b = b;
         self
     }

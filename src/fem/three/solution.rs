@@ -7,7 +7,7 @@ use super::space::TetSpace;
 use super::tet::eval_tet_basis;
 use crate::fem::error::FemError;
 use crate::fem::newton::{NewtonReport, Timings};
-use crate::math::MU0;
+use crate::math::{MU0, Vec3};
 use std::sync::Arc;
 
 /// The solution `ψ` with what is needed to evaluate `H`, `B` and `M`.
@@ -20,7 +20,7 @@ pub struct ScalarSolution {
     /// Full DOF vector of the total scalar potential ψ (A).
     pub psi: Vec<f64>,
     /// Applied uniform field `B_a` (T) of this solve.
-    pub applied_b: [f64; 3],
+    pub applied_b: Vec3,
     /// Newton record.
     pub newton: NewtonReport,
     /// Accumulated solver timings (s) at the end of this solve.
@@ -43,7 +43,7 @@ impl ScalarSolution {
                 .collect(),
             region_names: disc.region_names().to_vec(),
             psi,
-            applied_b: h.map(|c| c * MU0),
+            applied_b: h * MU0,
             newton,
             timings,
         }
@@ -70,25 +70,23 @@ impl ScalarSolution {
     }
 
     /// `(H, B)` in element `e` at barycentric point `l` (A/m, T).
-    pub fn h_b_at(&self, e: usize, l: &[f64; 4]) -> ([f64; 3], [f64; 3]) {
+    pub fn h_b_at(&self, e: usize, l: &[f64; 4]) -> (Vec3, Vec3) {
         let nl = self.space.n_local();
         let g = self.space.geometry(e);
         let dofs = self.space.element_dofs(e);
         let mut phi = [0.0; 10];
-        let mut grad = [[0.0; 3]; 10];
+        let mut grad = [Vec3::zeros(); 10];
         eval_tet_basis(nl, l, &g.grad_lambda, &mut phi, &mut grad);
-        let mut h = [0.0; 3];
+        let mut h = Vec3::zeros();
         for a in 0..nl {
-            for c in 0..3 {
-                h[c] -= self.psi[dofs[a]] * grad[a][c];
-            }
+            h -= grad[a] * self.psi[dofs[a]];
         }
         let r = self.laws[self.elem_region[e] as usize].response(h);
         (h, r.b)
     }
 
     /// B at the centroid of every element (T).
-    pub fn element_b(&self) -> Vec<[f64; 3]> {
+    pub fn element_b(&self) -> Vec<Vec3> {
         (0..self.space.n_elements())
             .map(|e| self.h_b_at(e, &[0.25; 4]).1)
             .collect()
@@ -115,7 +113,7 @@ impl ScalarSolution {
     fn integrate<const N: usize>(
         &self,
         regions: &[&str],
-        f: impl Fn([f64; 3], [f64; 3], [f64; 3]) -> [f64; N],
+        f: impl Fn(Vec3, Vec3, Vec3) -> [f64; N],
     ) -> Result<[f64; N], FemError> {
         let sel = self.region_indices(regions)?;
         let rule = super::quadrature::TetRule::of_degree(5);
@@ -142,29 +140,23 @@ impl ScalarSolution {
     }
 
     /// Mean B over the selected regions (T).
-    pub fn mean_b(&self, regions: &[&str]) -> Result<[f64; 3], FemError> {
+    pub fn mean_b(&self, regions: &[&str]) -> Result<Vec3, FemError> {
         let v = self.volume(regions)?;
-        Ok(self.integrate(regions, |_, _, b| b)?.map(|c| c / v))
+        Ok(Vec3::from(self.integrate(regions, |_, _, b| b.into())?) / v)
     }
 
     /// Magnetic moment `m = ∫ M dV`, `M = B/μ0 − H`, of the selected regions (A·m²).
-    pub fn moment(&self, regions: &[&str]) -> Result<[f64; 3], FemError> {
-        self.integrate(regions, |_, h, b| {
-            [b[0] / MU0 - h[0], b[1] / MU0 - h[1], b[2] / MU0 - h[2]]
-        })
+    pub fn moment(&self, regions: &[&str]) -> Result<Vec3, FemError> {
+        Ok(self
+            .integrate(regions, |_, h, b| (b / MU0 - h).into())?
+            .into())
     }
 
     /// Torque of the applied uniform field on the magnetization of the selected regions,
     /// `∫ M × B_a dV` (N·m). Summed over all magnetized bodies it is the exact total torque
     /// (their mutual torques cancel); per body it omits the other bodies' field.
-    pub fn applied_field_torque(&self, regions: &[&str]) -> Result<[f64; 3], FemError> {
-        let m = self.moment(regions)?;
-        let b = self.applied_b;
-        Ok([
-            m[1] * b[2] - m[2] * b[1],
-            m[2] * b[0] - m[0] * b[2],
-            m[0] * b[1] - m[1] * b[0],
-        ])
+    pub fn applied_field_torque(&self, regions: &[&str]) -> Result<Vec3, FemError> {
+        Ok(self.moment(regions)?.cross(&self.applied_b))
     }
 
     /// Relative L2 error of B over the selected regions against `exact(x)` (dimensionless,
@@ -173,17 +165,14 @@ impl ScalarSolution {
     pub fn b_error_l2(
         &self,
         regions: &[&str],
-        exact: impl Fn([f64; 3]) -> Option<[f64; 3]>,
+        exact: impl Fn(Vec3) -> Option<Vec3>,
     ) -> Result<f64, FemError> {
         let [num, den] = self.integrate(regions, |x, _, b| {
             let Some(be) = exact(x) else {
                 return [0.0, 0.0];
             };
-            let d = [b[0] - be[0], b[1] - be[1], b[2] - be[2]];
-            [
-                d[0] * d[0] + d[1] * d[1] + d[2] * d[2],
-                be[0] * be[0] + be[1] * be[1] + be[2] * be[2],
-            ]
+            let d = b - be;
+            [d.dot(&d), be.dot(&be)]
         })?;
         Ok((num / den).sqrt())
     }

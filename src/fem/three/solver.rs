@@ -20,6 +20,7 @@ use crate::fem::amg::Amg;
 use crate::fem::error::FemError;
 use crate::fem::krylov::norm;
 use crate::fem::newton::{NewtonReport, NewtonState, NewtonSystem, SolveOptions, Timings};
+use crate::math::Vec3;
 use crate::mesh::Mesh3d;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
@@ -46,7 +47,7 @@ pub struct ScalarPotentialSolver {
 #[derive(Clone, Debug, PartialEq)]
 pub struct BasisSolve {
     /// Applied field `B_a` of this case (T, mesh frame); zero for the magnet-only case.
-    pub applied_b: [f64; 3],
+    pub applied_b: Vec3,
     /// Newton record of the solve (linear: one factorization at most, refinement steps).
     pub newton: NewtonReport,
 }
@@ -88,7 +89,7 @@ impl SuperpositionBasis {
     }
 
     /// `base + Σ b_i per_tesla_i` (lengths agree by construction).
-    fn combine(base: &[f64], per_tesla: &[Option<Vec<f64>>; 3], b: [f64; 3]) -> Vec<f64> {
+    fn combine(base: &[f64], per_tesla: &[Option<Vec<f64>>; 3], b: Vec3) -> Vec<f64> {
         let mut v = base.to_vec();
         for (d, &bi) in per_tesla.iter().zip(&b) {
             if let Some(d) = d {
@@ -101,12 +102,13 @@ impl SuperpositionBasis {
     }
 
     /// Refuse a field with a component along an axis outside the basis.
-    fn check_span(&self, b: [f64; 3]) -> Result<(), FemError> {
+    fn check_span(&self, b: Vec3) -> Result<(), FemError> {
         for (k, (&on, &bk)) in self.axes.iter().zip(&b).enumerate() {
             if !on && bk != 0.0 {
                 return Err(FemError::SuperpositionBasis(format!(
-                    "applied field {b:?} T has a component along mesh axis {} that the basis \
+                    "applied field {:?} T has a component along mesh axis {} that the basis \
                      does not span (axes {:?})",
+                    b.as_slice(),
                     ["x", "y", "z"][k],
                     self.axes
                 )));
@@ -157,7 +159,7 @@ impl ScalarPotentialSolver {
     /// alternative `ψ − ΔH_a·x` (applied part replaced) imposes ΔH_a inside the saturated
     /// cover and needed damped steps: 11–15 instead of 6–11 Newton iterations per 5° on the
     /// motor (validation/performance.md#newton-start-and-tolerance-the-stale-factor-pcg-study).
-    pub fn set_applied_field(&mut self, b: [f64; 3]) -> Result<(), FemError> {
+    pub fn set_applied_field(&mut self, b: Vec3) -> Result<(), FemError> {
         self.disc.set_applied_field(b)
     }
 
@@ -197,7 +199,7 @@ impl ScalarPotentialSolver {
         opts: &SolveOptions,
     ) -> Result<SuperpositionBasis, FemError> {
         self.check_linear()?;
-        let previous = self.disc.applied_h().map(|h| h * crate::math::MU0);
+        let previous = self.disc.applied_h() * crate::math::MU0;
         let result = self.solve_basis(axes, opts);
         self.disc.set_applied_field(previous)?;
         result
@@ -216,7 +218,7 @@ impl ScalarPotentialSolver {
     /// One basis case: `(ψ, lift residual, record)` at applied field `b`.
     fn basis_case(
         &mut self,
-        b: [f64; 3],
+        b: Vec3,
         opts: &SolveOptions,
     ) -> Result<(Vec<f64>, Vec<f64>, BasisSolve), FemError> {
         self.disc.set_applied_field(b)?;
@@ -234,7 +236,7 @@ impl ScalarPotentialSolver {
         axes: [bool; 3],
         opts: &SolveOptions,
     ) -> Result<SuperpositionBasis, FemError> {
-        let (base, lift_base, solve0) = self.basis_case([0.0; 3], opts)?;
+        let (base, lift_base, solve0) = self.basis_case(Vec3::zeros(), opts)?;
         let mut basis = SuperpositionBasis {
             solver_id: self.id,
             axes,
@@ -246,7 +248,7 @@ impl ScalarPotentialSolver {
             solves: vec![solve0],
         };
         for k in (0..3).filter(|&k| axes[k]) {
-            let mut b = [0.0; 3];
+            let mut b = Vec3::zeros();
             b[k] = BASIS_FIELD_T;
             let (psi, lift, solve) = self.basis_case(b, opts)?;
             basis.per_tesla[k] = Some(per_tesla(&psi, &basis.base));
@@ -275,7 +277,7 @@ impl ScalarPotentialSolver {
     pub fn superpose(
         &mut self,
         basis: &SuperpositionBasis,
-        b: [f64; 3],
+        b: Vec3,
     ) -> Result<ScalarSolution, FemError> {
         if basis.solver_id != self.id {
             return Err(FemError::SuperpositionBasis(

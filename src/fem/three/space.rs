@@ -4,6 +4,7 @@
 use super::tet::{TET_EDGES, TetGeometry};
 use crate::fem::error::FemError;
 use crate::fem::space::Order;
+use crate::math::Vec3;
 use crate::mesh::Mesh3d;
 use std::collections::HashMap;
 
@@ -18,7 +19,7 @@ pub struct TetSpace {
     node_dof: Vec<usize>,
     /// Edge (sorted node pair) → edge DOF (P2 only).
     edge_dof: HashMap<(usize, usize), usize>,
-    dof_coords: Vec<[f64; 3]>,
+    dof_coords: Vec<Vec3>,
     geometry: Vec<TetGeometry>,
 }
 
@@ -74,11 +75,7 @@ impl TetSpace {
                     let (p, q) = (t[a].min(t[b]), t[a].max(t[b]));
                     let d = *edge_dof.entry((p, q)).or_insert_with(|| {
                         let (x, y) = (mesh.nodes[p], mesh.nodes[q]);
-                        dof_coords.push([
-                            0.5 * (x[0] + y[0]),
-                            0.5 * (x[1] + y[1]),
-                            0.5 * (x[2] + y[2]),
-                        ]);
+                        dof_coords.push((x + y) * 0.5);
                         dof_coords.len() - 1
                     });
                     dofs.push(d);
@@ -129,7 +126,7 @@ impl TetSpace {
     }
 
     /// Coordinates of every DOF (vertices, then edge midpoints).
-    pub fn dof_coords(&self) -> &[[f64; 3]] {
+    pub fn dof_coords(&self) -> &[Vec3] {
         &self.dof_coords
     }
 
@@ -162,11 +159,11 @@ mod tests {
     fn two_tets() -> Mesh3d {
         Mesh3d {
             nodes: vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [0.0, 1.0, 0.0],
-                [0.0, 0.0, 1.0],
-                [1.0, 1.0, 1.0],
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0),
+                Vec3::new(0.0, 0.0, 1.0),
+                Vec3::new(1.0, 1.0, 1.0),
             ],
             tets: vec![[0, 1, 2, 3], [1, 2, 3, 4]],
             tet_region: vec![0, 0],

@@ -18,7 +18,7 @@ use super::quadrature::TetRule;
 use super::solution::ScalarSolution;
 use super::space::TetSpace;
 use crate::fem::error::FemError;
-use crate::math::MU0;
+use crate::math::{MU0, Vec3};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 
@@ -26,11 +26,11 @@ use std::collections::{BinaryHeap, HashMap};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ForceTorque3d {
     /// Force (N).
-    pub force: [f64; 3],
+    pub force: Vec3,
     /// Torque (N·m) about `center`.
-    pub torque: [f64; 3],
+    pub torque: Vec3,
     /// Reference point of the torque (m).
-    pub center: [f64; 3],
+    pub center: Vec3,
 }
 
 /// The eggshell weight of one body on one mesh (reusable for every solution on that mesh).
@@ -129,7 +129,7 @@ impl ShellWeight3d {
                     if graph.forbidden[w] || graph.is_body[w] {
                         continue;
                     }
-                    let dw = dv + dist3(x[v], x[w]);
+                    let dw = dv + (x[v] - x[w]).norm();
                     if dw < dist[w] {
                         dist[w] = dw;
                         heap.push(Reverse((dw.to_bits(), w)));
@@ -154,7 +154,7 @@ impl ShellWeight3d {
     pub fn force_torque(
         &self,
         sol: &ScalarSolution,
-        center: [f64; 3],
+        center: Vec3,
     ) -> Result<ForceTorque3d, FemError> {
         let space = sol.space();
         if space.n_dofs() != self.n_dofs {
@@ -163,34 +163,23 @@ impl ShellWeight3d {
             ));
         }
         let rule = TetRule::of_degree(if space.n_local() == 4 { 2 } else { 5 });
-        let (mut f, mut t) = ([0.0; 3], [0.0; 3]);
+        let (mut f, mut t) = (Vec3::zeros(), Vec3::zeros());
         for &e in &self.shell {
             let geo = space.geometry(e);
             let d = space.element_dofs(e);
-            let mut gg = [0.0; 3];
+            let mut gg = Vec3::zeros();
             for (dk, gl) in d[..4].iter().zip(&geo.grad_lambda) {
-                for (ggc, glc) in gg.iter_mut().zip(gl) {
-                    *ggc += self.g[*dk] * glc;
-                }
+                gg += gl * self.g[*dk];
             }
             for (l, &w) in rule.points.iter().zip(&rule.weights) {
                 let (_, b) = sol.h_b_at(e, l);
-                let bg = b[0] * gg[0] + b[1] * gg[1] + b[2] * gg[2];
-                let b2 = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+                let bg = b.dot(&gg);
+                let b2 = b.dot(&b);
                 let wv = w * geo.volume / MU0;
-                let tg = [
-                    wv * (b[0] * bg - 0.5 * b2 * gg[0]),
-                    wv * (b[1] * bg - 0.5 * b2 * gg[1]),
-                    wv * (b[2] * bg - 0.5 * b2 * gg[2]),
-                ];
-                let x = geo.point(l);
-                let r = [x[0] - center[0], x[1] - center[1], x[2] - center[2]];
-                for c in 0..3 {
-                    f[c] -= tg[c];
-                }
-                t[0] -= r[1] * tg[2] - r[2] * tg[1];
-                t[1] -= r[2] * tg[0] - r[0] * tg[2];
-                t[2] -= r[0] * tg[1] - r[1] * tg[0];
+                let tg = (b * bg - gg * (0.5 * b2)) * wv;
+                let r = geo.point(l) - center;
+                f -= tg;
+                t -= r.cross(&tg);
             }
         }
         Ok(ForceTorque3d {
@@ -342,8 +331,4 @@ impl<'a> ShellGraph<'a> {
             n_dofs: self.space.n_dofs(),
         })
     }
-}
-
-fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }

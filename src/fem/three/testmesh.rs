@@ -1,6 +1,7 @@
 //! Structured tetrahedral meshes for tests and benchmarks: a cube split into cells, each cell
 //! into the six Kuhn tetrahedra along its main diagonal (conforming across cells).
 
+use crate::math::Vec3;
 use crate::mesh::{BoundaryFace, Mesh3d};
 
 /// The cube `[−half, half]³` with `n` cells per side; cells whose centre lies in the inner
@@ -13,11 +14,11 @@ pub fn box_mesh(n: usize, half: f64, inner_half: f64) -> Mesh3d {
     for i in 0..=n {
         for j in 0..=n {
             for k in 0..=n {
-                nodes.push([
+                nodes.push(Vec3::new(
                     -half + i as f64 * h,
                     -half + j as f64 * h,
                     -half + k as f64 * h,
-                ]);
+                ));
             }
         }
     }
@@ -63,7 +64,7 @@ pub fn box_mesh(n: usize, half: f64, inner_half: f64) -> Mesh3d {
         }
     }
     // Surface faces: faces of the tetrahedra whose three nodes lie on one cube face.
-    let on = |p: [f64; 3], ax: usize, s: f64| (p[ax] - s * half).abs() < 1e-9 * half;
+    let on = |p: Vec3, ax: usize, s: f64| (p[ax] - s * half).abs() < 1e-9 * half;
     let mut faces = Vec::new();
     for t in &mesh.tets {
         for skip in 0..4 {
