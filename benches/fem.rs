@@ -11,7 +11,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use fluxmap::fem::amg::{Amg, AmgOptions};
 use fluxmap::fem::sparse::Ordering;
-use fluxmap::fem::three::{Material3d, ScalarDiscretization, ScalarProblem};
+use fluxmap::fem::three;
 use fluxmap::fem::{
     BhCurve, Discretization, MagnetostaticSolver, NewtonSystem, Order, Problem, SolveOptions,
     SparseCholesky, testmesh,
@@ -146,11 +146,11 @@ fn bench_size(c: &mut Criterion, label: &str, order: Order, h: f64, full_newton:
 /// `|x|∞ < 0.4`, at a state that saturates part of the steel.
 fn bench_3d(c: &mut Criterion, order: Order, n: usize) {
     let mesh = fluxmap::fem::three::testmesh::box_mesh(n, 1.0, 0.4);
-    let prob = ScalarProblem::new(order, "outer")
-        .region("inner", Material3d::Nonlinear(steel()))
-        .region("air", Material3d::Air)
+    let prob = three::Problem::new(order, "outer")
+        .region("inner", three::Material::Nonlinear(steel()))
+        .region("air", three::Material::Air)
         .applied_field(Vec3::new(0.0, 0.0, 1.0));
-    let disc = ScalarDiscretization::new(&mesh, &prob).expect("discretization");
+    let disc = three::Discretization::new(&mesh, &prob).expect("discretization");
     let nf = disc.n_free();
     let nnz = disc.pattern().expect("pattern").nnz();
     let mut g = c.benchmark_group(format!("fem3d_{order:?}_{nf}dofs"));
@@ -158,7 +158,7 @@ fn bench_3d(c: &mut Criterion, order: Order, n: usize) {
     g.bench_function("setup", |b| {
         b.iter(|| {
             black_box(
-                ScalarDiscretization::new(&mesh, &prob)
+                three::Discretization::new(&mesh, &prob)
                     .expect("setup")
                     .n_free(),
             )

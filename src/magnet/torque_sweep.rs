@@ -8,7 +8,7 @@
 //! about +z is `τ_z = −τ_y(mesh)` (the lab frame is the mesh frame turned so that mesh z →
 //! a(θ) = (sin θ, cos θ, 0), mesh x → (cos θ, −sin θ, 0), mesh y → −z). Torques on the magnet,
 //! on the cover (tube + caps) and on the whole motor come from the eggshell Maxwell stress
-//! ([`ShellWeight3d::thickness`], [`SHELL_THICKNESS_PER_SIZE`] element sizes of air) about the motor centre; `∫ M × B_a dV` over the whole
+//! ([`three::ShellWeightField::thickness`], [`SHELL_THICKNESS_PER_SIZE`] element sizes of air) about the motor centre; `∫ M × B_a dV` over the whole
 //! motor is reported as an independent check of the total.
 //!
 //! One [`MotorSweepSolver`] per geometry keeps the discretization, the symbolic Cholesky
@@ -17,7 +17,7 @@
 //! With a linear cover the operator does not depend on the field, so
 //! [`MotorSweepSolver::sweep`] solves three basis cases once (magnet alone, applied field
 //! along mesh x and along mesh z) and gets every angle and every field magnitude by
-//! superposition ([`ScalarPotentialSolver::superpose`]); the torques per angle are then
+//! superposition ([`three::MagnetostaticSolver::superpose`]); the torques per angle are then
 //! post-processing.
 //! A nonlinear cover keeps Newton per angle, started from the quadratic extrapolation of
 //! the last three angles' solutions ([`SweepPredictor`], [`SWEEP_PREDICTOR_ORDER`]; the
@@ -30,10 +30,7 @@ use crate::fem::error::FemError;
 use crate::fem::estimate::fem3d_bytes;
 use crate::fem::newton::SolveOptions;
 use crate::fem::space::Order;
-use crate::fem::three::{
-    BasisSolve, Material3d, ScalarPotentialSolver, ScalarProblem, ScalarSolution, ShellWeight3d,
-    SuperpositionBasis,
-};
+use crate::fem::three::{self, BasisSolve, SuperpositionBasis};
 use crate::math::{MU0, Vec3};
 use crate::mesh::{CoaxialModel, CoaxialPart, Mesh3d, MeshError};
 use std::sync::Arc;
@@ -302,9 +299,9 @@ pub struct MotorSweep {
 
 /// A reusable sweep solver for one geometry (see the module docs).
 pub struct MotorSweepSolver {
-    solver: ScalarPotentialSolver,
+    solver: three::MagnetostaticSolver,
     cover: Vec<&'static str>,
-    weights: Option<[ShellWeight3d; 3]>,
+    weights: Option<[three::ShellWeightField; 3]>,
     /// The geometry's element size (m), which sets the stress shells' thickness.
     mesh_size: f64,
     n_tets: usize,
@@ -344,24 +341,24 @@ impl MotorSweepSolver {
         let mesh = geometry.mesh()?;
         let br = MU0 * mag.magnet_mu_r * mag.magnet_hc;
         let cover_mat = match &mag.cover {
-            CoverMaterial::Linear(mu_r) => Material3d::Linear { mu_r: *mu_r },
-            CoverMaterial::Nonlinear(c) => Material3d::Nonlinear(c.clone()),
+            CoverMaterial::Linear(mu_r) => three::Material::Linear { mu_r: *mu_r },
+            CoverMaterial::Nonlinear(c) => three::Material::Nonlinear(c.clone()),
         };
-        let mut p = ScalarProblem::new(mag.order, "outer")
+        let mut p = three::Problem::new(mag.order, "outer")
             .region(
                 "magnet",
-                Material3d::Magnet {
+                three::Material::Magnet {
                     mu_r: mag.magnet_mu_r,
                     br: Vec3::new(-br, 0.0, 0.0),
                 },
             )
-            .region("air", Material3d::Air);
+            .region("air", three::Material::Air);
         let cover = geometry.cover_regions();
         for c in &cover {
             p = p.region(c, cover_mat.clone());
         }
         Ok(MotorSweepSolver {
-            solver: ScalarPotentialSolver::new(&mesh, &p)?,
+            solver: three::MagnetostaticSolver::new(&mesh, &p)?,
             cover,
             weights: None,
             mesh_size: geometry.mesh_size,
@@ -380,7 +377,7 @@ impl MotorSweepSolver {
     }
 
     /// The underlying solver (timings).
-    pub fn solver(&self) -> &ScalarPotentialSolver {
+    pub fn solver(&self) -> &three::MagnetostaticSolver {
         &self.solver
     }
 
@@ -408,7 +405,7 @@ impl MotorSweepSolver {
     }
 
     /// The torques at field `b` (T) and angle `theta_deg` from `basis` (see
-    /// [`ScalarPotentialSolver::superpose`]), no solve.
+    /// [`three::MagnetostaticSolver::superpose`]), no solve.
     pub fn torque_superposed(
         &mut self,
         basis: &SuperpositionBasis,
@@ -473,7 +470,10 @@ impl MotorSweepSolver {
     }
 
     /// Eggshell weights, built on the first solution (they depend on the mesh only).
-    fn weights(&mut self, sol: &ScalarSolution) -> Result<&[ShellWeight3d; 3], MotorError> {
+    fn weights(
+        &mut self,
+        sol: &three::Solution,
+    ) -> Result<&[three::ShellWeightField; 3], MotorError> {
         if self.weights.is_none() {
             let all = self.motor_regions();
             // A shell of fixed physical thickness: graph layers shrink with the wall
@@ -481,9 +481,9 @@ impl MotorSweepSolver {
             // (validation/fem3d.md#fluxmap-against-the-reference).
             let t = SHELL_THICKNESS_PER_SIZE * self.mesh_size;
             self.weights = Some([
-                ShellWeight3d::thickness(sol, &["magnet"], t)?,
-                ShellWeight3d::thickness(sol, &self.cover, t)?,
-                ShellWeight3d::thickness(sol, &all, t)?,
+                three::ShellWeightField::thickness(sol, &["magnet"], t)?,
+                three::ShellWeightField::thickness(sol, &self.cover, t)?,
+                three::ShellWeightField::thickness(sol, &all, t)?,
             ]);
         }
         self.weights.as_ref().ok_or_else(|| {
@@ -501,7 +501,7 @@ impl MotorSweepSolver {
     /// Post-processing of one solution: eggshell torques and the M × B check.
     fn torques(
         &mut self,
-        sol: &ScalarSolution,
+        sol: &three::Solution,
         b: f64,
         theta_deg: f64,
         solver: PointSolver,

@@ -2,7 +2,7 @@
 //! Newton reuse, and far-field condition sanity.
 
 use fluxmap::fem::three::testmesh::box_mesh;
-use fluxmap::fem::three::{FarField, Material3d, ScalarPotentialSolver, ScalarProblem};
+use fluxmap::fem::three::{self, FarField};
 use fluxmap::fem::{Order, SolveOptions};
 use fluxmap::math::Vec3;
 
@@ -11,13 +11,12 @@ fn uniform_field_without_bodies_is_exact_for_both_orders_and_far_fields() {
     let mesh = box_mesh(6, 1.0, 0.3);
     for order in [Order::P1, Order::P2] {
         for ff in [FarField::Dipole, FarField::Dirichlet] {
-            let p = ScalarProblem::new(order, "outer")
-                .region("inner", Material3d::Air)
-                .region("air", Material3d::Air)
+            let p = three::Problem::new(order, "outer")
+                .region("inner", three::Material::Air)
+                .region("air", three::Material::Air)
                 .applied_field(Vec3::new(0.1, -0.2, 0.3))
                 .far_field(ff);
-            let sol =
-                fluxmap::fem::three::solve_scalar(&mesh, &p, &SolveOptions::default()).unwrap();
+            let sol = fluxmap::fem::three::solve(&mesh, &p, &SolveOptions::default()).unwrap();
             for b in sol.element_b() {
                 let d = b - Vec3::new(0.1, -0.2, 0.3);
                 assert!(d.amax() < 1e-9, "{order:?} {ff:?}: {b:?}");
@@ -29,10 +28,10 @@ fn uniform_field_without_bodies_is_exact_for_both_orders_and_far_fields() {
 #[test]
 fn linear_solver_reuses_its_factor_across_field_directions() {
     let mesh = box_mesh(8, 1.0, 0.3);
-    let p = ScalarProblem::new(Order::P1, "outer")
-        .region("inner", Material3d::Linear { mu_r: 50.0 })
-        .region("air", Material3d::Air);
-    let mut s = ScalarPotentialSolver::new(&mesh, &p).unwrap();
+    let p = three::Problem::new(Order::P1, "outer")
+        .region("inner", three::Material::Linear { mu_r: 50.0 })
+        .region("air", three::Material::Air);
+    let mut s = three::MagnetostaticSolver::new(&mesh, &p).unwrap();
     let mut moments = Vec::new();
     for deg in [0.0f64, 90.0, 45.0, 180.0] {
         let a = deg.to_radians();
@@ -65,16 +64,16 @@ fn eggshell_torque_on_a_unit_permeability_magnet_is_m_cross_b() {
     let mut errs = Vec::new();
     for (n, order) in [(10, Order::P1), (10, Order::P2), (20, Order::P2)] {
         let mesh = box_mesh(n, 1.0, 0.3);
-        let p = ScalarProblem::new(order, "outer")
-            .region("inner", Material3d::Magnet { mu_r: 1.0, br })
-            .region("air", Material3d::Air)
+        let p = three::Problem::new(order, "outer")
+            .region("inner", three::Material::Magnet { mu_r: 1.0, br })
+            .region("air", three::Material::Air)
             .applied_field(ba);
-        let sol = fluxmap::fem::three::solve_scalar(&mesh, &p, &SolveOptions::default()).unwrap();
+        let sol = fluxmap::fem::three::solve(&mesh, &p, &SolveOptions::default()).unwrap();
         let v = sol.volume(&["inner"]).unwrap();
         let exact = (br * v / fluxmap::math::MU0).cross(&ba);
         let direct = sol.applied_field_torque(&["inner"]).unwrap();
         assert!((direct[1] - exact[1]).abs() < 1e-9 * exact[1].abs());
-        let w = fluxmap::fem::three::ShellWeight3d::layers(&sol, &["inner"], 2).unwrap();
+        let w = fluxmap::fem::three::ShellWeightField::layers(&sol, &["inner"], 2).unwrap();
         let ft = w.force_torque(&sol, Vec3::zeros()).unwrap();
         let err = (ft.torque[1] - exact[1]).abs() / exact[1].abs();
         eprintln!(

@@ -4,7 +4,7 @@
 //! observed orders asserted with the wall resolved by layers that refine with the mesh), and
 //! the eggshell torque on a magnetized sphere.
 
-use fluxmap::fem::three::{Material3d, ScalarProblem, ShellWeight3d, solve_scalar};
+use fluxmap::fem::three;
 use fluxmap::fem::{Order, SolveOptions};
 use fluxmap::math::MU0;
 use fluxmap::math::Vec3;
@@ -106,11 +106,11 @@ fn permeable_sphere_interior_field_converges_at_the_expected_orders() {
         let mut errs = Vec::new();
         for level in levels {
             let m = mesh(level);
-            let p = ScalarProblem::new(order, "outer")
-                .region("sphere", Material3d::Linear { mu_r })
-                .region("air", Material3d::Air)
+            let p = three::Problem::new(order, "outer")
+                .region("sphere", three::Material::Linear { mu_r })
+                .region("air", three::Material::Air)
                 .applied_field(b0);
-            let sol = solve_scalar(&m, &p, &SolveOptions::default()).unwrap();
+            let sol = three::solve(&m, &p, &SolveOptions::default()).unwrap();
             let e = sol
                 .b_error_l2(&["sphere"], core(Vec3::new(0.0, exact, 0.0)))
                 .unwrap();
@@ -160,12 +160,12 @@ fn thin_high_permeability_shell_shields_at_the_exact_factor_and_converges() {
         let mut errs = Vec::new();
         for n in levels {
             let m = shell_mesh(n, 5.0);
-            let p = ScalarProblem::new(order, "outer")
-                .region("inside", Material3d::Air)
-                .region("shell", Material3d::Linear { mu_r })
-                .region("air", Material3d::Air)
+            let p = three::Problem::new(order, "outer")
+                .region("inside", three::Material::Air)
+                .region("shell", three::Material::Linear { mu_r })
+                .region("air", three::Material::Air)
                 .applied_field(Vec3::new(0.0, b0, 0.0));
-            let sol = solve_scalar(&m, &p, &SolveOptions::default()).unwrap();
+            let sol = three::solve(&m, &p, &SolveOptions::default()).unwrap();
             let e = sol.b_error_l2(&["inside"], core_exact).unwrap();
             eprintln!(
                 "{order:?} n {n}: {} tets, {} DOFs, core L2 error of B {e:.3e}",
@@ -191,29 +191,29 @@ fn magnetized_sphere_interior_field_is_two_thirds_of_the_remanence_and_torque_is
     let mut terrs = Vec::new();
     for level in [2.0, 4.0] {
         let m = mesh(level);
-        let p = ScalarProblem::new(Order::P2, "outer")
-            .region("sphere", Material3d::Magnet { mu_r: 1.0, br })
-            .region("air", Material3d::Air);
-        let sol = solve_scalar(&m, &p, &SolveOptions::default()).unwrap();
+        let p = three::Problem::new(Order::P2, "outer")
+            .region("sphere", three::Material::Magnet { mu_r: 1.0, br })
+            .region("air", three::Material::Air);
+        let sol = three::solve(&m, &p, &SolveOptions::default()).unwrap();
         let e = sol
             .b_error_l2(&["sphere"], core(Vec3::new(0.0, 0.0, 2.0 / 3.0 * br[2])))
             .unwrap();
         errs.push(e);
         let p = p.applied_field(ba);
-        let sol = solve_scalar(&m, &p, &SolveOptions::default()).unwrap();
-        let w = ShellWeight3d::layers(&sol, &["sphere"], 2).unwrap();
+        let sol = three::solve(&m, &p, &SolveOptions::default()).unwrap();
+        let w = three::ShellWeightField::layers(&sol, &["sphere"], 2).unwrap();
         let ft = w.force_torque(&sol, Vec3::zeros()).unwrap();
         let te = (ft.torque[1] - tau_exact).abs() / tau_exact;
         // The shell of fixed thickness (two sphere element sizes) agrees with m × B as well.
-        let w = ShellWeight3d::thickness(&sol, &["sphere"], 2.0 * A / level).unwrap();
+        let w = three::ShellWeightField::thickness(&sol, &["sphere"], 2.0 * A / level).unwrap();
         let tt = w.force_torque(&sol, Vec3::zeros()).unwrap().torque[1];
         let tte = (tt - tau_exact).abs() / tau_exact;
         eprintln!("level {level}: thickness-shell torque rel err {tte:.2e}");
         assert!(tte < 2.0 * te.max(0.02), "{tte} vs layers {te}");
         for bad in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
-            assert!(ShellWeight3d::thickness(&sol, &["sphere"], bad).is_err());
+            assert!(three::ShellWeightField::thickness(&sol, &["sphere"], bad).is_err());
         }
-        assert!(ShellWeight3d::thickness(&sol, &["no such"], 1e-3).is_err());
+        assert!(three::ShellWeightField::thickness(&sol, &["no such"], 1e-3).is_err());
         eprintln!(
             "level {level}: interior L2 err {e:.3e}; torque {:.6e} vs m×B {tau_exact:.6e} (rel {te:.2e}), |F| {:.1e} N",
             ft.torque[1],

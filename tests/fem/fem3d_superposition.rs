@@ -5,9 +5,7 @@
 use fluxmap::fem::FemError;
 use fluxmap::fem::bh::BhCurve;
 use fluxmap::fem::three::testmesh::box_mesh;
-use fluxmap::fem::three::{
-    FarField, Material3d, ScalarPotentialSolver, ScalarProblem, solve_scalar,
-};
+use fluxmap::fem::three::{self, FarField};
 use fluxmap::fem::{Order, SolveOptions};
 use fluxmap::magnet::{
     CoverMaterial, MotorError, MotorGeometry, MotorMagnetics, MotorSweepSolver, PointSolver,
@@ -22,16 +20,16 @@ fn max_abs(v: impl IntoIterator<Item = f64>) -> f64 {
 
 /// A permeable magnet (μr = 4, remanence off every axis) in air: the applied field and the
 /// remanence both matter, for both far-field treatments and both orders.
-fn magnet_problem(order: Order, ff: FarField) -> ScalarProblem {
-    ScalarProblem::new(order, "outer")
+fn magnet_problem(order: Order, ff: FarField) -> three::Problem {
+    three::Problem::new(order, "outer")
         .region(
             "inner",
-            Material3d::Magnet {
+            three::Material::Magnet {
                 mu_r: 4.0,
                 br: Vec3::new(0.4, -0.7, 1.1),
             },
         )
-        .region("air", Material3d::Air)
+        .region("air", three::Material::Air)
         .far_field(ff)
 }
 
@@ -42,7 +40,7 @@ fn superposed_solution_equals_a_direct_solve_in_any_field_direction() {
     for order in [Order::P1, Order::P2] {
         for ff in [FarField::Dipole, FarField::Dirichlet] {
             let p = magnet_problem(order, ff);
-            let mut s = ScalarPotentialSolver::new(&mesh, &p).unwrap();
+            let mut s = three::MagnetostaticSolver::new(&mesh, &p).unwrap();
             let basis = s.superposition_basis([true; 3], &opts).unwrap();
             assert_eq!(basis.solves().len(), 4);
             assert_eq!(s.timings().n_factorizations, 1);
@@ -52,7 +50,7 @@ fn superposed_solution_equals_a_direct_solve_in_any_field_direction() {
                 Vec3::new(-2.0, 1.5, 0.25),
             ] {
                 let sup = s.superpose(&basis, b).unwrap();
-                let direct = solve_scalar(&mesh, &p.clone().applied_field(b), &opts).unwrap();
+                let direct = three::solve(&mesh, &p.clone().applied_field(b), &opts).unwrap();
                 assert_eq!(sup.applied_b, direct.applied_b);
                 assert_eq!(sup.newton.iterations, 0);
                 assert!(sup.newton.residual_history[0] <= opts.tolerance);
@@ -88,7 +86,7 @@ fn superposition_refuses_fields_outside_the_basis_and_foreign_bases() {
     let mesh = box_mesh(4, 1.0, 0.3);
     let p = magnet_problem(Order::P1, FarField::Dipole);
     let opts = SolveOptions::default();
-    let mut s = ScalarPotentialSolver::new(&mesh, &p).unwrap();
+    let mut s = three::MagnetostaticSolver::new(&mesh, &p).unwrap();
     let basis = s.superposition_basis([true, false, true], &opts).unwrap();
     assert_eq!(basis.axes(), [true, false, true]);
     assert!(s.superpose(&basis, Vec3::new(0.1, 0.0, -0.2)).is_ok());
@@ -97,7 +95,7 @@ fn superposition_refuses_fields_outside_the_basis_and_foreign_bases() {
         matches!(&e, FemError::SuperpositionBasis(m) if m.contains("axis y")),
         "{e}"
     );
-    let mut other = ScalarPotentialSolver::new(&mesh, &p).unwrap();
+    let mut other = three::MagnetostaticSolver::new(&mesh, &p).unwrap();
     let e = other
         .superpose(&basis, Vec3::new(0.1, 0.0, 0.0))
         .unwrap_err();
@@ -116,10 +114,10 @@ fn steel() -> Arc<BhCurve> {
 #[test]
 fn nonlinear_problem_refuses_superposition_with_a_typed_error() {
     let mesh = box_mesh(4, 1.0, 0.3);
-    let p = ScalarProblem::new(Order::P1, "outer")
-        .region("inner", Material3d::Nonlinear(steel()))
-        .region("air", Material3d::Air);
-    let mut s = ScalarPotentialSolver::new(&mesh, &p).unwrap();
+    let p = three::Problem::new(Order::P1, "outer")
+        .region("inner", three::Material::Nonlinear(steel()))
+        .region("air", three::Material::Air);
+    let mut s = three::MagnetostaticSolver::new(&mesh, &p).unwrap();
     assert!(!s.is_linear());
     let e = s
         .superposition_basis([true; 3], &SolveOptions::default())

@@ -3,8 +3,8 @@
 //! refinement for the p-multigrid P2 → P1 → SA hierarchy, automatic choice by size, and
 //! non-convergence as an error.
 
+use fluxmap::fem::three;
 use fluxmap::fem::three::testmesh::box_mesh;
-use fluxmap::fem::three::{Material3d, ScalarPotentialSolver, ScalarProblem};
 use fluxmap::fem::{BhCurve, FemError, LinearSolver, Order, SolveOptions, testmesh};
 use fluxmap::math::Vec3;
 use std::sync::Arc;
@@ -21,21 +21,21 @@ fn opts(linear_solver: LinearSolver) -> SolveOptions {
     }
 }
 
-fn box_problem(order: Order, iron: Material3d) -> ScalarProblem {
-    ScalarProblem::new(order, "outer")
+fn box_problem(order: Order, iron: three::Material) -> three::Problem {
+    three::Problem::new(order, "outer")
         .region("inner", iron)
-        .region("air", Material3d::Air)
+        .region("air", three::Material::Air)
         .applied_field(Vec3::new(0.3, -0.1, 0.2))
 }
 
 /// Moment of the inner cube and the solve's report, by `solver`.
 fn moment_3d(
     n: usize,
-    p: &ScalarProblem,
+    p: &three::Problem,
     solver: LinearSolver,
 ) -> (Vec3, fluxmap::fem::NewtonReport) {
     let mesh = box_mesh(n, 1.0, 0.3);
-    let mut s = ScalarPotentialSolver::new(&mesh, p).unwrap();
+    let mut s = three::MagnetostaticSolver::new(&mesh, p).unwrap();
     let sol = s.solve(&opts(solver)).unwrap();
     (sol.moment(&["inner"]).unwrap(), sol.newton)
 }
@@ -48,8 +48,8 @@ fn rel_diff(a: Vec3, b: Vec3) -> f64 {
 fn multigrid_equals_direct_in_3d_for_linear_and_nonlinear_p1_and_p2() {
     for order in [Order::P1, Order::P2] {
         for iron in [
-            Material3d::Linear { mu_r: 1000.0 },
-            Material3d::Nonlinear(steel()),
+            three::Material::Linear { mu_r: 1000.0 },
+            three::Material::Nonlinear(steel()),
         ] {
             let p = box_problem(order, iron);
             // More unknowns than the coarsest level holds, so the cycle has levels.
@@ -72,7 +72,7 @@ fn multigrid_equals_direct_in_3d_for_linear_and_nonlinear_p1_and_p2() {
 
 #[test]
 fn p2_multigrid_iterations_stay_bounded_under_refinement_with_a_high_mu_body() {
-    let p = box_problem(Order::P2, Material3d::Linear { mu_r: 1000.0 });
+    let p = box_problem(Order::P2, three::Material::Linear { mu_r: 1000.0 });
     let its: Vec<usize> = [6, 10, 14]
         .iter()
         .map(|&n| {
@@ -90,9 +90,9 @@ fn p2_multigrid_iterations_stay_bounded_under_refinement_with_a_high_mu_body() {
 
 #[test]
 fn a_multigrid_solve_that_misses_its_tolerance_is_an_error_naming_iterations_and_residual() {
-    let p = box_problem(Order::P2, Material3d::Linear { mu_r: 1000.0 });
+    let p = box_problem(Order::P2, three::Material::Linear { mu_r: 1000.0 });
     let mesh = box_mesh(8, 1.0, 0.3);
-    let mut s = ScalarPotentialSolver::new(&mesh, &p).unwrap();
+    let mut s = three::MagnetostaticSolver::new(&mesh, &p).unwrap();
     let Err(e) = s.solve(&opts(LinearSolver::Multigrid { max_iterations: 2 })) else {
         panic!("two CG iterations reached 1e-10");
     };
@@ -118,10 +118,10 @@ fn a_multigrid_solve_that_misses_its_tolerance_is_an_error_naming_iterations_and
 
 #[test]
 fn auto_picks_direct_for_small_linear_and_the_stale_factor_for_small_nonlinear_3d() {
-    let p = box_problem(Order::P1, Material3d::Linear { mu_r: 10.0 });
+    let p = box_problem(Order::P1, three::Material::Linear { mu_r: 10.0 });
     let (_, r) = moment_3d(6, &p, LinearSolver::Auto);
     assert_eq!(r.linear_solver, Some(LinearSolver::Direct));
-    let p = box_problem(Order::P1, Material3d::Nonlinear(steel()));
+    let p = box_problem(Order::P1, three::Material::Nonlinear(steel()));
     let (_, r) = moment_3d(6, &p, LinearSolver::Auto);
     assert_eq!(r.linear_solver, Some(LinearSolver::STALE_PCG_DEFAULT));
 }

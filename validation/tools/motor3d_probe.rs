@@ -5,10 +5,9 @@
 //! `LIN=mg` (multigrid-preconditioned CG), `COVER_MU=1000` (linear cover instead of the steel curve), `HIST` (Newton histories),
 //! `LS=none|bt` (line search), `PRED=k` (sweep predictor of order k, 0–3).
 use fluxmap::fem::bh::BhCurve;
-use fluxmap::fem::three::{Material3d, ScalarPotentialSolver, ScalarProblem, ShellWeight3d};
+use fluxmap::fem::three;
 use fluxmap::fem::{Order, SolveOptions};
-use fluxmap::math::MU0;
-use fluxmap::math::Vec3;
+use fluxmap::math::{MU0, Vec3};
 use fluxmap::mesh::{CoaxialModel, CoaxialPart, MeshQuality3d};
 use std::sync::Arc;
 
@@ -39,10 +38,10 @@ fn main() {
     let curve =
         Arc::new(BhCurve::from_csv_file(std::path::Path::new("meshes/data/steel_bh.csv")).unwrap());
     let br = MU0 * 1.05 * 994_529.0;
-    let p = ScalarProblem::new(order, "outer")
+    let p = three::Problem::new(order, "outer")
         .region(
             "magnet",
-            Material3d::Magnet {
+            three::Material::Magnet {
                 mu_r: 1.05,
                 br: Vec3::new(-br, 0.0, 0.0),
             },
@@ -50,14 +49,14 @@ fn main() {
         .region(
             "cover",
             match std::env::var("COVER_MU") {
-                Ok(m) => Material3d::Linear {
+                Ok(m) => three::Material::Linear {
                     mu_r: m.parse().unwrap(),
                 },
-                Err(_) => Material3d::Nonlinear(curve),
+                Err(_) => three::Material::Nonlinear(curve),
             },
         )
-        .region("air", Material3d::Air);
-    let mut s = ScalarPotentialSolver::new(&mesh, &p).unwrap();
+        .region("air", three::Material::Air);
+    let mut s = three::MagnetostaticSolver::new(&mesh, &p).unwrap();
     let b0 = 0.3;
     let step: f64 = args.get(4).map_or(40.0, |s| s.parse().unwrap());
     let max_deg: f64 = args.get(5).map_or(90.0, |s| s.parse().unwrap());
@@ -106,7 +105,7 @@ fn main() {
             );
         }
         let tz = |names: &[&str]| {
-            let w = ShellWeight3d::layers(&sol, names, 2).unwrap();
+            let w = three::ShellWeightField::layers(&sol, names, 2).unwrap();
             -w.force_torque(&sol, Vec3::zeros()).unwrap().torque[1]
         };
         let (tm, tc, tt) = (tz(&["magnet"]), tz(&["cover"]), tz(&["magnet", "cover"]));

@@ -11,7 +11,7 @@
 //! on the pattern and the ordering only, not on the values.
 use fluxmap::fem::newton::NewtonSystem;
 use fluxmap::fem::sparse::{CscPattern, Ordering, SparseCholesky};
-use fluxmap::fem::three::{Material3d, ScalarDiscretization, ScalarProblem};
+use fluxmap::fem::three;
 use fluxmap::fem::{Discretization, Order};
 use fluxmap::io::files::fem2d_toml::load_fem2d_model;
 use fluxmap::magnet::torque_sweep::MotorGeometry;
@@ -45,19 +45,19 @@ fn pattern_3d(h_mm: f64, order: u32) -> CscPattern {
     let mesh = g.mesh().unwrap();
     println!("mesh: {} nodes, {} tets", mesh.nodes.len(), mesh.tets.len());
     let order = if order == 1 { Order::P1 } else { Order::P2 };
-    let mut p = ScalarProblem::new(order, "outer")
+    let mut p = three::Problem::new(order, "outer")
         .region(
             "magnet",
-            Material3d::Magnet {
+            three::Material::Magnet {
                 mu_r: 1.05,
                 br: Vec3::new(-1.3, 0.0, 0.0),
             },
         )
-        .region("air", Material3d::Air);
+        .region("air", three::Material::Air);
     for c in g.cover_regions() {
-        p = p.region(c, Material3d::Linear { mu_r: 1000.0 });
+        p = p.region(c, three::Material::Linear { mu_r: 1000.0 });
     }
-    let disc = ScalarDiscretization::new(&mesh, &p).unwrap();
+    let disc = three::Discretization::new(&mesh, &p).unwrap();
     NewtonSystem::pattern(&disc).unwrap().clone()
 }
 

@@ -17,11 +17,10 @@
 //! Prints one JSON line: sizes, set-up and solve seconds, iterations, residuals,
 //! preconditioner bytes and the process's peak RSS (`VmHWM`).
 use fluxmap::fem::amg::Amg;
-use fluxmap::fem::three::{Material3d, ScalarDiscretization, ScalarProblem};
+use fluxmap::fem::three;
 use fluxmap::fem::{NewtonSystem, Order, SolveOptions};
 use fluxmap::io::files::motor3d_toml::{SweepOverrides, load_motor3d};
-use fluxmap::math::MU0;
-use fluxmap::math::Vec3;
+use fluxmap::math::{MU0, Vec3};
 use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
@@ -89,20 +88,20 @@ fn main() {
     let t = Instant::now();
     let mag = &spec.magnetics;
     let br = MU0 * mag.magnet_mu_r * mag.magnet_hc;
-    let mut p = ScalarProblem::new(order, "outer")
+    let mut p = three::Problem::new(order, "outer")
         .region(
             "magnet",
-            Material3d::Magnet {
+            three::Material::Magnet {
                 mu_r: mag.magnet_mu_r,
                 br: Vec3::new(-br, 0.0, 0.0),
             },
         )
-        .region("air", Material3d::Air)
+        .region("air", three::Material::Air)
         .applied_field(Vec3::new(0.3, 0.0, 0.0));
     for c in geometry.cover_regions() {
-        p = p.region(c, Material3d::Linear { mu_r: 1000.0 });
+        p = p.region(c, three::Material::Linear { mu_r: 1000.0 });
     }
-    let disc = ScalarDiscretization::new(&mesh, &p).expect("discretization");
+    let disc = three::Discretization::new(&mesh, &p).expect("discretization");
     drop(mesh);
     let n = disc.n_free();
     let pattern = disc.pattern().expect("free DOFs");

@@ -1,4 +1,4 @@
-//! Discretization of a [`ScalarProblem`] on a [`Mesh3d`]: DOF map, far-field boundary terms,
+//! Discretization of a [`Problem`] on a [`Mesh3d`]: DOF map, far-field boundary terms,
 //! sparsity pattern, and the element kernels of the residual and the consistent Jacobian.
 //!
 //! # Weak form
@@ -11,9 +11,9 @@
 //! definite. A uniform field with no bodies is reproduced exactly (ψ = −H_a·x is linear).
 
 use super::law::Law;
-use super::problem::{FarField, ScalarProblem};
+use super::problem::{FarField, Problem};
 use super::quadrature::TetRule;
-use super::space::TetSpace;
+use super::space::FeSpace;
 use super::tet::TET_EDGES;
 use crate::fem::amg::{AmgOptions, p1_in_p2_prolongation};
 use crate::fem::csr::CsrMatrix;
@@ -43,8 +43,8 @@ struct BoundaryEntry {
 
 /// A problem discretized on a tetrahedral mesh (see the module docs).
 #[derive(Debug)]
-pub struct ScalarDiscretization {
-    space: Arc<TetSpace>,
+pub struct Discretization {
+    space: Arc<FeSpace>,
     rule: TetRule,
     elem_region: Vec<u32>,
     region_names: Vec<String>,
@@ -62,9 +62,9 @@ pub struct ScalarDiscretization {
     nonlinear: bool,
 }
 
-impl ScalarDiscretization {
+impl Discretization {
     /// Validate `problem` against `mesh` and discretize it.
-    pub fn new(mesh: &Mesh3d, problem: &ScalarProblem) -> Result<ScalarDiscretization, FemError> {
+    pub fn new(mesh: &Mesh3d, problem: &Problem) -> Result<Discretization, FemError> {
         if mesh.tet_region.len() != mesh.tets.len() {
             return Err(FemError::InvalidMesh(format!(
                 "{} tetrahedra but {} region indices",
@@ -113,7 +113,7 @@ impl ScalarDiscretization {
                 boundary: problem.outer_boundary.clone(),
                 known: mesh.boundary_names.join(", "),
             })? as u32;
-        let space = Arc::new(TetSpace::new(mesh, problem.order)?);
+        let space = Arc::new(FeSpace::new(mesh, problem.order)?);
         let faces = outer_faces(mesh, tag)?;
         let nd = space.n_dofs();
         let mut free_index = vec![0usize; nd];
@@ -154,7 +154,7 @@ impl ScalarDiscretization {
             (None, Vec::new())
         };
         let nonlinear = laws.iter().any(|l| l.is_nonlinear());
-        let mut disc = ScalarDiscretization {
+        let mut disc = Discretization {
             rule: TetRule::of_degree(2 * (problem.order.degree() - 1)),
             elem_region: mesh.tet_region.clone(),
             region_names: mesh.region_names.clone(),
@@ -279,7 +279,7 @@ impl ScalarDiscretization {
     }
 
     /// The FE space.
-    pub fn space(&self) -> &Arc<TetSpace> {
+    pub fn space(&self) -> &Arc<FeSpace> {
         &self.space
     }
 
@@ -348,8 +348,8 @@ impl ScalarDiscretization {
     }
 }
 
-fn check_material(name: &str, m: &super::problem::Material3d) -> Result<(), FemError> {
-    use super::problem::Material3d as M;
+fn check_material(name: &str, m: &super::problem::Material) -> Result<(), FemError> {
+    use super::problem::Material as M;
     let bad = |reason: String| FemError::InvalidRegion {
         region: name.to_string(),
         reason,
@@ -456,7 +456,7 @@ fn outer_faces(mesh: &Mesh3d, tag: u32) -> Result<Vec<OuterFace>, FemError> {
 /// Free DOFs above which [`crate::fem::LinearSolver::Auto`] picks multigrid in 3-D.
 pub const ITERATIVE_ABOVE_3D: usize = 15_000;
 
-impl NewtonSystem for ScalarDiscretization {
+impl NewtonSystem for Discretization {
     fn n_free(&self) -> usize {
         self.n_free
     }

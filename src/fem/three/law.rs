@@ -1,7 +1,7 @@
 //! Pointwise constitutive response `B(H)` and its tangent `∂B/∂H` for the scalar-potential
-//! formulation, compiled from [`Material3d`].
+//! formulation, compiled from [`Material`].
 
-use super::problem::Material3d;
+use super::problem::Material;
 use crate::fem::bh::BhCurve;
 use crate::math::{MU0, Vec3};
 use std::sync::Arc;
@@ -26,21 +26,21 @@ pub(crate) struct Response {
 }
 
 impl Law {
-    pub fn of(m: &Material3d) -> Law {
+    pub fn of(m: &Material) -> Law {
         match m {
-            Material3d::Air => Law::Linear {
+            Material::Air => Law::Linear {
                 mu: MU0,
                 br: Vec3::zeros(),
             },
-            Material3d::Linear { mu_r } => Law::Linear {
+            Material::Linear { mu_r } => Law::Linear {
                 mu: MU0 * mu_r,
                 br: Vec3::zeros(),
             },
-            Material3d::Magnet { mu_r, br } => Law::Linear {
+            Material::Magnet { mu_r, br } => Law::Linear {
                 mu: MU0 * mu_r,
                 br: *br,
             },
-            Material3d::Nonlinear(c) => Law::Nonlinear(c.clone()),
+            Material::Nonlinear(c) => Law::Nonlinear(c.clone()),
         }
     }
 

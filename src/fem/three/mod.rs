@@ -5,15 +5,16 @@
 //! builder and B–H curves with the 2-D solvers.
 //!
 //! ```no_run
-//! use fluxmap::fem::three::{Material3d, ScalarProblem, solve_scalar};
+//! use fluxmap::fem::three::{Material, Problem, solve};
 //! use fluxmap::fem::{Order, SolveOptions};
+//! use fluxmap::math::Vec3;
 //! # fn mesh() -> fluxmap::mesh::Mesh3d { unimplemented!() }
 //! let mesh = mesh(); // regions "sphere", "air"; boundary "outer"
-//! let p = ScalarProblem::new(Order::P2, "outer")
-//!     .region("sphere", Material3d::Linear { mu_r: 100.0 })
-//!     .region("air", Material3d::Air)
-//!     .applied_field([0.0, 0.3, 0.0]);
-//! let sol = solve_scalar(&mesh, &p, &SolveOptions::default())?;
+//! let p = Problem::new(Order::P2, "outer")
+//!     .region("sphere", Material::Linear { mu_r: 100.0 })
+//!     .region("air", Material::Air)
+//!     .applied_field(Vec3::new(0.0, 0.3, 0.0));
+//! let sol = solve(&mesh, &p, &SolveOptions::default())?;
 //! println!("m = {:?} A·m²", sol.moment(&["sphere"])?);
 //! # Ok::<(), fluxmap::fem::FemError>(())
 //! ```
@@ -33,11 +34,11 @@ pub mod stress;
 pub mod testmesh;
 pub mod tet;
 
-pub use assembly::ScalarDiscretization;
-pub use problem::{FarField, Material3d, ScalarProblem};
+pub use assembly::Discretization;
+pub use problem::{FarField, Material, Problem};
 pub use quadrature::TetRule;
-pub use solution::ScalarSolution;
-pub use solver::{BasisSolve, ScalarPotentialSolver, SuperpositionBasis, solve_scalar};
-pub use space::TetSpace;
-pub use stress::{ForceTorque3d, ShellWeight3d};
+pub use solution::Solution;
+pub use solver::{BasisSolve, MagnetostaticSolver, SuperpositionBasis, solve};
+pub use space::FeSpace;
+pub use stress::{ForceTorque, ShellWeightField};
 pub use tet::TetGeometry;

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 /// Constitutive law of a region, `B(H)`.
 #[derive(Clone, Debug)]
-pub enum Material3d {
+pub enum Material {
     /// Vacuum/air: `B = μ0 H`.
     Air,
     /// Linear isotropic: `B = μ0 μr H` (μr > 0).
@@ -42,13 +42,13 @@ pub enum FarField {
 }
 
 /// A 3-D scalar-potential problem: build it with the chained setters, then solve with
-/// [`super::ScalarPotentialSolver`].
+/// [`super::MagnetostaticSolver`].
 #[derive(Clone, Debug)]
-pub struct ScalarProblem {
+pub struct Problem {
     /// Element order.
     pub order: Order,
     /// Material of every mesh region (by name).
-    pub regions: BTreeMap<String, Material3d>,
+    pub regions: BTreeMap<String, Material>,
     /// Uniform applied flux density `B_a = μ0 H_a` (T), any direction.
     pub applied_b: Vec3,
     /// Name of the outer boundary surface of the mesh.
@@ -59,11 +59,11 @@ pub struct ScalarProblem {
     pub center: Vec3,
 }
 
-impl ScalarProblem {
+impl Problem {
     /// An empty problem of `order` with the outer boundary tag `outer` (Robin/dipole
     /// condition about the origin, no applied field).
-    pub fn new(order: Order, outer: &str) -> ScalarProblem {
-        ScalarProblem {
+    pub fn new(order: Order, outer: &str) -> Problem {
+        Problem {
             order,
             regions: BTreeMap::new(),
             applied_b: Vec3::zeros(),
@@ -74,19 +74,19 @@ impl ScalarProblem {
     }
 
     /// Set the material of region `name`.
-    pub fn region(mut self, name: &str, m: Material3d) -> ScalarProblem {
+    pub fn region(mut self, name: &str, m: Material) -> Problem {
         self.regions.insert(name.to_string(), m);
         self
     }
 
     /// Set the uniform applied field (T).
-    pub fn applied_field(mut self, b: Vec3) -> ScalarProblem {
+    pub fn applied_field(mut self, b: Vec3) -> Problem {
         self.applied_b = b;
         self
     }
 
     /// Set the far-field treatment.
-    pub fn far_field(mut self, f: FarField) -> ScalarProblem {
+    pub fn far_field(mut self, f: FarField) -> Problem {
         self.far_field = f;
         self
     }

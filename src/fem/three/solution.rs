@@ -1,9 +1,9 @@
 //! A solved 3-D scalar-potential problem: field evaluation, magnetization, moments and the
 //! torque of a uniform applied field on the magnetization.
 
-use super::assembly::ScalarDiscretization;
+use super::assembly::Discretization;
 use super::law::Law;
-use super::space::TetSpace;
+use super::space::FeSpace;
 use super::tet::eval_tet_basis;
 use crate::fem::error::FemError;
 use crate::fem::newton::{NewtonReport, Timings};
@@ -12,8 +12,8 @@ use std::sync::Arc;
 
 /// The solution `ψ` with what is needed to evaluate `H`, `B` and `M`.
 #[derive(Clone, Debug)]
-pub struct ScalarSolution {
-    space: Arc<TetSpace>,
+pub struct Solution {
+    space: Arc<FeSpace>,
     laws: Vec<Law>,
     elem_region: Vec<u32>,
     region_names: Vec<String>,
@@ -27,15 +27,15 @@ pub struct ScalarSolution {
     pub timings: Timings,
 }
 
-impl ScalarSolution {
+impl Solution {
     pub(crate) fn new(
-        disc: &ScalarDiscretization,
+        disc: &Discretization,
         psi: Vec<f64>,
         newton: NewtonReport,
         timings: Timings,
-    ) -> ScalarSolution {
+    ) -> Solution {
         let h = disc.applied_h();
-        ScalarSolution {
+        Solution {
             space: disc.space().clone(),
             laws: disc.laws().to_vec(),
             elem_region: (0..disc.space().n_elements())
@@ -50,7 +50,7 @@ impl ScalarSolution {
     }
 
     /// The FE space.
-    pub fn space(&self) -> &Arc<TetSpace> {
+    pub fn space(&self) -> &Arc<FeSpace> {
         &self.space
     }
 

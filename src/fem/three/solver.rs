@@ -7,15 +7,15 @@
 //! read `K ψ = f_m + G H_a` (magnets' remanence `f_m`, far-field load `G H_a`; with
 //! [`FarField::Dirichlet`](super::FarField::Dirichlet) the boundary values `−H_a·x` too), and
 //! `K` does not depend on `H_a`. So `ψ(B_a) = ψ_0 + Σ_i B_a,i ∂ψ/∂B_i` exactly:
-//! [`ScalarPotentialSolver::superposition_basis`] solves the magnet-only case `ψ_0` and one
+//! [`MagnetostaticSolver::superposition_basis`] solves the magnet-only case `ψ_0` and one
 //! case per requested axis once (one factorization, a triangular solve each), and
-//! [`ScalarPotentialSolver::superpose`] builds the solution of any applied field in their
+//! [`MagnetostaticSolver::superpose`] builds the solution of any applied field in their
 //! span by combining DOF vectors, then measures its residual with one residual assembly, so
 //! a combined solution is held to the same tolerance as a solved one.
 
-use super::assembly::ScalarDiscretization;
-use super::problem::ScalarProblem;
-use super::solution::ScalarSolution;
+use super::assembly::Discretization;
+use super::problem::Problem;
+use super::solution::Solution;
 use crate::fem::amg::Amg;
 use crate::fem::error::FemError;
 use crate::fem::krylov::norm;
@@ -33,10 +33,10 @@ static NEXT_SOLVER_ID: AtomicU64 = AtomicU64::new(0);
 /// the magnets' part when the magnet-only solution is subtracted from it.
 const BASIS_FIELD_T: f64 = 1.0;
 
-/// Reusable solver of one [`ScalarProblem`] on one mesh.
+/// Reusable solver of one [`Problem`] on one mesh.
 #[derive(Debug)]
-pub struct ScalarPotentialSolver {
-    disc: ScalarDiscretization,
+pub struct MagnetostaticSolver {
+    disc: Discretization,
     state: NewtonState,
     id: u64,
     /// Residual assemblies of superposed solutions (outside the Newton driver's record).
@@ -52,7 +52,7 @@ pub struct BasisSolve {
     pub newton: NewtonReport,
 }
 
-/// Basis solutions of a linear problem for [`ScalarPotentialSolver::superpose`] (see the
+/// Basis solutions of a linear problem for [`MagnetostaticSolver::superpose`] (see the
 /// module docs): the magnet-only solution and the derivative of ψ with respect to each
 /// requested component of the applied field.
 #[derive(Clone, Debug)]
@@ -118,14 +118,14 @@ impl SuperpositionBasis {
     }
 }
 
-impl ScalarPotentialSolver {
+impl MagnetostaticSolver {
     /// Validate and discretize `problem` on `mesh`.
-    pub fn new(mesh: &Mesh3d, problem: &ScalarProblem) -> Result<ScalarPotentialSolver, FemError> {
+    pub fn new(mesh: &Mesh3d, problem: &Problem) -> Result<MagnetostaticSolver, FemError> {
         let t = Instant::now();
-        let disc = ScalarDiscretization::new(mesh, problem)?;
+        let disc = Discretization::new(mesh, problem)?;
         let state = NewtonState::new(&disc, t.elapsed().as_secs_f64());
         let id = NEXT_SOLVER_ID.fetch_add(1, Ordering::Relaxed);
-        Ok(ScalarPotentialSolver {
+        Ok(MagnetostaticSolver {
             disc,
             state,
             id,
@@ -134,7 +134,7 @@ impl ScalarPotentialSolver {
     }
 
     /// The discretization.
-    pub fn discretization(&self) -> &ScalarDiscretization {
+    pub fn discretization(&self) -> &Discretization {
         &self.disc
     }
 
@@ -165,7 +165,7 @@ impl ScalarPotentialSolver {
 
     /// Free DOF values the next solve starts from (the last solution unless
     /// [`set_start_free`](Self::set_start_free) replaced them), in the order of
-    /// [`ScalarDiscretization::free_dofs`].
+    /// [`Discretization::free_dofs`].
     pub fn start_free(&self) -> &[f64] {
         self.state.start()
     }
@@ -177,9 +177,9 @@ impl ScalarPotentialSolver {
     }
 
     /// Solve (Newton with line search; one factorization for linear problems).
-    pub fn solve(&mut self, opts: &SolveOptions) -> Result<ScalarSolution, FemError> {
+    pub fn solve(&mut self, opts: &SolveOptions) -> Result<Solution, FemError> {
         let (u, report) = self.state.run(&self.disc, opts)?;
-        Ok(ScalarSolution::new(&self.disc, u, report, self.timings()))
+        Ok(Solution::new(&self.disc, u, report, self.timings()))
     }
 
     /// Whether the problem is linear (no nonlinear material): then its solutions superpose.
@@ -274,11 +274,7 @@ impl ScalarPotentialSolver {
     /// a basis of another solver or a field outside its span,
     /// [`FemError::SuperpositionResidual`] when the combined solution misses the basis
     /// tolerance, [`FemError::InvalidOption`] for a non-finite field.
-    pub fn superpose(
-        &mut self,
-        basis: &SuperpositionBasis,
-        b: Vec3,
-    ) -> Result<ScalarSolution, FemError> {
+    pub fn superpose(&mut self, basis: &SuperpositionBasis, b: Vec3) -> Result<Solution, FemError> {
         if basis.solver_id != self.id {
             return Err(FemError::SuperpositionBasis(
                 "the basis was solved by another solver".into(),
@@ -311,7 +307,7 @@ impl ScalarPotentialSolver {
             converged: true,
             ..NewtonReport::default()
         };
-        Ok(ScalarSolution::new(&self.disc, psi, report, self.timings()))
+        Ok(Solution::new(&self.disc, psi, report, self.timings()))
     }
 }
 
@@ -324,10 +320,6 @@ fn per_tesla(v: &[f64], v0: &[f64]) -> Vec<f64> {
 }
 
 /// Discretize and solve in one call.
-pub fn solve_scalar(
-    mesh: &Mesh3d,
-    problem: &ScalarProblem,
-    opts: &SolveOptions,
-) -> Result<ScalarSolution, FemError> {
-    ScalarPotentialSolver::new(mesh, problem)?.solve(opts)
+pub fn solve(mesh: &Mesh3d, problem: &Problem, opts: &SolveOptions) -> Result<Solution, FemError> {
+    MagnetostaticSolver::new(mesh, problem)?.solve(opts)
 }

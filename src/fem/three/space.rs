@@ -10,7 +10,7 @@ use std::collections::HashMap;
 
 /// A P1 or P2 space on a tetrahedral mesh.
 #[derive(Clone, Debug)]
-pub struct TetSpace {
+pub struct FeSpace {
     order: Order,
     n_local: usize,
     /// Element DOFs, `n_local` per element.
@@ -31,10 +31,10 @@ pub fn tet_n_local(order: Order) -> usize {
     }
 }
 
-impl TetSpace {
+impl FeSpace {
     /// Build the space; errors on degenerate or negatively oriented tetrahedra and on node
     /// indices out of range (naming the element).
-    pub fn new(mesh: &Mesh3d, order: Order) -> Result<TetSpace, FemError> {
+    pub fn new(mesh: &Mesh3d, order: Order) -> Result<FeSpace, FemError> {
         let nn = mesh.nodes.len();
         let mut geometry = Vec::with_capacity(mesh.tets.len());
         for (e, t) in mesh.tets.iter().enumerate() {
@@ -82,7 +82,7 @@ impl TetSpace {
                 }
             }
         }
-        Ok(TetSpace {
+        Ok(FeSpace {
             order,
             n_local,
             dofs,
@@ -178,13 +178,13 @@ mod tests {
         if m.tet_volume(1) < 0.0 {
             m.tets[1].swap(0, 1);
         }
-        let s = TetSpace::new(&m, Order::P2).unwrap();
+        let s = FeSpace::new(&m, Order::P2).unwrap();
         // 5 vertices + 6 + 6 − 3 shared edges.
         assert_eq!(s.n_dofs(), 5 + 9);
         let f = s.face_dofs([1, 2, 3]).unwrap();
         assert_eq!(f.len(), 6);
         assert!(s.face_dofs([0, 1, 4]).is_none());
-        let p1 = TetSpace::new(&m, Order::P1).unwrap();
+        let p1 = FeSpace::new(&m, Order::P1).unwrap();
         assert_eq!(p1.n_dofs(), 5);
     }
 
@@ -192,7 +192,7 @@ mod tests {
     fn inverted_tet_is_an_error_naming_it() {
         let mut m = two_tets();
         m.tets[0].swap(0, 1);
-        let e = TetSpace::new(&m, Order::P1).unwrap_err().to_string();
+        let e = FeSpace::new(&m, Order::P1).unwrap_err().to_string();
         assert!(e.contains("element 0") && e.contains("negatively"), "{e}");
     }
 }

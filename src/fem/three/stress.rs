@@ -10,13 +10,13 @@
 //! where only the shell elements (air, `g` not constant) contribute. `B` is the total field
 //! (applied + reaction), so in a uniform applied field the body's torque includes the
 //! applied field's torque on it. Weight: `g = 1 − d/k` at graph distance `d ≤ k` edge hops
-//! through air elements (`k` layers, [`ShellWeight3d::layers`]), or `g = 1 − d/t` at path
-//! length `d ≤ t` (m) through air ([`ShellWeight3d::thickness`]), the shell for bodies
+//! through air elements (`k` layers, [`ShellWeightField::layers`]), or `g = 1 − d/t` at path
+//! length `d ≤ t` (m) through air ([`ShellWeightField::thickness`]), the shell for bodies
 //! whose mesh is refined locally (thin walls).
 
 use super::quadrature::TetRule;
-use super::solution::ScalarSolution;
-use super::space::TetSpace;
+use super::solution::Solution;
+use super::space::FeSpace;
 use crate::fem::error::FemError;
 use crate::math::{MU0, Vec3};
 use std::cmp::Reverse;
@@ -24,7 +24,7 @@ use std::collections::{BinaryHeap, HashMap};
 
 /// Force and torque on a body (N, N·m, about the stated point).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ForceTorque3d {
+pub struct ForceTorque {
     /// Force (N).
     pub force: Vec3,
     /// Torque (N·m) about `center`.
@@ -35,7 +35,7 @@ pub struct ForceTorque3d {
 
 /// The eggshell weight of one body on one mesh (reusable for every solution on that mesh).
 #[derive(Clone, Debug)]
-pub struct ShellWeight3d {
+pub struct ShellWeightField {
     /// Weight per vertex DOF.
     g: Vec<f64>,
     /// Elements where `g` is not constant (all air).
@@ -43,15 +43,15 @@ pub struct ShellWeight3d {
     n_dofs: usize,
 }
 
-impl ShellWeight3d {
+impl ShellWeightField {
     /// Weight of the union of `body` regions, `layers` (≥ 1) element layers of air thick.
     /// Errors if a body node lies on the mesh boundary or on a non-air region outside the body
     /// (include touching parts in the body), or if no air surrounds the body.
     pub fn layers(
-        sol: &ScalarSolution,
+        sol: &Solution,
         body: &[&str],
         layers: usize,
-    ) -> Result<ShellWeight3d, FemError> {
+    ) -> Result<ShellWeightField, FemError> {
         if layers == 0 {
             return Err(FemError::InvalidOption("eggshell needs ≥ 1 layer".into()));
         }
@@ -93,15 +93,15 @@ impl ShellWeight3d {
     /// positive and finite): `g = 1 − d/thickness`, `d` the shortest path from the body
     /// along edges of air elements (Dijkstra, Euclidean edge lengths), 0 beyond the
     /// thickness and on the mesh boundary and other non-air regions. Unlike
-    /// [`ShellWeight3d::layers`], the shell does not shrink where the mesh is refined next
+    /// [`ShellWeightField::layers`], the shell does not shrink where the mesh is refined next
     /// to the body (a thin wall resolved by several element layers), so it averages the
     /// stress over the same volume of air at any resolution. Errors as
-    /// [`ShellWeight3d::layers`], and for a bad thickness.
+    /// [`ShellWeightField::layers`], and for a bad thickness.
     pub fn thickness(
-        sol: &ScalarSolution,
+        sol: &Solution,
         body: &[&str],
         thickness: f64,
-    ) -> Result<ShellWeight3d, FemError> {
+    ) -> Result<ShellWeightField, FemError> {
         if !(thickness > 0.0 && thickness.is_finite()) {
             return Err(FemError::InvalidOption(format!(
                 "eggshell thickness must be positive and finite (got {thickness} m)"
@@ -151,11 +151,7 @@ impl ShellWeight3d {
 
     /// Force and torque about `center` on the body, from solution `sol` (same mesh and order
     /// as the weight was built on).
-    pub fn force_torque(
-        &self,
-        sol: &ScalarSolution,
-        center: Vec3,
-    ) -> Result<ForceTorque3d, FemError> {
+    pub fn force_torque(&self, sol: &Solution, center: Vec3) -> Result<ForceTorque, FemError> {
         let space = sol.space();
         if space.n_dofs() != self.n_dofs {
             return Err(FemError::InvalidOption(
@@ -182,7 +178,7 @@ impl ShellWeight3d {
                 t -= r.cross(&tg);
             }
         }
-        Ok(ForceTorque3d {
+        Ok(ForceTorque {
             force: f,
             torque: t,
             center,
@@ -193,7 +189,7 @@ impl ShellWeight3d {
 /// The vertex graph of a body's eggshell: which vertices are the body's, which must have
 /// weight 0, and the air elements around each vertex.
 struct ShellGraph<'a> {
-    space: &'a TetSpace,
+    space: &'a FeSpace,
     is_body: Vec<bool>,
     forbidden: Vec<bool>,
     /// CSR of vertex → air elements.
@@ -202,7 +198,7 @@ struct ShellGraph<'a> {
 }
 
 impl<'a> ShellGraph<'a> {
-    fn new(sol: &'a ScalarSolution, body: &[&str]) -> Result<ShellGraph<'a>, FemError> {
+    fn new(sol: &'a Solution, body: &[&str]) -> Result<ShellGraph<'a>, FemError> {
         let space = sol.space();
         let names = sol.region_names();
         let mut in_body = vec![false; names.len()];
@@ -312,7 +308,7 @@ impl<'a> ShellGraph<'a> {
     }
 
     /// The weight `g` (per vertex) with its shell: the elements where it is not constant.
-    fn weight(&self, g: Vec<f64>, body: &[&str]) -> Result<ShellWeight3d, FemError> {
+    fn weight(&self, g: Vec<f64>, body: &[&str]) -> Result<ShellWeightField, FemError> {
         let shell: Vec<usize> = (0..self.space.n_elements())
             .filter(|&e| {
                 let v = self.verts(e).map(|x| g[x]);
@@ -325,7 +321,7 @@ impl<'a> ShellGraph<'a> {
                 reason: "no air around the body: the stress shell is empty".into(),
             });
         }
-        Ok(ShellWeight3d {
+        Ok(ShellWeightField {
             g,
             shell,
             n_dofs: self.space.n_dofs(),
