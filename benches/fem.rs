@@ -8,7 +8,8 @@
 //! Default: ≈10⁵ DOFs (P1 and P2). Set `FEM_BENCH_LARGE=1` to add ≈10⁶ DOFs.
 //! `cargo bench --bench fem`
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use fluxmap::fem::amg::{Amg, AmgOptions};
 use fluxmap::fem::sparse::Ordering;
 use fluxmap::fem::three;
@@ -57,20 +58,7 @@ fn bench_size(c: &mut Criterion, label: &str, order: Order, h: f64, full_newton:
         })
         .collect();
     let u = disc.expand(&free);
-    let mut r = vec![0.0; nf];
-    let mut vals = vec![0.0; pattern.nnz()];
-    g.bench_function("assembly_residual_jacobian", |b| {
-        b.iter(|| {
-            disc.evaluate(black_box(&u), &mut r, Some(&mut vals))
-                .expect("assembly")
-        })
-    });
-    g.bench_function("assembly_residual_only", |b| {
-        b.iter(|| {
-            disc.evaluate(black_box(&u), &mut r, None)
-                .expect("assembly")
-        })
-    });
+    let (r, vals) = bench_assembly(&mut g, &disc, &u);
     g.bench_function("cholesky_symbolic", |b| {
         b.iter(|| {
             black_box(
@@ -142,6 +130,32 @@ fn bench_size(c: &mut Criterion, label: &str, order: Order, h: f64, full_newton:
     g.finish();
 }
 
+/// Residual+Jacobian and residual-only assembly of `system` at `u`; returns the residual and
+/// the Jacobian values.
+fn bench_assembly(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    system: &impl NewtonSystem,
+    u: &[f64],
+) -> (Vec<f64>, Vec<f64>) {
+    let mut r = vec![0.0; system.n_free()];
+    let mut vals = vec![0.0; system.pattern().expect("pattern").nnz()];
+    g.bench_function("assembly_residual_jacobian", |b| {
+        b.iter(|| {
+            system
+                .evaluate(black_box(u), &mut r, Some(&mut vals))
+                .expect("assembly")
+        })
+    });
+    g.bench_function("assembly_residual_only", |b| {
+        b.iter(|| {
+            system
+                .evaluate(black_box(u), &mut r, None)
+                .expect("assembly")
+        })
+    });
+    (r, vals)
+}
+
 /// 3-D set-up and assembly on the cube `[−1, 1]³` with `n` cells per side, steel in
 /// `|x|∞ < 0.4`, at a state that saturates part of the steel.
 fn bench_3d(c: &mut Criterion, order: Order, n: usize) {
@@ -152,7 +166,6 @@ fn bench_3d(c: &mut Criterion, order: Order, n: usize) {
         .applied_field(Vec3::new(0.0, 0.0, 1.0));
     let disc = three::Discretization::new(&mesh, &prob).expect("discretization");
     let nf = disc.n_free();
-    let nnz = disc.pattern().expect("pattern").nnz();
     let mut g = c.benchmark_group(format!("fem3d_{order:?}_{nf}dofs"));
     g.sample_size(10);
     g.bench_function("setup", |b| {
@@ -170,24 +183,10 @@ fn bench_3d(c: &mut Criterion, order: Order, n: usize) {
         .free_dofs()
         .map(|(d, _)| {
             let p = x[d];
-            -(h[0] * p[0] + h[1] * p[1] + h[2] * p[2]) * (1.0 + 0.1 * (3.0 * p[0]).sin())
+            -h.dot(&p) * (1.0 + 0.1 * (3.0 * p[0]).sin())
         })
         .collect();
-    let u = disc.expand(&free);
-    let mut r = vec![0.0; nf];
-    let mut vals = vec![0.0; nnz];
-    g.bench_function("assembly_residual_jacobian", |b| {
-        b.iter(|| {
-            disc.evaluate(black_box(&u), &mut r, Some(&mut vals))
-                .expect("assembly")
-        })
-    });
-    g.bench_function("assembly_residual_only", |b| {
-        b.iter(|| {
-            disc.evaluate(black_box(&u), &mut r, None)
-                .expect("assembly")
-        })
-    });
+    bench_assembly(&mut g, &disc, &disc.expand(&free));
     g.finish();
 }
 
