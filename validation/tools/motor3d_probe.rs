@@ -4,9 +4,9 @@
 //! (instead of the steps), `TOL` (Newton tolerance), `LIN=direct` (no stale-factor PCG),
 //! `LIN=mg` (multigrid-preconditioned CG), `COVER_MU=1000` (linear cover instead of the steel curve), `HIST` (Newton histories),
 //! `LS=none|bt` (line search), `PRED=k` (sweep predictor of order k, 0–3).
-use fluxmap::fem::three::{Material3d, ScalarPotentialSolver, ScalarProblem, ShellWeight3d};
+use fluxmap::fem::three;
 use fluxmap::fem::{Order, SolveOptions};
-use fluxmap::math::MU0;
+use fluxmap::math::{MU0, Vec3};
 use fluxmap::mesh::{CoaxialModel, CoaxialPart, MeshQuality3d};
 use std::sync::Arc;
 
@@ -41,25 +41,25 @@ fn main() {
         .unwrap(),
     );
     let br = MU0 * 1.05 * 994_529.0;
-    let p = ScalarProblem::new(order, "outer")
+    let p = three::Problem::new(order, "outer")
         .region(
             "magnet",
-            Material3d::Magnet {
+            three::Material::Magnet {
                 mu_r: 1.05,
-                br: [-br, 0.0, 0.0],
+                br: Vec3::new(-br, 0.0, 0.0),
             },
         )
         .region(
             "cover",
             match std::env::var("COVER_MU") {
-                Ok(m) => Material3d::Linear {
+                Ok(m) => three::Material::Linear {
                     mu_r: m.parse().unwrap(),
                 },
-                Err(_) => Material3d::Nonlinear(curve),
+                Err(_) => three::Material::Nonlinear(curve),
             },
         )
-        .region("air", Material3d::Air);
-    let mut s = ScalarPotentialSolver::new(&mesh, &p).unwrap();
+        .region("air", three::Material::Air);
+    let mut s = three::MagnetostaticSolver::new(&mesh, &p).unwrap();
     let b0 = 0.3;
     let step: f64 = args.get(4).map_or(40.0, |s| s.parse().unwrap());
     let max_deg: f64 = args.get(5).map_or(90.0, |s| s.parse().unwrap());
@@ -77,7 +77,7 @@ fn main() {
             s.set_start_free(v).unwrap();
         }
         let th = deg.to_radians();
-        s.set_applied_field([-b0 * th.sin(), 0.0, b0 * th.cos()])
+        s.set_applied_field(Vec3::new(-b0 * th.sin(), 0.0, b0 * th.cos()))
             .unwrap();
         let t = std::time::Instant::now();
         let mut opts = SolveOptions {
@@ -108,8 +108,8 @@ fn main() {
             );
         }
         let tz = |names: &[&str]| {
-            let w = ShellWeight3d::layers(&sol, names, 2).unwrap();
-            -w.force_torque(&sol, [0.0; 3]).unwrap().torque[1]
+            let w = three::ShellWeightField::layers(&sol, names, 2).unwrap();
+            -w.force_torque(&sol, Vec3::zeros()).unwrap().torque[1]
         };
         let (tm, tc, tt) = (tz(&["magnet"]), tz(&["cover"]), tz(&["magnet", "cover"]));
         let direct = -sol.applied_field_torque(&["magnet", "cover"]).unwrap()[1];

@@ -7,19 +7,20 @@
 //! read `K ψ = f_m + G H_a` (magnets' remanence `f_m`, far-field load `G H_a`; with
 //! [`FarField::Dirichlet`](super::FarField::Dirichlet) the boundary values `−H_a·x` too), and
 //! `K` does not depend on `H_a`. So `ψ(B_a) = ψ_0 + Σ_i B_a,i ∂ψ/∂B_i` exactly:
-//! [`ScalarPotentialSolver::superposition_basis`] solves the magnet-only case `ψ_0` and one
+//! [`MagnetostaticSolver::superposition_basis`] solves the magnet-only case `ψ_0` and one
 //! case per requested axis once (one factorization, a triangular solve each), and
-//! [`ScalarPotentialSolver::superpose`] builds the solution of any applied field in their
+//! [`MagnetostaticSolver::superpose`] builds the solution of any applied field in their
 //! span by combining DOF vectors, then measures its residual with one residual assembly, so
 //! a combined solution is held to the same tolerance as a solved one.
 
-use super::assembly::ScalarDiscretization;
-use super::problem::ScalarProblem;
-use super::solution::ScalarSolution;
+use super::assembly::Discretization;
+use super::problem::Problem;
+use super::solution::Solution;
 use crate::fem::amg::Amg;
 use crate::fem::error::FemError;
 use crate::fem::krylov::norm;
 use crate::fem::newton::{NewtonReport, NewtonState, NewtonSystem, SolveOptions, Timings};
+use crate::math::Vec3;
 use crate::mesh::Mesh3d;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
@@ -32,10 +33,10 @@ static NEXT_SOLVER_ID: AtomicU64 = AtomicU64::new(0);
 /// the magnets' part when the magnet-only solution is subtracted from it.
 const BASIS_FIELD_T: f64 = 1.0;
 
-/// Reusable solver of one [`ScalarProblem`] on one mesh.
+/// Reusable solver of one [`Problem`] on one mesh.
 #[derive(Debug)]
-pub struct ScalarPotentialSolver {
-    disc: ScalarDiscretization,
+pub struct MagnetostaticSolver {
+    disc: Discretization,
     state: NewtonState,
     id: u64,
     /// Residual assemblies of superposed solutions (outside the Newton driver's record).
@@ -46,12 +47,12 @@ pub struct ScalarPotentialSolver {
 #[derive(Clone, Debug, PartialEq)]
 pub struct BasisSolve {
     /// Applied field `B_a` of this case (T, mesh frame); zero for the magnet-only case.
-    pub applied_b: [f64; 3],
+    pub applied_b: Vec3,
     /// Newton record of the solve (linear: one factorization at most, refinement steps).
     pub newton: NewtonReport,
 }
 
-/// Basis solutions of a linear problem for [`ScalarPotentialSolver::superpose`] (see the
+/// Basis solutions of a linear problem for [`MagnetostaticSolver::superpose`] (see the
 /// module docs): the magnet-only solution and the derivative of ψ with respect to each
 /// requested component of the applied field.
 #[derive(Clone, Debug)]
@@ -88,7 +89,7 @@ impl SuperpositionBasis {
     }
 
     /// `base + Σ b_i per_tesla_i` (lengths agree by construction).
-    fn combine(base: &[f64], per_tesla: &[Option<Vec<f64>>; 3], b: [f64; 3]) -> Vec<f64> {
+    fn combine(base: &[f64], per_tesla: &[Option<Vec<f64>>; 3], b: Vec3) -> Vec<f64> {
         let mut v = base.to_vec();
         for (d, &bi) in per_tesla.iter().zip(&b) {
             if let Some(d) = d {
@@ -101,12 +102,13 @@ impl SuperpositionBasis {
     }
 
     /// Refuse a field with a component along an axis outside the basis.
-    fn check_span(&self, b: [f64; 3]) -> Result<(), FemError> {
+    fn check_span(&self, b: Vec3) -> Result<(), FemError> {
         for (k, (&on, &bk)) in self.axes.iter().zip(&b).enumerate() {
             if !on && bk != 0.0 {
                 return Err(FemError::SuperpositionBasis(format!(
-                    "applied field {b:?} T has a component along mesh axis {} that the basis \
+                    "applied field {:?} T has a component along mesh axis {} that the basis \
                      does not span (axes {:?})",
+                    b.as_slice(),
                     ["x", "y", "z"][k],
                     self.axes
                 )));
@@ -116,14 +118,14 @@ impl SuperpositionBasis {
     }
 }
 
-impl ScalarPotentialSolver {
+impl MagnetostaticSolver {
     /// Validate and discretize `problem` on `mesh`.
-    pub fn new(mesh: &Mesh3d, problem: &ScalarProblem) -> Result<ScalarPotentialSolver, FemError> {
+    pub fn new(mesh: &Mesh3d, problem: &Problem) -> Result<MagnetostaticSolver, FemError> {
         let t = Instant::now();
-        let disc = ScalarDiscretization::new(mesh, problem)?;
+        let disc = Discretization::new(mesh, problem)?;
         let state = NewtonState::new(&disc, t.elapsed().as_secs_f64());
         let id = NEXT_SOLVER_ID.fetch_add(1, Ordering::Relaxed);
-        Ok(ScalarPotentialSolver {
+        Ok(MagnetostaticSolver {
             disc,
             state,
             id,
@@ -132,7 +134,7 @@ impl ScalarPotentialSolver {
     }
 
     /// The discretization.
-    pub fn discretization(&self) -> &ScalarDiscretization {
+    pub fn discretization(&self) -> &Discretization {
         &self.disc
     }
 
@@ -157,13 +159,13 @@ impl ScalarPotentialSolver {
     /// alternative `ψ − ΔH_a·x` (applied part replaced) imposes ΔH_a inside the saturated
     /// cover and needed damped steps: 11–15 instead of 6–11 Newton iterations per 5° on the
     /// motor (validation/performance.md#newton-start-and-tolerance-the-stale-factor-pcg-study).
-    pub fn set_applied_field(&mut self, b: [f64; 3]) -> Result<(), FemError> {
+    pub fn set_applied_field(&mut self, b: Vec3) -> Result<(), FemError> {
         self.disc.set_applied_field(b)
     }
 
     /// Free DOF values the next solve starts from (the last solution unless
     /// [`set_start_free`](Self::set_start_free) replaced them), in the order of
-    /// [`ScalarDiscretization::free_dofs`].
+    /// [`Discretization::free_dofs`].
     pub fn start_free(&self) -> &[f64] {
         self.state.start()
     }
@@ -175,9 +177,9 @@ impl ScalarPotentialSolver {
     }
 
     /// Solve (Newton with line search; one factorization for linear problems).
-    pub fn solve(&mut self, opts: &SolveOptions) -> Result<ScalarSolution, FemError> {
+    pub fn solve(&mut self, opts: &SolveOptions) -> Result<Solution, FemError> {
         let (u, report) = self.state.run(&self.disc, opts)?;
-        Ok(ScalarSolution::new(&self.disc, u, report, self.timings()))
+        Ok(Solution::new(&self.disc, u, report, self.timings()))
     }
 
     /// Whether the problem is linear (no nonlinear material): then its solutions superpose.
@@ -197,7 +199,7 @@ impl ScalarPotentialSolver {
         opts: &SolveOptions,
     ) -> Result<SuperpositionBasis, FemError> {
         self.check_linear()?;
-        let previous = self.disc.applied_h().map(|h| h * crate::math::MU0);
+        let previous = self.disc.applied_h() * crate::math::MU0;
         let result = self.solve_basis(axes, opts);
         self.disc.set_applied_field(previous)?;
         result
@@ -216,7 +218,7 @@ impl ScalarPotentialSolver {
     /// One basis case: `(ψ, lift residual, record)` at applied field `b`.
     fn basis_case(
         &mut self,
-        b: [f64; 3],
+        b: Vec3,
         opts: &SolveOptions,
     ) -> Result<(Vec<f64>, Vec<f64>, BasisSolve), FemError> {
         self.disc.set_applied_field(b)?;
@@ -234,7 +236,7 @@ impl ScalarPotentialSolver {
         axes: [bool; 3],
         opts: &SolveOptions,
     ) -> Result<SuperpositionBasis, FemError> {
-        let (base, lift_base, solve0) = self.basis_case([0.0; 3], opts)?;
+        let (base, lift_base, solve0) = self.basis_case(Vec3::zeros(), opts)?;
         let mut basis = SuperpositionBasis {
             solver_id: self.id,
             axes,
@@ -246,7 +248,7 @@ impl ScalarPotentialSolver {
             solves: vec![solve0],
         };
         for k in (0..3).filter(|&k| axes[k]) {
-            let mut b = [0.0; 3];
+            let mut b = Vec3::zeros();
             b[k] = BASIS_FIELD_T;
             let (psi, lift, solve) = self.basis_case(b, opts)?;
             basis.per_tesla[k] = Some(per_tesla(&psi, &basis.base));
@@ -272,11 +274,7 @@ impl ScalarPotentialSolver {
     /// a basis of another solver or a field outside its span,
     /// [`FemError::SuperpositionResidual`] when the combined solution misses the basis
     /// tolerance, [`FemError::InvalidOption`] for a non-finite field.
-    pub fn superpose(
-        &mut self,
-        basis: &SuperpositionBasis,
-        b: [f64; 3],
-    ) -> Result<ScalarSolution, FemError> {
+    pub fn superpose(&mut self, basis: &SuperpositionBasis, b: Vec3) -> Result<Solution, FemError> {
         if basis.solver_id != self.id {
             return Err(FemError::SuperpositionBasis(
                 "the basis was solved by another solver".into(),
@@ -309,7 +307,7 @@ impl ScalarPotentialSolver {
             converged: true,
             ..NewtonReport::default()
         };
-        Ok(ScalarSolution::new(&self.disc, psi, report, self.timings()))
+        Ok(Solution::new(&self.disc, psi, report, self.timings()))
     }
 }
 
@@ -322,10 +320,6 @@ fn per_tesla(v: &[f64], v0: &[f64]) -> Vec<f64> {
 }
 
 /// Discretize and solve in one call.
-pub fn solve_scalar(
-    mesh: &Mesh3d,
-    problem: &ScalarProblem,
-    opts: &SolveOptions,
-) -> Result<ScalarSolution, FemError> {
-    ScalarPotentialSolver::new(mesh, problem)?.solve(opts)
+pub fn solve(mesh: &Mesh3d, problem: &Problem, opts: &SolveOptions) -> Result<Solution, FemError> {
+    MagnetostaticSolver::new(mesh, problem)?.solve(opts)
 }

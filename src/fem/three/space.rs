@@ -4,12 +4,13 @@
 use super::tet::{TET_EDGES, TetGeometry};
 use crate::fem::error::FemError;
 use crate::fem::space::Order;
+use crate::math::Vec3;
 use crate::mesh::Mesh3d;
 use std::collections::HashMap;
 
 /// A P1 or P2 space on a tetrahedral mesh.
 #[derive(Clone, Debug)]
-pub struct TetSpace {
+pub struct FeSpace {
     order: Order,
     n_local: usize,
     /// Element DOFs, `n_local` per element.
@@ -18,7 +19,7 @@ pub struct TetSpace {
     node_dof: Vec<usize>,
     /// Edge (sorted node pair) → edge DOF (P2 only).
     edge_dof: HashMap<(usize, usize), usize>,
-    dof_coords: Vec<[f64; 3]>,
+    dof_coords: Vec<Vec3>,
     geometry: Vec<TetGeometry>,
 }
 
@@ -30,10 +31,10 @@ pub fn tet_n_local(order: Order) -> usize {
     }
 }
 
-impl TetSpace {
+impl FeSpace {
     /// Build the space; errors on degenerate or negatively oriented tetrahedra and on node
     /// indices out of range (naming the element).
-    pub fn new(mesh: &Mesh3d, order: Order) -> Result<TetSpace, FemError> {
+    pub fn new(mesh: &Mesh3d, order: Order) -> Result<FeSpace, FemError> {
         let nn = mesh.nodes.len();
         let mut geometry = Vec::with_capacity(mesh.tets.len());
         for (e, t) in mesh.tets.iter().enumerate() {
@@ -74,18 +75,14 @@ impl TetSpace {
                     let (p, q) = (t[a].min(t[b]), t[a].max(t[b]));
                     let d = *edge_dof.entry((p, q)).or_insert_with(|| {
                         let (x, y) = (mesh.nodes[p], mesh.nodes[q]);
-                        dof_coords.push([
-                            0.5 * (x[0] + y[0]),
-                            0.5 * (x[1] + y[1]),
-                            0.5 * (x[2] + y[2]),
-                        ]);
+                        dof_coords.push((x + y) * 0.5);
                         dof_coords.len() - 1
                     });
                     dofs.push(d);
                 }
             }
         }
-        Ok(TetSpace {
+        Ok(FeSpace {
             order,
             n_local,
             dofs,
@@ -129,7 +126,7 @@ impl TetSpace {
     }
 
     /// Coordinates of every DOF (vertices, then edge midpoints).
-    pub fn dof_coords(&self) -> &[[f64; 3]] {
+    pub fn dof_coords(&self) -> &[Vec3] {
         &self.dof_coords
     }
 
@@ -162,11 +159,11 @@ mod tests {
     fn two_tets() -> Mesh3d {
         Mesh3d {
             nodes: vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [0.0, 1.0, 0.0],
-                [0.0, 0.0, 1.0],
-                [1.0, 1.0, 1.0],
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0),
+                Vec3::new(0.0, 0.0, 1.0),
+                Vec3::new(1.0, 1.0, 1.0),
             ],
             tets: vec![[0, 1, 2, 3], [1, 2, 3, 4]],
             tet_region: vec![0, 0],
@@ -181,13 +178,13 @@ mod tests {
         if m.tet_volume(1) < 0.0 {
             m.tets[1].swap(0, 1);
         }
-        let s = TetSpace::new(&m, Order::P2).unwrap();
+        let s = FeSpace::new(&m, Order::P2).unwrap();
         // 5 vertices + 6 + 6 − 3 shared edges.
         assert_eq!(s.n_dofs(), 5 + 9);
         let f = s.face_dofs([1, 2, 3]).unwrap();
         assert_eq!(f.len(), 6);
         assert!(s.face_dofs([0, 1, 4]).is_none());
-        let p1 = TetSpace::new(&m, Order::P1).unwrap();
+        let p1 = FeSpace::new(&m, Order::P1).unwrap();
         assert_eq!(p1.n_dofs(), 5);
     }
 
@@ -195,7 +192,7 @@ mod tests {
     fn inverted_tet_is_an_error_naming_it() {
         let mut m = two_tets();
         m.tets[0].swap(0, 1);
-        let e = TetSpace::new(&m, Order::P1).unwrap_err().to_string();
+        let e = FeSpace::new(&m, Order::P1).unwrap_err().to_string();
         assert!(e.contains("element 0") && e.contains("negatively"), "{e}");
     }
 }
