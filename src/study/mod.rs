@@ -8,6 +8,7 @@ pub mod dipole_fit;
 pub mod disturbance_map;
 pub mod feasibility_map;
 pub mod fem2d;
+pub mod fem2d_run;
 pub mod field_map;
 pub mod import_map;
 pub mod plots;

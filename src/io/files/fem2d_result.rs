@@ -305,3 +305,67 @@ pub fn write_fem2d_vtu(path: &Path, m: &Mesh2d, sol: &Solution) -> std::io::Resu
     )?;
     f.stage()
 }
+
+/// One row of the samples CSV of a 2-D solve, in model coordinates (m) and T: planar
+/// `(x, y)`, `(B_x, B_y)`; axisymmetric `(r, z)`, `(B_r, B_z)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Fem2dSampleRow {
+    /// A point of a sample circle about the origin, with B also in polar components.
+    Circle {
+        /// Circle radius (m).
+        radius_m: f64,
+        /// Polar angle from +x (degrees).
+        theta_deg: f64,
+        /// Point.
+        point_m: [f64; 2],
+        /// B in model components.
+        b_t: [f64; 2],
+        /// B_r and B_θ about the origin.
+        b_polar_t: [f64; 2],
+    },
+    /// A point of a sample line.
+    Line {
+        /// Point.
+        point_m: [f64; 2],
+        /// B in model components.
+        b_t: [f64; 2],
+    },
+}
+
+/// Stages the samples CSV at `path` (see `docs/fem-result.md`): header
+/// `kind,radius_m,theta_deg,<x>,<y>,<Bx>,<By>,Bpolar_r_T,Bpolar_theta_T` with the model's
+/// coordinate names, one row per sample, numbers in `{:e}`.
+pub fn write_fem2d_samples_csv(
+    path: &Path,
+    formulation: Formulation,
+    rows: &[Fem2dSampleRow],
+) -> std::io::Result<Staged> {
+    let mut f = AtomicFile::create(path)?;
+    let cols = match formulation {
+        Formulation::Planar { .. } => "x_m,y_m,Bx_T,By_T",
+        Formulation::Axisymmetric => "r_m,z_m,Br_T,Bz_T",
+    };
+    writeln!(
+        f,
+        "kind,radius_m,theta_deg,{cols},Bpolar_r_T,Bpolar_theta_T"
+    )?;
+    for r in rows {
+        match *r {
+            Fem2dSampleRow::Circle {
+                radius_m,
+                theta_deg,
+                point_m: [x, y],
+                b_t: [b1, b2],
+                b_polar_t: [br, bt],
+            } => writeln!(
+                f,
+                "circle,{radius_m:e},{theta_deg:e},{x:e},{y:e},{b1:e},{b2:e},{br:e},{bt:e}"
+            )?,
+            Fem2dSampleRow::Line {
+                point_m: [x, y],
+                b_t: [b1, b2],
+            } => writeln!(f, "line,,,{x:e},{y:e},{b1:e},{b2:e},,")?,
+        }
+    }
+    f.stage()
+}
