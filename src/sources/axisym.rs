@@ -24,6 +24,32 @@ pub struct CylindricalField {
     pub db_z_dz: f64,
 }
 
+impl CylindricalField {
+    /// The field at radius `rho` from `B_ρ/ρ`, `B_z`, `∂B_ρ/∂z` and `∂B_z/∂z`, completed by
+    /// Maxwell's equations: `∂B_ρ/∂ρ = −B_ρ/ρ − ∂B_z/∂z` (∇·B = 0) and
+    /// `∂B_z/∂ρ = ∂B_ρ/∂z − μ0 J_φ` (`(∇×B)_φ = μ0 J_φ`; `mu0_j_phi` (T/m) is 0 outside the
+    /// current).
+    #[inline(always)]
+    pub(crate) fn from_maxwell(
+        rho: f64,
+        b_rho_over_rho: f64,
+        b_z: f64,
+        db_rho_dz: f64,
+        db_z_dz: f64,
+        mu0_j_phi: f64,
+    ) -> CylindricalField {
+        CylindricalField {
+            b_rho: b_rho_over_rho * rho,
+            b_z,
+            b_rho_over_rho,
+            db_rho_drho: -b_rho_over_rho - db_z_dz,
+            db_rho_dz,
+            db_z_drho: db_rho_dz - mu0_j_phi,
+            db_z_dz,
+        }
+    }
+}
+
 /// Frame of an axisymmetric source: `center` and rotation `rot` whose columns are
 /// `(e1, e2, axis)` (local → global: `v_global = rot · v_local`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,6 +89,24 @@ impl AxisFrame {
             d
         } else {
             self.rot.tr_mul(&d)
+        }
+    }
+
+    /// Add the field of the axisymmetric source whose cylindrical field in this frame is
+    /// `field(ρ, z)` at the global `point` into `out`; `None` (on the source) sets
+    /// `out.on_source` instead.
+    #[inline]
+    pub(crate) fn accumulate_source(
+        &self,
+        point: &Vec3,
+        field: impl Fn(f64, f64) -> Option<CylindricalField>,
+        out: &mut FieldSample,
+    ) {
+        let l = self.to_local(point);
+        let rho = (l.x * l.x + l.y * l.y).sqrt();
+        match field(rho, l.z) {
+            Some(f) => self.accumulate(&l, &f, out),
+            None => out.on_source = true,
         }
     }
 

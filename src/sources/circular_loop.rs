@@ -66,51 +66,30 @@ pub fn loop_field_cylindrical(
             dr * li.j5 + 2.0 * rho * li.c5,
         )
     };
-    let b_z = c * bz_br;
-    let u = 12.0 * c * z * a * li.h5 * ig2;
-    let b_rho = u * rho;
-    let dbz_dz = -3.0 * c * z * dz_br * ig2;
-    let dbr_dz = c * m * (3.0 * li.h5 - 15.0 * z * z * li.h7 * ig2);
-    Some(CylindricalField {
-        b_rho,
-        b_z,
-        b_rho_over_rho: u,
-        db_rho_drho: -u - dbz_dz,
-        db_rho_dz: dbr_dz,
-        db_z_drho: dbr_dz,
-        db_z_dz: dbz_dz,
-    })
+    Some(CylindricalField::from_maxwell(
+        rho,
+        12.0 * c * z * a * li.h5 * ig2,
+        c * bz_br,
+        c * m * (3.0 * li.h5 - 15.0 * z * z * li.h7 * ig2),
+        -3.0 * c * z * dz_br * ig2,
+        0.0,
+    ))
 }
 
 /// B (T) and Jacobian `G[(i,j)] = ∂B_i/∂x_j` (T/m) of `lp` at the global point `point` (m),
 /// as a [`FieldSample`]; on the wire: zero field and `on_source = true`.
 pub fn loop_field_and_jacobian(lp: &CircularLoop, point: &Vec3) -> FieldSample {
-    let frame = AxisFrame::new(lp.center, lp.axis);
     let mut out = FieldSample::ZERO;
-    accumulate_loop(lp, &frame, point, &mut out);
+    lp.accumulate_field(std::slice::from_ref(point), std::slice::from_mut(&mut out));
     out
-}
-
-#[inline]
-pub(crate) fn accumulate_loop(
-    lp: &CircularLoop,
-    frame: &AxisFrame,
-    point: &Vec3,
-    out: &mut FieldSample,
-) {
-    let l = frame.to_local(point);
-    let rho = (l.x * l.x + l.y * l.y).sqrt();
-    match loop_field_cylindrical(lp.radius, lp.current, rho, l.z) {
-        Some(f) => frame.accumulate(&l, &f, out),
-        None => out.on_source = true,
-    }
 }
 
 impl FieldSource for CircularLoop {
     fn accumulate_field(&self, points: &[Vec3], out: &mut [FieldSample]) {
         let frame = AxisFrame::new(self.center, self.axis);
+        let field = |rho, z| loop_field_cylindrical(self.radius, self.current, rho, z);
         for (p, o) in points.iter().zip(out.iter_mut()) {
-            accumulate_loop(self, &frame, p, o);
+            frame.accumulate_source(p, field, o);
         }
     }
 }

@@ -5,6 +5,9 @@
 //! * [`cel_bdh`], [`cel_bdh_and`], [`cel_ke`]: the positive integrals `B = ∫cos²/Δ`,
 //!   `D = ∫sin²/Δ`, `H₃`, hence `K = B + D`, `E = B + kc²D` (and optionally one more `cel` with
 //!   the same `kc`) from a single shared Bulirsch/AGM iteration.
+//! * `bulirsch`: the one implementation of the iteration behind all of them, run on `N`
+//!   lanes side by side; the functions above are its one-lane case and the thick solenoid
+//!   (`super::thick_solenoid`) runs all ends of a Gauss–Legendre interval through it at once.
 //! * [`loop_integrals`]: the positive-integrand combinations
 //!   `J_n = ∫ Δ^{-n}` and `H_n = ∫ sin²θ cos²θ Δ^{-n}` (`Δ² = 1 − m sin²θ`, θ ∈ [0, π/2])
 //!   that the loop and sheet formulas are written in, all from one Bulirsch iteration in a
@@ -24,146 +27,188 @@ use std::f64::consts::FRAC_PI_2;
 
 /// Relative AGM agreement after which one final Bulirsch step is taken (quadratic
 /// convergence: the error after that step is below 1e-16).
-pub(crate) const ERRTOL: f64 = 1e-8;
+const ERRTOL: f64 = 1e-8;
 
 /// Most Bulirsch/AGM steps of one evaluation (see the module docs: about 12 suffice for any
 /// representable `kc > 0`); reaching it means the argument was NaN, infinite or zero.
-pub(crate) const MAX_AGM_STEPS: usize = 40;
+const MAX_AGM_STEPS: usize = 40;
 
 /// Bulirsch's generalized complete elliptic integral
 /// `cel(kc, p, a, b) = ∫₀^{π/2} (a cos²φ + b sin²φ) / ((cos²φ + p sin²φ) √(cos²φ + kc² sin²φ)) dφ`.
 ///
 /// `K(k) = cel(kc, 1, 1, 1)`, `E(k) = cel(kc, 1, 1, kc²)`. Valid for `kc ≠ 0` and any real
 /// `p ≠ 0` (Cauchy principal value for `p < 0`); `kc = 0` diverges (log) and returns ∞ or NaN.
+/// The one-lane case of the crate's one Bulirsch iteration (`bulirsch`).
 pub fn cel(kc: f64, p: f64, a: f64, b: f64) -> f64 {
-    let mut k = kc.abs();
-    let mut em = 1.0;
-    let (mut pp, mut cc, mut ss);
-    if p > 0.0 {
-        pp = p.sqrt();
-        cc = a;
-        ss = b / pp;
+    let start = if p > 0.0 {
+        CelStart::sqrt_p(p.sqrt(), a, b)
     } else {
+        // Bulirsch's transformation of p ≤ 0 to a positive parameter
         let f = kc * kc;
         let q = (1.0 - f) * (b - a * p);
         let g = 1.0 - p;
         let f = f - p;
-        pp = (f / g).sqrt();
-        cc = (a - b) / g;
-        ss = -q / (g * g * pp) + cc * pp;
+        let pp = (f / g).sqrt();
+        let cc = (a - b) / g;
+        CelStart {
+            pp,
+            cc,
+            ss: -q / (g * g * pp) + cc * pp,
+        }
+    };
+    bulirsch(&[kc.abs()], Some(&[start])).map_or(f64::NAN, |o| o.general[0])
+}
+
+/// Bulirsch's state `(pp, cc, ss)` of one integral `cel(kc, p, a, b)` before the first step.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct CelStart {
+    pp: f64,
+    cc: f64,
+    ss: f64,
+}
+
+impl CelStart {
+    /// Start of `cel(kc, p, a, b)` for `p > 0` given as `sqrt_p = √p`.
+    #[inline(always)]
+    pub(crate) fn sqrt_p(sqrt_p: f64, a: f64, b: f64) -> CelStart {
+        CelStart {
+            pp: sqrt_p,
+            cc: a,
+            ss: b / sqrt_p,
+        }
     }
-    let mut f = cc;
-    cc += ss / pp;
-    let mut g = k / pp;
-    ss = 2.0 * (ss + f * g);
-    pp += g;
-    g = em;
-    em += k;
-    let mut kk = k;
+}
+
+/// Results of [`bulirsch`], one entry per lane.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Bulirsch<const N: usize> {
+    /// `B = ∫cos²/Δ = cel(kc, 1, 1, 0)`.
+    pub b: [f64; N],
+    /// `D = ∫sin²/Δ = cel(kc, 1, 0, 1)`.
+    pub d: [f64; N],
+    /// `H₃ = ∫sin²cos²/Δ³ = cel(kc, 1, −1, 1)/m`.
+    pub h3: [f64; N],
+    /// `cel(kc, p, a, b)` of the lane's [`CelStart`] (0 without one).
+    pub general: [f64; N],
+}
+
+/// The one Bulirsch iteration (see [`cel`]) of this crate, run on `N` lanes side by side.
+///
+/// Lane `i` has the complementary modulus `kc[i] ≥ 0` and evaluates the three `p = 1`
+/// integrals `B`, `D`, `H₃` (sharing their `pp` and the AGM) and, if `general` is given,
+/// `cel(kc[i], p, a, b)` from `general[i]`. `H₃` is run as the pair `(a, b) = (−1, 1)/m`
+/// whose start value after the first step, `2(1−kc)/m = 2/(1+kc)`, is exact; after it every
+/// update adds positive terms, so there is no cancellation for any m (the classic
+/// `((2−m)K − 2E)/m²` loses ~`1/m²`). Outputs the caller does not read are optimised away
+/// after inlining (the scalar [`cel`] runs no `B`, `D`, `H₃`).
+///
+/// Structure of arrays: the lanes are independent dependency chains that the CPU overlaps
+/// and the compiler vectorises. All lanes step until every lane has converged (a lane that
+/// converged early takes extra steps, which only tightens it). `None` if a lane has not
+/// converged after [`MAX_AGM_STEPS`] (its `kc` NaN, infinite or 0: module docs).
+#[inline(always)]
+pub(crate) fn bulirsch<const N: usize>(
+    kc: &[f64; N],
+    general: Option<&[CelStart; N]>,
+) -> Option<Bulirsch<N>> {
+    let mut k = *kc;
+    let mut kk = *kc;
+    let mut g = [1.0; N];
+    let mut em = [0.0; N];
+    let mut pp1 = [0.0; N];
+    // (cc, ss) of B, D, H₃ after the first step: (1, 2kc), (1, 2), (0, 2/(1+kc))
+    let mut cc = [[1.0; N], [1.0; N], [0.0; N]];
+    let mut ss = [[0.0; N]; 3];
+    let (mut ppg, mut ccg, mut ssg) = ([1.0; N], [0.0; N], [0.0; N]);
+    for i in 0..N {
+        em[i] = 1.0 + k[i];
+        pp1[i] = 1.0 + k[i];
+        ss[0][i] = 2.0 * k[i];
+        ss[1][i] = 2.0;
+        ss[2][i] = 2.0 / (1.0 + k[i]);
+        if let Some(st) = general {
+            // Bulirsch's first step, with kk = kc
+            let CelStart { pp, cc, ss } = st[i];
+            let gi = k[i] / pp;
+            ccg[i] = cc + ss / pp;
+            ssg[i] = 2.0 * (ss + cc * gi);
+            ppg[i] = pp + gi;
+        }
+    }
     for step in 0.. {
         if step == MAX_AGM_STEPS {
-            return f64::NAN; // kc NaN, infinite or 0: no convergence (module docs)
+            return None; // no convergence (module docs)
         }
         // One more step after the AGM has met ERRTOL: the result's error is first order in
         // |g − k|, and the quadratic convergence makes that last step land below 1e-16.
-        let done = (g - k).abs() <= g * ERRTOL;
-        k = 2.0 * kk.sqrt();
-        kk = k * em;
-        f = cc;
-        cc += ss / pp;
-        g = kk / pp;
-        ss = 2.0 * (ss + f * g);
-        pp += g;
-        g = em;
-        em += k;
+        let mut done = true;
+        for i in 0..N {
+            done &= (g[i] - k[i]).abs() <= g[i] * ERRTOL;
+        }
+        for i in 0..N {
+            let kn = 2.0 * kk[i].sqrt();
+            let kkn = kn * em[i];
+            let inv = 1.0 / pp1[i];
+            let gg = kkn * inv;
+            for q in 0..3 {
+                let f = cc[q][i];
+                cc[q][i] += ss[q][i] * inv;
+                ss[q][i] = 2.0 * (ss[q][i] + f * gg);
+            }
+            pp1[i] += gg;
+            if general.is_some() {
+                let inv = 1.0 / ppg[i];
+                let f = ccg[i];
+                ccg[i] += ssg[i] * inv;
+                let g2 = kkn * inv;
+                ssg[i] = 2.0 * (ssg[i] + f * g2);
+                ppg[i] += g2;
+            }
+            g[i] = em[i];
+            em[i] += kn;
+            k[i] = kn;
+            kk[i] = kkn;
+        }
         if done {
             break;
         }
     }
-    FRAC_PI_2 * (ss + cc * em) / (em * (em + pp))
-}
-
-/// Shared Bulirsch iteration with `p = 1` for the three positive integrals
-/// `B = ∫cos²/Δ = cel(kc,1,1,0)`, `D = ∫sin²/Δ = cel(kc,1,0,1)` and
-/// `H₃ = ∫sin²cos²/Δ³ = cel(kc,1,−1,1)/m`, plus optionally `cel(kc, p, a, b)` for `p > 0`.
-///
-/// `H₃` is run as the pair `(a, b) = (−1, 1)/m` whose start value `2(1−kc)/m = 2/(1+kc)` is
-/// exact, after which every update adds positive terms: no cancellation for any m (the
-/// classic `((2−m)K − 2E)/m²` loses ~`1/m²`).
-#[inline(always)]
-fn bdh_core(kc: f64, p: f64, a: f64, b: f64, with_p: bool) -> ([f64; 3], f64) {
-    let mut k = kc;
-    let mut em = 1.0;
-    let mut pp1 = 1.0 + k;
-    // (cc, ss) after the first step for (1,0), (0,1), (−1,1)/m
-    let mut cc = [1.0, 1.0, 0.0];
-    let mut ss = [2.0 * k, 2.0, 2.0 / (1.0 + kc)];
-    let (mut ppg, mut ccg, mut ssg) = (1.0, 0.0, 0.0);
-    if with_p {
-        let sp = p.sqrt();
-        let s0 = b / sp;
-        ccg = a + s0 / sp;
-        ssg = 2.0 * (s0 + a * (k / sp));
-        ppg = sp + k / sp;
-    }
-    let mut g = em;
-    em += k;
-    let mut kk = k;
-    for step in 0.. {
-        if step == MAX_AGM_STEPS {
-            return ([f64::NAN; 3], f64::NAN); // no convergence (module docs)
-        }
-        let done = (g - k).abs() <= g * ERRTOL; // see `cel`: one extra step
-        k = 2.0 * kk.sqrt();
-        kk = k * em;
-        let inv = 1.0 / pp1;
-        let gg = kk * inv;
-        for q in 0..3 {
-            let f = cc[q];
-            cc[q] += ss[q] * inv;
-            ss[q] = 2.0 * (ss[q] + f * gg);
-        }
-        pp1 += gg;
-        if with_p {
-            let f = ccg;
-            let inv = 1.0 / ppg;
-            ccg += ssg * inv;
-            let g2 = kk * inv;
-            ssg = 2.0 * (ssg + f * g2);
-            ppg += g2;
-        }
-        g = em;
-        em += k;
-        if done {
-            break;
-        }
-    }
-    let d1 = FRAC_PI_2 / (em * (em + pp1));
-    let out = [
-        (ss[0] + cc[0] * em) * d1,
-        (ss[1] + cc[1] * em) * d1,
-        (ss[2] + cc[2] * em) * d1,
-    ];
-    let c = if with_p {
-        FRAC_PI_2 * (ssg + ccg * em) / (em * (em + ppg))
-    } else {
-        0.0
+    let mut out = Bulirsch {
+        b: [0.0; N],
+        d: [0.0; N],
+        h3: [0.0; N],
+        general: [0.0; N],
     };
-    (out, c)
+    for i in 0..N {
+        let e = em[i];
+        let d1 = FRAC_PI_2 / (e * (e + pp1[i]));
+        out.b[i] = (ss[0][i] + cc[0][i] * e) * d1;
+        out.d[i] = (ss[1][i] + cc[1][i] * e) * d1;
+        out.h3[i] = (ss[2][i] + cc[2][i] * e) * d1;
+        if general.is_some() {
+            out.general[i] = FRAC_PI_2 * (ssg[i] + ccg[i] * e) / (e * (e + ppg[i]));
+        }
+    }
+    Some(out)
 }
 
-/// `(B, D, H₃)` (see [`loop_integrals`]) for complementary modulus `kc > 0`.
+/// `(B, D, H₃)` (see [`loop_integrals`]) for complementary modulus `kc > 0`, from one
+/// shared Bulirsch iteration.
 #[inline]
 pub fn cel_bdh(kc: f64) -> (f64, f64, f64) {
-    let (o, _) = bdh_core(kc, 1.0, 0.0, 0.0, false);
-    (o[0], o[1], o[2])
+    match bulirsch(&[kc], None) {
+        Some(o) => (o.b[0], o.d[0], o.h3[0]),
+        None => (f64::NAN, f64::NAN, f64::NAN),
+    }
 }
 
 /// `(B, D, H₃, cel(kc, p, a, b))` from one shared iteration (`p > 0`).
 #[inline]
 pub fn cel_bdh_and(kc: f64, p: f64, a: f64, b: f64) -> (f64, f64, f64, f64) {
-    let (o, c) = bdh_core(kc, p, a, b, true);
-    (o[0], o[1], o[2], c)
+    match bulirsch(&[kc], Some(&[CelStart::sqrt_p(p.sqrt(), a, b)])) {
+        Some(o) => (o.b[0], o.d[0], o.h3[0], o.general[0]),
+        None => (f64::NAN, f64::NAN, f64::NAN, f64::NAN),
+    }
 }
 
 /// Complete elliptic integrals `(K(k), E(k))` from `kc = √(1−k²)` and `kc2 = kc²`:

@@ -15,6 +15,24 @@ pub struct GaussRule {
     pub w: Vec<f64>,
 }
 
+/// `(P_n(z), P_n'(z))` for `n ≥ 1`, `|z| < 1`: the three-term recurrence and
+/// `P_n' = n (z P_n − P_{n−1})/(z² − 1)`.
+fn legendre(n: usize, z: f64) -> (f64, f64) {
+    let (mut p0, mut p1) = (1.0, z);
+    for k in 2..=n {
+        let kf = k as f64;
+        let p2 = ((2.0 * kf - 1.0) * z * p1 - (kf - 1.0) * p0) / kf;
+        p0 = p1;
+        p1 = p2;
+    }
+    let dp = if n > 1 {
+        n as f64 * (z * p1 - p0) / (z * z - 1.0)
+    } else {
+        1.0
+    };
+    (p1, dp)
+}
+
 /// Gauss–Legendre rule with `n ≥ 1` nodes (Newton iteration on `P_n`).
 pub fn gauss_legendre(n: usize) -> GaussRule {
     let mut x = vec![0.0; n];
@@ -23,34 +41,15 @@ pub fn gauss_legendre(n: usize) -> GaussRule {
         // i-th largest root
         let mut z = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
         for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, z);
-            for k in 2..=n {
-                let kf = k as f64;
-                let p2 = ((2.0 * kf - 1.0) * z * p1 - (kf - 1.0) * p0) / kf;
-                p0 = p1;
-                p1 = p2;
-            }
-            let (pn, pn1) = if n == 1 { (z, 1.0) } else { (p1, p0) };
-            let dp = n as f64 * (z * pn - pn1) / (z * z - 1.0);
+            let (pn, dp) = legendre(n, z);
             let dz = pn / dp;
             z -= dz;
             if dz.abs() < 1e-16 {
                 break;
             }
         }
-        // recompute derivative at the converged root
-        let (mut p0, mut p1) = (1.0, z);
-        for k in 2..=n {
-            let kf = k as f64;
-            let p2 = ((2.0 * kf - 1.0) * z * p1 - (kf - 1.0) * p0) / kf;
-            p0 = p1;
-            p1 = p2;
-        }
-        let dp = if n > 1 {
-            n as f64 * (z * p1 - p0) / (z * z - 1.0)
-        } else {
-            1.0
-        };
+        // derivative at the converged root
+        let (_, dp) = legendre(n, z);
         let wi = 2.0 / ((1.0 - z * z) * dp * dp);
         if 2 * i + 1 == n {
             x[i] = 0.0;

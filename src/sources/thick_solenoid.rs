@@ -49,11 +49,11 @@
 
 use super::axisym::{AxisFrame, CylindricalField};
 use super::circular_loop::{LOOP_WIRE_TOL, loop_field_cylindrical};
-use super::elliptic::{ERRTOL, MAX_AGM_STEPS, cel_bdh, cel_bdh_and, loop_integrals};
+use super::elliptic::{CelStart, bulirsch, loop_integrals};
 use super::gauss::rule;
 use super::model::ThickSolenoid;
 use crate::math::{FieldSample, FieldSource, MU0, Vec3};
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::PI;
 
 /// Largest Gauss–Legendre rule used per sub-interval before bisecting.
 const NMAX: usize = 16;
@@ -110,65 +110,110 @@ fn loops_2d(r_in: f64, r_out: f64, length: f64, j: f64, rho: f64, z: f64) -> Cyl
         }
     }
     let c = j * hr * hl;
-    let u = c * acc[0];
-    let dbz_dz = c * acc[3];
-    let dbr_dz = c * acc[2];
-    CylindricalField {
-        b_rho: u * rho,
-        b_z: c * acc[1],
-        b_rho_over_rho: u,
-        db_rho_drho: -u - dbz_dz,
-        db_rho_dz: dbr_dz,
-        db_z_drho: dbr_dz,
-        db_z_dz: dbz_dz,
-    }
+    CylindricalField::from_maxwell(rho, c * acc[0], c * acc[1], c * acc[2], c * acc[3], 0.0)
 }
 
-/// Sheet (per unit surface current) and end-loop (per unit current) terms of one end,
-/// without the common factor μ0/π: returns `(ζ/g·cel(kc,γ²,1,γ), (r/g)(4r/g²)H₃,
-/// B_z^loop, B_ρ^loop)`.
+/// Sheet (per unit surface current) and end-loop (per unit current) terms of `L` ends at
+/// once, without the common factor μ0/π. Lane `i` is the end at axial offset `ζ = zeta[i]` of
+/// the sheet of radius `r = ρ + δ`, `δ = delta[i]` (passed exactly): returns, per lane,
+/// `[ζ/g·cel(kc,γ²,1,γ), (r/g)(4r/g²)H₃, B_z^loop, B_ρ^loop]` (`γ = δ/(r+ρ)`), or `None` if
+/// an elliptic iteration did not converge (overflowing geometry, module docs). All ends run
+/// through one lane-batched Bulirsch iteration ([`bulirsch`]).
 #[inline(always)]
-fn end_terms(r: f64, delta: f64, rho: f64, s: f64, p: f64, gamma: f64, zeta: f64) -> [f64; 4] {
-    let g2 = s * s + zeta * zeta;
-    let ig2 = 1.0 / g2;
-    let ig = ig2.sqrt();
-    let kc2 = (delta * delta + zeta * zeta) * ig2;
-    let m = 4.0 * r * rho * ig2;
-    let kc = kc2.sqrt();
-    let (b, d, h3, c) = if gamma != 0.0 {
-        cel_bdh_and(kc, p, 1.0, gamma)
-    } else {
-        // δ = 0 exactly (only off the z range, where both ends' jumps cancel): mean value K.
-        let (b, d, h3) = cel_bdh(kc);
-        (b, d, h3, b + d)
-    };
-    let li = loop_integrals(m, kc2, b, d, h3);
-    let cl = r * ig2 * ig;
-    let mh5 = 3.0 * m * li.h5;
-    // end-loop B_z: far form, or (m > ½) the form exactly antisymmetric about the wire
-    let bz = if m <= 0.5 {
-        r * li.j3 - rho * mh5
-    } else {
-        delta * li.j3 + 2.0 * rho * li.d
-    };
-    [
-        zeta * ig * c,
-        4.0 * r * r * ig * ig2 * li.h3,
-        cl * bz,
-        cl * zeta * mh5,
-    ]
+fn end_terms<const L: usize>(delta: &[f64; L], zeta: &[f64; L], rho: f64) -> Option<[[f64; 4]; L]> {
+    let mut r = [0.0f64; L];
+    let mut gam = [0.0f64; L];
+    let mut ig = [0.0f64; L];
+    let mut ig2 = [0.0f64; L];
+    let mut kc2 = [0.0f64; L];
+    let mut m = [0.0f64; L];
+    let mut kc = [0.0f64; L];
+    let mut start = [CelStart::default(); L];
+    for i in 0..L {
+        let ri = rho + delta[i];
+        let si = ri + rho;
+        let gi = delta[i] / si;
+        let z = zeta[i];
+        let g2 = si * si + z * z;
+        let i2 = 1.0 / g2;
+        r[i] = ri;
+        gam[i] = gi;
+        ig2[i] = i2;
+        ig[i] = i2.sqrt();
+        kc2[i] = (delta[i] * delta[i] + z * z) * i2;
+        m[i] = 4.0 * ri * rho * i2;
+        kc[i] = kc2[i].sqrt();
+        // cel(kc, γ², 1, γ) with √(γ²) = |γ| (γ = 0 only off the z range, where both ends'
+        // jumps cancel: run p = 1, b = 0 and take the mean value K below)
+        start[i] = if gi != 0.0 {
+            CelStart::sqrt_p(gi.abs(), 1.0, gi)
+        } else {
+            CelStart::sqrt_p(1.0, 1.0, 0.0)
+        };
+    }
+    let el = bulirsch(&kc, Some(&start))?;
+    let mut t = [[0.0f64; 4]; L];
+    for i in 0..L {
+        let (b, d) = (el.b[i], el.d[i]);
+        let c = if gam[i] != 0.0 { el.general[i] } else { b + d };
+        let li = loop_integrals(m[i], kc2[i], b, d, el.h3[i]);
+        let cl = r[i] * ig2[i] * ig[i];
+        let mh5 = 3.0 * m[i] * li.h5;
+        // end-loop B_z: far form, or (m > ½) the form exactly antisymmetric about the wire
+        let bz = if m[i] <= 0.5 {
+            r[i] * li.j3 - rho * mh5
+        } else {
+            delta[i] * li.j3 + 2.0 * rho * li.d
+        };
+        t[i] = [
+            zeta[i] * ig[i] * c,
+            4.0 * r[i] * r[i] * ig[i] * ig2[i] * li.h3,
+            cl * bz,
+            cl * zeta[i] * mh5,
+        ];
+    }
+    Some(t)
+}
+
+/// `Σ_i w_i f(δ_i)` of the integrand `f(δ) = [B_z sheet, B_ρ/ρ sheet, ΔB_z end loops,
+/// ΔB_ρ end loops]` at sheet radius `r = ρ + δ` (all without μ0/π), from the [`end_terms`]
+/// of each node's ends `ζ₁` (`end1`) and `ζ₂` (`end2`).
+#[inline(always)]
+fn weighted_sum(
+    w: &[f64],
+    delta: &[f64],
+    rho: f64,
+    end1: &[[f64; 4]],
+    end2: &[[f64; 4]],
+) -> [f64; 4] {
+    // −0 is the exact additive identity: one node of weight 1 (the sheet) gets its terms
+    // bit for bit, signed zeros included.
+    let mut part = [-0.0f64; 4];
+    for i in 0..w.len() {
+        let r = rho + delta[i];
+        let fac = r / (r + rho);
+        let (a, b) = (&end1[i], &end2[i]);
+        part[0] += w[i] * fac * (a[0] - b[0]);
+        part[1] += w[i] * (b[1] - a[1]);
+        part[2] += w[i] * (a[2] - b[2]);
+        part[3] += w[i] * (a[3] - b[3]);
+    }
+    part
 }
 
 /// Lanes of the batched interval evaluation (two ends per node).
 const LMAX: usize = 2 * NMAX;
 
 /// Gauss–Legendre sum over one sub-interval `δ ∈ [mid − half, mid + half]` of the
-/// integrand of [`node_terms`] (not yet multiplied by `half`). All `2n` end evaluations
-/// run through the Bulirsch iteration of [`cel_bdh_and`] side by side (structure of
-/// arrays: independent dependency chains, vectorisable); lanes that converge early take
-/// extra steps, which only tightens them. Same arithmetic as [`end_terms`] otherwise.
+/// integrand of [`weighted_sum`] (not yet multiplied by `half`), with `n` nodes: the `2n`
+/// ends form the lanes of one [`end_terms`] call.
 #[inline]
 fn interval_terms(n: usize, mid: f64, half: f64, rho: f64, z1: f64, z2: f64) -> [f64; 4] {
+    // One arm per node count: the lane count must be a compile-time constant for the lane
+    // loops to be unrolled and vectorised (that batching made the kernel 2.5× faster), and
+    // padding a smaller n into a wider arm would cost a full Bulirsch evaluation per idle
+    // lane. Over the FCC-hh cavern points n = 4 is 80 % of the intervals, n = 3, 5, 6 most of
+    // the rest. The arms are one source (`interval_lanes`), monomorphised.
     match n {
         3 => interval_lanes::<6>(mid, half, rho, z1, z2),
         4 => interval_lanes::<8>(mid, half, rho, z1, z2),
@@ -192,7 +237,6 @@ fn interval_terms(n: usize, mid: f64, half: f64, rho: f64, z1: f64, z2: f64) -> 
 fn interval_lanes<const L: usize>(mid: f64, half: f64, rho: f64, z1: f64, z2: f64) -> [f64; 4] {
     let n = L / 2;
     let gr = rule(n);
-    let nl = L;
     let mut delta = [0.0f64; L];
     let mut zeta = [0.0f64; L];
     for i in 0..n {
@@ -202,151 +246,10 @@ fn interval_lanes<const L: usize>(mid: f64, half: f64, rho: f64, z1: f64, z2: f6
         zeta[i] = z1;
         zeta[i + n] = z2;
     }
-    let mut r = [0.0f64; L];
-    let mut gam = [0.0f64; L];
-    let mut ig = [0.0f64; L];
-    let mut ig2 = [0.0f64; L];
-    let mut kc2 = [0.0f64; L];
-    let mut m = [0.0f64; L];
-    // Bulirsch state
-    let mut k = [0.0f64; L];
-    let mut em = [0.0f64; L];
-    let mut g = [0.0f64; L];
-    let mut kk = [0.0f64; L];
-    let mut pp1 = [0.0f64; L];
-    let mut cb = [0.0f64; L];
-    let mut sb = [0.0f64; L];
-    let mut cd = [0.0f64; L];
-    let mut sd = [0.0f64; L];
-    let mut ch = [0.0f64; L];
-    let mut sh = [0.0f64; L];
-    let mut ppg = [0.0f64; L];
-    let mut cg = [0.0f64; L];
-    let mut sg = [0.0f64; L];
-    for i in 0..nl {
-        let ri = rho + delta[i];
-        let si = ri + rho;
-        let gi = delta[i] / si;
-        let z = zeta[i];
-        let g2 = si * si + z * z;
-        let i2 = 1.0 / g2;
-        r[i] = ri;
-        gam[i] = gi;
-        ig2[i] = i2;
-        ig[i] = i2.sqrt();
-        kc2[i] = (delta[i] * delta[i] + z * z) * i2;
-        m[i] = 4.0 * ri * rho * i2;
-        let kci = kc2[i].sqrt();
-        k[i] = kci;
-        em[i] = 1.0 + kci;
-        g[i] = 1.0;
-        kk[i] = kci;
-        pp1[i] = 1.0 + kci;
-        cb[i] = 1.0;
-        sb[i] = 2.0 * kci;
-        cd[i] = 1.0;
-        sd[i] = 2.0;
-        ch[i] = 0.0;
-        sh[i] = 2.0 / (1.0 + kci);
-        // general p = γ², a = 1, b = γ (γ = 0 only off the z range: use b = 0, p = 1 and
-        // replace the result by the mean value K below)
-        let (sp, b) = if gi != 0.0 {
-            (gi.abs(), gi)
-        } else {
-            (1.0, 0.0)
-        };
-        let s0 = b / sp;
-        cg[i] = 1.0 + s0 / sp;
-        sg[i] = 2.0 * (s0 + kci / sp);
-        ppg[i] = sp + kci / sp;
-    }
-    for step in 0.. {
-        if step == MAX_AGM_STEPS {
-            // a lane with a NaN/infinite argument (overflowing geometry): see the module docs
-            return [f64::NAN; 4];
-        }
-        let mut done = true;
-        for i in 0..nl {
-            done &= (g[i] - k[i]).abs() <= g[i] * ERRTOL;
-        }
-        for i in 0..nl {
-            let kn = 2.0 * kk[i].sqrt();
-            let kkn = kn * em[i];
-            let inv = 1.0 / pp1[i];
-            let gg = kkn * inv;
-            let f = cb[i];
-            cb[i] += sb[i] * inv;
-            sb[i] = 2.0 * (f * gg + sb[i]);
-            let f = cd[i];
-            cd[i] += sd[i] * inv;
-            sd[i] = 2.0 * (f * gg + sd[i]);
-            let f = ch[i];
-            ch[i] += sh[i] * inv;
-            sh[i] = 2.0 * (f * gg + sh[i]);
-            pp1[i] += gg;
-            let invg = 1.0 / ppg[i];
-            let f = cg[i];
-            cg[i] += sg[i] * invg;
-            let g2 = kkn * invg;
-            sg[i] = 2.0 * (f * g2 + sg[i]);
-            ppg[i] += g2;
-            g[i] = em[i];
-            em[i] += kn;
-            k[i] = kn;
-            kk[i] = kkn;
-        }
-        if done {
-            break;
-        }
-    }
-    let mut t = [[0.0f64; L]; 4];
-    for i in 0..nl {
-        let e = em[i];
-        let d1 = FRAC_PI_2 / (e * (e + pp1[i]));
-        let b = (cb[i] * e + sb[i]) * d1;
-        let d = (cd[i] * e + sd[i]) * d1;
-        let h3 = (ch[i] * e + sh[i]) * d1;
-        let c = if gam[i] != 0.0 {
-            FRAC_PI_2 * (cg[i] * e + sg[i]) / (e * (e + ppg[i]))
-        } else {
-            b + d
-        };
-        let li = loop_integrals(m[i], kc2[i], b, d, h3);
-        let cl = r[i] * ig2[i] * ig[i];
-        let mh5 = 3.0 * m[i] * li.h5;
-        let bz = if m[i] <= 0.5 {
-            r[i] * li.j3 - rho * mh5
-        } else {
-            delta[i] * li.j3 + 2.0 * rho * li.d
-        };
-        t[0][i] = zeta[i] * ig[i] * c;
-        t[1][i] = 4.0 * r[i] * r[i] * ig[i] * ig2[i] * li.h3;
-        t[2][i] = cl * bz;
-        t[3][i] = cl * zeta[i] * mh5;
-    }
-    let mut part = [0.0f64; 4];
-    for i in 0..n {
-        let w = gr.w[i];
-        let fac = r[i] / (r[i] + rho);
-        part[0] += w * fac * (t[0][i] - t[0][i + n]);
-        part[1] += w * (t[1][i + n] - t[1][i]);
-        part[2] += w * (t[2][i] - t[2][i + n]);
-        part[3] += w * (t[3][i] - t[3][i + n]);
-    }
-    part
-}
-
-/// Integrand at sheet radius `r = ρ + δ` (δ passed exactly): `[B_z sheet, B_ρ/ρ sheet,
-/// ΔB_z end loops, ΔB_ρ end loops]`, all without μ0/π.
-#[inline(always)]
-fn node_terms(delta: f64, rho: f64, z1: f64, z2: f64) -> [f64; 4] {
-    let r = rho + delta;
-    let s = r + rho;
-    let gamma = delta / s;
-    let p = gamma * gamma;
-    let a = end_terms(r, delta, rho, s, p, gamma, z1);
-    let b = end_terms(r, delta, rho, s, p, gamma, z2);
-    [r / s * (a[0] - b[0]), b[1] - a[1], a[2] - b[2], a[3] - b[3]]
+    let Some(t) = end_terms(&delta, &zeta, rho) else {
+        return [f64::NAN; 4];
+    };
+    weighted_sum(&gr.w, &delta[..n], rho, &t[..n], &t[n..])
 }
 
 /// Semi-axis parameter ρ_B of the Bernstein ellipse of `[lo, hi]` through `x + i y`.
@@ -472,10 +375,6 @@ pub fn thick_solenoid_field_cylindrical(
         q.integrate(da, db, 0, &mut acc);
     }
     let c = MU0 / PI * j;
-    let b_z = c * acc[0];
-    let u = c * acc[1];
-    let dbz_dz = c * acc[2];
-    let dbr_dz = c * acc[3];
     let chi = |v: f64, lo: f64, hi: f64| {
         if v > lo && v < hi {
             1.0
@@ -486,15 +385,8 @@ pub fn thick_solenoid_field_cylindrical(
         }
     };
     let inside = chi(rho, r_in, r_out) * chi(z, -hl, hl);
-    CylindricalField {
-        b_rho: u * rho,
-        b_z,
-        b_rho_over_rho: u,
-        db_rho_drho: -u - dbz_dz,
-        db_rho_dz: dbr_dz,
-        db_z_drho: dbr_dz - MU0 * j * inside,
-        db_z_dz: dbz_dz,
-    }
+    let t = acc.map(|v| c * v);
+    CylindricalField::from_maxwell(rho, t[1], t[0], t[3], t[2], MU0 * j * inside)
 }
 
 /// Thin cylindrical current sheet of `radius` (m) between `z1 < z2` (m, local axis) with
@@ -516,20 +408,12 @@ pub fn sheet_field_cylindrical(
     if delta * delta + a1 * a1 <= tol2 || delta * delta + a2 * a2 <= tol2 {
         return None;
     }
-    let t = node_terms(delta, rho, a1, a2);
-    let c = MU0 / PI * k;
-    let u = c * t[1];
-    let dbz_dz = c * t[2];
-    let dbr_dz = c * t[3];
-    Some(CylindricalField {
-        b_rho: u * rho,
-        b_z: c * t[0],
-        b_rho_over_rho: u,
-        db_rho_drho: -u - dbz_dz,
-        db_rho_dz: dbr_dz,
-        db_z_drho: dbr_dz,
-        db_z_dz: dbz_dz,
-    })
+    let ends = |zeta| end_terms(&[delta], &[zeta], rho).unwrap_or([[f64::NAN; 4]]);
+    let t = weighted_sum(&[1.0], &[delta], rho, &ends(a1), &ends(a2));
+    let t = t.map(|v| MU0 / PI * k * v);
+    Some(CylindricalField::from_maxwell(
+        rho, t[1], t[0], t[3], t[2], 0.0,
+    ))
 }
 
 /// Exact on-axis field `B_z(0, 0, z)` (T) of a thick solenoid centred at z = 0 (SPEC §2):
@@ -562,37 +446,27 @@ impl ThickSolenoid {
 
 /// B (T) and Jacobian (T/m) of the thick solenoid `s` at the global point `point` (m).
 pub fn thick_solenoid_field_and_jacobian(s: &ThickSolenoid, point: &Vec3) -> FieldSample {
-    let frame = AxisFrame::new(s.center, s.axis);
     let mut out = FieldSample::ZERO;
-    accumulate_solenoid(s, &frame, point, &mut out);
+    s.accumulate_field(std::slice::from_ref(point), std::slice::from_mut(&mut out));
     out
-}
-
-#[inline]
-pub(crate) fn accumulate_solenoid(
-    s: &ThickSolenoid,
-    frame: &AxisFrame,
-    point: &Vec3,
-    out: &mut FieldSample,
-) {
-    let l = frame.to_local(point);
-    let rho = (l.x * l.x + l.y * l.y).sqrt();
-    let f = thick_solenoid_field_cylindrical(
-        s.inner_radius,
-        s.outer_radius,
-        s.length,
-        s.current_density,
-        rho,
-        l.z,
-    );
-    frame.accumulate(&l, &f, out);
 }
 
 impl FieldSource for ThickSolenoid {
     fn accumulate_field(&self, points: &[Vec3], out: &mut [FieldSample]) {
         let frame = AxisFrame::new(self.center, self.axis);
+        let (r_in, r_out, length, j) = (
+            self.inner_radius,
+            self.outer_radius,
+            self.length,
+            self.current_density,
+        );
+        let field = |rho, z| {
+            Some(thick_solenoid_field_cylindrical(
+                r_in, r_out, length, j, rho, z,
+            ))
+        };
         for (p, o) in points.iter().zip(out.iter_mut()) {
-            accumulate_solenoid(self, &frame, p, o);
+            frame.accumulate_source(p, field, o);
         }
     }
 }
