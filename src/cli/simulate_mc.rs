@@ -1,6 +1,7 @@
 //! `fluxmap simulate SCENARIO --monte-carlo N`: writes and prints a Monte-Carlo study of the
 //! scenario (`study::simulate`; the draws per its `[monte_carlo]` table, on the rayon pool):
-//! - `--out BANDS.csv` or `--out BANDS.h5`: the percentile bands (`io::files::bands`);
+//! - `--out BANDS.csv` or `--out BANDS.h5`: the percentile bands (`io::files::bands`, written
+//!   with the figure by `study::simulate_output::write_monte_carlo`);
 //! - `--plot DIR`: `monte_carlo_bands.svg` (`study::simulate_plots::bands_figure`);
 //! - `--json`: the per-run summary distributions, every failure (case, time, message), the
 //!   spreads, the wall time and the thread count.
@@ -8,49 +9,22 @@
 //! Failed runs (tumble, left the map) are counted and listed; the bands are over the others.
 //! With no successful run nothing is written and the command fails.
 
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
 use serde_json::json;
 
-use super::simulate_output::{Format, OutputArgs, format_of, plot_files};
-use crate::io::files::bands::{write_bands_csv, write_bands_h5};
-use crate::io::formats::atomic::{AtomicFile, commit_all};
+use super::simulate_output::OutputArgs;
 use crate::study::simulate::Prepared;
-use crate::study::simulate_plots::{MONTE_CARLO_FIGURE, bands_figure};
+use crate::study::simulate_output::{SimulateOutputError, write_monte_carlo};
 
 /// Runs the study and writes its outputs (checked before the runs by the caller).
 pub(super) fn monte_carlo(p: &Prepared, cases: usize, out: &OutputArgs) -> Result<()> {
     if out.csv.is_some() {
-        bail!("--csv is for single runs; with --monte-carlo, --out is the bands file");
+        return Err(SimulateOutputError::CsvWithMonteCarlo.into());
     }
     let run = p.monte_carlo(cases)?;
     let (report, wall_s) = (&run.report, run.wall_s);
     let scenario_path = &p.scenario_path;
-    let mut staged = Vec::new();
-    let ctx = || format!("writing {}", out.out.display());
-    match format_of(&out.out)? {
-        Format::Csv => {
-            let mut f = AtomicFile::create(&out.out).with_context(ctx)?;
-            write_bands_csv(&mut f, report).with_context(ctx)?;
-            staged.push(f.stage().with_context(ctx)?);
-        }
-        Format::Hdf5 => {
-            let text = std::fs::read_to_string(scenario_path)
-                .with_context(|| format!("reading {}", scenario_path.display()))?;
-            staged.push(
-                write_bands_h5(&out.out, report, text)?
-                    .stage()
-                    .with_context(ctx)?,
-            );
-        }
-    }
-    let plot_path = match &out.plot {
-        Some(dir) => {
-            let fig = bands_figure(&scenario_path.display().to_string(), report);
-            plot_files(dir, &[(MONTE_CARLO_FIGURE, fig)], &mut staged)?.pop()
-        }
-        None => None,
-    };
-    commit_all(staged)?;
+    let plot_path = write_monte_carlo(p, &run, &out.outputs())?.map(|p| p.display().to_string());
     let sc = &p.scenario;
     if out.json {
         let j = json!({

@@ -13,6 +13,7 @@ pub mod field_map;
 pub mod import_map;
 pub mod plots;
 pub mod simulate;
+pub mod simulate_output;
 pub mod simulate_plots;
 pub mod simulate_summary;
 pub mod torque_sweep;

@@ -15,7 +15,7 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::atomic::{AtomicFile, Staged};
+use super::atomic::{AtomicFile, Staged, TempDir};
 
 mod heat_map;
 use heat_map::draw_heat_map;
@@ -479,6 +479,37 @@ impl Figure {
         f.write_all(svg.as_bytes()).map_err(plot_io(path))?;
         Ok(f)
     }
+}
+
+/// Stages `figures` as `dir/<name>.svg` files for [`commit_all`](super::atomic::commit_all)
+/// and returns them with their paths. A missing `dir` is staged as a temporary directory
+/// renamed into place at the commit, so a failed run leaves neither the figures nor the
+/// directory. Every figure is rendered before anything is written.
+pub fn stage_figure_dir(
+    dir: &Path,
+    figures: &[(&str, Figure)],
+) -> Result<(Vec<Staged>, Vec<PathBuf>), PlotError> {
+    let svgs = figures
+        .iter()
+        .map(|(name, fig)| Ok((*name, fig.to_svg()?)))
+        .collect::<Result<Vec<_>, PlotError>>()?;
+    let paths = svgs.iter().map(|(n, _)| dir.join(n)).collect();
+    let mut staged = Vec::new();
+    if dir.is_dir() {
+        for (name, svg) in svgs {
+            let path = dir.join(name);
+            let mut f = AtomicFile::create(&path).map_err(plot_io(&path))?;
+            f.write_all(svg.as_bytes()).map_err(plot_io(&path))?;
+            staged.push(f.stage().map_err(plot_io(&path))?);
+        }
+    } else {
+        let d = TempDir::create(dir).map_err(plot_io(dir))?;
+        for (name, svg) in svgs {
+            d.write_file(name, svg.as_bytes()).map_err(plot_io(dir))?;
+        }
+        staged.push(d.stage().map_err(plot_io(dir))?);
+    }
+    Ok((staged, paths))
 }
 
 /// [`PlotError::Io`] of the output `path`.
