@@ -20,7 +20,7 @@
 //! | [`fem`]: elements, assembly, materials, solvers, open boundary, post | `math`, `mesh` |
 //! | [`magnet`]: dipole fits, torque sweeps, motor models | `math`, `mesh`, `fem` |
 //! | [`blimp`]: dynamics, control, trajectories, simulation | `math`, `field`, `magnet` |
-//! | [`io::formats`]: HDF5, VTK, SVG, TOML diagnostics, atomic commits | `math` |
+//! | [`io::formats`]: HDF5, VTK, SVG, bounded text reads, TOML diagnostics, atomic commits | `math` |
 //! | [`io::files`]: one module per on-disk kind | all of the above |
 //! | [`study`]: workflows, one call per user task | all of the above |
 //! | [`cli`]: parse, call the library, print | all of the above |

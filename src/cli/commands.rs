@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde_json::json;
 
-use super::progress::points_bar;
+use super::progress::with_progress;
 use super::{DisturbanceArgs, FieldmapArgs, ImportArgs, ProbeArgs, Units};
 use crate::field::batch::{evaluate_bytes, evaluate_parallel};
 use crate::field::grid::{Axis, Grid3, MAP_BYTES_PER_NODE};
@@ -87,12 +87,13 @@ pub(super) fn fieldmap(a: FieldmapArgs) -> Result<()> {
         MAP_BYTES_PER_NODE,
         VTI_MAP_BYTES_PER_POINT,
     )?;
-    let bar = points_bar(grid.len() as u64, "fieldmap");
-    let summary = fieldmap::write_field_map(&model, &grid, &text, &a.out, a.vtk.as_deref(), &|d| {
-        bar.set_position(d)
+    let total = grid.len() as u64;
+    let summary = with_progress("fieldmap", |progress| {
+        fieldmap::write_field_map(&model, &grid, &text, &a.out, a.vtk.as_deref(), &|d| {
+            progress(d, total)
+        })
     })
     .with_context(|| format!("writing {}", a.out.display()))?;
-    bar.finish_and_clear();
     if summary.on_source_points > 0 {
         eprintln!(
             "warning: {} grid points lie exactly on a filament wire or dipole; they are flagged in /on_source",
@@ -240,20 +241,17 @@ pub(super) fn disturbance(a: DisturbanceArgs) -> Result<()> {
     )?;
     crate::field::disturbance::moment_magnitude(&a.moment).context("--moment")?;
     let attitude_rad = a.attitude.map(|v| v.map(f64::to_radians));
-    let bar = points_bar(0, "disturbance");
-    let summary = disturbance_map::write_disturbance_map(
-        &a.map,
-        a.moment,
-        attitude_rad,
-        &a.out,
-        a.vtk.as_deref(),
-        &|done, total| {
-            bar.set_length(total);
-            bar.set_position(done)
-        },
-    )
+    let summary = with_progress("disturbance", |progress| {
+        disturbance_map::write_disturbance_map(
+            &a.map,
+            a.moment,
+            attitude_rad,
+            &a.out,
+            a.vtk.as_deref(),
+            progress,
+        )
+    })
     .with_context(|| format!("disturbance map from {}", a.map.display()))?;
-    bar.finish_and_clear();
     if a.json {
         print_json(
             json!({ "command": "disturbance", "map": a.map, "out": a.out, "summary": summary }),

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use serde_json::json;
 
-use super::progress::points_bar;
+use super::progress::with_progress;
 use crate::blimp::feasibility::FeasibilityParams;
 use crate::math::Vec3;
 use crate::study::feasibility_map::{FeasibilityRequest, SlicePlot, run_feasibility};
@@ -74,13 +74,7 @@ pub(super) fn feasibility(a: FeasibilityArgs) -> Result<()> {
             .zip(a.slice.clone())
             .map(|(path, slice)| SlicePlot { slice, path }),
     };
-    let bar = points_bar(0, "feasibility");
-    let run = run_feasibility(&req, &|done, total| {
-        bar.set_length(total);
-        bar.set_position(done)
-    });
-    bar.finish_and_clear();
-    let run = run?;
+    let run = with_progress("feasibility", |progress| run_feasibility(&req, progress))?;
     let s = &run.summary;
     if a.json {
         println!(

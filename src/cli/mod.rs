@@ -25,7 +25,7 @@ use clap::{Parser, Subcommand};
 /// Exact magnetic fields of coil systems, field maps and dipole disturbance maps.
 #[derive(Parser, Debug)]
 #[command(name = "fluxmap", version, about, long_about = None, propagate_version = true)]
-pub struct Cli {
+pub(crate) struct Cli {
     #[command(subcommand)]
     command: Command,
     /// Refuse a run whose estimated working memory exceeds SIZE (bytes, or with a K, M, G,
@@ -457,7 +457,10 @@ pub fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", error_chain(&e));
+            eprintln!(
+                "error: {}",
+                crate::math::error_text::error_chain(e.as_ref())
+            );
             ExitCode::FAILURE
         }
     }
@@ -491,21 +494,4 @@ fn install_signal_handlers() {
             std::process::exit(128 + sig);
         }
     });
-}
-
-/// The error and its causes joined by `: `, skipping a cause whose text the message
-/// already contains (library errors often quote their source in their own text).
-fn error_chain(e: &anyhow::Error) -> String {
-    let mut msg = String::new();
-    for cause in e.chain() {
-        let text = cause.to_string();
-        if msg.contains(&text) {
-            continue;
-        }
-        if !msg.is_empty() {
-            msg.push_str(": ");
-        }
-        msg.push_str(&text);
-    }
-    msg
 }

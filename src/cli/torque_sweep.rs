@@ -5,7 +5,7 @@
 use anyhow::Result;
 use serde_json::{Value, json};
 
-use super::progress::points_bar;
+use super::progress::with_progress;
 use super::{SolverChoice, TorqueSweepArgs};
 use crate::fem::SolveOptions;
 use crate::fem::three::BasisSolve;
@@ -37,13 +37,7 @@ pub(super) fn torque_sweep(a: TorqueSweepArgs) -> Result<()> {
         csv: a.csv.clone(),
         plot: a.plot.clone(),
     };
-    let bar = points_bar(0, "torque-sweep");
-    let run = run_torque_sweep(&req, &|done, total| {
-        bar.set_length(total);
-        bar.set_position(done)
-    });
-    bar.finish_and_clear();
-    let run = run?;
+    let run = with_progress("torque-sweep", |progress| run_torque_sweep(&req, progress))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary(&a, &run))?);
     } else {

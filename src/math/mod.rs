@@ -1,6 +1,7 @@
 //! Aliases, physical constants, frames and rotations shared by every layer.
 
 pub mod budget;
+pub mod error_text;
 mod field_source;
 pub mod frames;
 pub mod range;

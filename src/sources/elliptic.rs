@@ -2,9 +2,8 @@
 //!
 //! * [`cel`]: Bulirsch's generalized complete elliptic integral (R. Bulirsch, Numer. Math. 13
 //!   (1969) 305; the form and algorithm used by Derby & Olbert, Am. J. Phys. 78 (2010) 229).
-//! * [`cel_bdh`], [`cel_bdh_and`], [`cel_ke`]: the positive integrals `B = ∫cos²/Δ`,
-//!   `D = ∫sin²/Δ`, `H₃`, hence `K = B + D`, `E = B + kc²D` (and optionally one more `cel` with
-//!   the same `kc`) from a single shared Bulirsch/AGM iteration.
+//! * [`cel_bdh`], [`cel_ke`]: the positive integrals `B = ∫cos²/Δ`, `D = ∫sin²/Δ`, `H₃`,
+//!   hence `K = B + D`, `E = B + kc²D`, from a single shared Bulirsch/AGM iteration.
 //! * `bulirsch`: the one implementation of the iteration behind all of them, run on `N`
 //!   lanes side by side; the functions above are its one-lane case and the thick solenoid
 //!   (`super::thick_solenoid`) runs all ends of a Gauss–Legendre interval through it at once.
@@ -202,15 +201,6 @@ pub fn cel_bdh(kc: f64) -> (f64, f64, f64) {
     }
 }
 
-/// `(B, D, H₃, cel(kc, p, a, b))` from one shared iteration (`p > 0`).
-#[inline]
-pub fn cel_bdh_and(kc: f64, p: f64, a: f64, b: f64) -> (f64, f64, f64, f64) {
-    match bulirsch(&[kc], Some(&[CelStart::sqrt_p(p.sqrt(), a, b)])) {
-        Some(o) => (o.b[0], o.d[0], o.h3[0], o.general[0]),
-        None => (f64::NAN, f64::NAN, f64::NAN, f64::NAN),
-    }
-}
-
 /// Complete elliptic integrals `(K(k), E(k))` from `kc = √(1−k²)` and `kc2 = kc²`:
 /// `K = B + D`, `E = B + kc² D` (sums of positive terms).
 #[inline]
@@ -331,9 +321,6 @@ mod tests {
                 "{kc} {p} {a} {b}: {v} vs {r}"
             );
             if p > 0.0 {
-                let (bb, d, h3, c) = cel_bdh_and(kc, p, a, b);
-                assert!((c - v).abs() < 1e-15 * v.abs().max(1.0));
-                assert_eq!((bb, d, h3), cel_bdh(kc));
                 let (k, e) = cel_ke(kc, kc * kc);
                 assert!((k - cel(kc, 1.0, 1.0, 1.0)).abs() < 1e-15 * k);
                 assert!((e - cel(kc, 1.0, 1.0, kc * kc)).abs() < 1e-15 * e);
@@ -347,7 +334,6 @@ mod tests {
             assert!(cel(kc, 1.0, 1.0, 1.0).is_nan(), "{kc}");
             let (b, d, h3) = cel_bdh(kc);
             assert!(b.is_nan() && d.is_nan() && h3.is_nan(), "{kc}");
-            assert!(cel_bdh_and(kc, 0.5, 1.0, 0.5).3.is_nan(), "{kc}");
         }
         // the smallest normal kc still converges within the bound
         let (k, _) = cel_ke(f64::MIN_POSITIVE, 0.0);

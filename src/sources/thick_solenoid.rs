@@ -44,7 +44,7 @@
 //! (coordinates or sizes near 1e154 m and beyond, where `g² = (r+ρ)² + ζ²` is infinite), a
 //! non-finite point, or a point the quadrature cannot resolve within the bound gets a
 //! field and Jacobian of NaN, promptly — never a wrong finite number and never a hang. The
-//! source files bound every size and position (src/io/source_toml.rs), so only a caller's
+//! source files bound every size and position (src/io/files/source_toml.rs), so only a caller's
 //! extreme field point can meet this.
 
 use super::axisym::{AxisFrame, CylindricalField};
@@ -210,10 +210,9 @@ const LMAX: usize = 2 * NMAX;
 #[inline]
 fn interval_terms(n: usize, mid: f64, half: f64, rho: f64, z1: f64, z2: f64) -> [f64; 4] {
     // One arm per node count: the lane count must be a compile-time constant for the lane
-    // loops to be unrolled and vectorised (that batching made the kernel 2.5× faster), and
-    // padding a smaller n into a wider arm would cost a full Bulirsch evaluation per idle
-    // lane. Over the FCC-hh cavern points n = 4 is 80 % of the intervals, n = 3, 5, 6 most of
-    // the rest. The arms are one source (`interval_lanes`), monomorphised.
+    // loops to be unrolled and vectorised, and padding a smaller n into a wider arm would
+    // cost a full Bulirsch evaluation per idle lane; over a cavern's points a few small n
+    // dominate. The arms are one source (`interval_lanes`), monomorphised.
     match n {
         3 => interval_lanes::<6>(mid, half, rho, z1, z2),
         4 => interval_lanes::<8>(mid, half, rho, z1, z2),

@@ -21,6 +21,7 @@ use crate::io::files::field_map::{FieldMapReadError, FieldMapReader};
 use crate::io::files::vehicle_toml::parse_vehicle;
 use crate::io::formats::atomic::{CommitError, RunFiles, commit_all};
 use crate::io::formats::svg_plot::{PlotError, SVG_ESTIMATE_BYTES};
+use crate::io::formats::text_input::{MAX_TEXT_INPUT_BYTES, read_text_input};
 use crate::io::formats::toml_diag::TomlError;
 use crate::study::field_map::planes_per_slab;
 use crate::study::plots::feasibility_slice_figure;
@@ -445,11 +446,12 @@ pub fn run_feasibility(
     let mut files = RunFiles::new();
     files.input("--map", &req.map)?;
     files.input("--vehicle", &req.vehicle)?;
-    let vehicle_text =
-        std::fs::read_to_string(&req.vehicle).map_err(|source| FeasibilityMapError::VehicleIo {
+    let vehicle_text = read_text_input(&req.vehicle, MAX_TEXT_INPUT_BYTES).map_err(|source| {
+        FeasibilityMapError::VehicleIo {
             path: req.vehicle.clone(),
             source,
-        })?;
+        }
+    })?;
     let vehicle = parse_vehicle(&vehicle_text, &req.vehicle.display().to_string())?;
     let model = FeasibilityModel::new(&vehicle, req.params).map_err(|source| {
         FeasibilityMapError::Model {

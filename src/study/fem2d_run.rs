@@ -387,6 +387,16 @@ pub fn run_fem2d(
     });
     let stored_summary =
         serde_json::to_string_pretty(&summary).expect("a JSON value always serializes");
+    // Wall-clock phases (s). The solver's parts (setup … preconditioner; `triangular_solves`
+    // is the Krylov iterations' time with multigrid) add up to less than solve_total: the
+    // rest is vector work and line-search bookkeeping. Writing the outputs comes after.
+    summary["timings_s"] = json!({ "load_model": t_load, "mesh_and_build": t_mesh, "solve_total": t_solve,
+                   "setup": tm.setup, "assembly": tm.assembly, "assemblies": tm.n_assemblies,
+                   "symbolic": tm.symbolic, "numeric": tm.numeric,
+                   "factorizations": tm.n_factorizations, "triangular_solves": tm.solve,
+                   "preconditioner": tm.preconditioner, "preconditioner_setups": tm.n_preconditioner_setups,
+                   "nested_start": nested.as_ref().map(|n| n.seconds),
+                   "post": t2.elapsed().as_secs_f64() });
 
     let write_err = |path: &Path| {
         let path = path.to_path_buf();
@@ -414,16 +424,6 @@ pub fn run_fem2d(
     if let Some(p) = &samples_path {
         staged.push(write_fem2d_samples_csv(p, formulation, &rows).map_err(write_err(p))?);
     }
-    // Wall-clock phases (s). The solver's parts (setup … preconditioner; `triangular_solves`
-    // is the Krylov iterations' time with multigrid) add up to less than solve_total: the
-    // rest is vector work and line-search bookkeeping. `post` ends before the commit.
-    summary["timings_s"] = json!({ "load_model": t_load, "mesh_and_build": t_mesh, "solve_total": t_solve,
-                   "setup": tm.setup, "assembly": tm.assembly, "assemblies": tm.n_assemblies,
-                   "symbolic": tm.symbolic, "numeric": tm.numeric,
-                   "factorizations": tm.n_factorizations, "triangular_solves": tm.solve,
-                   "preconditioner": tm.preconditioner, "preconditioner_setups": tm.n_preconditioner_setups,
-                   "nested_start": nested.as_ref().map(|n| n.seconds),
-                   "post": t2.elapsed().as_secs_f64() });
     commit_all(staged)?;
     Ok(Fem2dRun {
         summary,

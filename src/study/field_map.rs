@@ -5,7 +5,7 @@
 //! each run is evaluated in parallel and written at its offset in contiguous datasets, so peak memory is a few run buffers whatever the grid size. With `--vtk` the
 //! runs are whole x-planes (VTK stores x fastest), so memory is then ≈ 250 B × ny·nz at
 //! least. Both files are written under temporary names and renamed together, only when
-//! both are complete (`io::atomic`).
+//! both are complete (`io::formats::atomic`).
 
 use std::path::Path;
 use std::time::Instant;

@@ -1,5 +1,5 @@
 //! The `--plot` figures of `torque-sweep`, `dipole-fit` and `feasibility` (drawn by
-//! `io::svg_plot`).
+//! `io::formats::svg_plot`).
 //!
 //! Torques in N·m about +z against the motor angle θ in degrees (SPEC §4.2 frame); the
 //! model curves are those of `magnet::model` with the fitted parameters. Feasibility: heat

@@ -1,4 +1,4 @@
-//! The `--plot DIR` figures of `fluxmap simulate` (drawn by `io::svg_plot`): for one run
+//! The `--plot DIR` figures of `fluxmap simulate` (drawn by `io::formats::svg_plot`): for one run
 //! the thesis's figure set for its PID run (thesis §5.8.1, Figs. 5.4–5.8, and the thrusts of
 //! Fig. 5.11), for a Monte-Carlo study [`MONTE_CARLO_FIGURE`] (the bands against time):
 //!

@@ -11,17 +11,7 @@ use crate::blimp::sim::runner::{Runner, SimConfig};
 use crate::blimp::sim::{NoDisturbance, SimError};
 use crate::blimp::vehicle::Vehicle;
 use crate::field::interp::FieldMap;
-
-/// `e` and its sources, joined by ": " (what the command line prints for an error).
-fn chain(e: &dyn std::error::Error) -> String {
-    let mut text = e.to_string();
-    let mut next = e.source();
-    while let Some(s) = next {
-        text += &format!(": {s}");
-        next = s.source();
-    }
-    text
-}
+use crate::math::error_text::error_chain;
 
 /// One closed-loop run of the scenario's route into `log`: the scenario's controller, built
 /// for the nominal `sc.vehicle`, flies the `plant` (which may differ, e.g. drawn by Monte
@@ -41,7 +31,7 @@ pub fn fly_into(
             .build(&sc.vehicle, sc.dt_s)
             .map_err(|e| SimError::Config {
                 what: "controller",
-                reason: chain(&e),
+                reason: error_chain(&e),
             })?;
     let mut config = SimConfig::ten_hz(sc.route.duration());
     config.control_period_s = sc.dt_s;

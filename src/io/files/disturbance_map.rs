@@ -14,7 +14,7 @@ use crate::io::files::field_map::{
     FieldMapData, FieldMapReadError, FieldMapSpec, FieldMapWriter, read_field_map,
 };
 use crate::io::formats::atomic::Staged;
-use crate::io::formats::h5read::{H5ReadError, read_dataset_f64};
+use crate::io::formats::h5read::{H5ReadError, check_shape, read_dataset_f64};
 use crate::io::formats::h5write::{AttrValue, DatasetId, H5Dtype, H5WriteError};
 use crate::io::formats::vtk::{VtiArray, VtiWriter, VtkError};
 use crate::math::{FieldSample, Vec3};
@@ -211,14 +211,7 @@ pub fn read_disturbance_map(path: &Path) -> Result<DisturbanceMapData, Disturban
     let [nx, ny, nz] = field.grid.shape();
     let read = |name: &str, shape: Vec<usize>| -> Result<Vec<f64>, H5ReadError> {
         let (found, v) = read_dataset_f64(path, name)?;
-        if found != shape {
-            return Err(H5ReadError::WrongShape {
-                path: path.to_path_buf(),
-                dataset: name.into(),
-                expected: shape,
-                found,
-            });
-        }
+        check_shape(path, name, found, shape)?;
         Ok(v)
     };
     let vectors = |v: Vec<f64>| v.chunks_exact(3).map(Vec3::from_column_slice).collect();

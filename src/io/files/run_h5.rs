@@ -1,5 +1,5 @@
 //! The HDF5 time series of a `fluxmap simulate` run (`--out RUN.h5`), written with our
-//! streaming `H5Writer` (`io::h5write`) (temporary file, renamed on finish).
+//! streaming `H5Writer` (`io::formats::h5write`) (temporary file, renamed on finish).
 //!
 //! Layout (n samples at the control instants t_k = kΔt, both ends; k thrusters; row-major,
 //! row = sample; every dataset carries `units` and `frame` string attributes):
@@ -20,7 +20,7 @@
 //!
 //! Root attributes: `scenario_toml`, `vehicle_toml` (the input texts), `controller`,
 //! `units`, `frames`, `fluxmap_version`, `control_period_s`, and when set `map` (path) and
-//! `body_moment_am2` (\[3\], body A·m²). The values are those of the CSV (`io::run_csv`),
+//! `body_moment_am2` (\[3\], body A·m²). The values are those of the CSV (`io::files::run_csv`),
 //! bit for bit.
 
 use std::path::Path;

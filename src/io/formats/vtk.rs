@@ -17,7 +17,7 @@
 //! temporaries no larger than what it computed.
 //!
 //! Like the HDF5 writer, data go to temporaries `.NAME.tmp-PID-N` beside the output
-//! (`io::atomic`); [`VtiWriter::stage`] fsyncs, a writer dropped before it removes them.
+//! (`io::formats::atomic`); [`VtiWriter::stage`] fsyncs, a writer dropped before it removes them.
 
 use super::atomic::{CommitError, OutputFileError, Staged, TempFile};
 use super::h5write::{pwrite, read_at};
