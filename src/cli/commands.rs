@@ -1,6 +1,5 @@
 //! The subcommands: read inputs, call the library, report.
 
-use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result};
@@ -8,12 +7,10 @@ use serde_json::json;
 
 use super::progress::with_progress;
 use super::{DisturbanceArgs, FieldmapArgs, ImportArgs, ProbeArgs, Units};
-use crate::field::batch::{evaluate_bytes, evaluate_parallel};
 use crate::field::grid::{Axis, Grid3, MAP_BYTES_PER_NODE};
-use crate::io::files::{probe_csv as csv, source_toml};
-use crate::io::formats::atomic::{AtomicFile, RunFiles};
-use crate::math::FieldSample;
-use crate::math::budget::MemoryBudget;
+use crate::io::files::source_toml;
+use crate::io::formats::atomic::RunFiles;
+use crate::study::probe::{ProbePoints, ProbeRequest, run_probe};
 use crate::study::{disturbance_map, field_map as fieldmap, import_map};
 
 /// Default cavern grid (m, 0.5 m spacing): covers the detector cavern (≈66 m long) and the
@@ -121,61 +118,27 @@ pub(super) fn fieldmap(a: FieldmapArgs) -> Result<()> {
 }
 
 pub(super) fn probe(a: ProbeArgs) -> Result<()> {
-    let mut files = RunFiles::new();
-    files.input("source", &a.source)?;
-    if let Some(p) = &a.points {
-        files.input("--points", p)?;
-    }
-    let (model, _) = source_toml::load_source_model(&a.source)?;
     let points = match (&a.points, &a.line) {
-        (Some(p), None) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read points file {}", p.display()))?;
-            csv::parse_points_csv(&text, &p.display().to_string())?
-        }
-        (None, Some(l)) => l.0.clone(),
+        (Some(p), None) => ProbePoints::File(p),
+        (None, Some(l)) => ProbePoints::List(&l.0),
         _ => unreachable!("clap enforces exactly one of --points/--line"),
     };
-    MemoryBudget::global().check(
-        &format!("{} probe points", points.len()),
-        evaluate_bytes(points.len() as u64),
-        "the N of `--line` (or the rows of `--points`)",
-    )?;
-    if let Some(out) = &a.out {
-        // A row: 15 numbers of up to 24 characters and the flag.
-        files.output(
-            "--out",
-            out,
-            (points.len() as u64).saturating_mul(15 * 24 + 3),
-        )?;
-        files.check()?;
-    }
-    let mut samples = vec![FieldSample::ZERO; points.len()];
-    evaluate_parallel(&model, &points, &mut samples);
-    let on_source = samples.iter().filter(|s| s.on_source).count();
-    match &a.out {
-        Some(out) => {
-            let mut f = AtomicFile::create(out)
-                .with_context(|| format!("cannot create {}", out.display()))?;
-            csv::write_probe_csv(&mut f, &points, &samples)?;
-            f.commit()
-                .with_context(|| format!("writing {}", out.display()))?;
-        }
-        None => {
-            let stdout = std::io::stdout();
-            let mut lock = std::io::BufWriter::new(stdout.lock());
-            csv::write_probe_csv(&mut lock, &points, &samples)?;
-            lock.flush()?;
-        }
-    }
-    if on_source > 0 {
-        eprintln!("warning: {on_source} points lie on a filament wire or dipole (on_source = 1)");
+    let request = ProbeRequest {
+        source: &a.source,
+        points,
+        out: a.out.as_deref(),
+    };
+    let run = run_probe(&request, &mut std::io::stdout().lock())?;
+    if run.on_source_points > 0 {
+        eprintln!(
+            "warning: {} points lie on a filament wire or dipole (on_source = 1)",
+            run.on_source_points
+        );
     }
     if a.json {
-        let bmax = samples.iter().map(|s| s.b.norm()).fold(0.0, f64::max);
         print_json(json!({
-            "command": "probe", "source": a.source, "out": a.out, "points": points.len(),
-            "on_source_points": on_source, "max_bmag_t": bmax,
+            "command": "probe", "source": a.source, "out": a.out, "points": run.points,
+            "on_source_points": run.on_source_points, "max_bmag_t": run.max_bmag_t,
         }))?;
     }
     Ok(())

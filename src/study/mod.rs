@@ -12,6 +12,7 @@ pub mod fem2d_run;
 pub mod field_map;
 pub mod import_map;
 pub mod plots;
+pub mod probe;
 pub mod simulate;
 pub mod simulate_output;
 pub mod simulate_plots;
