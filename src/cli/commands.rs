@@ -7,8 +7,10 @@ use serde_json::json;
 
 use super::progress::with_progress;
 use super::{DisturbanceArgs, FieldmapArgs, ImportArgs, ProbeArgs, Units};
-use crate::field::grid::{Axis, Grid3, MAP_BYTES_PER_NODE};
-use crate::io::files::source_toml;
+use crate::field::grid::{Axis, Grid3};
+use crate::io::files::{
+    disturbance_map as disturbance_map_file, field_map as field_map_file, source_toml,
+};
 use crate::io::formats::atomic::RunFiles;
 use crate::study::probe::{ProbePoints, ProbeRequest, run_probe};
 use crate::study::{disturbance_map, field_map as fieldmap, import_map};
@@ -22,12 +24,6 @@ const DEFAULT_Z: (f64, f64, usize) = (-45.0, 45.0, 181);
 fn axis(name: &str, r: (f64, f64, usize)) -> Result<Axis> {
     Axis::new(r.0, r.1, r.2).with_context(|| format!("--{name}"))
 }
-
-/// Bytes per grid point of a disturbance map: the field map plus force, torque and
-/// their worst cases.
-const DISTURBANCE_BYTES_PER_POINT: u64 = MAP_BYTES_PER_NODE + 8 * (3 + 3 + 1 + 1);
-/// Bytes per grid point of a field map's `.vti`: B, |B| and gradB.
-const VTI_MAP_BYTES_PER_POINT: u64 = 8 * (3 + 1 + 9);
 
 /// The outputs `--out` and `--vtk` of a map of `points` grid points, checked against the
 /// inputs already in `files`.
@@ -81,8 +77,8 @@ pub(super) fn fieldmap(a: FieldmapArgs) -> Result<()> {
         &a.out,
         a.vtk.as_deref(),
         grid.len() as u64,
-        MAP_BYTES_PER_NODE,
-        VTI_MAP_BYTES_PER_POINT,
+        field_map_file::H5_BYTES_PER_NODE,
+        field_map_file::VTI_BYTES_PER_POINT,
     )?;
     let total = grid.len() as u64;
     let summary = with_progress("fieldmap", |progress| {
@@ -199,8 +195,8 @@ pub(super) fn disturbance(a: DisturbanceArgs) -> Result<()> {
         &a.out,
         a.vtk.as_deref(),
         points,
-        DISTURBANCE_BYTES_PER_POINT,
-        8 * (3 + 3 + 1 + 1),
+        disturbance_map_file::H5_BYTES_PER_NODE,
+        disturbance_map_file::VTI_BYTES_PER_POINT,
     )?;
     crate::field::disturbance::moment_magnitude(&a.moment).context("--moment")?;
     let attitude_rad = a.attitude.map(|v| v.map(f64::to_radians));

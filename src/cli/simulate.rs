@@ -11,6 +11,7 @@ use anyhow::{Result, bail};
 
 use super::simulate_mc::monte_carlo;
 use super::simulate_output::{OutputArgs, write_outputs};
+use crate::io::files::run_csv::RUN_ROW_BYTES;
 use crate::io::formats::atomic::RunFiles;
 use crate::study::simulate::{SimulateRequest, prepare};
 use crate::study::simulate_plots::{MONTE_CARLO_FIGURE, RUN_FIGURE_NAMES};
@@ -40,8 +41,7 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
         monte_carlo_cases: a.monte_carlo,
     };
     let prepared = prepare(&request, &mut files, &mut |w| eprintln!("{w}"))?;
-    // Checked before the run so that an unwritable path fails in milliseconds. A row of
-    // the time series: about 60 numbers of up to 24 characters.
+    // Checked before the run so that an unwritable path fails in milliseconds.
     let figures: &[&str] = if a.monte_carlo.is_some() {
         &[MONTE_CARLO_FIGURE]
     } else {
@@ -50,7 +50,7 @@ pub(super) fn simulate(a: SimulateArgs) -> Result<()> {
     a.output.plan(
         &mut files,
         figures,
-        prepared.samples().saturating_mul(60 * 24),
+        prepared.samples().saturating_mul(RUN_ROW_BYTES),
     )?;
     if let Some(n) = a.monte_carlo {
         if n == 0 {

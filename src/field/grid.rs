@@ -167,9 +167,6 @@ impl Axis {
     }
 }
 
-/// Bytes per node of a field map (SPEC §6): B, gradB and |B| as f64, `on_source` as u8.
-pub const MAP_BYTES_PER_NODE: u64 = 8 * (3 + 9 + 1) + 1;
-
 /// A regular 3-D grid, the tensor product of three axes (FCC frame, m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Grid3 {

@@ -161,6 +161,13 @@ impl DisturbanceMapWriter {
     }
 }
 
+/// Bytes per node of a disturbance map file: the field map plus force, torque and their
+/// worst cases as f64.
+pub const H5_BYTES_PER_NODE: u64 =
+    crate::io::files::field_map::H5_BYTES_PER_NODE + 8 * (3 + 3 + 1 + 1);
+/// Bytes per point of a disturbance map's `.vti`: force, torque and their worst cases.
+pub const VTI_BYTES_PER_POINT: u64 = 8 * (3 + 3 + 1 + 1);
+
 /// The point arrays of a disturbance map's `.vti` (B and gradB are not repeated), in the
 /// order [`write_vti_slab`] fills them.
 pub fn disturbance_vti_arrays() -> [VtiArray; 4] {

@@ -466,6 +466,11 @@ pub fn read_field_map(path: impl AsRef<Path>) -> Result<FieldMapData> {
 
 type WriteResult<T> = std::result::Result<T, H5WriteError>;
 
+/// Bytes per node of a field map file (SPEC §6): B, gradB and |B| as f64, `on_source` as u8.
+pub const H5_BYTES_PER_NODE: u64 = 8 * (3 + 9 + 1) + 1;
+/// Bytes per point of a field map's `.vti`: B, |B| and gradB as f64.
+pub const VTI_BYTES_PER_POINT: u64 = 8 * (3 + 1 + 9);
+
 /// Default `units` attribute of a field map.
 pub const FIELD_MAP_UNITS: &str =
     "SI: grid m, B T, gradB T/m, Bmag T, force N, torque N m, moment A m^2";

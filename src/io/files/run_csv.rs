@@ -8,6 +8,10 @@ use std::io::{self, Write};
 use crate::blimp::sim::log::SimLog;
 use crate::math::Vec3;
 
+/// Bytes of one row of a run file, HDF5 or CSV, at most (about 60 numbers of up to 24
+/// characters): the disk estimate before a run.
+pub const RUN_ROW_BYTES: u64 = 60 * 24;
+
 /// The header line (no newline): see the module docs for the columns.
 pub fn run_csv_header(thruster_names: &[String]) -> String {
     const POSE: [&str; 6] = ["x_m", "y_m", "z_m", "phi_rad", "theta_rad", "psi_rad"];
