@@ -61,7 +61,7 @@ pub struct DipoleFitRequest {
 pub enum DipoleFitError {
     /// The sweep is missing, or an output cannot be written or collides with another file.
     #[error(transparent)]
-    Files(Box<CommitError>),
+    Files(#[from] CommitError),
     /// The sweep cannot be read or validated.
     #[error(transparent)]
     Sweep(#[from] SweepIoError),
@@ -79,12 +79,6 @@ pub enum DipoleFitError {
         /// I/O error.
         source: std::io::Error,
     },
-}
-
-impl From<CommitError> for DipoleFitError {
-    fn from(e: CommitError) -> Self {
-        DipoleFitError::Files(Box::new(e))
-    }
 }
 
 /// The thesis procedure at every field and the saturation law through its m2 values.

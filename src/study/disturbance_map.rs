@@ -131,6 +131,6 @@ pub fn write_disturbance_map(
     if let Some(v) = vti {
         staged.push(v.stage().map_err(MapError::from)?);
     }
-    commit_all(staged).map_err(|e| MapError::from(Box::new(e)))?;
+    commit_all(staged).map_err(MapError::from)?;
     Ok(s)
 }

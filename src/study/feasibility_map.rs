@@ -374,7 +374,7 @@ pub struct FeasibilityRequest {
 pub enum FeasibilityMapError {
     /// An input is missing, or an output cannot be written or collides with another file.
     #[error(transparent)]
-    Files(Box<CommitError>),
+    Files(#[from] CommitError),
     /// The vehicle file cannot be read.
     #[error("cannot read vehicle file {}: {source}", path.display())]
     VehicleIo {
@@ -416,12 +416,6 @@ pub enum FeasibilityMapError {
     /// The figure could not be drawn or written.
     #[error(transparent)]
     Plot(#[from] PlotError),
-}
-
-impl From<CommitError> for FeasibilityMapError {
-    fn from(e: CommitError) -> Self {
-        FeasibilityMapError::Files(Box::new(e))
-    }
 }
 
 /// A finished run.

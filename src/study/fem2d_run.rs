@@ -76,7 +76,7 @@ pub struct Fem2dRun {
 pub enum Fem2dRunError {
     /// An input is missing or an output cannot be written (nothing is written).
     #[error(transparent)]
-    Files(Box<CommitError>),
+    Files(#[from] CommitError),
     /// The model file is invalid.
     #[error(transparent)]
     Model(#[from] ModelTomlError),
@@ -155,12 +155,6 @@ pub enum Fem2dRunError {
         /// Why.
         source: MshError,
     },
-}
-
-impl From<CommitError> for Fem2dRunError {
-    fn from(e: CommitError) -> Self {
-        Fem2dRunError::Files(Box::new(e))
-    }
 }
 
 /// The samples CSV beside `out` when none is given: `<stem>-samples.csv`.

@@ -33,7 +33,7 @@ pub enum MapError {
     Vtk(#[from] VtkError),
     /// The finished outputs could not be renamed into place.
     #[error(transparent)]
-    Commit(#[from] Box<CommitError>),
+    Commit(#[from] CommitError),
 }
 
 /// What a map run produced, for reports and `--json`.
@@ -168,7 +168,7 @@ pub fn write_field_map(
     if let Some(v) = vti {
         staged.push(v.stage()?);
     }
-    commit_all(staged).map_err(Box::new)?;
+    commit_all(staged)?;
     let seconds = t0.elapsed().as_secs_f64();
     Ok(MapSummary {
         shape: grid.shape(),

@@ -164,7 +164,7 @@ pub fn import_table(
         staged.push(v.stage().map_err(MapError::from)?);
     }
     staged.push(h5.stage().map_err(MapError::from)?);
-    commit_all(staged).map_err(|e| MapError::from(Box::new(e)))?;
+    commit_all(staged).map_err(MapError::from)?;
     Ok(ImportSummary {
         shape: grid.shape(),
         spacing_m: spacing,

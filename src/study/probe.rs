@@ -48,7 +48,7 @@ pub struct ProbeRun {
 pub enum ProbeError {
     /// An input is missing or the output cannot be written.
     #[error(transparent)]
-    Files(Box<CommitError>),
+    Files(#[from] CommitError),
     /// The source model is invalid.
     #[error(transparent)]
     Source(#[from] SourceTomlError),
@@ -74,12 +74,6 @@ pub enum ProbeError {
         /// Why.
         source: std::io::Error,
     },
-}
-
-impl From<CommitError> for ProbeError {
-    fn from(e: CommitError) -> Self {
-        ProbeError::Files(Box::new(e))
-    }
 }
 
 /// Probes `r`: inputs and output checked and memory estimated before any evaluation; the

@@ -53,7 +53,7 @@ pub struct SimulateRequest<'a> {
 pub enum SimulateError {
     /// An input file is missing or unreadable (or is also an output).
     #[error(transparent)]
-    Files(#[from] Box<CommitError>),
+    Files(#[from] CommitError),
     /// The scenario or vehicle file is invalid.
     #[error(transparent)]
     Scenario(#[from] Box<TomlError>),
@@ -158,12 +158,6 @@ pub enum SimulateError {
         /// The first failure's message.
         first: String,
     },
-}
-
-impl From<CommitError> for SimulateError {
-    fn from(e: CommitError) -> Self {
-        SimulateError::Files(Box::new(e))
-    }
 }
 
 impl From<TomlError> for SimulateError {

@@ -88,7 +88,7 @@ pub enum SimulateOutputError {
     Plot(#[from] PlotError),
     /// The outputs could not be committed.
     #[error(transparent)]
-    Commit(#[from] Box<CommitError>),
+    Commit(#[from] CommitError),
 }
 
 /// The format `path` names by its extension (`.h5`/`.hdf5` or `.csv`, any case).
@@ -171,7 +171,7 @@ pub fn write_flight(
         staged.extend(files);
         plots = paths;
     }
-    commit_all(staged).map_err(Box::new)?;
+    commit_all(staged)?;
     Ok(plots)
 }
 
@@ -209,6 +209,6 @@ pub fn write_monte_carlo(
         staged.extend(files);
         plot = paths.pop();
     }
-    commit_all(staged).map_err(Box::new)?;
+    commit_all(staged)?;
     Ok(plot)
 }

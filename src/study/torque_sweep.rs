@@ -54,7 +54,7 @@ pub enum TorqueSweepError {
     Tolerance(f64),
     /// An input is missing, or an output cannot be written or collides with another file.
     #[error(transparent)]
-    Files(Box<CommitError>),
+    Files(#[from] CommitError),
     /// The motor file or an override is invalid.
     #[error(transparent)]
     Motor(#[from] Motor3dError),
@@ -78,12 +78,6 @@ pub enum TorqueSweepError {
     /// The figure could not be drawn or written.
     #[error(transparent)]
     Plot(#[from] PlotError),
-}
-
-impl From<CommitError> for TorqueSweepError {
-    fn from(e: CommitError) -> Self {
-        TorqueSweepError::Files(Box::new(e))
-    }
 }
 
 /// One geometry's solves and bookkeeping.

@@ -356,7 +356,7 @@ impl Drop for Staged {
 pub fn commit_all(staged: Vec<Staged>) -> Result<(), CommitError> {
     let mut r = registry();
     if r.interrupted {
-        return Err(CommitError::Interrupted);
+        return Err(CommitErrorKind::Interrupted.into());
     }
     let mut done: Vec<PathBuf> = Vec::new();
     let mut items = staged.into_iter();
@@ -380,12 +380,13 @@ pub fn commit_all(staged: Vec<Staged>) -> Result<(), CommitError> {
                     r.temps.retain(|p| p != &t);
                     not_written.push(std::mem::take(&mut rest.target));
                 }
-                return Err(CommitError::Rename {
+                return Err(CommitErrorKind::Rename {
                     target,
                     source,
                     written: done,
                     not_written,
-                });
+                }
+                .into());
             }
         }
     }
@@ -484,9 +485,28 @@ impl OutputFileError {
 }
 
 /// Why a run's files were refused before it started, or why its outputs could not be
-/// committed. Messages name the flag or key each path came from.
+/// committed ([`CommitErrorKind`], boxed so that the errors that wrap it stay small).
+/// Messages name the flag or key each path came from.
 #[derive(Debug, thiserror::Error)]
-pub enum CommitError {
+#[error(transparent)]
+pub struct CommitError(Box<CommitErrorKind>);
+
+impl CommitError {
+    /// What went wrong.
+    pub fn kind(&self) -> &CommitErrorKind {
+        &self.0
+    }
+}
+
+impl From<CommitErrorKind> for CommitError {
+    fn from(kind: CommitErrorKind) -> Self {
+        CommitError(Box::new(kind))
+    }
+}
+
+/// The cases of a [`CommitError`].
+#[derive(Debug, thiserror::Error)]
+pub enum CommitErrorKind {
     /// An input could not be found or read.
     #[error("{label} {path}: {source}")]
     Input {
@@ -648,7 +668,7 @@ impl RunFiles {
     /// Registers an input file (`label`: the flag or key that names it, e.g. `--map` or
     /// `scenario.toml: disturbance.map`). It must exist.
     pub fn input(&mut self, label: &str, path: &Path) -> Result<(), CommitError> {
-        let id = identity_of_existing(path).map_err(|source| CommitError::Input {
+        let id = identity_of_existing(path).map_err(|source| CommitErrorKind::Input {
             label: label.to_string(),
             path: path.to_path_buf(),
             source,
@@ -670,7 +690,7 @@ impl RunFiles {
         path: &Path,
         estimated_bytes: u64,
     ) -> Result<(), CommitError> {
-        let unwritable = |reason: String| CommitError::Unwritable {
+        let unwritable = |reason: String| CommitErrorKind::Unwritable {
             label: label.to_string(),
             path: path.to_path_buf(),
             reason,
@@ -680,13 +700,10 @@ impl RunFiles {
             .ok_or_else(|| unwritable("the path has no file name".into()))?;
         let dir = parent_dir(path);
         if !dir.is_dir() {
-            return Err(unwritable(format!(
-                "directory {} does not exist",
-                dir.display()
-            )));
+            return Err(unwritable(format!("directory {} does not exist", dir.display())).into());
         }
         if path.is_dir() {
-            return Err(unwritable("is a directory".into()));
+            return Err(unwritable("is a directory".into()).into());
         }
         let id = match identity_of_existing(path) {
             Ok(id) => id,
@@ -700,22 +717,24 @@ impl RunFiles {
             }
         };
         if let Some((l, p, i)) = self.inputs.iter().find(|(_, _, i)| i.same(&id)) {
-            return Err(CommitError::OutputIsInput {
+            return Err(CommitErrorKind::OutputIsInput {
                 label: label.to_string(),
                 path: path.to_path_buf(),
                 input_label: l.clone(),
                 input: p.clone(),
                 resolved: i.canonical.clone(),
-            });
+            }
+            .into());
         }
         if let Some(o) = self.outputs.iter().find(|o| o.id.same(&id)) {
-            return Err(CommitError::OutputTwice {
+            return Err(CommitErrorKind::OutputTwice {
                 label: label.to_string(),
                 path: path.to_path_buf(),
                 other_label: o.label.clone(),
                 other: o.path.clone(),
                 resolved: id.canonical,
-            });
+            }
+            .into());
         }
         self.outputs.push(PlannedOutput {
             label: label.to_string(),
@@ -738,11 +757,12 @@ impl RunFiles {
         estimated_bytes_each: u64,
     ) -> Result<(), CommitError> {
         if dir.exists() && !dir.is_dir() {
-            return Err(CommitError::Unwritable {
+            return Err(CommitErrorKind::Unwritable {
                 label: label.to_string(),
                 path: dir.to_path_buf(),
                 reason: "exists and is not a directory".into(),
-            });
+            }
+            .into());
         }
         if !dir.exists() {
             // The directory itself is the output until commit: nothing may collide with it.
@@ -762,7 +782,7 @@ impl RunFiles {
         for o in &self.outputs {
             TempFile::create(&o.path)
                 .map(drop)
-                .map_err(|e| CommitError::Unwritable {
+                .map_err(|e| CommitErrorKind::Unwritable {
                     label: o.label.clone(),
                     path: o.path.clone(),
                     reason: format!("cannot create a file in {}: {e}", o.dir.display()),
@@ -811,12 +831,13 @@ impl RunFiles {
             if let Some(free) = free_bytes(dir)
                 && needed > free
             {
-                return Err(CommitError::NoSpace {
+                return Err(CommitErrorKind::NoSpace {
                     dir: dir.to_path_buf(),
                     labels: labels.join(", "),
                     needed: human_bytes(needed),
                     available: human_bytes(free),
-                });
+                }
+                .into());
             }
         }
         Ok(())
@@ -824,13 +845,14 @@ impl RunFiles {
 }
 
 fn output_is_input(o: &PlannedOutput, label: &str, path: &Path, id: &Identity) -> CommitError {
-    CommitError::OutputIsInput {
+    CommitErrorKind::OutputIsInput {
         label: o.label.clone(),
         path: o.path.clone(),
         input_label: label.to_string(),
         input: path.to_path_buf(),
         resolved: id.canonical.clone(),
     }
+    .into()
 }
 
 /// Free bytes for an unprivileged user on the file system of `dir` (None when unknown).
@@ -924,8 +946,10 @@ mod tests {
         assert!(e.contains("--out") && e.contains("--map"), "{e}");
         let dotted = sub.join("..").join("map.h5");
         assert!(matches!(
-            f.output("--out", &dotted, 1),
-            Err(CommitError::OutputIsInput { .. })
+            f.output("--out", &dotted, 1)
+                .as_ref()
+                .map_err(CommitError::kind),
+            Err(CommitErrorKind::OutputIsInput { .. })
         ));
         f.output("--out", &dir.path().join("o.h5"), 1).unwrap();
         let e = f
@@ -934,18 +958,25 @@ mod tests {
             .to_string();
         assert!(e.contains("--vtk") && e.contains("--out"), "{e}");
         assert!(matches!(
-            f.output("--csv", &dir.path().join("nodir/x.csv"), 1),
-            Err(CommitError::Unwritable { .. })
+            f.output("--csv", &dir.path().join("nodir/x.csv"), 1)
+                .as_ref()
+                .map_err(CommitError::kind),
+            Err(CommitErrorKind::Unwritable { .. })
         ));
         assert!(matches!(
-            f.output("--csv", &sub, 1),
-            Err(CommitError::Unwritable { .. })
+            f.output("--csv", &sub, 1)
+                .as_ref()
+                .map_err(CommitError::kind),
+            Err(CommitErrorKind::Unwritable { .. })
         ));
         f.check().unwrap();
         let mut g = RunFiles::new();
         g.output("--out", &dir.path().join("big.h5"), u64::MAX / 2)
             .unwrap();
-        assert!(matches!(g.check(), Err(CommitError::NoSpace { .. })));
+        assert!(matches!(
+            g.check().as_ref().map_err(CommitError::kind),
+            Err(CommitErrorKind::NoSpace { .. })
+        ));
         assert!(std::fs::read_dir(dir.path()).unwrap().count() == 3);
     }
 
@@ -965,8 +996,12 @@ mod tests {
         // margins leave room for other writers changing the free space meanwhile.
         let half = free / 2 + free / 8;
         f.recheck_space(&[("--out", half)]).unwrap();
-        match f.recheck_space(&[("--vtk", half)]) {
-            Err(CommitError::NoSpace { labels, .. }) => assert_eq!(labels, "--out, --vtk"),
+        match f
+            .recheck_space(&[("--vtk", half)])
+            .as_ref()
+            .map_err(CommitError::kind)
+        {
+            Err(CommitErrorKind::NoSpace { labels, .. }) => assert_eq!(labels, "--out, --vtk"),
             other => panic!("expected NoSpace, got {other:?}"),
         }
         f.recheck_space(&[("--out", 1), ("--vtk", 1)]).unwrap();

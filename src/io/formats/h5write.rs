@@ -198,7 +198,7 @@ pub enum H5WriteError {
     File(#[from] OutputFileError),
     /// The finished file could not be renamed into place.
     #[error(transparent)]
-    Commit(#[from] Box<CommitError>),
+    Commit(#[from] CommitError),
 }
 
 type Result<T> = std::result::Result<T, H5WriteError>;
@@ -1381,7 +1381,7 @@ impl H5Writer {
     /// [`stage`](Self::stage) and rename onto the final path (an output written alone;
     /// replaces an existing file there). On error nothing appears under the final name.
     pub fn finish(self) -> Result<()> {
-        Ok(self.stage()?.commit().map_err(Box::new)?)
+        Ok(self.stage()?.commit()?)
     }
 }
 

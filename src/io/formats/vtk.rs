@@ -86,7 +86,7 @@ pub enum VtkError {
     File(#[from] OutputFileError),
     /// The finished file could not be renamed into place.
     #[error(transparent)]
-    Commit(#[from] Box<CommitError>),
+    Commit(#[from] CommitError),
 }
 
 type Result<T> = std::result::Result<T, VtkError>;
@@ -532,7 +532,7 @@ impl VtiWriter {
 
     /// [`stage`](Self::stage) and rename into place (an output written alone).
     pub fn finish(self) -> Result<()> {
-        Ok(self.stage()?.commit().map_err(Box::new)?)
+        Ok(self.stage()?.commit()?)
     }
 }
 
