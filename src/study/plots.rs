@@ -275,12 +275,22 @@ pub fn feasibility_slice_figure(r: &FeasibilityMap, model: &FeasibilityModel, s:
     }
     let label = |a: usize| format!("{} (m)", names[a]);
     let centres = |a: usize| axes[a].coordinates();
-    let ratio_map = HeatMap::new(
+    // The three maps share the slice's axes and the feasibility outline.
+    let map = |title: &str, values: Vec<f64>, palette: Palette, legend: &str| {
+        HeatMap::new(
+            title,
+            Axis::new(label(h)),
+            Axis::new(label(v)),
+            centres(h),
+            centres(v),
+            values,
+            palette,
+            legend,
+        )
+        .with_outline(feasible.clone())
+    };
+    let ratio_map = map(
         "largest demand/capacity (log10; outline: ratio = 1)",
-        Axis::new(label(h)),
-        Axis::new(label(v)),
-        centres(h),
-        centres(v),
         log_ratio,
         Palette::Diverging {
             lo: -2.0,
@@ -288,30 +298,19 @@ pub fn feasibility_slice_figure(r: &FeasibilityMap, model: &FeasibilityModel, s:
             hi: 2.0,
         },
         "log10(demand / capacity)",
-    )
-    .with_outline(feasible.clone());
-    let channel_map = HeatMap::new(
+    );
+    let channel_map = map(
         "limiting channel",
-        Axis::new(label(h)),
-        Axis::new(label(v)),
-        centres(h),
-        centres(v),
         limiting,
         Palette::Categories(model.channels().to_vec()),
         "channel",
-    )
-    .with_outline(feasible.clone());
-    let limit_map = HeatMap::new(
+    );
+    let limit_map = map(
         "largest tolerable moment magnitude (log10 A·m²)",
-        Axis::new(label(h)),
-        Axis::new(label(v)),
-        centres(h),
-        centres(v),
         log_limit,
         Palette::Sequential { lo: -4.0, hi: 0.0 },
         "log10(m0 limit / A·m²)",
-    )
-    .with_outline(feasible);
+    );
     let p = model.params();
     Figure::new(
         format!(
