@@ -1,0 +1,7 @@
+//! 2-D FEM models: solve and sample.
+
+use pyo3::prelude::*;
+
+pub(crate) fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+    Ok(())
+}
