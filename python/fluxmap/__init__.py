@@ -30,6 +30,7 @@ from . import _fluxmap
 from ._fluxmap import (  # noqa: F401
     MAX_COORD_M,
     MU0,
+    Fem2dSolution,
     FieldMap,
     FluxmapError,
     SourceModel,
@@ -40,6 +41,7 @@ from ._fluxmap import (  # noqa: F401
     open_map,
     polyline,
     solenoid,
+    solve_fem2d,
     uniform,
     write_map,
 )
@@ -54,6 +56,7 @@ __all__ = [
     "MU0",
     "DipoleFit",
     "DipoleFitResult",
+    "Fem2dSolution",
     "FieldMap",
     "Flight",
     "FluxmapError",
@@ -70,6 +73,7 @@ __all__ = [
     "open_map",
     "polyline",
     "solenoid",
+    "solve_fem2d",
     "torque_sweep",
     "uniform",
     "write_map",

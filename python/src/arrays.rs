@@ -64,12 +64,8 @@ pub(crate) fn points<const D: usize>(obj: &Bound<'_, PyAny>, what: &str) -> PyRe
         [d] if *d == D => vec![],
         _ => {
             return Err(value_err(format!(
-                "{what} must have shape (n, {D}) or ({D},), got ({})",
-                shape
-                    .iter()
-                    .map(|n| format!("{n},"))
-                    .collect::<Vec<_>>()
-                    .join(" ")
+                "{what} must have shape (n, {D}) or ({D},), got {}",
+                py_shape(&shape)
             )));
         }
     };
@@ -104,6 +100,21 @@ pub(crate) fn points<const D: usize>(obj: &Bound<'_, PyAny>, what: &str) -> PyRe
         points.push(p);
     }
     Ok(Points { points, lead })
+}
+
+/// `shape` as Python prints a tuple: `(5,)`, `(2, 4)`.
+fn py_shape(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
 }
 
 /// A float64 array of shape `lead + tail` from row-major `data`.
