@@ -21,10 +21,14 @@ def root() -> pathlib.Path:
 
 @pytest.fixture(scope="session")
 def cli():
-    """Run the fluxmap command; returns its stdout. Skips when the binary is not built."""
+    """Run the fluxmap command; returns its stdout. Skips when the binary is not built, or
+    fails then if FLUXMAP_REQUIRE_CLI is set (as .ci/run does)."""
     exe = _binary()
     if not exe.exists():
-        pytest.skip(f"{exe} not built (run `cargo build --release` at the root)")
+        msg = f"{exe} not built (run `cargo build --release` at the root)"
+        if os.environ.get("FLUXMAP_REQUIRE_CLI"):
+            pytest.fail(msg)
+        pytest.skip(msg)
 
     def run(*args, cwd=None):
         return subprocess.run(

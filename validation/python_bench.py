@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""Speed of the Python front (validation/python.md): fluxmap from Python against magpylib
+from Python, same interpreter, same points, same run.
+
+Run from the repository root in an environment with the package and magpylib installed
+(`pip install ./python magpylib==6.3.0`):
+
+    python validation/python_bench.py [--points N]
+
+1. FCC-hh coils (`fields/fcc-hh.toml`): fluxmap `field_and_jacobian` (B and the full
+   Jacobian, 12 numbers per point, all cores) against magpylib `getB` (B only) at 10⁶ random
+   cavern points, with magpylib at equal accuracy: each coil as Gauss–Legendre current
+   sheets (uniformly magnetised cylinders, as validation/bench_vs_magpylib.py builds them
+   from validation/magpylib_compare.py), with the fewest sheets per coil whose largest
+   relative error against fluxmap on a 20 000-point subset is at most 1e-10. Best of 2.
+   The Rust tool `bench_points` (if built: `cargo build --release --example bench_points`)
+   times the same evaluation on the same points, for the binding's share.
+2. Call overhead: one call with one point, `field` and `field_and_jacobian`, mean over 10⁵
+   calls (the FCC-hh model, so the time includes three solenoid evaluations).
+
+Writes validation/results/python_bench.json and prints it.
+"""
+import argparse
+import json
+import os
+import subprocess
+import tempfile
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+HERE = pathlib.Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import magpylib_compare as mc  # noqa: E402
+
+import fluxmap  # noqa: E402
+
+
+def best_of(n, f):
+    best = float("inf")
+    for _ in range(n):
+        t = time.perf_counter()
+        f()
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--points", type=int, default=1_000_000)
+    ap.add_argument("--accuracy", type=float, default=1e-10)
+    ap.add_argument("--calls", type=int, default=100_000)
+    args = ap.parse_args()
+    import magpylib
+    import tomllib
+
+    toml_path = mc.ROOT / "fields" / "fcc-hh.toml"
+    model = fluxmap.load_sources(toml_path)
+    spec = tomllib.loads(toml_path.read_text())
+    coils = [(s["center"][2], s["inner_radius"], s["outer_radius"], s["length"], s["current_density"]) for s in spec["solenoid"]]
+    pts = mc.cavern_points(np.random.default_rng(7), args.points, coils)
+    pts = np.ascontiguousarray(pts, dtype=np.float64)
+    result = {"points": len(pts), "cpus": os.cpu_count(), "magpylib_version": magpylib.__version__}
+
+    model.field_and_jacobian(pts[:1000])  # warm the thread pool
+    t_flux = best_of(2, lambda: model.field_and_jacobian(pts))
+    result["fluxmap_B_and_J"] = {"seconds": t_flux, "points_per_second": len(pts) / t_flux}
+    # The same evaluation from Rust (validation/tools/bench_points.rs), same points: what the
+    # binding adds at 10⁶ points (conversion of the arrays in and out).
+    bench = mc.ROOT / "target" / "release" / "examples" / "bench_points"
+    if bench.exists():
+        with tempfile.TemporaryDirectory() as d:
+            raw = pathlib.Path(d) / "points.bin"
+            pts.astype("<f8").tofile(raw)
+            rust = json.loads(subprocess.check_output([str(bench), str(toml_path), str(raw), "2"], text=True))
+        result["rust_bench_points_B_and_J"] = {"seconds": rust["seconds"], "points_per_second": rust["points_per_second"]}
+        result["python_over_rust_time"] = t_flux / rust["seconds"]
+
+    sub = pts[:20000]
+    b_ref = model.field(sub)
+    chosen, table = None, []
+    for n in (8, 16, 24, 32, 48, 64, 96):
+        err = float(np.max(mc.rel_errors(b_ref, mc.magpylib_solenoids(coils, n).getB(sub))))
+        table.append({"sheets_per_coil": n, "max_rel_error": err})
+        if err <= args.accuracy:
+            chosen = n
+            break
+    if chosen is None:
+        chosen = table[-1]["sheets_per_coil"]
+    result["magpylib_accuracy_scan"] = table
+    col = mc.magpylib_solenoids(coils, chosen)
+    t_mp = best_of(2, lambda: col.getB(pts))
+    result["magpylib_B_only"] = {"sheets_per_coil": chosen, "seconds": t_mp, "points_per_second": len(pts) / t_mp}
+    result["ratio_points_per_second"] = t_mp / t_flux
+
+    one = np.array([0.5, 1.0, 1.5])
+    for name in ("field", "field_and_jacobian"):
+        f = getattr(model, name)
+        f(one)
+        n = args.calls
+        t = time.perf_counter()
+        for _ in range(n):
+            f(one)
+        result[f"one_point_{name}_us"] = (time.perf_counter() - t) / n * 1e6
+
+    out = HERE / "results"
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "python_bench.json").write_text(json.dumps(result, indent=2) + "\n")
+    print(json.dumps(result, indent=2))
+
+
+if __name__ == "__main__":
+    main()
