@@ -68,7 +68,9 @@ impl Fem2dSolution {
         };
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
         let ft = py
-            .detach(|| region_force_torque(&self.sol, &self.setup.problem, &refs, [about.0, about.1]))
+            .detach(|| {
+                region_force_torque(&self.sol, &self.setup.problem, &refs, [about.0, about.1])
+            })
             .map_err(|e| lib_err(&e))?;
         let d = PyDict::new(py);
         d.set_item("regions", names)?;
@@ -131,8 +133,7 @@ fn solve_fem2d(
         }
         spec.refine_mesh_sizes(refine);
         let setup = build_fem2d(&spec, &origin, &MeshOptions::default())?;
-        let (sol, _) =
-            solve_fem2d_nested(&spec, &setup, &origin, &NestedStartOptions::default())?;
+        let (sol, _) = solve_fem2d_nested(&spec, &setup, &origin, &NestedStartOptions::default())?;
         Ok((setup, sol))
     });
     let (setup, sol) = r.map_err(|e| lib_err(&*e))?;
