@@ -23,6 +23,11 @@ def test_fem2d_samples_and_force_equal_cli(root, cli, tmp_path):
         sol.field(np.array([[-1.0, 0.0]]))  # r < 0
     with pytest.raises(fluxmap.FluxmapError, match="unknown region"):
         sol.force_torque("coil")
+    # the memory checks of `fluxmap fem2d` hold: refused before meshing
+    with pytest.raises(fluxmap.FluxmapError, match="more than the limit"):
+        fluxmap.solve_fem2d(model, refine=1e4)
+    with pytest.raises(ValueError, match="order must be 1 or 2"):
+        fluxmap.solve_fem2d(model, order=3)
 
 
 def test_torque_sweep_and_dipole_fit_equal_cli(root, cli, tmp_path):
