@@ -73,8 +73,11 @@ def test_fly_equals_cli_run_csv(root, cli, tmp_path):
     cli("simulate", root / "scenarios/station-hold.toml", "--map", tmp_path / "small.h5",
         "--out", tmp_path / "run.csv")
     run = np.loadtxt(tmp_path / "run.csv", delimiter=",", skiprows=1)
-    assert np.array_equal(run[:, 0], f.t)
-    assert np.array_equal(run[:, 1:7], f.eta)
-    assert np.array_equal(run[:, -3:], f.B_cv_fcc)
+    # every column of the run CSV: t, η, ν, η_d, e, thrusts, magnetic wrench, B at the CV
+    ours = np.column_stack([f.t, f.eta, f.nu, f.eta_des, f.error, f.thrust,
+                            f.magnetic_wrench_body, f.B_cv_fcc])
+    assert run.shape == ours.shape
+    assert np.array_equal(run, ours)
+    assert f.summary["samples"] == 1201
     with pytest.raises(fluxmap.FluxmapError, match="No such file"):
         fluxmap.fly(root / "scenarios/station-hold.toml", map=tmp_path / "none.h5")
