@@ -153,7 +153,7 @@ def dipole_fit(
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class TorqueSweep:
     """A 3-D torque sweep (:func:`torque_sweep`): one row per (geometry, field, angle),
     geometries outer, then fields, then angles. θ in degrees from the field direction +y
@@ -209,7 +209,7 @@ def torque_sweep(
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Flight:
     """Time series of one scenario flight (:func:`fly`), n samples at the control instants,
     k thrusters; the layout of ``fluxmap simulate --out RUN.h5``.
