@@ -269,7 +269,8 @@ fn axis(name: &str, a: (f64, f64, usize)) -> PyResult<Axis> {
 
 /// Evaluate `sources` on the grid `x`, `y`, `z` (each `(start, stop, n)`, m, FCC) and write
 /// the SPEC §6 field map to `out` (HDF5), and a `.vti` to `vtk`; the same checks and files
-/// as `fluxmap fieldmap` (outputs must be new files in existing directories, all or none).
+/// as `fluxmap fieldmap` (outputs in existing directories, distinct from each other, checked
+/// against the free disk space before the work; written all or none).
 /// Returns the summary of `fluxmap fieldmap --json` as a dict.
 #[pyfunction]
 #[pyo3(signature = (sources, out, x, y, z, vtk = None))]
