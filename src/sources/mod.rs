@@ -18,6 +18,7 @@ pub mod circular_loop;
 pub mod dipole;
 pub mod elliptic;
 pub mod gauss;
+pub mod magnet;
 mod model;
 pub mod segment;
 pub mod thick_solenoid;
@@ -25,7 +26,13 @@ pub mod thick_solenoid;
 pub use axisym::{AxisFrame, CylindricalField};
 pub use circular_loop::{loop_field_and_jacobian, loop_field_cylindrical};
 pub use dipole::dipole_field_and_jacobian;
-pub use model::{CircularLoop, PointDipole, Polyline, SourceModel, ThickSolenoid};
+pub use magnet::{
+    cuboid_field_and_jacobian, cylinder_field_and_jacobian, sphere_field_and_jacobian,
+};
+pub use model::{
+    CircularLoop, CuboidMagnet, CylinderMagnet, PointDipole, Polyline, SourceModel, SphereMagnet,
+    ThickSolenoid,
+};
 pub use segment::{polyline_field_and_jacobian, segment_field_and_jacobian};
 pub use thick_solenoid::{
     sheet_field_cylindrical, thick_solenoid_axial_field, thick_solenoid_field_and_jacobian,

@@ -2,7 +2,10 @@
 //! positive sizes, finite numbers) by whoever built it (TOML loader or API caller).
 
 use super::dipole::dipole_field_and_jacobian;
-use crate::math::{FieldSample, FieldSource, Vec3};
+use super::magnet::{
+    cuboid_field_and_jacobian, cylinder_field_and_jacobian, sphere_field_and_jacobian,
+};
+use crate::math::{FieldSample, FieldSource, MU0, Mat3, Vec3};
 
 /// Thick finite solenoid: annulus `inner_radius ≤ ρ ≤ outer_radius`, `|ζ| ≤ length/2`
 /// along `axis` around `center`, uniform azimuthal current density `current_density`
@@ -66,6 +69,139 @@ pub struct PointDipole {
     pub moment: Vec3,
 }
 
+/// Uniformly polarized cuboid magnet (kernel: [`cuboid_field_and_jacobian`]).
+///
+/// Local frame: centre at `position`, edges along the local axes; `orientation` is the
+/// rotation `R` whose columns are the local axes in the model frame
+/// (`p_model = position + R p_local`, magpylib's convention); `polarization` is given in the
+/// local frame (it turns with the magnet).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CuboidMagnet {
+    /// Label used in messages.
+    pub name: String,
+    /// Centre (m, model frame).
+    pub position: Vec3,
+    /// Rotation local → model (orthonormal, det +1).
+    pub orientation: Mat3,
+    /// Full side lengths along the local x, y, z axes (m).
+    pub dimensions: Vec3,
+    /// Polarization `J = μ0 M` (T, local frame).
+    pub polarization: Vec3,
+}
+
+/// Uniformly polarized solid cylinder magnet, axis = local z (kernel:
+/// [`cylinder_field_and_jacobian`]); frame conventions as [`CuboidMagnet`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct CylinderMagnet {
+    /// Label used in messages.
+    pub name: String,
+    /// Centre (m, model frame).
+    pub position: Vec3,
+    /// Rotation local → model (orthonormal, det +1).
+    pub orientation: Mat3,
+    /// Diameter (m).
+    pub diameter: f64,
+    /// Height along the local z axis (m).
+    pub height: f64,
+    /// Polarization `J = μ0 M` (T, local frame: z axial, x/y diametral).
+    pub polarization: Vec3,
+}
+
+/// Uniformly polarized sphere magnet (kernel: [`sphere_field_and_jacobian`]); frame
+/// conventions as [`CuboidMagnet`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SphereMagnet {
+    /// Label used in messages.
+    pub name: String,
+    /// Centre (m, model frame).
+    pub position: Vec3,
+    /// Rotation local → model (orthonormal, det +1).
+    pub orientation: Mat3,
+    /// Diameter (m).
+    pub diameter: f64,
+    /// Polarization `J = μ0 M` (T, local frame).
+    pub polarization: Vec3,
+}
+
+/// Add a magnet's local-frame kernel result at each point: rotate the point into the local
+/// frame, evaluate, rotate back (`B = R b`, `G = R g Rᵀ`); `None` sets `on_source`.
+#[inline]
+fn accumulate_magnet(
+    position: &Vec3,
+    orientation: &Mat3,
+    points: &[Vec3],
+    out: &mut [FieldSample],
+    kernel: impl Fn(&Vec3) -> Option<(Vec3, Mat3)>,
+) {
+    let identity = *orientation == Mat3::identity();
+    for (p, o) in points.iter().zip(out.iter_mut()) {
+        let d = p - position;
+        let local = if identity { d } else { orientation.tr_mul(&d) };
+        match kernel(&local) {
+            Some((b, g)) if identity => {
+                o.b += b;
+                o.g += g;
+            }
+            Some((b, g)) => {
+                o.b += orientation * b;
+                o.g += orientation * g * orientation.transpose();
+            }
+            None => o.on_source = true,
+        }
+    }
+}
+
+impl FieldSource for CuboidMagnet {
+    fn accumulate_field(&self, points: &[Vec3], out: &mut [FieldSample]) {
+        accumulate_magnet(&self.position, &self.orientation, points, out, |q| {
+            cuboid_field_and_jacobian(&self.dimensions, &self.polarization, q)
+        });
+    }
+}
+
+impl FieldSource for CylinderMagnet {
+    fn accumulate_field(&self, points: &[Vec3], out: &mut [FieldSample]) {
+        accumulate_magnet(&self.position, &self.orientation, points, out, |q| {
+            cylinder_field_and_jacobian(self.diameter, self.height, &self.polarization, q)
+        });
+    }
+}
+
+impl FieldSource for SphereMagnet {
+    fn accumulate_field(&self, points: &[Vec3], out: &mut [FieldSample]) {
+        accumulate_magnet(&self.position, &self.orientation, points, out, |q| {
+            Some(sphere_field_and_jacobian(
+                self.diameter,
+                &self.polarization,
+                q,
+            ))
+        });
+    }
+}
+
+impl CuboidMagnet {
+    /// Whether the model-frame point `p` lies inside (or on the surface of) the magnet.
+    pub fn contains(&self, p: &Vec3) -> bool {
+        let l = self.orientation.tr_mul(&(p - self.position));
+        (0..3).all(|i| l[i].abs() <= 0.5 * self.dimensions[i])
+    }
+}
+
+impl CylinderMagnet {
+    /// Whether the model-frame point `p` lies inside (or on the surface of) the magnet.
+    pub fn contains(&self, p: &Vec3) -> bool {
+        let l = self.orientation.tr_mul(&(p - self.position));
+        l.x.hypot(l.y) <= 0.5 * self.diameter && l.z.abs() <= 0.5 * self.height
+    }
+}
+
+impl SphereMagnet {
+    /// Whether the model-frame point `p` lies inside (or on the surface of) the magnet.
+    pub fn contains(&self, p: &Vec3) -> bool {
+        (p - self.position).norm() <= 0.5 * self.diameter
+    }
+}
+
 /// A superposition of sources plus a uniform background field.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SourceModel {
@@ -77,8 +213,33 @@ pub struct SourceModel {
     pub polylines: Vec<Polyline>,
     /// Point dipoles.
     pub dipoles: Vec<PointDipole>,
+    /// Cuboid permanent magnets.
+    pub cuboids: Vec<CuboidMagnet>,
+    /// Cylinder permanent magnets.
+    pub cylinders: Vec<CylinderMagnet>,
+    /// Sphere permanent magnets.
+    pub spheres: Vec<SphereMagnet>,
     /// Uniform background field (T).
     pub uniform: Vec3,
+}
+
+impl SourceModel {
+    /// Magnetization `M = J/μ0` (A/m, model frame) at the model-frame point `p`: the sum over
+    /// the magnets that contain `p` (surface included), zero outside every magnet; with it a
+    /// caller forms `H = B/μ0 − M`.
+    pub fn magnetization_a_per_m(&self, p: &Vec3) -> Vec3 {
+        let mut j = Vec3::zeros();
+        for m in self.cuboids.iter().filter(|m| m.contains(p)) {
+            j += m.orientation * m.polarization;
+        }
+        for m in self.cylinders.iter().filter(|m| m.contains(p)) {
+            j += m.orientation * m.polarization;
+        }
+        for m in self.spheres.iter().filter(|m| m.contains(p)) {
+            j += m.orientation * m.polarization;
+        }
+        j / MU0
+    }
 }
 
 impl FieldSource for PointDipole {
@@ -114,6 +275,15 @@ impl FieldSource for SourceModel {
         }
         for d in &self.dipoles {
             d.accumulate_field(points, out);
+        }
+        for m in &self.cuboids {
+            m.accumulate_field(points, out);
+        }
+        for m in &self.cylinders {
+            m.accumulate_field(points, out);
+        }
+        for m in &self.spheres {
+            m.accumulate_field(points, out);
         }
     }
 }
@@ -153,6 +323,28 @@ mod tests {
                 name: "d".into(),
                 position: Vec3::zeros(),
                 moment: Vec3::z(),
+            }],
+            cuboids: vec![CuboidMagnet {
+                name: "c".into(),
+                position: Vec3::zeros(),
+                orientation: Mat3::identity(),
+                dimensions: Vec3::repeat(1.0),
+                polarization: Vec3::z(),
+            }],
+            cylinders: vec![CylinderMagnet {
+                name: "y".into(),
+                position: Vec3::zeros(),
+                orientation: Mat3::identity(),
+                diameter: 1.0,
+                height: 1.0,
+                polarization: Vec3::new(1.0, 0.0, 1.0),
+            }],
+            spheres: vec![SphereMagnet {
+                name: "s".into(),
+                position: Vec3::zeros(),
+                orientation: Mat3::identity(),
+                diameter: 1.0,
+                polarization: Vec3::z(),
             }],
             uniform: Vec3::zeros(),
         };

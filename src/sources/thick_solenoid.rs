@@ -73,7 +73,7 @@ const KAPPA_LOOPS: f64 = 300.0;
 
 /// Nodes for ~1e-15 from the Bernstein parameter (at least [`NMIN`], at most the table).
 #[inline(always)]
-fn nodes_for(rb: f64) -> usize {
+pub(crate) fn nodes_for(rb: f64) -> usize {
     let lr = rb.ln();
     if lr > 0.0 {
         ((TOL_EXP / (2.0 * lr)).ceil() as usize).clamp(NMIN, super::gauss::MAX_NODES)
@@ -253,7 +253,7 @@ fn interval_lanes<const L: usize>(mid: f64, half: f64, rho: f64, z1: f64, z2: f6
 
 /// Semi-axis parameter ρ_B of the Bernstein ellipse of `[lo, hi]` through `x + i y`.
 #[inline(always)]
-fn bernstein(lo: f64, hi: f64, x: f64, y: f64) -> f64 {
+pub(crate) fn bernstein(lo: f64, hi: f64, x: f64, y: f64) -> f64 {
     let il = 2.0 / (hi - lo);
     let zx = (2.0 * x - (lo + hi)) * 0.5 * il;
     let zy = y * il;

@@ -673,6 +673,7 @@ fn analytic_jacobians_vs_finite_differences_every_kind() {
             moment: Vec3::new(0.3, 0.1, -0.5),
         }],
         uniform: Vec3::new(0.01, 0.0, 0.02),
+        ..Default::default()
     };
     let mut worst: f64 = 0.0;
     for p in [
@@ -920,6 +921,7 @@ fn on_source_points_are_flagged_and_finite() {
             moment: Vec3::z(),
         }],
         uniform: Vec3::zeros(),
+        ..Default::default()
     };
     let on = [
         Vec3::new(0.5, 0.0, 3.0),

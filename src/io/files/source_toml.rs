@@ -13,7 +13,21 @@
 //! [[polyline]]   # name?, points = [[x,y,z], ...], current (A), closed = true|false
 //! [[dipole]]     # name?, position, moment = [mx, my, mz] (A·m²)
 //! [uniform]      # field = [Bx, By, Bz] (T)
+//! [[cuboid]]     # name?, position (m), dimensions = [lx, ly, lz] (full sides, m),
+//!                # polarization = [Jx, Jy, Jz] (T, local frame), orientation?
+//! [[cylinder]]   # name?, position, diameter, height (m; axis = local z), polarization,
+//!                # orientation?
+//! [[sphere]]     # name?, position, diameter, polarization, orientation?
 //! ```
+//!
+//! Magnet orientation (optional, default identity; at most one of the two keys): the rotation
+//! `R` taking local to model components (`p_model = position + R p_local`; its columns are
+//! the magnet's axes in the model frame, magpylib's convention), given as
+//! `rotation = [[R00, R01, R02], [R10, R11, R12], [R20, R21, R22]]` (rows of R; orthonormal
+//! to 1e-9 in every entry of `RᵀR − I`, determinant +1 to 1e-9) or
+//! `quaternion = [w, x, y, z]` (scalar first; normalised on reading, so any finite non-zero
+//! quaternion is accepted). The polarization `J = μ0 M` is given in the local frame and turns
+//! with the magnet.
 //!
 //! Every problem is reported with the key and the 1-based line it is on: unknown or missing
 //! keys, arrays of the wrong length (short or long), values outside the ranges below,
@@ -34,13 +48,20 @@
 //! | `central_field`, `uniform.field` components | \|B\| ≤ 1e4 T |
 //! | `current` | \|I\| ≤ 1e12 A |
 //! | `moment` components | \|m\| ≤ 1e12 A·m² |
+//! | `dimensions` components, `diameter`, `height` (magnets) | 1e-9 m ≤ value ≤ 1e6 m |
+//! | `polarization` components and \|J\| (magnets) | ≤ 100 T |
+//! | `rotation` entries | finite; orthonormal to 1e-9, det +1 to 1e-9 |
+//! | `quaternion` components | finite, not all zero (normalised without overflow) |
 
 use serde::Deserialize;
 use toml::Spanned;
 
 use crate::io::formats::toml_diag::{self, Diag, Exact, Limits, TomlError};
-use crate::math::Vec3;
-use crate::sources::{CircularLoop, PointDipole, Polyline, SourceModel, ThickSolenoid};
+use crate::math::{Mat3, Vec3};
+use crate::sources::{
+    CircularLoop, CuboidMagnet, CylinderMagnet, PointDipole, Polyline, SourceModel, SphereMagnet,
+    ThickSolenoid,
+};
 
 /// The FCC-hh baseline detector magnet (`fields/fcc-hh.toml`), built into the binary so
 /// that `fluxmap fieldmap` works with no arguments.
@@ -61,6 +82,10 @@ const FIELD_T: Limits = Limits::magnitude(1e4, "T");
 const CURRENT_A: Limits = Limits::magnitude(1e12, "A");
 /// Dipole moment components (A·m²).
 const MOMENT: Limits = Limits::magnitude(1e12, "A·m²");
+/// Magnet polarization components and magnitude (T).
+const POLARIZATION_T: Limits = Limits::magnitude(100.0, "T");
+/// Tolerance of a magnet's `rotation` matrix: orthonormality and determinant.
+const ROTATION_TOL: f64 = 1e-9;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -74,6 +99,12 @@ struct RawFile {
     #[serde(default)]
     dipole: Vec<RawDipole>,
     uniform: Option<RawUniform>,
+    #[serde(default)]
+    cuboid: Vec<RawCuboid>,
+    #[serde(default)]
+    cylinder: Vec<RawCylinder>,
+    #[serde(default)]
+    sphere: Vec<RawSphere>,
 }
 
 type S<T> = Spanned<T>;
@@ -119,6 +150,40 @@ struct RawDipole {
     name: Option<String>,
     position: V3,
     moment: V3,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCuboid {
+    name: Option<String>,
+    position: V3,
+    dimensions: V3,
+    polarization: V3,
+    rotation: Option<S<Exact<Exact<f64, 3>, 3>>>,
+    quaternion: Option<S<Exact<f64, 4>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCylinder {
+    name: Option<String>,
+    position: V3,
+    diameter: S<f64>,
+    height: S<f64>,
+    polarization: V3,
+    rotation: Option<S<Exact<Exact<f64, 3>, 3>>>,
+    quaternion: Option<S<Exact<f64, 4>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSphere {
+    name: Option<String>,
+    position: V3,
+    diameter: S<f64>,
+    polarization: V3,
+    rotation: Option<S<Exact<Exact<f64, 3>, 3>>>,
+    quaternion: Option<S<Exact<f64, 4>>>,
 }
 
 #[derive(Deserialize)]
@@ -172,6 +237,118 @@ impl Checker<'_> {
         let s = Vec3::new(a[0] / scale, a[1] / scale, a[2] / scale);
         Ok(s / s.norm())
     }
+
+    /// A magnet's polarization: components and magnitude within [`POLARIZATION_T`].
+    fn polarization(&self, key: String, v: &V3) -> Result<Vec3, SourceTomlError> {
+        let j = self.vec3(key.clone(), v, POLARIZATION_T)?;
+        self.within_at(key, v.span(), j.norm(), POLARIZATION_T)
+            .map_err(|e| match e {
+                TomlError::Invalid {
+                    origin,
+                    line,
+                    key,
+                    message,
+                } => TomlError::Invalid {
+                    origin,
+                    line,
+                    key,
+                    message: format!("magnitude {message}"),
+                },
+                other => other,
+            })?;
+        Ok(j)
+    }
+
+    /// A magnet's orientation from `rotation` (rows of R) or `quaternion` ([w, x, y, z]);
+    /// identity when neither is given (module docs).
+    fn orientation(
+        &self,
+        key: impl Fn(&str) -> String,
+        rotation: &Option<S<Exact<Exact<f64, 3>, 3>>>,
+        quaternion: &Option<S<Exact<f64, 4>>>,
+    ) -> Result<Mat3, SourceTomlError> {
+        match (rotation, quaternion) {
+            (None, None) => Ok(Mat3::identity()),
+            (Some(r), Some(_)) => Err(self.invalid(
+                key("rotation"),
+                r.span(),
+                "give at most one of `rotation` and `quaternion`, not both",
+            )),
+            (Some(r), None) => {
+                let rows = r.get_ref();
+                let mut m = Mat3::zeros();
+                for i in 0..3 {
+                    for j in 0..3 {
+                        let x = rows[i][j];
+                        if !x.is_finite() {
+                            return Err(self.invalid(
+                                format!("{}[{i}][{j}]", key("rotation")),
+                                r.span(),
+                                format!("{x} is not a finite number"),
+                            ));
+                        }
+                        m[(i, j)] = x;
+                    }
+                }
+                let off = (m.transpose() * m - Mat3::identity()).abs().max();
+                if !(off <= ROTATION_TOL) {
+                    return Err(self.invalid(
+                        key("rotation"),
+                        r.span(),
+                        format!(
+                            "must be orthonormal to {ROTATION_TOL:e} (largest entry of RᵀR − I is {off:e})"
+                        ),
+                    ));
+                }
+                let det = m.determinant();
+                if !((det - 1.0).abs() <= ROTATION_TOL) {
+                    return Err(self.invalid(
+                        key("rotation"),
+                        r.span(),
+                        format!("must be a proper rotation, determinant +1 (got {det})"),
+                    ));
+                }
+                Ok(m)
+            }
+            (None, Some(q)) => {
+                let a = q.get_ref();
+                if let Some(i) = a.iter().position(|x| !x.is_finite()) {
+                    return Err(self.invalid(
+                        format!("{}[{i}]", key("quaternion")),
+                        q.span(),
+                        format!("{} is not a finite number", a[i]),
+                    ));
+                }
+                let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                if scale == 0.0 {
+                    return Err(self.invalid(
+                        key("quaternion"),
+                        q.span(),
+                        "quaternion has zero length",
+                    ));
+                }
+                let v = nalgebra::Vector4::new(a[0], a[1], a[2], a[3]) / scale;
+                let v = v / v.norm();
+                Ok(quaternion_rotation(v[0], v[1], v[2], v[3]))
+            }
+        }
+    }
+}
+
+/// Rotation matrix of the unit quaternion `w + x i + y j + z k` (Hamilton convention; the
+/// rotation `v ↦ q v q*`).
+pub fn quaternion_rotation(w: f64, x: f64, y: f64, z: f64) -> Mat3 {
+    Mat3::new(
+        1.0 - 2.0 * (y * y + z * z),
+        2.0 * (x * y - w * z),
+        2.0 * (x * z + w * y),
+        2.0 * (x * y + w * z),
+        1.0 - 2.0 * (x * x + z * z),
+        2.0 * (y * z - w * x),
+        2.0 * (x * z - w * y),
+        2.0 * (y * z + w * x),
+        1.0 - 2.0 * (x * x + y * y),
+    )
 }
 
 /// Parse a source model from TOML text; `origin` names the file in messages.
@@ -294,6 +471,40 @@ pub fn parse_source_model(text: &str, origin: &str) -> Result<SourceModel, Sourc
         });
     }
 
+    for (i, m) in raw.cuboid.iter().enumerate() {
+        let k = |f: &str| format!("cuboid[{i}].{f}");
+        model.cuboids.push(CuboidMagnet {
+            name: m.name.clone().unwrap_or_else(|| format!("cuboid[{i}]")),
+            position: c.vec3(k("position"), &m.position, POSITION_M)?,
+            orientation: c.orientation(k, &m.rotation, &m.quaternion)?,
+            dimensions: c.vec3(k("dimensions"), &m.dimensions, SIZE_M)?,
+            polarization: c.polarization(k("polarization"), &m.polarization)?,
+        });
+    }
+
+    for (i, m) in raw.cylinder.iter().enumerate() {
+        let k = |f: &str| format!("cylinder[{i}].{f}");
+        model.cylinders.push(CylinderMagnet {
+            name: m.name.clone().unwrap_or_else(|| format!("cylinder[{i}]")),
+            position: c.vec3(k("position"), &m.position, POSITION_M)?,
+            orientation: c.orientation(k, &m.rotation, &m.quaternion)?,
+            diameter: c.within(k("diameter"), &m.diameter, SIZE_M)?,
+            height: c.within(k("height"), &m.height, SIZE_M)?,
+            polarization: c.polarization(k("polarization"), &m.polarization)?,
+        });
+    }
+
+    for (i, m) in raw.sphere.iter().enumerate() {
+        let k = |f: &str| format!("sphere[{i}].{f}");
+        model.spheres.push(SphereMagnet {
+            name: m.name.clone().unwrap_or_else(|| format!("sphere[{i}]")),
+            position: c.vec3(k("position"), &m.position, POSITION_M)?,
+            orientation: c.orientation(k, &m.rotation, &m.quaternion)?,
+            diameter: c.within(k("diameter"), &m.diameter, SIZE_M)?,
+            polarization: c.polarization(k("polarization"), &m.polarization)?,
+        });
+    }
+
     if let Some(u) = &raw.uniform {
         model.uniform = c.vec3("uniform.field".into(), &u.field, FIELD_T)?;
     }
@@ -301,6 +512,9 @@ pub fn parse_source_model(text: &str, origin: &str) -> Result<SourceModel, Sourc
         && model.loops.is_empty()
         && model.polylines.is_empty()
         && model.dipoles.is_empty()
+        && model.cuboids.is_empty()
+        && model.cylinders.is_empty()
+        && model.spheres.is_empty()
         && raw.uniform.is_none();
     if no_sources {
         // A model with nothing in it would give an all-zero map: surely not what was meant.
@@ -308,7 +522,7 @@ pub fn parse_source_model(text: &str, origin: &str) -> Result<SourceModel, Sourc
             "(file)".into(),
             0..0,
             "defines no source: give at least one [[solenoid]], [[loop]], [[polyline]], \
-             [[dipole]] or a [uniform] field",
+             [[dipole]], [[cuboid]], [[cylinder]], [[sphere]] or a [uniform] field",
         ));
     }
     Ok(model)
@@ -526,5 +740,137 @@ mod tests {
         }
         let m = parse_source_model("[uniform]\nfield = [0, 0, 1]\n", "t.toml").unwrap();
         assert_eq!(m.uniform, Vec3::z());
+    }
+
+    const MAGNETS: &str = "[[cuboid]]\nname = \"c\"\nposition = [0.1, 0, 0]\ndimensions = [0.01, 0.02, 0.03]\n\
+        polarization = [0, 0, 1.2]\nquaternion = [0.9, 0.1, -0.3, 0.2]\n\
+        [[cylinder]]\nposition = [0, 0.1, 0]\ndiameter = 0.02\nheight = 0.01\npolarization = [1.0, 0, 0.5]\n\
+        rotation = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]\n\
+        [[sphere]]\nposition = [0, 0, 0.1]\ndiameter = 0.01\npolarization = [0, 1, 0]\n";
+
+    #[test]
+    fn magnets_parse_with_orientations() {
+        let m = parse_source_model(MAGNETS, "t.toml").unwrap();
+        let r = m.cuboids[0].orientation;
+        assert!((r.transpose() * r - Mat3::identity()).norm() < 1e-15);
+        assert!((r.determinant() - 1.0).abs() < 1e-15);
+        assert_eq!(m.cylinders[0].orientation * Vec3::x(), Vec3::y());
+        assert_eq!(m.cylinders[0].name, "cylinder[0]");
+        assert_eq!(m.spheres[0].orientation, Mat3::identity());
+        // quaternion about z by 90°: x → y
+        let q = quaternion_rotation(0.5f64.sqrt(), 0.0, 0.0, 0.5f64.sqrt());
+        assert!((q * Vec3::x() - Vec3::y()).norm() < 1e-15);
+    }
+
+    #[test]
+    fn magnet_errors_name_key_and_line() {
+        for (from, to, line, key, what) in [
+            (
+                "dimensions = [0.01, 0.02, 0.03]",
+                "dimensions = [0.01, 0, 0.03]",
+                4,
+                "cuboid[0].dimensions[1]",
+                "[",
+            ),
+            (
+                "diameter = 0.02",
+                "diameter = -1",
+                9,
+                "cylinder[0].diameter",
+                "[",
+            ),
+            (
+                "height = 0.01",
+                "height = 2e6",
+                10,
+                "cylinder[0].height",
+                "[",
+            ),
+            (
+                "polarization = [0, 0, 1.2]",
+                "polarization = [0, 0, 101]",
+                5,
+                "cuboid[0].polarization[2]",
+                "[",
+            ),
+            (
+                "polarization = [0, 0, 1.2]",
+                "polarization = [80, 0, 80]",
+                5,
+                "cuboid[0].polarization",
+                "magnitude",
+            ),
+            (
+                "position = [0.1, 0, 0]",
+                "position = [2e6, 0, 0]",
+                3,
+                "cuboid[0].position[0]",
+                "[",
+            ),
+            (
+                "quaternion = [0.9, 0.1, -0.3, 0.2]",
+                "quaternion = [0, 0, 0, 0]",
+                6,
+                "cuboid[0].quaternion",
+                "zero length",
+            ),
+            (
+                "quaternion = [0.9, 0.1, -0.3, 0.2]",
+                "quaternion = [0, nan, 0, 1]",
+                6,
+                "cuboid[0].quaternion[1]",
+                "finite",
+            ),
+            (
+                "quaternion = [0.9, 0.1, -0.3, 0.2]",
+                "quaternion = [1, 0, 0]",
+                6,
+                "quaternion",
+                "length",
+            ),
+            (
+                "[[0, -1, 0], [1, 0, 0], [0, 0, 1]]",
+                "[[0, -1, 0], [1, 0, 0], [0, 0, -1]]",
+                12,
+                "cylinder[0].rotation",
+                "determinant",
+            ),
+            (
+                "[[0, -1, 0], [1, 0, 0], [0, 0, 1]]",
+                "[[0, -1, 0], [1, 0, 0], [0, 0, 1.01]]",
+                12,
+                "cylinder[0].rotation",
+                "orthonormal",
+            ),
+            (
+                "[[0, -1, 0], [1, 0, 0], [0, 0, 1]]",
+                "[[0, -1, 0], [1, 0, 0]]",
+                12,
+                "rotation",
+                "length",
+            ),
+            (
+                "diameter = 0.01",
+                "diameter = 0.01\nrotation = [[1,0,0],[0,1,0],[0,0,1]]\nquaternion = [1,0,0,0]",
+                16,
+                "sphere[0].rotation",
+                "at most one",
+            ),
+            (
+                "diameter = 0.01",
+                "diameter = 0.01\ncolour = 1",
+                16,
+                "colour",
+                "",
+            ),
+        ] {
+            let text = MAGNETS.replace(from, to);
+            assert_ne!(text, MAGNETS, "{from}");
+            let e = err(&text);
+            assert!(
+                e.contains(&format!("t.toml:{line}")) && e.contains(key) && e.contains(what),
+                "{to}: {e}"
+            );
+        }
     }
 }
