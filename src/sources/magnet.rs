@@ -34,8 +34,10 @@
 //!   - axial: exactly the field of the equivalent surface current `K = J_z/μ0` on the mantle,
 //!     the closed-form sheet of Derby & Olbert (Am. J. Phys. 78 (2010) 229) with Bulirsch's
 //!     `cel` ([`sheet_field_cylindrical`]); far beyond an end plane (cancellation factor
-//!     `κ = ζ g²/(a² h) > 300`, as for the thick solenoid) a Gauss–Legendre sum of closed-form
-//!     loops over z' instead.
+//!     `κ = ζ g²/(a² h) > 300`, as for the thick solenoid) and beyond [`FAR_RADII`]
+//!     circumradii (where the sheet's elliptic combinations cancel like `(ρ/a)²`) a
+//!     Gauss–Legendre sum of closed-form loops over z' instead (nodes from the Bernstein
+//!     ellipse through the loops' singularity, ~1e-15).
 //!   - diametral (`J_t` along local x after a rotation about z): `ψ` is axisymmetric, so with
 //!     `g = ∇ψ` the field is `μ0 H = (a cos φ, −b sin φ, c cos φ)` in `(ρ̂, φ̂, ẑ)` with
 //!     `b = g_ρ/ρ`, `a = ∂_ρ g_ρ = −b − B_z^ax`, `c = ∂_z g_ρ = B_ρ^ax` (`B^ax`: the axial
@@ -76,7 +78,8 @@ use crate::math::{MU0, Mat3, Vec3};
 use std::f64::consts::PI;
 
 /// Beyond this many circumradii from its centre a cuboid is evaluated by the volume
-/// quadrature of point dipoles (module docs).
+/// quadrature of point dipoles and the axial part of a cylinder by a sum of loops (module
+/// docs).
 pub const FAR_RADII: f64 = 10.0;
 
 /// Gauss–Legendre nodes per axis of the cuboid's far-field volume quadrature.
@@ -299,14 +302,16 @@ pub fn cuboid_field_and_jacobian(dimensions: &Vec3, j: &Vec3, p: &Vec3) -> Optio
 // cylinder
 
 /// Axial part per unit `J_z` (T): the equivalent sheet `K = 1/μ0` on the mantle, or far
-/// beyond an end plane a Gauss–Legendre sum of loops over z'. `None` on a rim circle.
+/// beyond an end plane (κ > 300) or beyond [`FAR_RADII`] circumradii a Gauss–Legendre sum of
+/// loops over z'. `None` on a rim circle.
 fn cylinder_axial(a: f64, c: f64, rho: f64, z: f64) -> Option<CylindricalField> {
     let (z1, z2) = (z + c, z - c);
-    if z1 * z2 > 0.0 {
+    let far = rho * rho + z * z > FAR_RADII * FAR_RADII * (a * a + c * c);
+    if z1 * z2 > 0.0 || far {
         let zm = z1.abs().min(z2.abs());
         let s2 = (a + rho) * (a + rho);
         let kappa = zm * (zm * zm + s2) / (s2 * 2.0 * c);
-        if kappa > KAPPA_LOOPS {
+        if kappa > KAPPA_LOOPS || far {
             let n = nodes_for(bernstein(-c, c, z, (a - rho).abs()));
             let gr = rule(n);
             let mut acc = [0.0f64; 4];
@@ -550,8 +555,31 @@ mod tests {
     }
 
     #[test]
-    fn cylinder_regimes_agree_and_fd() {
-        let (d, h) = (0.02, 0.015);
+    fn cylinder_regimes_agree_at_the_switch_and_fd() {
+        let (a, c) = (0.01, 0.0075);
+        // on both sides of the switch acosh q = 1.25 (ρ ≈ 0.28 a and 3.5 a between the end
+        // planes; ζ_min ≈ 1.3 a on the axis side) both methods are accurate
+        let q_lo = RING_ACOSH_MIN.cosh();
+        let rho_in = a * (q_lo - (q_lo * q_lo - 1.0).sqrt());
+        let rho_out = a * (q_lo + (q_lo * q_lo - 1.0).sqrt());
+        let mut worst = (0.0f64, 0.0f64);
+        for p in [
+            Vec3::new(rho_in * 0.8, rho_in * 0.6, 0.003),
+            Vec3::new(-rho_in, 0.0, -0.007),
+            Vec3::new(rho_out * 0.6, -rho_out * 0.8, 0.001),
+            Vec3::new(0.0, rho_out, 0.009),
+            Vec3::new(0.006, 0.008, 0.0075 + 0.012),
+        ] {
+            let closed = diametral_closed(a, c, p.x, p.y, p.z).unwrap();
+            let ring = diametral_ring(a, c, &p);
+            worst.0 = worst.0.max(rel(&closed.0, &ring.0));
+            worst.1 = worst.1.max((closed.1 - ring.1).norm() / ring.1.norm());
+        }
+        eprintln!(
+            "diametral closed form vs ring at the switch: B {:.1e}, G {:.1e}",
+            worst.0, worst.1
+        );
+        assert!(worst.0 < 1e-13 && worst.1 < 1e-12, "{worst:?}");
         let j = Vec3::new(0.9, 0.0, 0.0);
         for p in [
             Vec3::new(0.004, 0.001, 0.003),
@@ -559,13 +587,7 @@ mod tests {
             Vec3::new(0.006, -0.009, 0.011),
             Vec3::new(0.02, 0.01, -0.001),
         ] {
-            let rho = p.x.hypot(p.y);
-            let closed = diametral_closed(0.01, 0.0075, p.x, p.y, p.z).unwrap();
-            let ring = diametral_ring(0.01, 0.0075, &p);
-            let e = rel(&closed.0, &ring.0);
-            let eg = (closed.1 - ring.1).norm() / ring.1.norm();
-            eprintln!("rho={rho}: closed vs ring {e:.2e} {eg:.2e}");
-            let f = |q: &Vec3| cylinder_field_and_jacobian(d, h, &j, q).unwrap();
+            let f = |q: &Vec3| cylinder_field_and_jacobian(2.0 * a, 2.0 * c, &j, q).unwrap();
             let e = fd_check(&f, &p, 1e-8);
             assert!(e < 1e-6, "{p:?}: {e}");
         }

@@ -8,4 +8,5 @@ mod fields_shipped;
 mod magnet_fit;
 mod magnet_io;
 mod map_interpolation;
+mod permanent_magnets;
 mod sources_consistency;
