@@ -13,6 +13,7 @@ mod fem2d_errors;
 mod golden;
 mod import_units;
 mod input_checks;
+mod magnets;
 mod resource_guards;
 mod simulate;
 mod simulate_mc;
