@@ -14,8 +14,9 @@ use fluxmap::field::batch::evaluate_parallel;
 use fluxmap::io::files::source_toml::{FCC_HH_TOML, parse_source_model};
 use fluxmap::math::{FieldSample, FieldSource, Vec3};
 use fluxmap::sources::{
-    CircularLoop, dipole_field_and_jacobian, loop_field_and_jacobian, segment_field_and_jacobian,
-    thick_solenoid_field_and_jacobian,
+    CircularLoop, cuboid_field_and_jacobian, cylinder_field_and_jacobian,
+    dipole_field_and_jacobian, loop_field_and_jacobian, segment_field_and_jacobian,
+    sphere_field_and_jacobian, thick_solenoid_field_and_jacobian,
 };
 
 fn kernels(c: &mut Criterion) {
@@ -52,6 +53,27 @@ fn kernels(c: &mut Criterion) {
             dipole_field_and_jacobian(&Vec3::zeros(), &m, black_box(&Vec3::new(0.3, 0.1, 0.2)))
         })
     });
+    // permanent magnets (B + Jacobian per point; 20 mm magnets, J = 1.2 T)
+    let dims = Vec3::new(0.02, 0.02, 0.01);
+    let j = Vec3::new(0.3, -0.2, 1.2);
+    for (label, p) in [
+        ("near_5mm", Vec3::new(0.013, 0.004, 0.007)),
+        ("inside", Vec3::new(0.003, -0.002, 0.001)),
+        ("far_1m", Vec3::new(0.6, -0.5, 0.6)),
+    ] {
+        g.bench_function(format!("cuboid_{label}"), |b| {
+            b.iter(|| cuboid_field_and_jacobian(&dims, &j, black_box(&p)))
+        });
+        g.bench_function(format!("cylinder_axial_{label}"), |b| {
+            b.iter(|| cylinder_field_and_jacobian(0.02, 0.01, &Vec3::z(), black_box(&p)))
+        });
+        g.bench_function(format!("cylinder_tilted_{label}"), |b| {
+            b.iter(|| cylinder_field_and_jacobian(0.02, 0.01, &j, black_box(&p)))
+        });
+        g.bench_function(format!("sphere_{label}"), |b| {
+            b.iter(|| sphere_field_and_jacobian(0.02, &j, black_box(&p)))
+        });
+    }
     g.finish();
 
     let n = 20_000;

@@ -58,13 +58,15 @@
 //!     `|Im φ'| < acosh q`). This is a quadrature in φ' (exponentially convergent, not a
 //!     closed form), documented and tested to 1e-12 against the closed form where both apply.
 //!
-//! Surfaces. On a face (cuboid) or the mantle and end faces (cylinder) B jumps; the value
-//! returned there is the mean of both one-sided limits (`χ = ½`; ¼ on a cuboid edge line
-//! far from... see below), and G is finite. On the cuboid's edges and corners and on the
-//! cylinder's rim circles B diverges like a logarithm: there the kernels return `None` (the
-//! model sets `FieldSample::on_source` and adds nothing; magpylib returns 0 there). A point
-//! within 1e-12 of the rim radius (cylinder, as the sheet kernel) or exactly on an edge
-//! (cuboid) counts as on it; points off them get finite values however close.
+//! Surfaces. On a face (cuboid), the mantle or an end face (cylinder) or the surface
+//! (sphere) B jumps; the value returned there is the mean of both one-sided limits (the
+//! `atan` terms of a face plane are 0, `χ = ½`), and G is finite (for flat faces it is
+//! continuous across them). On the cuboid's edges and corners and on the cylinder's rim
+//! circles B diverges like a logarithm: there the kernels return `None` (the model sets
+//! `FieldSample::on_source` and adds nothing; magpylib returns 0 there). A point within
+//! 1e-12 radii of a rim circle (cylinder, as the sheet kernel) or exactly on an edge line
+//! segment (cuboid: any non-finite intermediate for a finite point) counts as on it; points
+//! off them get finite values however close (G grows like 1/distance).
 //!
 //! Non-finite or overflowing points give NaN (crate rule, `super` module docs).
 
