@@ -291,7 +291,7 @@ impl Checker<'_> {
                     }
                 }
                 let off = (m.transpose() * m - Mat3::identity()).abs().max();
-                if !(off <= ROTATION_TOL) {
+                if off > ROTATION_TOL {
                     return Err(self.invalid(
                         key("rotation"),
                         r.span(),
@@ -301,7 +301,7 @@ impl Checker<'_> {
                     ));
                 }
                 let det = m.determinant();
-                if !((det - 1.0).abs() <= ROTATION_TOL) {
+                if (det - 1.0).abs() > ROTATION_TOL {
                     return Err(self.invalid(
                         key("rotation"),
                         r.span(),
