@@ -3,7 +3,8 @@
 //! Frame: the magnet's local frame, centred on the magnet (the cuboid's edges and the
 //! cylinder's axis along the local axes, cylinder axis = local z). Units: m (sizes, points),
 //! T (polarization `J = μ0 M`, B), T/m (Jacobian `G[(i, j)] = ∂B_i/∂x_j`). The model structs
-//! ([`CuboidMagnet`], [`CylinderMagnet`], [`SphereMagnet`]) rotate points into this frame and
+//! ([`CuboidMagnet`](super::CuboidMagnet), [`CylinderMagnet`](super::CylinderMagnet),
+//! [`SphereMagnet`](super::SphereMagnet)) rotate points into this frame and
 //! the results back (`B = R b`, `G = R g Rᵀ`).
 //!
 //! Method (all three). A body of uniform magnetization has `H = (∇∇ψ) M`, where
@@ -25,10 +26,13 @@
 //!   `ψ_xyz = −(1/4π) Σ s_c/R`, `ψ_iik = −(1/4π) Σ s_c u_i /(R (u_l + R))` and
 //!   `ψ_iii = −Σ_{k≠i} ψ_kki` (Laplace). The log and `1/(R(u_l+R))` terms are evaluated per
 //!   edge (the two corners sharing `u_i, u_k`) in forms without cancellation (see
-//!   `edge_terms`). The corner sums cancel far away (relative rounding ~1e-16·(r/a)³), so
-//!   beyond [`FAR_RADII`] circumradii the cuboid is evaluated as a 5×5×5 Gauss–Legendre sum of
-//!   point dipoles over its volume (quadrature error below 1e-16 relative there: the integrand
-//!   is analytic in a Bernstein ellipse of parameter ≥ 2·FAR_RADII per axis).
+//!   `edge_terms`). The corner sums cancel far away (relative rounding ~1e-16·(r/a)³, about
+//!   1e-13 at the switch), so beyond [`FAR_RADII`] circumradii `r_c` the cuboid is evaluated
+//!   as a 5×5×5 Gauss–Legendre sum of point dipoles over its volume: along axis i the
+//!   integrand is analytic in a Bernstein ellipse of parameter `ρ ≥ 2 r/h_i ≥ 2·FAR_RADII·r_c/h_i`,
+//!   so the error is `≲ ρ^{−10}`: 4e-16 for a cube at the switch, 1e-13 at worst (a needle),
+//!   falling like `r^{−10}` beyond. Measured against a 24³-node quadrature: ≤ 2e-13 over
+//!   1.5–1000 circumradii (tests/field/permanent_magnets.rs).
 //! * Cylinder (radius `a = d/2`, half-height `c = h/2`), `J = J_z ẑ + J_t` split in an axial
 //!   and a diametral part:
 //!   - axial: exactly the field of the equivalent surface current `K = J_z/μ0` on the mantle,
@@ -54,8 +58,9 @@
 //!     plane, 0 between them: `0.27 a ≲ ρ ≲ 3.4 a`, `n ≥ 0.54`). Elsewhere (near the axis,
 //!     far out) the mantle charge `σ = J_t·ρ̂'` is summed over 32 lines by the periodic
 //!     trapezoidal rule in φ' with the z'-integral of each line in closed form; that rule's
-//!     error is `≈ 2 e^{−32 acosh q} < 1e-17` there (the integrand is analytic in the strip
-//!     `|Im φ'| < acosh q`). This is a quadrature in φ' (exponentially convergent, not a
+//!     error is `≈ 2 e^{−32 acosh q} < 1e-17` there for B (the integrand is analytic in the
+//!     strip `|Im φ'| < acosh q`; the Jacobian's integrand has higher-order poles, a factor
+//!     ~32² more, measured 2e-14 at the switch). This is a quadrature in φ' (exponentially convergent, not a
 //!     closed form), documented and tested to 1e-12 against the closed form where both apply.
 //!
 //! Surfaces. On a face (cuboid), the mantle or an end face (cylinder) or the surface
