@@ -93,6 +93,39 @@ def cylinder_charge_reference(geom, pol, local):
     return np.array(out)
 
 
+def diametral_adaptive_reference(geom, pol, local):
+    """B (T) of a diametrally polarized cylinder (J_z = 0) in its local frame: the mantle
+    charge J_t·n with the z' integral of each mantle line in closed form and the φ'
+    integral by adaptive quadrature (scipy quad, split at the point's azimuth), accurate
+    close to the mantle too; independent of both codes."""
+    import numpy as np
+    from scipy.integrate import quad
+
+    a, c = geom[0] / 2, geom[1] / 2
+    out = []
+    for p in local:
+        def field(phi, comp):
+            co, si = np.cos(phi), np.sin(phi)
+            px, py = p[0] - a * co, p[1] - a * si
+            s2 = px * px + py * py
+            z1, z2 = p[2] + c, p[2] - c
+            d1, d2 = np.sqrt(s2 + z1 * z1), np.sqrt(s2 + z2 * z2)
+            df = (z1 / d1 - z2 / d2) / s2
+            e = (px * df, py * df, 1 / d2 - 1 / d1)[comp]
+            return (pol[0] * co + pol[1] * si) * e
+
+        phi0 = np.arctan2(p[1], p[0])
+        h = [
+            quad(field, phi0 - np.pi, phi0 + np.pi, args=(k,), points=[phi0], limit=2000,
+                 epsabs=1e-18, epsrel=2e-14)[0]
+            for k in range(3)
+        ]
+        h = np.array(h) * a / (4 * np.pi)
+        inside = np.hypot(p[0], p[1]) < a and abs(p[2]) < c
+        out.append(h + (np.asarray(pol) if inside else 0.0))
+    return np.array(out)
+
+
 def magpy_object(kind, geom, pol, pos, rot):
     import magpylib as magpy
     from scipy.spatial.transform import Rotation
@@ -158,10 +191,24 @@ def main():
                             "magpylib": float(np.max(mc.rel_errors(ref, b_mp[idx]))),
                             "local_points": loc[idx].tolist(),
                         }
+                    if kind == "cylinder" and pol[2] == 0.0:
+                        # the 5 worst points of the whole near set (down to 1 % from the
+                        # surfaces), against an adaptive quadrature that resolves them
+                        idx = np.argsort(err)[-5:]
+                        ref = diametral_adaptive_reference(geom, pol, loc[idx]) @ np.asarray(rot).T
+                        out["worst5_all_vs_adaptive"] = {
+                            "fluxmap": float(np.max(mc.rel_errors(ref, b_fx[idx]))),
+                            "magpylib": float(np.max(mc.rel_errors(ref, b_mp[idx]))),
+                            "surface_distance_over_smallest": (surface_distance(kind, geom, loc[idx]) / smallest).tolist(),
+                        }
             result["cases"][name] = out
             if "worst5_vs_quadrature" in out:
                 w = out["worst5_vs_quadrature"]
                 print(f"{'':22s} at its 5 worst points vs surface-charge quadrature: fluxmap {w['fluxmap']:.2e},"
+                      f" magpylib {w['magpylib']:.2e}")
+            if "worst5_all_vs_adaptive" in out:
+                w = out["worst5_all_vs_adaptive"]
+                print(f"{'':22s} at its 5 worst points overall vs adaptive quadrature: fluxmap {w['fluxmap']:.2e},"
                       f" magpylib {w['magpylib']:.2e}")
             print(f"{name:22s} near max {out['near']['max']:.2e} median {out['near']['median']:.1e}"
                   f" (>10% from surfaces: max {out['near_10pct']['max']:.2e})"
