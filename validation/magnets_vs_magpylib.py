@@ -12,7 +12,10 @@ the smallest magnet size from every surface ("near" set; "near_10pct" is its sub
 than 10 %), plus a "far" set at 5 to 1000 sizes (where magpylib's closed forms cancel; see
 validation/sources.md). Reported: max and median of |ΔB|/|B| per case and set.
 
-Writes validation/results/magnets_vs_magpylib.json and prints a summary.
+Where the two differ by more than 1e-12 near a magnet (magpylib's diametral cylinder), an
+independent quadrature of the surface charge at the worst points decides; the script exits
+non-zero if fluxmap is not within 1e-12 of it. Writes
+validation/results/magnets_vs_magpylib.json and prints a summary.
 """
 import argparse
 import json
@@ -218,6 +221,17 @@ def main():
     mc.OUT.mkdir(parents=True, exist_ok=True)
     (mc.OUT / "magnets_vs_magpylib.json").write_text(json.dumps(result, indent=2) + "\n")
     print(f"max relative |ΔB|/|B|: near {result['max_near']:.2e}, far {result['max_far']:.2e}")
+    # Pass: every case agrees to 1e-12 near the magnet, or where it does not, the independent
+    # quadrature at the worst points puts fluxmap within 1e-12 (the difference is magpylib's).
+    failed = []
+    for name, c in result["cases"].items():
+        if c["near"]["max"] <= 1e-12:
+            continue
+        checks = [c[k]["fluxmap"] for k in ("worst5_vs_quadrature", "worst5_all_vs_adaptive") if k in c]
+        if not checks or max(checks) > 1e-12:
+            failed.append(name)
+    if failed:
+        sys.exit(f"magnets vs magpylib: not resolved to 1e-12: {', '.join(failed)}")
 
 
 if __name__ == "__main__":

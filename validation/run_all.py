@@ -3,7 +3,8 @@
 
 Run from the repository root:  python3 validation/run_all.py [--bench] [--fem3d]
 
-1. magpylib vs fluxmap at random points (magpylib_compare.py);
+1. magpylib vs fluxmap at random points (magpylib_compare.py), and the permanent magnets
+   (magnets_vs_magpylib.py);
 2. the default cavern map (`fluxmap fieldmap`) and a disturbance map of it opened and
    checked with h5py (check_h5py.py: SPEC §6 layout, |B| = Bmag, div B = 0, curl B = 0
    outside windings, curl B = μ0 J inside);
@@ -31,6 +32,7 @@ def main():
     py = sys.executable
     here = mc.ROOT / "validation"
     subprocess.check_call([py, str(here / "magpylib_compare.py")])
+    subprocess.check_call([py, str(here / "magnets_vs_magpylib.py")])
     binary = mc.fluxmap_binary()
     with tempfile.TemporaryDirectory() as d:
         work = pathlib.Path(d)
