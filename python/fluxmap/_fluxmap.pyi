@@ -30,7 +30,8 @@ class FluxmapError(ValueError):
     """An error of the library; the message is its error chain (file, line, key, point)."""
 
 class SourceModel:
-    """A superposition of field sources (solenoids, loops, polylines, dipoles, uniform)."""
+    """A superposition of field sources (solenoids, loops, polylines, dipoles, cuboid,
+    cylinder and sphere magnets, uniform)."""
 
     @staticmethod
     def from_toml(text: str, origin: str = "<string>") -> SourceModel:
@@ -40,7 +41,8 @@ class SourceModel:
         """The model's source-file text (what ``write_map`` records as ``source_toml``)."""
     @property
     def counts(self) -> Dict[str, Any]:
-        """Numbers of solenoids, loops, polylines, dipoles and the uniform field (T)."""
+        """Numbers of solenoids, loops, polylines, dipoles, cuboids, cylinders, spheres and the
+        uniform field (T)."""
     def field(self, points: Points) -> F64:
         """B (T) at ``points`` (m): ``(n, 3)`` → ``(n, 3)``, ``(3,)`` → ``(3,)``."""
     @overload
@@ -49,8 +51,11 @@ class SourceModel:
     def field_and_jacobian(self, points: Points, on_source: Literal[True]) -> Tuple[F64, F64, Bool]: ...
     def field_and_jacobian(self, points: Points, on_source: bool = False) -> Any:
         """``(B, J)``: B ``(n, 3)`` T, J ``(n, 3, 3)`` T/m with ``J[k, i, j] = ∂B_i/∂x_j``; with
-        ``on_source=True`` also bool ``(n,)``: the point lies on a wire or dipole (B and J
+        ``on_source=True`` also bool ``(n,)``: the point lies on a wire, dipole or magnet edge (B and J
         there hold the other sources only)."""
+    def h_field(self, points: Points) -> F64:
+        """H (A/m) at ``points`` (m): B/μ0 − M, M = J/μ0 of the magnets containing a point
+        (surface counts as inside); B/μ0 outside every magnet."""
     def __add__(self, other: SourceModel) -> SourceModel: ...
 
 def load_sources(path: PathLike) -> SourceModel:
@@ -78,6 +83,42 @@ def polyline(points: Sequence[Vec3], current: float, closed: bool = False, name:
 
 def dipole(position: Vec3, moment: Vec3, name: Optional[str] = None) -> SourceModel:
     """Point dipole: position (m), moment (A·m²)."""
+
+Rotation = Sequence[Sequence[float]]
+
+def cuboid(
+    position: Vec3,
+    dimensions: Vec3,
+    polarization: Vec3,
+    rotation: Optional[Rotation] = None,
+    quaternion: Optional[Sequence[float]] = None,
+    name: Optional[str] = None,
+) -> SourceModel:
+    """Cuboid magnet: centre (m, FCC), full sides (m) along local x, y, z, polarization
+    J = μ0·M (T, local frame); ``rotation`` (rows of R, local → FCC) or ``quaternion``
+    ``[w, x, y, z]``, default identity."""
+
+def cylinder(
+    position: Vec3,
+    diameter: float,
+    height: float,
+    polarization: Vec3,
+    rotation: Optional[Rotation] = None,
+    quaternion: Optional[Sequence[float]] = None,
+    name: Optional[str] = None,
+) -> SourceModel:
+    """Solid cylinder magnet: centre (m), diameter and height (m, axis = local z),
+    polarization (T, local frame; axial and diametral parts); orientation as ``cuboid``."""
+
+def sphere(
+    position: Vec3,
+    diameter: float,
+    polarization: Vec3,
+    rotation: Optional[Rotation] = None,
+    quaternion: Optional[Sequence[float]] = None,
+    name: Optional[str] = None,
+) -> SourceModel:
+    """Sphere magnet: centre (m), diameter (m), polarization (T, local frame)."""
 
 def uniform(field: Vec3) -> SourceModel:
     """Uniform background field (T)."""

@@ -11,12 +11,11 @@ from typing import Any, Callable, Dict, List
 
 import numpy as np
 
-from ._fluxmap import FluxmapError, SourceModel, dipole, polyline
+from ._fluxmap import FluxmapError, SourceModel, cuboid, cylinder, dipole, polyline, sphere
 from ._fluxmap import loop as _loop
 
-# Source kinds fluxmap cannot represent yet: permanent magnets (they come with fluxmap's
-# magnet sources) and magpylib's other kinds. Each raises a TypeError naming the kind.
-_MAGNET_KINDS = ("Cuboid", "Cylinder", "CylinderSegment", "Sphere", "Tetrahedron", "TriangularMesh")
+# magpylib magnet kinds fluxmap has no source for. Each raises a TypeError naming the kind.
+_MAGNET_KINDS = ("CylinderSegment", "Tetrahedron", "TriangularMesh")
 
 
 def _pose(obj: Any):
@@ -55,15 +54,47 @@ def _dipole(obj: Any) -> SourceModel:
     return dipole(pos.tolist(), m.tolist())
 
 
+def _polarization(obj: Any) -> List[float]:
+    # magpylib >= 5 gives either; `polarization` (T, local frame) is J = μ0·M with its
+    # CODATA μ0, so it is read directly: a magnet's field depends on J alone.
+    j = getattr(obj, "polarization", None)
+    if j is None:
+        raise ValueError(f"from_magpylib: {type(obj).__name__} has no polarization set")
+    return np.asarray(j, dtype=np.float64).reshape(3).tolist()
+
+
+def _cuboid(obj: Any) -> SourceModel:
+    pos, rot = _pose(obj)
+    dims = np.asarray(obj.dimension, dtype=np.float64).reshape(3)
+    return cuboid(pos.tolist(), dims.tolist(), _polarization(obj), rotation=rot.as_matrix().tolist())
+
+
+def _cylinder(obj: Any) -> SourceModel:
+    pos, rot = _pose(obj)
+    d, h = np.asarray(obj.dimension, dtype=np.float64).reshape(2)
+    return cylinder(pos.tolist(), float(d), float(h), _polarization(obj), rotation=rot.as_matrix().tolist())
+
+
+def _sphere(obj: Any) -> SourceModel:
+    pos, rot = _pose(obj)
+    return sphere(pos.tolist(), float(obj.diameter), _polarization(obj), rotation=rot.as_matrix().tolist())
+
+
 # magpylib class name -> converter. ("Loop" and "Line" are magpylib 4's names of Circle and
-# Polyline.) The magnet kinds get their converters here when fluxmap has magnet sources.
+# Polyline.)
 _CONVERTERS: Dict[str, Callable[[Any], SourceModel]] = {
     "Circle": _circle,
     "Loop": _circle,
     "Polyline": _polyline,
     "Line": _polyline,
     "Dipole": _dipole,
+    "Cuboid": _cuboid,
+    "Cylinder": _cylinder,
+    "Sphere": _sphere,
 }
+
+
+_SUPPORTED = "Circle, Polyline, Dipole, Cuboid, Cylinder, Sphere, Collection"
 
 
 def _check_version() -> None:
@@ -98,16 +129,21 @@ def from_magpylib(obj: Any) -> SourceModel:
     Converted: ``current.Circle`` (→ ``loop``: centre = position, axis = orientation·ẑ,
     radius = diameter/2, same current sign), ``current.Polyline`` (→ ``polyline``: vertices
     rotated and shifted into the global frame; a last vertex equal to the first closes it),
-    ``misc.Dipole`` (→ ``dipole``: moment rotated into the global frame) and collections of
-    them (every source in ``sources_all``, at its absolute pose). Objects with a path of
-    several poses are refused (``ValueError``); permanent magnets (``Cuboid``, ``Cylinder``,
-    ``Sphere``, …) and other kinds raise ``TypeError`` naming the kind.
+    ``misc.Dipole`` (→ ``dipole``: moment rotated into the global frame), the magnets
+    ``magnet.Cuboid``, ``magnet.Cylinder`` and ``magnet.Sphere`` (→ ``cuboid``, ``cylinder``,
+    ``sphere``: same dimensions, polarization in the local frame, orientation as ``rotation``)
+    and collections of them (every source in ``sources_all``, at its absolute pose). Objects
+    with a path of several poses are refused (``ValueError``); other kinds
+    (``CylinderSegment``, ``Tetrahedron``, ``TriangularMesh``, …) raise ``TypeError`` naming
+    the kind.
 
     μ0 convention: magpylib evaluates current and dipole fields with the measured CODATA μ0
     (``magpylib.mu_0`` = 1.25663706…e-6 H/m), fluxmap with the defined 4π·10⁻⁷ H/m (SPEC §1).
     The conversion keeps the physical sources (currents, moments), so the fields differ by
     the ratio of the two, about 5.5·10⁻¹⁰ relative:
     ``obj.getB(p) ≈ from_magpylib(obj).field(p) * magpylib.mu_0 / fluxmap.MU0``.
+    A magnet's B depends on its polarization J (T) alone, so magnets agree without that
+    factor; only their H = B/μ0 − M carries each library's μ0.
     """
     _check_version()
     leaves: List[Any] = []
@@ -121,13 +157,10 @@ def from_magpylib(obj: Any) -> SourceModel:
         if conv is None:
             if kind in _MAGNET_KINDS:
                 raise TypeError(
-                    f"from_magpylib: magpylib {kind} is a permanent magnet; fluxmap has no "
-                    "magnet sources yet (supported: Circle, Polyline, Dipole, Collection)"
+                    f"from_magpylib: magpylib {kind} has no fluxmap magnet source "
+                    f"(supported: {_SUPPORTED})"
                 )
-            raise TypeError(
-                f"from_magpylib: cannot convert a {kind} (supported: Circle, Polyline, "
-                "Dipole, Collection)"
-            )
+            raise TypeError(f"from_magpylib: cannot convert a {kind} (supported: {_SUPPORTED})")
         parts.append(conv(o))
     if len(parts) == 1:
         return parts[0]

@@ -28,9 +28,11 @@ use crate::{lib_err, value_err};
 const SERIAL_MAX: usize = 512;
 
 /// A superposition of field sources (thick solenoids, circular loops, polylines, point
-/// dipoles and a uniform background), in the FCC frame, SI units.
+/// dipoles, cuboid, cylinder and sphere magnets and a uniform background), in the FCC frame,
+/// SI units.
 ///
-/// Build one with `solenoid`, `loop`, `polyline`, `dipole`, `uniform`, `load_sources` or
+/// Build one with `solenoid`, `loop`, `polyline`, `dipole`, `cuboid`, `cylinder`, `sphere`,
+/// `uniform`, `load_sources` or
 /// `SourceModel.from_toml`; combine with `+`. `toml` is its source-file text.
 #[pyclass(frozen, module = "fluxmap._fluxmap")]
 pub struct SourceModel {
@@ -40,15 +42,18 @@ pub struct SourceModel {
 
 /// B and G of `model` at `pts`, with the GIL released; in parallel above [`SERIAL_MAX`].
 pub(crate) fn evaluate(py: Python<'_>, model: &LibModel, pts: Vec<Vec3>) -> Vec<FieldSample> {
-    py.detach(|| {
-        let mut out = vec![FieldSample::ZERO; pts.len()];
-        if pts.len() <= SERIAL_MAX {
-            model.accumulate_field(&pts, &mut out);
-        } else {
-            evaluate_parallel(model, &pts, &mut out);
-        }
-        out
-    })
+    py.detach(|| evaluate_batch(model, &pts))
+}
+
+/// B and G of `model` at `pts` on this thread, in parallel above [`SERIAL_MAX`].
+fn evaluate_batch(model: &LibModel, pts: &[Vec3]) -> Vec<FieldSample> {
+    let mut out = vec![FieldSample::ZERO; pts.len()];
+    if pts.len() <= SERIAL_MAX {
+        model.accumulate_field(pts, &mut out);
+    } else {
+        evaluate_parallel(model, pts, &mut out);
+    }
+    out
 }
 
 impl SourceModel {
@@ -81,6 +86,9 @@ impl SourceModel {
         d.set_item("loops", self.model.loops.len())?;
         d.set_item("polylines", self.model.polylines.len())?;
         d.set_item("dipoles", self.model.dipoles.len())?;
+        d.set_item("cuboids", self.model.cuboids.len())?;
+        d.set_item("cylinders", self.model.cylinders.len())?;
+        d.set_item("spheres", self.model.spheres.len())?;
         let u = self.model.uniform;
         d.set_item("uniform_T", (u.x, u.y, u.z))?;
         Ok(d)
@@ -95,7 +103,8 @@ impl SourceModel {
 
     /// `(B, J)` at `points` (m, FCC): B `(n, 3)` in T and the Jacobian `(n, 3, 3)` in T/m,
     /// `J[k, i, j] = ∂B_i/∂x_j`; with `on_source=True` also a bool `(n,)`, true where a point
-    /// lies on a filament wire or point dipole (B and J there hold the other sources only).
+    /// lies on a filament wire, a point dipole or a magnet's edge (B and J there hold the other
+    /// sources only).
     #[pyo3(signature = (points, on_source = false))]
     fn field_and_jacobian<'py>(
         &self,
@@ -117,6 +126,23 @@ impl SourceModel {
         })
     }
 
+    /// H (A/m) at `points` (m, FCC), `(n, 3)` → `(n, 3)`: B/μ0 − M, where M = J/μ0 is the
+    /// magnetization of the magnets containing a point (a magnet's surface counts as inside;
+    /// outside every magnet H = B/μ0).
+    fn h_field<'py>(&self, py: Python<'py>, points: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+        let p = crate::arrays::points::<3>(points, "points")?;
+        let pts = p.vec3();
+        let model = &self.model;
+        let h = py.detach(|| {
+            let mut s = evaluate_batch(model, &pts);
+            for (x, s) in pts.iter().zip(s.iter_mut()) {
+                s.b = model.h_a_per_m(x, &s.b);
+            }
+            s
+        });
+        Ok(b_array(py, &p.lead, &h).into_any().unbind())
+    }
+
     /// The superposition of both models (their source-file texts concatenated and parsed
     /// again; two uniform fields must be given as one `uniform`).
     fn __add__(&self, other: &SourceModel) -> PyResult<SourceModel> {
@@ -129,11 +155,14 @@ impl SourceModel {
     fn __repr__(&self) -> String {
         let m = &self.model;
         format!(
-            "SourceModel(solenoids={}, loops={}, polylines={}, dipoles={}, uniform_T={:?})",
+            "SourceModel(solenoids={}, loops={}, polylines={}, dipoles={}, cuboids={}, cylinders={}, spheres={}, uniform_T={:?})",
             m.solenoids.len(),
             m.loops.len(),
             m.polylines.len(),
             m.dipoles.len(),
+            m.cuboids.len(),
+            m.cylinders.len(),
+            m.spheres.len(),
             [m.uniform.x, m.uniform.y, m.uniform.z]
         )
     }
@@ -255,6 +284,92 @@ fn dipole(position: [f64; 3], moment: [f64; 3], name: Option<String>) -> PyResul
     one("dipole", t, true)
 }
 
+/// The orientation keys of a magnet table: `rotation` (the rows of R, local → FCC) or
+/// `quaternion` (`[w, x, y, z]`), at most one; neither is the identity.
+fn oriented(
+    mut t: toml::Table,
+    rotation: Option<[[f64; 3]; 3]>,
+    quaternion: Option<[f64; 4]>,
+) -> toml::Table {
+    if let Some(r) = rotation {
+        t.insert(
+            "rotation".into(),
+            Value::Array(r.into_iter().map(v3).collect()),
+        );
+    }
+    if let Some(q) = quaternion {
+        t.insert(
+            "quaternion".into(),
+            Value::Array(q.iter().map(|&x| Value::Float(x)).collect()),
+        );
+    }
+    t
+}
+
+/// A uniformly polarized cuboid magnet centred on `position` (m, FCC) with full side lengths
+/// `dimensions` (m) along its local x, y, z and polarization `polarization` J = μ0·M (T) in
+/// its local frame; `rotation` (3×3, rows of R, local → FCC) or `quaternion` (`[w, x, y, z]`)
+/// orients it (default: local = FCC axes) — magpylib's `Cuboid(dimension, polarization)`.
+#[pyfunction]
+#[pyo3(signature = (position, dimensions, polarization, rotation = None, quaternion = None, name = None))]
+fn cuboid(
+    position: [f64; 3],
+    dimensions: [f64; 3],
+    polarization: [f64; 3],
+    rotation: Option<[[f64; 3]; 3]>,
+    quaternion: Option<[f64; 4]>,
+    name: Option<String>,
+) -> PyResult<SourceModel> {
+    let mut t = named(name);
+    t.insert("position".into(), v3(position));
+    t.insert("dimensions".into(), v3(dimensions));
+    t.insert("polarization".into(), v3(polarization));
+    one("cuboid", oriented(t, rotation, quaternion), true)
+}
+
+/// A uniformly polarized solid cylinder magnet centred on `position` (m, FCC), `diameter` and
+/// `height` (m) with its axis along local z, polarization `polarization` (T, local frame: an
+/// axial part along z and a diametral part in x, y); oriented as [`cuboid`] — magpylib's
+/// `Cylinder(dimension=(d, h), polarization)`.
+#[pyfunction]
+#[pyo3(signature = (position, diameter, height, polarization, rotation = None, quaternion = None, name = None))]
+fn cylinder(
+    position: [f64; 3],
+    diameter: f64,
+    height: f64,
+    polarization: [f64; 3],
+    rotation: Option<[[f64; 3]; 3]>,
+    quaternion: Option<[f64; 4]>,
+    name: Option<String>,
+) -> PyResult<SourceModel> {
+    let mut t = named(name);
+    t.insert("position".into(), v3(position));
+    t.insert("diameter".into(), Value::Float(diameter));
+    t.insert("height".into(), Value::Float(height));
+    t.insert("polarization".into(), v3(polarization));
+    one("cylinder", oriented(t, rotation, quaternion), true)
+}
+
+/// A uniformly polarized sphere magnet of `diameter` (m) centred on `position` (m, FCC),
+/// polarization `polarization` (T, local frame); oriented as [`cuboid`] — magpylib's
+/// `Sphere(diameter, polarization)`.
+#[pyfunction]
+#[pyo3(signature = (position, diameter, polarization, rotation = None, quaternion = None, name = None))]
+fn sphere(
+    position: [f64; 3],
+    diameter: f64,
+    polarization: [f64; 3],
+    rotation: Option<[[f64; 3]; 3]>,
+    quaternion: Option<[f64; 4]>,
+    name: Option<String>,
+) -> PyResult<SourceModel> {
+    let mut t = named(name);
+    t.insert("position".into(), v3(position));
+    t.insert("diameter".into(), Value::Float(diameter));
+    t.insert("polarization".into(), v3(polarization));
+    one("sphere", oriented(t, rotation, quaternion), true)
+}
+
 /// A uniform background field `field` (T, FCC).
 #[pyfunction]
 fn uniform(field: [f64; 3]) -> PyResult<SourceModel> {
@@ -322,6 +437,9 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(polyline, m)?)?;
     m.add_function(wrap_pyfunction!(dipole, m)?)?;
     m.add_function(wrap_pyfunction!(uniform, m)?)?;
+    m.add_function(wrap_pyfunction!(cuboid, m)?)?;
+    m.add_function(wrap_pyfunction!(cylinder, m)?)?;
+    m.add_function(wrap_pyfunction!(sphere, m)?)?;
     m.add_function(wrap_pyfunction!(write_map, m)?)?;
     Ok(())
 }

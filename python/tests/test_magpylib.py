@@ -1,5 +1,6 @@
 """fluxmap.from_magpylib: Circle, Polyline, Dipole and collections agree with magpylib once
-its CODATA μ0 is accounted for; magnets raise a TypeError naming the kind. Skipped when
+its CODATA μ0 is accounted for; Cuboid, Cylinder and Sphere magnets agree directly; other
+magnet kinds raise a TypeError naming the kind. Skipped when
 magpylib is not installed (.ci/run installs it)."""
 import numpy as np
 import pytest
@@ -30,7 +31,8 @@ def test_collection_matches_magpylib():
     coll = magpy.Collection(circle, poly, magpy.Collection(square, dip))
     coll.move((0.1, 0.2, 0.3))
     model = fluxmap.from_magpylib(coll)
-    assert model.counts == {"solenoids": 0, "loops": 1, "polylines": 2, "dipoles": 1, "uniform_T": (0.0, 0.0, 0.0)}
+    assert model.counts == {"solenoids": 0, "loops": 1, "polylines": 2, "dipoles": 1, "cuboids": 0,
+                            "cylinders": 0, "spheres": 0, "uniform_T": (0.0, 0.0, 0.0)}
     assert "closed = true" in model.toml
     pts = points(rng)
     ratio = magpy.mu_0 / fluxmap.MU0
@@ -43,12 +45,43 @@ def test_collection_matches_magpylib():
     assert fluxmap.from_magpylib([circle, dip]).counts["dipoles"] == 1
 
 
+def away_from(pts, centre, size):
+    return pts[np.linalg.norm(pts - centre, axis=1) > size]
+
+
+def test_magnets_match_magpylib():
+    """Magnets: B depends on J alone, so no μ0 factor; agreement away from the surfaces."""
+    rng = np.random.default_rng(7)
+    rot = Rotation.from_rotvec([0.4, -0.2, 0.7])
+    magnets = [
+        magpy.magnet.Cuboid(polarization=(0.3, -0.2, 1.2), dimension=(0.2, 0.1, 0.3),
+                            position=(0.1, 0.2, -0.1), orientation=rot),
+        magpy.magnet.Cylinder(polarization=(0.0, 0.0, 1.1), dimension=(0.2, 0.3), position=(-0.2, 0, 0)),
+        magpy.magnet.Cylinder(polarization=(0.9, 0.3, 0.4), dimension=(0.2, 0.1),
+                              position=(0.3, -0.1, 0.2), orientation=rot),
+        magpy.magnet.Sphere(polarization=(0.1, 1.0, -0.2), diameter=0.25, position=(0, 0.3, 0.3)),
+    ]
+    pts = rng.uniform(-1.5, 1.5, size=(2000, 3))
+    for o in magnets:
+        pts = away_from(pts, np.asarray(o.position), 0.5)
+    coll = magpy.Collection(*magnets)
+    model = fluxmap.from_magpylib(coll)
+    assert (model.counts["cuboids"], model.counts["cylinders"], model.counts["spheres"]) == (1, 2, 1)
+    # magpylib's diametral cylinder is its least accurate kernel (≈ 3e-10 from an adaptive
+    # quadrature), and its cuboid's corner sums lose digits with distance (≈ 2e-12 at five
+    # sizes; validation/sources.md); the axial cylinder and the sphere agree to ≈ 1e-14
+    tols = [1e-11, 1e-12, 1e-9, 1e-12]
+    for o, tol in zip(magnets, tols):
+        assert rel(fluxmap.from_magpylib(o).field(pts), o.getB(pts)) < tol, type(o).__name__
+    assert rel(model.field(pts), coll.getB(pts)) < 1e-9
+
+
 @pytest.mark.parametrize("make", [
-    lambda: magpy.magnet.Cuboid(polarization=(0, 0, 1), dimension=(1, 1, 1)),
-    lambda: magpy.magnet.Cylinder(polarization=(0, 0, 1), dimension=(1, 1)),
-    lambda: magpy.magnet.Sphere(polarization=(0, 0, 1), diameter=1),
+    lambda: magpy.magnet.CylinderSegment(polarization=(0, 0, 1), dimension=(0.5, 1, 1, 0, 90)),
+    lambda: magpy.magnet.Tetrahedron(polarization=(0, 0, 1),
+                                     vertices=[(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)]),
 ])
-def test_magnets_raise_type_error_naming_the_kind(make):
+def test_other_magnets_raise_type_error_naming_the_kind(make):
     obj = make()
     with pytest.raises(TypeError, match=type(obj).__name__):
         fluxmap.from_magpylib(obj)

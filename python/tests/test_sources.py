@@ -44,12 +44,17 @@ def test_every_kind_equals_its_source_file(root, cli, tmp_path):
         fluxmap.loop([0.3, -0.2, 0.1], [1, 0, 0], 0.8, 2e3),
         fluxmap.polyline([[0, 0, 0], [1, 0, 0], [1, 1, 0]], 500.0, closed=True),
         fluxmap.dipole([0.5, 0.5, -1.0], [1.0, 2.0, 3.0]),
+        fluxmap.cuboid([0.2, -0.3, 0.1], [0.1, 0.2, 0.05], [0.3, 0.0, 1.2], name="block"),
+        fluxmap.cylinder([-0.3, 0.1, 0.0], 0.1, 0.04, [1.0, 0.2, 0.5], quaternion=[0.9, 0.1, -0.3, 0.2]),
+        fluxmap.sphere([0.0, 0.4, -0.2], 0.08, [0.0, 1.1, 0.0],
+                       rotation=[[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]),
         fluxmap.uniform([1e-3, 0, 2e-3]),
     ]
     model = parts[0]
     for p in parts[1:]:
         model = model + p
     assert model.counts["solenoids"] == 2 and model.counts["polylines"] == 1
+    assert (model.counts["cuboids"], model.counts["cylinders"], model.counts["spheres"]) == (1, 1, 1)
     src = tmp_path / "model.toml"
     src.write_text(model.toml)
     pts = cavern_points(300, seed=2) / 10
@@ -147,3 +152,23 @@ def test_threads_run_concurrently_and_agree(root):
     for t in ts:
         t.join()
     assert all(np.array_equal(o, ref) for o in out)
+
+
+def test_h_field_is_b_over_mu0_minus_m():
+    j = np.array([0.2, -0.4, 1.2])
+    m = fluxmap.sphere([0.0, 0.0, 0.0], 0.2, j.tolist())
+    inside = np.array([[0.01, 0.02, -0.03]])
+    outside = np.array([[0.3, 0.1, -0.2]])
+    # a uniformly polarized sphere: B = 2J/3 inside, so H = (2J/3 − J)/μ0 = −J/(3μ0)
+    assert np.allclose(m.h_field(inside)[0], -j / (3 * fluxmap.MU0), rtol=1e-14, atol=0)
+    assert np.array_equal(m.h_field(outside), m.field(outside) / fluxmap.MU0)
+
+
+def test_magnet_keys_are_checked_by_the_library():
+    with pytest.raises(fluxmap.FluxmapError, match="dimensions"):
+        fluxmap.cuboid([0, 0, 0], [0.1, -0.2, 0.1], [0, 0, 1])
+    with pytest.raises(fluxmap.FluxmapError, match="rotation"):
+        fluxmap.sphere([0, 0, 0], 0.1, [0, 0, 1], rotation=[[2.0, 0, 0], [0, 1, 0], [0, 0, 1]])
+    with pytest.raises(fluxmap.FluxmapError, match="quaternion"):
+        fluxmap.cylinder([0, 0, 0], 0.1, 0.1, [0, 0, 1], rotation=[[1, 0, 0], [0, 1, 0], [0, 0, 1]],
+                         quaternion=[1, 0, 0, 0])

@@ -240,6 +240,13 @@ impl SourceModel {
         }
         j / MU0
     }
+
+    /// The field H = B/μ0 − M (A/m, model frame) at the model-frame point `p` whose flux
+    /// density `b` (T) this model gave: B/μ0 outside every magnet; on a magnet's surface M
+    /// counts as inside (see [`magnetization_a_per_m`](Self::magnetization_a_per_m)).
+    pub fn h_a_per_m(&self, p: &Vec3, b: &Vec3) -> Vec3 {
+        b / MU0 - self.magnetization_a_per_m(p)
+    }
 }
 
 impl FieldSource for PointDipole {
