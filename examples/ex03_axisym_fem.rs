@@ -16,22 +16,22 @@
 //!
 //! Run: `cargo run --release --example ex03_axisym_fem`
 use fluxmap::io::files::{fem2d_toml::load_fem2d_model, source_toml::load_source_model};
-use fluxmap::math::{FieldSource, Vec3};
+use fluxmap::math::{FieldSource, Vec2, Vec3};
 use fluxmap::mesh::MeshOptions;
 use fluxmap::study::fem2d::{build_fem2d, field_at, solve_fem2d};
 use std::path::Path;
 
 /// Sample points (r, z) in m: centre, forward-coil centre, bore, cavern, far field, and one
 /// beyond the 60 m open boundary.
-pub const POINTS: [[f64; 2]; 8] = [
-    [0.0, 0.0],
-    [0.0, 14.0],
-    [2.0, 5.0],
-    [8.0, 0.0],
-    [10.0, 12.0],
-    [4.0, -20.0],
-    [15.0, 30.0],
-    [40.0, 50.0],
+pub const POINTS: [Vec2; 8] = [
+    Vec2::new(0.0, 0.0),
+    Vec2::new(0.0, 14.0),
+    Vec2::new(2.0, 5.0),
+    Vec2::new(8.0, 0.0),
+    Vec2::new(10.0, 12.0),
+    Vec2::new(4.0, -20.0),
+    Vec2::new(15.0, 30.0),
+    Vec2::new(40.0, 50.0),
 ];
 
 /// FEM and Biot–Savart (B_r, B_z) in T at each of [`POINTS`], and the mesh size.
@@ -39,9 +39,9 @@ pub struct Outcome {
     /// Mesh nodes.
     pub nodes: usize,
     /// (B_r, B_z) by FEM (T).
-    pub fem: Vec<[f64; 2]>,
+    pub fem: Vec<Vec2>,
     /// (B_r, B_z) by Biot–Savart (T).
-    pub exact: Vec<[f64; 2]>,
+    pub exact: Vec<Vec2>,
 }
 
 /// Solve the shipped model with every element size divided by `refine` (1 = as shipped,
@@ -62,9 +62,9 @@ pub fn run(refine: f64) -> Result<Outcome, Box<dyn std::error::Error>> {
     };
     for p in POINTS {
         let b = field_at(&setup, &probe, sol.formulation(), p).ok_or("point outside the mesh")?;
-        let e = coils.field_and_jacobian(&[Vec3::new(p[0], 0.0, p[1])])[0].b;
+        let e = coils.field_and_jacobian(&[Vec3::new(p.x, 0.0, p.y)])[0].b;
         out.fem.push(b);
-        out.exact.push([e.x, e.z]);
+        out.exact.push(Vec2::new(e.x, e.z));
     }
     Ok(out)
 }
@@ -74,11 +74,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("{} nodes", o.nodes);
     let mut worst: f64 = 0.0;
     for ((p, f), e) in POINTS.iter().zip(&o.fem).zip(&o.exact) {
-        let d = (f[0] - e[0]).hypot(f[1] - e[1]) / 4.0;
+        let d = (f - e).norm() / 4.0;
         worst = worst.max(d);
         println!(
             "(r, z) = ({:5.1}, {:5.1}) m: FEM ({:+.6e}, {:+.6e}) T, Biot–Savart ({:+.6e}, {:+.6e}) T, |Δ|/4 T = {d:.2e}",
-            p[0], p[1], f[0], f[1], e[0], e[1]
+            p.x, p.y, f.x, f.y, e.x, e.y
         );
     }
     println!("worst |Δ|/4 T = {worst:.3e}");

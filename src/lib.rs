@@ -13,7 +13,7 @@
 //!
 //! | layer | may use |
 //! | --- | --- |
-//! | [`math`]: Vec3/Mat3, μ0, frames, the `FieldSource` trait, budgets | — |
+//! | [`math`]: Vec2/Vec3/Mat3, μ0, frames, the `FieldSource` trait, budgets | — |
 //! | [`sources`]: analytic kernels and the source model | `math` |
 //! | [`field`]: grids, interpolation, gradients, disturbance maths | `math` |
 //! | [`mesh`]: geometry, native meshers, quality, revolve, `.msh` | `math` |

@@ -11,7 +11,7 @@
 //!   so products with fields and squared norms stay finite.
 
 use crate::math::range::RangeLimits;
-use crate::math::{MAX_COORD_M, Vec3};
+use crate::math::{MAX_COORD_M, Vec2, Vec3};
 
 /// Smallest sample-circle radius (m): a nanometre, far below any mesh element.
 pub const MIN_RADIUS_M: f64 = 1e-9;
@@ -185,12 +185,12 @@ pub fn parse_circle(s: &str) -> Result<(f64, usize), String> {
 
 /// The points of a 2-D `--sample-line` (one clap value).
 #[derive(Clone, Debug)]
-pub struct PointLine2(pub Vec<[f64; 2]>);
+pub struct PointLine2(pub Vec<Vec2>);
 
 /// Parse `x0,y0:x1,y1:N` (m; coordinates within ±[`MAX_COORD_M`], 2 ≤ N ≤ [`MAX_POINTS`]).
 pub fn parse_line2(s: &str) -> Result<PointLine2, String> {
     let parts: Vec<&str> = s.split(':').collect();
-    let pt = |t: &str| -> Result<[f64; 2], String> {
+    let pt = |t: &str| -> Result<Vec2, String> {
         let v: Vec<f64> = t
             .split(',')
             .map(|x| x.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
@@ -204,7 +204,7 @@ pub fn parse_line2(s: &str) -> Result<PointLine2, String> {
                 "`{t}` in `{s}`: coordinate {x} exceeds ±{MAX_COORD_M:e} m"
             ));
         }
-        Ok([v[0], v[1]])
+        Ok(Vec2::new(v[0], v[1]))
     };
     if parts.len() != 3 {
         return Err(format!("`{s}` is not a line x0,y0:x1,y1:N"));
@@ -215,7 +215,7 @@ pub fn parse_line2(s: &str) -> Result<PointLine2, String> {
         (0..n)
             .map(|i| {
                 let f = i as f64 / (n - 1) as f64;
-                [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f]
+                a + (b - a) * f
             })
             .collect(),
     ))
@@ -247,7 +247,7 @@ mod tests {
         assert_eq!(parse_circle("1.0"), Ok((1.0, 360)));
         assert_eq!(parse_circle("0.5,72"), Ok((0.5, 72)));
         assert!(parse_circle("-1").is_err() && parse_circle("1,4").is_err());
-        assert_eq!(parse_line2("0,-1:0,1:3").unwrap().0[1], [0.0, 0.0]);
+        assert_eq!(parse_line2("0,-1:0,1:3").unwrap().0[1], Vec2::zeros());
     }
 
     #[test]

@@ -4,10 +4,11 @@
 use anyhow::Result;
 
 use super::Fem2dArgs;
+use crate::math::Vec2;
 use crate::study::fem2d_run::{Fem2dRequest, run_fem2d};
 
 pub(super) fn fem2d(a: Fem2dArgs) -> Result<()> {
-    let lines: Vec<Vec<[f64; 2]>> = a.sample_line.iter().map(|l| l.0.clone()).collect();
+    let lines: Vec<Vec<Vec2>> = a.sample_line.iter().map(|l| l.0.clone()).collect();
     let request = Fem2dRequest {
         model: &a.model,
         mesh: a.mesh.as_deref(),

@@ -27,7 +27,7 @@ use super::problem::{BoundaryCondition, Formulation, Magnet, Material, PointFn, 
 use super::quadrature::TriangleRule;
 use super::space::{FeSpace, Order, eval_basis};
 use super::sparse::CscPattern;
-use crate::math::MU0;
+use crate::math::{MU0, Vec2};
 use crate::mesh::Mesh2d;
 use std::sync::Arc;
 
@@ -107,8 +107,8 @@ impl Discretization {
             )));
         }
         let axisym = problem.formulation == Formulation::Axisymmetric;
-        if axisym && let Some((i, p)) = mesh.nodes.iter().enumerate().find(|(_, p)| p[0] < 0.0) {
-            return Err(FemError::NegativeRadius { node: i, r: p[0] });
+        if axisym && let Some((i, p)) = mesh.nodes.iter().enumerate().find(|(_, p)| p.x < 0.0) {
+            return Err(FemError::NegativeRadius { node: i, r: p.x });
         }
         let known_regions = mesh.region_names.join(", ");
         for name in problem.regions.keys() {
@@ -287,10 +287,10 @@ impl Discretization {
         }
         if axisym {
             // A_φ = 0 on the axis (DOFs at r = 0, relative to the mesh extent).
-            let rmax = mesh.nodes.iter().fold(0.0f64, |m, p| m.max(p[0]));
+            let rmax = mesh.nodes.iter().fold(0.0f64, |m, p| m.max(p.x));
             let tol = 1e-12 * rmax.max(f64::MIN_POSITIVE);
             for (d, p) in space.dof_coords().iter().enumerate() {
-                if p[0] <= tol {
+                if p.x <= tol {
                     fixed[d] = Some(0.0);
                 }
             }
@@ -483,31 +483,30 @@ impl Discretization {
         ke.iter_mut().for_each(|x| *x = 0.0);
         re[..nl].iter_mut().for_each(|x| *x = 0.0);
         let mut phi = [0.0; 6];
-        let mut grad = [[0.0; 2]; 6];
-        let mut c = [[0.0; 2]; 6];
+        let mut grad = [Vec2::zeros(); 6];
+        let mut c = [Vec2::zeros(); 6];
         for (lam, &wq) in self.rule.points.iter().zip(&self.rule.weights) {
             eval_basis(self.space.order(), lam, &g.grad_lambda, &mut phi, &mut grad);
             let x = g.point(lam);
             let mut w = g.area * wq;
             if axisym {
-                let r = x[0];
+                let r = x.x;
                 w *= r;
                 let ir = 1.0 / r;
                 for a in 0..nl {
-                    c[a] = [-grad[a][1], grad[a][0] + phi[a] * ir];
+                    c[a] = Vec2::new(-grad[a].y, grad[a].x + phi[a] * ir);
                 }
             } else {
                 for a in 0..nl {
-                    c[a] = [grad[a][1], -grad[a][0]];
+                    c[a] = Vec2::new(grad[a].y, -grad[a].x);
                 }
             }
-            let (mut bx, mut by) = (0.0, 0.0);
+            let mut b = Vec2::zeros();
             for a in 0..nl {
-                bx += ul[a] * c[a][0];
-                by += ul[a] * c[a][1];
+                b += c[a] * ul[a];
             }
             let scale = rd.nu_scale.as_ref().map_or(1.0, |f| f.eval(x));
-            let b2 = bx * bx + by * by;
+            let b2 = b.norm_squared();
             let (nu, t) = match &rd.curve {
                 None => (rd.nu * scale, 0.0),
                 Some(curve) => {
@@ -516,34 +515,30 @@ impl Discretization {
                     (nu * scale, t * scale)
                 }
             };
-            let (mut hx, mut hy) = (nu * bx, nu * by);
+            let mut h = b * nu;
             if let Some(m) = &rd.magnet {
-                let d = m.direction.at(x);
-                hx -= m.hc * d[0];
-                hy -= m.hc * d[1];
+                h -= m.direction.at(x) * m.hc;
             }
             for a in 0..nl {
-                re[a] += w * (hx * c[a][0] + hy * c[a][1] - rd.j * phi[a]);
+                re[a] += w * (h.dot(&c[a]) - rd.j * phi[a]);
             }
             if want_k {
                 let mut m = 0;
                 if t == 0.0 {
                     for a in 0..nl {
                         for b in a..nl {
-                            ke[m] += w * nu * (c[a][0] * c[b][0] + c[a][1] * c[b][1]);
+                            ke[m] += w * nu * c[a].dot(&c[b]);
                             m += 1;
                         }
                     }
                 } else {
                     let mut bc = [0.0; 6];
                     for a in 0..nl {
-                        bc[a] = bx * c[a][0] + by * c[a][1];
+                        bc[a] = b.dot(&c[a]);
                     }
                     for a in 0..nl {
                         for b in a..nl {
-                            ke[m] += w
-                                * (nu * (c[a][0] * c[b][0] + c[a][1] * c[b][1])
-                                    + t * bc[a] * bc[b]);
+                            ke[m] += w * (nu * c[a].dot(&c[b]) + t * bc[a] * bc[b]);
                             m += 1;
                         }
                     }

@@ -21,6 +21,7 @@
 use super::error::FemError;
 use super::post::Solution;
 use super::space::{FeSpace, TriangleGeometry};
+use crate::math::Vec2;
 use crate::mesh::Mesh2d;
 use rayon::prelude::*;
 
@@ -48,17 +49,17 @@ struct TreeNode {
 /// Affine map of one triangle: `λ1 = g1·(p − v0)`, `λ2 = g2·(p − v0)`, `λ0 = 1 − λ1 − λ2`.
 #[derive(Clone, Copy, Debug)]
 struct Affine {
-    v0: [f64; 2],
-    g1: [f64; 2],
-    g2: [f64; 2],
+    v0: Vec2,
+    g1: Vec2,
+    g2: Vec2,
 }
 
 impl Affine {
     #[inline]
-    fn bary(&self, p: [f64; 2]) -> [f64; 3] {
-        let (dx, dy) = (p[0] - self.v0[0], p[1] - self.v0[1]);
-        let l1 = self.g1[0] * dx + self.g1[1] * dy;
-        let l2 = self.g2[0] * dx + self.g2[1] * dy;
+    fn bary(&self, p: Vec2) -> [f64; 3] {
+        let d = p - self.v0;
+        let l1 = self.g1.dot(&d);
+        let l2 = self.g2.dot(&d);
         [1.0 - l1 - l2, l1, l2]
     }
 }
@@ -89,9 +90,14 @@ impl PointLocator {
                 });
             }
             let v = [mesh.nodes[t[0]], mesh.nodes[t[1]], mesh.nodes[t[2]]];
-            let g = TriangleGeometry::new(v).ok_or_else(|| FemError::BadElement {
-                element: e,
-                reason: format!("degenerate, clockwise or non-finite triangle (vertices {v:?})"),
+            let g = TriangleGeometry::new(v).ok_or_else(|| {
+                let v = v.map(|p| [p.x, p.y]);
+                FemError::BadElement {
+                    element: e,
+                    reason: format!(
+                        "degenerate, clockwise or non-finite triangle (vertices {v:?})"
+                    ),
+                }
             })?;
             geo.push(g);
         }
@@ -116,20 +122,17 @@ impl PointLocator {
         let mut cent = Vec::with_capacity(n);
         for g in &geo {
             let v = &g.vertices;
-            let mut b = [v[0][0], v[0][1], v[0][0], v[0][1]];
+            let mut b = [v[0].x, v[0].y, v[0].x, v[0].y];
             for p in &v[1..] {
-                b[0] = b[0].min(p[0]);
-                b[1] = b[1].min(p[1]);
-                b[2] = b[2].max(p[0]);
-                b[3] = b[3].max(p[1]);
+                b[0] = b[0].min(p.x);
+                b[1] = b[1].min(p.y);
+                b[2] = b[2].max(p.x);
+                b[3] = b[3].max(p.y);
             }
             // BARY_TOL of the barycentric coordinate ≈ BARY_TOL × height ≤ × extent.
             let pad = 2.0 * BARY_TOL * ((b[2] - b[0]) + (b[3] - b[1]));
             boxes.push([b[0] - pad, b[1] - pad, b[2] + pad, b[3] + pad]);
-            cent.push([
-                (v[0][0] + v[1][0] + v[2][0]) / 3.0,
-                (v[0][1] + v[1][1] + v[2][1]) / 3.0,
-            ]);
+            cent.push((v[0] + v[1] + v[2]) / 3.0);
         }
         let mut order: Vec<u32> = (0..n as u32).collect();
         let mut tree = Vec::with_capacity(2 * n / LEAF_SIZE + 2);
@@ -169,8 +172,8 @@ impl PointLocator {
     /// The element containing `p` and the barycentric coordinates of `p` in it (clamped to
     /// the element), or `None` if `p` is outside the mesh or not finite. On a shared edge or
     /// vertex any adjacent element may be returned.
-    pub fn locate(&self, p: [f64; 2]) -> Option<(usize, [f64; 3])> {
-        if self.tree.is_empty() || !(p[0].is_finite() && p[1].is_finite()) {
+    pub fn locate(&self, p: Vec2) -> Option<(usize, [f64; 3])> {
+        if self.tree.is_empty() || !(p.x.is_finite() && p.y.is_finite()) {
             return None;
         }
         // Depth-first descent. Each node of the tree is pushed at most once (it has one
@@ -187,7 +190,7 @@ impl PointLocator {
             sp -= 1;
             let node = &self.tree[stack[sp] as usize];
             let b = &node.bbox;
-            if p[0] < b[0] || p[0] > b[2] || p[1] < b[1] || p[1] > b[3] {
+            if p.x < b[0] || p.x > b[2] || p.y < b[1] || p.y > b[3] {
                 continue;
             }
             if node.count > 0 {
@@ -217,7 +220,7 @@ impl PointLocator {
     }
 
     /// [`locate`](Self::locate) for many points (in parallel for large batches).
-    pub fn locate_many(&self, points: &[[f64; 2]]) -> Vec<Option<(usize, [f64; 3])>> {
+    pub fn locate_many(&self, points: &[Vec2]) -> Vec<Option<(usize, [f64; 3])>> {
         self.map_points(points, None, |p| self.locate(p))
     }
 
@@ -227,9 +230,9 @@ impl PointLocator {
     /// mesh are otherwise bound by cache misses) — and in parallel.
     pub fn map_points<T: Copy + Send + Sync>(
         &self,
-        points: &[[f64; 2]],
+        points: &[Vec2],
         init: T,
-        f: impl Fn([f64; 2]) -> T + Sync,
+        f: impl Fn(Vec2) -> T + Sync,
     ) -> Vec<T> {
         let Some(bb) = self.bounding_box().filter(|_| points.len() >= SORT_MIN) else {
             return points.iter().map(|&p| f(p)).collect();
@@ -241,8 +244,8 @@ impl PointLocator {
             .enumerate()
             .map(|(i, p)| {
                 // Out-of-box and non-finite points clamp to the box edge (NaN → 0).
-                let qx = ((p[0] - bb[0]) * sx).clamp(0.0, 65535.0) as u32;
-                let qy = ((p[1] - bb[1]) * sy).clamp(0.0, 65535.0) as u32;
+                let qx = ((p.x - bb[0]) * sx).clamp(0.0, 65535.0) as u32;
+                let qy = ((p.y - bb[1]) * sy).clamp(0.0, 65535.0) as u32;
                 (morton(qx, qy), i as u32)
             })
             .collect();
@@ -288,7 +291,7 @@ fn build_node(
     items: &mut [u32],
     base: usize,
     boxes: &[[f64; 4]],
-    cent: &[[f64; 2]],
+    cent: &[Vec2],
 ) -> u32 {
     let mut bb = [
         f64::INFINITY,
@@ -307,10 +310,10 @@ fn build_node(
         ];
         let c = cent[i as usize];
         cb = [
-            cb[0].min(c[0]),
-            cb[1].min(c[1]),
-            cb[2].max(c[0]),
-            cb[3].max(c[1]),
+            cb[0].min(c.x),
+            cb[1].min(c.y),
+            cb[2].max(c.x),
+            cb[3].max(c.y),
         ];
     }
     let id = tree.len() as u32;
@@ -362,7 +365,7 @@ impl Solution {
 
     /// `(A, B)` at the physical point `p` using `locator` (which must have been built on
     /// this solution's mesh); `None` outside the mesh.
-    pub fn ab_at(&self, locator: &PointLocator, p: [f64; 2]) -> Option<(f64, [f64; 2])> {
+    pub fn ab_at(&self, locator: &PointLocator, p: Vec2) -> Option<(f64, Vec2)> {
         let (e, lam) = locator.locate(p)?;
         self.eval_in_element(e, lam)
     }
@@ -378,35 +381,35 @@ impl<'a> FieldProbe<'a> {
         &self.locator
     }
     /// `(A, B)` at `p`, `None` outside the mesh.
-    pub fn ab_at(&self, p: [f64; 2]) -> Option<(f64, [f64; 2])> {
+    pub fn ab_at(&self, p: Vec2) -> Option<(f64, Vec2)> {
         self.sol.ab_at(&self.locator, p)
     }
     /// `B` at `p` (T): `(B_x, B_y)` planar, `(B_r, B_z)` axisymmetric; `None` outside the
     /// mesh. On an element edge, the value of one of the adjacent elements.
-    pub fn b_at(&self, p: [f64; 2]) -> Option<[f64; 2]> {
+    pub fn b_at(&self, p: Vec2) -> Option<Vec2> {
         self.ab_at(p).map(|v| v.1)
     }
     /// Potential `A_z` or `A_φ` (Wb/m) at `p`; `None` outside the mesh.
-    pub fn a_at(&self, p: [f64; 2]) -> Option<f64> {
+    pub fn a_at(&self, p: Vec2) -> Option<f64> {
         self.ab_at(p).map(|v| v.0)
     }
     /// Element and region at `p`.
-    pub fn element_at(&self, p: [f64; 2]) -> Option<(usize, usize)> {
+    pub fn element_at(&self, p: Vec2) -> Option<(usize, usize)> {
         self.locator
             .locate(p)
             .map(|(e, _)| (e, self.sol.element_region(e)))
     }
     /// [`ab_at`](Self::ab_at) for many points (in parallel, in Morton order, for large
     /// batches; results in input order).
-    pub fn ab_at_many(&self, points: &[[f64; 2]]) -> Vec<Option<(f64, [f64; 2])>> {
+    pub fn ab_at_many(&self, points: &[Vec2]) -> Vec<Option<(f64, Vec2)>> {
         self.locator.map_points(points, None, |p| self.ab_at(p))
     }
     /// [`b_at`](Self::b_at) for many points.
-    pub fn b_at_many(&self, points: &[[f64; 2]]) -> Vec<Option<[f64; 2]>> {
+    pub fn b_at_many(&self, points: &[Vec2]) -> Vec<Option<Vec2>> {
         self.locator.map_points(points, None, |p| self.b_at(p))
     }
     /// [`a_at`](Self::a_at) for many points.
-    pub fn a_at_many(&self, points: &[[f64; 2]]) -> Vec<Option<f64>> {
+    pub fn a_at_many(&self, points: &[Vec2]) -> Vec<Option<f64>> {
         self.locator.map_points(points, None, |p| self.a_at(p))
     }
 }

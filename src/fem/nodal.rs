@@ -22,12 +22,13 @@
 //! Nodes that belong to no triangle get `[0, 0]` in [`nodal_b`].
 
 use super::post::Solution;
+use crate::math::Vec2;
 
 /// Per-(node, region) smoothed B, see the module docs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RegionNodalField {
     /// Smoothed B (T) of each (node, region) entry.
-    pub values: Vec<[f64; 2]>,
+    pub values: Vec<Vec2>,
     /// Mesh node of each entry.
     pub node_of: Vec<usize>,
     /// Region index of each entry.
@@ -46,7 +47,7 @@ impl RegionNodalField {
         self.values.is_empty()
     }
     /// The smoothed B of element `e` at its three vertices (`None` if out of range).
-    pub fn element_corner_values(&self, e: usize) -> Option<[[f64; 2]; 3]> {
+    pub fn element_corner_values(&self, e: usize) -> Option<[Vec2; 3]> {
         let c = self.corners.get(e)?;
         Some([self.values[c[0]], self.values[c[1]], self.values[c[2]]])
     }
@@ -55,9 +56,9 @@ impl RegionNodalField {
 const VERTEX: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 /// Element B at its vertices with the element area.
-fn element_vertex_b(sol: &Solution, e: usize) -> ([[f64; 2]; 3], f64) {
+fn element_vertex_b(sol: &Solution, e: usize) -> ([Vec2; 3], f64) {
     let area = sol.space().geometry(e).area;
-    let mut out = [[0.0; 2]; 3];
+    let mut out = [Vec2::zeros(); 3];
     for (k, lam) in VERTEX.iter().enumerate() {
         if let Some((_, b)) = sol.eval_in_element(e, *lam) {
             out[k] = b;
@@ -68,27 +69,20 @@ fn element_vertex_b(sol: &Solution, e: usize) -> ([[f64; 2]; 3], f64) {
 
 /// Area-weighted nodal average of B over all elements at each mesh node (smears material
 /// jumps; see the module docs). Indexed like the mesh nodes.
-pub fn nodal_b(sol: &Solution) -> Vec<[f64; 2]> {
+pub fn nodal_b(sol: &Solution) -> Vec<Vec2> {
     let space = sol.space();
     let nn = space.nodes().len();
-    let mut acc = vec![[0.0; 3]; nn];
+    let mut acc = vec![(Vec2::zeros(), 0.0); nn];
     for (e, t) in space.triangles().iter().enumerate() {
         let (bv, w) = element_vertex_b(sol, e);
         for k in 0..3 {
             let a = &mut acc[t[k]];
-            a[0] += w * bv[k][0];
-            a[1] += w * bv[k][1];
-            a[2] += w;
+            a.0 += bv[k] * w;
+            a.1 += w;
         }
     }
     acc.iter()
-        .map(|a| {
-            if a[2] > 0.0 {
-                [a[0] / a[2], a[1] / a[2]]
-            } else {
-                [0.0, 0.0]
-            }
-        })
+        .map(|&(b, w)| if w > 0.0 { b / w } else { Vec2::zeros() })
         .collect()
 }
 
@@ -116,25 +110,18 @@ pub fn nodal_b_by_region(sol: &Solution) -> RegionNodalField {
         }
         corners[c / 3][c % 3] = node_of.len() - 1;
     }
-    let mut acc = vec![[0.0; 3]; node_of.len()];
+    let mut acc = vec![(Vec2::zeros(), 0.0); node_of.len()];
     for (e, c) in corners.iter().enumerate() {
         let (bv, w) = element_vertex_b(sol, e);
         for k in 0..3 {
             let a = &mut acc[c[k]];
-            a[0] += w * bv[k][0];
-            a[1] += w * bv[k][1];
-            a[2] += w;
+            a.0 += bv[k] * w;
+            a.1 += w;
         }
     }
     let values = acc
         .iter()
-        .map(|a| {
-            if a[2] > 0.0 {
-                [a[0] / a[2], a[1] / a[2]]
-            } else {
-                [0.0, 0.0]
-            }
-        })
+        .map(|&(b, w)| if w > 0.0 { b / w } else { Vec2::zeros() })
         .collect();
     RegionNodalField {
         values,

@@ -20,6 +20,7 @@
 //! [`field_at`] evaluates B anywhere, through the image outside the rim.
 
 use super::{FieldProbe, Formulation, PointFn, Problem, RegionSpec};
+use crate::math::Vec2;
 use crate::mesh::{
     BoundaryEdge, Geometry, Mesh2d, MeshError, MeshOptions, boundary_nodes_by_angle, mesh_geometry,
     pair_by_angle,
@@ -62,7 +63,7 @@ pub struct OpenBoundary {
     /// Planar or axisymmetric (an axisymmetric rim is a half-circle centred on the axis).
     pub formulation: Formulation,
     /// Centre of the model disk (m; `(r, z)` with r = 0 axisymmetric).
-    pub center: [f64; 2],
+    pub center: Vec2,
     /// Radius R (m).
     pub radius: f64,
     /// Edge length on the rims and element size in the image disk (m).
@@ -75,8 +76,10 @@ impl OpenBoundary {
         KelvinMap {
             center: self.center,
             image_center: match self.formulation {
-                Formulation::Planar { .. } => [self.center[0] + 3.0 * self.radius, self.center[1]],
-                Formulation::Axisymmetric => [0.0, self.center[1] + 3.0 * self.radius],
+                Formulation::Planar { .. } => {
+                    Vec2::new(self.center.x + 3.0 * self.radius, self.center.y)
+                }
+                Formulation::Axisymmetric => Vec2::new(0.0, self.center.y + 3.0 * self.radius),
             },
             radius: self.radius,
         }
@@ -90,8 +93,8 @@ impl OpenBoundary {
         let axis_points: Vec<f64> = g
             .points
             .iter()
-            .filter(|p| p[0] == 0.0)
-            .map(|p| p[1])
+            .filter(|p| p.x == 0.0)
+            .map(|p| p.y)
             .collect();
         add_rim(
             g,
@@ -139,7 +142,7 @@ impl OpenBoundary {
         );
         let axisymmetric = self.formulation == Formulation::Axisymmetric;
         let seed = if axisymmetric {
-            [0.5 * k.radius, k.image_center[1]]
+            Vec2::new(0.5 * k.radius, k.image_center.y)
         } else {
             k.image_center
         };
@@ -184,22 +187,26 @@ impl OpenBoundary {
         let pairs =
             pair_by_angle(&da, &ia, 1e-9).map_err(|e| OpenBoundaryError::Rims(e.to_string()))?;
         for [a, b] in pairs {
-            let on_axis = axisymmetric && mesh.nodes[a][0] == 0.0;
+            let on_axis = axisymmetric && mesh.nodes[a].x == 0.0;
             if !on_axis {
                 problem = problem.link_nodes(a, b);
             }
         }
         let mut kelvin_spec = RegionSpec::air();
         if axisymmetric {
-            let (zc, r2) = (k.image_center[1], k.radius * k.radius);
+            let (zc, r2) = (k.image_center.y, k.radius * k.radius);
             kelvin_spec.nu_scale = Some(PointFn::new(move |p| {
-                (p[0] * p[0] + (p[1] - zc) * (p[1] - zc)) / r2
+                (p.x * p.x + (p.y - zc) * (p.y - zc)) / r2
             }));
         } else {
             // Gauge: the image of infinity (the node nearest the image centre).
             let c = k.image_center;
             let gauge = (off..mesh.nodes.len())
-                .min_by(|&i, &j| dist2(mesh.nodes[i], c).total_cmp(&dist2(mesh.nodes[j], c)))
+                .min_by(|&i, &j| {
+                    (mesh.nodes[i] - c)
+                        .norm_squared()
+                        .total_cmp(&(mesh.nodes[j] - c).norm_squared())
+                })
                 .expect("image nodes");
             problem = problem.fix_node(gauge, 0.0);
         }
@@ -211,39 +218,36 @@ impl OpenBoundary {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct KelvinMap {
     /// Centre of the model disk (m).
-    pub center: [f64; 2],
+    pub center: Vec2,
     /// Centre of the image disk (m).
-    pub image_center: [f64; 2],
+    pub image_center: Vec2,
     /// Radius R (m).
     pub radius: f64,
 }
 
 impl KelvinMap {
     /// The image of a point outside the model disk (`None` inside it).
-    pub fn image_of(&self, p: [f64; 2]) -> Option<[f64; 2]> {
-        let d = [p[0] - self.center[0], p[1] - self.center[1]];
-        let r2 = d[0] * d[0] + d[1] * d[1];
+    pub fn image_of(&self, p: Vec2) -> Option<Vec2> {
+        let d = p - self.center;
+        let r2 = d.norm_squared();
         if r2 <= self.radius * self.radius {
             return None;
         }
         let s = self.radius * self.radius / r2;
-        Some([
-            self.image_center[0] + s * d[0],
-            self.image_center[1] + s * d[1],
-        ])
+        Some(self.image_center + d * s)
     }
 
     /// Planar: B at `p` (outside the disk) from B' at its image. With A(p) = A'(p') and
     /// the inversion's Jacobian `J = (R²/r²)(I − 2 r̂ r̂ᵀ)`, ∇A = Jᵀ ∇'A'; B = (∂A/∂y, −∂A/∂x).
-    pub fn planar_field_from_image(&self, p: [f64; 2], b_image: [f64; 2]) -> [f64; 2] {
-        let d = [p[0] - self.center[0], p[1] - self.center[1]];
-        let r2 = d[0] * d[0] + d[1] * d[1];
-        let (ux, uy) = (d[0] / r2.sqrt(), d[1] / r2.sqrt());
+    pub fn planar_field_from_image(&self, p: Vec2, b_image: Vec2) -> Vec2 {
+        let d = p - self.center;
+        let r2 = d.norm_squared();
+        let (ux, uy) = (d.x / r2.sqrt(), d.y / r2.sqrt());
         let s = self.radius * self.radius / r2;
-        let grad_img = [-b_image[1], b_image[0]]; // (∂A'/∂x', ∂A'/∂y')
-        let gx = s * ((1.0 - 2.0 * ux * ux) * grad_img[0] - 2.0 * ux * uy * grad_img[1]);
-        let gy = s * (-2.0 * ux * uy * grad_img[0] + (1.0 - 2.0 * uy * uy) * grad_img[1]);
-        [gy, -gx]
+        let grad_img = Vec2::new(-b_image.y, b_image.x); // (∂A'/∂x', ∂A'/∂y')
+        let gx = s * ((1.0 - 2.0 * ux * ux) * grad_img.x - 2.0 * ux * uy * grad_img.y);
+        let gy = s * (-2.0 * ux * uy * grad_img.x + (1.0 - 2.0 * uy * uy) * grad_img.y);
+        Vec2::new(gy, -gx)
     }
 }
 
@@ -252,20 +256,15 @@ impl KelvinMap {
     /// `q`. The flux function ψ = r A is continuous through the map, ψ(p) = ψ'(q) with
     /// ψ' = r' Â, ∂ψ'/∂r' = r' B'_z, ∂ψ'/∂z' = −r' B'_r; ∇ψ = Jᵀ ∇'ψ' with the inversion's
     /// Jacobian, and B_r = −(1/r) ∂ψ/∂z, B_z = (1/r) ∂ψ/∂r.
-    pub fn axisymmetric_field_from_image(
-        &self,
-        p: [f64; 2],
-        q: [f64; 2],
-        b_image: [f64; 2],
-    ) -> [f64; 2] {
-        let d = [p[0] - self.center[0], p[1] - self.center[1]];
-        let r2 = d[0] * d[0] + d[1] * d[1];
-        let (ux, uy) = (d[0] / r2.sqrt(), d[1] / r2.sqrt());
+    pub fn axisymmetric_field_from_image(&self, p: Vec2, q: Vec2, b_image: Vec2) -> Vec2 {
+        let d = p - self.center;
+        let r2 = d.norm_squared();
+        let (ux, uy) = (d.x / r2.sqrt(), d.y / r2.sqrt());
         let s = self.radius * self.radius / r2;
-        let g = [q[0] * b_image[1], -q[0] * b_image[0]];
-        let gr = s * ((1.0 - 2.0 * ux * ux) * g[0] - 2.0 * ux * uy * g[1]);
-        let gz = s * (-2.0 * ux * uy * g[0] + (1.0 - 2.0 * uy * uy) * g[1]);
-        [-gz / p[0], gr / p[0]]
+        let g = Vec2::new(q.x * b_image.y, -q.x * b_image.x);
+        let gr = s * ((1.0 - 2.0 * ux * ux) * g.x - 2.0 * ux * uy * g.y);
+        let gz = s * (-2.0 * ux * uy * g.x + (1.0 - 2.0 * uy * uy) * g.y);
+        Vec2::new(-gz / p.x, gr / p.x)
     }
 }
 
@@ -276,8 +275,8 @@ pub fn field_at(
     kelvin: Option<&KelvinMap>,
     probe: &FieldProbe,
     formulation: Formulation,
-    p: [f64; 2],
-) -> Option<[f64; 2]> {
+    p: Vec2,
+) -> Option<Vec2> {
     // The image disk lies 3R away from the model disk, so locating in the whole mesh is
     // unambiguous for both p and its image.
     match kelvin.and_then(|k| k.image_of(p).map(|q| (k, q))) {
@@ -292,17 +291,13 @@ pub fn field_at(
     }
 }
 
-fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1])
-}
-
 /// The disk (planar) or right half-disk (axisymmetric) rim of radius `r` about `c`, tagged
 /// `rim`; on the axis the half-disk is closed by axis segments split at `axis_points`.
 fn add_rim(
     g: &mut Geometry,
     tol: f64,
     formulation: Formulation,
-    circle: ([f64; 2], f64, f64),
+    circle: (Vec2, f64, f64),
     rim: &str,
     axis_points: &[f64],
 ) {
@@ -316,8 +311,8 @@ fn add_rim(
         }
         Formulation::Axisymmetric => {
             let (bot, top) = (
-                g.point_within([0.0, c[1] - r], tol),
-                g.point_within([0.0, c[1] + r], tol),
+                g.point_within(Vec2::new(0.0, c.y - r), tol),
+                g.point_within(Vec2::new(0.0, c.y + r), tol),
             );
             let arc = g.add_arc(bot, top, 180.0, tag);
             g.curves[arc].frozen = Some(per_turn / 2);
@@ -325,12 +320,12 @@ fn add_rim(
             let mut zs: Vec<f64> = axis_points
                 .iter()
                 .copied()
-                .filter(|z| (*z - c[1]).abs() < r)
+                .filter(|z| (*z - c.y).abs() < r)
                 .collect();
             zs.sort_by(f64::total_cmp);
             let mut prev = top;
             for z in zs.iter().rev() {
-                let i = g.point_within([0.0, *z], tol);
+                let i = g.point_within(Vec2::new(0.0, *z), tol);
                 if i != prev {
                     g.add_segment(prev, i, axis);
                     prev = i;

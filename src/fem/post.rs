@@ -16,6 +16,7 @@ use super::problem::Formulation;
 use super::quadrature::TriangleRule;
 use super::solver::{NewtonReport, Timings};
 use super::space::{FeSpace, eval_basis};
+use crate::math::Vec2;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
@@ -44,11 +45,11 @@ pub struct QuadPoint {
     /// Region index.
     pub region: usize,
     /// Physical point (m).
-    pub x: [f64; 2],
+    pub x: Vec2,
     /// Potential `A_z` or `A_φ` (Wb/m).
     pub a: f64,
     /// Flux density `(B_x, B_y)` or `(B_r, B_z)` (T).
-    pub b: [f64; 2],
+    pub b: Vec2,
 }
 
 impl Solution {
@@ -88,14 +89,14 @@ impl Solution {
 
     /// `(A, B)` in element `e` at barycentric coordinates `lam`. In axisymmetric problems a
     /// point on the axis (r = 0) gets the finite limit `B_z = 2 ∂A/∂r`.
-    pub fn eval_in_element(&self, e: usize, lam: [f64; 3]) -> Option<(f64, [f64; 2])> {
+    pub fn eval_in_element(&self, e: usize, lam: [f64; 3]) -> Option<(f64, Vec2)> {
         if e >= self.space.n_elements() {
             return None;
         }
         let g = self.space.geometry(e);
         let dofs = self.space.element_dofs(e);
         let mut phi = [0.0; 6];
-        let mut grad = [[0.0; 2]; 6];
+        let mut grad = [Vec2::zeros(); 6];
         eval_basis(
             self.space.order(),
             &lam,
@@ -103,23 +104,22 @@ impl Solution {
             &mut phi,
             &mut grad,
         );
-        let (mut a, mut ax, mut ay) = (0.0, 0.0, 0.0);
+        let (mut a, mut ga) = (0.0, Vec2::zeros());
         for (k, &d) in dofs.iter().enumerate() {
             a += self.a[d] * phi[k];
-            ax += self.a[d] * grad[k][0];
-            ay += self.a[d] * grad[k][1];
+            ga += grad[k] * self.a[d];
         }
         let b = match self.formulation {
-            Formulation::Planar { .. } => [ay, -ax],
+            Formulation::Planar { .. } => Vec2::new(ga.y, -ga.x),
             Formulation::Axisymmetric => {
-                let r = g.point(&lam)[0];
+                let r = g.point(&lam).x;
                 // A/r → ∂A/∂r on the axis (A = 0 there).
                 let a_over_r = if r > 1e-12 * (g.area.sqrt()) {
                     a / r
                 } else {
-                    ax
+                    ga.x
                 };
-                [-ay, ax + a_over_r]
+                Vec2::new(-ga.y, ga.x + a_over_r)
             }
         };
         Some((a, b))
@@ -127,7 +127,7 @@ impl Solution {
 
     /// B (T) in element `e` at the physical point `p` (must lie in or on the element;
     /// barycentric coordinates are clamped to the element within 1e-9).
-    pub fn b_in_element(&self, e: usize, p: [f64; 2]) -> Option<[f64; 2]> {
+    pub fn b_in_element(&self, e: usize, p: Vec2) -> Option<Vec2> {
         if e >= self.space.n_elements() {
             return None;
         }
@@ -139,10 +139,10 @@ impl Solution {
     }
 
     /// B (T) at each element's centroid (exact element value for P1).
-    pub fn b_elements(&self) -> Vec<[f64; 2]> {
+    pub fn b_elements(&self) -> Vec<Vec2> {
         let c = [1.0 / 3.0; 3];
         (0..self.space.n_elements())
-            .map(|e| self.eval_in_element(e, c).map_or([0.0; 2], |v| v.1))
+            .map(|e| self.eval_in_element(e, c).map_or(Vec2::zeros(), |v| v.1))
             .collect()
     }
 
@@ -166,7 +166,7 @@ impl Solution {
                         a,
                         b,
                     };
-                    s += w * f(&q) * if axisym { x[0] } else { 1.0 };
+                    s += w * f(&q) * if axisym { x.x } else { 1.0 };
                 }
             }
             total += s * g.area;
@@ -183,20 +183,19 @@ impl Solution {
 
     fn densities(&self, q: &QuadPoint) -> (f64, f64) {
         let rd = &self.regions[q.region];
-        let bm = (q.b[0] * q.b[0] + q.b[1] * q.b[1]).sqrt();
+        let bm = q.b.norm();
         let scale = rd.nu_scale.as_ref().map_or(1.0, |f| f.eval(q.x));
         let (mut w, hmat) = match &rd.curve {
             None => (0.5 * rd.nu * scale * bm * bm, rd.nu * scale),
             Some(c) => (scale * c.energy_density(bm), scale * c.nu_and_dh(bm).0),
         };
-        let mut h = [hmat * q.b[0], hmat * q.b[1]];
+        let mut h = q.b * hmat;
         if let Some(m) = &rd.magnet {
             let d = m.direction.at(q.x);
-            w -= m.hc * (d[0] * q.b[0] + d[1] * q.b[1]);
-            h[0] -= m.hc * d[0];
-            h[1] -= m.hc * d[1];
+            w -= m.hc * d.dot(&q.b);
+            h -= d * m.hc;
         }
-        let bh = h[0] * q.b[0] + h[1] * q.b[1];
+        let bh = h.dot(&q.b);
         (w, bh - w)
     }
 

@@ -14,21 +14,22 @@
 
 use super::bh::BhCurve;
 use super::space::Order;
+use crate::math::Vec2;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
 /// Scalar function of a point (m) — used for Dirichlet data and reluctivity scaling.
 #[derive(Clone)]
-pub struct PointFn(pub Arc<dyn Fn([f64; 2]) -> f64 + Send + Sync>);
+pub struct PointFn(pub Arc<dyn Fn(Vec2) -> f64 + Send + Sync>);
 
 impl PointFn {
     /// Wrap a closure.
-    pub fn new(f: impl Fn([f64; 2]) -> f64 + Send + Sync + 'static) -> PointFn {
+    pub fn new(f: impl Fn(Vec2) -> f64 + Send + Sync + 'static) -> PointFn {
         PointFn(Arc::new(f))
     }
     /// Evaluate at `p`.
     #[inline]
-    pub fn eval(&self, p: [f64; 2]) -> f64 {
+    pub fn eval(&self, p: Vec2) -> f64 {
         (self.0)(p)
     }
 }
@@ -73,30 +74,30 @@ pub enum MagnetDirection {
     /// `Angle(0)` for +r instead). Use a negative `H_c` for inward.
     Radial {
         /// Centre of the pattern (m).
-        center: [f64; 2],
+        center: Vec2,
     },
     /// Tangential (counter-clockwise) about `center`; negative `H_c` for clockwise.
     Tangential {
         /// Centre of the pattern (m).
-        center: [f64; 2],
+        center: Vec2,
     },
 }
 
 impl MagnetDirection {
     /// Unit direction at point `p` (zero at the pattern centre for radial/tangential).
-    pub fn at(&self, p: [f64; 2]) -> [f64; 2] {
+    pub fn at(&self, p: Vec2) -> Vec2 {
         match *self {
-            MagnetDirection::Angle(a) => [a.cos(), a.sin()],
+            MagnetDirection::Angle(a) => Vec2::new(a.cos(), a.sin()),
             MagnetDirection::Radial { center } | MagnetDirection::Tangential { center } => {
-                let (dx, dy) = (p[0] - center[0], p[1] - center[1]);
-                let r = (dx * dx + dy * dy).sqrt();
+                let d = p - center;
+                let r = d.norm();
                 if r == 0.0 {
-                    return [0.0, 0.0];
+                    return Vec2::zeros();
                 }
                 if matches!(self, MagnetDirection::Radial { .. }) {
-                    [dx / r, dy / r]
+                    d / r
                 } else {
-                    [-dy / r, dx / r]
+                    Vec2::new(-d.y, d.x) / r
                 }
             }
         }

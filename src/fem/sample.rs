@@ -9,6 +9,7 @@
 //! [`FieldProbe::b_at_many`] to get `None` per point instead).
 
 use super::locate::FieldProbe;
+use crate::math::Vec2;
 use std::f64::consts::PI;
 use thiserror::Error;
 
@@ -43,11 +44,11 @@ pub struct CircleSample {
     /// Angle from +x (rad), in `[0, 2π)`.
     pub theta: f64,
     /// Point (m).
-    pub point: [f64; 2],
+    pub point: Vec2,
     /// Potential (Wb/m).
     pub a: f64,
     /// Cartesian B (T): `(B_x, B_y)` or `(B_r, B_z)`.
-    pub b: [f64; 2],
+    pub b: Vec2,
     /// Radial component about the circle centre (T).
     pub br: f64,
     /// Tangential (counter-clockwise) component (T).
@@ -60,15 +61,15 @@ pub struct LineSample {
     /// Distance from the start point (m).
     pub s: f64,
     /// Point (m).
-    pub point: [f64; 2],
+    pub point: Vec2,
     /// Potential (Wb/m).
     pub a: f64,
     /// Cartesian B (T).
-    pub b: [f64; 2],
+    pub b: Vec2,
 }
 
-fn finite2(p: [f64; 2]) -> bool {
-    p[0].is_finite() && p[1].is_finite()
+fn finite2(p: Vec2) -> bool {
+    p.x.is_finite() && p.y.is_finite()
 }
 
 /// Estimated bytes of sampling `points` points and keeping them as output rows: one
@@ -82,7 +83,7 @@ pub fn sample_bytes(points: u64) -> u64 {
 /// module docs).
 pub fn sample_circle(
     probe: &FieldProbe<'_>,
-    center: [f64; 2],
+    center: Vec2,
     radius: f64,
     n: usize,
 ) -> Result<Vec<CircleSample>, SampleError> {
@@ -91,19 +92,20 @@ pub fn sample_circle(
         return Err(SampleError::Invalid {
             what,
             reason: format!(
-                "need a finite centre, radius > 0 and N ≥ 1 (centre {center:?}, radius \
-                 {radius}, N = {n})"
+                "need a finite centre, radius > 0 and N ≥ 1 (centre {:?}, radius \
+                 {radius}, N = {n})",
+                center.as_slice()
             ),
         });
     }
-    let pts: Vec<([f64; 2], f64, f64, f64)> = (0..n)
+    let pts: Vec<(Vec2, f64, f64, f64)> = (0..n)
         .map(|k| {
             let th = 2.0 * PI * k as f64 / n as f64;
             let (s, c) = th.sin_cos();
-            ([center[0] + radius * c, center[1] + radius * s], th, c, s)
+            (center + Vec2::new(c, s) * radius, th, c, s)
         })
         .collect();
-    let xy: Vec<[f64; 2]> = pts.iter().map(|p| p.0).collect();
+    let xy: Vec<Vec2> = pts.iter().map(|p| p.0).collect();
     let vals = probe.ab_at_many(&xy);
     pts.iter()
         .zip(vals)
@@ -112,16 +114,16 @@ pub fn sample_circle(
             let (a, b) = v.ok_or(SampleError::OutsideMesh {
                 what,
                 index: k,
-                x: point[0],
-                y: point[1],
+                x: point.x,
+                y: point.y,
             })?;
             Ok(CircleSample {
                 theta,
                 point,
                 a,
                 b,
-                br: b[0] * c + b[1] * s,
-                btheta: -b[0] * s + b[1] * c,
+                br: b.x * c + b.y * s,
+                btheta: -b.x * s + b.y * c,
             })
         })
         .collect()
@@ -130,28 +132,29 @@ pub fn sample_circle(
 /// B at `n ≥ 2` equally spaced points from `a` to `b` inclusive.
 pub fn sample_line(
     probe: &FieldProbe<'_>,
-    a: [f64; 2],
-    b: [f64; 2],
+    a: Vec2,
+    b: Vec2,
     n: usize,
 ) -> Result<Vec<LineSample>, SampleError> {
     let what = "line";
     if !finite2(a) || !finite2(b) || n < 2 {
         return Err(SampleError::Invalid {
             what,
-            reason: format!("need finite end points and N ≥ 2 (from {a:?} to {b:?}, N = {n})"),
+            reason: format!(
+                "need finite end points and N ≥ 2 (from {:?} to {:?}, N = {n})",
+                a.as_slice(),
+                b.as_slice()
+            ),
         });
     }
-    let len = ((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1])).sqrt();
-    let pts: Vec<([f64; 2], f64)> = (0..n)
+    let len = (b - a).norm();
+    let pts: Vec<(Vec2, f64)> = (0..n)
         .map(|k| {
             let t = k as f64 / (n - 1) as f64;
-            (
-                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])],
-                t * len,
-            )
+            (a + (b - a) * t, t * len)
         })
         .collect();
-    let xy: Vec<[f64; 2]> = pts.iter().map(|p| p.0).collect();
+    let xy: Vec<Vec2> = pts.iter().map(|p| p.0).collect();
     let vals = probe.ab_at_many(&xy);
     pts.iter()
         .zip(vals)
@@ -160,8 +163,8 @@ pub fn sample_line(
             let (pa, pb) = v.ok_or(SampleError::OutsideMesh {
                 what,
                 index: k,
-                x: point[0],
-                y: point[1],
+                x: point.x,
+                y: point.y,
             })?;
             Ok(LineSample {
                 s,

@@ -13,6 +13,7 @@ use super::post::Solution;
 use super::problem::Problem;
 use super::space::Order;
 use super::sparse::CscPattern;
+use crate::math::Vec2;
 use crate::mesh::Mesh2d;
 use std::time::Instant;
 
@@ -62,7 +63,7 @@ impl MagnetostaticSolver {
     pub fn start_from(&mut self, coarse: &Solution) -> Result<(), FemError> {
         let probe = coarse.probe()?;
         let free = self.disc.free_dofs();
-        let points: Vec<[f64; 2]> = free
+        let points: Vec<Vec2> = free
             .iter()
             .map(|&d| self.disc.space().dof_coords()[d])
             .collect();

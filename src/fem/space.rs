@@ -7,6 +7,7 @@
 //! midpoints of edges (0,1), (1,2), (2,0). Geometry is always straight-sided (the mesh is P1).
 
 use super::error::FemError;
+use crate::math::Vec2;
 use crate::mesh::Mesh2d;
 
 /// Polynomial order of the Lagrange space.
@@ -40,32 +41,30 @@ impl Order {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TriangleGeometry {
     /// Vertex coordinates (m).
-    pub vertices: [[f64; 2]; 3],
+    pub vertices: [Vec2; 3],
     /// Area (m², > 0 for counter-clockwise triangles).
     pub area: f64,
     /// `∇λ_k` (1/m).
-    pub grad_lambda: [[f64; 2]; 3],
+    pub grad_lambda: [Vec2; 3],
 }
 
 impl TriangleGeometry {
     /// Geometry of the triangle `v`; `None` if it is degenerate or clockwise (area ≤ 0 or
     /// not finite).
-    pub fn new(v: [[f64; 2]; 3]) -> Option<TriangleGeometry> {
+    pub fn new(v: [Vec2; 3]) -> Option<TriangleGeometry> {
         let [p0, p1, p2] = v;
-        let det = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);
+        let (e1, e2) = (p1 - p0, p2 - p0);
+        let det = e1.perp(&e2);
         // Relative test against the edge lengths so that tiny (but valid) triangles pass.
-        let scale = (p1[0] - p0[0]).abs()
-            + (p1[1] - p0[1]).abs()
-            + (p2[0] - p0[0]).abs()
-            + (p2[1] - p0[1]).abs();
+        let scale = e1.x.abs() + e1.y.abs() + e2.x.abs() + e2.y.abs();
         if !(det.is_finite() && det > 1e-14 * scale * scale) {
             return None;
         }
         let inv = 1.0 / det;
         let grad_lambda = [
-            [(p1[1] - p2[1]) * inv, (p2[0] - p1[0]) * inv],
-            [(p2[1] - p0[1]) * inv, (p0[0] - p2[0]) * inv],
-            [(p0[1] - p1[1]) * inv, (p1[0] - p0[0]) * inv],
+            Vec2::new(p1.y - p2.y, p2.x - p1.x) * inv,
+            Vec2::new(p2.y - p0.y, p0.x - p2.x) * inv,
+            Vec2::new(p0.y - p1.y, p1.x - p0.x) * inv,
         ];
         Some(TriangleGeometry {
             vertices: v,
@@ -76,21 +75,17 @@ impl TriangleGeometry {
 
     /// Point at barycentric coordinates `l`.
     #[inline]
-    pub fn point(&self, l: &[f64; 3]) -> [f64; 2] {
+    pub fn point(&self, l: &[f64; 3]) -> Vec2 {
         let v = &self.vertices;
-        [
-            l[0] * v[0][0] + l[1] * v[1][0] + l[2] * v[2][0],
-            l[0] * v[0][1] + l[1] * v[1][1] + l[2] * v[2][1],
-        ]
+        v[0] * l[0] + v[1] * l[1] + v[2] * l[2]
     }
 
     /// Barycentric coordinates of the point `p` (may be outside [0, 1] if `p` is outside).
-    pub fn barycentric(&self, p: [f64; 2]) -> [f64; 3] {
-        let v0 = self.vertices[0];
-        let (dx, dy) = (p[0] - v0[0], p[1] - v0[1]);
+    pub fn barycentric(&self, p: Vec2) -> [f64; 3] {
+        let d = p - self.vertices[0];
         let g = &self.grad_lambda;
-        let l1 = g[1][0] * dx + g[1][1] * dy;
-        let l2 = g[2][0] * dx + g[2][1] * dy;
+        let l1 = g[1].dot(&d);
+        let l2 = g[2].dot(&d);
         [1.0 - l1 - l2, l1, l2]
     }
 }
@@ -102,9 +97,9 @@ impl TriangleGeometry {
 pub fn eval_basis(
     order: Order,
     l: &[f64; 3],
-    gl: &[[f64; 2]; 3],
+    gl: &[Vec2; 3],
     phi: &mut [f64; 6],
-    grad: &mut [[f64; 2]; 6],
+    grad: &mut [Vec2; 6],
 ) {
     match order {
         Order::P1 => {
@@ -115,15 +110,12 @@ pub fn eval_basis(
             for k in 0..3 {
                 phi[k] = l[k] * (2.0 * l[k] - 1.0);
                 let d = 4.0 * l[k] - 1.0;
-                grad[k] = [d * gl[k][0], d * gl[k][1]];
+                grad[k] = gl[k] * d;
             }
             const E: [(usize, usize); 3] = [(0, 1), (1, 2), (2, 0)];
             for (m, &(a, b)) in E.iter().enumerate() {
                 phi[3 + m] = 4.0 * l[a] * l[b];
-                grad[3 + m] = [
-                    4.0 * (l[b] * gl[a][0] + l[a] * gl[b][0]),
-                    4.0 * (l[b] * gl[a][1] + l[a] * gl[b][1]),
-                ];
+                grad[3 + m] = (gl[a] * l[b] + gl[b] * l[a]) * 4.0;
             }
         }
     }
@@ -133,11 +125,11 @@ pub fn eval_basis(
 #[derive(Clone, Debug)]
 pub struct FeSpace {
     order: Order,
-    nodes: Vec<[f64; 2]>,
+    nodes: Vec<Vec2>,
     triangles: Vec<[usize; 3]>,
     /// Flat element → DOF table (`n_local` per triangle).
     elem_dofs: Vec<usize>,
-    dof_coords: Vec<[f64; 2]>,
+    dof_coords: Vec<Vec2>,
     /// DOF of each mesh node (`usize::MAX` for nodes in no triangle).
     node_dof: Vec<usize>,
     /// Sorted unique edge keys (representative node pairs) and their midpoint DOFs (P2).
@@ -164,7 +156,7 @@ impl FeSpace {
     pub fn new(mesh: &Mesh2d, order: Order, links: &[(usize, usize)]) -> Result<FeSpace, FemError> {
         let nn = mesh.nodes.len();
         for (i, p) in mesh.nodes.iter().enumerate() {
-            if !(p[0].is_finite() && p[1].is_finite()) {
+            if !(p.x.is_finite() && p.y.is_finite()) {
                 return Err(FemError::InvalidMesh(format!(
                     "node {i} has non-finite coordinates"
                 )));
@@ -179,6 +171,7 @@ impl FeSpace {
             }
             let v = [mesh.nodes[t[0]], mesh.nodes[t[1]], mesh.nodes[t[2]]];
             if TriangleGeometry::new(v).is_none() {
+                let v = v.map(|p| [p.x, p.y]);
                 return Err(FemError::BadElement {
                     element: e,
                     reason: format!("degenerate or clockwise triangle (vertices {v:?})"),
@@ -248,7 +241,7 @@ impl FeSpace {
                     let t = mesh.triangles[e];
                     let (a, b) = E[m];
                     let (pa, pb) = (mesh.nodes[t[a]], mesh.nodes[t[b]]);
-                    dof_coords.push([0.5 * (pa[0] + pb[0]), 0.5 * (pa[1] + pb[1])]);
+                    dof_coords.push((pa + pb) * 0.5);
                 }
                 edge_keys.push(key);
                 edge_dof.push(dof);
@@ -288,7 +281,7 @@ impl FeSpace {
         self.triangles.len()
     }
     /// Mesh node coordinates.
-    pub fn nodes(&self) -> &[[f64; 2]] {
+    pub fn nodes(&self) -> &[Vec2] {
         &self.nodes
     }
     /// Mesh triangles.
@@ -302,7 +295,7 @@ impl FeSpace {
         &self.elem_dofs[e * nl..(e + 1) * nl]
     }
     /// Coordinates of each DOF (node or edge midpoint).
-    pub fn dof_coords(&self) -> &[[f64; 2]] {
+    pub fn dof_coords(&self) -> &[Vec2] {
         &self.dof_coords
     }
     /// DOF of mesh node `n` (`None` if the node is in no triangle or out of range).
@@ -318,7 +311,7 @@ impl FeSpace {
         TriangleGeometry::new(v).unwrap_or(TriangleGeometry {
             vertices: v,
             area: 0.0,
-            grad_lambda: [[0.0; 2]; 3],
+            grad_lambda: [Vec2::zeros(); 3],
         })
     }
     fn edge_index(&self, a: usize, b: usize) -> Option<usize> {

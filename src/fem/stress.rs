@@ -45,7 +45,7 @@ use super::post::Solution;
 use super::problem::{Formulation, Material, Problem};
 use super::quadrature::TriangleRule;
 use super::sparse::{CscPattern, SparseCholesky};
-use crate::math::MU0;
+use crate::math::{MU0, Vec2};
 use std::collections::VecDeque;
 use std::f64::consts::PI;
 
@@ -77,7 +77,7 @@ impl Default for StressOptions {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ForceTorque {
     /// Force (N): planar `(F_x, F_y)` × depth; axisymmetric `(0, F_z)` (with the 2π).
-    pub force: [f64; 2],
+    pub force: Vec2,
     /// Torque about the given point (N·m), planar z-component × depth; 0 for axisymmetric.
     pub torque: f64,
     /// Number of elements where `∇g ≠ 0`.
@@ -185,9 +185,9 @@ pub fn shell_weight(
     let axisym = sol.formulation() == Formulation::Axisymmetric;
     let extent = nodes
         .iter()
-        .fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()));
+        .fold(0.0f64, |m, p| m.max(p.x.abs()).max(p.y.abs()));
     for n in mesh_boundary_nodes(tris) {
-        if !(axisym && nodes[n][0].abs() <= 1e-12 * extent) {
+        if !(axisym && nodes[n].x.abs() <= 1e-12 * extent) {
             blocked[n] = Some(usize::MAX);
         }
     }
@@ -212,7 +212,7 @@ pub fn shell_weight(
                     "force/torque body node {n} at ({:.6e}, {:.6e}) {what}: the \
                      stress-tensor shell needs air all around the body (include touching \
                      materials in the body)",
-                    nodes[n][0], nodes[n][1]
+                    nodes[n].x, nodes[n].y
                 ),
             });
         }
@@ -392,7 +392,7 @@ fn laplace_weight(
                 continue;
             }
             for j in 0..3 {
-                let k = geo.area * (gl[i][0] * gl[j][0] + gl[i][1] * gl[j][1]);
+                let k = geo.area * gl[i].dot(&gl[j]);
                 let fj = free[t[j]];
                 if fj == usize::MAX {
                     rhs[fi] -= k * g[t[j]];
@@ -427,7 +427,7 @@ pub fn region_force_torque(
     sol: &Solution,
     problem: &Problem,
     regions: &[&str],
-    about: [f64; 2],
+    about: Vec2,
 ) -> Result<ForceTorque, FemError> {
     region_force_torque_with(sol, problem, regions, about, &StressOptions::default())
 }
@@ -437,12 +437,13 @@ pub fn region_force_torque_with(
     sol: &Solution,
     problem: &Problem,
     regions: &[&str],
-    about: [f64; 2],
+    about: Vec2,
     opts: &StressOptions,
 ) -> Result<ForceTorque, FemError> {
-    if !(about[0].is_finite() && about[1].is_finite()) {
+    if !(about.x.is_finite() && about.y.is_finite()) {
         return Err(FemError::InvalidOption(format!(
-            "force/torque: torque centre {about:?} is not finite"
+            "force/torque: torque centre {:?} is not finite",
+            about.as_slice()
         )));
     }
     let w = shell_weight(sol, problem, regions, opts.weight)?;
@@ -456,7 +457,7 @@ pub fn region_force_torque_with(
 pub fn stress_integral(
     sol: &Solution,
     w: &ShellWeightField,
-    about: [f64; 2],
+    about: Vec2,
 ) -> Result<ForceTorque, FemError> {
     let space = sol.space();
     let tris = space.triangles();
@@ -477,36 +478,33 @@ pub fn stress_integral(
     let p = space.order().degree();
     let rule = TriangleRule::of_degree(2 * (p - 1) + 1);
     let nu0 = 1.0 / MU0;
-    let (mut fx, mut fy, mut tz, mut area) = (0.0, 0.0, 0.0, 0.0);
+    let (mut f, mut tz, mut area) = (Vec2::zeros(), 0.0, 0.0);
     for &e in &w.shell_elements {
         let geo = space.geometry(e);
         let t = tris[e];
         let gl = geo.grad_lambda;
-        let gx = w.g[t[0]] * gl[0][0] + w.g[t[1]] * gl[1][0] + w.g[t[2]] * gl[2][0];
-        let gy = w.g[t[0]] * gl[0][1] + w.g[t[1]] * gl[1][1] + w.g[t[2]] * gl[2][1];
-        let (mut ex, mut ey, mut et) = (0.0, 0.0, 0.0);
+        let grad_g = gl[0] * w.g[t[0]] + gl[1] * w.g[t[1]] + gl[2] * w.g[t[2]];
+        let (gx, gy) = (grad_g.x, grad_g.y);
+        let (mut ev, mut et) = (Vec2::zeros(), 0.0);
         for (lam, &wq) in rule.points.iter().zip(&rule.weights) {
             let Some((_, b)) = sol.eval_in_element(e, *lam) else {
                 continue;
             };
             let x = geo.point(lam);
-            let half = 0.5 * (b[0] * b[0] - b[1] * b[1]);
-            let bxy = b[0] * b[1];
-            let tx = nu0 * (half * gx + bxy * gy);
-            let ty = nu0 * (bxy * gx - half * gy);
-            let wr = if axisym { wq * x[0] } else { wq };
-            ex += wr * tx;
-            ey += wr * ty;
-            et += wr * ((x[0] - about[0]) * ty - (x[1] - about[1]) * tx);
+            let half = 0.5 * (b.x * b.x - b.y * b.y);
+            let bxy = b.x * b.y;
+            let tv = Vec2::new(half * gx + bxy * gy, bxy * gx - half * gy) * nu0;
+            let wr = if axisym { wq * x.x } else { wq };
+            ev += tv * wr;
+            et += wr * (x - about).perp(&tv);
         }
-        fx -= ex * geo.area;
-        fy -= ey * geo.area;
+        f -= ev * geo.area;
         tz -= et * geo.area;
         area += geo.area;
     }
     let (force, torque) = match sol.formulation() {
-        Formulation::Planar { depth } => ([fx * depth, fy * depth], tz * depth),
-        Formulation::Axisymmetric => ([0.0, 2.0 * PI * fy], 0.0),
+        Formulation::Planar { depth } => (f * depth, tz * depth),
+        Formulation::Axisymmetric => (Vec2::new(0.0, 2.0 * PI * f.y), 0.0),
     };
     Ok(ForceTorque {
         force,

@@ -5,6 +5,7 @@
 //! spacing). Interfaces at prescribed radii are node rings, so circular interfaces are
 //! resolved by inscribed polygons.
 
+use crate::math::Vec2;
 use crate::mesh::{BoundaryEdge, Mesh2d};
 use std::f64::consts::PI;
 
@@ -63,7 +64,7 @@ pub fn rectangle(
     xs: &[f64],
     ys: &[f64],
     region_names: &[&str],
-    region_of: impl Fn([f64; 2]) -> usize,
+    region_of: impl Fn(Vec2) -> usize,
 ) -> Mesh2d {
     let (nx, ny) = (xs.len(), ys.len());
     let id = |i: usize, j: usize| j * nx + i;
@@ -77,7 +78,7 @@ pub fn rectangle(
     };
     for &y in ys {
         for &x in xs {
-            m.nodes.push([x, y]);
+            m.nodes.push(Vec2::new(x, y));
         }
     }
     for j in 0..ny - 1 {
@@ -89,10 +90,9 @@ pub fn rectangle(
                 [[a, b, d], [b, c, d]]
             };
             for t in tris {
-                let cx = (m.nodes[t[0]][0] + m.nodes[t[1]][0] + m.nodes[t[2]][0]) / 3.0;
-                let cy = (m.nodes[t[0]][1] + m.nodes[t[1]][1] + m.nodes[t[2]][1]) / 3.0;
+                let centroid = (m.nodes[t[0]] + m.nodes[t[1]] + m.nodes[t[2]]) / 3.0;
                 m.triangles.push(t);
-                m.triangle_region.push(region_of([cx, cy]) as u32);
+                m.triangle_region.push(region_of(centroid) as u32);
             }
         }
     }
@@ -178,17 +178,17 @@ pub fn disk(radii: &[f64], region_names: &[&str], h: f64, polar_from: Option<f64
     for (k, (&r, &n)) in ring_r.iter().zip(&ring_n).enumerate() {
         start.push(m.nodes.len());
         if k == 0 {
-            m.nodes.push([0.0, 0.0]);
+            m.nodes.push(Vec2::zeros());
             continue;
         }
         for j in 0..n {
             let t = 2.0 * PI * j as f64 / n as f64;
-            m.nodes.push([r * t.cos(), r * t.sin()]);
+            m.nodes.push(Vec2::new(t.cos(), t.sin()) * r);
         }
     }
     let orient = |m: &Mesh2d, t: [usize; 3]| {
         let (a, b, c) = (m.nodes[t[0]], m.nodes[t[1]], m.nodes[t[2]]);
-        (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+        (b - a).perp(&(c - a))
     };
     for k in 1..ring_r.len() {
         let (na, nb) = (ring_n[k - 1], ring_n[k]);
@@ -216,11 +216,7 @@ pub fn disk(radii: &[f64], region_names: &[&str], h: f64, polar_from: Option<f64
             if orient(&m, t) < 0.0 {
                 t.swap(1, 2);
             }
-            let c = [
-                (m.nodes[t[0]][0] + m.nodes[t[1]][0] + m.nodes[t[2]][0]) / 3.0,
-                (m.nodes[t[0]][1] + m.nodes[t[1]][1] + m.nodes[t[2]][1]) / 3.0,
-            ];
-            let rc = (c[0] * c[0] + c[1] * c[1]).sqrt();
+            let rc = ((m.nodes[t[0]] + m.nodes[t[1]] + m.nodes[t[2]]) / 3.0).norm();
             let reg = radii
                 .iter()
                 .position(|&r| rc < r)
@@ -251,7 +247,7 @@ pub fn ecore(x_sizes: &[f64; 7], y_sizes: &[f64; 7]) -> Mesh2d {
     let xs = graded(&xb, x_sizes);
     let ys = graded(&yb, y_sizes);
     rectangle(&xs, &ys, &["air", "iron", "coil_l", "coil_r", "gap"], |p| {
-        let (x, y) = (p[0], p[1]);
+        let (x, y) = (p.x, p.y);
         if x.abs() > 0.6 || y.abs() > 0.5 {
             0
         } else if (0.15..0.45).contains(&x.abs()) && y.abs() < 0.35 {
@@ -299,7 +295,7 @@ mod tests {
             .iter()
             .map(|t| {
                 let (a, b, c) = (m.nodes[t[0]], m.nodes[t[1]], m.nodes[t[2]]);
-                let d = 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
+                let d = 0.5 * (b - a).perp(&(c - a));
                 assert!(d > 0.0, "clockwise or degenerate triangle");
                 d
             })

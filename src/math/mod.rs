@@ -10,6 +10,9 @@ pub use field_source::{FieldSample, FieldSource};
 
 /// A 3-vector of `f64` (SI units, frame stated by the caller).
 pub type Vec3 = nalgebra::Vector3<f64>;
+/// A 2-vector of `f64`: a point or vector of the plane (SI units; (x, y) for planar
+/// models, (r, z) for axisymmetric ones, as stated by the caller).
+pub type Vec2 = nalgebra::Vector2<f64>;
 /// A 3×3 matrix of `f64`; for field Jacobians `G[(i, j)] = ∂B_i/∂x_j`.
 pub type Mat3 = nalgebra::Matrix3<f64>;
 

@@ -4,12 +4,13 @@
 //! of edges, see [`Geometry::add_circle_frozen`](super::Geometry::add_circle_frozen)).
 
 use super::Mesh2d;
+use crate::math::Vec2;
 use std::f64::consts::TAU;
 
 /// The distinct nodes of the boundary edges tagged `tag`, with their polar angle about
 /// `center` in [0, 2π), sorted by angle (ties by node index). Empty if no edge carries
 /// the tag. Nodes exactly at `center` get angle 0.
-pub fn boundary_nodes_by_angle(mesh: &Mesh2d, tag: u32, center: [f64; 2]) -> Vec<(usize, f64)> {
+pub fn boundary_nodes_by_angle(mesh: &Mesh2d, tag: u32, center: Vec2) -> Vec<(usize, f64)> {
     let mut nodes: Vec<usize> = mesh
         .boundary_edges
         .iter()
@@ -22,7 +23,8 @@ pub fn boundary_nodes_by_angle(mesh: &Mesh2d, tag: u32, center: [f64; 2]) -> Vec
         .into_iter()
         .map(|i| {
             let p = mesh.nodes[i];
-            let mut a = (p[1] - center[1]).atan2(p[0] - center[0]);
+            let d = p - center;
+            let mut a = d.y.atan2(d.x);
             if a < 0.0 {
                 a += TAU;
             }

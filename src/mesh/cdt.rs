@@ -9,6 +9,7 @@
 //! subsegment; marks are kept equal on both sides.
 
 use super::predicates::{incircle, orient2d};
+use crate::math::Vec2;
 
 /// No triangle / no vertex.
 pub(crate) const NONE: u32 = u32::MAX;
@@ -76,15 +77,15 @@ pub(crate) enum SegError {
     VertexOnSegment(u32),
     /// The segment crosses a constrained edge with this mark (curve index + 1);
     /// approximate crossing point; the longer of the two edges' lengths.
-    Crossing(u32, [f64; 2], f64),
+    Crossing(u32, Vec2, f64),
     /// The triangulation is inconsistent or a walk exceeded its work bound (a bug, or
     /// input beyond floating-point resolution): what failed, near which point.
-    Internal(&'static str, [f64; 2]),
+    Internal(&'static str, Vec2),
 }
 
 /// The triangulation.
 pub(crate) struct Cdt {
-    pub pts: Vec<[f64; 2]>,
+    pub pts: Vec<Vec2>,
     pub tris: Vec<Tri>,
     /// One triangle incident to each vertex.
     pub vtri: Vec<u32>,
@@ -119,9 +120,9 @@ impl Cdt {
             .max(f64::MIN_POSITIVE);
         let r = 20.0 * w;
         let pts = vec![
-            [cx - 0.866 * r * 2.0, cy - r],
-            [cx + 0.866 * r * 2.0, cy - r],
-            [cx, cy + 2.0 * r],
+            Vec2::new(cx - 0.866 * r * 2.0, cy - r),
+            Vec2::new(cx + 0.866 * r * 2.0, cy - r),
+            Vec2::new(cx, cy + 2.0 * r),
         ];
         let mut cdt = Cdt {
             pts: Vec::with_capacity(capacity),
@@ -158,7 +159,7 @@ impl Cdt {
     }
 
     #[inline]
-    pub fn p(&self, v: u32) -> [f64; 2] {
+    pub fn p(&self, v: u32) -> Vec2 {
         self.pts[v as usize]
     }
 
@@ -168,7 +169,7 @@ impl Cdt {
     }
 
     /// Add a vertex (not yet connected); returns its index.
-    pub fn push_vertex(&mut self, p: [f64; 2]) -> u32 {
+    pub fn push_vertex(&mut self, p: Vec2) -> u32 {
         self.pts.push(p);
         self.vtri.push(NONE);
         self.start_of.push(NONE);
@@ -185,8 +186,8 @@ impl Cdt {
     /// Returns NONE if `p` is outside the bounding triangle or not finite. The walk is
     /// bounded by ten steps per triangle; past that (a walk that keeps circling, which
     /// randomisation makes unlikely but does not exclude) every triangle is tested.
-    pub fn locate(&mut self, p: [f64; 2], mut t: u32) -> u32 {
-        if !(p[0].is_finite() && p[1].is_finite()) {
+    pub fn locate(&mut self, p: Vec2, mut t: u32) -> u32 {
+        if !(p.x.is_finite() && p.y.is_finite()) {
             return NONE;
         }
         let mut steps = 0usize;
@@ -216,7 +217,7 @@ impl Cdt {
     }
 
     /// The first triangle containing `p` (closed), testing all of them; NONE if none does.
-    fn locate_brute_force(&self, p: [f64; 2]) -> u32 {
+    fn locate_brute_force(&self, p: Vec2) -> u32 {
         (0..self.tris.len() as u32)
             .find(|&t| {
                 let v = self.tris[t as usize].v;
@@ -227,10 +228,10 @@ impl Cdt {
 
     /// Straight-line walk from the centroid of `t0` towards `p`, stopping at the first
     /// constrained edge crossed.
-    pub fn walk_to(&self, p: [f64; 2], t0: u32) -> Walk {
+    pub fn walk_to(&self, p: Vec2, t0: u32) -> Walk {
         let tri = self.tris[t0 as usize];
         let [a, b, c] = tri.v.map(|v| self.p(v));
-        let o = [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0];
+        let o = (a + b + c) / 3.0;
         // Exit edge of t0.
         let mut cur = None;
         for e in 0..3 {
@@ -289,7 +290,7 @@ impl Cdt {
 
     /// Bowyer–Watson cavity of `p` grown from `t0` (which must contain `p`), not crossing
     /// constrained edges. Returns false if the cavity is not star-shaped from `p`.
-    pub fn find_cavity(&mut self, p: [f64; 2], t0: u32) -> bool {
+    pub fn find_cavity(&mut self, p: Vec2, t0: u32) -> bool {
         self.epoch = self.epoch.wrapping_add(1);
         if self.epoch == 0 {
             self.mark.iter_mut().for_each(|m| *m = 0);
@@ -530,9 +531,9 @@ impl Cdt {
         let pb = self.p(b);
         let on_open_segment = |s: &Self, x: u32| {
             let px = s.p(x);
-            let d = [pb[0] - pa[0], pb[1] - pa[1]];
-            let t = (px[0] - pa[0]) * d[0] + (px[1] - pa[1]) * d[1];
-            t > 0.0 && t < d[0] * d[0] + d[1] * d[1]
+            let d = pb - pa;
+            let t = (px - pa).dot(&d);
+            t > 0.0 && t < d.norm_squared()
         };
         // Find the triangle around a whose opposite edge the segment crosses.
         let t0 = self.vtri[a as usize];
@@ -587,10 +588,7 @@ impl Cdt {
             let l = tri.v[pv(e)];
             if tri.c[e] != 0 {
                 let x = seg_intersection(pa, pb, self.p(r), self.p(l));
-                let len = |p: [f64; 2], q: [f64; 2]| {
-                    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
-                };
-                let l = len(pa, pb).max(len(self.p(r), self.p(l)));
+                let l = (pa - pb).norm().max((self.p(r) - self.p(l)).norm());
                 return Err(SegError::Crossing(tri.c[e], x, l));
             }
             crossing.push_back((r, l));
@@ -708,32 +706,24 @@ impl Cdt {
 }
 
 /// Intersection point of segments p0p1 and q0q1 (for error messages).
-fn seg_intersection(p0: [f64; 2], p1: [f64; 2], q0: [f64; 2], q1: [f64; 2]) -> [f64; 2] {
-    let r = [p1[0] - p0[0], p1[1] - p0[1]];
-    let s = [q1[0] - q0[0], q1[1] - q0[1]];
-    let den = r[0] * s[1] - r[1] * s[0];
+fn seg_intersection(p0: Vec2, p1: Vec2, q0: Vec2, q1: Vec2) -> Vec2 {
+    let r = p1 - p0;
+    let s = q1 - q0;
+    let den = r.perp(&s);
     if den == 0.0 {
         return p0;
     }
-    let qp = [q0[0] - p0[0], q0[1] - p0[1]];
-    let t = (qp[0] * s[1] - qp[1] * s[0]) / den;
-    [p0[0] + t * r[0], p0[1] + t * r[1]]
+    let t = (q0 - p0).perp(&s) / den;
+    p0 + r * t
 }
 
 /// Circumcentre of (a, b, c).
 #[inline]
-pub(crate) fn circumcenter(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> [f64; 2] {
-    let bx = b[0] - a[0];
-    let by = b[1] - a[1];
-    let cx = c[0] - a[0];
-    let cy = c[1] - a[1];
-    let d = 2.0 * (bx * cy - by * cx);
-    let b2 = bx * bx + by * by;
-    let c2 = cx * cx + cy * cy;
-    [
-        a[0] + (cy * b2 - by * c2) / d,
-        a[1] + (bx * c2 - cx * b2) / d,
-    ]
+pub(crate) fn circumcenter(a: Vec2, b: Vec2, c: Vec2) -> Vec2 {
+    let (u, w) = (b - a, c - a);
+    let d = 2.0 * u.perp(&w);
+    let (b2, c2) = (u.norm_squared(), w.norm_squared());
+    a + Vec2::new(w.y * b2 - u.y * c2, u.x * c2 - w.x * b2) / d
 }
 
 /// Hilbert-curve index of (x, y) in [0, 1)² on a 2^16 grid.
@@ -764,7 +754,7 @@ mod tests {
     use super::*;
 
     /// Insert `p` by walking from the previous vertex's triangle; returns the vertex.
-    fn insert(cdt: &mut Cdt, p: [f64; 2]) -> u32 {
+    fn insert(cdt: &mut Cdt, p: Vec2) -> u32 {
         let v = cdt.push_vertex(p);
         let start = cdt.vtri[v as usize - 1];
         let t = cdt.locate(p, start);
@@ -773,7 +763,7 @@ mod tests {
         v
     }
 
-    fn contains(cdt: &Cdt, t: u32, p: [f64; 2]) -> bool {
+    fn contains(cdt: &Cdt, t: u32, p: Vec2) -> bool {
         let v = cdt.tris[t as usize].v;
         (0..3).all(|e| orient2d(cdt.p(v[nx(e)]), cdt.p(v[pv(e)]), p) >= 0.0)
     }
@@ -787,7 +777,7 @@ mod tests {
                 let jit = 0.01 * (((i * 7 + j * 13) % 5) as f64 - 2.0);
                 vs.push(insert(
                     &mut cdt,
-                    [i as f64 / 7.0 + jit, j as f64 / 7.0 - jit],
+                    Vec2::new(i as f64 / 7.0 + jit, j as f64 / 7.0 - jit),
                 ));
             }
         }
@@ -800,23 +790,23 @@ mod tests {
         // Non-finite points made every orientation test false, so the walk "found" its
         // start triangle.
         for p in [
-            [f64::NAN, 0.5],
-            [0.5, f64::NAN],
-            [f64::INFINITY, 0.5],
-            [0.5, f64::NEG_INFINITY],
+            Vec2::new(f64::NAN, 0.5),
+            Vec2::new(0.5, f64::NAN),
+            Vec2::new(f64::INFINITY, 0.5),
+            Vec2::new(0.5, f64::NEG_INFINITY),
         ] {
             assert_eq!(cdt.locate(p, 0), NONE, "{p:?}");
         }
-        assert_eq!(cdt.locate([1e6, 1e6], 0), NONE);
+        assert_eq!(cdt.locate(Vec2::new(1e6, 1e6), 0), NONE);
         // Vertices, edge midpoints, points a hair off them, a 1e-308 neighbourhood.
         let mut pts = Vec::new();
         for &v in &vs {
             let q = cdt.p(v);
-            pts.extend([q, [q[0] + 1e-308, q[1]], [q[0], q[1] - 1e-300]]);
+            pts.extend([q, q + Vec2::new(1e-308, 0.0), q - Vec2::new(0.0, 1e-300)]);
         }
         for t in &cdt.tris {
             let [a, b, _] = t.v.map(|v| cdt.p(v));
-            pts.push([0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]);
+            pts.push((a + b) * 0.5);
         }
         for p in pts {
             let t = cdt.locate(p, 0);
@@ -835,11 +825,11 @@ mod tests {
         // 2 × 10 000 steps the search used to stop after (the edge was then "missing").
         let n = 25_000;
         let mut cdt = Cdt::new([-1.0, -1.0, 1.0, 1.0], n + 1);
-        let c = insert(&mut cdt, [0.0, 0.0]);
+        let c = insert(&mut cdt, Vec2::zeros());
         let ring: Vec<u32> = (0..n)
             .map(|k| {
                 let th = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-                insert(&mut cdt, [th.cos(), th.sin()])
+                insert(&mut cdt, Vec2::new(th.cos(), th.sin()))
             })
             .collect();
         let missing: Vec<u32> = ring

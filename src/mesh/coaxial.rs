@@ -48,6 +48,7 @@ use super::coaxial_check::{air_pockets, check_model};
 use super::error::MeshError;
 use super::meridian::tag_interfaces;
 use super::{Geometry, Mesh2d, Mesh3d, MeshOptions, mesh_geometry, revolve_meridian};
+use crate::math::Vec2;
 use std::collections::{HashMap, HashSet};
 
 /// Smallest allowed `outer_radius` / (largest distance of a part from the origin).
@@ -198,25 +199,25 @@ impl CoaxialModel {
         let near = g.add_boundary("near");
         let (rb, zb, zt) = self.near_box();
         // Corner points (exact coordinates; equal coordinates of touching parts coincide).
-        let mut corners: Vec<[f64; 2]> = vec![[0.0, -big_r], [0.0, big_r]];
+        let mut corners: Vec<Vec2> = vec![Vec2::new(0.0, -big_r), Vec2::new(0.0, big_r)];
         for p in &self.parts {
             for r in [p.r_inner, p.r_outer] {
-                corners.extend([[r, p.z_min], [r, p.z_max]]);
+                corners.extend([Vec2::new(r, p.z_min), Vec2::new(r, p.z_max)]);
             }
         }
         let mut ids: HashMap<[u64; 2], usize> = HashMap::new();
-        let mut point = |g: &mut Geometry, p: [f64; 2]| {
+        let mut point = |g: &mut Geometry, p: Vec2| {
             // +0.0 for -0.0, so both spell the same point.
-            let key = [(p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits()];
-            *ids.entry(key).or_insert_with(|| g.add_point(p[0], p[1]))
+            let key = [(p.x + 0.0).to_bits(), (p.y + 0.0).to_bits()];
+            *ids.entry(key).or_insert_with(|| g.add_point(p.x, p.y))
         };
         let mut pieces: HashSet<[usize; 2]> = HashSet::new();
         for p in &self.parts {
             let (a, b, c, d) = (
-                [p.r_inner, p.z_min],
-                [p.r_outer, p.z_min],
-                [p.r_outer, p.z_max],
-                [p.r_inner, p.z_max],
+                Vec2::new(p.r_inner, p.z_min),
+                Vec2::new(p.r_outer, p.z_min),
+                Vec2::new(p.r_outer, p.z_max),
+                Vec2::new(p.r_inner, p.z_max),
             );
             let mut sides = vec![(a, b), (b, c), (d, c)];
             if p.r_inner > 0.0 {
@@ -224,13 +225,13 @@ impl CoaxialModel {
             }
             for (s, e) in sides {
                 // Split at every corner strictly inside the side (sides are axis-parallel).
-                let mut cut: Vec<[f64; 2]> = corners
+                let mut cut: Vec<Vec2> = corners
                     .iter()
                     .filter(|q| on_side(**q, s, e))
                     .copied()
                     .collect();
                 cut.extend([s, e]);
-                let along = if s[1] == e[1] { 0 } else { 1 };
+                let along = if s.y == e.y { 0 } else { 1 };
                 cut.sort_by(|u, v| u[along].total_cmp(&v[along]));
                 cut.dedup();
                 for w in cut.windows(2) {
@@ -242,18 +243,22 @@ impl CoaxialModel {
             }
         }
         // The near-layer box (a construction curve, dropped from the tags).
-        let box_pts = [[0.0, zb], [rb, zb], [rb, zt], [0.0, zt]].map(|p| point(&mut g, p));
+        let box_pts =
+            [(0.0, zb), (rb, zb), (rb, zt), (0.0, zt)].map(|(r, z)| point(&mut g, Vec2::new(r, z)));
         for w in box_pts.windows(2) {
             g.add_segment(w[0], w[1], near);
         }
-        let (south, north) = (point(&mut g, [0.0, -big_r]), point(&mut g, [0.0, big_r]));
+        let (south, north) = (
+            point(&mut g, Vec2::new(0.0, -big_r)),
+            point(&mut g, Vec2::new(0.0, big_r)),
+        );
         // The axis, split at every point on it.
         let mut on_axis: Vec<(f64, usize)> = g
             .points
             .iter()
             .enumerate()
-            .filter(|(_, p)| p[0] == 0.0)
-            .map(|(i, p)| (p[1], i))
+            .filter(|(_, p)| p.x == 0.0)
+            .map(|(i, p)| (p.y, i))
             .collect();
         on_axis.sort_by(|u, v| u.0.total_cmp(&v.0));
         for w in on_axis.windows(2) {
@@ -262,13 +267,21 @@ impl CoaxialModel {
         g.add_arc(south, north, 180.0, outer);
         // Labels: parts, the near layer, the far air, enclosed air pockets.
         for p in &self.parts {
-            let seed = [0.5 * (p.r_inner + p.r_outer), 0.5 * (p.z_min + p.z_max)];
+            let seed = Vec2::new(0.5 * (p.r_inner + p.r_outer), 0.5 * (p.z_min + p.z_max));
             g.add_label(&p.name, seed, self.part_size(p));
         }
         let m = self.air_size_near;
-        g.add_label(AIR, [rb - 0.5 * m, 0.5 * (zb + zt)], self.air_size_near);
+        g.add_label(
+            AIR,
+            Vec2::new(rb - 0.5 * m, 0.5 * (zb + zt)),
+            self.air_size_near,
+        );
         let box_extent = rb.hypot(zb.abs().max(zt.abs()));
-        g.add_label(AIR, [0.5 * (box_extent + big_r), 0.0], self.air_size_far);
+        g.add_label(
+            AIR,
+            Vec2::new(0.5 * (box_extent + big_r), 0.0),
+            self.air_size_far,
+        );
         for seed in air_pockets(&self.parts) {
             g.add_label(AIR, seed, self.air_size_near);
         }
@@ -317,11 +330,11 @@ impl CoaxialModel {
 pub const AIR: &str = "air";
 
 /// Whether `q` lies strictly inside the axis-parallel side s–e.
-fn on_side(q: [f64; 2], s: [f64; 2], e: [f64; 2]) -> bool {
-    if s[1] == e[1] {
-        q[1] == s[1] && q[0] > s[0].min(e[0]) && q[0] < s[0].max(e[0])
+fn on_side(q: Vec2, s: Vec2, e: Vec2) -> bool {
+    if s.y == e.y {
+        q.y == s.y && q.x > s.x.min(e.x) && q.x < s.x.max(e.x)
     } else {
-        q[0] == s[0] && q[1] > s[1].min(e[1]) && q[1] < s[1].max(e[1])
+        q.x == s.x && q.y > s.y.min(e.y) && q.y < s.y.max(e.y)
     }
 }
 
@@ -371,7 +384,7 @@ mod tests {
         for (t, &r) in m.triangles.iter().zip(&m.triangle_region) {
             if r == cover {
                 let [a, b, c] = t.map(|i| m.nodes[i]);
-                area += 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])).abs();
+                area += 0.5 * (b - a).perp(&(c - a)).abs();
                 n += 1;
             }
         }

@@ -2,6 +2,7 @@
 
 use super::coaxial::{AIR, CoaxialModel, CoaxialPart, MAX_LAYERS, MIN_OUTER_RATIO};
 use super::error::MeshError;
+use crate::math::Vec2;
 
 /// Coordinates closer than this fraction of `outer_radius` (but not equal) are refused as
 /// "nearly touching": the 2-D mesher could not separate them.
@@ -211,7 +212,7 @@ fn check_pair(a: &CoaxialPart, b: &CoaxialPart, tol: f64) -> Result<(), MeshErro
 /// A seed point in each air pocket enclosed by the parts (and the axis): the cells of the
 /// grid of all part coordinates that lie in no part, grouped by 4-connectivity; groups
 /// reaching the grid's top, bottom or outer side are the open air, the others pockets.
-pub(crate) fn air_pockets(parts: &[CoaxialPart]) -> Vec<[f64; 2]> {
+pub(crate) fn air_pockets(parts: &[CoaxialPart]) -> Vec<Vec2> {
     let sorted = |mut v: Vec<f64>| {
         v.sort_by(f64::total_cmp);
         v.dedup();
@@ -224,13 +225,15 @@ pub(crate) fn air_pockets(parts: &[CoaxialPart]) -> Vec<[f64; 2]> {
     );
     let zs = sorted(parts.iter().flat_map(|p| [p.z_min, p.z_max]).collect());
     let (nr, nz) = (rs.len() - 1, zs.len() - 1);
-    let centre = |i: usize, j: usize| [0.5 * (rs[i] + rs[i + 1]), 0.5 * (zs[j] + zs[j + 1])];
+    let centre =
+        |i: usize, j: usize| Vec2::new(0.5 * (rs[i] + rs[i + 1]), 0.5 * (zs[j] + zs[j + 1]));
     let air: Vec<bool> = (0..nr * nz)
         .map(|c| {
-            let [r, z] = centre(c % nr, c / nr);
+            let p = centre(c % nr, c / nr);
+            let (r, z) = (p.x, p.y);
             !parts
                 .iter()
-                .any(|p| r > p.r_inner && r < p.r_outer && z > p.z_min && z < p.z_max)
+                .any(|q| r > q.r_inner && r < q.r_outer && z > q.z_min && z < q.z_max)
         })
         .collect();
     let mut seen = vec![false; nr * nz];

@@ -21,6 +21,7 @@
 //! Curves may also dangle inside a face (a free end): they are meshed as internal lines.
 
 use super::error::MeshError;
+use crate::math::Vec2;
 use std::f64::consts::{PI, TAU};
 
 /// Kind and end points of a curve.
@@ -51,7 +52,7 @@ pub enum CurveShape {
     /// shared points instead.
     Circle {
         /// Centre (m).
-        center: [f64; 2],
+        center: Vec2,
         /// Radius (m), > 0.
         radius: f64,
     },
@@ -86,7 +87,7 @@ pub struct RegionLabel {
     /// Region name (several labels may share a name: their faces form one region).
     pub name: String,
     /// A point strictly inside the region (m).
-    pub seed: [f64; 2],
+    pub seed: Vec2,
     /// Target element size h (m): triangles are refined until their area is at most that
     /// of the equilateral triangle of side h (√3/4·h²), together with the graded size field
     /// of [`MeshOptions::grading`].
@@ -100,7 +101,7 @@ pub struct RegionLabel {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Geometry {
     /// Points (m).
-    pub points: Vec<[f64; 2]>,
+    pub points: Vec<Vec2>,
     /// Curves.
     pub curves: Vec<Curve>,
     /// Region labels.
@@ -117,7 +118,7 @@ impl Geometry {
 
     /// Add a point; returns its index.
     pub fn add_point(&mut self, x: f64, y: f64) -> usize {
-        self.points.push([x, y]);
+        self.points.push(Vec2::new(x, y));
         self.points.len() - 1
     }
 
@@ -137,14 +138,14 @@ impl Geometry {
 
     /// The index of the first point within `tol` (m, in each coordinate) of `p`, or of `p`
     /// added as a new point: curves that meet share their end points.
-    pub fn point_within(&mut self, p: [f64; 2], tol: f64) -> usize {
+    pub fn point_within(&mut self, p: Vec2, tol: f64) -> usize {
         match self
             .points
             .iter()
-            .position(|q| (q[0] - p[0]).abs() <= tol && (q[1] - p[1]).abs() <= tol)
+            .position(|q| (q.x - p.x).abs() <= tol && (q.y - p.y).abs() <= tol)
         {
             Some(i) => i,
-            None => self.add_point(p[0], p[1]),
+            None => self.add_point(p.x, p.y),
         }
     }
 
@@ -174,7 +175,7 @@ impl Geometry {
     }
 
     /// Add a full circle; returns the curve index.
-    pub fn add_circle(&mut self, center: [f64; 2], radius: f64, tag: u32) -> usize {
+    pub fn add_circle(&mut self, center: Vec2, radius: f64, tag: u32) -> usize {
         self.curves.push(Curve {
             shape: CurveShape::Circle { center, radius },
             tag,
@@ -191,7 +192,7 @@ impl Geometry {
     /// Returns the curve index.
     pub fn add_circle_frozen(
         &mut self,
-        center: [f64; 2],
+        center: Vec2,
         radius: f64,
         segments: usize,
         tag: u32,
@@ -206,8 +207,8 @@ impl Geometry {
 
     /// Add a closed polygon through `pts` (segments between consecutive points and back to
     /// the first); returns the point indices.
-    pub fn add_polygon(&mut self, pts: &[[f64; 2]], tag: u32) -> Vec<usize> {
-        let idx: Vec<usize> = pts.iter().map(|p| self.add_point(p[0], p[1])).collect();
+    pub fn add_polygon(&mut self, pts: &[Vec2], tag: u32) -> Vec<usize> {
+        let idx: Vec<usize> = pts.iter().map(|p| self.add_point(p.x, p.y)).collect();
         for k in 0..idx.len() {
             self.add_segment(idx[k], idx[(k + 1) % idx.len()], tag);
         }
@@ -215,7 +216,7 @@ impl Geometry {
     }
 
     /// Add a region label; returns its index.
-    pub fn add_label(&mut self, name: &str, seed: [f64; 2], mesh_size: f64) -> usize {
+    pub fn add_label(&mut self, name: &str, seed: Vec2, mesh_size: f64) -> usize {
         self.labels.push(RegionLabel {
             name: name.to_string(),
             seed,
@@ -226,7 +227,7 @@ impl Geometry {
     }
 
     /// Add a hole label (the face around `seed` is not meshed); returns its index.
-    pub fn add_hole(&mut self, name: &str, seed: [f64; 2], mesh_size: f64) -> usize {
+    pub fn add_hole(&mut self, name: &str, seed: Vec2, mesh_size: f64) -> usize {
         self.labels.push(RegionLabel {
             name: name.to_string(),
             seed,
@@ -309,31 +310,31 @@ impl MeshOptions {
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum CurveGeom {
     Line {
-        p0: [f64; 2],
-        p1: [f64; 2],
+        p0: Vec2,
+        p1: Vec2,
     },
     Arc {
-        c: [f64; 2],
+        c: Vec2,
         r: f64,
         /// Angle of the start point.
         theta0: f64,
         /// Signed sweep (rad).
         sweep: f64,
-        p0: [f64; 2],
-        p1: [f64; 2],
+        p0: Vec2,
+        p1: Vec2,
     },
 }
 
 impl CurveGeom {
     pub(crate) fn length(&self) -> f64 {
         match *self {
-            CurveGeom::Line { p0, p1 } => dist(p0, p1),
+            CurveGeom::Line { p0, p1 } => (p0 - p1).norm(),
             CurveGeom::Arc { r, sweep, .. } => r * sweep.abs(),
         }
     }
 
     /// Point at parameter t ∈ [0, 1] (end points exact).
-    pub(crate) fn at(&self, t: f64) -> [f64; 2] {
+    pub(crate) fn at(&self, t: f64) -> Vec2 {
         match *self {
             CurveGeom::Line { p0, p1 } => {
                 if t <= 0.0 {
@@ -341,7 +342,7 @@ impl CurveGeom {
                 } else if t >= 1.0 {
                     p1
                 } else {
-                    [p0[0] + t * (p1[0] - p0[0]), p0[1] + t * (p1[1] - p0[1])]
+                    p0 + (p1 - p0) * t
                 }
             }
             CurveGeom::Arc {
@@ -358,7 +359,7 @@ impl CurveGeom {
                     p1
                 } else {
                     let a = theta0 + t * sweep;
-                    [c[0] + r * a.cos(), c[1] + r * a.sin()]
+                    c + Vec2::new(a.cos(), a.sin()) * r
                 }
             }
         }
@@ -367,23 +368,23 @@ impl CurveGeom {
     fn bbox(&self) -> [f64; 4] {
         match *self {
             CurveGeom::Line { p0, p1 } => [
-                p0[0].min(p1[0]),
-                p0[1].min(p1[1]),
-                p0[0].max(p1[0]),
-                p0[1].max(p1[1]),
+                p0.x.min(p1.x),
+                p0.y.min(p1.y),
+                p0.x.max(p1.x),
+                p0.y.max(p1.y),
             ],
-            CurveGeom::Arc { c, r, .. } => [c[0] - r, c[1] - r, c[0] + r, c[1] + r],
+            CurveGeom::Arc { c, r, .. } => [c.x - r, c.y - r, c.x + r, c.y + r],
         }
     }
 
     /// Distance from q to the curve, and the curve parameter of the closest point.
-    pub(crate) fn distance(&self, q: [f64; 2]) -> (f64, f64) {
+    pub(crate) fn distance(&self, q: Vec2) -> (f64, f64) {
         match *self {
             CurveGeom::Line { p0, p1 } => {
-                let d = sub(p1, p0);
-                let l2 = dot(d, d);
-                let t = (dot(sub(q, p0), d) / l2).clamp(0.0, 1.0);
-                (dist(q, self.at(t)), t)
+                let d = p1 - p0;
+                let l2 = d.norm_squared();
+                let t = ((q - p0).dot(&d) / l2).clamp(0.0, 1.0);
+                ((q - self.at(t)).norm(), t)
             }
             CurveGeom::Arc {
                 c,
@@ -392,13 +393,13 @@ impl CurveGeom {
                 sweep,
                 ..
             } => {
-                let ang = (q[1] - c[1]).atan2(q[0] - c[0]);
+                let ang = (q.y - c.y).atan2(q.x - c.x);
                 let t = arc_param(theta0, sweep, ang);
                 if (0.0..=1.0).contains(&t) {
-                    ((dist(q, c) - r).abs(), t)
+                    (((q - c).norm() - r).abs(), t)
                 } else {
-                    let d0 = dist(q, self.at(0.0));
-                    let d1 = dist(q, self.at(1.0));
+                    let d0 = (q - self.at(0.0)).norm();
+                    let d1 = (q - self.at(1.0)).norm();
                     if d0 < d1 { (d0, 0.0) } else { (d1, 1.0) }
                 }
             }
@@ -427,24 +428,6 @@ fn arc_param(theta0: f64, sweep: f64, ang: f64) -> f64 {
     }
 }
 
-#[inline]
-pub(crate) fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [a[0] - b[0], a[1] - b[1]]
-}
-#[inline]
-pub(crate) fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[0] + a[1] * b[1]
-}
-#[inline]
-pub(crate) fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[1] - a[1] * b[0]
-}
-#[inline]
-pub(crate) fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    let d = sub(a, b);
-    (d[0] * d[0] + d[1] * d[1]).sqrt()
-}
-
 /// The validated model with resolved curves.
 pub(crate) struct Resolved {
     pub curves: Vec<CurveGeom>,
@@ -464,11 +447,11 @@ pub(crate) fn resolve(g: &Geometry) -> Result<Resolved, MeshError> {
         return Err(MeshError::NoLabels);
     }
     for (i, p) in g.points.iter().enumerate() {
-        if !(p[0].is_finite() && p[1].is_finite()) {
+        if !(p.x.is_finite() && p.y.is_finite()) {
             return Err(MeshError::NonFinitePoint {
                 index: i,
-                x: p[0],
-                y: p[1],
+                x: p.x,
+                y: p.y,
             });
         }
     }
@@ -479,11 +462,11 @@ pub(crate) fn resolve(g: &Geometry) -> Result<Resolved, MeshError> {
                 size: l.mesh_size,
             });
         }
-        if !(l.seed[0].is_finite() && l.seed[1].is_finite()) {
+        if !(l.seed.x.is_finite() && l.seed.y.is_finite()) {
             return Err(MeshError::BadSeed {
                 region: l.name.clone(),
-                x: l.seed[0],
-                y: l.seed[1],
+                x: l.seed.x,
+                y: l.seed.y,
             });
         }
     }
@@ -557,14 +540,14 @@ pub(crate) fn resolve(g: &Geometry) -> Result<Resolved, MeshError> {
                     )));
                 }
                 let sweep = sweep_deg.to_radians();
-                let chord = sub(p1, p0);
-                let d = dist(p0, p1);
-                let m = [(p0[0] + p1[0]) * 0.5, (p0[1] + p1[1]) * 0.5];
-                let n = [-chord[1] / d, chord[0] / d];
+                let chord = p1 - p0;
+                let d = (p0 - p1).norm();
+                let m = (p0 + p1) * 0.5;
+                let n = Vec2::new(-chord.y, chord.x) / d;
                 let off = 0.5 * d / (0.5 * sweep).tan();
-                let cc = [m[0] + n[0] * off, m[1] + n[1] * off];
+                let cc = m + n * off;
                 let r = 0.5 * d / (0.5 * sweep.abs()).sin();
-                let theta0 = (p0[1] - cc[1]).atan2(p0[0] - cc[0]);
+                let theta0 = (p0.y - cc.y).atan2(p0.x - cc.x);
                 curves.push(CurveGeom::Arc {
                     c: cc,
                     r,
@@ -576,10 +559,10 @@ pub(crate) fn resolve(g: &Geometry) -> Result<Resolved, MeshError> {
                 ends.push(Some([start, end]));
             }
             CurveShape::Circle { center, radius } => {
-                if !(center[0].is_finite() && center[1].is_finite()) {
+                if !(center.x.is_finite() && center.y.is_finite()) {
                     return Err(degenerate(format!(
                         "circle centre ({}, {}) is not finite",
-                        center[0], center[1]
+                        center.x, center.y
                     )));
                 }
                 if !(radius > 0.0 && radius.is_finite()) {
@@ -587,7 +570,7 @@ pub(crate) fn resolve(g: &Geometry) -> Result<Resolved, MeshError> {
                         "circle radius {radius} must be positive and finite"
                     )));
                 }
-                let p = [center[0] + radius, center[1]];
+                let p = Vec2::new(center.x + radius, center.y);
                 curves.push(CurveGeom::Arc {
                     c: center,
                     r: radius,
@@ -616,10 +599,10 @@ pub(crate) fn resolve(g: &Geometry) -> Result<Resolved, MeshError> {
         grow(c.bbox());
     }
     for p in &g.points {
-        grow([p[0], p[1], p[0], p[1]]);
+        grow([p.x, p.y, p.x, p.y]);
     }
     for l in &g.labels {
-        grow([l.seed[0], l.seed[1], l.seed[0], l.seed[1]]);
+        grow([l.seed.x, l.seed.y, l.seed.x, l.seed.y]);
     }
     let scale = (bbox[2] - bbox[0])
         .max(bbox[3] - bbox[1])
@@ -640,19 +623,19 @@ pub(crate) fn resolve(g: &Geometry) -> Result<Resolved, MeshError> {
 fn check_points(g: &Geometry, res: &Resolved) -> Result<(), MeshError> {
     let tol = res.tol;
     let mut order: Vec<usize> = (0..g.points.len()).collect();
-    order.sort_by(|&a, &b| g.points[a][0].total_cmp(&g.points[b][0]));
+    order.sort_by(|&a, &b| g.points[a].x.total_cmp(&g.points[b].x));
     for (k, &i) in order.iter().enumerate() {
         for &j in &order[k + 1..] {
-            if g.points[j][0] - g.points[i][0] > tol {
+            if g.points[j].x - g.points[i].x > tol {
                 break;
             }
-            if dist(g.points[i], g.points[j]) <= tol {
+            if (g.points[i] - g.points[j]).norm() <= tol {
                 let (a, b) = (i.min(j), i.max(j));
                 return Err(MeshError::CoincidentPoints {
                     first: a,
                     second: b,
-                    x: g.points[a][0],
-                    y: g.points[a][1],
+                    x: g.points[a].x,
+                    y: g.points[a].y,
                 });
             }
         }
@@ -665,11 +648,11 @@ fn check_points(g: &Geometry, res: &Resolved) -> Result<(), MeshError> {
     let xmins: Vec<f64> = corder.iter().map(|&c| boxes[c][0]).collect();
     for (pi, &p) in g.points.iter().enumerate() {
         // Curves with xmin in [p.x - max_width - tol, p.x + tol].
-        let lo = xmins.partition_point(|&x| x < p[0] - max_width - tol);
-        let hi = xmins.partition_point(|&x| x <= p[0] + tol);
+        let lo = xmins.partition_point(|&x| x < p.x - max_width - tol);
+        let hi = xmins.partition_point(|&x| x <= p.x + tol);
         for &ci in &corder[lo..hi] {
             let b = boxes[ci];
-            if p[0] < b[0] - tol || p[0] > b[2] + tol || p[1] < b[1] - tol || p[1] > b[3] + tol {
+            if p.x < b[0] - tol || p.x > b[2] + tol || p.y < b[1] - tol || p.y > b[3] + tol {
                 continue;
             }
             if let Some([s, e]) = res.ends[ci]
@@ -682,8 +665,8 @@ fn check_points(g: &Geometry, res: &Resolved) -> Result<(), MeshError> {
                 return Err(MeshError::PointOnCurve {
                     point: pi,
                     curve: ci,
-                    x: p[0],
-                    y: p[1],
+                    x: p.x,
+                    y: p.y,
                 });
             }
         }
@@ -714,7 +697,7 @@ fn check_intersections(res: &Resolved) -> Result<(), MeshError> {
     Ok(())
 }
 
-fn shared_points(res: &Resolved, a: usize, b: usize) -> Vec<[f64; 2]> {
+fn shared_points(res: &Resolved, a: usize, b: usize) -> Vec<Vec2> {
     let mut out = Vec::new();
     if let (Some(ea), Some(eb)) = (res.ends[a], res.ends[b]) {
         for (k, &pa) in ea.iter().enumerate() {
@@ -729,7 +712,7 @@ fn shared_points(res: &Resolved, a: usize, b: usize) -> Vec<[f64; 2]> {
 fn pair_check(res: &Resolved, a: usize, b: usize) -> Result<(), MeshError> {
     let tol = res.tol;
     let shared = shared_points(res, a, b);
-    let near_shared = |p: [f64; 2]| shared.iter().any(|&s| dist(s, p) <= 1e3 * tol);
+    let near_shared = |p: Vec2| shared.iter().any(|&s| (s - p).norm() <= 1e3 * tol);
     let ca = res.curves[a];
     let cb = res.curves[b];
     // Overlap: sample the shorter curve at interior points; if several interior samples lie
@@ -771,15 +754,15 @@ fn pair_check(res: &Resolved, a: usize, b: usize) -> Result<(), MeshError> {
 }
 
 /// Intersection points of two curves (tangential contacts included).
-fn intersections(ca: &CurveGeom, cb: &CurveGeom, tol: f64) -> Vec<[f64; 2]> {
+fn intersections(ca: &CurveGeom, cb: &CurveGeom, tol: f64) -> Vec<Vec2> {
     let mut out = Vec::new();
     match (*ca, *cb) {
         (CurveGeom::Line { p0, p1 }, CurveGeom::Line { p0: q0, p1: q1 }) => {
-            let r = sub(p1, p0);
-            let s = sub(q1, q0);
-            let den = cross(r, s);
-            let lr = dot(r, r).sqrt();
-            let ls = dot(s, s).sqrt();
+            let r = p1 - p0;
+            let s = q1 - q0;
+            let den = r.perp(&s);
+            let lr = r.norm();
+            let ls = s.norm();
             if den.abs() <= 1e-14 * lr * ls {
                 // Parallel: contacts only at end points (overlap handled by the caller).
                 for &(p, c) in &[(q0, ca), (q1, ca), (p0, cb), (p1, cb)] {
@@ -789,9 +772,9 @@ fn intersections(ca: &CurveGeom, cb: &CurveGeom, tol: f64) -> Vec<[f64; 2]> {
                 }
                 return out;
             }
-            let qp = sub(q0, p0);
-            let t = cross(qp, s) / den;
-            let u = cross(qp, r) / den;
+            let qp = q0 - p0;
+            let t = qp.perp(&s) / den;
+            let u = qp.perp(&r) / den;
             let et = tol / lr;
             let eu = tol / ls;
             if t >= -et && t <= 1.0 + et && u >= -eu && u <= 1.0 + eu {
@@ -809,15 +792,15 @@ fn intersections(ca: &CurveGeom, cb: &CurveGeom, tol: f64) -> Vec<[f64; 2]> {
             },
             CurveGeom::Line { p0, p1 },
         ) => {
-            let d = sub(p1, p0);
-            let f = sub(p0, c);
-            let a2 = dot(d, d);
-            let b2 = 2.0 * dot(f, d);
-            let c2 = dot(f, f) - r * r;
+            let d = p1 - p0;
+            let f = p0 - c;
+            let a2 = d.norm_squared();
+            let b2 = 2.0 * f.dot(&d);
+            let c2 = f.norm_squared() - r * r;
             let disc = b2 * b2 - 4.0 * a2 * c2;
             // Tangency tolerance: distance from the centre to the line within tol of r.
             let ld = a2.sqrt();
-            let dline = cross(d, f).abs() / ld;
+            let dline = d.perp(&f).abs() / ld;
             if dline > r + tol {
                 return out;
             }
@@ -830,7 +813,7 @@ fn intersections(ca: &CurveGeom, cb: &CurveGeom, tol: f64) -> Vec<[f64; 2]> {
             for t in ts {
                 if t >= -et && t <= 1.0 + et {
                     let p = cb.at(t.clamp(0.0, 1.0));
-                    let ang = (p[1] - c[1]).atan2(p[0] - c[0]);
+                    let ang = (p.y - c.y).atan2(p.x - c.x);
                     let at = arc_param(theta0, sweep, ang);
                     let ea = tol / (r * sweep.abs());
                     if at >= -ea && at <= 1.0 + ea {
@@ -855,7 +838,7 @@ fn intersections(ca: &CurveGeom, cb: &CurveGeom, tol: f64) -> Vec<[f64; 2]> {
                 ..
             },
         ) => {
-            let d = dist(c1, c2);
+            let d = (c1 - c2).norm();
             if d <= tol && (r1 - r2).abs() <= tol {
                 // Same circle: contacts at end points only (overlap handled by caller).
                 for &(p, cv) in &[
@@ -876,21 +859,21 @@ fn intersections(ca: &CurveGeom, cb: &CurveGeom, tol: f64) -> Vec<[f64; 2]> {
             let a = (r1 * r1 - r2 * r2 + d * d) / (2.0 * d);
             let h2 = r1 * r1 - a * a;
             let h = if h2 > 0.0 { h2.sqrt() } else { 0.0 };
-            let u = [(c2[0] - c1[0]) / d, (c2[1] - c1[1]) / d];
-            let m = [c1[0] + a * u[0], c1[1] + a * u[1]];
-            let mut pts = vec![[m[0] - h * u[1], m[1] + h * u[0]]];
+            let u = (c2 - c1) / d;
+            let m = c1 + u * a;
+            let mut pts = vec![Vec2::new(m.x - h * u.y, m.y + h * u.x)];
             if h > 0.0 {
-                pts.push([m[0] + h * u[1], m[1] - h * u[0]]);
+                pts.push(Vec2::new(m.x + h * u.y, m.y - h * u.x));
             }
             for p in pts {
                 let in1 = {
-                    let ang = (p[1] - c1[1]).atan2(p[0] - c1[0]);
+                    let ang = (p.y - c1.y).atan2(p.x - c1.x);
                     let at = arc_param(t1, s1, ang);
                     let e = tol / (r1 * s1.abs());
                     at >= -e && at <= 1.0 + e
                 };
                 let in2 = {
-                    let ang = (p[1] - c2[1]).atan2(p[0] - c2[0]);
+                    let ang = (p.y - c2.y).atan2(p.x - c2.x);
                     let at = arc_param(t2, s2, ang);
                     let e = tol / (r2 * s2.abs());
                     at >= -e && at <= 1.0 + e
@@ -910,7 +893,7 @@ fn intersections(ca: &CurveGeom, cb: &CurveGeom, tol: f64) -> Vec<[f64; 2]> {
 pub(crate) fn discretize_curve(
     c: &CurveGeom,
     min_edges: usize,
-    h: &mut dyn FnMut([f64; 2]) -> f64,
+    h: &mut dyn FnMut(Vec2) -> f64,
 ) -> Vec<f64> {
     let len = c.length();
     // Coarse estimate of the number of edges to choose the sampling density.

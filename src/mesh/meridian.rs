@@ -34,7 +34,7 @@ pub fn tag_interfaces(m: &mut Mesh2d, outer: &str) {
     let mut kept: Vec<OrientedEdge> = Vec::new();
     for e in &m.boundary_edges {
         let [p, q] = e.nodes;
-        if m.nodes[p][0] == 0.0 && m.nodes[q][0] == 0.0 {
+        if m.nodes[p].x == 0.0 && m.nodes[q].x == 0.0 {
             continue;
         }
         match (left.get(&(p, q)).copied(), left.get(&(q, p)).copied()) {

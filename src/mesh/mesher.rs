@@ -51,11 +51,12 @@
 use super::cdt::{Cdt, NONE, SegError, Walk, circumcenter, dec, hilbert_index, nx, pv};
 use super::error::MeshError;
 use super::geometry::{
-    CurveGeom, Geometry, MeshOptions, Resolved, arc_min_edges, discretize_curve, dist, resolve,
+    CurveGeom, Geometry, MeshOptions, Resolved, arc_min_edges, discretize_curve, resolve,
 };
 use super::predicates::orient2d;
 use super::sizefield::SizeField;
 use super::{BoundaryEdge, Mesh2d};
+use crate::math::Vec2;
 use std::collections::{HashSet, VecDeque};
 use std::time::Instant;
 
@@ -168,8 +169,7 @@ pub fn mesh_geometry_report(
         for t in &b.cdt.tris {
             if t.region < UNSET {
                 let [p, q, r] = t.v.map(|v| b.cdt.pts[v as usize]);
-                label_area[t.region as usize] +=
-                    0.5 * ((q[0] - p[0]) * (r[1] - p[1]) - (r[0] - p[0]) * (q[1] - p[1])).abs();
+                label_area[t.region as usize] += 0.5 * (q - p).perp(&(r - p)).abs();
                 for e in 0..3 {
                     if t.c[e] != 0 {
                         let c = (t.c[e] - 1) as usize;
@@ -212,7 +212,7 @@ pub fn mesh_geometry_report(
             psize[t] = psize[t].min(h);
         }
     }
-    let sources: Vec<([f64; 2], f64)> = geom
+    let sources: Vec<(Vec2, f64)> = geom
         .points
         .iter()
         .zip(&psize)
@@ -336,7 +336,7 @@ fn discretize_and_build(
     res: &Resolved,
     opts: &MeshOptions,
     (close, rounds): (&mut CloseSpots, &mut usize),
-    size: impl Fn(usize, [f64; 2]) -> f64,
+    size: impl Fn(usize, Vec2) -> f64,
 ) -> Result<Builder, MeshError> {
     let alpha = opts.grading - 1.0;
     loop {
@@ -350,7 +350,7 @@ fn discretize_and_build(
                 if let Some(n) = gc.frozen {
                     return frozen_params(n);
                 }
-                let mut h = |x: [f64; 2]| size(c, x).min(cfield.eval(x));
+                let mut h = |x: Vec2| size(c, x).min(cfield.eval(x));
                 discretize_curve(cg, arc_min_edges(cg, opts.max_arc_angle_deg), &mut h)
             })
             .collect();
@@ -365,10 +365,10 @@ fn discretize_and_build(
 /// came too close, add refinement sources (half the local edge length) and retry, up to
 /// 30 rounds; otherwise fail.
 fn retry_or_fail(
-    close: &mut Vec<([f64; 2], f64)>,
+    close: &mut Vec<(Vec2, f64)>,
     rounds: &mut usize,
     e: MeshError,
-    found: Vec<([f64; 2], f64)>,
+    found: Vec<(Vec2, f64)>,
 ) -> Result<(), MeshError> {
     *rounds += 1;
     if found.is_empty() || *rounds > 30 {
@@ -390,7 +390,7 @@ fn dangling_hint(geom: &Geometry, res: &Resolved) -> String {
         .enumerate()
         .filter(|(_, d)| **d == 1)
         .take(6)
-        .map(|(i, _)| format!("point {i} ({}, {}) m", geom.points[i][0], geom.points[i][1]))
+        .map(|(i, _)| format!("point {i} ({}, {}) m", geom.points[i].x, geom.points[i].y))
         .collect();
     if free.is_empty() {
         String::new()
@@ -400,7 +400,7 @@ fn dangling_hint(geom: &Geometry, res: &Resolved) -> String {
 }
 
 /// Places (point, local edge length) where two discretized curves came too close.
-type CloseSpots = Vec<([f64; 2], f64)>;
+type CloseSpots = Vec<(Vec2, f64)>;
 
 /// A triangulated discretization of the curves.
 struct Builder {
@@ -468,7 +468,7 @@ impl Builder {
         let mut order: Vec<(u64, u32)> = (3..cdt.pts.len() as u32)
             .map(|v| {
                 let p = cdt.p(v);
-                (hilbert_index((p[0] - bx) / w, (p[1] - by) / w), v)
+                (hilbert_index((p.x - bx) / w, (p.y - by) / w), v)
             })
             .collect();
         order.sort_unstable();
@@ -499,13 +499,13 @@ impl Builder {
                 if let Err(e) = cdt.insert_segment(a, b, c as u32 + 1) {
                     let spacing = match e {
                         SegError::Crossing(_, _, l) => l,
-                        SegError::VertexOnSegment(_) => dist(cdt.p(a), cdt.p(b)),
+                        SegError::VertexOnSegment(_) => (cdt.p(a) - cdt.p(b)).norm(),
                         SegError::Internal(..) => 0.0,
                     };
                     let err = seg_error(&cdt, &vcurve, &vinput, &point_vertex, c, e);
                     match err {
                         MeshError::CurvesTooClose { x, y, .. } if spacing > 0.0 => {
-                            close.push(([x, y], spacing));
+                            close.push((Vec2::new(x, y), spacing));
                             first_err.get_or_insert(err);
                         }
                         _ => return Err((err, vec![])),
@@ -549,8 +549,8 @@ impl Builder {
                     return Err(MeshError::LabelOnCurve {
                         region: l.name.clone(),
                         curve: (tri.c[e] - 1) as usize,
-                        x: p[0],
-                        y: p[1],
+                        x: p.x,
+                        y: p.y,
                     });
                 }
             }
@@ -567,8 +567,8 @@ impl Builder {
                     return Err(MeshError::LabelOnCurve {
                         region: l.name.clone(),
                         curve: c,
-                        x: p[0],
-                        y: p[1],
+                        x: p.x,
+                        y: p.y,
                     });
                 }
             }
@@ -588,8 +588,8 @@ impl Builder {
                 if tri.v.iter().any(|&v| Cdt::is_super(v)) {
                     return Err(MeshError::UnclosedRegion {
                         region: l.name.clone(),
-                        x: p[0],
-                        y: p[1],
+                        x: p.x,
+                        y: p.y,
                         hint: hints.to_string(),
                     });
                 }
@@ -645,9 +645,10 @@ impl Builder {
                 }
             }
             let v = cdt.tris[best.1 as usize].v.map(|v| cdt.p(v));
+            let centroid = (v[0] + v[1] + v[2]) / 3.0;
             return Err(MeshError::UnlabelledRegion {
-                x: (v[0][0] + v[1][0] + v[2][0]) / 3.0,
-                y: (v[0][1] + v[1][1] + v[2][1]) / 3.0,
+                x: centroid.x,
+                y: centroid.y,
             });
         }
         if final_pass {
@@ -661,31 +662,31 @@ impl Builder {
     }
 }
 
-fn internal(what: &str, p: [f64; 2]) -> MeshError {
+fn internal(what: &str, p: Vec2) -> MeshError {
     MeshError::Internal {
         what: what.to_string(),
-        x: p[0],
-        y: p[1],
+        x: p.x,
+        y: p.y,
     }
 }
 
 /// Input point `point` lies on curve `curve`, near `p`.
-fn point_on_curve(point: usize, curve: usize, p: [f64; 2]) -> MeshError {
+fn point_on_curve(point: usize, curve: usize, p: Vec2) -> MeshError {
     MeshError::PointOnCurve {
         point,
         curve,
-        x: p[0],
-        y: p[1],
+        x: p.x,
+        y: p.y,
     }
 }
 
 /// Curves `a` and `b` (in either order) come too close near `p`.
-fn curves_too_close(a: usize, b: usize, p: [f64; 2]) -> MeshError {
+fn curves_too_close(a: usize, b: usize, p: Vec2) -> MeshError {
     MeshError::CurvesTooClose {
         first: a.min(b),
         second: a.max(b),
-        x: p[0],
-        y: p[1],
+        x: p.x,
+        y: p.y,
     }
 }
 
@@ -705,7 +706,7 @@ fn coincident_vertices(
     point_vertex: &[u32],
     v: u32,
     w: u32,
-    p: [f64; 2],
+    p: Vec2,
 ) -> MeshError {
     if w == NONE {
         return internal("vertex on a constrained edge during triangulation", p);
@@ -716,8 +717,8 @@ fn coincident_vertices(
         (true, true) => MeshError::CoincidentPoints {
             first: a.min(b),
             second: a.max(b),
-            x: p[0],
-            y: p[1],
+            x: p.x,
+            y: p.y,
         },
         (true, false) => point_on_curve(a, b, p),
         (false, true) => point_on_curve(b, a, p),
@@ -805,11 +806,11 @@ const FROZEN_COS: f64 = 0.5; // −cos 120°
 /// Does p lie strictly inside the protecting circle of frozen subsegment a–b on p's side
 /// (the circumcircle of a, b and the apex q on that side: ∠apb > 120°)?
 #[inline]
-fn frozen_encroaches(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> bool {
-    let u = [a[0] - p[0], a[1] - p[1]];
-    let w = [b[0] - p[0], b[1] - p[1]];
-    let d = u[0] * w[0] + u[1] * w[1];
-    d < 0.0 && d < -FROZEN_COS * ((u[0] * u[0] + u[1] * u[1]) * (w[0] * w[0] + w[1] * w[1])).sqrt()
+fn frozen_encroaches(a: Vec2, b: Vec2, p: Vec2) -> bool {
+    let u = a - p;
+    let w = b - p;
+    let d = u.dot(&w);
+    d < 0.0 && d < -FROZEN_COS * (u.norm_squared() * w.norm_squared()).sqrt()
 }
 
 impl Refiner {
@@ -833,7 +834,7 @@ impl Refiner {
         let mut cnt = vec![0u32; cdt.pts.len()];
         for vs in &curve_vertices {
             for k in 0..vs.len() - 1 {
-                let l = dist(cdt.p(vs[k]), cdt.p(vs[k + 1]));
+                let l = (cdt.p(vs[k]) - cdt.p(vs[k + 1])).norm();
                 for v in [vs[k], vs[k + 1]] {
                     sum[v as usize] += l;
                     cnt[v as usize] += 1;
@@ -841,12 +842,12 @@ impl Refiner {
                 }
             }
         }
-        let sources: Vec<([f64; 2], f64)> = (0..cdt.pts.len())
+        let sources: Vec<(Vec2, f64)> = (0..cdt.pts.len())
             .filter(|&v| cnt[v] > 0)
             .map(|v| (cdt.pts[v], sum[v] / cnt[v] as f64))
             .collect();
         let field = SizeField::new(&sources, opts.grading - 1.0);
-        let fsources: Vec<([f64; 2], f64)> = curve_vertices
+        let fsources: Vec<(Vec2, f64)> = curve_vertices
             .iter()
             .zip(&geom.curves)
             .filter(|(_, gc)| gc.frozen.is_some())
@@ -926,7 +927,7 @@ impl Refiner {
         }
         let [ia, ib, ic] = tri.v;
         let (a, b, c) = (self.cdt.p(ia), self.cdt.p(ib), self.cdt.p(ic));
-        let area2 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+        let area2 = (b - a).perp(&(c - a));
         // Target size: mean over the vertices of min(region size, size field).
         let hr = self.region_size[tri.region as usize];
         let hv = |v: u32| self.vh[v as usize].min(hr).max(self.vfloor[v as usize]);
@@ -934,7 +935,7 @@ impl Refiner {
         if 0.5 * area2 > AREA_K * h * h {
             return true;
         }
-        let l2 = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+        let l2 = |p: Vec2, q: Vec2| (p - q).norm_squared();
         let (la, lb, lc) = (l2(b, c), l2(c, a), l2(a, b));
         // Shortest edge and the product of the other two.
         let (lmin, prod, e) = if la <= lb && la <= lc {
@@ -972,12 +973,9 @@ impl Refiner {
                     let du = l2(pu, ps);
                     let dw = l2(pw, ps);
                     // ... and only at a small input angle (u–s–w below 60°).
-                    let (xu, xw) = (
-                        [pu[0] - ps[0], pu[1] - ps[1]],
-                        [pw[0] - ps[0], pw[1] - ps[1]],
-                    );
-                    let cr = (xu[0] * xw[1] - xu[1] * xw[0]).abs();
-                    let dt = xu[0] * xw[0] + xu[1] * xw[1];
+                    let (xu, xw) = (pu - ps, pw - ps);
+                    let cr = xu.perp(&xw).abs();
+                    let dt = xu.dot(&xw);
                     let small = dt > 0.0 && cr < 3f64.sqrt() * dt;
                     if small && du < 1.001 * dw && du > 0.999 * dw {
                         return false;
@@ -996,10 +994,10 @@ impl Refiner {
 
     /// Steiner point for a bad triangle: the off-centre when it is closer to the shortest
     /// edge than the circumcentre, else the circumcentre.
-    fn steiner_point(&self, t: u32) -> [f64; 2] {
+    fn steiner_point(&self, t: u32) -> Vec2 {
         let v = self.cdt.tris[t as usize].v.map(|v| self.cdt.p(v));
         let cc = circumcenter(v[0], v[1], v[2]);
-        let l2 = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+        let l2 = |p: Vec2, q: Vec2| (p - q).norm_squared();
         let ls = [l2(v[1], v[2]), l2(v[2], v[0]), l2(v[0], v[1])];
         let e = if ls[0] <= ls[1] && ls[0] <= ls[2] {
             0
@@ -1009,12 +1007,12 @@ impl Refiner {
             2
         };
         let (p, q) = (v[nx(e)], v[pv(e)]);
-        let m = [(p[0] + q[0]) * 0.5, (p[1] + q[1]) * 0.5];
-        let dm = dist(m, cc);
+        let m = (p + q) * 0.5;
+        let dm = (m - cc).norm();
         let doff = self.offc * ls[e].sqrt();
         if dm > doff && dm > 0.0 {
             let f = doff / dm;
-            [m[0] + (cc[0] - m[0]) * f, m[1] + (cc[1] - m[1]) * f]
+            m + (cc - m) * f
         } else {
             cc
         }
@@ -1044,7 +1042,7 @@ impl Refiner {
                 continue;
             }
             let c = self.steiner_point(t);
-            if !(c[0].is_finite() && c[1].is_finite()) {
+            if !(c.x.is_finite() && c.y.is_finite()) {
                 continue;
             }
             match self.cdt.walk_to(c, t) {
@@ -1149,12 +1147,9 @@ impl Refiner {
             return Ok(false);
         }
         let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
-        let d = [pb[0] - pa[0], pb[1] - pa[1]];
+        let d = pb - pa;
         let h = 0.5 * FROZEN_TAN;
-        let q = [
-            0.5 * (pa[0] + pb[0]) - d[1] * h,
-            0.5 * (pa[1] + pb[1]) + d[0] * h,
-        ];
+        let q = Vec2::new(0.5 * (pa.x + pb.x) - d.y * h, 0.5 * (pa.y + pb.y) + d.x * h);
         let Walk::Found(tc) = self.cdt.walk_to(q, t) else {
             return Ok(false);
         };
@@ -1168,10 +1163,10 @@ impl Refiner {
         if !self.cdt.find_cavity(q, tc) {
             return Ok(false);
         }
-        let near2 = 0.0625 * ((pa[0] - q[0]).powi(2) + (pa[1] - q[1]).powi(2));
+        let near2 = 0.0625 * (pa - q).norm_squared();
         let crowded = self.cdt.cavity_vertices().any(|v| {
             let p = self.cdt.p(v);
-            v != a && v != b && (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) < near2
+            v != a && v != b && (p - q).norm_squared() < near2
         });
         let blocked = self.cdt.cavity_constraints().any(|(x, y, m)| {
             let (px, py) = (self.cdt.p(x), self.cdt.p(y));
@@ -1201,11 +1196,11 @@ impl Refiner {
     /// larger value would not matter, and the capped search is much cheaper far from small
     /// features); vertices on curves store the exact size. Either is a valid bound for a
     /// new vertex in the same region.
-    fn size_at(&self, p: [f64; 2], near: &[u32], cap: f64) -> f64 {
+    fn size_at(&self, p: Vec2, near: &[u32], cap: f64) -> f64 {
         let mut ub = cap;
         for &v in near {
             let q = self.cdt.p(v);
-            let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+            let d = (p - q).norm();
             ub = ub.min(self.vh[v as usize] + self.alpha * d);
         }
         self.field.eval_below(p, ub)
@@ -1213,7 +1208,7 @@ impl Refiner {
 
     fn new_vertex(
         &mut self,
-        p: [f64; 2],
+        p: Vec2,
         curve: u32,
         shell: u32,
         near: &[u32],
@@ -1269,7 +1264,7 @@ impl Refiner {
                     return Ok(false);
                 }
             }
-            let l2 = (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2);
+            let l2 = (pa - pb).norm_squared();
             if l2 < 4.0 * self.min_len2 {
                 self.refused_splits += 1;
                 return Ok(false);
@@ -1366,7 +1361,7 @@ impl Refiner {
     /// of: when exactly one end is an input vertex, the point at (chord) distance 2^k from
     /// it nearest to half the subsegment (concentric shells, on the circle for arcs);
     /// otherwise the midpoint (lines) or the mid-angle point (arcs).
-    fn split_point(&self, a: u32, b: u32, c: u32) -> ([f64; 2], u32) {
+    fn split_point(&self, a: u32, b: u32, c: u32) -> (Vec2, u32) {
         let (pa, pb) = (self.cdt.p(a), self.cdt.p(b));
         match self.curves[c as usize] {
             CurveGeom::Arc { c: cc, r, .. } => {
@@ -1376,48 +1371,35 @@ impl Refiner {
                     // Concentric shell on the arc: the point at chord distance 2^k from the
                     // input vertex, nearest to half the subsegment.
                     let (apex, other, av) = if ia { (pa, pb, a) } else { (pb, pa, b) };
-                    let l = dist(pa, pb);
+                    let l = (pa - pb).norm();
                     let d = 2f64
                         .powi((l * 0.5).log2().round() as i32)
                         .clamp(0.25 * l, 0.75 * l);
                     let phi = 2.0 * (d / (2.0 * r)).min(1.0).asin();
-                    let u = [apex[0] - cc[0], apex[1] - cc[1]];
-                    let w = [other[0] - cc[0], other[1] - cc[1]];
-                    let sgn = if u[0] * w[1] - u[1] * w[0] >= 0.0 {
-                        1.0
-                    } else {
-                        -1.0
-                    };
+                    let u = apex - cc;
+                    let w = other - cc;
+                    let sgn = if u.perp(&w) >= 0.0 { 1.0 } else { -1.0 };
                     let (sn, cs) = (sgn * phi).sin_cos();
-                    let nu = (u[0] * u[0] + u[1] * u[1]).sqrt();
-                    let v = [(u[0] * cs - u[1] * sn) / nu, (u[0] * sn + u[1] * cs) / nu];
-                    return ([cc[0] + r * v[0], cc[1] + r * v[1]], av);
+                    let nu = u.norm();
+                    let v = Vec2::new(u.x * cs - u.y * sn, u.x * sn + u.y * cs) / nu;
+                    return (cc + v * r, av);
                 }
-                let ua = [(pa[0] - cc[0]), (pa[1] - cc[1])];
-                let ub = [(pb[0] - cc[0]), (pb[1] - cc[1])];
-                let na = (ua[0] * ua[0] + ua[1] * ua[1]).sqrt();
-                let nb = (ub[0] * ub[0] + ub[1] * ub[1]).sqrt();
-                let s = [ua[0] / na + ub[0] / nb, ua[1] / na + ub[1] / nb];
-                let ns = (s[0] * s[0] + s[1] * s[1]).sqrt();
-                ([cc[0] + r * s[0] / ns, cc[1] + r * s[1] / ns], NONE)
+                let ua = pa - cc;
+                let ub = pb - cc;
+                let s = ua / ua.norm() + ub / ub.norm();
+                (cc + s * r / s.norm(), NONE)
             }
             CurveGeom::Line { .. } => {
                 let ia = self.vinput[a as usize];
                 let ib = self.vinput[b as usize];
-                let l = dist(pa, pb);
+                let l = (pa - pb).norm();
                 if ia != ib {
                     let (from, to, apex) = if ia { (pa, pb, a) } else { (pb, pa, b) };
                     let d = 2f64.powi((l * 0.5).log2().round() as i32);
                     let f = (d / l).clamp(0.25, 0.75);
-                    (
-                        [
-                            from[0] + (to[0] - from[0]) * f,
-                            from[1] + (to[1] - from[1]) * f,
-                        ],
-                        apex,
-                    )
+                    (from + (to - from) * f, apex)
                 } else {
-                    ([(pa[0] + pb[0]) * 0.5, (pa[1] + pb[1]) * 0.5], NONE)
+                    ((pa + pb) * 0.5, NONE)
                 }
             }
         }
@@ -1460,14 +1442,14 @@ impl Refiner {
         ];
         for (v, p) in cdt.pts.iter().enumerate() {
             if used[v] {
-                bb[0] = bb[0].min(p[0]);
-                bb[1] = bb[1].min(p[1]);
-                bb[2] = bb[2].max(p[0]);
-                bb[3] = bb[3].max(p[1]);
+                bb[0] = bb[0].min(p.x);
+                bb[1] = bb[1].min(p.y);
+                bb[2] = bb[2].max(p.x);
+                bb[3] = bb[3].max(p.y);
             }
         }
         let w = (bb[2] - bb[0]).max(bb[3] - bb[1]).max(1e-300);
-        let key = |p: [f64; 2]| hilbert_index((p[0] - bb[0]) / w, (p[1] - bb[1]) / w);
+        let key = |p: Vec2| hilbert_index((p.x - bb[0]) / w, (p.y - bb[1]) / w);
         let mut order: Vec<(u64, u32)> = (0..cdt.pts.len() as u32)
             .filter(|&v| used[v as usize])
             .map(|v| (key(cdt.p(v)), v))
@@ -1520,12 +1502,9 @@ impl Refiner {
                 let c = (tri.c[e] - 1) as usize;
                 let (pa, pb) = (cdt.p(a), cdt.p(b));
                 let forward = match self.curves[c] {
-                    CurveGeom::Line { p0, p1 } => {
-                        (pb[0] - pa[0]) * (p1[0] - p0[0]) + (pb[1] - pa[1]) * (p1[1] - p0[1]) > 0.0
-                    }
+                    CurveGeom::Line { p0, p1 } => (pb - pa).dot(&(p1 - p0)) > 0.0,
                     CurveGeom::Arc { c: cc, sweep, .. } => {
-                        let cr =
-                            (pa[0] - cc[0]) * (pb[1] - cc[1]) - (pa[1] - cc[1]) * (pb[0] - cc[0]);
+                        let cr = (pa - cc).perp(&(pb - cc));
                         cr * sweep > 0.0
                     }
                 };
@@ -1549,6 +1528,6 @@ impl Refiner {
 
 /// Does p lie strictly inside the diametral circle of a–b?
 #[inline]
-fn encroaches(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> bool {
-    (a[0] - p[0]) * (b[0] - p[0]) + (a[1] - p[1]) * (b[1] - p[1]) < 0.0
+fn encroaches(a: Vec2, b: Vec2, p: Vec2) -> bool {
+    (a - p).dot(&(b - p)) < 0.0
 }

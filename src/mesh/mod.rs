@@ -33,15 +33,17 @@
 //!   physical groups read as well).
 //!
 //! ```
+//! use fluxmap::math::Vec2;
 //! use fluxmap::mesh::{Geometry, MeshOptions, MeshQuality, mesh_geometry, write_msh};
 //!
 //! let mut g = Geometry::new();
 //! let outer = g.add_boundary("outer");
 //! let iface = g.add_boundary("interface");
-//! g.add_polygon(&[[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]], outer);
-//! g.add_circle([0.05, 0.05], 0.02, iface);
-//! g.add_label("air", [0.005, 0.005], 5e-3);
-//! g.add_label("iron", [0.05, 0.05], 2e-3);
+//! let square = [(0.0, 0.0), (0.1, 0.0), (0.1, 0.1), (0.0, 0.1)].map(|(x, y)| Vec2::new(x, y));
+//! g.add_polygon(&square, outer);
+//! g.add_circle(Vec2::new(0.05, 0.05), 0.02, iface);
+//! g.add_label("air", Vec2::new(0.005, 0.005), 5e-3);
+//! g.add_label("iron", Vec2::new(0.05, 0.05), 2e-3);
 //! let mesh = mesh_geometry(&g, &MeshOptions::default())?;
 //! let q = MeshQuality::of(&mesh);
 //! assert!(q.min_angle_deg >= 25.0);
@@ -71,6 +73,7 @@ pub mod revolve;
 pub(crate) mod sizefield;
 pub mod sphere;
 
+use crate::math::Vec2;
 pub use boundary::{AngleMismatch, boundary_nodes_by_angle, pair_by_angle};
 pub use coaxial::{CoaxialModel, CoaxialPart};
 pub use error::MeshError;
@@ -96,13 +99,13 @@ pub struct BoundaryEdge {
 
 /// A linear (3-node) triangle mesh in the plane.
 ///
-/// Coordinates are `(x, y)` in m for planar problems and `(r, z)` for axisymmetric ones
-/// (r ≥ 0). Triangles are counter-clockwise. Higher-order elements are built from this
+/// Coordinates ([`Vec2`], as every 2-D point and vector of the crate) are `(x, y)` in m
+/// for planar problems and `(r, z)` for axisymmetric ones (r ≥ 0). Triangles are counter-clockwise. Higher-order elements are built from this
 /// mesh by the FEM (edge midpoints), so the mesh itself is always P1.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh2d {
     /// Node coordinates (m).
-    pub nodes: Vec<[f64; 2]>,
+    pub nodes: Vec<Vec2>,
     /// Node indices of each triangle, counter-clockwise.
     pub triangles: Vec<[usize; 3]>,
     /// Region index of each triangle (index into `region_names`).

@@ -33,7 +33,7 @@
 use super::msh_parse::{Element, UsedNodes, parse};
 use super::msh_write::MshMesh;
 use super::{BoundaryEdge, Mesh2d};
-use crate::math::Vec3;
+use crate::math::{Vec2, Vec3};
 use std::io::{BufRead, Write};
 
 /// Errors of `.msh` reading and writing.
@@ -136,8 +136,8 @@ pub fn write_msh<W: Write>(mesh: &Mesh2d, w: W) -> Result<(), MshError> {
         face_word: "boundary edge",
         node_count: mesh.nodes.len(),
         node: &|i| {
-            let [x, y] = mesh.nodes[i];
-            Vec3::new(x, y, 0.0)
+            let p = mesh.nodes[i];
+            Vec3::new(p.x, p.y, 0.0)
         },
         cells: &mesh.triangles,
         cell_region: &mesh.triangle_region,
@@ -192,16 +192,16 @@ pub fn read_msh_str(text: &str) -> Result<Mesh2d, MshError> {
     let line_raw = used.lookup_elements(&raw, &line_el)?;
     let (newid, used) = used.finish();
     let coords = &raw.coords;
-    let nodes: Vec<[f64; 2]> = used
+    let nodes: Vec<Vec2> = used
         .iter()
-        .map(|&(_, i)| [coords[i][0], coords[i][1]])
+        .map(|&(_, i)| Vec2::new(coords[i][0], coords[i][1]))
         .collect();
     let mut triangles = Vec::with_capacity(tri_raw.len());
     let mut triangle_region = Vec::with_capacity(tri_raw.len());
     for &(t, ent) in &tri_raw {
         let [a, b, c] = t.map(|i| newid[i]);
         let (pa, pb, pc) = (nodes[a], nodes[b], nodes[c]);
-        let o = (pb[0] - pa[0]) * (pc[1] - pa[1]) - (pb[1] - pa[1]) * (pc[0] - pa[0]);
+        let o = (pb - pa).perp(&(pc - pa));
         triangles.push(if o < 0.0 { [a, c, b] } else { [a, b, c] });
         let p = raw.phys_of(2, ent).expect("checked above");
         triangle_region.push(region_of[&p]);

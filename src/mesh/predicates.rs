@@ -14,6 +14,8 @@
 //! overflow/underflow of the intermediate products (coordinates well inside ±1e150 and
 //! differences not subnormal — always the case for meshes in metres).
 
+use crate::math::Vec2;
+
 const EPSILON: f64 = f64::EPSILON * 0.5; // 2^-53, Shewchuk's epsilon
 const SPLITTER: f64 = 134_217_729.0; // 2^27 + 1
 const CCW_ERRBOUND_A: f64 = (3.0 + 16.0 * EPSILON) * EPSILON;
@@ -215,9 +217,9 @@ fn sign_of(e: &[f64]) -> f64 {
 /// Twice the signed area of triangle (a, b, c): positive when counter-clockwise,
 /// negative when clockwise, zero when collinear (exact sign).
 #[inline]
-pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    let detleft = (a[0] - c[0]) * (b[1] - c[1]);
-    let detright = (a[1] - c[1]) * (b[0] - c[0]);
+pub fn orient2d(a: Vec2, b: Vec2, c: Vec2) -> f64 {
+    let detleft = (a.x - c.x) * (b.y - c.y);
+    let detright = (a.y - c.y) * (b.x - c.x);
     let det = detleft - detright;
     let detsum = if detleft > 0.0 {
         if detright <= 0.0 {
@@ -240,11 +242,11 @@ pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
 }
 
 #[cold]
-fn orient2d_exact(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    let (acx, acxt) = two_diff(a[0], c[0]);
-    let (acy, acyt) = two_diff(a[1], c[1]);
-    let (bcx, bcxt) = two_diff(b[0], c[0]);
-    let (bcy, bcyt) = two_diff(b[1], c[1]);
+fn orient2d_exact(a: Vec2, b: Vec2, c: Vec2) -> f64 {
+    let (acx, acxt) = two_diff(a.x, c.x);
+    let (acy, acyt) = two_diff(a.y, c.y);
+    let (bcx, bcxt) = two_diff(b.x, c.x);
+    let (bcy, bcyt) = two_diff(b.y, c.y);
     let e_acx = [acxt, acx];
     let e_bcy = [bcyt, bcy];
     let e_acy = [-acyt, -acy];
@@ -262,13 +264,13 @@ fn orient2d_exact(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
 /// Positive when `d` lies strictly inside the circle through `a`, `b`, `c` (which must be
 /// counter-clockwise), negative when strictly outside, zero when cocircular (exact sign).
 #[inline]
-pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
-    let adx = a[0] - d[0];
-    let bdx = b[0] - d[0];
-    let cdx = c[0] - d[0];
-    let ady = a[1] - d[1];
-    let bdy = b[1] - d[1];
-    let cdy = c[1] - d[1];
+pub fn incircle(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> f64 {
+    let adx = a.x - d.x;
+    let bdx = b.x - d.x;
+    let cdx = c.x - d.x;
+    let ady = a.y - d.y;
+    let bdy = b.y - d.y;
+    let cdy = c.y - d.y;
 
     let bdxcdy = bdx * cdy;
     let cdxbdy = cdx * bdy;
@@ -293,13 +295,13 @@ pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
 
 /// Exact determinant of the lifted 3×3 system from exact difference expansions.
 #[cold]
-fn incircle_exact(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
-    let (adx, adxt) = two_diff(a[0], d[0]);
-    let (ady, adyt) = two_diff(a[1], d[1]);
-    let (bdx, bdxt) = two_diff(b[0], d[0]);
-    let (bdy, bdyt) = two_diff(b[1], d[1]);
-    let (cdx, cdxt) = two_diff(c[0], d[0]);
-    let (cdy, cdyt) = two_diff(c[1], d[1]);
+fn incircle_exact(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> f64 {
+    let (adx, adxt) = two_diff(a.x, d.x);
+    let (ady, adyt) = two_diff(a.y, d.y);
+    let (bdx, bdxt) = two_diff(b.x, d.x);
+    let (bdy, bdyt) = two_diff(b.y, d.y);
+    let (cdx, cdxt) = two_diff(c.x, d.x);
+    let (cdy, cdyt) = two_diff(c.y, d.y);
     if adxt == 0.0 && adyt == 0.0 && bdxt == 0.0 && bdyt == 0.0 && cdxt == 0.0 && cdyt == 0.0 {
         return incircle_exact_simple(adx, ady, bdx, bdy, cdx, cdy);
     }
@@ -443,9 +445,9 @@ mod tests {
         }
     }
 
-    fn to_f(p: [i64; 2], offset: f64) -> [f64; 2] {
+    fn to_f(p: [i64; 2], offset: f64) -> Vec2 {
         let s = 1.0 / (1u64 << 20) as f64;
-        [offset + p[0] as f64 * s, offset + p[1] as f64 * s]
+        Vec2::new(offset + p[0] as f64 * s, offset + p[1] as f64 * s)
     }
 
     #[test]
@@ -527,7 +529,7 @@ mod tests {
             );
             // The general expansion path on the same input (zero tails).
             let [fa, fb, fc, fd] = [a, b, c, d].map(|p| to_f(p, off));
-            let diff = |p: [f64; 2]| [p[0] - fd[0], 0.0, p[1] - fd[1], 0.0];
+            let diff = |p: Vec2| [p.x - fd.x, 0.0, p.y - fd.y, 0.0];
             let full = incircle_full(diff(fa), diff(fb), diff(fc));
             assert_eq!(full.partial_cmp(&0.0).unwrap() as i32, r as i32);
             if r == 0 {
@@ -545,14 +547,14 @@ mod tests {
         let mut rng = Rng(777);
         let mut nonzero = 0;
         for _ in 0..5000 {
-            let d = [
+            let d = Vec2::new(
                 rng.int(1 << 12) as f64 * 2f64.powi(-70),
                 rng.int(1 << 12) as f64 * 2f64.powi(-70),
-            ];
-            let mut pts = [[0.0; 2]; 3];
+            );
+            let mut pts = [Vec2::zeros(); 3];
             for (k, p) in pts.iter_mut().enumerate() {
                 let ang = 0.5 + (k as f64) * 1.7 + (rng.int(100) as f64) * 1e-3;
-                *p = [1.0 + ang.cos(), ang.sin()];
+                *p = Vec2::new(1.0 + ang.cos(), ang.sin());
             }
             let [a, b, c] = pts;
             if orient2d(a, b, c) <= 0.0 {

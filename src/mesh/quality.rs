@@ -1,6 +1,7 @@
 //! Mesh quality statistics.
 
 use super::Mesh2d;
+use crate::math::Vec2;
 use std::fmt;
 
 /// Width of the minimum-angle histogram bins (degrees).
@@ -78,12 +79,11 @@ impl MeshQuality {
         let mut sum_min = 0.0;
         for t in &mesh.triangles {
             let [a, b, c] = t.map(|i| mesh.nodes[i]);
-            let area = 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
+            let area = 0.5 * (b - a).perp(&(c - a));
             if area <= 0.0 {
                 q.inverted += 1;
             }
-            let l =
-                |p: [f64; 2], r: [f64; 2]| ((p[0] - r[0]).powi(2) + (p[1] - r[1]).powi(2)).sqrt();
+            let l = |p: Vec2, r: Vec2| (p - r).norm();
             let (la, lb, lc) = (l(b, c), l(c, a), l(a, b));
             // Angles from the law of cosines via atan2 for accuracy.
             let ang = |opp: f64, s1: f64, s2: f64| {

@@ -98,10 +98,10 @@ fn check(m: &Mesh2d, n_phi: usize) -> Result<(), MeshError> {
     }
     let bad = |what: String| Err(MeshError::BadMeridian { what });
     for (i, p) in m.nodes.iter().enumerate() {
-        if !(p[0].is_finite() && p[1].is_finite()) || p[0] < 0.0 {
+        if !(p.x.is_finite() && p.y.is_finite()) || p.x < 0.0 {
             return bad(format!(
                 "node {i} at (r, z) = ({}, {}) must have finite coordinates and r >= 0",
-                p[0], p[1]
+                p.x, p.y
             ));
         }
     }
@@ -117,7 +117,7 @@ fn check(m: &Mesh2d, n_phi: usize) -> Result<(), MeshError> {
         if tri.iter().any(|&i| i >= nn) {
             return bad(format!("triangle {t} refers to a missing node"));
         }
-        if tri.iter().all(|&i| m.nodes[i][0] == 0.0) {
+        if tri.iter().all(|&i| m.nodes[i].x == 0.0) {
             return bad(format!(
                 "triangle {t} has all three nodes on the axis r = 0"
             ));
@@ -154,7 +154,7 @@ struct Layout {
 
 impl Layout {
     fn new(m: &Mesh2d, n_phi: usize) -> Layout {
-        let axis: Vec<bool> = m.nodes.iter().map(|p| p[0] == 0.0).collect();
+        let axis: Vec<bool> = m.nodes.iter().map(|p| p.x == 0.0).collect();
         let (mut n_axis, mut n_off) = (0, 0);
         let local = axis
             .iter()
@@ -191,7 +191,7 @@ impl Layout {
         for k in 0..self.n_phi {
             let (c, s) = cos_sin(k, self.n_phi);
             for (i, p) in m.nodes.iter().enumerate() {
-                out[self.id(i, k)] = Vec3::new(p[0] * c, p[0] * s, p[1]);
+                out[self.id(i, k)] = Vec3::new(p.x * c, p.x * s, p.y);
             }
         }
         out

@@ -1,6 +1,8 @@
 //! Graded size field: the lower envelope of cones h(x) = min_p (h_p + α·|x − p|) over
 //! source points p with sizes h_p, evaluated by branch-and-bound on a static k-d tree.
 
+use crate::math::Vec2;
+
 /// A k-d tree node: children or a leaf range, bounding box and the minimum source size.
 #[derive(Clone, Copy, Debug)]
 struct Node {
@@ -16,7 +18,7 @@ struct Node {
 /// The envelope of cones of slope `alpha` over the sources.
 #[derive(Clone, Debug)]
 pub(crate) struct SizeField {
-    pts: Vec<[f64; 2]>,
+    pts: Vec<Vec2>,
     h: Vec<f64>,
     nodes: Vec<Node>,
     alpha: f64,
@@ -26,7 +28,7 @@ const LEAF: usize = 8;
 
 impl SizeField {
     /// Build from sources (point, size). `alpha` ≥ 0 is the growth slope (grading − 1).
-    pub fn new(sources: &[([f64; 2], f64)], alpha: f64) -> SizeField {
+    pub fn new(sources: &[(Vec2, f64)], alpha: f64) -> SizeField {
         let mut idx: Vec<usize> = (0..sources.len()).collect();
         let mut nodes = Vec::with_capacity(2 * sources.len() / LEAF + 2);
         nodes.push(Node {
@@ -48,14 +50,14 @@ impl SizeField {
     }
 
     /// h(x); infinite when there are no sources.
-    pub fn eval(&self, x: [f64; 2]) -> f64 {
+    pub fn eval(&self, x: Vec2) -> f64 {
         self.eval_below(x, f64::INFINITY)
     }
 
     /// min(h(x), `upper`): exact h(x) when `upper` ≥ h(x) is a known upper bound (e.g.
     /// h(v) + α|x − v| for a point v with exact h(v), as h is α-Lipschitz), which prunes
     /// the search.
-    pub fn eval_below(&self, x: [f64; 2], upper: f64) -> f64 {
+    pub fn eval_below(&self, x: Vec2, upper: f64) -> f64 {
         if self.pts.is_empty() {
             return upper;
         }
@@ -78,7 +80,7 @@ impl SizeField {
             if n.count > 0 {
                 for k in n.first as usize..(n.first + n.count) as usize {
                     let p = self.pts[k];
-                    let d = ((p[0] - x[0]).powi(2) + (p[1] - x[1]).powi(2)).sqrt();
+                    let d = (p - x).norm();
                     let v = self.h[k] + self.alpha * d;
                     if v < best {
                         best = v;
@@ -109,10 +111,10 @@ impl SizeField {
     }
 
     #[inline]
-    fn bound(&self, ni: u32, x: [f64; 2]) -> f64 {
+    fn bound(&self, ni: u32, x: Vec2) -> f64 {
         let n = &self.nodes[ni as usize];
-        let dx = (n.bbox[0] - x[0]).max(x[0] - n.bbox[2]).max(0.0);
-        let dy = (n.bbox[1] - x[1]).max(x[1] - n.bbox[3]).max(0.0);
+        let dx = (n.bbox[0] - x.x).max(x.x - n.bbox[2]).max(0.0);
+        let dy = (n.bbox[1] - x.y).max(x.y - n.bbox[3]).max(0.0);
         n.hmin + self.alpha * (dx * dx + dy * dy).sqrt()
     }
 }
@@ -120,7 +122,7 @@ impl SizeField {
 fn build(
     nodes: &mut Vec<Node>,
     ni: usize,
-    src: &[([f64; 2], f64)],
+    src: &[(Vec2, f64)],
     idx: &mut [usize],
     offset: usize,
     depth: usize,
@@ -184,20 +186,20 @@ mod tests {
             s ^= s << 17;
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
-        let src: Vec<([f64; 2], f64)> = (0..3000)
-            .map(|_| ([rnd(), rnd()], 0.001 + 0.1 * rnd()))
+        let src: Vec<(Vec2, f64)> = (0..3000)
+            .map(|_| (Vec2::new(rnd(), rnd()), 0.001 + 0.1 * rnd()))
             .collect();
         let f = SizeField::new(&src, 0.25);
         for _ in 0..2000 {
-            let x = [2.0 * rnd() - 0.5, 2.0 * rnd() - 0.5];
+            let x = Vec2::new(2.0 * rnd() - 0.5, 2.0 * rnd() - 0.5);
             let brute = src
                 .iter()
-                .map(|(p, h)| h + 0.25 * ((p[0] - x[0]).powi(2) + (p[1] - x[1]).powi(2)).sqrt())
+                .map(|(p, h)| h + 0.25 * (p - x).norm())
                 .fold(f64::INFINITY, f64::min);
             assert!((f.eval(x) - brute).abs() <= 1e-15 * brute, "{x:?}");
             // With an upper bound from a source point: still exact.
-            let (p, h) = src[(x[0].to_bits() % 3000) as usize];
-            let ub = h + 0.25 * ((p[0] - x[0]).powi(2) + (p[1] - x[1]).powi(2)).sqrt();
+            let (p, h) = src[(x.x.to_bits() % 3000) as usize];
+            let ub = h + 0.25 * (p - x).norm();
             assert!((f.eval_below(x, ub) - brute).abs() <= 1e-15 * brute);
         }
     }

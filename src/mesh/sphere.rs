@@ -11,6 +11,7 @@
 use super::error::MeshError;
 use super::meridian::tag_interfaces;
 use super::{Geometry, Mesh2d, Mesh3d, MeshOptions, mesh_geometry, revolve_meridian};
+use crate::math::Vec2;
 
 /// Region name of the sphere.
 pub const SPHERE_REGION: &str = "sphere";
@@ -59,8 +60,12 @@ pub fn sphere_meridian(
     }
     g.add_arc(z[1], z[2], 180.0, surface);
     g.add_arc(z[0], z[3], 180.0, outer);
-    g.add_label(SPHERE_REGION, [0.5 * radius, 0.0], h_inner);
-    g.add_label("air", [0.5 * (radius + outer_radius), 0.0], h_outer);
+    g.add_label(SPHERE_REGION, Vec2::new(0.5 * radius, 0.0), h_inner);
+    g.add_label(
+        "air",
+        Vec2::new(0.5 * (radius + outer_radius), 0.0),
+        h_outer,
+    );
     let mut m = mesh_geometry(&g, &MeshOptions::default())?;
     tag_interfaces(&mut m, "outer");
     Ok(m)

@@ -14,6 +14,7 @@ use crate::fem::{
 };
 use crate::field::multipole2d::CircleSample;
 use crate::io::files::fem2d_toml::{CurveSpec, Fem2dModelSpec, ProblemKind};
+use crate::math::Vec2;
 use crate::mesh::{CurveShape, Geometry, Mesh2d, MeshError, MeshOptions, mesh_geometry};
 /// Boundary name given to outer edges without a condition (they get A = 0).
 pub const DEFAULT_EXTERIOR: &str = "exterior_A0";
@@ -56,8 +57,8 @@ pub struct Fem2dSetup {
     pub kelvin: Option<KelvinMap>,
 }
 
-fn polar(c: [f64; 2], r: f64, t: f64) -> [f64; 2] {
-    [c[0] + r * t.cos(), c[1] + r * t.sin()]
+fn polar(c: Vec2, r: f64, t: f64) -> Vec2 {
+    c + Vec2::new(t.cos(), t.sin()) * r
 }
 
 /// Mark outer edges (used by one triangle) whose tag has no condition as `DEFAULT_EXTERIOR`.
@@ -200,16 +201,17 @@ pub fn build_fem2d(
     let mut extent = spec
         .open_boundary
         .as_ref()
-        .map_or(0.0, |o| o.radius + o.center[0].abs() + o.center[1].abs());
+        .map_or(0.0, |o| o.radius + o.center.x.abs() + o.center.y.abs());
     for c in &spec.curves {
         let e = match c.curve {
-            CurveSpec::Segment { from, to } => from[0]
+            CurveSpec::Segment { from, to } => from
+                .x
                 .abs()
-                .max(from[1].abs())
-                .max(to[0].abs())
-                .max(to[1].abs()),
+                .max(from.y.abs())
+                .max(to.x.abs())
+                .max(to.y.abs()),
             CurveSpec::Arc { center, radius, .. } | CurveSpec::Circle { center, radius } => {
-                center[0].abs().max(center[1].abs()) + radius
+                center.x.abs().max(center.y.abs()) + radius
             }
         };
         extent = f64::max(extent, e);
@@ -403,7 +405,7 @@ fn net_current(spec: &Fem2dModelSpec, mesh: &Mesh2d) -> f64 {
     let mut area = vec![0.0; mesh.region_names.len()];
     for (t, &r) in mesh.triangles.iter().zip(&mesh.triangle_region) {
         let [a, b, c] = t.map(|i| mesh.nodes[i]);
-        area[r as usize] += 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
+        area[r as usize] += 0.5 * (b - a).perp(&(c - a));
     }
     let mut net = 0.0;
     let mut seen: Vec<&str> = Vec::new();
@@ -532,8 +534,8 @@ pub fn field_at(
     setup: &Fem2dSetup,
     probe: &FieldProbe,
     formulation: Formulation,
-    p: [f64; 2],
-) -> Option<[f64; 2]> {
+    p: Vec2,
+) -> Option<Vec2> {
     fem::open_boundary::field_at(setup.kelvin.as_ref(), probe, formulation, p)
 }
 
@@ -542,7 +544,7 @@ pub fn sample_circle(
     setup: &Fem2dSetup,
     probe: &FieldProbe,
     formulation: Formulation,
-    center: [f64; 2],
+    center: Vec2,
     radius: f64,
     n: usize,
 ) -> Result<Vec<CircleSample>, String> {
@@ -550,17 +552,17 @@ pub fn sample_circle(
         .map(|k| {
             let t = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
             let (s, c) = t.sin_cos();
-            let p = [center[0] + radius * c, center[1] + radius * s];
+            let p = center + Vec2::new(c, s) * radius;
             let b = field_at(setup, probe, formulation, p).ok_or_else(|| {
                 format!(
                     "circle point ({:.6e}, {:.6e}) m is outside the mesh",
-                    p[0], p[1]
+                    p.x, p.y
                 )
             })?;
             Ok(CircleSample {
                 theta: t,
-                b_r: b[0] * c + b[1] * s,
-                b_theta: -b[0] * s + b[1] * c,
+                b_r: b.x * c + b.y * s,
+                b_theta: -b.x * s + b.y * c,
             })
         })
         .collect()

@@ -18,6 +18,7 @@ use crate::io::files::fem2d_result::{
 use crate::io::files::fem2d_toml::{ModelTomlError, ProblemKind, load_fem2d_model};
 use crate::io::formats::atomic::{AtomicFile, CommitError, RunFiles, commit_all};
 use crate::io::formats::h5write::H5WriteError;
+use crate::math::Vec2;
 use crate::math::budget::{BudgetError, MemoryBudget};
 use crate::mesh::{MeshOptions, MeshQuality, MshError, read_msh, write_msh};
 use crate::study::fem2d::{
@@ -43,7 +44,7 @@ pub struct Fem2dRequest<'a> {
     /// Circles about the origin: radius (m) and number of points.
     pub sample_circles: &'a [(f64, usize)],
     /// Lines of points (m).
-    pub sample_lines: &'a [Vec<[f64; 2]>],
+    pub sample_lines: &'a [Vec<Vec2>],
     /// Region groups for force and torque (`"rotor+magnet"`).
     pub torque_groups: &'a [String],
     /// Element order (1 or 2) instead of the model's.
@@ -286,16 +287,16 @@ pub fn run_fem2d(
     let mut fits = Vec::new();
     let mut rows = Vec::new();
     for &(radius, n) in r.sample_circles {
-        let s = sample_circle(&setup, &probe, formulation, [0.0, 0.0], radius, n)
+        let s = sample_circle(&setup, &probe, formulation, Vec2::zeros(), radius, n)
             .map_err(Fem2dRunError::Sample)?;
         for c in &s {
             let (sn, cs) = c.theta.sin_cos();
             rows.push(Fem2dSampleRow::Circle {
                 radius_m: radius,
                 theta_deg: c.theta.to_degrees(),
-                point_m: [radius * cs, radius * sn],
-                b_t: [c.b_r * cs - c.b_theta * sn, c.b_r * sn + c.b_theta * cs],
-                b_polar_t: [c.b_r, c.b_theta],
+                point_m: Vec2::new(radius * cs, radius * sn),
+                b_t: Vec2::new(c.b_r * cs - c.b_theta * sn, c.b_r * sn + c.b_theta * cs),
+                b_polar_t: Vec2::new(c.b_r, c.b_theta),
             });
         }
         if spec.kind == ProblemKind::Planar {
@@ -322,7 +323,7 @@ pub fn run_fem2d(
             let b = field_at(&setup, &probe, formulation, *p).ok_or_else(|| {
                 Fem2dRunError::Sample(format!(
                     "line point ({:e}, {:e}) m is outside the mesh",
-                    p[0], p[1]
+                    p.x, p.y
                 ))
             })?;
             rows.push(Fem2dSampleRow::Line {
@@ -336,13 +337,13 @@ pub fn run_fem2d(
     for group in r.torque_groups {
         let names: Vec<&str> = group.split('+').map(str::trim).collect();
         let ft =
-            region_force_torque(&sol, &setup.problem, &names, [0.0, 0.0]).map_err(|source| {
+            region_force_torque(&sol, &setup.problem, &names, Vec2::zeros()).map_err(|source| {
                 Fem2dRunError::Force {
                     group: group.clone(),
                     source,
                 }
             })?;
-        forces.push(json!({ "regions": names, "about_m": [0.0, 0.0], "force_n": ft.force, "torque_nm": ft.torque,
+        forces.push(json!({ "regions": names, "about_m": [0.0, 0.0], "force_n": [ft.force.x, ft.force.y], "torque_nm": ft.torque,
                             "method": "weighted Maxwell stress tensor (eggshell), 2 element layers of air" }));
     }
     let mut circuits = serde_json::Map::new();

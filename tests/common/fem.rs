@@ -8,6 +8,7 @@ use fluxmap::fem::{
     SolveOptions, testmesh,
 };
 use fluxmap::math::MU0;
+use fluxmap::math::Vec2;
 use fluxmap::sources::gauss::gauss_legendre;
 use std::f64::consts::PI;
 
@@ -24,7 +25,7 @@ impl Rng {
 }
 
 /// The first element of `sol` that contains `p` (barycentric coordinates ≥ −1e-12).
-pub fn find_element(sol: &fem::Solution, p: [f64; 2]) -> Option<usize> {
+pub fn find_element(sol: &fem::Solution, p: Vec2) -> Option<usize> {
     (0..sol.space().n_elements()).find(|&e| {
         sol.space()
             .geometry(e)
@@ -71,7 +72,7 @@ pub const ALPHA: f64 = 0.55;
 
 /// Exact A and B of the unit cylinder magnetized with `HC` along `ALPHA`, at `p` inside or
 /// outside it.
-pub fn magnet_exact(p: [f64; 2], inside: bool) -> (f64, [f64; 2]) {
+pub fn magnet_exact(p: Vec2, inside: bool) -> (f64, Vec2) {
     let (mx, my) = (HC * ALPHA.cos(), HC * ALPHA.sin());
     let r2 = p[0] * p[0] + p[1] * p[1];
     let (x, y) = (p[0], p[1]);
@@ -79,7 +80,7 @@ pub fn magnet_exact(p: [f64; 2], inside: bool) -> (f64, [f64; 2]) {
         // A = μ0/2 (M_x y − M_y x) → B = μ0 M / 2.
         (
             MU0 / 2.0 * (mx * y - my * x),
-            [MU0 * mx / 2.0, MU0 * my / 2.0],
+            Vec2::new(MU0 * mx / 2.0, MU0 * my / 2.0),
         )
     } else {
         // A = μ0 a²/(2r²) (M_x y − M_y x): 2-D dipole.
@@ -88,7 +89,7 @@ pub fn magnet_exact(p: [f64; 2], inside: bool) -> (f64, [f64; 2]) {
         // ∂A/∂x, ∂A/∂y
         let ax = MU0 / 2.0 * (-my / r2 - 2.0 * x * s / (r2 * r2));
         let ay = MU0 / 2.0 * (mx / r2 - 2.0 * y * s / (r2 * r2));
-        (a, [ay, -ax])
+        (a, Vec2::new(ay, -ax))
     }
 }
 

@@ -2,6 +2,7 @@
 //! binary and of the mesh bench; it has no tests of its own).
 #![allow(dead_code)]
 
+use fluxmap::math::Vec2;
 use fluxmap::mesh::Mesh2d;
 use fluxmap::mesh::geometry::Geometry;
 use fluxmap::mesh::predicates::{incircle, orient2d};
@@ -10,12 +11,12 @@ use std::f64::consts::PI;
 
 pub fn area(m: &Mesh2d, t: usize) -> f64 {
     let [a, b, c] = m.triangles[t].map(|i| m.nodes[i]);
-    0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+    0.5 * (b - a).perp(&(c - a))
 }
 
-pub fn centroid(m: &Mesh2d, t: usize) -> [f64; 2] {
+pub fn centroid(m: &Mesh2d, t: usize) -> Vec2 {
     let [a, b, c] = m.triangles[t].map(|i| m.nodes[i]);
-    [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0]
+    (a + b + c) / 3.0
 }
 
 pub fn min_angle_deg(m: &Mesh2d, t: usize) -> f64 {
@@ -23,11 +24,8 @@ pub fn min_angle_deg(m: &Mesh2d, t: usize) -> f64 {
     (0..3)
         .map(|i| {
             let (a, b, c) = (p[i], p[(i + 1) % 3], p[(i + 2) % 3]);
-            let u = [b[0] - a[0], b[1] - a[1]];
-            let v = [c[0] - a[0], c[1] - a[1]];
-            (u[0] * v[1] - u[1] * v[0])
-                .atan2(u[0] * v[0] + u[1] * v[1])
-                .to_degrees()
+            let (u, v) = (b - a, c - a);
+            u.perp(&v).atan2(u.dot(&v)).to_degrees()
         })
         .fold(f64::INFINITY, f64::min)
 }
@@ -146,7 +144,7 @@ pub fn loop_area(m: &Mesh2d, tag: u32) -> f64 {
         .filter(|e| e.tag == tag)
         .map(|e| {
             let (a, b) = (m.nodes[e.nodes[0]], m.nodes[e.nodes[1]]);
-            0.5 * (a[0] * b[1] - a[1] * b[0])
+            0.5 * a.perp(&b)
         })
         .sum();
     s.abs()
@@ -154,20 +152,21 @@ pub fn loop_area(m: &Mesh2d, tag: u32) -> f64 {
 
 /// Boundary edges of a tag lying on a circle (centre, r): all nodes on the circle to
 /// round-off; returns the largest angle subtended by one edge (radians).
-pub fn check_on_circle(m: &Mesh2d, tag: u32, c: [f64; 2], r: f64) -> f64 {
+pub fn check_on_circle(m: &Mesh2d, tag: u32, c: Vec2, r: f64) -> f64 {
     let mut max_ang: f64 = 0.0;
     let mut n = 0;
     for e in m.boundary_edges.iter().filter(|e| e.tag == tag) {
         let (a, b) = (m.nodes[e.nodes[0]], m.nodes[e.nodes[1]]);
         for p in [a, b] {
-            let d = ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt();
+            let d = (p - c).norm();
             assert!(
                 (d - r).abs() <= 1e-14 * r.max(1.0) * 8.0,
                 "node off circle: {d} vs {r}"
             );
         }
-        let ua = (a[1] - c[1]).atan2(a[0] - c[0]);
-        let ub = (b[1] - c[1]).atan2(b[0] - c[0]);
+        let (da, db) = (a - c, b - c);
+        let ua = da.y.atan2(da.x);
+        let ub = db.y.atan2(db.x);
         let mut d = (ub - ua).abs();
         if d > PI {
             d = 2.0 * PI - d;
@@ -190,11 +189,11 @@ pub fn input_points_are_nodes(g: &Geometry, m: &Mesh2d) -> usize {
     let nodes: HashSet<(u64, u64)> = m
         .nodes
         .iter()
-        .map(|p| (p[0].to_bits(), p[1].to_bits()))
+        .map(|p| (p.x.to_bits(), p.y.to_bits()))
         .collect();
     let mut n = 0;
     for p in &g.points {
-        if nodes.contains(&(p[0].to_bits(), p[1].to_bits())) {
+        if nodes.contains(&(p.x.to_bits(), p.y.to_bits())) {
             n += 1;
         }
     }
@@ -214,10 +213,10 @@ pub fn motor(s: f64, r_out: f64) -> Geometry {
     let t_slot = g.add_boundary("slot");
     let t_open = g.add_boundary("opening");
     let mm = 1e-3;
-    g.add_circle([0.0, 0.0], r_out, t_outer);
-    g.add_circle([0.0, 0.0], 20.0 * mm, t_stator);
-    g.add_circle([0.0, 0.0], 8.0 * mm, t_rotor);
-    let pol = |r: f64, deg: f64| [r * deg.to_radians().cos(), r * deg.to_radians().sin()];
+    g.add_circle(Vec2::zeros(), r_out, t_outer);
+    g.add_circle(Vec2::zeros(), 20.0 * mm, t_stator);
+    g.add_circle(Vec2::zeros(), 8.0 * mm, t_rotor);
+    let pol = |r: f64, deg: f64| Vec2::new(r * deg.to_radians().cos(), r * deg.to_radians().sin());
     let (rb, r1, r2, half_w) = (9.0 * mm, 11.0 * mm, 16.0 * mm, 0.75 * mm);
     let ab = (half_w / rb).asin().to_degrees();
     let a1 = (half_w / r1).asin().to_degrees();
@@ -225,17 +224,17 @@ pub fn motor(s: f64, r_out: f64) -> Geometry {
     for k in 0..6 {
         let phi = 30.0 + 60.0 * k as f64;
         // Opening: two segments parallel to the slot axis, from the bore to r1.
-        let b_lo = g.add_point(pol(rb, phi - ab)[0], pol(rb, phi - ab)[1]);
-        let b_hi = g.add_point(pol(rb, phi + ab)[0], pol(rb, phi + ab)[1]);
-        let q_lo = g.add_point(pol(r1, phi - a1)[0], pol(r1, phi - a1)[1]);
-        let q_hi = g.add_point(pol(r1, phi + a1)[0], pol(r1, phi + a1)[1]);
+        let b_lo = g.add_point(pol(rb, phi - ab).x, pol(rb, phi - ab).y);
+        let b_hi = g.add_point(pol(rb, phi + ab).x, pol(rb, phi + ab).y);
+        let q_lo = g.add_point(pol(r1, phi - a1).x, pol(r1, phi - a1).y);
+        let q_hi = g.add_point(pol(r1, phi + a1).x, pol(r1, phi + a1).y);
         g.add_segment(b_lo, q_lo, t_open);
         g.add_segment(b_hi, q_hi, t_open);
         // Coil sector.
-        let c1 = g.add_point(pol(r1, phi - 12.0)[0], pol(r1, phi - 12.0)[1]);
-        let c2 = g.add_point(pol(r1, phi + 12.0)[0], pol(r1, phi + 12.0)[1]);
-        let c3 = g.add_point(pol(r2, phi + 12.0)[0], pol(r2, phi + 12.0)[1]);
-        let c4 = g.add_point(pol(r2, phi - 12.0)[0], pol(r2, phi - 12.0)[1]);
+        let c1 = g.add_point(pol(r1, phi - 12.0).x, pol(r1, phi - 12.0).y);
+        let c2 = g.add_point(pol(r1, phi + 12.0).x, pol(r1, phi + 12.0).y);
+        let c3 = g.add_point(pol(r2, phi + 12.0).x, pol(r2, phi + 12.0).y);
+        let c4 = g.add_point(pol(r2, phi - 12.0).x, pol(r2, phi - 12.0).y);
         g.add_arc(c1, q_lo, 12.0 - a1, t_slot);
         g.add_arc(q_lo, q_hi, 2.0 * a1, t_slot);
         g.add_arc(q_hi, c2, 12.0 - a1, t_slot);
@@ -254,18 +253,18 @@ pub fn motor(s: f64, r_out: f64) -> Geometry {
         let ab2 = (half_w / rb).asin().to_degrees();
         g.add_arc(from, to, 60.0 - 2.0 * ab2, t_bore);
     }
-    g.add_label("magnet", [0.0, 0.0], 0.5 * mm * s);
-    g.add_label("airgap", [8.5 * mm, 0.0], 0.25 * mm * s);
-    g.add_label("stator", [18.0 * mm, 0.0], 0.5 * mm * s);
-    g.add_label("air", [0.5 * r_out, 0.1 * r_out], 20.0 * mm * s);
+    g.add_label("magnet", Vec2::zeros(), 0.5 * mm * s);
+    g.add_label("airgap", Vec2::new(8.5 * mm, 0.0), 0.25 * mm * s);
+    g.add_label("stator", Vec2::new(18.0 * mm, 0.0), 0.5 * mm * s);
+    g.add_label("air", Vec2::new(0.5 * r_out, 0.1 * r_out), 20.0 * mm * s);
     g
 }
 
 /// Region of a point in the [`motor`] model, from the exact geometry.
-pub fn motor_region(p: [f64; 2], r_out: f64) -> Option<String> {
+pub fn motor_region(p: Vec2, r_out: f64) -> Option<String> {
     let mm = 1e-3;
-    let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
-    let deg = p[1].atan2(p[0]).to_degrees();
+    let r = p.norm();
+    let deg = p.y.atan2(p.x).to_degrees();
     if r > r_out {
         return None;
     }
@@ -290,8 +289,8 @@ pub fn motor_region(p: [f64; 2], r_out: f64) -> Option<String> {
         }
         // Opening: offset from the slot axis.
         let (c, s) = (phi.to_radians().cos(), phi.to_radians().sin());
-        let along = p[0] * c + p[1] * s;
-        let across = -p[0] * s + p[1] * c;
+        let along = p.x * c + p.y * s;
+        let across = -p.x * s + p.y * c;
         if across.abs() < 0.75 * mm && along > 0.0 && r < 11.0 * mm && r > 8.9 * mm {
             return Some("airgap".into());
         }

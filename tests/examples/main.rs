@@ -74,8 +74,13 @@ fn ex03_axisymmetric_fem_matches_biot_savart() {
     let o = ex03::run(1.0).unwrap();
     let mut worst: f64 = 0.0;
     for ((p, f), e) in ex03::POINTS.iter().zip(&o.fem).zip(&o.exact) {
-        let d = (f[0] - e[0]).hypot(f[1] - e[1]) / 4.0;
-        println!("ex03 (r, z) = {p:?} m: FEM {f:?} T, Biot–Savart {e:?} T, |Δ|/4 T = {d:.2e}");
+        let d = (f - e).norm() / 4.0;
+        println!(
+            "ex03 (r, z) = {:?} m: FEM {:?} T, Biot–Savart {:?} T, |Δ|/4 T = {d:.2e}",
+            p.as_slice(),
+            f.as_slice(),
+            e.as_slice()
+        );
         worst = worst.max(d);
     }
     println!("ex03 {} nodes, worst |Δ|/4 T = {worst:.3e}", o.nodes);

@@ -10,6 +10,7 @@ use fluxmap::fem::{
     self, BoundaryCondition, Circuit, Formulation, Order, PointFn, Problem, RegionSpec,
     SolveOptions, testmesh,
 };
+use fluxmap::math::Vec2;
 use fluxmap::sources::{thick_solenoid_axial_field, thick_solenoid_field_cylindrical};
 
 const R_IN: f64 = 0.5;
@@ -29,7 +30,7 @@ fn sci(v: &[f64]) -> String {
     format!("[{}]", s.join(", "))
 }
 
-fn in_coil(p: [f64; 2]) -> bool {
+fn in_coil(p: Vec2) -> bool {
     p[0] > R_IN && p[0] < R_OUT && p[1].abs() < 0.5 * LEN
 }
 
@@ -59,9 +60,9 @@ fn problem(order: Order, exact_bc: bool) -> Problem {
     p
 }
 
-fn exact_b(p: [f64; 2]) -> [f64; 2] {
+fn exact_b(p: Vec2) -> Vec2 {
     let f = thick_solenoid_field_cylindrical(R_IN, R_OUT, LEN, J, p[0], p[1]);
-    [f.b_rho, f.b_z]
+    Vec2::new(f.b_rho, f.b_z)
 }
 
 fn l2_error(sol: &fem::Solution) -> f64 {
@@ -83,7 +84,7 @@ fn exact_dirichlet_data_is_consistent_with_the_kernel() {
         let d = 1e-4;
         let bz = ((r + d) * a_phi(r + d, z) - (r - d) * a_phi(r - d, z)) / (2.0 * d * r);
         let br = -(a_phi(r, z + d) - a_phi(r, z - d)) / (2.0 * d);
-        let b = exact_b([r, z]);
+        let b = exact_b(Vec2::new(r, z));
         let scale = b[0].abs().max(b[1].abs());
         assert!(
             (bz - b[1]).abs() < 1e-6 * scale && (br - b[0]).abs() < 1e-6 * scale,
@@ -123,14 +124,14 @@ fn thick_solenoid_matches_biot_savart_with_orders() {
     let sol = fem::solve(&m, &problem(Order::P2, true), &SolveOptions::default()).unwrap();
     let b_c = thick_solenoid_axial_field(R_IN, R_OUT, LEN, J, 0.0);
     for &(r, z) in &[(0.3, 0.2), (0.6, 0.0), (0.6, 0.45), (1.2, 0.8), (2.0, -1.5)] {
-        let e = find_element(&sol, [r, z]).expect("point in mesh");
-        let b = sol.b_in_element(e, [r, z]).unwrap();
-        let be = exact_b([r, z]);
-        let err = ((b[0] - be[0]).powi(2) + (b[1] - be[1]).powi(2)).sqrt();
+        let e = find_element(&sol, Vec2::new(r, z)).expect("point in mesh");
+        let b = sol.b_in_element(e, Vec2::new(r, z)).unwrap();
+        let be = exact_b(Vec2::new(r, z));
+        let err = (b - be).norm();
         eprintln!(
             "solenoid P2 at (r, z) = ({r}, {z}): B = {}, exact {}, |ΔB|/B_centre {:.2e}",
-            sci(&b),
-            sci(&be),
+            sci(b.as_slice()),
+            sci(be.as_slice()),
             err / b_c
         );
         // Pointwise errors decrease like h² (checked down to h = 0.0125); at h = 0.025 they

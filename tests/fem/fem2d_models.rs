@@ -1,5 +1,6 @@
 //! The shipped 2-D models (`meshes/*.toml`) mesh, solve and give physically right answers.
 
+use fluxmap::math::Vec2;
 use std::path::Path;
 
 use fluxmap::io::files::fem2d_toml::load_fem2d_model;
@@ -7,7 +8,7 @@ use fluxmap::mesh::MeshOptions;
 use fluxmap::study::fem2d::{build_fem2d, solve_fem2d};
 
 /// B at `p` by scanning the elements (test-only, independent of the library's locator).
-fn b_at(sol: &fluxmap::fem::Solution, n_el: usize, p: [f64; 2]) -> Option<[f64; 2]> {
+fn b_at(sol: &fluxmap::fem::Solution, n_el: usize, p: Vec2) -> Option<Vec2> {
     (0..n_el).find_map(|e| sol.b_in_element(e, p))
 }
 
@@ -49,7 +50,7 @@ fn fcc_hh_axisymmetric_matches_biot_savart_on_the_axis() {
         (4.0, -20.0),
         (15.0, 30.0),
     ] {
-        let b = b_at(&sol, n_el, [r, z]).unwrap();
+        let b = b_at(&sol, n_el, Vec2::new(r, z)).unwrap();
         let e = src.field_and_jacobian(&[fluxmap::math::Vec3::new(r, 0.0, z)])[0].b;
         let err = ((b[0] - e.x).powi(2) + (b[1] - e.z).powi(2)).sqrt() / 4.0;
         eprintln!(
@@ -69,7 +70,7 @@ fn bldc_dipole(name: &str) -> (f64, f64, f64, usize) {
     let setup = build_fem2d(&spec, &origin, &MeshOptions::default()).unwrap();
     let sol = solve_fem2d(&spec, &setup).unwrap();
     let probe = sol.probe().unwrap();
-    let s = sample_circle(&setup, &probe, sol.formulation(), [0.0, 0.0], 1.0, 180).unwrap();
+    let s = sample_circle(&setup, &probe, sol.formulation(), Vec2::zeros(), 1.0, 180).unwrap();
     let f = fit_planar_multipole(&s, 1.0, 4).unwrap();
     (
         f.dipole_magnitude_am,
@@ -117,7 +118,12 @@ fn open_boundary_radius_does_not_change_the_field_near_the_device() {
     // both must agree to the discretisation error. For contrast, a plain A = 0 wall at
     // 30 m (no Kelvin) is far off.
     let (spec, origin) = model("fcc-hh-axisym.toml");
-    let pts = [[8.0, 0.0], [10.0, 12.0], [3.0, 22.0], [20.0, 5.0]];
+    let pts = [
+        Vec2::new(8.0, 0.0),
+        Vec2::new(10.0, 12.0),
+        Vec2::new(3.0, 22.0),
+        Vec2::new(20.0, 5.0),
+    ];
     let field = |radius: f64, open: bool| {
         let mut s = spec.clone();
         if open {
@@ -126,7 +132,7 @@ fn open_boundary_radius_does_not_change_the_field_near_the_device() {
             s.open_boundary = None;
             s.curves.push(fluxmap::io::files::fem2d_toml::TaggedCurve {
                 curve: fluxmap::io::files::fem2d_toml::CurveSpec::Arc {
-                    center: [0.0, 0.0],
+                    center: Vec2::zeros(),
                     radius,
                     start: -std::f64::consts::FRAC_PI_2,
                     end: std::f64::consts::FRAC_PI_2,
@@ -136,8 +142,8 @@ fn open_boundary_radius_does_not_change_the_field_near_the_device() {
             });
             s.curves.push(fluxmap::io::files::fem2d_toml::TaggedCurve {
                 curve: fluxmap::io::files::fem2d_toml::CurveSpec::Segment {
-                    from: [0.0, radius],
-                    to: [0.0, -radius],
+                    from: Vec2::new(0.0, radius),
+                    to: Vec2::new(0.0, -radius),
                 },
                 boundary: None,
                 line: 0,
@@ -156,13 +162,13 @@ fn open_boundary_radius_does_not_change_the_field_near_the_device() {
     )
     .unwrap();
     let exact = pts.map(|p| {
-        let b = src.field_and_jacobian(&[fluxmap::math::Vec3::new(p[0], 0.0, p[1])])[0].b;
-        [b.x, b.z]
+        let b = src.field_and_jacobian(&[fluxmap::math::Vec3::new(p.x, 0.0, p.y)])[0].b;
+        Vec2::new(b.x, b.z)
     });
-    let err = |x: &[[f64; 2]; 4]| {
+    let err = |x: &[Vec2; 4]| {
         x.iter()
             .zip(&exact)
-            .map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt())
+            .map(|(p, q)| (p - q).norm())
             .fold(0.0, f64::max)
     };
     let (e30, e90, wall) = (
@@ -186,7 +192,8 @@ fn bldc_torque_on_magnet_balances_torque_on_stator_and_coils() {
     let setup = build_fem2d(&spec, &origin, &MeshOptions::default()).unwrap();
     let sol = solve_fem2d(&spec, &setup).unwrap();
     let magnet =
-        fluxmap::fem::region_force_torque(&sol, &setup.problem, &["magnet"], [0.0, 0.0]).unwrap();
+        fluxmap::fem::region_force_torque(&sol, &setup.problem, &["magnet"], Vec2::zeros())
+            .unwrap();
     let stator: Vec<&str> = setup
         .mesh
         .region_names
@@ -195,7 +202,7 @@ fn bldc_torque_on_magnet_balances_torque_on_stator_and_coils() {
         .filter(|n| *n == "stator" || n.starts_with("slot_"))
         .collect();
     let rest =
-        fluxmap::fem::region_force_torque(&sol, &setup.problem, &stator, [0.0, 0.0]).unwrap();
+        fluxmap::fem::region_force_torque(&sol, &setup.problem, &stator, Vec2::zeros()).unwrap();
     eprintln!(
         "torque on magnet {:.6} N·m/m, on stator + coils {:.6} N·m/m",
         magnet.torque, rest.torque

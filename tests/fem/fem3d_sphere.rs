@@ -7,7 +7,7 @@
 use fluxmap::fem::three;
 use fluxmap::fem::{Order, SolveOptions};
 use fluxmap::math::MU0;
-use fluxmap::math::Vec3;
+use fluxmap::math::{Vec2, Vec3};
 use fluxmap::mesh::{Geometry, MeshOptions, mesh_geometry, revolve_meridian};
 
 const A: f64 = 0.01;
@@ -26,8 +26,8 @@ fn mesh(n: f64) -> fluxmap::mesh::Mesh3d {
     }
     g.add_arc(z[1], z[2], 180.0, surface);
     g.add_arc(z[0], z[3], 180.0, outer);
-    g.add_label("sphere", [0.5 * A, 0.0], h);
-    g.add_label("air", [2.0 * A, 0.0], A);
+    g.add_label("sphere", Vec2::new(0.5 * A, 0.0), h);
+    g.add_label("air", Vec2::new(2.0 * A, 0.0), A);
     revolved(&g, n)
 }
 
@@ -48,9 +48,13 @@ fn shell_mesh(n: f64, wall_ratio: f64) -> fluxmap::mesh::Mesh3d {
     g.add_arc(z[2], z[3], 180.0, inner_surface);
     g.add_arc(z[1], z[4], 180.0, outer_surface);
     g.add_arc(z[0], z[5], 180.0, outer);
-    g.add_label("inside", [0.5 * SHELL_INNER, 0.0], h);
-    g.add_label("shell", [0.5 * (A + SHELL_INNER), 0.0], h / wall_ratio);
-    g.add_label("air", [2.0 * A, 0.0], A);
+    g.add_label("inside", Vec2::new(0.5 * SHELL_INNER, 0.0), h);
+    g.add_label(
+        "shell",
+        Vec2::new(0.5 * (A + SHELL_INNER), 0.0),
+        h / wall_ratio,
+    );
+    g.add_label("air", Vec2::new(2.0 * A, 0.0), A);
     revolved(&g, n)
 }
 

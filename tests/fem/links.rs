@@ -11,22 +11,23 @@ use fluxmap::fem::{
     testmesh,
 };
 use fluxmap::math::MU0;
+use fluxmap::math::Vec2;
 use fluxmap::mesh::{BoundaryEdge, Mesh2d};
 
 const HC: f64 = 8.0e5;
 
 /// Exact field of the cylinder (radius 1) magnetized along +x, by mesh region.
-fn exact_b(p: [f64; 2], inside: bool) -> [f64; 2] {
+fn exact_b(p: Vec2, inside: bool) -> Vec2 {
     let m = HC;
     if inside {
-        return [MU0 * m / 2.0, 0.0];
+        return Vec2::new(MU0 * m / 2.0, 0.0);
     }
-    let (x, y) = (p[0], p[1]);
+    let (x, y) = (p.x, p.y);
     let r2 = x * x + y * y;
     let s = m * y;
     let ax = MU0 / 2.0 * (-2.0 * x * s / (r2 * r2));
     let ay = MU0 / 2.0 * (m / r2 - 2.0 * y * s / (r2 * r2));
-    [ay, -ax]
+    Vec2::new(ay, -ax)
 }
 
 /// Interior disk of radius `r_dom` (magnet radius 1) plus its Kelvin disk centred at
@@ -39,7 +40,8 @@ fn kelvin_mesh(r_dom: f64, h: f64) -> (Mesh2d, Vec<(usize, usize)>, usize) {
     m.boundary_names = vec!["outer".into(), "kelvin_outer".into()];
     let off = m.nodes.len();
     let cx = 10.0 * r_dom;
-    m.nodes.extend(kel.nodes.iter().map(|p| [p[0] + cx, p[1]]));
+    m.nodes
+        .extend(kel.nodes.iter().map(|p| Vec2::new(p.x + cx, p.y)));
     m.triangles.extend(
         kel.triangles
             .iter()

@@ -8,6 +8,7 @@ use fluxmap::fem::{
     Problem, RegionSpec, SolveOptions, testmesh,
 };
 use fluxmap::math::MU0;
+use fluxmap::math::Vec2;
 use std::sync::Arc;
 
 /// Copy of `shared/data/steel_bh.csv`, used only if the shared file is not beside the repo.
@@ -255,7 +256,7 @@ fn jacobian_is_the_derivative_of_the_residual() {
         let nf = disc.n_free();
         // A state with |B| ranging over the whole curve: a multiple of the linear solution.
         let coords = disc.space().dof_coords();
-        let free_coords: Vec<[f64; 2]> = disc.free_dofs().iter().map(|&d| coords[d]).collect();
+        let free_coords: Vec<Vec2> = disc.free_dofs().iter().map(|&d| coords[d]).collect();
         let u_free: Vec<f64> = free_coords
             .iter()
             .map(|p| amp * (1.0 - p[0] * p[0]) * (1.0 - p[1] * p[1]) * (3.0 * p[0] + 1.0).sin())
@@ -449,10 +450,10 @@ fn axisymmetric_iron_plunger_newton() {
     let e = (0..sol.space().n_elements())
         .find(|&e| {
             let g = sol.space().geometry(e);
-            g.barycentric([0.0, 0.0]).iter().all(|&l| l >= -1e-12)
+            g.barycentric(Vec2::zeros()).iter().all(|&l| l >= -1e-12)
         })
         .unwrap();
-    let lam = sol.space().geometry(e).barycentric([0.0, 0.0]);
+    let lam = sol.space().geometry(e).barycentric(Vec2::zeros());
     let (_, b) = sol.eval_in_element(e, lam).unwrap();
     eprintln!("plunger centre (axis): B = ({:.2e}, {:.4}) T", b[0], b[1]);
     assert!(b[1] > 2.1 && b[0].abs() < 1e-9 * b[1]);

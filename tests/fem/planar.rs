@@ -19,11 +19,12 @@ use fluxmap::fem::{
     SolveOptions, testmesh,
 };
 use fluxmap::math::MU0;
+use fluxmap::math::Vec2;
 
 /// Relative L2 error of B over the elements whose centroid radius satisfies `keep`.
 fn b_error(
     sol: &fem::Solution,
-    exact: &dyn Fn([f64; 2], usize) -> [f64; 2],
+    exact: &dyn Fn(Vec2, usize) -> Vec2,
     keep: &dyn Fn(f64) -> bool,
 ) -> f64 {
     let space = sol.space();
@@ -75,7 +76,7 @@ const A_W: f64 = 1.0; // wire radius (m)
 const R_OUT: f64 = 2.0;
 const J0: f64 = 1.0e6;
 
-fn conductor_a(p: [f64; 2]) -> f64 {
+fn conductor_a(p: Vec2) -> f64 {
     let r2 = p[0] * p[0] + p[1] * p[1];
     if r2 <= A_W * A_W {
         -MU0 * J0 * r2 / 4.0
@@ -84,7 +85,7 @@ fn conductor_a(p: [f64; 2]) -> f64 {
     }
 }
 
-fn conductor_b(p: [f64; 2], region: usize) -> [f64; 2] {
+fn conductor_b(p: Vec2, region: usize) -> Vec2 {
     let r2 = p[0] * p[0] + p[1] * p[1];
     // B_θ = μ0 J r/2 inside, μ0 J a²/(2r) outside; B = B_θ (−sinθ, cosθ) = (B_θ/r)(−y, x).
     let f = if region == 0 {
@@ -92,7 +93,7 @@ fn conductor_b(p: [f64; 2], region: usize) -> [f64; 2] {
     } else {
         MU0 * J0 * A_W * A_W / (2.0 * r2)
     };
-    [-f * p[1], f * p[0]]
+    Vec2::new(-f * p[1], f * p[0])
 }
 
 fn conductor(order: Order, h: f64) -> fem::Solution {
@@ -125,11 +126,11 @@ fn round_conductor_converges_p1_order_1_p2_order_2() {
     // Field inside ∝ r, outside ∝ 1/r, pointwise on the finest P2 mesh.
     let sol = conductor(Order::P2, 0.025);
     for &(x, y) in &[(0.3, 0.1), (0.0, 0.7), (1.5, 0.2), (-0.9, -1.3)] {
-        let p = [x, y];
+        let p = Vec2::new(x, y);
         let e = find_element(&sol, p).unwrap();
         let b = sol.b_in_element(e, p).unwrap();
         let be = conductor_b(p, sol.element_region(e));
-        let rel = ((b[0] - be[0]).powi(2) + (b[1] - be[1]).powi(2)).sqrt() / (be[0].hypot(be[1]));
+        let rel = (b - be).norm() / be.norm();
         eprintln!("conductor P2 h=0.025 at {p:?}: B = {b:.6?}, exact {be:.6?}, rel {rel:.2e}");
         assert!(rel < 2e-3, "pointwise B error {rel} at {p:?}");
     }
@@ -153,7 +154,7 @@ fn round_conductor_converges_p1_order_1_p2_order_2() {
 
 #[test]
 fn magnetized_cylinder_uniform_inside_dipole_outside() {
-    let ex = |p: [f64; 2], reg: usize| magnet_exact(p, reg == 0).1;
+    let ex = |p: Vec2, reg: usize| magnet_exact(p, reg == 0).1;
     let away = |r: f64| !(0.75..=1.3).contains(&r);
     let all = |_: f64| true;
     let hs = [0.2, 0.1, 0.05, 0.025];
@@ -182,12 +183,12 @@ fn magnetized_cylinder_uniform_inside_dipole_outside() {
         .find(|&e| {
             s.space()
                 .geometry(e)
-                .barycentric([1e-9, 1e-9])
+                .barycentric(Vec2::new(1e-9, 1e-9))
                 .iter()
                 .all(|&l| l >= 0.0)
         })
         .unwrap();
-    let b = s.b_in_element(e0, [1e-9, 1e-9]).unwrap();
+    let b = s.b_in_element(e0, Vec2::new(1e-9, 1e-9)).unwrap();
     let b_exact = MU0 * HC / 2.0;
     let rel = ((b[0] - b_exact * ALPHA.cos()).powi(2) + (b[1] - b_exact * ALPHA.sin()).powi(2))
         .sqrt()
@@ -249,7 +250,7 @@ fn shell_coeffs() -> [f64; 4] {
     ]
 }
 
-fn shell_exact(p: [f64; 2], region: usize) -> (f64, [f64; 2]) {
+fn shell_exact(p: Vec2, region: usize) -> (f64, Vec2) {
     let [c1, c2, d2, d3] = shell_coeffs();
     let (x, y) = (p[0], p[1]);
     let r2 = x * x + y * y;
@@ -262,7 +263,7 @@ fn shell_exact(p: [f64; 2], region: usize) -> (f64, [f64; 2]) {
     let a = c * y + d * y / r2;
     let ax = -2.0 * d * x * y / (r2 * r2);
     let ay = c + d / r2 - 2.0 * d * y * y / (r2 * r2);
-    (a, [ay, -ax])
+    (a, Vec2::new(ay, -ax))
 }
 
 fn shell(order: Order, h: f64) -> fem::Solution {
@@ -292,7 +293,7 @@ fn permeable_shell_shielding_factor_and_orders() {
         (c1 / B0 - factor).abs() < 1e-13,
         "exact solution vs textbook shielding factor"
     );
-    let ex = |p: [f64; 2], reg: usize| shell_exact(p, reg).1;
+    let ex = |p: Vec2, reg: usize| shell_exact(p, reg).1;
     let cavity = |r: f64| r < 0.8 * SHELL_A;
     let outside = |r: f64| r > 1.25 * SHELL_B;
     let hs = [0.25, 0.125, 0.0625, 0.03125];
@@ -313,12 +314,12 @@ fn permeable_shell_shielding_factor_and_orders() {
             .find(|&e| {
                 s2.space()
                     .geometry(e)
-                    .barycentric([1e-9, 1e-9])
+                    .barycentric(Vec2::new(1e-9, 1e-9))
                     .iter()
                     .all(|&l| l >= 0.0)
             })
             .unwrap();
-        centre = s2.b_in_element(e0, [1e-9, 1e-9]).unwrap()[0];
+        centre = s2.b_in_element(e0, Vec2::new(1e-9, 1e-9)).unwrap()[0];
     }
     eprintln!(
         "shell μr = {mu}: exact B_in/B0 = {factor:.8}, P2 (h = {}) centre {centre:.8} (rel {:.2e})",
@@ -354,12 +355,16 @@ fn radial_and_tangential_magnet_rings() {
     for (label, dir, tangential) in [
         (
             "radial",
-            MagnetDirection::Radial { center: [0.0, 0.0] },
+            MagnetDirection::Radial {
+                center: Vec2::zeros(),
+            },
             false,
         ),
         (
             "tangential",
-            MagnetDirection::Tangential { center: [0.0, 0.0] },
+            MagnetDirection::Tangential {
+                center: Vec2::zeros(),
+            },
             true,
         ),
     ] {

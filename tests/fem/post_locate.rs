@@ -8,15 +8,16 @@ use fluxmap::fem::{
     SampleError, SolveOptions, testmesh,
 };
 use fluxmap::math::MU0;
+use fluxmap::math::Vec2;
 use fluxmap::mesh::{Geometry, Mesh2d, MeshOptions, mesh_geometry};
 use std::time::Instant;
 
-fn bary(m: &Mesh2d, e: usize, p: [f64; 2]) -> [f64; 3] {
+fn bary(m: &Mesh2d, e: usize, p: Vec2) -> [f64; 3] {
     let t = m.triangles[e];
     let (a, b, c) = (m.nodes[t[0]], m.nodes[t[1]], m.nodes[t[2]]);
-    let det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
-    let l1 = ((p[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (p[1] - a[1])) / det;
-    let l2 = ((b[0] - a[0]) * (p[1] - a[1]) - (p[0] - a[0]) * (b[1] - a[1])) / det;
+    let det = (b - a).perp(&(c - a));
+    let l1 = (p - a).perp(&(c - a)) / det;
+    let l2 = (b - a).perp(&(p - a)) / det;
     [1.0 - l1 - l2, l1, l2]
 }
 
@@ -25,7 +26,7 @@ fn min3(l: [f64; 3]) -> f64 {
 }
 
 /// Best (max of min-barycentric) element by brute force.
-fn brute(m: &Mesh2d, p: [f64; 2]) -> (usize, f64) {
+fn brute(m: &Mesh2d, p: Vec2) -> (usize, f64) {
     (0..m.triangles.len())
         .map(|e| (e, min3(bary(m, e, p))))
         .max_by(|a, b| a.1.total_cmp(&b.1))
@@ -37,12 +38,18 @@ fn meshes() -> Vec<(&'static str, Mesh2d)> {
     let outer = g.add_boundary("outer");
     let iface = g.add_boundary("iface");
     g.add_polygon(
-        &[[0.0, 0.0], [1.0, 0.0], [1.0, 0.6], [0.3, 1.0], [0.0, 0.6]],
+        &[
+            Vec2::zeros(),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 0.6),
+            Vec2::new(0.3, 1.0),
+            Vec2::new(0.0, 0.6),
+        ],
         outer,
     );
-    g.add_circle([0.5, 0.4], 0.15, iface);
-    g.add_label("air", [0.05, 0.05], 0.08);
-    g.add_label("iron", [0.5, 0.4], 0.01);
+    g.add_circle(Vec2::new(0.5, 0.4), 0.15, iface);
+    g.add_label("air", Vec2::new(0.05, 0.05), 0.08);
+    g.add_label("iron", Vec2::new(0.5, 0.4), 0.01);
     let native = mesh_geometry(&g, &MeshOptions::default()).expect("mesh");
     // Strongly graded: polar rings growing geometrically to r = 50.
     let graded = testmesh::disk(&[1.0, 50.0], &["in", "out"], 0.05, Some(1.0));
@@ -61,10 +68,10 @@ fn locate_matches_brute_force() {
         let (mut n_in, mut n_out, mut n_amb) = (0, 0, 0);
         for _ in 0..3000 {
             // Box enlarged by 10 % on each side: many points outside.
-            let p = [
+            let p = Vec2::new(
                 bb[0] - 0.1 * w + 1.2 * w * rng.next(),
                 bb[1] - 0.1 * h + 1.2 * h * rng.next(),
-            ];
+            );
             let (eb, mb) = brute(&m, p);
             let got = loc.locate(p);
             if mb > 1e-9 {
@@ -91,7 +98,7 @@ fn locate_matches_brute_force() {
             for (i, j) in [(0, 1), (1, 2), (2, 0)] {
                 let (a, b) = (m.nodes[t[i]], m.nodes[t[j]]);
                 let s = if k % 2 == 0 { 0.5 } else { rng.next() };
-                for p in [[a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])], a] {
+                for p in [a + (b - a) * s, a] {
                     let (e, l) = loc
                         .locate(p)
                         .unwrap_or_else(|| panic!("{name}: edge/vertex point {p:?} not found"));
@@ -104,12 +111,12 @@ fn locate_matches_brute_force() {
             }
         }
         // Non-finite and far points.
-        assert!(loc.locate([f64::NAN, 0.5]).is_none());
-        assert!(loc.locate([f64::INFINITY, 0.5]).is_none());
-        assert!(loc.locate([bb[2] + 1.0, bb[3] + 1.0]).is_none());
+        assert!(loc.locate(Vec2::new(f64::NAN, 0.5)).is_none());
+        assert!(loc.locate(Vec2::new(f64::INFINITY, 0.5)).is_none());
+        assert!(loc.locate(Vec2::new(bb[2] + 1.0, bb[3] + 1.0)).is_none());
         // Timing of a large batch.
-        let pts: Vec<[f64; 2]> = (0..200_000)
-            .map(|_| [bb[0] + w * rng.next(), bb[1] + h * rng.next()])
+        let pts: Vec<Vec2> = (0..200_000)
+            .map(|_| Vec2::new(bb[0] + w * rng.next(), bb[1] + h * rng.next()))
             .collect();
         let t1 = Instant::now();
         let found = loc.locate_many(&pts).iter().filter(|v| v.is_some()).count();
@@ -139,7 +146,7 @@ fn locator_rejects_bad_mesh() {
     assert!(PointLocator::new(&m).is_err());
     let empty = Mesh2d::default();
     let loc = PointLocator::new(&empty).expect("empty mesh is fine");
-    assert!(loc.locate([0.0, 0.0]).is_none());
+    assert!(loc.locate(Vec2::zeros()).is_none());
 }
 
 #[test]
@@ -147,8 +154,8 @@ fn probe_matches_element_evaluation_and_samples() {
     let sol = magnet_solution(Order::P2, 0.05);
     let probe = sol.probe().expect("probe");
     let mut rng = Rng(42);
-    let pts: Vec<[f64; 2]> = (0..5000)
-        .map(|_| [-2.2 + 4.4 * rng.next(), -2.2 + 4.4 * rng.next()])
+    let pts: Vec<Vec2> = (0..5000)
+        .map(|_| Vec2::new(-2.2 + 4.4 * rng.next(), -2.2 + 4.4 * rng.next()))
         .collect();
     let many = probe.b_at_many(&pts);
     let many_a = probe.a_at_many(&pts);
@@ -156,7 +163,7 @@ fn probe_matches_element_evaluation_and_samples() {
         let single = probe.b_at(p);
         assert_eq!(single, many[k]);
         assert_eq!(probe.a_at(p), many_a[k]);
-        let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
+        let r = p.norm();
         if r > 2.0 + 1e-9 {
             assert!(single.is_none(), "{p:?} outside the disk");
         } else if r < 1.99 {
@@ -165,15 +172,15 @@ fn probe_matches_element_evaluation_and_samples() {
         }
     }
     // Inside the magnet B = μ0 M/2 (uniform): P2 reproduces it to discretization error.
-    let b = probe.b_at([0.1, -0.2]).unwrap();
-    let ex = [MU0 * HC * ALPHA.cos() / 2.0, MU0 * HC * ALPHA.sin() / 2.0];
-    let rel = ((b[0] - ex[0]).powi(2) + (b[1] - ex[1]).powi(2)).sqrt() / (MU0 * HC / 2.0);
+    let b = probe.b_at(Vec2::new(0.1, -0.2)).unwrap();
+    let ex = Vec2::new(MU0 * HC * ALPHA.cos() / 2.0, MU0 * HC * ALPHA.sin() / 2.0);
+    let rel = (b - ex).norm() / (MU0 * HC / 2.0);
     assert!(rel < 1e-3, "B in magnet {b:?} vs {ex:?} ({rel:.2e})");
 
     // Circle sample in the air: the exact 2-D dipole field
     // B_r = μ0 a² M cos(θ−α) / (2 r²), B_θ = μ0 a² M sin(θ−α) / (2 r²).
     let rs = 1.5;
-    let s = fem::sample_circle(&probe, [0.0, 0.0], rs, 72).expect("circle");
+    let s = fem::sample_circle(&probe, Vec2::zeros(), rs, 72).expect("circle");
     assert_eq!(s.len(), 72);
     let mut err = 0.0f64;
     for c in &s {
@@ -187,29 +194,29 @@ fn probe_matches_element_evaluation_and_samples() {
     assert!(s[0].theta == 0.0 && (s[18].theta - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
 
     // Line sample across the magnet.
-    let l = fem::sample_line(&probe, [-1.9, 0.0], [1.9, 0.0], 39).expect("line");
+    let l = fem::sample_line(&probe, Vec2::new(-1.9, 0.0), Vec2::new(1.9, 0.0), 39).expect("line");
     assert_eq!(l.len(), 39);
-    assert!((l[38].s - 3.8).abs() < 1e-12 && l[0].point == [-1.9, 0.0]);
+    assert!((l[38].s - 3.8).abs() < 1e-12 && l[0].point == Vec2::new(-1.9, 0.0));
     let mid = &l[19];
     assert!(((mid.b[0] - ex[0]).abs() + (mid.b[1] - ex[1]).abs()) / (MU0 * HC) < 1e-3);
 
     // Errors: outside the mesh, bad parameters.
-    match fem::sample_circle(&probe, [0.0, 0.0], 2.5, 8) {
+    match fem::sample_circle(&probe, Vec2::zeros(), 2.5, 8) {
         Err(SampleError::OutsideMesh { index: 0, .. }) => {}
         other => panic!("expected OutsideMesh, got {other:?}"),
     }
-    match fem::sample_line(&probe, [0.0, 0.0], [3.0, 0.0], 4) {
+    match fem::sample_line(&probe, Vec2::zeros(), Vec2::new(3.0, 0.0), 4) {
         Err(SampleError::OutsideMesh { index: 3, x, .. }) => assert_eq!(x, 3.0),
         other => panic!("expected OutsideMesh at 3, got {other:?}"),
     }
     assert!(matches!(
-        fem::sample_circle(&probe, [0.0, 0.0], -1.0, 8),
+        fem::sample_circle(&probe, Vec2::zeros(), -1.0, 8),
         Err(SampleError::Invalid { .. })
     ));
-    assert!(fem::sample_circle(&probe, [0.0, 0.0], 1.0, 0).is_err());
-    assert!(fem::sample_line(&probe, [0.0, 0.0], [1.0, 0.0], 1).is_err());
-    assert!(fem::sample_line(&probe, [f64::NAN, 0.0], [1.0, 0.0], 5).is_err());
-    let msg = fem::sample_circle(&probe, [0.0, 0.0], 2.5, 8)
+    assert!(fem::sample_circle(&probe, Vec2::zeros(), 1.0, 0).is_err());
+    assert!(fem::sample_line(&probe, Vec2::zeros(), Vec2::new(1.0, 0.0), 1).is_err());
+    assert!(fem::sample_line(&probe, Vec2::new(f64::NAN, 0.0), Vec2::new(1.0, 0.0), 5).is_err());
+    let msg = fem::sample_circle(&probe, Vec2::zeros(), 2.5, 8)
         .unwrap_err()
         .to_string();
     assert!(msg.contains("outside the mesh"), "{msg}");
@@ -303,7 +310,7 @@ fn degenerate_sample_circles_and_points_return() {
     let loc = probe.locator();
     // All 36 samples fall in the element(s) at the origin, on top of each other.
     for r in [1e-308, 5e-324, 1e-300, 1e-200] {
-        let s = fem::sample_circle(&probe, [0.0, 0.0], r, 36).expect("circle");
+        let s = fem::sample_circle(&probe, Vec2::zeros(), r, 36).expect("circle");
         assert_eq!(s.len(), 36);
         assert!(s.iter().all(|c| c.b[0].is_finite() && c.b[1].is_finite()));
         let samples: Vec<CircleSample> = s
@@ -323,25 +330,25 @@ fn degenerate_sample_circles_and_points_return() {
     }
     // Non-finite and far points are outside; a circle through NaN is refused.
     for p in [
-        [f64::NAN, 0.0],
-        [0.0, f64::NEG_INFINITY],
-        [f64::MAX, f64::MAX],
-        [-f64::MAX, 0.0],
-        [2.0 + 1e-6, 0.0],
+        Vec2::new(f64::NAN, 0.0),
+        Vec2::new(0.0, f64::NEG_INFINITY),
+        Vec2::new(f64::MAX, f64::MAX),
+        Vec2::new(-f64::MAX, 0.0),
+        Vec2::new(2.0 + 1e-6, 0.0),
     ] {
         assert!(loc.locate(p).is_none(), "{p:?}");
         assert!(probe.b_at(p).is_none(), "{p:?}");
     }
     assert!(matches!(
-        fem::sample_circle(&probe, [f64::NAN, 0.0], 1.0, 8),
+        fem::sample_circle(&probe, Vec2::new(f64::NAN, 0.0), 1.0, 8),
         Err(SampleError::Invalid { .. })
     ));
     assert!(matches!(
-        fem::sample_circle(&probe, [0.0, 0.0], 0.0, 8),
+        fem::sample_circle(&probe, Vec2::zeros(), 0.0, 8),
         Err(SampleError::Invalid { .. })
     ));
     // Subnormal offsets from the origin, and a 1e-308 offset inward from the outer
     // boundary, are inside.
-    assert!(loc.locate([2.0 - 1e-308, 0.0]).is_some());
-    assert!(loc.locate([5e-324, -5e-324]).is_some());
+    assert!(loc.locate(Vec2::new(2.0 - 1e-308, 0.0)).is_some());
+    assert!(loc.locate(Vec2::new(5e-324, -5e-324)).is_some());
 }

@@ -10,6 +10,7 @@ use fluxmap::fem::{
     SolveOptions, StressOptions, testmesh,
 };
 use fluxmap::math::MU0;
+use fluxmap::math::Vec2;
 use std::time::Instant;
 
 #[test]
@@ -17,7 +18,7 @@ use std::time::Instant;
 fn post_timings_1e6_triangles() {
     let n = 708; // 707² cells × 2 ≈ 10⁶ triangles
     let xs: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
-    let inside = |c: [f64; 2]| (c[0] - 0.4).abs() < 0.05 && (c[1] - 0.55).abs() < 0.05;
+    let inside = |c: Vec2| (c.x - 0.4).abs() < 0.05 && (c.y - 0.55).abs() < 0.05;
     let mesh = testmesh::rectangle(&xs, &xs, &["air", "body"], |c| usize::from(inside(c)));
     let ne = mesh.triangles.len();
 
@@ -25,8 +26,8 @@ fn post_timings_1e6_triangles() {
     let loc = PointLocator::new(&mesh).unwrap();
     let t_build = t.elapsed().as_secs_f64();
     let mut rng = Rng(7);
-    let pts: Vec<[f64; 2]> = (0..1_000_000)
-        .map(|_| [-0.01 + 1.02 * rng.next(), -0.01 + 1.02 * rng.next()])
+    let pts: Vec<Vec2> = (0..1_000_000)
+        .map(|_| Vec2::new(-0.01 + 1.02 * rng.next(), -0.01 + 1.02 * rng.next()))
         .collect();
     let t = Instant::now();
     let hits = loc.locate_many(&pts);
@@ -112,7 +113,7 @@ fn post_timings_1e6_triangles() {
             &sol,
             &problem,
             &["body"],
-            [0.4, 0.55],
+            Vec2::new(0.4, 0.55),
             &StressOptions { weight: w },
         )
         .unwrap();

@@ -10,6 +10,7 @@ use fluxmap::fem::{
     Problem, RegionSpec, ShellWeight, SolveOptions, StressOptions, testmesh,
 };
 use fluxmap::math::MU0;
+use fluxmap::math::Vec2;
 use fluxmap::mesh::{Geometry, Mesh2d, MeshOptions, mesh_geometry};
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -26,12 +27,12 @@ fn two_wire_mesh(h: f64) -> Mesh2d {
     let mut g = Geometry::new();
     let outer = g.add_boundary("outer");
     let iface = g.add_boundary("iface");
-    g.add_circle([0.0, 0.0], R_OUT, outer);
-    g.add_circle([-D / 2.0, 0.0], A_W, iface);
-    g.add_circle([D / 2.0, 0.0], A_W, iface);
-    g.add_label("air", [0.0, 0.1], 8.0 * h);
-    g.add_label("w1", [-D / 2.0, 0.0], h);
-    g.add_label("w2", [D / 2.0, 0.0], h);
+    g.add_circle(Vec2::zeros(), R_OUT, outer);
+    g.add_circle(Vec2::new(-D / 2.0, 0.0), A_W, iface);
+    g.add_circle(Vec2::new(D / 2.0, 0.0), A_W, iface);
+    g.add_label("air", Vec2::new(0.0, 0.1), 8.0 * h);
+    g.add_label("w1", Vec2::new(-D / 2.0, 0.0), h);
+    g.add_label("w2", Vec2::new(D / 2.0, 0.0), h);
     let opts = MeshOptions {
         max_arc_angle_deg: 20.0,
         ..Default::default()
@@ -51,13 +52,11 @@ fn two_wire_problem(order: Order) -> Problem {
 
 /// Force per length on a line current `i` at `p` from line currents `(q, iq)`:
 /// `F = −μ0 i iq (p − q) / (2π |p − q|²)` (like currents attract).
-fn line_force(p: [f64; 2], i: f64, sources: &[([f64; 2], f64)]) -> [f64; 2] {
-    let mut f = [0.0; 2];
+fn line_force(p: Vec2, i: f64, sources: &[(Vec2, f64)]) -> Vec2 {
+    let mut f = Vec2::zeros();
     for &(q, iq) in sources {
-        let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
-        let r2 = dx * dx + dy * dy;
-        f[0] -= MU0 * i * iq * dx / (2.0 * PI * r2);
-        f[1] -= MU0 * i * iq * dy / (2.0 * PI * r2);
+        let d = p - q;
+        f -= d * (MU0 * i * iq / (2.0 * PI * d.norm_squared()));
     }
     f
 }
@@ -65,13 +64,10 @@ fn line_force(p: [f64; 2], i: f64, sources: &[([f64; 2], f64)]) -> [f64; 2] {
 /// Exact force per length on wire 2 inside the A = 0 circle: wire 1, its image −I1 at the
 /// inverse point, and wire 2's own image −I2 (the round conductors act as line currents:
 /// mean-value property of the harmonic external field).
-fn exact_force_w2() -> [f64; 2] {
-    let p1 = [-D / 2.0, 0.0];
-    let p2 = [D / 2.0, 0.0];
-    let inv = |p: [f64; 2]| {
-        let s = R_OUT * R_OUT / (p[0] * p[0] + p[1] * p[1]);
-        [p[0] * s, p[1] * s]
-    };
+fn exact_force_w2() -> Vec2 {
+    let p1 = Vec2::new(-D / 2.0, 0.0);
+    let p2 = Vec2::new(D / 2.0, 0.0);
+    let inv = |p: Vec2| p * (R_OUT * R_OUT / p.norm_squared());
     line_force(p2, I2, &[(p1, I1), (inv(p1), -I1), (inv(p2), -I2)])
 }
 
@@ -98,9 +94,11 @@ fn force_between_parallel_conductors() {
         for h in [A_W / 2.0, A_W / 4.0, A_W / 8.0] {
             let (_, problem, sol) = solve_two_wires(order, h);
             let t0 = Instant::now();
-            let f2 = fem::region_force_torque(&sol, &problem, &["w2"], [D / 2.0, 0.0]).unwrap();
+            let f2 =
+                fem::region_force_torque(&sol, &problem, &["w2"], Vec2::new(D / 2.0, 0.0)).unwrap();
             let dt = t0.elapsed();
-            let f1 = fem::region_force_torque(&sol, &problem, &["w1"], [-D / 2.0, 0.0]).unwrap();
+            let f1 = fem::region_force_torque(&sol, &problem, &["w1"], Vec2::new(-D / 2.0, 0.0))
+                .unwrap();
             let err = ((f2.force[0] - exact[0]).powi(2) + f2.force[1].powi(2)).sqrt() / bare;
             eprintln!(
                 "{order:?} h = a/{:.0}: {} elements, F(w2) = ({:.6}, {:.2e}) N/m, rel err \
@@ -117,10 +115,10 @@ fn force_between_parallel_conductors() {
                 dt.as_secs_f64() * 1e3
             );
             // Mirror symmetry: F(w1) = −F(w2) up to mesh asymmetry and the images.
-            let p1 = [-D / 2.0, 0.0];
-            let p2 = [D / 2.0, 0.0];
-            let inv = |p: [f64; 2]| [R_OUT * R_OUT / p[0], 0.0];
-            let exact_w1 = line_force(p1, I1, &[(p2, I2), (inv(p2), -I2), (inv(p1), -I1)])[0];
+            let p1 = Vec2::new(-D / 2.0, 0.0);
+            let p2 = Vec2::new(D / 2.0, 0.0);
+            let inv = |p: Vec2| Vec2::new(R_OUT * R_OUT / p.x, 0.0);
+            let exact_w1 = line_force(p1, I1, &[(p2, I2), (inv(p2), -I2), (inv(p1), -I1)]).x;
             assert!(
                 (f1.force[0] - exact_w1).abs() < 0.05 * bare,
                 "F(w1) = {} vs {exact_w1}",
@@ -163,7 +161,7 @@ fn force_independent_of_shell_choice() {
             &sol,
             &problem,
             &["w2"],
-            [0.0, 0.0],
+            Vec2::zeros(),
             &StressOptions { weight: w },
         )
         .unwrap();
@@ -198,7 +196,7 @@ fn virtual_work_cross_check() {
     let (mesh, problem, sol) = solve_two_wires(Order::P2, h);
     let w = fem::shell_weight(&sol, &problem, &["w2"], ShellWeight::Layers(2)).unwrap();
     let delta = 1e-3 * h;
-    let mut wc = [0.0; 2];
+    let mut wc = Vec2::zeros();
     for (k, s) in [1.0, -1.0].iter().enumerate() {
         let mut m = mesh.clone();
         for (n, p) in m.nodes.iter_mut().enumerate() {
@@ -209,7 +207,7 @@ fn virtual_work_cross_check() {
             .coenergy();
     }
     let f_vw = (wc[0] - wc[1]) / (2.0 * delta);
-    let f_mst = fem::region_force_torque(&sol, &problem, &["w2"], [0.0, 0.0])
+    let f_mst = fem::region_force_torque(&sol, &problem, &["w2"], Vec2::zeros())
         .unwrap()
         .force[0];
     let exact = exact_force_w2()[0];
@@ -296,7 +294,7 @@ fn torque_on_magnet_in_uniform_field() {
     ];
     for (alpha, phi) in cases {
         let (problem, sol, s) = magnet_case(Order::P2, 0.1, 1.0, alpha, b0, phi);
-        let ft = fem::region_force_torque(&sol, &problem, &["magnet"], [0.0, 0.0]).unwrap();
+        let ft = fem::region_force_torque(&sol, &problem, &["magnet"], Vec2::zeros()).unwrap();
         let exact = s * HC * b0 * (phi - alpha).sin();
         let scale = s * HC * b0;
         let err = (ft.torque - exact).abs() / scale;
@@ -309,7 +307,8 @@ fn torque_on_magnet_in_uniform_field() {
         assert!(err < 1e-10, "torque error {err}");
         assert!(ferr < 1e-10, "spurious force {ferr}");
         // Torque about another point: same (zero net force).
-        let ft2 = fem::region_force_torque(&sol, &problem, &["magnet"], [0.7, -0.4]).unwrap();
+        let ft2 =
+            fem::region_force_torque(&sol, &problem, &["magnet"], Vec2::new(0.7, -0.4)).unwrap();
         assert!((ft2.torque - ft.torque).abs() < 1e-10 * scale);
     }
     let mu_r = 2.0;
@@ -320,7 +319,8 @@ fn torque_on_magnet_in_uniform_field() {
         for order in [Order::P1, Order::P2] {
             for h in [0.1, 0.05, 0.025] {
                 let (problem, sol, _) = magnet_case(order, h, mu_r, alpha, b0, phi);
-                let ft = fem::region_force_torque(&sol, &problem, &["magnet"], [0.0, 0.0]).unwrap();
+                let ft =
+                    fem::region_force_torque(&sol, &problem, &["magnet"], Vec2::zeros()).unwrap();
                 let err = (ft.torque - exact).abs() / scale;
                 let ferr = (ft.force[0].abs() + ft.force[1].abs()) * A_M / scale;
                 eprintln!(
@@ -362,7 +362,7 @@ fn lone_magnet_has_no_force_or_torque() {
             &sol,
             &problem,
             &["magnet"],
-            [0.3, -0.2], // off-centre torque point: zero net force ⇒ same zero torque
+            Vec2::new(0.3, -0.2), // off-centre torque point: zero net force ⇒ same zero torque
             &StressOptions { weight: w },
         )
         .unwrap();
@@ -380,49 +380,51 @@ fn lone_magnet_has_no_force_or_torque() {
 #[test]
 fn stress_errors_name_the_problem() {
     let (problem, sol, _) = magnet_case(Order::P1, 0.2, 1.0, 0.0, 0.1, 1.0);
-    let e = fem::region_force_torque(&sol, &problem, &["rotor"], [0.0; 2]).unwrap_err();
+    let e = fem::region_force_torque(&sol, &problem, &["rotor"], Vec2::zeros()).unwrap_err();
     assert!(matches!(e, FemError::UnknownRegion { .. }), "{e}");
     assert!(e.to_string().contains("rotor"));
-    let e = fem::region_force_torque(&sol, &problem, &[], [0.0; 2]).unwrap_err();
+    let e = fem::region_force_torque(&sol, &problem, &[], Vec2::zeros()).unwrap_err();
     assert!(matches!(e, FemError::InvalidOption(_)), "{e}");
     // A body reaching the mesh boundary: no shell possible.
-    let e = fem::region_force_torque(&sol, &problem, &["magnet", "air"], [0.0; 2]).unwrap_err();
+    let e =
+        fem::region_force_torque(&sol, &problem, &["magnet", "air"], Vec2::zeros()).unwrap_err();
     assert!(
         matches!(e, FemError::InvalidRegion { .. }) && e.to_string().contains("mesh boundary"),
         "{e}"
     );
     // The air around a magnet, as a body, touches the (non-air) magnet.
-    let e = fem::region_force_torque(&sol, &problem, &["air"], [0.0; 2]).unwrap_err();
+    let e = fem::region_force_torque(&sol, &problem, &["air"], Vec2::zeros()).unwrap_err();
     assert!(e.to_string().contains("non-air region 'magnet'"), "{e}");
     let e = fem::region_force_torque_with(
         &sol,
         &problem,
         &["magnet"],
-        [0.0; 2],
+        Vec2::zeros(),
         &StressOptions {
             weight: ShellWeight::Layers(0),
         },
     )
     .unwrap_err();
     assert!(matches!(e, FemError::InvalidOption(_)));
-    let e = fem::region_force_torque(&sol, &problem, &["magnet"], [f64::NAN, 0.0]).unwrap_err();
+    let e = fem::region_force_torque(&sol, &problem, &["magnet"], Vec2::new(f64::NAN, 0.0))
+        .unwrap_err();
     assert!(matches!(e, FemError::InvalidOption(_)));
     // Wrong problem (formulation) / missing region spec.
     let mut other = problem.clone();
     other.formulation = Formulation::Axisymmetric;
-    assert!(fem::region_force_torque(&sol, &other, &["magnet"], [0.0; 2]).is_err());
+    assert!(fem::region_force_torque(&sol, &other, &["magnet"], Vec2::zeros()).is_err());
     let mut other = problem.clone();
     other.regions.remove("air");
-    let e = fem::region_force_torque(&sol, &other, &["magnet"], [0.0; 2]).unwrap_err();
+    let e = fem::region_force_torque(&sol, &other, &["magnet"], Vec2::zeros()).unwrap_err();
     assert!(matches!(e, FemError::MissingRegion { .. }), "{e}");
 
     // Hand-made weight fields are checked.
     let mut w = fem::shell_weight(&sol, &problem, &["magnet"], ShellWeight::Layers(1)).unwrap();
     w.g.pop();
-    assert!(fem::stress::stress_integral(&sol, &w, [0.0; 2]).is_err());
+    assert!(fem::stress::stress_integral(&sol, &w, Vec2::zeros()).is_err());
     let mut w = fem::shell_weight(&sol, &problem, &["magnet"], ShellWeight::Layers(1)).unwrap();
     w.shell_elements.push(usize::MAX);
-    assert!(fem::stress::stress_integral(&sol, &w, [0.0; 2]).is_err());
+    assert!(fem::stress::stress_integral(&sol, &w, Vec2::zeros()).is_err());
 
     // A body touching a non-air region: an iron ring directly around the magnet.
     let mesh = testmesh::disk(&[0.5, 0.8, 2.0], &["magnet", "iron", "air"], 0.1, None);
@@ -435,13 +437,13 @@ fn stress_errors_name_the_problem() {
         .region("air", RegionSpec::air())
         .boundary("outer", BoundaryCondition::Dirichlet(0.0));
     let sol = fem::solve(&mesh, &problem, &SolveOptions::default()).unwrap();
-    let e = fem::region_force_torque(&sol, &problem, &["magnet"], [0.0; 2]).unwrap_err();
+    let e = fem::region_force_torque(&sol, &problem, &["magnet"], Vec2::zeros()).unwrap_err();
     let msg = e.to_string();
     assert!(
         matches!(e, FemError::InvalidRegion { .. }) && msg.contains("'iron'"),
         "{msg}"
     );
     // Including the iron in the body is fine (and, centred, gives ≈ 0).
-    let ft = fem::region_force_torque(&sol, &problem, &["magnet", "iron"], [0.0; 2]).unwrap();
+    let ft = fem::region_force_torque(&sol, &problem, &["magnet", "iron"], Vec2::zeros()).unwrap();
     assert!(ft.force[0].abs() + ft.force[1].abs() < 1e-6 * HC * HC * MU0);
 }

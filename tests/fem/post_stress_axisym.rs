@@ -10,6 +10,7 @@ use fluxmap::fem::{
     self, BoundaryCondition, Circuit, Formulation, Order, PointFn, Problem, RegionSpec,
     ShellWeight, SolveOptions, StressOptions, testmesh,
 };
+use fluxmap::math::Vec2;
 use fluxmap::mesh::Mesh2d;
 use fluxmap::sources::gauss::gauss_legendre;
 use fluxmap::sources::thick_solenoid_field_cylindrical;
@@ -44,7 +45,7 @@ fn exact_force() -> f64 {
     -2.0 * PI * J2 * f * 0.25 * (R_OUT - R_IN) * LEN
 }
 
-fn in_coil(p: [f64; 2], zc: f64) -> bool {
+fn in_coil(p: Vec2, zc: f64) -> bool {
     p[0] > R_IN && p[0] < R_OUT && (p[1] - zc).abs() < 0.5 * LEN
 }
 
@@ -113,7 +114,7 @@ fn axial_force_between_coaxial_coils() {
                     &sol,
                     &pb,
                     &["coil2"],
-                    [0.0, 0.0],
+                    Vec2::zeros(),
                     &StressOptions { weight: w },
                 )
                 .unwrap();
@@ -169,11 +170,11 @@ fn axial_force_virtual_work_cross_check() {
     let pb = problem(Order::P2);
     let sol = fem::solve(&m, &pb, &SolveOptions::default()).unwrap();
     let w = fem::shell_weight(&sol, &pb, &["coil2"], ShellWeight::Layers(2)).unwrap();
-    let f_mst = fem::stress::stress_integral(&sol, &w, [0.0, 0.0])
+    let f_mst = fem::stress::stress_integral(&sol, &w, Vec2::zeros())
         .unwrap()
         .force[1];
     let delta = 1e-3 * h;
-    let mut pi = [0.0; 2];
+    let mut pi = Vec2::zeros();
     for (k, s) in [1.0, -1.0].iter().enumerate() {
         let mut md = m.clone();
         for (n, p) in md.nodes.iter_mut().enumerate() {
@@ -213,10 +214,10 @@ fn axial_force_on_a_body_touching_the_axis() {
         .filter(|(p, g)| p[0] == 0.0 && **g == 1.0)
         .count();
     assert!(on_axis > 0, "body should reach the axis");
-    let f = fem::stress::stress_integral(&sol, &w, [0.0, 0.0])
+    let f = fem::stress::stress_integral(&sol, &w, Vec2::zeros())
         .unwrap()
         .force[1];
-    let f_coil = fem::region_force_torque(&sol, &pb, &["coil2"], [0.0, 0.0])
+    let f_coil = fem::region_force_torque(&sol, &pb, &["coil2"], Vec2::zeros())
         .unwrap()
         .force[1];
     eprintln!(
@@ -230,6 +231,6 @@ fn axial_force_on_a_body_touching_the_axis() {
     let mut planar = pb.clone();
     planar.formulation = Formulation::Planar { depth: 1.0 };
     let sp = fem::solve(&m, &planar, &SolveOptions::default()).unwrap();
-    let e = fem::region_force_torque(&sp, &planar, &["coil2", "core2"], [0.0; 2]).unwrap_err();
+    let e = fem::region_force_torque(&sp, &planar, &["coil2", "core2"], Vec2::zeros()).unwrap_err();
     assert!(e.to_string().contains("mesh boundary"), "{e}");
 }

@@ -6,6 +6,7 @@ use fluxmap::io::files::fem2d_result::write_fem2d_vtu;
 use fluxmap::io::files::fem2d_toml::parse_fem2d_model;
 use fluxmap::io::files::field_map::vti_grid;
 use fluxmap::io::formats::vtk::{VtiArray, VtiWriter, VtkError};
+use fluxmap::math::Vec2;
 use fluxmap::mesh::MeshOptions;
 use fluxmap::study::fem2d::{build_fem2d, solve_fem2d};
 use std::collections::HashMap;
@@ -322,7 +323,7 @@ fn fem2d_vtu_nodal_field_keeps_interface_jumps() {
         }
     }
     // One point per (node, region): interface nodes twice, every other node once.
-    let radius = |p: [f64; 2]| (p[0] * p[0] + p[1] * p[1]).sqrt();
+    let radius = |p: Vec2| p.norm();
     let on = |r: f64, s: f64| (r - s).abs() < 1e-9 * s;
     let interface_nodes = m
         .nodes
@@ -341,12 +342,12 @@ fn fem2d_vtu_nodal_field_keeps_interface_jumps() {
     let mut min_gain = f64::INFINITY;
     for k in 0..np {
         let n = node[k] as usize;
-        let p = [pts[3 * k], pts[3 * k + 1]];
+        let p = Vec2::new(pts[3 * k], pts[3 * k + 1]);
         assert_eq!(p, m.nodes[n], "point {k} is not at its mesh node");
         // A is continuous: every copy of a node has the same value.
         assert!(a_of_node[n].is_none_or(|v| v == a_pt[k]));
         a_of_node[n] = Some(a_pt[k]);
-        let (b_vtu, b_avg) = ([bn[3 * k], bn[3 * k + 1]], smeared[n]);
+        let (b_vtu, b_avg) = (Vec2::new(bn[3 * k], bn[3 * k + 1]), smeared[n]);
         let r = radius(p);
         if !(on(r, a) || on(r, b)) {
             interior_diff =
@@ -361,8 +362,8 @@ fn fem2d_vtu_nodal_field_keeps_interface_jumps() {
             j * a * a / (2.0 * r)
         };
         let bt = 4e-7 * PI * mu * h;
-        let exact = [-bt * p[1] / r, bt * p[0] / r];
-        let err = |v: [f64; 2]| ((v[0] - exact[0]).powi(2) + (v[1] - exact[1]).powi(2)).sqrt() / bt;
+        let exact = Vec2::new(-bt * p.y / r, bt * p.x / r);
+        let err = |v: Vec2| (v - exact).norm() / bt;
         let (e_vtu, e_avg) = (err(b_vtu), err(b_avg));
         worst_region = worst_region.max(e_vtu);
         best_smeared = best_smeared.min(e_avg);

@@ -1,10 +1,16 @@
 //! Bad geometry models give clear errors naming the problem.
 
+use fluxmap::math::Vec2;
 use fluxmap::mesh::{Geometry, MeshError, MeshOptions, mesh_geometry};
 
 fn square(g: &mut Geometry, x0: f64, y0: f64, s: f64, tag: u32) -> Vec<usize> {
     g.add_polygon(
-        &[[x0, y0], [x0 + s, y0], [x0 + s, y0 + s], [x0, y0 + s]],
+        &[
+            Vec2::new(x0, y0),
+            Vec2::new(x0 + s, y0),
+            Vec2::new(x0 + s, y0 + s),
+            Vec2::new(x0, y0 + s),
+        ],
         tag,
     )
 }
@@ -26,7 +32,7 @@ fn unclosed_region() {
     g.add_segment(p[0], p[1], t);
     g.add_segment(p[1], p[2], t);
     g.add_segment(p[2], p[3], t); // the fourth side is missing
-    g.add_label("iron", [0.5, 0.5], 0.1);
+    g.add_label("iron", Vec2::new(0.5, 0.5), 0.1);
     match run(&g) {
         MeshError::UnclosedRegion { region, hint, .. } => {
             assert_eq!(region, "iron");
@@ -44,8 +50,8 @@ fn label_outside_everything() {
     let mut g = Geometry::new();
     let t = g.add_boundary("b");
     square(&mut g, 0.0, 0.0, 1.0, t);
-    g.add_label("iron", [0.5, 0.5], 0.1);
-    g.add_label("stray", [2.0, 0.5], 0.1);
+    g.add_label("iron", Vec2::new(0.5, 0.5), 0.1);
+    g.add_label("stray", Vec2::new(2.0, 0.5), 0.1);
     match run(&g) {
         MeshError::UnclosedRegion { region, x, .. } => {
             assert_eq!(region, "stray");
@@ -60,8 +66,8 @@ fn overlapping_labels() {
     let mut g = Geometry::new();
     let t = g.add_boundary("b");
     square(&mut g, 0.0, 0.0, 1.0, t);
-    g.add_label("iron", [0.2, 0.5], 0.1);
-    g.add_label("copper", [0.8, 0.5], 0.1);
+    g.add_label("iron", Vec2::new(0.2, 0.5), 0.1);
+    g.add_label("copper", Vec2::new(0.8, 0.5), 0.1);
     match run(&g) {
         MeshError::OverlappingLabels { first, second, .. } => {
             assert_eq!((first.as_str(), second.as_str()), ("iron", "copper"));
@@ -75,8 +81,8 @@ fn unlabelled_region_named_by_an_inside_point() {
     let mut g = Geometry::new();
     let t = g.add_boundary("b");
     square(&mut g, 0.0, 0.0, 1.0, t);
-    g.add_circle([0.6, 0.4], 0.15, t);
-    g.add_label("iron", [0.1, 0.1], 0.1);
+    g.add_circle(Vec2::new(0.6, 0.4), 0.15, t);
+    g.add_label("iron", Vec2::new(0.1, 0.1), 0.1);
     match run(&g) {
         MeshError::UnlabelledRegion { x, y } => {
             let r = ((x - 0.6).powi(2) + (y - 0.4).powi(2)).sqrt();
@@ -92,7 +98,7 @@ fn crossing_curves() {
     let t = g.add_boundary("b");
     square(&mut g, 0.0, 0.0, 1.0, t);
     square(&mut g, 0.5, 0.25, 1.0, t); // crosses x = 1 at y = 0.25 + … and y = 1 at x = 0.5
-    g.add_label("a", [0.2, 0.2], 0.1);
+    g.add_label("a", Vec2::new(0.2, 0.2), 0.1);
     match run(&g) {
         MeshError::CurvesIntersect {
             first,
@@ -115,8 +121,8 @@ fn arc_crossing_segment() {
     let mut g = Geometry::new();
     let t = g.add_boundary("b");
     square(&mut g, 0.0, 0.0, 1.0, t);
-    g.add_circle([1.0, 0.5], 0.2, t);
-    g.add_label("a", [0.2, 0.2], 0.1);
+    g.add_circle(Vec2::new(1.0, 0.5), 0.2, t);
+    g.add_label("a", Vec2::new(0.2, 0.2), 0.1);
     match run(&g) {
         MeshError::CurvesIntersect { x, y, .. } => {
             assert!((x - 1.0).abs() < 1e-9 && ((y - 0.3).abs() < 1e-9 || (y - 0.7).abs() < 1e-9));
@@ -133,8 +139,8 @@ fn point_on_curve_t_junction() {
     let a = g.add_point(0.5, 0.0); // on the bottom side, which is not split there
     let b = g.add_point(0.5, 1.0);
     g.add_segment(a, b, t);
-    g.add_label("l", [0.25, 0.5], 0.1);
-    g.add_label("r", [0.75, 0.5], 0.1);
+    g.add_label("l", Vec2::new(0.25, 0.5), 0.1);
+    g.add_label("r", Vec2::new(0.75, 0.5), 0.1);
     match run(&g) {
         MeshError::PointOnCurve { point, curve, .. } => {
             assert!(point == a || point == b);
@@ -150,7 +156,7 @@ fn overlapping_segments() {
     let t = g.add_boundary("b");
     let p = square(&mut g, 0.0, 0.0, 1.0, t);
     g.add_segment(p[0], p[1], t); // the same side twice
-    g.add_label("a", [0.5, 0.5], 0.1);
+    g.add_label("a", Vec2::new(0.5, 0.5), 0.1);
     match run(&g) {
         MeshError::CurvesOverlap { first, second, .. } => assert_eq!((first, second), (0, 4)),
         e => panic!("{e:?}"),
@@ -163,7 +169,7 @@ fn bad_mesh_sizes_name_the_region() {
         let mut g = Geometry::new();
         let t = g.add_boundary("b");
         square(&mut g, 0.0, 0.0, 1.0, t);
-        g.add_label("stator iron", [0.5, 0.5], size);
+        g.add_label("stator iron", Vec2::new(0.5, 0.5), size);
         match run(&g) {
             MeshError::BadMeshSize { region, .. } => assert_eq!(region, "stator iron"),
             e => panic!("{e:?}"),
@@ -179,7 +185,7 @@ fn label_on_a_curve() {
     square(&mut g, 0.0, 0.0, 1.0, t);
     let a = g.add_point(0.5, 0.0);
     let _ = a;
-    g.add_label("edge", [1.0, 0.5], 0.1);
+    g.add_label("edge", Vec2::new(1.0, 0.5), 0.1);
     match run(&g) {
         // Point 4 at (0.5, 0) also lies on the bottom side: reported first.
         MeshError::PointOnCurve {
@@ -190,7 +196,7 @@ fn label_on_a_curve() {
     let mut g = Geometry::new();
     let t = g.add_boundary("b");
     square(&mut g, 0.0, 0.0, 1.0, t);
-    g.add_label("edge", [1.0, 0.5], 0.1);
+    g.add_label("edge", Vec2::new(1.0, 0.5), 0.1);
     match run(&g) {
         MeshError::LabelOnCurve { region, curve, .. } => {
             assert_eq!(region, "edge");
@@ -205,7 +211,7 @@ fn malformed_items() {
     let mut g = Geometry::new();
     let t = g.add_boundary("b");
     square(&mut g, 0.0, 0.0, 1.0, t);
-    g.add_label("a", [0.5, 0.5], 0.1);
+    g.add_label("a", Vec2::new(0.5, 0.5), 0.1);
     let base = g.clone();
 
     let mut g = base.clone();
@@ -236,7 +242,7 @@ fn malformed_items() {
     ));
 
     let mut g = base.clone();
-    g.add_circle([0.5, 0.5], -0.1, t);
+    g.add_circle(Vec2::new(0.5, 0.5), -0.1, t);
     assert!(matches!(
         run(&g),
         MeshError::DegenerateCurve { curve: 4, .. }
@@ -272,7 +278,7 @@ fn malformed_items() {
     ));
 
     let mut g = base.clone();
-    g.labels[0].seed = [f64::NAN, 0.0];
+    g.labels[0].seed = Vec2::new(f64::NAN, 0.0);
     assert!(matches!(run(&g), MeshError::BadSeed { .. }));
 
     let mut g = base.clone();
@@ -320,7 +326,7 @@ fn dangling_curve_inside_a_face_is_allowed() {
     let a = g.add_point(0.3, 0.5);
     let b = g.add_point(0.7, 0.5);
     g.add_segment(a, b, c);
-    g.add_label("a", [0.1, 0.1], 0.1);
+    g.add_label("a", Vec2::new(0.1, 0.1), 0.1);
     let m = mesh_geometry(&g, &MeshOptions::default()).unwrap();
     let crack: f64 = m
         .boundary_edges

@@ -1,6 +1,7 @@
 //! Frozen curves and the Kelvin pairing of two circles.
 
 use crate::mesh_common as common;
+use fluxmap::math::Vec2;
 
 use common::*;
 use fluxmap::mesh::{
@@ -18,12 +19,12 @@ fn device(n: usize, outer_size: f64) -> Geometry {
     let mut g = Geometry::new();
     let outer = g.add_boundary("kelvin");
     let iface = g.add_boundary("iface");
-    g.add_circle_frozen([0.0, 0.0], R, n, outer);
-    g.add_circle([0.0, 0.0], 0.008, iface);
-    g.add_circle([0.0, 0.0], 0.020, iface);
-    g.add_label("shaft", [0.0, 0.0], 3e-4);
-    g.add_label("rotor", [0.014, 0.0], 1e-3);
-    g.add_label("air", [0.035, 0.0], outer_size);
+    g.add_circle_frozen(Vec2::zeros(), R, n, outer);
+    g.add_circle(Vec2::zeros(), 0.008, iface);
+    g.add_circle(Vec2::zeros(), 0.020, iface);
+    g.add_label("shaft", Vec2::zeros(), 3e-4);
+    g.add_label("rotor", Vec2::new(0.014, 0.0), 1e-3);
+    g.add_label("air", Vec2::new(0.035, 0.0), outer_size);
     g
 }
 
@@ -31,8 +32,8 @@ fn device(n: usize, outer_size: f64) -> Geometry {
 fn kelvin(n: usize, size: f64) -> Geometry {
     let mut g = Geometry::new();
     let outer = g.add_boundary("kelvin");
-    g.add_circle_frozen([0.2, 0.0], R, n, outer);
-    g.add_label("exterior", [0.2, 0.0], size);
+    g.add_circle_frozen(Vec2::new(0.2, 0.0), R, n, outer);
+    g.add_label("exterior", Vec2::new(0.2, 0.0), size);
     g
 }
 
@@ -85,7 +86,7 @@ fn frozen_nodes(m: &Mesh2d, tag: u32) -> HashSet<usize> {
 /// circle at angles k·2π/n (1e-12) and radius R, min angle ≥ 25° everywhere (no Steiner
 /// point rejected by a frozen subsegment); returns the angle-sorted circle nodes and the
 /// min angle by layer (0 = touching the circle).
-fn check_frozen(m: &Mesh2d, rep: &MeshReport, n: usize, center: [f64; 2]) -> Vec<(usize, f64)> {
+fn check_frozen(m: &Mesh2d, rep: &MeshReport, n: usize, center: Vec2) -> Vec<(usize, f64)> {
     check_topology(m);
     check_delaunay(m);
     let bn = boundary_nodes_by_angle(m, 0, center);
@@ -122,8 +123,8 @@ fn device_and_kelvin_disk_pair_node_by_node() {
     let (dm, drep) = run(&device(n, 2e-3));
     let (km, krep) = run(&kelvin(n, 1e-2));
     let el = t0.elapsed().as_secs_f64();
-    let a = check_frozen(&dm, &drep, n, [0.0, 0.0]);
-    let b = check_frozen(&km, &krep, n, [0.2, 0.0]);
+    let a = check_frozen(&dm, &drep, n, Vec2::zeros());
+    let b = check_frozen(&km, &krep, n, Vec2::new(0.2, 0.0));
     let pairs = pair_by_angle(&a, &b, 1e-12).expect("angles agree");
     assert_eq!(pairs.len(), n);
     for &[i, j] in &pairs {
@@ -150,22 +151,22 @@ fn device_and_kelvin_disk_pair_node_by_node() {
 fn device_and_kelvin_disk_in_one_model() {
     let n = 256;
     let mut g = device(n, 2e-3);
-    g.add_circle_frozen([0.2, 0.0], R, n, 0);
-    g.add_label("exterior", [0.2, 0.0], 1e-2);
+    g.add_circle_frozen(Vec2::new(0.2, 0.0), R, n, 0);
+    g.add_label("exterior", Vec2::new(0.2, 0.0), 1e-2);
     let (m, rep) = run(&g);
     check_topology(&m);
     check_delaunay(&m);
     assert_eq!(rep.frozen_rejected, 0);
     assert!(mesh_min_angle(&m) >= 25.0);
     // Tag 0 is on both circles: select each by its centre's half plane.
-    let all = boundary_nodes_by_angle(&m, 0, [0.0, 0.0]);
+    let all = boundary_nodes_by_angle(&m, 0, Vec2::zeros());
     assert_eq!(all.len(), 2 * n);
     let mut sub = m.clone();
     sub.boundary_edges.retain(|e| m.nodes[e.nodes[0]][0] < 0.1);
-    let a = boundary_nodes_by_angle(&sub, 0, [0.0, 0.0]);
+    let a = boundary_nodes_by_angle(&sub, 0, Vec2::zeros());
     let mut sub = m.clone();
     sub.boundary_edges.retain(|e| m.nodes[e.nodes[0]][0] > 0.1);
-    let b = boundary_nodes_by_angle(&sub, 0, [0.2, 0.0]);
+    let b = boundary_nodes_by_angle(&sub, 0, Vec2::new(0.2, 0.0));
     assert_eq!(pair_by_angle(&a, &b, 1e-12).expect("paired").len(), n);
 }
 
@@ -183,7 +184,7 @@ fn kelvin_disk_sweep_terminates_with_quality() {
             let t0 = std::time::Instant::now();
             let (m, rep) = run(&kelvin(n, h));
             let el = t0.elapsed().as_secs_f64();
-            check_frozen(&m, &rep, n, [0.2, 0.0]);
+            check_frozen(&m, &rep, n, Vec2::new(0.2, 0.0));
             let l = layers(&m, &frozen_nodes(&m, 0), 2);
             println!(
                 "N = {n:4}, h/s = {f:5}: {:7} nodes, {:4} apexes, {el:.3} s, min angle by layer {:.1?}",
@@ -212,10 +213,10 @@ fn kelvin_disk_sweep_terminates_with_quality() {
 fn label_size_larger_than_frozen_spacing() {
     for (n, h) in [(256, 5e-3), (64, 2e-2), (1024, 4e-3)] {
         let (m, rep) = run(&device(n, h));
-        check_frozen(&m, &rep, n, [0.0, 0.0]);
+        check_frozen(&m, &rep, n, Vec2::zeros());
         assert_eq!(rep.frozen_apexes, 0);
         let (m, rep) = run(&kelvin(n, h));
-        check_frozen(&m, &rep, n, [0.2, 0.0]);
+        check_frozen(&m, &rep, n, Vec2::new(0.2, 0.0));
     }
 }
 
@@ -225,14 +226,22 @@ fn label_size_larger_than_frozen_spacing() {
 fn frozen_polygon_and_interface() {
     let mut g = Geometry::new();
     let t = g.add_boundary("outer");
-    let idx = g.add_polygon(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], t);
+    let idx = g.add_polygon(
+        &[
+            Vec2::zeros(),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ],
+        t,
+    );
     for c in &mut g.curves {
         c.frozen = Some(4);
     }
     let ci = g.add_boundary("ring");
-    g.add_circle_frozen([0.5, 0.5], 0.25, 32, ci);
-    g.add_label("out", [0.05, 0.05], 0.01);
-    g.add_label("in", [0.5, 0.5], 0.01);
+    g.add_circle_frozen(Vec2::new(0.5, 0.5), 0.25, 32, ci);
+    g.add_label("out", Vec2::new(0.05, 0.05), 0.01);
+    g.add_label("in", Vec2::new(0.5, 0.5), 0.01);
     let (m, rep) = run(&g);
     check_topology(&m);
     check_delaunay(&m);
@@ -241,7 +250,10 @@ fn frozen_polygon_and_interface() {
     let on_square = frozen_nodes(&m, t);
     assert_eq!(on_square.len(), 16);
     assert!(idx.iter().all(|&i| m.nodes.contains(&g.points[i])));
-    assert_eq!(boundary_nodes_by_angle(&m, ci, [0.5, 0.5]).len(), 32);
+    assert_eq!(
+        boundary_nodes_by_angle(&m, ci, Vec2::new(0.5, 0.5)).len(),
+        32
+    );
     assert_eq!(m.boundary_edges.iter().filter(|e| e.tag == ci).count(), 32);
 }
 
@@ -251,12 +263,19 @@ fn bad_frozen_counts_are_errors() {
         let mut g = Geometry::new();
         let t = g.add_boundary("b");
         if circle {
-            g.add_circle_frozen([0.0, 0.0], 1.0, n, t);
+            g.add_circle_frozen(Vec2::zeros(), 1.0, n, t);
         } else {
-            g.add_polygon(&[[-2.0, -2.0], [2.0, -2.0], [0.0, 2.0]], t);
+            g.add_polygon(
+                &[
+                    Vec2::new(-2.0, -2.0),
+                    Vec2::new(2.0, -2.0),
+                    Vec2::new(0.0, 2.0),
+                ],
+                t,
+            );
             g.curves[1].frozen = Some(n);
         }
-        g.add_label("x", [0.0, 0.0], 0.5);
+        g.add_label("x", Vec2::zeros(), 0.5);
         match g.validate() {
             Err(fluxmap::mesh::MeshError::DegenerateCurve { curve, .. }) => {
                 assert_eq!(curve, if circle { 0 } else { 1 })
@@ -267,9 +286,9 @@ fn bad_frozen_counts_are_errors() {
     // n = 3 is the smallest circle.
     let mut g = Geometry::new();
     let t = g.add_boundary("b");
-    g.add_circle_frozen([0.0, 0.0], 1.0, 3, t);
-    g.add_label("x", [0.0, 0.0], 0.2);
+    g.add_circle_frozen(Vec2::zeros(), 1.0, 3, t);
+    g.add_label("x", Vec2::zeros(), 0.2);
     let (m, rep) = run(&g);
-    assert_eq!(boundary_nodes_by_angle(&m, t, [0.0, 0.0]).len(), 3);
+    assert_eq!(boundary_nodes_by_angle(&m, t, Vec2::zeros()).len(), 3);
     assert_eq!(rep.frozen_rejected, 0);
 }

@@ -2,6 +2,7 @@
 //! orientation, conformity (also across the seam), element counts, tags, errors.
 
 use crate::mesh3d_common as common;
+use fluxmap::math::Vec2;
 
 use common::*;
 use fluxmap::mesh::{
@@ -29,14 +30,22 @@ fn meridian(h: f64) -> Mesh2d {
     g.add_segment(z[1], c[0], iface);
     g.add_segment(c[0], c[1], iface);
     g.add_segment(c[1], z[2], iface);
-    g.add_polygon(&[[0.3, -0.4], [0.5, -0.4], [0.5, 0.4], [0.3, 0.4]], iface);
+    g.add_polygon(
+        &[
+            Vec2::new(0.3, -0.4),
+            Vec2::new(0.5, -0.4),
+            Vec2::new(0.5, 0.4),
+            Vec2::new(0.3, 0.4),
+        ],
+        iface,
+    );
     let o = [g.add_point(1.0, -1.0), g.add_point(1.0, 1.0)];
     g.add_segment(z[0], o[0], outer);
     g.add_segment(o[0], o[1], outer);
     g.add_segment(o[1], z[3], outer);
-    g.add_label("core", [0.1, 0.0], h);
-    g.add_label("tube", [0.4, 0.0], h);
-    g.add_label("air", [0.7, 0.0], 2.0 * h);
+    g.add_label("core", Vec2::new(0.1, 0.0), h);
+    g.add_label("tube", Vec2::new(0.4, 0.0), h);
+    g.add_label("air", Vec2::new(0.7, 0.0), 2.0 * h);
     let mut m = mesh_geometry(&g, &MeshOptions::default()).unwrap();
     tag_interfaces(&mut m, "outer");
     m
@@ -161,11 +170,12 @@ fn surfaces_are_regular_polygon_prisms() {
 #[test]
 fn prism_pyramid_and_tet_wedges() {
     for nodes in [
-        vec![[0.5, 0.0], [1.0, 0.1], [0.7, 0.6]],
-        vec![[0.0, 0.0], [1.0, 0.1], [0.7, 0.6]],
-        vec![[0.0, 0.0], [1.0, 0.3], [0.0, 0.6]],
+        [[0.5, 0.0], [1.0, 0.1], [0.7, 0.6]],
+        [[0.0, 0.0], [1.0, 0.1], [0.7, 0.6]],
+        [[0.0, 0.0], [1.0, 0.3], [0.0, 0.6]],
     ] {
-        let on = nodes.iter().filter(|p| p[0] == 0.0).count();
+        let nodes: Vec<Vec2> = nodes.iter().map(|&[r, z]| Vec2::new(r, z)).collect();
+        let on = nodes.iter().filter(|p| p.x == 0.0).count();
         let mer = Mesh2d {
             nodes: nodes.clone(),
             triangles: vec![[0, 1, 2]],
@@ -203,7 +213,7 @@ fn bad_meridians_are_rejected() {
     assert!(matches!(e, MeshError::BadMeridian { .. }));
     assert!(e.to_string().contains("node 0"), "{e}");
     let flat = Mesh2d {
-        nodes: vec![[0.0, 0.0], [0.0, 1.0], [0.0, 2.0]],
+        nodes: vec![Vec2::zeros(), Vec2::new(0.0, 1.0), Vec2::new(0.0, 2.0)],
         triangles: vec![[0, 1, 2]],
         triangle_region: vec![0],
         region_names: vec!["a".into()],

@@ -1,6 +1,7 @@
 //! Gmsh `.msh` 4.1: round trip of our meshes, reading meshes made by Gmsh, errors.
 
 use crate::mesh_common as common;
+use fluxmap::math::Vec2;
 
 use common::*;
 use fluxmap::mesh::{
@@ -692,10 +693,18 @@ fn model() -> Geometry {
     let o = g.add_boundary("outer \"box\"");
     let c = g.add_boundary("interface");
     let _unused = g.add_boundary("unused tag");
-    g.add_polygon(&[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]], o);
-    g.add_circle([0.6, 0.5], 0.3, c);
-    g.add_label("steel", [0.05, 0.05], 0.05);
-    g.add_label("copper coil", [0.6, 0.5], 0.03);
+    g.add_polygon(
+        &[
+            Vec2::zeros(),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(2.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ],
+        o,
+    );
+    g.add_circle(Vec2::new(0.6, 0.5), 0.3, c);
+    g.add_label("steel", Vec2::new(0.05, 0.05), 0.05);
+    g.add_label("copper coil", Vec2::new(0.6, 0.5), 0.03);
     g
 }
 

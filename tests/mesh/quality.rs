@@ -2,6 +2,7 @@
 //! minimum angle, exact areas, region assignment, curve discretization.
 
 use crate::mesh_common as common;
+use fluxmap::math::Vec2;
 
 use common::*;
 use fluxmap::mesh::{Geometry, MeshOptions, MeshQuality, mesh_geometry};
@@ -15,10 +16,26 @@ fn square_with_square_hole(h: f64) -> Geometry {
     let mut g = Geometry::new();
     let o = g.add_boundary("outer");
     let i = g.add_boundary("hole");
-    g.add_polygon(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], o);
-    g.add_polygon(&[[0.4, 0.4], [0.6, 0.4], [0.6, 0.6], [0.4, 0.6]], i);
-    g.add_label("plate", [0.1, 0.1], h);
-    g.add_hole("void", [0.5, 0.5], h);
+    g.add_polygon(
+        &[
+            Vec2::zeros(),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ],
+        o,
+    );
+    g.add_polygon(
+        &[
+            Vec2::new(0.4, 0.4),
+            Vec2::new(0.6, 0.4),
+            Vec2::new(0.6, 0.6),
+            Vec2::new(0.4, 0.6),
+        ],
+        i,
+    );
+    g.add_label("plate", Vec2::new(0.1, 0.1), h);
+    g.add_hole("void", Vec2::new(0.5, 0.5), h);
     g
 }
 
@@ -72,10 +89,18 @@ fn square_with_circular_inclusion_regions_and_areas() {
     let mut g = Geometry::new();
     let o = g.add_boundary("outer");
     let c = g.add_boundary("interface");
-    g.add_polygon(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], o);
-    g.add_circle([0.5, 0.5], 0.2, c);
-    g.add_label("plate", [0.05, 0.05], 0.03);
-    g.add_label("disc", [0.5, 0.5], 0.01);
+    g.add_polygon(
+        &[
+            Vec2::zeros(),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ],
+        o,
+    );
+    g.add_circle(Vec2::new(0.5, 0.5), 0.2, c);
+    g.add_label("plate", Vec2::new(0.05, 0.05), 0.03);
+    g.add_label("disc", Vec2::new(0.5, 0.5), 0.01);
     let m = mesh_geometry(&g, &opts()).unwrap();
     check_topology(&m);
     check_delaunay(&m);
@@ -91,7 +116,7 @@ fn square_with_circular_inclusion_regions_and_areas() {
         "{} vs {poly}",
         areas[disc]
     );
-    let max_ang = check_on_circle(&m, c, [0.5, 0.5], 0.2);
+    let max_ang = check_on_circle(&m, c, Vec2::new(0.5, 0.5), 0.2);
     assert!(max_ang <= 5f64.to_radians() * (1.0 + 1e-9));
     let exact = PI * 0.04;
     // Inscribed polygon: 0 < πr² − A ≤ πr² θ²/6 for edge angles ≤ θ.
@@ -124,10 +149,10 @@ fn annulus_with_hole_label() {
     let mut g = Geometry::new();
     let o = g.add_boundary("outer");
     let i = g.add_boundary("inner");
-    g.add_circle([0.1, -0.2], 1.0, o);
-    g.add_circle([0.1, -0.2], 0.5, i);
-    g.add_label("ring", [0.1 + 0.75, -0.2], 0.04);
-    g.add_hole("bore", [0.1, -0.2], 0.04);
+    g.add_circle(Vec2::new(0.1, -0.2), 1.0, o);
+    g.add_circle(Vec2::new(0.1, -0.2), 0.5, i);
+    g.add_label("ring", Vec2::new(0.1 + 0.75, -0.2), 0.04);
+    g.add_hole("bore", Vec2::new(0.1, -0.2), 0.04);
     let m = mesh_geometry(&g, &opts()).unwrap();
     check_topology(&m);
     check_delaunay(&m);
@@ -138,8 +163,8 @@ fn annulus_with_hole_label() {
     assert!((a - poly).abs() < 1e-12);
     let exact = PI * (1.0 - 0.25);
     assert!((a - exact).abs() / exact < 2e-3, "{a} vs {exact}");
-    check_on_circle(&m, o, [0.1, -0.2], 1.0);
-    check_on_circle(&m, i, [0.1, -0.2], 0.5);
+    check_on_circle(&m, o, Vec2::new(0.1, -0.2), 1.0);
+    check_on_circle(&m, i, Vec2::new(0.1, -0.2), 0.5);
     for t in 0..m.triangles.len() {
         let p = centroid(&m, t);
         let r = ((p[0] - 0.1).powi(2) + (p[1] + 0.2).powi(2)).sqrt();
@@ -162,8 +187,8 @@ fn arcs_by_points_and_angle() {
     g.add_segment(c, a, t);
     g.add_segment(c, d, t);
     g.add_arc(a, d, -90.0, t);
-    g.add_label("upper", [0.0, 0.5], 0.05);
-    g.add_label("quarter", [0.3, -0.3], 0.05);
+    g.add_label("upper", Vec2::new(0.0, 0.5), 0.05);
+    g.add_label("quarter", Vec2::new(0.3, -0.3), 0.05);
     let m = mesh_geometry(&g, &opts()).unwrap();
     check_topology(&m);
     check_delaunay(&m);
@@ -225,10 +250,10 @@ fn motor_geometry_quality_regions_and_areas() {
     let magnet = m.region_names.iter().position(|n| n == "magnet").unwrap();
     assert!((areas[magnet] - PI * 64e-6).abs() / (PI * 64e-6) < 1e-3);
     // Arcs: nodes on their circles.
-    check_on_circle(&m, 0, [0.0, 0.0], r_out);
-    check_on_circle(&m, 1, [0.0, 0.0], 20e-3);
-    check_on_circle(&m, 2, [0.0, 0.0], 9e-3);
-    check_on_circle(&m, 3, [0.0, 0.0], 8e-3);
+    check_on_circle(&m, 0, Vec2::zeros(), r_out);
+    check_on_circle(&m, 1, Vec2::zeros(), 20e-3);
+    check_on_circle(&m, 2, Vec2::zeros(), 9e-3);
+    check_on_circle(&m, 3, Vec2::zeros(), 8e-3);
     // Grading: far-field triangles are much larger than air-gap ones, and the size grows
     // gradually: neighbouring triangles differ in area by a bounded factor.
     let gap = m.region_names.iter().position(|n| n == "airgap").unwrap();
@@ -247,10 +272,18 @@ fn grading_bounds_neighbour_size_ratio() {
     let mut g = Geometry::new();
     let o = g.add_boundary("outer");
     let i = g.add_boundary("hole");
-    g.add_polygon(&[[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]], o);
-    g.add_circle([0.0, 0.0], 0.01, i);
-    g.add_label("plate", [0.9, 0.9], 0.2);
-    g.add_hole("h", [0.0, 0.0], 0.001);
+    g.add_polygon(
+        &[
+            Vec2::new(-1.0, -1.0),
+            Vec2::new(1.0, -1.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(-1.0, 1.0),
+        ],
+        o,
+    );
+    g.add_circle(Vec2::zeros(), 0.01, i);
+    g.add_label("plate", Vec2::new(0.9, 0.9), 0.2);
+    g.add_hole("h", Vec2::zeros(), 0.001);
     let opts = MeshOptions {
         grading: 1.2,
         ..MeshOptions::default()
@@ -325,8 +358,15 @@ fn small_input_angles_terminate_and_stay_local() {
         let mut g = Geometry::new();
         let t = g.add_boundary("b");
         let a = deg.to_radians();
-        g.add_polygon(&[[0.0, 0.0], [1.0, 0.0], [a.cos(), a.sin()]], t);
-        g.add_label("w", [0.9, 0.45 * a.sin()], h);
+        g.add_polygon(
+            &[
+                Vec2::zeros(),
+                Vec2::new(1.0, 0.0),
+                Vec2::new(a.cos(), a.sin()),
+            ],
+            t,
+        );
+        g.add_label("w", Vec2::new(0.9, 0.45 * a.sin()), h);
         cases.push((format!("wedge {deg}°"), g));
     }
     // A segment and an arc leaving the same point at small angles (15.7°, 0.7°).
@@ -339,7 +379,7 @@ fn small_input_angles_terminate_and_stay_local() {
         g.add_segment(o, a, t);
         g.add_segment(a, b, t);
         g.add_arc(o, b, sweep, t);
-        g.add_label("w", [0.9, 0.05], h);
+        g.add_label("w", Vec2::new(0.9, 0.05), h);
         cases.push((format!("segment-arc sweep {sweep}°"), g));
     }
     for (name, g) in cases {
@@ -382,10 +422,18 @@ fn global_max_size_and_grading_options() {
     // small feature.
     let mut g = Geometry::new();
     let o = g.add_boundary("outer");
-    g.add_polygon(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], o);
-    g.add_circle([0.5, 0.5], 0.01, o);
-    g.add_label("plate", [0.1, 0.1], 0.1);
-    g.add_label("wire", [0.5, 0.5], 0.001);
+    g.add_polygon(
+        &[
+            Vec2::zeros(),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ],
+        o,
+    );
+    g.add_circle(Vec2::new(0.5, 0.5), 0.01, o);
+    g.add_label("plate", Vec2::new(0.1, 0.1), 0.1);
+    g.add_label("wire", Vec2::new(0.5, 0.5), 0.001);
     let n = |grading: f64| {
         mesh_geometry(&g, &MeshOptions { grading, ..opts() })
             .unwrap()

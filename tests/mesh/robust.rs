@@ -2,6 +2,7 @@
 //! points, translated and rescaled models, many concentric circles.
 
 use crate::mesh_common as common;
+use fluxmap::math::Vec2;
 
 use common::*;
 use fluxmap::mesh::{Geometry, Mesh2d, MeshOptions, mesh_geometry_report};
@@ -34,18 +35,27 @@ fn random_circular_inclusions() {
         let mut g = Geometry::new();
         let t = g.add_boundary("box");
         let ti = g.add_boundary("inclusion");
-        g.add_polygon(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], t);
-        let mut circles: Vec<([f64; 2], f64)> = Vec::new();
+        g.add_polygon(
+            &[
+                Vec2::zeros(),
+                Vec2::new(1.0, 0.0),
+                Vec2::new(1.0, 1.0),
+                Vec2::new(0.0, 1.0),
+            ],
+            t,
+        );
+        let mut circles: Vec<(Vec2, f64)> = Vec::new();
         while circles.len() < 25 {
             let r = 0.005 + 0.07 * rng.f().powi(2);
-            let c = [
+            let c = Vec2::new(
                 r + 2e-4 + (1.0 - 2.0 * r - 4e-4) * rng.f(),
                 r + 2e-4 + (1.0 - 2.0 * r - 4e-4) * rng.f(),
-            ];
+            );
             // Gaps down to 1e-4 (much smaller than the mesh size).
-            if circles.iter().all(|(c2, r2)| {
-                ((c[0] - c2[0]).powi(2) + (c[1] - c2[1]).powi(2)).sqrt() > r + r2 + 1e-4
-            }) {
+            if circles
+                .iter()
+                .all(|(c2, r2)| (c - c2).norm() > r + r2 + 1e-4)
+            {
                 circles.push((c, r));
             }
         }
@@ -54,11 +64,8 @@ fn random_circular_inclusions() {
             g.add_label(&format!("c{k}"), c, 0.01 + 0.03 * rng.f());
         }
         let seed = loop {
-            let p = [rng.f(), rng.f()];
-            if circles
-                .iter()
-                .all(|(c, r)| ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt() > r + 1e-3)
-            {
+            let p = Vec2::new(rng.f(), rng.f());
+            if circles.iter().all(|(c, r)| (p - c).norm() > r + 1e-3) {
                 break p;
             }
         };
@@ -104,7 +111,7 @@ fn checkerboard_of_shared_edges() {
             let name = if (i + j) % 2 == 0 { "black" } else { "white" };
             g.add_label(
                 name,
-                [(j as f64 + 0.5) * 0.1, (i as f64 + 0.5) * 0.1],
+                Vec2::new((j as f64 + 0.5) * 0.1, (i as f64 + 0.5) * 0.1),
                 0.013,
             );
         }
@@ -143,19 +150,19 @@ fn translated_and_rescaled_motor() {
     // Exact area π·0.2², minus at most the inscribed-polygon error for 5° edges.
     let exact = std::f64::consts::PI * 0.04;
     let bound = exact * 5f64.to_radians().powi(2) / 6.0;
-    for (shift, scale) in [([2000.0, -1500.0], 1.0), ([0.0, 0.0], 1e-4)] {
+    for (shift, scale) in [(Vec2::new(2000.0, -1500.0), 1.0), (Vec2::zeros(), 1e-4)] {
         let mut g = base.clone();
         for p in g.points.iter_mut() {
-            *p = [p[0] * scale + shift[0], p[1] * scale + shift[1]];
+            *p = *p * scale + shift;
         }
         for c in g.curves.iter_mut() {
             if let fluxmap::mesh::CurveShape::Circle { center, radius } = &mut c.shape {
-                *center = [center[0] * scale + shift[0], center[1] * scale + shift[1]];
+                *center = *center * scale + shift;
                 *radius *= scale;
             }
         }
         for l in g.labels.iter_mut() {
-            l.seed = [l.seed[0] * scale + shift[0], l.seed[1] * scale + shift[1]];
+            l.seed = l.seed * scale + shift;
             l.mesh_size *= scale;
         }
         let m = mesh_ok(&g);
@@ -163,7 +170,8 @@ fn translated_and_rescaled_motor() {
         let a = a / (scale * scale);
         assert!(
             exact - a >= 0.0 && exact - a <= bound,
-            "{shift:?} {scale}: {a}"
+            "{:?} {scale}: {a}",
+            shift.as_slice()
         );
         let rel = (m.triangles.len() as f64 - m0.triangles.len() as f64).abs()
             / m0.triangles.len() as f64;
@@ -175,7 +183,7 @@ fn translated_and_rescaled_motor() {
         );
         for t in 0..m.triangles.len() {
             let c = centroid(&m, t);
-            let p = [(c[0] - shift[0]) / scale, (c[1] - shift[1]) / scale];
+            let p = (c - shift) / scale;
             assert_eq!(Some(region_of(&m, t).to_string()), motor_region(p, 0.2));
         }
     }
@@ -188,12 +196,16 @@ fn many_concentric_rings() {
     let outer = g.add_boundary("outer");
     let n = 12;
     for k in 1..=n {
-        g.add_circle([0.0, 0.0], k as f64 * 0.1, if k == n { outer } else { t });
+        g.add_circle(
+            Vec2::zeros(),
+            k as f64 * 0.1,
+            if k == n { outer } else { t },
+        );
     }
-    g.add_label("r0", [0.0, 0.0], 0.02);
+    g.add_label("r0", Vec2::zeros(), 0.02);
     for k in 1..n {
         let r = (k as f64 + 0.5) * 0.1;
-        g.add_label(&format!("r{k}"), [0.0, r], 0.01 + 0.005 * k as f64);
+        g.add_label(&format!("r{k}"), Vec2::new(0.0, r), 0.01 + 0.005 * k as f64);
     }
     let m = mesh_ok(&g);
     for t in 0..m.triangles.len() {
@@ -201,7 +213,7 @@ fn many_concentric_rings() {
         let k = ((c[0] * c[0] + c[1] * c[1]).sqrt() / 0.1) as usize;
         assert_eq!(region_of(&m, t), format!("r{k}"));
     }
-    check_on_circle(&m, outer, [0.0, 0.0], 1.2);
+    check_on_circle(&m, outer, Vec2::zeros(), 1.2);
     let a: f64 = region_areas(&m).iter().sum();
     assert!((a - loop_area(&m, outer)).abs() < 1e-12);
 }
@@ -215,17 +227,17 @@ fn nearly_touching_arcs_are_resolved() {
         let mut g = Geometry::new();
         let t = g.add_boundary("outer");
         let ti = g.add_boundary("inner");
-        g.add_circle([0.0, 0.0], 1.0, t);
+        g.add_circle(Vec2::zeros(), 1.0, t);
         let r = 1.0 - gap;
         let a = g.add_point(r * 0.3f64.cos(), r * 0.3f64.sin());
         let b = g.add_point(-r * 0.3f64.cos(), -r * 0.3f64.sin());
         g.add_arc(a, b, 180.0, ti);
         g.add_arc(b, a, 180.0, ti);
-        g.add_label("core", [0.0, 0.0], 0.1);
-        g.add_label("ring", [0.0, -(1.0 - gap / 2.0)], 0.1);
+        g.add_label("core", Vec2::zeros(), 0.1);
+        g.add_label("ring", Vec2::new(0.0, -(1.0 - gap / 2.0)), 0.1);
         let m = mesh_ok(&g);
-        check_on_circle(&m, t, [0.0, 0.0], 1.0);
-        check_on_circle(&m, ti, [0.0, 0.0], r);
+        check_on_circle(&m, t, Vec2::zeros(), 1.0);
+        check_on_circle(&m, ti, Vec2::zeros(), r);
         for t in 0..m.triangles.len() {
             let c = centroid(&m, t);
             let rr = (c[0] * c[0] + c[1] * c[1]).sqrt();

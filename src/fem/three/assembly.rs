@@ -23,7 +23,7 @@ use crate::fem::pattern::{assemble_elements, element_pattern};
 use crate::fem::quadrature::TriangleRule;
 use crate::fem::space::{Order, eval_basis};
 use crate::fem::sparse::CscPattern;
-use crate::math::{MU0, Vec3};
+use crate::math::{MU0, Vec2, Vec3};
 use crate::mesh::Mesh3d;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -184,8 +184,8 @@ impl Discretization {
         let mut entries: HashMap<(usize, usize), f64> = HashMap::new();
         let mut load: HashMap<usize, Vec3> = HashMap::new();
         let mut phi = [0.0; 6];
-        let mut grad = [[0.0; 2]; 6];
-        let gl0 = [[0.0; 2]; 3];
+        let mut grad = [Vec2::zeros(); 6];
+        let gl0 = [Vec2::zeros(); 3];
         for f in faces {
             let dofs = self.space.face_dofs(f.nodes).ok_or_else(|| {
                 FemError::InvalidMesh("outer boundary face not on a tetrahedron".into())

@@ -13,6 +13,7 @@ use std::path::Path;
 use crate::fem::{Formulation, Solution};
 use crate::io::formats::atomic::{AtomicFile, Staged};
 use crate::io::formats::h5write::{AttrValue, H5Dtype, H5Plan, H5WriteError, H5Writer};
+use crate::math::Vec2;
 use crate::mesh::Mesh2d;
 
 /// Characters of one `f64` in a text output at most (`{:e}` or shortest round trip, e.g.
@@ -140,7 +141,10 @@ pub fn write_fem2d_h5(
     let w = H5Writer::create(path, &p)?;
     w.write_all(
         nodes,
-        &m.nodes.iter().flatten().copied().collect::<Vec<f64>>(),
+        &m.nodes
+            .iter()
+            .flat_map(|p| [p.x, p.y])
+            .collect::<Vec<f64>>(),
     )?;
     w.write_all(
         tris,
@@ -154,7 +158,10 @@ pub fn write_fem2d_h5(
     w.write_all(a, &vertex_potential(m, sol))?;
     w.write_all(
         b,
-        &sol.b_elements().into_iter().flatten().collect::<Vec<f64>>(),
+        &sol.b_elements()
+            .into_iter()
+            .flat_map(|b| [b.x, b.y])
+            .collect::<Vec<f64>>(),
     )?;
     w.stage()
 }
@@ -223,7 +230,7 @@ pub fn write_fem2d_vtu(path: &Path, m: &Mesh2d, sol: &Solution) -> std::io::Resu
     )?;
     for &n in &by_region.node_of {
         let p = m.nodes[n];
-        writeln!(f, "{:e} {:e} 0", p[0], p[1])?;
+        writeln!(f, "{:e} {:e} 0", p.x, p.y)?;
     }
     writeln!(f, "</DataArray></Points>")?;
     writeln!(
@@ -317,18 +324,18 @@ pub enum Fem2dSampleRow {
         /// Polar angle from +x (degrees).
         theta_deg: f64,
         /// Point.
-        point_m: [f64; 2],
+        point_m: Vec2,
         /// B in model components.
-        b_t: [f64; 2],
+        b_t: Vec2,
         /// B_r and B_θ about the origin.
-        b_polar_t: [f64; 2],
+        b_polar_t: Vec2,
     },
     /// A point of a sample line.
     Line {
         /// Point.
-        point_m: [f64; 2],
+        point_m: Vec2,
         /// B in model components.
-        b_t: [f64; 2],
+        b_t: Vec2,
     },
 }
 
@@ -354,17 +361,17 @@ pub fn write_fem2d_samples_csv(
             Fem2dSampleRow::Circle {
                 radius_m,
                 theta_deg,
-                point_m: [x, y],
-                b_t: [b1, b2],
-                b_polar_t: [br, bt],
+                point_m: p,
+                b_t: b,
+                b_polar_t: bp,
             } => writeln!(
                 f,
-                "circle,{radius_m:e},{theta_deg:e},{x:e},{y:e},{b1:e},{b2:e},{br:e},{bt:e}"
+                "circle,{radius_m:e},{theta_deg:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+                p.x, p.y, b.x, b.y, bp.x, bp.y
             )?,
-            Fem2dSampleRow::Line {
-                point_m: [x, y],
-                b_t: [b1, b2],
-            } => writeln!(f, "line,,,{x:e},{y:e},{b1:e},{b2:e},,")?,
+            Fem2dSampleRow::Line { point_m: p, b_t: b } => {
+                writeln!(f, "line,,,{:e},{:e},{:e},{:e},,", p.x, p.y, b.x, b.y)?
+            }
         }
     }
     f.stage()

@@ -99,6 +99,7 @@ use crate::fem::open_boundary::{KELVIN_REGION, RESERVED_BOUNDARY_NAMES};
 use crate::fem::{BhCurve, BoundaryCondition, MagnetDirection};
 use crate::io::files::bh_table::{BhTableError, read_bh_table};
 use crate::io::formats::toml_diag::{self, Diag, Exact, Limits, TomlError};
+use crate::math::Vec2;
 
 /// An error in a 2-D model file, with the place it was found.
 #[derive(Debug, thiserror::Error)]
@@ -152,14 +153,14 @@ pub enum CurveSpec {
     /// Straight segment.
     Segment {
         /// Start point.
-        from: [f64; 2],
+        from: Vec2,
         /// End point.
-        to: [f64; 2],
+        to: Vec2,
     },
     /// Counter-clockwise circular arc from `start` to `end` (rad).
     Arc {
         /// Centre.
-        center: [f64; 2],
+        center: Vec2,
         /// Radius.
         radius: f64,
         /// Start angle (rad).
@@ -170,7 +171,7 @@ pub enum CurveSpec {
     /// Full circle.
     Circle {
         /// Centre.
-        center: [f64; 2],
+        center: Vec2,
         /// Radius.
         radius: f64,
     },
@@ -193,7 +194,7 @@ pub struct RegionSpec {
     /// Region name (default `region[i]`).
     pub name: String,
     /// Label point (m).
-    pub label: [f64; 2],
+    pub label: Vec2,
     /// Index into [`Fem2dModelSpec::materials`].
     pub material: usize,
     /// Target element size (m).
@@ -221,7 +222,7 @@ pub struct CircuitSpec {
 #[derive(Clone, Debug, PartialEq)]
 pub struct OpenBoundarySpec {
     /// Centre (m).
-    pub center: [f64; 2],
+    pub center: Vec2,
     /// Radius (m).
     pub radius: f64,
     /// Element size on it (m).
@@ -447,7 +448,7 @@ impl Ctx<'_> {
         Ok(self.within(key, v, lim)? * self.unit)
     }
     /// A point in model units (|x| ≤ [`MAX_LENGTH_M`]), converted to m.
-    fn point(&self, key: String, v: &S<Exact<f64, 2>>) -> Result<[f64; 2], ModelTomlError> {
+    fn point(&self, key: String, v: &S<Exact<f64, 2>>) -> Result<Vec2, ModelTomlError> {
         self.point_at(key, v.span(), v.get_ref())
     }
     fn point_at(
@@ -455,10 +456,10 @@ impl Ctx<'_> {
         key: String,
         span: std::ops::Range<usize>,
         p: &[f64; 2],
-    ) -> Result<[f64; 2], ModelTomlError> {
+    ) -> Result<Vec2, ModelTomlError> {
         let lim = Limits::magnitude(MAX_LENGTH_M / self.unit, self.unit_name);
         let c = |i: usize| self.within_at(format!("{key}[{i}]"), span.clone(), p[i], lim);
-        Ok([c(0)? * self.unit, c(1)? * self.unit])
+        Ok(Vec2::new(c(0)? * self.unit, c(1)? * self.unit))
     }
 }
 
@@ -616,8 +617,12 @@ pub fn parse_fem2d_model(
             .map(|s| (s.get_ref().as_str(), s.span()))
         {
             None | Some(("angle", _)) => MagnetDirection::Angle(angle),
-            Some(("radial", _)) => MagnetDirection::Radial { center: [0.0, 0.0] },
-            Some(("tangential", _)) => MagnetDirection::Tangential { center: [0.0, 0.0] },
+            Some(("radial", _)) => MagnetDirection::Radial {
+                center: Vec2::zeros(),
+            },
+            Some(("tangential", _)) => MagnetDirection::Tangential {
+                center: Vec2::zeros(),
+            },
             Some((other, span)) => {
                 return Err(c.err(
                     k("magnetization"),
@@ -653,8 +658,8 @@ pub fn parse_fem2d_model(
     }
 
     let mut curves = Vec::new();
-    let check_r = |c: &Ctx, key: String, span: std::ops::Range<usize>, pts: &[[f64; 2]]| {
-        if kind == ProblemKind::Axisymmetric && pts.iter().any(|p| p[0] < 0.0) {
+    let check_r = |c: &Ctx, key: String, span: std::ops::Range<usize>, pts: &[Vec2]| {
+        if kind == ProblemKind::Axisymmetric && pts.iter().any(|p| p.x < 0.0) {
             Err(c.err(key, span, "axisymmetric models live in r ≥ 0"))
         } else {
             Ok(())
@@ -689,7 +694,7 @@ pub fn parse_fem2d_model(
         if kind == ProblemKind::Axisymmetric {
             let (t0, t1) = (s0.to_radians(), s1.to_radians());
             let min_x = (0..=720)
-                .map(|n| center[0] + radius * (t0 + (t1 - t0) * n as f64 / 720.0).cos())
+                .map(|n| center.x + radius * (t0 + (t1 - t0) * n as f64 / 720.0).cos())
                 .fold(f64::INFINITY, f64::min);
             if min_x < -1e-12 * radius {
                 return Err(c.err(k("radius"), a.radius.span(), "the arc reaches r < 0"));
@@ -711,7 +716,7 @@ pub fn parse_fem2d_model(
         let k = |f: &str| format!("circle[{i}].{f}");
         let center = c.point(k("center"), &ci.center)?;
         let radius = c.size(k("radius"), &ci.radius)?;
-        if kind == ProblemKind::Axisymmetric && center[0] - radius < 0.0 {
+        if kind == ProblemKind::Axisymmetric && center.x - radius < 0.0 {
             return Err(c.err(k("radius"), ci.radius.span(), "the circle reaches r < 0"));
         }
         curves.push(TaggedCurve {
@@ -884,7 +889,7 @@ pub fn parse_fem2d_model(
         Some(o) => {
             let o = o.get_ref();
             let center = c.point("open_boundary.center".into(), &o.center)?;
-            if kind == ProblemKind::Axisymmetric && center[0] != 0.0 {
+            if kind == ProblemKind::Axisymmetric && center.x != 0.0 {
                 return Err(c.err(
                     "open_boundary.center".into(),
                     o.center.span(),
@@ -959,7 +964,7 @@ pub fn parse_fem2d_model(
 fn model_extent(curves: &[TaggedCurve], open: Option<&OpenBoundarySpec>) -> f64 {
     let mut lo = [f64::INFINITY; 2];
     let mut hi = [f64::NEG_INFINITY; 2];
-    let mut add = |p: [f64; 2], r: f64| {
+    let mut add = |p: Vec2, r: f64| {
         for i in 0..2 {
             lo[i] = lo[i].min(p[i] - r);
             hi[i] = hi[i].max(p[i] + r);
@@ -1044,7 +1049,7 @@ turns = -100
         assert_eq!(
             m.curves[0].curve,
             CurveSpec::Circle {
-                center: [0.0, 0.0],
+                center: Vec2::zeros(),
                 radius: 0.008
             }
         );
