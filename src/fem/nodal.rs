@@ -19,7 +19,7 @@
 //!   [`RegionNodalField::corners`]: the field is then continuous inside every region and
 //!   jumps exactly at interfaces.
 //!
-//! Nodes that belong to no triangle get `[0, 0]` in [`nodal_b`].
+//! Nodes that belong to no triangle get the zero vector in [`nodal_b`].
 
 use super::post::Solution;
 use crate::math::Vec2;

@@ -736,8 +736,8 @@ fn pair_check(res: &Resolved, a: usize, b: usize) -> Result<(), MeshError> {
         return Err(MeshError::CurvesOverlap {
             first: a,
             second: b,
-            x: p[0],
-            y: p[1],
+            x: p.x,
+            y: p.y,
         });
     }
     for p in intersections(&ca, &cb, tol) {
@@ -745,8 +745,8 @@ fn pair_check(res: &Resolved, a: usize, b: usize) -> Result<(), MeshError> {
             return Err(MeshError::CurvesIntersect {
                 first: a,
                 second: b,
-                x: p[0],
-                y: p[1],
+                x: p.x,
+                y: p.y,
             });
         }
     }

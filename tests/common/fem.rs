@@ -74,8 +74,8 @@ pub const ALPHA: f64 = 0.55;
 /// outside it.
 pub fn magnet_exact(p: Vec2, inside: bool) -> (f64, Vec2) {
     let (mx, my) = (HC * ALPHA.cos(), HC * ALPHA.sin());
-    let r2 = p[0] * p[0] + p[1] * p[1];
-    let (x, y) = (p[0], p[1]);
+    let r2 = p.x * p.x + p.y * p.y;
+    let (x, y) = (p.x, p.y);
     if inside {
         // A = μ0/2 (M_x y − M_y x) → B = μ0 M / 2.
         (

@@ -31,7 +31,7 @@ fn sci(v: &[f64]) -> String {
 }
 
 fn in_coil(p: Vec2) -> bool {
-    p[0] > R_IN && p[0] < R_OUT && p[1].abs() < 0.5 * LEN
+    p.x > R_IN && p.x < R_OUT && p.y.abs() < 0.5 * LEN
 }
 
 fn mesh(h: f64) -> fluxmap::mesh::Mesh2d {
@@ -42,7 +42,7 @@ fn mesh(h: f64) -> fluxmap::mesh::Mesh2d {
 
 fn problem(order: Order, exact_bc: bool) -> Problem {
     let bc = if exact_bc {
-        BoundaryCondition::DirichletFn(PointFn::new(|p| a_phi(p[0], p[1])))
+        BoundaryCondition::DirichletFn(PointFn::new(|p| a_phi(p.x, p.y)))
     } else {
         BoundaryCondition::Dirichlet(0.0)
     };
@@ -61,18 +61,18 @@ fn problem(order: Order, exact_bc: bool) -> Problem {
 }
 
 fn exact_b(p: Vec2) -> Vec2 {
-    let f = thick_solenoid_field_cylindrical(R_IN, R_OUT, LEN, J, p[0], p[1]);
+    let f = thick_solenoid_field_cylindrical(R_IN, R_OUT, LEN, J, p.x, p.y);
     Vec2::new(f.b_rho, f.b_z)
 }
 
 fn l2_error(sol: &fem::Solution) -> f64 {
     let err = sol.integrate(5, |q| {
         let b = exact_b(q.x);
-        (q.b[0] - b[0]).powi(2) + (q.b[1] - b[1]).powi(2)
+        (q.b[0] - b.x).powi(2) + (q.b[1] - b.y).powi(2)
     });
     let nrm = sol.integrate(5, |q| {
         let b = exact_b(q.x);
-        b[0] * b[0] + b[1] * b[1]
+        b.x * b.x + b.y * b.y
     });
     (err / nrm).sqrt()
 }
@@ -85,9 +85,9 @@ fn exact_dirichlet_data_is_consistent_with_the_kernel() {
         let bz = ((r + d) * a_phi(r + d, z) - (r - d) * a_phi(r - d, z)) / (2.0 * d * r);
         let br = -(a_phi(r, z + d) - a_phi(r, z - d)) / (2.0 * d);
         let b = exact_b(Vec2::new(r, z));
-        let scale = b[0].abs().max(b[1].abs());
+        let scale = b.x.abs().max(b.y.abs());
         assert!(
-            (bz - b[1]).abs() < 1e-6 * scale && (br - b[0]).abs() < 1e-6 * scale,
+            (bz - b.y).abs() < 1e-6 * scale && (br - b.x).abs() < 1e-6 * scale,
             "{r},{z}: {br},{bz} vs {b:?}"
         );
     }
@@ -161,15 +161,15 @@ fn thick_solenoid_matches_biot_savart_with_orders() {
         let bz = thick_solenoid_axial_field(R_IN, R_OUT, LEN, J, z);
         eprintln!(
             "axis z = {z:.4}: B_z = {:.7} T, exact {bz:.7} T (ΔB/B_centre {:.2e})",
-            b[1],
-            (b[1] - bz) / b_c
+            b.y,
+            (b.y - bz) / b_c
         );
         assert_eq!(a, 0.0);
-        assert_eq!(b[0], 0.0, "B_r must vanish exactly on the axis");
+        assert_eq!(b.x, 0.0, "B_r must vanish exactly on the axis");
         assert!(
-            (b[1] - bz).abs() < 1e-3 * b_c,
+            (b.y - bz).abs() < 1e-3 * b_c,
             "axis z = {z}: {} vs {bz}",
-            b[1]
+            b.y
         );
         checked += 1;
     }

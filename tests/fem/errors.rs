@@ -8,7 +8,7 @@ use fluxmap::mesh::{BoundaryEdge, Mesh2d};
 
 fn square() -> Mesh2d {
     let xs = testmesh::graded(&[0.0, 1.0], &[0.25]);
-    testmesh::rectangle(&xs, &xs, &["air", "coil"], |p| usize::from(p[0] < 0.5))
+    testmesh::rectangle(&xs, &xs, &["air", "coil"], |p| usize::from(p.x < 0.5))
 }
 
 fn ok_problem() -> Problem {
@@ -141,7 +141,7 @@ fn mesh_errors_name_the_element() {
 
     // Axisymmetric mesh with r < 0.
     let xs = testmesh::graded(&[-0.5, 1.0], &[0.25]);
-    let m = testmesh::rectangle(&xs, &xs, &["air", "coil"], |p| usize::from(p[0] < 0.5));
+    let m = testmesh::rectangle(&xs, &xs, &["air", "coil"], |p| usize::from(p.x < 0.5));
     let mut p = ok_problem();
     p.formulation = Formulation::Axisymmetric;
     assert!(matches!(

@@ -52,10 +52,10 @@ fn fcc_hh_axisymmetric_matches_biot_savart_on_the_axis() {
     ] {
         let b = b_at(&sol, n_el, Vec2::new(r, z)).unwrap();
         let e = src.field_and_jacobian(&[fluxmap::math::Vec3::new(r, 0.0, z)])[0].b;
-        let err = ((b[0] - e.x).powi(2) + (b[1] - e.z).powi(2)).sqrt() / 4.0;
+        let err = ((b.x - e.x).powi(2) + (b.y - e.z).powi(2)).sqrt() / 4.0;
         eprintln!(
             "(r, z) = ({r}, {z}): FEM ({:.6}, {:.6}) T, Biot–Savart ({:.6}, {:.6}) T, |Δ|/4T = {err:.2e}",
-            b[0], b[1], e.x, e.z
+            b.x, b.y, e.x, e.z
         );
         worst = worst.max(err);
     }

@@ -62,7 +62,7 @@ fn kelvin_mesh(r_dom: f64, h: f64) -> (Mesh2d, Vec<(usize, usize)>, usize) {
         .zip(&kel.boundary_edges)
         .map(|(a, b)| {
             let (pa, pb) = (inner.nodes[a.nodes[0]], kel.nodes[b.nodes[0]]);
-            assert!((pa[0] - pb[0]).abs() < 1e-12 && (pa[1] - pb[1]).abs() < 1e-12);
+            assert!((pa.x - pb.x).abs() < 1e-12 && (pa.y - pb.y).abs() < 1e-12);
             (a.nodes[0], b.nodes[0] + off)
         })
         .collect();
@@ -90,7 +90,7 @@ fn error_near_magnet(sol: &fem::Solution) -> f64 {
             return 0.0;
         }
         let b = exact_b(q.x, q.region == 0);
-        (q.b[0] - b[0]).powi(2) + (q.b[1] - b[1]).powi(2)
+        (q.b[0] - b.x).powi(2) + (q.b[1] - b.y).powi(2)
     });
     let nrm = sol.integrate(8, |q| {
         let r = (q.x[0] * q.x[0] + q.x[1] * q.x[1]).sqrt();
@@ -98,7 +98,7 @@ fn error_near_magnet(sol: &fem::Solution) -> f64 {
             return 0.0;
         }
         let b = exact_b(q.x, q.region == 0);
-        b[0] * b[0] + b[1] * b[1]
+        b.x * b.x + b.y * b.y
     });
     (err / nrm).sqrt()
 }

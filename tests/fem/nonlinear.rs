@@ -259,11 +259,11 @@ fn jacobian_is_the_derivative_of_the_residual() {
         let free_coords: Vec<Vec2> = disc.free_dofs().iter().map(|&d| coords[d]).collect();
         let u_free: Vec<f64> = free_coords
             .iter()
-            .map(|p| amp * (1.0 - p[0] * p[0]) * (1.0 - p[1] * p[1]) * (3.0 * p[0] + 1.0).sin())
+            .map(|p| amp * (1.0 - p.x * p.x) * (1.0 - p.y * p.y) * (3.0 * p.x + 1.0).sin())
             .collect();
         let v_free: Vec<f64> = free_coords
             .iter()
-            .map(|p| (2.0 * p[1]).cos() * (1.0 - p[0] * p[0]))
+            .map(|p| (2.0 * p.y).cos() * (1.0 - p.x * p.x))
             .collect();
         let u = disc.expand(&u_free);
         let mut r0 = vec![0.0; nf];
@@ -329,14 +329,14 @@ fn newton_converges_quadratically_on_saturated_ecore() {
         let b_ideal = MU0 * 100.0 * 1000.0 / 0.04;
         eprintln!(
             "  gap B = {:.4} T (ideal-iron bound μ0NI/g = {b_ideal:.3} T)",
-            (b[0] * b[0] + b[1] * b[1]).sqrt()
+            b.norm()
         );
         let iron_b_max = sol
             .b_elements()
             .iter()
             .enumerate()
             .filter(|(e, _)| sol.region_names()[sol.element_region(*e)] == "iron")
-            .map(|(_, b)| (b[0] * b[0] + b[1] * b[1]).sqrt())
+            .map(|(_, b)| b.norm())
             .fold(0.0, f64::max);
         eprintln!("  max |B| in iron {iron_b_max:.3} T");
         assert!(
@@ -411,9 +411,9 @@ fn plunger(h: f64, order: Order) -> (fluxmap::mesh::Mesh2d, Problem) {
         &[3.0 * h, h, h, h, 3.0 * h],
     );
     let mesh = testmesh::rectangle(&rs, &zs, &["air", "iron", "coil"], |p| {
-        if p[0] < 0.3 && p[1].abs() < 0.6 {
+        if p.x < 0.3 && p.y.abs() < 0.6 {
             1
-        } else if p[0] > 0.4 && p[0] < 0.5 && p[1].abs() < 0.5 {
+        } else if p.x > 0.4 && p.x < 0.5 && p.y.abs() < 0.5 {
             2
         } else {
             0
@@ -455,8 +455,8 @@ fn axisymmetric_iron_plunger_newton() {
         .unwrap();
     let lam = sol.space().geometry(e).barycentric(Vec2::zeros());
     let (_, b) = sol.eval_in_element(e, lam).unwrap();
-    eprintln!("plunger centre (axis): B = ({:.2e}, {:.4}) T", b[0], b[1]);
-    assert!(b[1] > 2.1 && b[0].abs() < 1e-9 * b[1]);
+    eprintln!("plunger centre (axis): B = ({:.2e}, {:.4}) T", b.x, b.y);
+    assert!(b.y > 2.1 && b.x.abs() < 1e-9 * b.y);
 }
 
 #[test]

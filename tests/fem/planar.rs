@@ -32,7 +32,7 @@ fn b_error(
         .map(|e| {
             let g = space.geometry(e);
             let c = g.point(&[1.0 / 3.0; 3]);
-            keep((c[0] * c[0] + c[1] * c[1]).sqrt())
+            keep(c.norm())
         })
         .collect();
     let err = sol.integrate(8, |q| {
@@ -40,14 +40,14 @@ fn b_error(
             return 0.0;
         }
         let b = exact(q.x, q.region);
-        (q.b[0] - b[0]).powi(2) + (q.b[1] - b[1]).powi(2)
+        (q.b[0] - b.x).powi(2) + (q.b[1] - b.y).powi(2)
     });
     let nrm = sol.integrate(8, |q| {
         if !sel[q.element] {
             return 0.0;
         }
         let b = exact(q.x, q.region);
-        b[0] * b[0] + b[1] * b[1]
+        b.x * b.x + b.y * b.y
     });
     (err / nrm).sqrt()
 }
@@ -77,7 +77,7 @@ const R_OUT: f64 = 2.0;
 const J0: f64 = 1.0e6;
 
 fn conductor_a(p: Vec2) -> f64 {
-    let r2 = p[0] * p[0] + p[1] * p[1];
+    let r2 = p.x * p.x + p.y * p.y;
     if r2 <= A_W * A_W {
         -MU0 * J0 * r2 / 4.0
     } else {
@@ -86,14 +86,14 @@ fn conductor_a(p: Vec2) -> f64 {
 }
 
 fn conductor_b(p: Vec2, region: usize) -> Vec2 {
-    let r2 = p[0] * p[0] + p[1] * p[1];
+    let r2 = p.x * p.x + p.y * p.y;
     // B_θ = μ0 J r/2 inside, μ0 J a²/(2r) outside; B = B_θ (−sinθ, cosθ) = (B_θ/r)(−y, x).
     let f = if region == 0 {
         MU0 * J0 / 2.0
     } else {
         MU0 * J0 * A_W * A_W / (2.0 * r2)
     };
-    Vec2::new(-f * p[1], f * p[0])
+    Vec2::new(-f * p.y, f * p.x)
 }
 
 fn conductor(order: Order, h: f64) -> fem::Solution {
@@ -190,7 +190,7 @@ fn magnetized_cylinder_uniform_inside_dipole_outside() {
         .unwrap();
     let b = s.b_in_element(e0, Vec2::new(1e-9, 1e-9)).unwrap();
     let b_exact = MU0 * HC / 2.0;
-    let rel = ((b[0] - b_exact * ALPHA.cos()).powi(2) + (b[1] - b_exact * ALPHA.sin()).powi(2))
+    let rel = ((b.x - b_exact * ALPHA.cos()).powi(2) + (b.y - b_exact * ALPHA.sin()).powi(2))
         .sqrt()
         / b_exact;
     eprintln!(
@@ -252,7 +252,7 @@ fn shell_coeffs() -> [f64; 4] {
 
 fn shell_exact(p: Vec2, region: usize) -> (f64, Vec2) {
     let [c1, c2, d2, d3] = shell_coeffs();
-    let (x, y) = (p[0], p[1]);
+    let (x, y) = (p.x, p.y);
     let r2 = x * x + y * y;
     // A = (c r + d/r) sinθ = c y + d y / r².
     let (c, d) = match region {

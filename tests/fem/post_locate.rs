@@ -198,7 +198,7 @@ fn probe_matches_element_evaluation_and_samples() {
     assert_eq!(l.len(), 39);
     assert!((l[38].s - 3.8).abs() < 1e-12 && l[0].point == Vec2::new(-1.9, 0.0));
     let mid = &l[19];
-    assert!(((mid.b[0] - ex[0]).abs() + (mid.b[1] - ex[1]).abs()) / (MU0 * HC) < 1e-3);
+    assert!(((mid.b[0] - ex.x).abs() + (mid.b[1] - ex.y).abs()) / (MU0 * HC) < 1e-3);
 
     // Errors: outside the mesh, bad parameters.
     match fem::sample_circle(&probe, Vec2::zeros(), 2.5, 8) {
@@ -230,7 +230,7 @@ fn nodal_b_reproduces_uniform_and_linear_fields() {
     let (bx, by) = (0.3, -1.2);
     let xs = testmesh::graded(&[0.0, 0.4, 1.0], &[0.05, 0.11]);
     let ys = testmesh::graded(&[0.0, 0.5], &[0.07]);
-    let mesh = testmesh::rectangle(&xs, &ys, &["left", "right"], |c| usize::from(c[0] > 0.4));
+    let mesh = testmesh::rectangle(&xs, &ys, &["left", "right"], |c| usize::from(c.x > 0.4));
     for order in [Order::P1, Order::P2] {
         let mut problem = Problem::new(Formulation::Planar { depth: 1.0 }, order)
             .region("left", RegionSpec::air())
@@ -238,7 +238,7 @@ fn nodal_b_reproduces_uniform_and_linear_fields() {
         for b in ["xmin", "xmax", "ymin", "ymax"] {
             problem = problem.boundary(
                 b,
-                BoundaryCondition::DirichletFn(PointFn::new(move |p| bx * p[1] - by * p[0])),
+                BoundaryCondition::DirichletFn(PointFn::new(move |p| bx * p.y - by * p.x)),
             );
         }
         let sol = fem::solve(&mesh, &problem, &SolveOptions::default()).unwrap();
@@ -246,7 +246,7 @@ fn nodal_b_reproduces_uniform_and_linear_fields() {
         assert_eq!(nb.len(), mesh.nodes.len());
         let worst = nb
             .iter()
-            .map(|b| (b[0] - bx).abs().max((b[1] - by).abs()))
+            .map(|b| (b.x - bx).abs().max((b.y - by).abs()))
             .fold(0.0, f64::max);
         assert!(
             worst < 1e-9,
@@ -257,12 +257,12 @@ fn nodal_b_reproduces_uniform_and_linear_fields() {
         let n_iface = mesh
             .nodes
             .iter()
-            .filter(|p| (p[0] - 0.4).abs() < 1e-12)
+            .filter(|p| (p.x - 0.4).abs() < 1e-12)
             .count();
         assert_eq!(rf.len(), mesh.nodes.len() + n_iface);
         for (k, b) in rf.values.iter().enumerate() {
             assert!(
-                (b[0] - bx).abs() < 1e-9 && (b[1] - by).abs() < 1e-9,
+                (b.x - bx).abs() < 1e-9 && (b.y - by).abs() < 1e-9,
                 "entry {k}"
             );
         }
@@ -281,7 +281,7 @@ fn nodal_b_reproduces_uniform_and_linear_fields() {
     for b in ["xmin", "xmax", "ymin", "ymax"] {
         problem = problem.boundary(
             b,
-            BoundaryCondition::DirichletFn(PointFn::new(|p| p[1] * p[1])),
+            BoundaryCondition::DirichletFn(PointFn::new(|p| p.y * p.y)),
         );
     }
     let sol = fem::solve(&mesh, &problem, &SolveOptions::default()).unwrap();
@@ -290,7 +290,7 @@ fn nodal_b_reproduces_uniform_and_linear_fields() {
         .nodes
         .iter()
         .zip(&nb)
-        .map(|(p, b)| (b[0] - 2.0 * p[1]).abs().max(b[1].abs()))
+        .map(|(p, b)| (b.x - 2.0 * p.y).abs().max(b.y.abs()))
         .fold(0.0, f64::max);
     assert!(
         worst < 1e-8,

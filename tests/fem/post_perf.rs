@@ -41,14 +41,14 @@ fn post_timings_1e6_triangles() {
     // Check: the hit element's cell is the point's cell.
     let h = 1.0 / (n - 1) as f64;
     for (p, hit) in pts.iter().zip(&hits) {
-        let outside = p[0] < 0.0 || p[0] > 1.0 || p[1] < 0.0 || p[1] > 1.0;
+        let outside = p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0;
         match hit {
             None => assert!(outside, "{p:?} not found"),
             Some((e, _)) => {
                 assert!(!outside);
                 let cell = e / 2;
                 let (i, j) = (cell % (n - 1), cell / (n - 1));
-                let (ci, cj) = ((p[0] / h).floor() as usize, (p[1] / h).floor() as usize);
+                let (ci, cj) = ((p.x / h).floor() as usize, (p.y / h).floor() as usize);
                 assert!(i.abs_diff(ci.min(n - 2)) <= 1 && j.abs_diff(cj.min(n - 2)) <= 1);
             }
         }
@@ -119,8 +119,8 @@ fn post_timings_1e6_triangles() {
         .unwrap();
         eprintln!(
             "force {w:?}: F = ({:.6}, {:.6}) N/m, τ = {:.2e} N, {} shell elements, {:.0} ms",
-            ft.force[0],
-            ft.force[1],
+            ft.force.x,
+            ft.force.y,
             ft.torque,
             ft.shell_elements,
             t.elapsed().as_secs_f64() * 1e3
@@ -131,6 +131,6 @@ fn post_timings_1e6_triangles() {
     let fm = (fs[0][0] * fs[0][0] + fs[0][1] * fs[0][1]).sqrt();
     assert!(fm > 1e-3 * scale);
     for f in &fs[1..] {
-        assert!((f[0] - fs[0][0]).abs() + (f[1] - fs[0][1]).abs() < 1e-4 * fm);
+        assert!((f.x - fs[0][0]).abs() + (f.y - fs[0][1]).abs() < 1e-4 * fm);
     }
 }

@@ -84,10 +84,10 @@ fn force_between_parallel_conductors() {
     let bare = MU0 * I1 * I2 / (2.0 * PI * D);
     eprintln!(
         "exact F_x on w2 = {:.6} N/m (bare μ0 I1 I2/(2π d) = {bare:.6}, image correction {:.3} %)",
-        exact[0],
-        100.0 * (exact[0] + bare) / bare
+        exact.x,
+        100.0 * (exact.x + bare) / bare
     );
-    assert!(exact[0] < 0.0 && exact[1] == 0.0);
+    assert!(exact.x < 0.0 && exact.y == 0.0);
     let mut table = Vec::new();
     for order in [Order::P1, Order::P2] {
         let mut errs = Vec::new();
@@ -99,17 +99,17 @@ fn force_between_parallel_conductors() {
             let dt = t0.elapsed();
             let f1 = fem::region_force_torque(&sol, &problem, &["w1"], Vec2::new(-D / 2.0, 0.0))
                 .unwrap();
-            let err = ((f2.force[0] - exact[0]).powi(2) + f2.force[1].powi(2)).sqrt() / bare;
+            let err = ((f2.force.x - exact.x).powi(2) + f2.force.y.powi(2)).sqrt() / bare;
             eprintln!(
                 "{order:?} h = a/{:.0}: {} elements, F(w2) = ({:.6}, {:.2e}) N/m, rel err \
                  {err:.2e}; F(w1) = ({:.6}, {:.2e}); torque about own centre {:.2e} N; \
                  {} shell elements, {:.2} ms",
                 A_W / h,
                 sol.space().n_elements(),
-                f2.force[0],
-                f2.force[1],
-                f1.force[0],
-                f1.force[1],
+                f2.force.x,
+                f2.force.y,
+                f1.force.x,
+                f1.force.y,
                 f2.torque,
                 f2.shell_elements,
                 dt.as_secs_f64() * 1e3
@@ -120,9 +120,9 @@ fn force_between_parallel_conductors() {
             let inv = |p: Vec2| Vec2::new(R_OUT * R_OUT / p.x, 0.0);
             let exact_w1 = line_force(p1, I1, &[(p2, I2), (inv(p2), -I2), (inv(p1), -I1)]).x;
             assert!(
-                (f1.force[0] - exact_w1).abs() < 0.05 * bare,
+                (f1.force.x - exact_w1).abs() < 0.05 * bare,
                 "F(w1) = {} vs {exact_w1}",
-                f1.force[0]
+                f1.force.x
             );
             // A round conductor has no torque about its own axis.
             assert!(f2.torque.abs() < 1e-2 * bare * A_W, "torque {}", f2.torque);
@@ -166,17 +166,17 @@ fn force_independent_of_shell_choice() {
         )
         .unwrap();
         let dt = t0.elapsed();
-        let err = (f.force[0] - exact[0]).abs() / bare;
+        let err = (f.force.x - exact.x).abs() / bare;
         eprintln!(
             "{w:?}: F_x = {:.6} N/m, rel err {err:.2e}, {} shell elements, area {:.3e} m², \
              {:.2} ms",
-            f.force[0],
+            f.force.x,
             f.shell_elements,
             f.shell_area,
             dt.as_secs_f64() * 1e3
         );
         assert!(err < 2e-3, "{w:?}: rel err {err}");
-        vals.push(f.force[0]);
+        vals.push(f.force.x);
     }
     let spread = vals.iter().cloned().fold(f64::MIN, f64::max)
         - vals.iter().cloned().fold(f64::MAX, f64::min);
@@ -200,7 +200,7 @@ fn virtual_work_cross_check() {
     for (k, s) in [1.0, -1.0].iter().enumerate() {
         let mut m = mesh.clone();
         for (n, p) in m.nodes.iter_mut().enumerate() {
-            p[0] += s * delta * w.g[n];
+            p.x += s * delta * w.g[n];
         }
         wc[k] = fem::solve(&m, &problem, &SolveOptions::default())
             .unwrap()
@@ -209,7 +209,8 @@ fn virtual_work_cross_check() {
     let f_vw = (wc[0] - wc[1]) / (2.0 * delta);
     let f_mst = fem::region_force_torque(&sol, &problem, &["w2"], Vec2::zeros())
         .unwrap()
-        .force[0];
+        .force
+        .x;
     let exact = exact_force_w2()[0];
     eprintln!(
         "virtual work F_x = {f_vw:.6} N/m, stress tensor {f_mst:.6}, exact {exact:.6} \
@@ -239,7 +240,7 @@ fn magnet_case(
         .map(|e| {
             let t = mesh.triangles[e];
             let (a, b, c) = (mesh.nodes[t[0]], mesh.nodes[t[1]], mesh.nodes[t[2]]);
-            0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
+            0.5 * ((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y))
         })
         .sum();
     let (bx, by) = (b0 * phi_b.cos(), b0 * phi_b.sin());
@@ -252,7 +253,7 @@ fn magnet_case(
         .boundary(
             "outer",
             // Uniform applied field: A = B0x y − B0y x.
-            BoundaryCondition::DirichletFn(PointFn::new(move |p| bx * p[1] - by * p[0])),
+            BoundaryCondition::DirichletFn(PointFn::new(move |p| bx * p.y - by * p.x)),
         );
     let sol = fem::solve(&mesh, &problem, &SolveOptions::default()).expect("magnet solve");
     (problem, sol, area)
@@ -298,7 +299,7 @@ fn torque_on_magnet_in_uniform_field() {
         let exact = s * HC * b0 * (phi - alpha).sin();
         let scale = s * HC * b0;
         let err = (ft.torque - exact).abs() / scale;
-        let ferr = (ft.force[0].abs() + ft.force[1].abs()) * A_M / scale;
+        let ferr = (ft.force.x.abs() + ft.force.y.abs()) * A_M / scale;
         eprintln!(
             "μr = 1, α = {alpha:.3}, φ_B = {phi:.3}: τ = {:.6} N, exact S·M·B0·sin = {exact:.6} \
              (rel err {err:.1e}), |F|·a/(S M B0) = {ferr:.1e}",
@@ -322,7 +323,7 @@ fn torque_on_magnet_in_uniform_field() {
                 let ft =
                     fem::region_force_torque(&sol, &problem, &["magnet"], Vec2::zeros()).unwrap();
                 let err = (ft.torque - exact).abs() / scale;
-                let ferr = (ft.force[0].abs() + ft.force[1].abs()) * A_M / scale;
+                let ferr = (ft.force.x.abs() + ft.force.y.abs()) * A_M / scale;
                 eprintln!(
                     "μr = {mu_r}, {order:?}, α = {alpha:.3}, φ_B = {phi:.3}, h = {h}: τ = {:.3} N, \
                      exact {exact:.3} (rel err {err:.2e}), |F|·a/(πa² M B0) = {ferr:.1e}",
@@ -368,9 +369,9 @@ fn lone_magnet_has_no_force_or_torque() {
         .unwrap();
         eprintln!(
             "lone magnet {w:?}: F = ({:.2e}, {:.2e}) N/m, τ = {:.2e} N (scale S·M·Br = {scale:.3e})",
-            ft.force[0], ft.force[1], ft.torque
+            ft.force.x, ft.force.y, ft.torque
         );
-        assert!(ft.force[0].abs() + ft.force[1].abs() < 1e-4 * scale / A_M);
+        assert!(ft.force.x.abs() + ft.force.y.abs() < 1e-4 * scale / A_M);
         assert!(ft.torque.abs() < 1e-4 * scale);
     }
 }
@@ -445,5 +446,5 @@ fn stress_errors_name_the_problem() {
     );
     // Including the iron in the body is fine (and, centred, gives ≈ 0).
     let ft = fem::region_force_torque(&sol, &problem, &["magnet", "iron"], Vec2::zeros()).unwrap();
-    assert!(ft.force[0].abs() + ft.force[1].abs() < 1e-6 * HC * HC * MU0);
+    assert!(ft.force.x.abs() + ft.force.y.abs() < 1e-6 * HC * HC * MU0);
 }

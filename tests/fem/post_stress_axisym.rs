@@ -46,7 +46,7 @@ fn exact_force() -> f64 {
 }
 
 fn in_coil(p: Vec2, zc: f64) -> bool {
-    p[0] > R_IN && p[0] < R_OUT && (p[1] - zc).abs() < 0.5 * LEN
+    p.x > R_IN && p.x < R_OUT && (p.y - zc).abs() < 0.5 * LEN
 }
 
 fn mesh(h: f64) -> Mesh2d {
@@ -65,7 +65,7 @@ fn mesh(h: f64) -> Mesh2d {
             1
         } else if in_coil(c, Z2) {
             2
-        } else if c[0] < R_IN && (c[1] - Z2).abs() < 0.5 * LEN {
+        } else if c.x < R_IN && (c.y - Z2).abs() < 0.5 * LEN {
             3 // the air column inside coil 2, from the axis
         } else {
             0
@@ -76,7 +76,7 @@ fn mesh(h: f64) -> Mesh2d {
 fn problem(order: Order) -> Problem {
     let area = (R_OUT - R_IN) * LEN;
     let bc = BoundaryCondition::DirichletFn(PointFn::new(|p| {
-        a_coil(J1, p[0], p[1] - Z1) + a_coil(J2, p[0], p[1] - Z2)
+        a_coil(J1, p.x, p.y - Z1) + a_coil(J2, p.x, p.y - Z2)
     }));
     let mut p = Problem::new(Formulation::Axisymmetric, order)
         .region("air", RegionSpec::air())
@@ -118,9 +118,9 @@ fn axial_force_between_coaxial_coils() {
                     &StressOptions { weight: w },
                 )
                 .unwrap();
-                assert_eq!(ft.force[0], 0.0);
+                assert_eq!(ft.force.x, 0.0);
                 assert_eq!(ft.torque, 0.0);
-                fz.push(ft.force[1]);
+                fz.push(ft.force.y);
             }
             let err = (fz[1] - exact).abs() / exact.abs();
             let spread = (fz.iter().cloned().fold(f64::MIN, f64::max)
@@ -172,13 +172,14 @@ fn axial_force_virtual_work_cross_check() {
     let w = fem::shell_weight(&sol, &pb, &["coil2"], ShellWeight::Layers(2)).unwrap();
     let f_mst = fem::stress::stress_integral(&sol, &w, Vec2::zeros())
         .unwrap()
-        .force[1];
+        .force
+        .y;
     let delta = 1e-3 * h;
     let mut pi = Vec2::zeros();
     for (k, s) in [1.0, -1.0].iter().enumerate() {
         let mut md = m.clone();
         for (n, p) in md.nodes.iter_mut().enumerate() {
-            p[1] += s * delta * w.g[n];
+            p.y += s * delta * w.g[n];
         }
         let sd = fem::solve(&md, &pb, &SolveOptions::default()).unwrap();
         let work: f64 = ["c1", "c2"]
@@ -211,15 +212,17 @@ fn axial_force_on_a_body_touching_the_axis() {
         .nodes
         .iter()
         .zip(&w.g)
-        .filter(|(p, g)| p[0] == 0.0 && **g == 1.0)
+        .filter(|(p, g)| p.x == 0.0 && **g == 1.0)
         .count();
     assert!(on_axis > 0, "body should reach the axis");
     let f = fem::stress::stress_integral(&sol, &w, Vec2::zeros())
         .unwrap()
-        .force[1];
+        .force
+        .y;
     let f_coil = fem::region_force_torque(&sol, &pb, &["coil2"], Vec2::zeros())
         .unwrap()
-        .force[1];
+        .force
+        .y;
     eprintln!(
         "body touching the axis: F_z = {f:.6} N, coil alone {f_coil:.6} N, exact {exact:.6} N \
          (rel err {:.2e})",

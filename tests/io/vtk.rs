@@ -351,7 +351,7 @@ fn fem2d_vtu_nodal_field_keeps_interface_jumps() {
         let r = radius(p);
         if !(on(r, a) || on(r, b)) {
             interior_diff =
-                interior_diff.max((b_vtu[0] - b_avg[0]).abs() + (b_vtu[1] - b_avg[1]).abs());
+                interior_diff.max((b_vtu.x - b_avg.x).abs() + (b_vtu.y - b_avg.y).abs());
             continue;
         }
         let reg = point_region[k].unwrap();

@@ -334,7 +334,7 @@ fn dangling_curve_inside_a_face_is_allowed() {
         .filter(|e| e.tag == c)
         .map(|e| {
             let (p, q) = (m.nodes[e.nodes[0]], m.nodes[e.nodes[1]]);
-            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+            (p - q).norm()
         })
         .sum();
     assert!((crack - 0.4).abs() < 1e-12, "{crack}");

@@ -100,7 +100,7 @@ fn check_frozen(m: &Mesh2d, rep: &MeshReport, n: usize, center: Vec2) -> Vec<(us
         let want = TAU * k as f64 / n as f64;
         assert!((a - want).abs() <= 1e-12, "node {k}: angle {a} vs {want}");
         let p = m.nodes[v];
-        let r = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
+        let r = (p - center).norm();
         assert!(
             (r - R).abs() <= 1e-15,
             "node {k} off the circle by {}",
@@ -130,7 +130,7 @@ fn device_and_kelvin_disk_pair_node_by_node() {
     for &[i, j] in &pairs {
         let p = dm.nodes[i];
         let q = km.nodes[j];
-        assert!((p[0] - (q[0] - 0.2)).abs() < 1e-15 && (p[1] - q[1]).abs() < 1e-15);
+        assert!((p.x - (q.x - 0.2)).abs() < 1e-15 && (p.y - q.y).abs() < 1e-15);
     }
     // The inner structure is still refined to its sizes.
     assert!(dm.nodes.len() > 20 * n);
@@ -197,7 +197,7 @@ fn kelvin_disk_sweep_terminates_with_quality() {
                 let far = (0..m.triangles.len())
                     .filter(|&t| {
                         let c = centroid(&m, t);
-                        ((c[0] - 0.2).powi(2) + c[1].powi(2)).sqrt() < R - 2.5 * s
+                        ((c.x - 0.2).powi(2) + c.y.powi(2)).sqrt() < R - 2.5 * s
                     })
                     .map(|t| area(&m, t))
                     .fold(0.0f64, f64::max);

@@ -771,17 +771,17 @@ fn reads_a_mesh_made_by_gmsh() {
     // Region assignment: the disc's triangles lie inside r = 0.2.
     for t in 0..m.triangles.len() {
         let c = centroid(&m, t);
-        let inside = ((c[0] - 0.5).powi(2) + (c[1] - 0.5).powi(2)).sqrt() < 0.2;
+        let inside = ((c.x - 0.5).powi(2) + (c.y - 0.5).powi(2)).sqrt() < 0.2;
         assert_eq!(region_of(&m, t) == "disc", inside);
     }
     // The circle's edges are tagged 1 ("boundary4"), the square's 0.
     for e in &m.boundary_edges {
         let p = m.nodes[e.nodes[0]];
-        let r = ((p[0] - 0.5).powi(2) + (p[1] - 0.5).powi(2)).sqrt();
+        let r = ((p.x - 0.5).powi(2) + (p.y - 0.5).powi(2)).sqrt();
         if e.tag == 1 {
             assert!((r - 0.2).abs() < 1e-9);
         } else {
-            assert!(p[0] == 0.0 || p[0] == 1.0 || p[1] == 0.0 || p[1] == 1.0);
+            assert!(p.x == 0.0 || p.x == 1.0 || p.y == 0.0 || p.y == 1.0);
         }
     }
     // The square's boundary is closed: loop area 1.

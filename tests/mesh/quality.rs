@@ -54,7 +54,7 @@ fn square_with_hole_is_constrained_delaunay_with_25_degrees() {
     // No triangle inside the hole.
     for t in 0..m.triangles.len() {
         let c = centroid(&m, t);
-        assert!(!(c[0] > 0.4 && c[0] < 0.6 && c[1] > 0.4 && c[1] < 0.6));
+        assert!(!(c.x > 0.4 && c.x < 0.6 && c.y > 0.4 && c.y < 0.6));
     }
     // All 8 corners are nodes; the boundary loops enclose the exact areas.
     assert_eq!(input_points_are_nodes(&g, &m), 8);
@@ -64,9 +64,9 @@ fn square_with_hole_is_constrained_delaunay_with_25_degrees() {
     for e in &m.boundary_edges {
         for &i in &e.nodes {
             let p = m.nodes[i];
-            let on_outer = p[0] == 0.0 || p[0] == 1.0 || p[1] == 0.0 || p[1] == 1.0;
-            let on_hole = ((p[0] == 0.4 || p[0] == 0.6) && (0.4..=0.6).contains(&p[1]))
-                || ((p[1] == 0.4 || p[1] == 0.6) && (0.4..=0.6).contains(&p[0]));
+            let on_outer = p.x == 0.0 || p.x == 1.0 || p.y == 0.0 || p.y == 1.0;
+            let on_hole = ((p.x == 0.4 || p.x == 0.6) && (0.4..=0.6).contains(&p.y))
+                || ((p.y == 0.4 || p.y == 0.6) && (0.4..=0.6).contains(&p.x));
             assert!(if e.tag == 0 { on_outer } else { on_hole }, "{p:?}");
         }
     }
@@ -124,7 +124,7 @@ fn square_with_circular_inclusion_regions_and_areas() {
     // Region assignment by centroid.
     for t in 0..m.triangles.len() {
         let p = centroid(&m, t);
-        let inside = ((p[0] - 0.5).powi(2) + (p[1] - 0.5).powi(2)).sqrt() < 0.2;
+        let inside = ((p.x - 0.5).powi(2) + (p.y - 0.5).powi(2)).sqrt() < 0.2;
         let want = if inside { disc } else { plate };
         assert_eq!(m.triangle_region[t] as usize, want, "triangle {t} at {p:?}");
     }
@@ -139,7 +139,7 @@ fn square_with_circular_inclusion_regions_and_areas() {
     // Interface edges are oriented along the circle (counter-clockwise).
     for e in m.boundary_edges.iter().filter(|e| e.tag == c) {
         let (a, b) = (m.nodes[e.nodes[0]], m.nodes[e.nodes[1]]);
-        let cr = (a[0] - 0.5) * (b[1] - 0.5) - (a[1] - 0.5) * (b[0] - 0.5);
+        let cr = (a.x - 0.5) * (b.y - 0.5) - (a.y - 0.5) * (b.x - 0.5);
         assert!(cr > 0.0);
     }
 }
@@ -167,7 +167,7 @@ fn annulus_with_hole_label() {
     check_on_circle(&m, i, Vec2::new(0.1, -0.2), 0.5);
     for t in 0..m.triangles.len() {
         let p = centroid(&m, t);
-        let r = ((p[0] - 0.1).powi(2) + (p[1] + 0.2).powi(2)).sqrt();
+        let r = ((p.x - 0.1).powi(2) + (p.y + 0.2).powi(2)).sqrt();
         assert!(r > 0.5 && r < 1.0);
     }
 }
@@ -200,11 +200,11 @@ fn arcs_by_points_and_angle() {
     assert!((areas[qu] - PI / 4.0).abs() < 2e-3);
     for t in 0..m.triangles.len() {
         let p = centroid(&m, t);
-        assert!((p[0] * p[0] + p[1] * p[1]).sqrt() < 1.0);
-        let want = if p[1] > 0.0 { up } else { qu };
+        assert!(p.norm() < 1.0);
+        let want = if p.y > 0.0 { up } else { qu };
         assert_eq!(m.triangle_region[t] as usize, want);
-        if p[1] < 0.0 {
-            assert!(p[0] > 0.0);
+        if p.y < 0.0 {
+            assert!(p.x > 0.0);
         }
     }
 }
@@ -296,7 +296,7 @@ fn grading_bounds_neighbour_size_ratio() {
     let h0 = 2.0 * std::f64::consts::PI * 0.01 / 72.0;
     for t in 0..m.triangles.len() {
         let c = centroid(&m, t);
-        let d = (c[0] * c[0] + c[1] * c[1]).sqrt() - 0.01;
+        let d = c.norm() - 0.01;
         let a = area(&m, t);
         let hmax = (h0 + 0.2 * d).min(0.2);
         assert!(
@@ -392,7 +392,7 @@ fn small_input_angles_terminate_and_stay_local() {
         for t in 0..m.triangles.len() {
             if min_angle_deg(&m, t) < 25.0 {
                 let c = centroid(&m, t);
-                let r = (c[0] * c[0] + c[1] * c[1]).sqrt();
+                let r = c.norm();
                 assert!(r < 1.0 * h, "{name}: skinny triangle at r = {r}");
                 nbad += 1;
             }

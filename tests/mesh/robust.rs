@@ -75,9 +75,7 @@ fn random_circular_inclusions() {
         assert!((a - 1.0).abs() < 1e-12, "trial {trial}: area {a}");
         for t in 0..m.triangles.len() {
             let p = centroid(&m, t);
-            let inside = circles
-                .iter()
-                .position(|(c, r)| ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt() < *r);
+            let inside = circles.iter().position(|(c, r)| (p - c).norm() < *r);
             let want = match inside {
                 Some(k) => format!("c{k}"),
                 None => "matrix".to_string(),
@@ -125,7 +123,7 @@ fn checkerboard_of_shared_edges() {
     assert!((areas[0] - 0.18).abs() < 1e-13 && (areas[1] - 0.18).abs() < 1e-13);
     for t in 0..m.triangles.len() {
         let p = centroid(&m, t);
-        let (i, j) = ((p[1] / 0.1) as usize, (p[0] / 0.1) as usize);
+        let (i, j) = ((p.y / 0.1) as usize, (p.x / 0.1) as usize);
         let want = if (i + j) % 2 == 0 { "black" } else { "white" };
         assert_eq!(region_of(&m, t), want);
     }
@@ -135,7 +133,7 @@ fn checkerboard_of_shared_edges() {
         .iter()
         .map(|e| {
             let (a, b) = (m.nodes[e.nodes[0]], m.nodes[e.nodes[1]]);
-            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+            (a - b).norm()
         })
         .sum();
     assert!((len - 2.0 * 7.0 * 0.6).abs() < 1e-12, "{len}");
@@ -210,7 +208,7 @@ fn many_concentric_rings() {
     let m = mesh_ok(&g);
     for t in 0..m.triangles.len() {
         let c = centroid(&m, t);
-        let k = ((c[0] * c[0] + c[1] * c[1]).sqrt() / 0.1) as usize;
+        let k = (c.norm() / 0.1) as usize;
         assert_eq!(region_of(&m, t), format!("r{k}"));
     }
     check_on_circle(&m, outer, Vec2::zeros(), 1.2);
@@ -240,7 +238,7 @@ fn nearly_touching_arcs_are_resolved() {
         check_on_circle(&m, ti, Vec2::zeros(), r);
         for t in 0..m.triangles.len() {
             let c = centroid(&m, t);
-            let rr = (c[0] * c[0] + c[1] * c[1]).sqrt();
+            let rr = c.norm();
             assert_eq!(region_of(&m, t), if rr < r { "core" } else { "ring" });
         }
     }
