@@ -11,22 +11,23 @@ use fluxmap::fem::{
     testmesh,
 };
 use fluxmap::math::MU0;
+use fluxmap::math::Vec2;
 use fluxmap::mesh::{BoundaryEdge, Mesh2d};
 
 const HC: f64 = 8.0e5;
 
 /// Exact field of the cylinder (radius 1) magnetized along +x, by mesh region.
-fn exact_b(p: [f64; 2], inside: bool) -> [f64; 2] {
+fn exact_b(p: Vec2, inside: bool) -> Vec2 {
     let m = HC;
     if inside {
-        return [MU0 * m / 2.0, 0.0];
+        return Vec2::new(MU0 * m / 2.0, 0.0);
     }
-    let (x, y) = (p[0], p[1]);
+    let (x, y) = (p.x, p.y);
     let r2 = x * x + y * y;
     let s = m * y;
     let ax = MU0 / 2.0 * (-2.0 * x * s / (r2 * r2));
     let ay = MU0 / 2.0 * (m / r2 - 2.0 * y * s / (r2 * r2));
-    [ay, -ax]
+    Vec2::new(ay, -ax)
 }
 
 /// Interior disk of radius `r_dom` (magnet radius 1) plus its Kelvin disk centred at
@@ -39,7 +40,8 @@ fn kelvin_mesh(r_dom: f64, h: f64) -> (Mesh2d, Vec<(usize, usize)>, usize) {
     m.boundary_names = vec!["outer".into(), "kelvin_outer".into()];
     let off = m.nodes.len();
     let cx = 10.0 * r_dom;
-    m.nodes.extend(kel.nodes.iter().map(|p| [p[0] + cx, p[1]]));
+    m.nodes
+        .extend(kel.nodes.iter().map(|p| Vec2::new(p.x + cx, p.y)));
     m.triangles.extend(
         kel.triangles
             .iter()
@@ -60,7 +62,7 @@ fn kelvin_mesh(r_dom: f64, h: f64) -> (Mesh2d, Vec<(usize, usize)>, usize) {
         .zip(&kel.boundary_edges)
         .map(|(a, b)| {
             let (pa, pb) = (inner.nodes[a.nodes[0]], kel.nodes[b.nodes[0]]);
-            assert!((pa[0] - pb[0]).abs() < 1e-12 && (pa[1] - pb[1]).abs() < 1e-12);
+            assert!((pa.x - pb.x).abs() < 1e-12 && (pa.y - pb.y).abs() < 1e-12);
             (a.nodes[0], b.nodes[0] + off)
         })
         .collect();
@@ -88,7 +90,7 @@ fn error_near_magnet(sol: &fem::Solution) -> f64 {
             return 0.0;
         }
         let b = exact_b(q.x, q.region == 0);
-        (q.b[0] - b[0]).powi(2) + (q.b[1] - b[1]).powi(2)
+        (q.b[0] - b.x).powi(2) + (q.b[1] - b.y).powi(2)
     });
     let nrm = sol.integrate(8, |q| {
         let r = (q.x[0] * q.x[0] + q.x[1] * q.x[1]).sqrt();
@@ -96,7 +98,7 @@ fn error_near_magnet(sol: &fem::Solution) -> f64 {
             return 0.0;
         }
         let b = exact_b(q.x, q.region == 0);
-        b[0] * b[0] + b[1] * b[1]
+        b.x * b.x + b.y * b.y
     });
     (err / nrm).sqrt()
 }

@@ -10,6 +10,7 @@ use fluxmap::fem::{
     SolveOptions, StressOptions, testmesh,
 };
 use fluxmap::math::MU0;
+use fluxmap::math::Vec2;
 use std::time::Instant;
 
 #[test]
@@ -17,7 +18,7 @@ use std::time::Instant;
 fn post_timings_1e6_triangles() {
     let n = 708; // 707² cells × 2 ≈ 10⁶ triangles
     let xs: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
-    let inside = |c: [f64; 2]| (c[0] - 0.4).abs() < 0.05 && (c[1] - 0.55).abs() < 0.05;
+    let inside = |c: Vec2| (c.x - 0.4).abs() < 0.05 && (c.y - 0.55).abs() < 0.05;
     let mesh = testmesh::rectangle(&xs, &xs, &["air", "body"], |c| usize::from(inside(c)));
     let ne = mesh.triangles.len();
 
@@ -25,8 +26,8 @@ fn post_timings_1e6_triangles() {
     let loc = PointLocator::new(&mesh).unwrap();
     let t_build = t.elapsed().as_secs_f64();
     let mut rng = Rng(7);
-    let pts: Vec<[f64; 2]> = (0..1_000_000)
-        .map(|_| [-0.01 + 1.02 * rng.next(), -0.01 + 1.02 * rng.next()])
+    let pts: Vec<Vec2> = (0..1_000_000)
+        .map(|_| Vec2::new(-0.01 + 1.02 * rng.next(), -0.01 + 1.02 * rng.next()))
         .collect();
     let t = Instant::now();
     let hits = loc.locate_many(&pts);
@@ -40,14 +41,14 @@ fn post_timings_1e6_triangles() {
     // Check: the hit element's cell is the point's cell.
     let h = 1.0 / (n - 1) as f64;
     for (p, hit) in pts.iter().zip(&hits) {
-        let outside = p[0] < 0.0 || p[0] > 1.0 || p[1] < 0.0 || p[1] > 1.0;
+        let outside = p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0;
         match hit {
             None => assert!(outside, "{p:?} not found"),
             Some((e, _)) => {
                 assert!(!outside);
                 let cell = e / 2;
                 let (i, j) = (cell % (n - 1), cell / (n - 1));
-                let (ci, cj) = ((p[0] / h).floor() as usize, (p[1] / h).floor() as usize);
+                let (ci, cj) = ((p.x / h).floor() as usize, (p.y / h).floor() as usize);
                 assert!(i.abs_diff(ci.min(n - 2)) <= 1 && j.abs_diff(cj.min(n - 2)) <= 1);
             }
         }
@@ -112,14 +113,14 @@ fn post_timings_1e6_triangles() {
             &sol,
             &problem,
             &["body"],
-            [0.4, 0.55],
+            Vec2::new(0.4, 0.55),
             &StressOptions { weight: w },
         )
         .unwrap();
         eprintln!(
             "force {w:?}: F = ({:.6}, {:.6}) N/m, τ = {:.2e} N, {} shell elements, {:.0} ms",
-            ft.force[0],
-            ft.force[1],
+            ft.force.x,
+            ft.force.y,
             ft.torque,
             ft.shell_elements,
             t.elapsed().as_secs_f64() * 1e3
@@ -130,6 +131,6 @@ fn post_timings_1e6_triangles() {
     let fm = (fs[0][0] * fs[0][0] + fs[0][1] * fs[0][1]).sqrt();
     assert!(fm > 1e-3 * scale);
     for f in &fs[1..] {
-        assert!((f[0] - fs[0][0]).abs() + (f[1] - fs[0][1]).abs() < 1e-4 * fm);
+        assert!((f.x - fs[0][0]).abs() + (f.y - fs[0][1]).abs() < 1e-4 * fm);
     }
 }
