@@ -17,6 +17,11 @@ Run from the repository root in an environment with the package and magpylib ins
    times the same evaluation on the same points, for the binding's share.
 2. Call overhead: one call with one point, `field` and `field_and_jacobian`, mean over 10⁵
    calls (the FCC-hh model, so the time includes three solenoid evaluations).
+3. 1 000 cuboid magnets (random sides 1–5 cm, polarizations, orientations, centres in a 2 m
+   box) at 10⁵ random points of a 3 m box: fluxmap `field_and_jacobian` (the model built by
+   `from_magpylib`) against magpylib `getB` of the same collection (B only), both over the
+   same chunks of 10⁴ points (magpylib's vectorised evaluation holds sources × points rows).
+   Best of 1; the largest relative difference of B is reported.
 
 Writes validation/results/python_bench.json and prints it.
 """
@@ -47,11 +52,49 @@ def best_of(n, f):
     return best
 
 
+def cuboid_bench(magpylib, n_magnets, n_points, chunk=10_000):
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(11)
+    rots = Rotation.random(n_magnets, random_state=12)
+    mags = [
+        magpylib.magnet.Cuboid(
+            polarization=rng.uniform(-1.2, 1.2, 3),
+            dimension=rng.uniform(0.01, 0.05, 3),
+            position=rng.uniform(-1.0, 1.0, 3),
+            orientation=rots[i],
+        )
+        for i in range(n_magnets)
+    ]
+    coll = magpylib.Collection(*mags)
+    model = fluxmap.from_magpylib(coll)
+    pts = np.ascontiguousarray(rng.uniform(-1.5, 1.5, size=(n_points, 3)))
+    chunks = [pts[i : i + chunk] for i in range(0, n_points, chunk)]
+    t = time.perf_counter()
+    b_flux = np.concatenate([model.field_and_jacobian(c)[0] for c in chunks])
+    t_flux = time.perf_counter() - t
+    t = time.perf_counter()
+    b_mp = np.concatenate([coll.getB(c) for c in chunks])
+    t_mp = time.perf_counter() - t
+    rel = np.linalg.norm(b_flux - b_mp, axis=1) / np.linalg.norm(b_mp, axis=1)
+    return {
+        "magnets": n_magnets,
+        "points": n_points,
+        "fluxmap_B_and_J_seconds": t_flux,
+        "magpylib_B_only_seconds": t_mp,
+        "ratio_magpylib_over_fluxmap_time": t_mp / t_flux,
+        "fluxmap_ns_per_magnet_point": t_flux / (n_magnets * n_points) * 1e9,
+        "max_rel_difference_B": float(np.max(rel)),
+    }
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--points", type=int, default=1_000_000)
     ap.add_argument("--accuracy", type=float, default=1e-10)
     ap.add_argument("--calls", type=int, default=100_000)
+    ap.add_argument("--cuboids", type=int, default=1000)
+    ap.add_argument("--cuboid-points", type=int, default=100_000)
     args = ap.parse_args()
     import magpylib
     import tomllib
@@ -104,6 +147,8 @@ def main():
         for _ in range(n):
             f(one)
         result[f"one_point_{name}_us"] = (time.perf_counter() - t) / n * 1e6
+
+    result["cuboids"] = cuboid_bench(magpylib, args.cuboids, args.cuboid_points)
 
     out = HERE / "results"
     out.mkdir(parents=True, exist_ok=True)

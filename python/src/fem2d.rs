@@ -1,13 +1,13 @@
 //! 2-D FEM models (`meshes/*.toml`): mesh, solve, sample, force and torque.
 //!
-//! Kept thin on purpose: the 2-D point type of the library is changing (`[f64; 2]` to a
-//! nalgebra vector); only [`field_at`] and [`region_force_torque`] take points here.
+//! Only [`field_at`] and [`region_force_torque`] take points here (`math::Vec2`).
 
 use std::path::PathBuf;
 
 use fluxmap::fem::estimate::{fem2d_bytes, max_fem2d_nodes};
 use fluxmap::fem::{Order, Solution, region_force_torque};
 use fluxmap::io::files::fem2d_toml::{Fem2dModelSpec, load_fem2d_model};
+use fluxmap::math::Vec2;
 use fluxmap::math::budget::MemoryBudget;
 use fluxmap::mesh::MeshOptions;
 use fluxmap::study::fem2d::{
@@ -40,13 +40,14 @@ impl Fem2dSolution {
             let f = self.sol.formulation();
             let mut out = Vec::with_capacity(2 * p.points.len());
             for q in &p.points {
-                let b = field_at(&self.setup, &probe, f, *q).ok_or_else(|| {
-                    format!(
-                        "{}: point ({:e}, {:e}) m is outside the mesh",
-                        self.origin, q[0], q[1]
-                    )
-                })?;
-                out.extend(b);
+                let b =
+                    field_at(&self.setup, &probe, f, Vec2::new(q[0], q[1])).ok_or_else(|| {
+                        format!(
+                            "{}: point ({:e}, {:e}) m is outside the mesh",
+                            self.origin, q[0], q[1]
+                        )
+                    })?;
+                out.extend([b.x, b.y]);
             }
             Ok(out)
         });
@@ -71,12 +72,17 @@ impl Fem2dSolution {
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
         let ft = py
             .detach(|| {
-                region_force_torque(&self.sol, &self.setup.problem, &refs, [about.0, about.1])
+                region_force_torque(
+                    &self.sol,
+                    &self.setup.problem,
+                    &refs,
+                    Vec2::new(about.0, about.1),
+                )
             })
             .map_err(|e| lib_err(&e))?;
         let d = PyDict::new(py);
         d.set_item("regions", names)?;
-        d.set_item("force_n", (ft.force[0], ft.force[1]))?;
+        d.set_item("force_n", (ft.force.x, ft.force.y))?;
         d.set_item("torque_nm", ft.torque)?;
         Ok(d)
     }
