@@ -56,17 +56,8 @@ def main():
         # Equal accuracy: the fewest sheets per coil reaching the target on a subset.
         sub = pts[:20000]
         b_ref, _ = mc.probe(binary, ROOT / "fields" / "fcc-hh.toml", sub, work)
-        chosen, table = None, []
-        for n in (8, 16, 24, 32, 48, 64, 96):
-            err = float(np.max(mc.rel_errors(b_ref, mc.magpylib_solenoids(coils, n).getB(sub))))
-            table.append({"sheets_per_coil": n, "max_rel_error": err})
-            if err <= args.accuracy:
-                chosen = n
-                break
-        if chosen is None:
-            chosen = table[-1]["sheets_per_coil"]
+        col, chosen, table = mc.equal_accuracy_solenoids(coils, sub, b_ref, args.accuracy)
         result["magpylib_accuracy_scan"] = table
-        col = mc.magpylib_solenoids(coils, chosen)
         best = float("inf")
         for _ in range(2):
             t = time.perf_counter()

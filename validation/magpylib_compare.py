@@ -106,6 +106,24 @@ def magpylib_solenoids(coils, n_sheets):
     return magpy.Collection(*sources)
 
 
+def equal_accuracy_solenoids(coils, sub, b_ref, accuracy):
+    """The magpylib model of `coils` with the fewest sheets per coil whose largest relative
+    error against `b_ref` at the points `sub` is at most `accuracy` (the largest tried if
+    none is): (collection, sheets per coil, the scan as a list of dicts)."""
+    import numpy as np
+
+    chosen, table = None, []
+    for n in (8, 16, 24, 32, 48, 64, 96):
+        err = float(np.max(rel_errors(b_ref, magpylib_solenoids(coils, n).getB(sub))))
+        table.append({"sheets_per_coil": n, "max_rel_error": err})
+        if err <= accuracy:
+            chosen = n
+            break
+    if chosen is None:
+        chosen = table[-1]["sheets_per_coil"]
+    return magpylib_solenoids(coils, chosen), chosen, table
+
+
 def compare_fcc_hh(binary, rng, n, workdir):
     import tomllib
 

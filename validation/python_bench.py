@@ -123,17 +123,8 @@ def main():
 
     sub = pts[:20000]
     b_ref = model.field(sub)
-    chosen, table = None, []
-    for n in (8, 16, 24, 32, 48, 64, 96):
-        err = float(np.max(mc.rel_errors(b_ref, mc.magpylib_solenoids(coils, n).getB(sub))))
-        table.append({"sheets_per_coil": n, "max_rel_error": err})
-        if err <= args.accuracy:
-            chosen = n
-            break
-    if chosen is None:
-        chosen = table[-1]["sheets_per_coil"]
+    col, chosen, table = mc.equal_accuracy_solenoids(coils, sub, b_ref, args.accuracy)
     result["magpylib_accuracy_scan"] = table
-    col = mc.magpylib_solenoids(coils, chosen)
     t_mp = best_of(2, lambda: col.getB(pts))
     result["magpylib_B_only"] = {"sheets_per_coil": chosen, "seconds": t_mp, "points_per_second": len(pts) / t_mp}
     result["ratio_points_per_second"] = t_mp / t_flux

@@ -177,6 +177,25 @@ pub(crate) fn on_source_array<'py>(
     bool_array(py, lead, s.iter().map(|s| s.on_source).collect())
 }
 
+/// `(B, J)`, or `(B, J, on_source)` when `on_source`, as the `field_and_jacobian` results.
+pub(crate) fn b_j_tuple(
+    py: Python<'_>,
+    lead: &[usize],
+    s: &[FieldSample],
+    on_source: bool,
+) -> PyResult<Py<PyAny>> {
+    let b = b_array(py, lead, s);
+    let j = j_array(py, lead, s);
+    Ok(if on_source {
+        (b, j, on_source_array(py, lead, s))
+            .into_pyobject(py)?
+            .into_any()
+            .unbind()
+    } else {
+        (b, j).into_pyobject(py)?.into_any().unbind()
+    })
+}
+
 /// Rows of equal-length vectors as an `(n, k)` array.
 pub(crate) fn rows<'py, const K: usize>(
     py: Python<'py>,

@@ -7,7 +7,7 @@ use fluxmap::io::files::field_map::read_field_map;
 use fluxmap::math::FieldSample;
 use pyo3::prelude::*;
 
-use crate::arrays::{array, b_array, j_array, on_source_array, points};
+use crate::arrays::{array, b_array, b_j_tuple, points};
 use crate::{lib_err, value_err};
 
 /// Batches up to this size are sampled on the calling thread.
@@ -84,16 +84,7 @@ impl FieldMap {
         let m = self::method(method)?;
         let p = self::points::<3>(points, "points")?;
         let s = self.samples(py, p.vec3(), m)?;
-        let b = b_array(py, &p.lead, &s);
-        let j = j_array(py, &p.lead, &s);
-        Ok(if on_source {
-            (b, j, on_source_array(py, &p.lead, &s))
-                .into_pyobject(py)?
-                .into_any()
-                .unbind()
-        } else {
-            (b, j).into_pyobject(py)?.into_any().unbind()
-        })
+        b_j_tuple(py, &p.lead, &s, on_source)
     }
 
     /// Whether each point lies in the grid box, bool `(n,)`.

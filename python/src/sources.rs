@@ -20,7 +20,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use toml::Value;
 
-use crate::arrays::{b_array, j_array, on_source_array};
+use crate::arrays::{b_array, b_j_tuple};
 use crate::{lib_err, value_err};
 
 /// Batches up to this size are evaluated on the calling thread (a rayon dispatch costs
@@ -114,16 +114,7 @@ impl SourceModel {
     ) -> PyResult<Py<PyAny>> {
         let p = crate::arrays::points::<3>(points, "points")?;
         let s = evaluate(py, &self.model, p.vec3());
-        let b = b_array(py, &p.lead, &s);
-        let j = j_array(py, &p.lead, &s);
-        Ok(if on_source {
-            (b, j, on_source_array(py, &p.lead, &s))
-                .into_pyobject(py)?
-                .into_any()
-                .unbind()
-        } else {
-            (b, j).into_pyobject(py)?.into_any().unbind()
-        })
+        b_j_tuple(py, &p.lead, &s, on_source)
     }
 
     /// H (A/m) at `points` (m, FCC), `(n, 3)` → `(n, 3)`: B/μ0 − M, where M = J/μ0 is the
