@@ -1,8 +1,13 @@
 //! # fluxmap
 //!
 //! Magnetostatics and field-processing toolkit: exact fields of air-core coil systems
-//! (thick solenoids, loops, polylines, dipoles), their Jacobians, gridded field maps in
-//! HDF5/VTK/CSV, and disturbance maps for magnetic dipoles (force and torque).
+//! (thick solenoids, loops, polylines, dipoles) and uniformly polarized permanent magnets
+//! (cuboids, cylinders, spheres), their Jacobians, gridded field maps in HDF5/VTK/CSV,
+//! disturbance maps for magnetic dipoles (force and torque), 2-D and 3-D FEM, motor dipole
+//! fits and a blimp simulator.
+//!
+//! The Python package (`python/`, a PyO3 extension crate of its own) binds this library's
+//! public API and [`study`] workflows; it holds no logic of its own.
 //!
 //! Units are SI everywhere; μ0 = 4π·10⁻⁷ H/m exactly (the pre-2019 defined value, see
 //! [`math::MU0`]). Frames are those of `SPEC.md` §1: field maps live in the FCC frame
