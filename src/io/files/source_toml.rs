@@ -327,28 +327,14 @@ impl Checker<'_> {
                         "quaternion has zero length",
                     ));
                 }
-                let v = nalgebra::Vector4::new(a[0], a[1], a[2], a[3]) / scale;
-                let v = v / v.norm();
-                Ok(quaternion_rotation(v[0], v[1], v[2], v[3]))
+                // Scaled first so that the norm cannot overflow; nalgebra normalises.
+                let q = nalgebra::Quaternion::new(a[0], a[1], a[2], a[3]) / scale;
+                Ok(nalgebra::UnitQuaternion::from_quaternion(q)
+                    .to_rotation_matrix()
+                    .into_inner())
             }
         }
     }
-}
-
-/// Rotation matrix of the unit quaternion `w + x i + y j + z k` (Hamilton convention; the
-/// rotation `v ↦ q v q*`).
-pub fn quaternion_rotation(w: f64, x: f64, y: f64, z: f64) -> Mat3 {
-    Mat3::new(
-        1.0 - 2.0 * (y * y + z * z),
-        2.0 * (x * y - w * z),
-        2.0 * (x * z + w * y),
-        2.0 * (x * y + w * z),
-        1.0 - 2.0 * (x * x + z * z),
-        2.0 * (y * z - w * x),
-        2.0 * (x * z - w * y),
-        2.0 * (y * z + w * x),
-        1.0 - 2.0 * (x * x + y * y),
-    )
 }
 
 /// Parse a source model from TOML text; `origin` names the file in messages.
@@ -757,9 +743,11 @@ mod tests {
         assert_eq!(m.cylinders[0].orientation * Vec3::x(), Vec3::y());
         assert_eq!(m.cylinders[0].name, "cylinder[0]");
         assert_eq!(m.spheres[0].orientation, Mat3::identity());
-        // quaternion about z by 90°: x → y
-        let q = quaternion_rotation(0.5f64.sqrt(), 0.0, 0.0, 0.5f64.sqrt());
+        // an unnormalised quaternion [w, x, y, z] about z by 90° (Hamilton, v ↦ q v q*): x → y
+        let text = "[[sphere]]\nposition = [0.0, 0.0, 0.0]\ndiameter = 0.1\npolarization = [0.0, 0.0, 1.0]\nquaternion = [2.0, 0.0, 0.0, 2.0]\n";
+        let q = parse_source_model(text, "q.toml").unwrap().spheres[0].orientation;
         assert!((q * Vec3::x() - Vec3::y()).norm() < 1e-15);
+        assert!((q * Vec3::z() - Vec3::z()).norm() < 1e-15);
     }
 
     #[test]
