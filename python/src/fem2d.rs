@@ -4,15 +4,11 @@
 
 use std::path::PathBuf;
 
-use fluxmap::fem::estimate::{fem2d_bytes, max_fem2d_nodes};
-use fluxmap::fem::{Order, Solution, region_force_torque};
+use fluxmap::fem::{Solution, region_force_torque};
 use fluxmap::io::files::fem2d_toml::{Fem2dModelSpec, load_fem2d_model};
 use fluxmap::math::Vec2;
-use fluxmap::math::budget::MemoryBudget;
-use fluxmap::mesh::MeshOptions;
-use fluxmap::study::fem2d::{
-    Fem2dSetup, NestedStartOptions, build_fem2d, field_at, solve_fem2d_nested,
-};
+use fluxmap::study::fem2d::{Fem2dSetup, field_at};
+use fluxmap::study::fem2d_run::mesh_and_solve;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -140,25 +136,7 @@ fn solve_fem2d(
             spec.order = o;
         }
         spec.refine_mesh_sizes(refine);
-        // The memory checks of `fluxmap fem2d`: the mesher refuses sizes whose nodes cannot
-        // be solved in the budget, and the built system is estimated before the solve.
-        let fem_order = if spec.order == 1 {
-            Order::P1
-        } else {
-            Order::P2
-        };
-        let budget = MemoryBudget::global();
-        let opts = MeshOptions {
-            max_nodes: max_fem2d_nodes(budget.limit_bytes(), fem_order),
-            ..MeshOptions::default()
-        };
-        let setup = build_fem2d(&spec, &origin, &opts)?;
-        budget.check(
-            &format!("the FEM solve of {} nodes", setup.mesh.nodes.len()),
-            fem2d_bytes(setup.mesh.nodes.len() as f64, fem_order),
-            "the regions' `mesh_size` (and refine)",
-        )?;
-        let (sol, _) = solve_fem2d_nested(&spec, &setup, &origin, &NestedStartOptions::default())?;
+        let (setup, sol, _) = mesh_and_solve(&spec, &origin, None, &mut |_| Ok(()))?;
         Ok((setup, sol))
     });
     let (setup, sol) = r.map_err(|e| lib_err(&*e))?;

@@ -9,21 +9,21 @@ use serde_json::json;
 
 use crate::fem::estimate::{fem2d_bytes, max_fem2d_nodes};
 use crate::fem::sample::sample_bytes;
-use crate::fem::{FemError, LinearSolver, Order, region_force_torque};
+use crate::fem::{FemError, LinearSolver, Order, Solution, region_force_torque};
 use crate::field::multipole2d::{MultipoleFitError, fit_planar_multipole, thesis_3d_dipole_number};
 use crate::io::files::fem2d_result::{
     Fem2dSampleRow, fem2d_output_bytes, fem2d_samples_csv_bytes, write_fem2d_h5,
     write_fem2d_samples_csv, write_fem2d_vtu,
 };
-use crate::io::files::fem2d_toml::{ModelTomlError, ProblemKind, load_fem2d_model};
+use crate::io::files::fem2d_toml::{Fem2dModelSpec, ModelTomlError, ProblemKind, load_fem2d_model};
 use crate::io::formats::atomic::{AtomicFile, CommitError, RunFiles, commit_all};
 use crate::io::formats::h5write::H5WriteError;
 use crate::math::Vec2;
 use crate::math::budget::{BudgetError, MemoryBudget};
-use crate::mesh::{MeshOptions, MeshQuality, MshError, read_msh, write_msh};
+use crate::mesh::{Mesh2d, MeshOptions, MeshQuality, MshError, read_msh, write_msh};
 use crate::study::fem2d::{
-    BuildError, NestedStartOptions, build_fem2d, field_at, sample_circle, setup_from_mesh,
-    solve_fem2d, solve_fem2d_nested,
+    BuildError, Fem2dSetup, NestedStart, NestedStartOptions, build_fem2d, field_at, sample_circle,
+    setup_from_mesh, solve_fem2d, solve_fem2d_nested,
 };
 
 /// What to solve and what to write: the options of `fluxmap fem2d`.
@@ -167,6 +167,53 @@ pub fn default_samples_path(out: &Path) -> PathBuf {
     out.with_file_name(format!("{stem}-samples.csv"))
 }
 
+/// Set the model up on `mesh`, or mesh it (the mesher refuses, before refining, sizes whose
+/// nodes cannot be solved in the memory budget), check the FEM system of that mesh against
+/// the budget, call `meshed` (e.g. to check outputs sized by the mesh), and solve: Newton
+/// starts from a coarser mesh of the model when it was meshed here (a given mesh has no
+/// coarser sibling). The mesh-and-solve sequence of `fluxmap fem2d` and of the Python
+/// `solve_fem2d`.
+pub fn mesh_and_solve(
+    spec: &Fem2dModelSpec,
+    origin: &str,
+    mesh: Option<Mesh2d>,
+    meshed: &mut dyn FnMut(&Fem2dSetup) -> Result<(), Fem2dRunError>,
+) -> Result<(Fem2dSetup, Solution, Option<NestedStart>), Fem2dRunError> {
+    let budget = MemoryBudget::global();
+    let order = if spec.order == 1 {
+        Order::P1
+    } else {
+        Order::P2
+    };
+    let given = mesh.is_some();
+    let setup = match mesh {
+        Some(mesh) => setup_from_mesh(spec, origin, mesh)?,
+        None => {
+            let opts = MeshOptions {
+                max_nodes: max_fem2d_nodes(budget.limit_bytes(), order),
+                ..MeshOptions::default()
+            };
+            build_fem2d(spec, origin, &opts)?
+        }
+    };
+    budget.check(
+        &format!("the FEM solve of {} nodes", setup.mesh.nodes.len()),
+        fem2d_bytes(setup.mesh.nodes.len() as f64, order),
+        "the regions' `mesh_size` (and --refine, or the --mesh file)",
+    )?;
+    meshed(&setup)?;
+    let solved = if given {
+        solve_fem2d(spec, &setup).map(|s| (s, None))
+    } else {
+        solve_fem2d_nested(spec, &setup, origin, &NestedStartOptions::default())
+    };
+    let (sol, nested) = solved.map_err(|source| Fem2dRunError::Solve {
+        origin: origin.to_string(),
+        source,
+    })?;
+    Ok((setup, sol, nested))
+}
+
 /// Runs `r`: inputs and outputs checked before any work, memory estimated before meshing
 /// and solving, free space rechecked once the mesh is known, all outputs committed together.
 /// `on_mesh` sees the mesh quality before the solve (the CLI prints it).
@@ -219,12 +266,7 @@ pub fn run_fem2d(
         sample_bytes(samples),
         "the N of `--sample-circle` and `--sample-line`",
     )?;
-    let order = if spec.order == 1 {
-        Order::P1
-    } else {
-        Order::P2
-    };
-    let setup = match r.mesh {
+    let mesh = match r.mesh {
         Some(p) => {
             let file = std::fs::File::open(p).map_err(|source| Fem2dRunError::OpenMesh {
                 path: p.to_path_buf(),
@@ -236,48 +278,32 @@ pub fn run_fem2d(
                     source,
                 }
             })?;
-            setup_from_mesh(&spec, &origin, mesh)?
+            Some(mesh)
         }
-        None => {
-            // The mesher refuses, before refining, sizes whose nodes cannot be solved in
-            // the memory budget.
-            let opts = MeshOptions {
-                max_nodes: max_fem2d_nodes(budget.limit_bytes(), order),
-                ..MeshOptions::default()
-            };
-            build_fem2d(&spec, &origin, &opts)?
+        None => None,
+    };
+    let mut t_mesh = 0.0;
+    let mut t1 = Instant::now();
+    let mut quality = None;
+    let (setup, sol, nested) = mesh_and_solve(&spec, &origin, mesh, &mut |setup| {
+        let sizes = fem2d_output_bytes(&setup.mesh, text.len());
+        let mut late = vec![("--out", sizes.h5)];
+        if r.vtk.is_some() {
+            late.push(("--vtk", sizes.vtu));
         }
-    };
-    budget.check(
-        &format!("the FEM solve of {} nodes", setup.mesh.nodes.len()),
-        fem2d_bytes(setup.mesh.nodes.len() as f64, order),
-        "the regions' `mesh_size` (and --refine, or the --mesh file)",
-    )?;
-    let sizes = fem2d_output_bytes(&setup.mesh, text.len());
-    let mut late = vec![("--out", sizes.h5)];
-    if r.vtk.is_some() {
-        late.push(("--vtk", sizes.vtu));
-    }
-    if r.mesh_out.is_some() {
-        late.push(("--mesh-out", sizes.msh));
-    }
-    files.recheck_space(&late)?;
-    let t_mesh = t0.elapsed().as_secs_f64() - t_load;
-    let quality = MeshQuality::of(&setup.mesh);
-    on_mesh(&quality);
-    let t1 = Instant::now();
-    // A model meshed here may start Newton from a coarser mesh of itself; a given mesh
-    // has no coarser sibling.
-    let solved = if r.mesh.is_some() {
-        solve_fem2d(&spec, &setup).map(|s| (s, None))
-    } else {
-        solve_fem2d_nested(&spec, &setup, &origin, &NestedStartOptions::default())
-    };
-    let (sol, nested) = solved.map_err(|source| Fem2dRunError::Solve {
-        origin: origin.clone(),
-        source,
+        if r.mesh_out.is_some() {
+            late.push(("--mesh-out", sizes.msh));
+        }
+        files.recheck_space(&late)?;
+        t_mesh = t0.elapsed().as_secs_f64() - t_load;
+        let q = MeshQuality::of(&setup.mesh);
+        on_mesh(&q);
+        quality = Some(q);
+        t1 = Instant::now();
+        Ok(())
     })?;
     let t_solve = t1.elapsed().as_secs_f64();
+    let quality = quality.expect("mesh_and_solve calls `meshed` before solving");
     let t2 = Instant::now();
 
     let probe = sol
