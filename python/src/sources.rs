@@ -15,7 +15,7 @@ use fluxmap::io::files::source_toml::{load_source_model, parse_source_model};
 use fluxmap::io::formats::atomic::RunFiles;
 use fluxmap::math::{FieldSample, FieldSource, Vec3};
 use fluxmap::sources::SourceModel as LibModel;
-use fluxmap::study::field_map::write_field_map;
+use fluxmap::study::field_map::{plan_map_outputs, write_field_map};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use toml::Value;
@@ -394,19 +394,15 @@ fn write_map<'py>(
     let n = grid.len() as u64;
     let summary = py.detach(|| -> Result<_, Box<dyn std::error::Error + Send + Sync>> {
         let mut files = RunFiles::new();
-        files.output(
-            "out",
+        plan_map_outputs(
+            &mut files,
+            ["out", "vtk"],
             &out,
-            n.saturating_mul(field_map_file::H5_BYTES_PER_NODE),
+            vtk.as_deref(),
+            n,
+            field_map_file::H5_BYTES_PER_NODE,
+            field_map_file::VTI_BYTES_PER_POINT,
         )?;
-        if let Some(v) = &vtk {
-            files.output(
-                "vtk",
-                v,
-                n.saturating_mul(field_map_file::VTI_BYTES_PER_POINT),
-            )?;
-        }
-        files.check()?;
         Ok(write_field_map(
             &sources.model,
             &grid,

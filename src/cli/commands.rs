@@ -1,7 +1,5 @@
 //! The subcommands: read inputs, call the library, report.
 
-use std::path::Path;
-
 use anyhow::{Context, Result};
 use serde_json::json;
 
@@ -12,6 +10,7 @@ use crate::io::files::{
     disturbance_map as disturbance_map_file, field_map as field_map_file, source_toml,
 };
 use crate::io::formats::atomic::RunFiles;
+use crate::study::field_map::plan_map_outputs;
 use crate::study::probe::{ProbePoints, ProbeRequest, run_probe};
 use crate::study::{disturbance_map, field_map as fieldmap, import_map};
 
@@ -27,22 +26,6 @@ fn axis(name: &str, r: (f64, f64, usize)) -> Result<Axis> {
 
 /// The outputs `--out` and `--vtk` of a map of `points` grid points, checked against the
 /// inputs already in `files`.
-fn map_outputs(
-    files: &mut RunFiles,
-    out: &Path,
-    vtk: Option<&Path>,
-    points: u64,
-    h5_per_point: u64,
-    vti_per_point: u64,
-) -> Result<()> {
-    files.output("--out", out, points.saturating_mul(h5_per_point))?;
-    if let Some(v) = vtk {
-        files.output("--vtk", v, points.saturating_mul(vti_per_point))?;
-    }
-    files.check()?;
-    Ok(())
-}
-
 fn print_json(value: serde_json::Value) -> Result<()> {
     println!("{}", serde_json::to_string_pretty(&value)?);
     Ok(())
@@ -72,8 +55,9 @@ pub(super) fn fieldmap(a: FieldmapArgs) -> Result<()> {
     if let Some(src) = &a.source {
         files.input("source", src)?;
     }
-    map_outputs(
+    plan_map_outputs(
         &mut files,
+        ["--out", "--vtk"],
         &a.out,
         a.vtk.as_deref(),
         grid.len() as u64,
@@ -153,7 +137,15 @@ pub(super) fn import(a: ImportArgs) -> Result<()> {
     // The grid is known only after parsing: a row of text (six numbers, at least 12
     // bytes) becomes at most 105 bytes of map, so 9 bytes of map per byte of table.
     let table_bytes = std::fs::metadata(&a.table).map_or(0, |m| m.len());
-    map_outputs(&mut files, &a.out, a.vtk.as_deref(), table_bytes, 9, 9)?;
+    plan_map_outputs(
+        &mut files,
+        ["--out", "--vtk"],
+        &a.out,
+        a.vtk.as_deref(),
+        table_bytes,
+        9,
+        9,
+    )?;
     let text = std::fs::read_to_string(&a.table)
         .with_context(|| format!("cannot read table {}", a.table.display()))?;
     let summary = import_map::import_table(
@@ -190,8 +182,9 @@ pub(super) fn disturbance(a: DisturbanceArgs) -> Result<()> {
     let points = crate::io::files::field_map::FieldMapReader::open(&a.map)
         .map(|m| m.grid().len() as u64)
         .unwrap_or(0);
-    map_outputs(
+    plan_map_outputs(
         &mut files,
+        ["--out", "--vtk"],
         &a.out,
         a.vtk.as_deref(),
         points,

@@ -14,7 +14,7 @@ use crate::field::FieldSource;
 use crate::field::batch::evaluate_parallel;
 use crate::field::grid::Grid3;
 use crate::io::files::field_map::{FieldMapSpec, FieldMapWriter, vti_grid};
-use crate::io::formats::atomic::{CommitError, commit_all};
+use crate::io::formats::atomic::{CommitError, RunFiles, commit_all};
 use crate::io::formats::h5write::H5WriteError;
 use crate::io::formats::vtk::{VtiArray, VtiWriter, VtkError};
 use crate::math::{FieldSample, Vec3};
@@ -121,6 +121,26 @@ impl Stats {
             self.max_div = self.max_div.max(s.g.trace().abs() / gn);
         }
     }
+}
+
+/// Register the outputs of a map run in `files` — the HDF5 map `out` and an optional `.vti`
+/// `vtk`, sized `points` × their bytes per point, named `labels` (`["--out", "--vtk"]` in the
+/// CLI) in messages — and check every file planned (inputs, collisions, directories, free
+/// space) before the work starts.
+pub fn plan_map_outputs(
+    files: &mut RunFiles,
+    labels: [&str; 2],
+    out: &Path,
+    vtk: Option<&Path>,
+    points: u64,
+    h5_bytes_per_point: u64,
+    vti_bytes_per_point: u64,
+) -> Result<(), CommitError> {
+    files.output(labels[0], out, points.saturating_mul(h5_bytes_per_point))?;
+    if let Some(v) = vtk {
+        files.output(labels[1], v, points.saturating_mul(vti_bytes_per_point))?;
+    }
+    files.check()
 }
 
 /// Evaluate `source` on `grid` and write the SPEC §6 map (with `/on_source`) to `out`,
